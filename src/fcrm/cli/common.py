@@ -1,0 +1,67 @@
+"""Shared CLI pieces: --config/--set options, config loading, JSON output, input errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+
+from fcrm.config import Config, load_config, parse_assignments
+from fcrm.errors import FcrmInputError
+
+ConfigOpt = Annotated[
+    Path | None, typer.Option("--config", help="TOML file describing the arm (SI units).")
+]
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="Override a config key, e.g. --set payload.mass=0.05 (repeatable)."),
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON on stdout.")]
+PlotOpt = Annotated[Path | None, typer.Option("--plot", help="Write a figure (PNG or SVG).")]
+
+
+def get_config(config: Path | None, set_: list[str] | None) -> Config:
+    """Validated config from --config and --set (raises FcrmInputError)."""
+    return load_config(config, parse_assignments(set_))
+
+
+def require(cond: bool, message: str) -> None:
+    """Raise a one-line input error unless cond holds."""
+    if not cond:
+        raise FcrmInputError(message)
+
+
+def check_range(name: str, lo: float, hi: float, n: int | None = None, lo_min: float = 0.0,
+                strict_lo: bool = False) -> None:
+    """Validate a grid given as (lo, hi[, n]) for the flag `name`."""
+    for v in (lo, hi):
+        require(math.isfinite(v), f"{name}: values must be finite (got {v})")
+    require(lo > lo_min if strict_lo else lo >= lo_min,
+            f"{name}: start must be {'>' if strict_lo else '>='} {lo_min} (got {lo})")
+    require(hi > lo, f"{name}: stop must exceed start (got {lo} .. {hi})")
+    if n is not None:
+        require(n >= 2, f"{name}: number of points must be >= 2 (got {n})")
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, np.generic):
+        return _clean(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def emit_json(obj: Any) -> None:
+    """Print obj as JSON (NaN/inf become null) on stdout."""
+    sys.stdout.write(json.dumps(_clean(obj), indent=2) + "\n")

@@ -1,0 +1,3 @@
+"""CLI commands (envelope)."""
+
+from fcrm.cli.app import app  # noqa: F401

@@ -1,0 +1,3 @@
+"""CLI commands (explore)."""
+
+from fcrm.cli.app import app  # noqa: F401

@@ -1,0 +1,3 @@
+"""CLI commands (floquet)."""
+
+from fcrm.cli.app import app  # noqa: F401

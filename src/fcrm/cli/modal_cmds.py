@@ -1,0 +1,3 @@
+"""CLI commands (modal)."""
+
+from fcrm.cli.app import app  # noqa: F401

@@ -1,0 +1,3 @@
+"""CLI commands (sweep)."""
+
+from fcrm.cli.app import app  # noqa: F401

@@ -1,0 +1,304 @@
+"""Validated, immutable arm configuration (TOML in, built-in paper defaults).
+
+Every quantity is SI. No file means the arm of Ju et al. (2017): L = 0.4 m, rho = 2030 kg/m^3,
+A = 1.35e-4 m^2, E = 25 GPa, and I = 4.5e-11 m^4 (the paper omits I; the 67.5 mm x 2 mm
+section gives A exactly and reproduces the paper's bare-arm frequencies).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from fcrm.errors import FcrmInputError
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    model_validator,
+)
+
+
+class ConfigError(FcrmInputError):
+    """Bad configuration input; the message is one line naming the key and the constraint."""
+
+
+def _number(v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ValueError(f"must be a number (got {v!r})")
+    v = float(v)
+    if not math.isfinite(v):
+        raise ValueError(f"must be finite (got {v!r})")
+    return v
+
+
+def _integer(v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        if isinstance(v, float) and v.is_integer():
+            return int(v)
+        raise ValueError(f"must be an integer (got {v!r})")
+    return v
+
+
+Num = Annotated[float, BeforeValidator(_number)]
+Int = Annotated[int, BeforeValidator(_integer)]
+Positive = Annotated[float, BeforeValidator(_number), Field(gt=0)]
+NonNegative = Annotated[float, BeforeValidator(_number), Field(ge=0)]
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Beam(_Frozen):
+    """Uniform Euler-Bernoulli arm: length [m], density [kg/m^3], area [m^2], E [Pa], I [m^4]."""
+
+    length: Positive = 0.4
+    density: Positive = 2030.0
+    youngs_modulus: Positive = 25e9
+    area: Positive | None = None
+    second_moment: Positive | None = None
+    width: Positive | None = None
+    thickness: Positive | None = None
+
+    @model_validator(mode="after")
+    def _section(self) -> Beam:
+        rect = self.width is not None or self.thickness is not None
+        direct = self.area is not None or self.second_moment is not None
+        if rect and direct:
+            raise ValueError("beam.width/thickness are exclusive with beam.area/second_moment")
+        if rect and (self.width is None or self.thickness is None):
+            raise ValueError("beam.width and beam.thickness must be given together")
+        return self
+
+    @property
+    def section_area(self) -> float:
+        """Cross-section area [m^2]."""
+        if self.width is not None:
+            return self.width * self.thickness
+        return 1.35e-4 if self.area is None else self.area
+
+    @property
+    def section_second_moment(self) -> float:
+        """Second moment of area about the bending axis [m^4]."""
+        if self.width is not None:
+            return self.width * self.thickness**3 / 12.0
+        return 4.5e-11 if self.second_moment is None else self.second_moment
+
+    @property
+    def bending_stiffness(self) -> float:
+        """EI [N m^2]."""
+        return self.youngs_modulus * self.section_second_moment
+
+    @property
+    def mass_per_length(self) -> float:
+        """rho A [kg/m]."""
+        return self.density * self.section_area
+
+    @property
+    def time_scale(self) -> float:
+        """T = sqrt(rho A L^4 / EI) [s], the paper's time unit."""
+        return math.sqrt(self.mass_per_length * self.length**4 / self.bending_stiffness)
+
+
+class Payload(_Frozen):
+    """Tip payload: mass [kg] and rotary inertia about the tip [kg m^2]."""
+
+    mass: NonNegative = 0.0
+    rotary_inertia: NonNegative = 0.0
+
+
+class Damping(_Frozen):
+    """Modal damping: `ratio` zeta (number or one per mode) or the paper's dimensionless xi."""
+
+    ratio: NonNegative | tuple[NonNegative, ...] | None = None
+    dimensionless: NonNegative | None = None
+
+    @model_validator(mode="after")
+    def _exclusive(self) -> Damping:
+        if self.ratio is not None and self.dimensionless is not None:
+            raise ValueError("damping.ratio and damping.dimensionless are exclusive")
+        if isinstance(self.ratio, tuple) and len(self.ratio) == 0:
+            raise ValueError("damping.ratio list must not be empty")
+        return self
+
+    def ratios(self, dimensionless_omegas: list[float] | Any) -> list[float]:
+        """Modal damping ratios zeta_p for modes with dimensionless frequencies omega_hat_p."""
+        n = len(dimensionless_omegas)
+        if self.dimensionless is not None:
+            return [self.dimensionless / w for w in dimensionless_omegas]
+        r = 0.01 if self.ratio is None else self.ratio
+        if isinstance(r, tuple):
+            return [r[min(i, len(r) - 1)] for i in range(n)]
+        return [r] * n
+
+
+class Excitation(_Frozen):
+    """Harmonic base acceleration: amplitudes [m/s^2], frequencies [Hz]."""
+
+    axial_amplitude: NonNegative = 1.5
+    axial_frequency: NonNegative = 14.0
+    lateral_amplitude: NonNegative = 0.0
+    lateral_frequency: NonNegative = 7.0
+
+
+class Model(_Frozen):
+    """Reduced-order model options."""
+
+    modes: Annotated[int, BeforeValidator(_integer), Field(ge=1, le=40)] = 3
+    formulation: Literal["consistent", "ju2017"] = "consistent"
+    epsilon: Annotated[float, BeforeValidator(_number), Field(gt=0, le=1)] = 1.0
+    kinematics: Literal["cubic"] = "cubic"
+
+
+class Harmonic(_Frozen):
+    """One ripple harmonic of the drive: order relative to the motor rotation (or electrical)
+    frequency, direction, and amplitude as acceleration [m/s^2] or speed-ripple fraction [-]."""
+
+    order: Positive
+    reference: Literal["mechanical", "electrical"] = "mechanical"
+    direction: Literal["axial", "lateral"] = "axial"
+    acceleration: NonNegative | None = None
+    speed_ripple: NonNegative | None = None
+    phase: Num = 0.0
+
+    @model_validator(mode="after")
+    def _one_amplitude(self) -> Harmonic:
+        if (self.acceleration is None) == (self.speed_ripple is None):
+            raise ValueError("drive.harmonics: give exactly one of acceleration, speed_ripple")
+        return self
+
+
+class Drive(_Frozen):
+    """Screw drive: lead [m/rev], motor pole pairs, ripple spectrum."""
+
+    screw_lead: Positive = 0.01
+    pole_pairs: Annotated[int, BeforeValidator(_integer), Field(ge=1)] = 4
+    harmonics: tuple[Harmonic, ...] = (
+        Harmonic(order=1, direction="axial", speed_ripple=0.01),
+        Harmonic(order=2, reference="electrical", direction="axial", speed_ripple=0.005),
+        Harmonic(order=1, direction="lateral", acceleration=0.2),
+    )
+
+
+class Config(_Frozen):
+    """One arm: beam, payload, damping, base excitation, model options, drive."""
+
+    beam: Beam = Beam()
+    payload: Payload = Payload()
+    damping: Damping = Damping()
+    excitation: Excitation = Excitation()
+    model: Model = Model()
+    drive: Drive = Drive()
+
+    @property
+    def mass_ratio(self) -> float:
+        """m_bar = m_t / (rho A L), the paper's payload ratio [-]."""
+        return self.payload.mass / (self.beam.mass_per_length * self.beam.length)
+
+    @property
+    def inertia_ratio(self) -> float:
+        """j_bar = J_t / (rho A L^3) [-]."""
+        return self.payload.rotary_inertia / (self.beam.mass_per_length * self.beam.length**3)
+
+    def with_overrides(self, overrides: dict[str, Any]) -> Config:
+        """A new validated config with dotted-key overrides applied."""
+        data = self.model_dump(exclude_none=True)
+        _apply(data, overrides)
+        return _validate(data)
+
+
+def parse_value(text: str) -> Any:
+    """Parse a `--set key=value` right-hand side as a TOML value; bare words stay strings."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_assignments(items: list[str] | None) -> dict[str, Any]:
+    """Turn ["a.b=1", ...] into {"a.b": 1, ...}; raise ConfigError on a malformed item."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected key=value")
+        k, v = item.split("=", 1)
+        out[k.strip()] = parse_value(v.strip())
+    return out
+
+
+_ALIASES = {"rotary_inertia": "rotary_inertia"}
+
+
+def _apply(data: dict[str, Any], overrides: dict[str, Any]) -> None:
+    for key, value in overrides.items():
+        parts = key.split(".")
+        if len(parts) != 2 or parts[0] not in Config.model_fields:
+            raise ConfigError(f"{key}: unknown key")
+        section, name = parts
+        sec_model = Config.model_fields[section].annotation
+        if name not in sec_model.model_fields:
+            raise ConfigError(f"{key}: unknown key")
+        data.setdefault(section, {})
+        if section == "beam":
+            # a section given one way replaces the other way
+            if name in ("width", "thickness"):
+                data["beam"].pop("area", None)
+                data["beam"].pop("second_moment", None)
+            if name in ("area", "second_moment"):
+                data["beam"].pop("width", None)
+                data["beam"].pop("thickness", None)
+        if section == "damping":
+            other = "dimensionless" if name == "ratio" else "ratio"
+            data["damping"].pop(other, None)
+        if isinstance(value, list):
+            value = tuple(value)
+        data[section][name] = value
+
+
+def _validate(data: dict[str, Any]) -> Config:
+    try:
+        return Config.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"] if not isinstance(p, int))
+        loc = loc.replace(".function-after[_number(), float]", "")
+        msg = err["msg"].removeprefix("Value error, ")
+        key = loc if loc else "config"
+        if msg.startswith(("beam.", "damping.", "drive.")):
+            raise ConfigError(msg) from None
+        raise ConfigError(f"{key}: {msg}") from None
+
+
+def load_config(
+    path: str | Path | None = None, overrides: dict[str, Any] | None = None
+) -> Config:
+    """Load and validate a TOML config (or the paper defaults), then apply dotted overrides.
+
+    Raises ConfigError with one line naming the key and the constraint.
+    """
+    data: dict[str, Any] = {}
+    if path is not None:
+        p = Path(path)
+        if not p.is_file():
+            raise ConfigError(f"--config {p}: file not found")
+        try:
+            data = tomllib.loads(p.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"--config {p}: invalid TOML ({exc})") from None
+        for section, body in data.items():
+            if section not in Config.model_fields:
+                raise ConfigError(f"{section}: unknown key")
+            if not isinstance(body, dict):
+                raise ConfigError(f"{section}: must be a table")
+    cfg = _validate(data)
+    if overrides:
+        cfg = cfg.with_overrides(overrides)
+    return cfg
+
+
+DEFAULT = Config()

@@ -1,0 +1,207 @@
+"""Analytic modes of a clamped-free Euler-Bernoulli arm with tip mass and tip rotary inertia.
+
+With xi = x/L, lambda = beta L, omega^2 = EI beta^4 / (rho A), m_bar = m_t/(rho A L) and
+j_bar = J_t/(rho A L^3), a mode satisfies phi'''' = lambda^4 phi on [0, 1] with
+
+    phi(0) = phi'(0) = 0,   phi''(1) = j_bar lambda^4 phi'(1),   phi'''(1) = -m_bar lambda^4 phi(1).
+
+The shape is written in the bounded basis {cos l xi, sin l xi, exp(-l xi), exp(-l (1 - xi))}, so
+nothing overflows or cancels at high modes (mode 40 is as accurate as mode 1). The frequency
+determinant is that of the 4 x 4 boundary matrix in this basis with rows scaled to O(1); it
+equals, up to a positive factor, the closed form
+
+    1 + cos l cosh l + m_bar l (cos l sinh l - sin l cosh l)
+      - j_bar l^3 (cosh l sin l + sinh l cos l) + m_bar j_bar l^4 (1 - cos l cosh l) = 0,
+
+which for j_bar = 0 is the paper's Eq. (25).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from fcrm.config import Config
+
+
+def boundary_matrix(lam: float, m_bar: float, j_bar: float) -> np.ndarray:
+    """4 x 4 boundary-condition matrix in the bounded basis, rows scaled to O(1) [-]."""
+    c, s, e = np.cos(lam), np.sin(lam), np.exp(-lam)
+    jl3, ml = j_bar * lam**3, m_bar * lam
+    return np.array([
+        [1.0, 0.0, 1.0, e],
+        [0.0, 1.0, -1.0, e],
+        np.array([-c + jl3 * s, -s - jl3 * c, e * (1 + jl3), 1 - jl3]) / (1 + jl3),
+        np.array([s + ml * c, -c + ml * s, e * (ml - 1), 1 + ml]) / (1 + ml),
+    ])
+
+
+def frequency_determinant(lam: float, m_bar: float, j_bar: float = 0.0) -> float:
+    """Scaled frequency determinant; its positive roots are the dimensionless beta L."""
+    return float(np.linalg.det(boundary_matrix(lam, m_bar, j_bar)))
+
+
+def frequency_equation(lam: float, m_bar: float, j_bar: float = 0.0) -> float:
+    """Closed-form frequency equation (overflows past lambda ~ 700; for checks only)."""
+    c, s, ch, sh = np.cos(lam), np.sin(lam), np.cosh(lam), np.sinh(lam)
+    return (1 + c * ch + m_bar * lam * (c * sh - s * ch) - j_bar * lam**3 * (ch * s + sh * c)
+            + m_bar * j_bar * lam**4 * (1 - c * ch))
+
+
+_GRID_STEP = 0.02  # roots are > 1 apart; a sign change per root is guaranteed on this grid
+
+
+def beta_l_roots(n: int, m_bar: float, j_bar: float = 0.0) -> np.ndarray:
+    """First n roots lambda_k = beta_k L of the frequency equation, bracketed and refined.
+
+    Adding tip inertia lowers every root (Rayleigh), so all n roots lie below the bare
+    cantilever's lambda_n < (n - 1/2) pi + 0.31; the scan covers that range and must find n.
+    """
+    hi = (n - 0.5) * np.pi + 0.5
+    grid = np.concatenate([np.geomspace(1e-4, 0.5, 400, endpoint=False),
+                           np.arange(0.5, hi + _GRID_STEP, _GRID_STEP)])
+    vals = np.array([frequency_determinant(x, m_bar, j_bar) for x in grid])
+    roots = []
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
+        if fa == 0.0:
+            roots.append(a)
+        elif fa * fb < 0:
+            roots.append(brentq(frequency_determinant, a, b, args=(m_bar, j_bar),
+                                xtol=1e-14, rtol=1e-15))
+        if len(roots) == n:
+            break
+    if len(roots) < n:
+        raise RuntimeError(f"found {len(roots)} of {n} roots below {hi:.3f}")
+    return np.array(roots)
+
+
+def _basis(lam: float, xi: np.ndarray, derivative: int) -> np.ndarray:
+    """Basis functions' derivative of order d w.r.t. xi, divided by lam^d: (4, len(xi))."""
+    c, s = np.cos(lam * xi), np.sin(lam * xi)
+    e1, e2 = np.exp(-lam * xi), np.exp(-lam * (1 - xi))
+    trig = [(c, s), (-s, c), (-c, -s), (s, -c)][derivative % 4]
+    sign = -1.0 if derivative % 2 else 1.0
+    return np.array([trig[0], trig[1], sign * e1, e2])
+
+
+@dataclass(frozen=True, eq=False)
+class ModalResult:
+    """Modes of the arm. Frequencies in rad/s and Hz, beta_l dimensionless, shapes callable on
+    x in metres and mass-normalised (int rho A phi^2 dx + m_t phi(L)^2 + J_t phi'(L)^2 = 1 kg^0)
+    so phi has units kg^-1/2; phi(L) > 0."""
+
+    length: float
+    mass_per_length: float
+    bending_stiffness: float
+    tip_mass: float
+    tip_rotary_inertia: float
+    beta_l: np.ndarray
+    omega_rad_s: np.ndarray
+    coefficients: np.ndarray  # (n, 4) in the bounded basis, mass-normalised
+    paper_scale: np.ndarray  # phi_paper = phi * paper_scale (cos coefficient = 1)
+
+    @property
+    def modes(self) -> int:
+        """Number of modes n."""
+        return len(self.beta_l)
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Natural frequencies [Hz]."""
+        return self.omega_rad_s / (2 * np.pi)
+
+    @property
+    def mass_ratio(self) -> float:
+        """m_bar = m_t / (rho A L) [-]."""
+        return self.tip_mass / (self.mass_per_length * self.length)
+
+    def shapes(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """All mode shapes (or their x-derivatives) at x [m]: (n, len(x)), units kg^-1/2 m^-d."""
+        xi = np.atleast_1d(np.asarray(x, dtype=float)) / self.length
+        out = np.empty((self.modes, xi.size))
+        for k, lam in enumerate(self.beta_l):
+            out[k] = self.coefficients[k] @ _basis(lam, xi, derivative)
+            out[k] *= (lam / self.length) ** derivative
+        return out
+
+    def mode_shape(self, k: int, x: np.ndarray, derivative: int = 0,
+                   normalization: str = "mass") -> np.ndarray:
+        """Mode k (1-based) at x [m]; normalization "mass" or "paper" (Eq. 26 form)."""
+        phi = self.shapes(x, derivative)[k - 1]
+        return phi * self.paper_scale[k - 1] if normalization == "paper" else phi
+
+    def paper_mu(self, k: int) -> float:
+        """The paper's mu of Eq. (26): phi = (cos - cosh) + mu (sin - sinh)."""
+        a, b = self.coefficients[k - 1][:2]
+        return float(b / a)
+
+    def nodes_m(self, k: int) -> np.ndarray:
+        """Interior zeros of mode k (1-based) on (0, L) [m], ascending."""
+        x = np.linspace(0.0, self.length, 400 * k + 400)[1:]
+        f = self.mode_shape(k, x)
+        out = []
+        for i in np.nonzero(f[:-1] * f[1:] < 0)[0]:
+            out.append(brentq(lambda s: float(self.mode_shape(k, np.array([s]))[0]),
+                              x[i], x[i + 1], xtol=1e-13))
+        return np.array(out)
+
+    def boundary_residuals(self) -> np.ndarray:
+        """Relative residuals of the four boundary conditions per mode: (n, 4)."""
+        L, ei = self.length, self.bending_stiffness
+        x0, x1 = np.array([0.0]), np.array([L])
+        res = np.empty((self.modes, 4))
+        for k in range(self.modes):
+            lam = self.beta_l[k]
+            w2 = self.omega_rad_s[k] ** 2
+            d = [self.shapes(x0, j)[k, 0] for j in range(2)]
+            t = [self.shapes(x1, j)[k, 0] for j in range(4)]
+            scale = [abs(t[0]) * (lam / L) ** j + 1e-300 for j in range(4)]
+            res[k] = [d[0] / scale[0], d[1] / scale[1],
+                      (ei * t[2] - self.tip_rotary_inertia * w2 * t[1]) / (ei * scale[2]),
+                      (ei * t[3] + self.tip_mass * w2 * t[0]) / (ei * scale[3])]
+        return np.abs(res)
+
+    def mass_matrix(self, points_per_mode: int = 64) -> np.ndarray:
+        """Modal mass matrix with tip mass and rotary inertia (identity for exact modes)."""
+        from fcrm.quadrature import composite_gauss
+
+        x, w = composite_gauss(self.length, panels=max(8, 2 * self.modes), order=16)
+        phi = self.shapes(x)
+        xl = np.array([self.length])
+        t0, t1 = self.shapes(xl)[:, 0], self.shapes(xl, 1)[:, 0]
+        return (self.mass_per_length * (phi * w) @ phi.T + self.tip_mass * np.outer(t0, t0)
+                + self.tip_rotary_inertia * np.outer(t1, t1))
+
+
+def modal_analysis(config: Config, modes: int | None = None) -> ModalResult:
+    """Natural frequencies and mass-normalised mode shapes of the configured arm."""
+    from fcrm.quadrature import composite_gauss
+
+    n = config.model.modes if modes is None else int(modes)
+    if n < 1:
+        raise ValueError("modes must be >= 1")
+    beam = config.beam
+    L, rho_a, ei = beam.length, beam.mass_per_length, beam.bending_stiffness
+    m_bar, j_bar = config.mass_ratio, config.inertia_ratio
+    lams = beta_l_roots(n, m_bar, j_bar)
+    omegas = lams**2 * np.sqrt(ei / (rho_a * L**4))
+    xi, wq = composite_gauss(1.0, panels=max(8, 2 * n), order=16)
+    coeffs = np.empty((n, 4))
+    scale = np.empty(n)
+    for k, lam in enumerate(lams):
+        _, _, vt = np.linalg.svd(boundary_matrix(lam, m_bar, j_bar))
+        c = vt[-1]
+        phi = c @ _basis(lam, xi, 0)
+        tip = c @ _basis(lam, np.array([1.0]), 0)
+        slope = c @ _basis(lam, np.array([1.0]), 1) * lam / L
+        modal_mass = (rho_a * L * np.dot(wq, phi**2) + config.payload.mass * tip[0] ** 2
+                      + config.payload.rotary_inertia * slope[0] ** 2)
+        c = c / np.sqrt(modal_mass)
+        if c @ _basis(lam, np.array([1.0]), 0) < 0:
+            c = -c
+        coeffs[k] = c
+        scale[k] = 1.0 / c[0]  # cos coefficient of the paper's form is 1
+    return ModalResult(L, rho_a, ei, config.payload.mass, config.payload.rotary_inertia,
+                       lams, omegas, coeffs, scale)

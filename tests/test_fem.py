@@ -183,7 +183,7 @@ def test_parametric_matrix_against_analytic_modes():
 def test_shape_interpolant_matches_analytic_modes():
     modes = fem_modes(CFG, 40, 4)
     x = np.linspace(0, L, 137)
-    for k, beta in enumerate(_exact_bare(4)):
+    for k, beta in enumerate(_exact_bare(4), start=1):
         w, dw = _analytic_mode(beta)
         ref = np.array([w(xx) for xx in x])
         assert np.allclose(modes.shape(x, k), ref, atol=2e-5 * np.abs(ref).max())
@@ -199,17 +199,17 @@ def test_shape_interpolant_matches_analytic_modes():
 def test_nodes_of_modes():
     modes = fem_modes(CFG, 40, 5)
     # literature node positions x/L of a cantilever (Blevins Table 8-1)
-    published = {1: [0.783], 2: [0.504, 0.868], 4: [0.279, 0.500, 0.723, 0.926]}
+    published = {2: [0.783], 3: [0.504, 0.868], 5: [0.279, 0.500, 0.723, 0.926]}
     for k, ref in published.items():
         assert np.allclose(modes.nodes_m(k) / L, ref, atol=1.5e-3)
-    for k in range(5):
+    for k in range(1, 6):
         zeros = modes.nodes_m(k)
-        assert len(zeros) == k
+        assert len(zeros) == k - 1
         assert np.allclose(modes.shape(zeros, k), 0, atol=1e-10)
     # against the analytic mode 3 zeros
     w3, _ = _analytic_mode(_exact_bare(3)[2])
     exact = [brentq(w3, a, b, xtol=1e-15) for a, b in ((0.4 * L, 0.6 * L), (0.8 * L, 0.95 * L))]
-    assert np.allclose(modes.nodes_m(2), exact, atol=1e-6 * L)
+    assert np.allclose(modes.nodes_m(3), exact, atol=1e-6 * L)
 
 
 @pytest.mark.parametrize("call", [
@@ -220,8 +220,27 @@ def test_nodes_of_modes():
     lambda: geometric_stiffness(CFG, 10, 3.0),
     lambda: geometric_stiffness(CFG, 10, lambda x: np.full_like(x, np.nan)),
     lambda: fem_modes(CFG, 10, 3).shape([0.1, 2 * L]),
-    lambda: fem_modes(CFG, 10, 3).nodes_m(3),
+    lambda: fem_modes(CFG, 10, 3).nodes_m(0),
+    lambda: fem_modes(CFG, 10, 3).nodes_m(4),
 ])
 def test_bad_input_raises(call):
     with pytest.raises(FcrmInputError):
         call()
+
+
+def test_agrees_with_analytic_modal_analysis_and_rom():
+    # second method: fcrm.modal's exact frequency equation and fcrm.rom's quadrature of G
+    from fcrm.modal import modal_analysis
+    from fcrm.rom import build_rom
+
+    cfg = CFG.with_overrides({"payload.mass": 0.05, "payload.rotary_inertia": 2e-5})
+    fem = fem_modes(cfg, 40, 5)
+    exact = modal_analysis(cfg, 5)
+    assert np.all(np.abs(fem.omega_rad_s / exact.omega_rad_s - 1) < 1e-5)
+    for k in range(1, 6):
+        assert np.allclose(fem.nodes_m(k), exact.nodes_m(k), atol=1e-6 * L)
+    rom = build_rom(cfg, modes=4)
+    phi = fem.vectors[:, :4]
+    g_fem = phi.T @ assemble(cfg, 40).Kg @ phi
+    assert np.allclose(g_fem, rom.parametric, rtol=0, atol=1e-5 * np.abs(rom.parametric).max())
+    assert np.allclose(fem.w[-1, :4], rom.tip_shape, rtol=1e-5, atol=1e-5)

@@ -210,7 +210,8 @@ class FemModes:
 
     def shape(self, x: Any, mode: int | None = None, derivative: int = 0) -> np.ndarray:
         """Hermite interpolant of the mode shapes (or their 1st/2nd x-derivative) at x [m] in
-        [0, L]. Returns x.shape + (modes,), or x.shape for a single 0-based `mode`."""
+        [0, L]. Returns x.shape + (modes,), or x.shape for a single 1-based `mode` (as in
+        fcrm.modal)."""
         xa = np.asarray(x, dtype=float)
         tol = 1e-12 * self.length
         if not np.all(np.isfinite(xa)) or np.any(xa < -tol) or np.any(xa > self.length + tol):
@@ -228,8 +229,9 @@ class FemModes:
         return out[..., 0] if mode is not None else out
 
     def nodes_m(self, k: int) -> np.ndarray:
-        """Interior zeros (0 < x < L) of 0-based mode k [m]; mode k of a cantilever has k."""
-        k = self._mode_index(k)
+        """Interior zeros (0 < x < L) of mode k (1-based, as fcrm.modal) [m], ascending; mode k
+        of a cantilever has k - 1."""
+        k = self._mode_index(k) + 1
         n = len(self.x) - 1
         h = self.length / n
         sub = 16  # sub-samples per element: resolves zeros closer together than h/16
@@ -242,15 +244,16 @@ class FemModes:
         return np.array([z for z in zeros if h * 1e-9 < z < self.length * (1 - 1e-12)])
 
     def _mode_index(self, k: Any) -> int:
-        if isinstance(k, bool) or not isinstance(k, int | np.integer) or not 0 <= k < self.modes:
-            raise FcrmInputError(f"mode: must be an integer in [0, {self.modes - 1}] (got {k!r})")
-        return int(k)
+        """1-based mode number -> column index."""
+        if isinstance(k, bool) or not isinstance(k, int | np.integer) or not 1 <= k <= self.modes:
+            raise FcrmInputError(f"mode: must be an integer in [1, {self.modes}] (got {k!r})")
+        return int(k) - 1
 
     def to_xarray(self) -> Any:
         """Nodal mode shapes as an xarray.Dataset over (x [m], mode)."""
         import xarray as xr
 
-        coords = {"x": self.x, "mode": np.arange(self.modes)}
+        coords = {"x": self.x, "mode": np.arange(1, self.modes + 1)}
         return xr.Dataset(
             {"w": (("x", "mode"), self.w), "slope": (("x", "mode"), self.slope),
              "frequency_hz": (("mode",), self.frequencies_hz)}, coords=coords)

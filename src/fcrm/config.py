@@ -12,7 +12,6 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from fcrm.errors import FcrmInputError
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -21,6 +20,8 @@ from pydantic import (
     ValidationError,
     model_validator,
 )
+
+from fcrm.errors import FcrmInputError
 
 
 class ConfigError(FcrmInputError):

@@ -6,20 +6,21 @@ import sys
 
 import click
 
+# each module registers its commands on `app`
+from fcrm.cli import (
+    continuation_cmds,  # noqa: F401,E402
+    envelope_cmds,  # noqa: F401,E402
+    explore_cmds,  # noqa: F401,E402
+    floquet_cmds,  # noqa: F401,E402
+    modal_cmds,  # noqa: F401,E402
+    perturbation_cmds,  # noqa: F401,E402
+    report_cmds,  # noqa: F401,E402
+    rom_cmds,  # noqa: F401,E402
+    simulate_cmds,  # noqa: F401,E402
+    sweep_cmds,  # noqa: F401,E402
+)
 from fcrm.cli.app import app
 from fcrm.errors import FcrmInputError
-
-# each module registers its commands on `app`
-from fcrm.cli import modal_cmds  # noqa: F401,E402
-from fcrm.cli import rom_cmds  # noqa: F401,E402
-from fcrm.cli import perturbation_cmds  # noqa: F401,E402
-from fcrm.cli import simulate_cmds  # noqa: F401,E402
-from fcrm.cli import floquet_cmds  # noqa: F401,E402
-from fcrm.cli import continuation_cmds  # noqa: F401,E402
-from fcrm.cli import sweep_cmds  # noqa: F401,E402
-from fcrm.cli import envelope_cmds  # noqa: F401,E402
-from fcrm.cli import report_cmds  # noqa: F401,E402
-from fcrm.cli import explore_cmds  # noqa: F401,E402
 
 
 def main(argv: list[str] | None = None) -> None:

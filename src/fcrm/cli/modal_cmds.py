@@ -1,3 +1,118 @@
-"""CLI commands (modal)."""
+"""`fcrm modes` and `fcrm identify`."""
 
-from fcrm.cli.app import app  # noqa: F401
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from fcrm.cli.app import app
+from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
+
+
+def modes_table_rows(cfg, method: str, n: int) -> list[dict]:
+    """One dict per mode: index, beta_l, frequency_hz, omega_rad_s, nodes_m."""
+    if method == "fem":
+        from fcrm.fem import fem_modes
+
+        res = fem_modes(cfg, modes=n)
+        return [{"index": k + 1, "beta_l": float(res.beta_l[k]),
+                 "frequency_hz": float(res.frequencies_hz[k]),
+                 "omega_rad_s": float(res.omega_rad_s[k]),
+                 "nodes_m": [float(v) for v in res.nodes_m(k + 1)]} for k in range(n)]
+    from fcrm.modal import modal_analysis
+
+    res = modal_analysis(cfg, n)
+    return [{"index": k + 1, "beta_l": float(res.beta_l[k]),
+             "frequency_hz": float(res.frequencies_hz[k]),
+             "omega_rad_s": float(res.omega_rad_s[k]),
+             "nodes_m": [float(v) for v in res.nodes_m(k + 1)]} for k in range(n)]
+
+
+@app.command("modes")
+def modes_cmd(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    method: Annotated[str, typer.Option(help="analytic | fem")] = "analytic",
+    json_: JsonOpt = False,
+    plot: PlotOpt = None,
+    payloads: Annotated[list[float] | None, typer.Option(
+        "--payloads", help="Payload masses [kg] to overlay in --plot (e.g. 0 0.05 0.1).")] = None,
+    extra: Annotated[list[str] | None, typer.Argument(hidden=True)] = None,
+) -> None:
+    """Natural frequencies, beta L and node positions of the first model.modes modes."""
+    cfg = get_config(config, set_)
+    require(method in ("analytic", "fem"), f"--method: must be analytic or fem (got {method!r})")
+    masses = list(payloads or []) + [float(v) for v in (extra or [])]
+    for m in masses:
+        require(m >= 0 and m == m, f"--payloads: masses must be >= 0 kg (got {m})")
+    n = cfg.model.modes
+    rows = modes_table_rows(cfg, method, n)
+    if plot is not None:
+        from fcrm.modal import modal_analysis
+        from fcrm.plots.modes import plot_mode_shapes
+        from fcrm.plots.style import save_figure
+
+        ms = masses or [cfg.payload.mass]
+        cfgs = [cfg.with_overrides({"payload.mass": m}) for m in ms]
+        fem = None
+        if method == "fem":
+            from fcrm.fem import fem_modes
+
+            fem = [fem_modes(c, modes=min(n, 3)) for c in cfgs]
+        fig = plot_mode_shapes([modal_analysis(c, max(3, n)) for c in cfgs],
+                               [f"m_t = {m:g} kg" for m in ms], modes=min(3, n), fem=fem)
+        save_figure(fig, plot)
+    if json_:
+        emit_json({"method": method, "payload_kg": cfg.payload.mass, "modes": rows})
+        return
+    table = Table(title=f"{method} modes, m_t = {cfg.payload.mass:g} kg")
+    for col in ("mode", "beta L", "frequency [Hz]", "nodes [mm]"):
+        table.add_column(col, justify="right")
+    for r in rows:
+        table.add_row(str(r["index"]), f"{r['beta_l']:.5f}", f"{r['frequency_hz']:.4f}",
+                      ", ".join(f"{1e3 * v:.1f}" for v in r["nodes_m"]) or "-")
+    Console().print(table)
+    if plot is not None:
+        Console(stderr=True).print(f"wrote {plot}")
+
+
+@app.command("identify")
+def identify_cmd(
+    frequencies: Annotated[list[float], typer.Option(
+        "--frequencies", help="Measured natural frequencies [Hz], modes 1, 2, ...")],
+    extra: Annotated[list[float] | None, typer.Argument(
+        help="More frequencies [Hz] (so --frequencies 3.479 33.199 103.314 works)")] = None,
+    rotary_inertia: Annotated[bool, typer.Option(
+        "--rotary-inertia", help="Also fit the payload rotary inertia.")] = False,
+    stiffness: Annotated[bool, typer.Option("--stiffness", help="Also fit EI.")] = False,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Fit the payload mass (and optionally J_t or EI) to measured frequencies."""
+    from fcrm.identify import identify_payload
+
+    cfg = get_config(config, set_)
+    freqs = list(frequencies) + list(extra or [])
+    res = identify_payload(cfg, freqs, rotary_inertia=rotary_inertia, stiffness=stiffness)
+    if json_:
+        emit_json(res.to_json_dict())
+        return
+    con = Console()
+    con.print(f"payload mass      {res.mass:.6g} kg")
+    if rotary_inertia:
+        con.print(f"rotary inertia    {res.rotary_inertia:.6g} kg m^2")
+    if stiffness:
+        con.print(f"EI                {res.bending_stiffness:.6g} N m^2")
+    table = Table()
+    for col in ("mode", "measured [Hz]", "model [Hz]", "residual [%]"):
+        table.add_column(col, justify="right")
+    for k, (fm, fo, r) in enumerate(zip(res.measured_hz, res.model_hz, res.residuals,
+                                        strict=True)):
+        table.add_row(str(k + 1), f"{fm:.4f}", f"{fo:.4f}", f"{100 * r:+.3f}")
+    con.print(table)
+
+

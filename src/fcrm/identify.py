@@ -1,0 +1,82 @@
+"""Payload identification from measured natural frequencies (tap test model update)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+from fcrm.modal import modal_analysis
+
+
+@dataclass(frozen=True)
+class Identification:
+    """Fitted payload mass [kg], rotary inertia [kg m^2], EI [N m^2]; per-mode residuals."""
+
+    mass: float
+    rotary_inertia: float
+    bending_stiffness: float
+    measured_hz: tuple[float, ...]
+    model_hz: tuple[float, ...]
+    residuals: tuple[float, ...]  # relative (model - measured) / measured
+    fitted: tuple[str, ...]
+
+    def to_json_dict(self) -> dict:
+        return {"payload": {"mass": self.mass, "rotary_inertia": self.rotary_inertia},
+                "bending_stiffness_n_m2": self.bending_stiffness,
+                "fitted": list(self.fitted), "measured_hz": list(self.measured_hz),
+                "model_hz": list(self.model_hz), "residuals": list(self.residuals),
+                "rms_relative_residual": float(np.sqrt(np.mean(np.square(self.residuals))))}
+
+
+def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia: bool = False,
+                     stiffness: bool = False) -> Identification:
+    """Least-squares fit of the payload mass (and optionally J_t and/or EI) to the first
+    len(frequencies_hz) natural frequencies [Hz], relative residuals."""
+    f = np.asarray(frequencies_hz, dtype=float)
+    if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
+        raise FcrmInputError("--frequencies: need positive finite values [Hz]")
+    if np.any(np.diff(f) <= 0):
+        raise FcrmInputError("--frequencies: must be strictly increasing (modes 1, 2, ...)")
+    names = ["mass"] + (["rotary_inertia"] if rotary_inertia else []) \
+        + (["bending_stiffness"] if stiffness else [])
+    if len(names) > f.size:
+        raise FcrmInputError(f"--frequencies: {len(names)} unknowns need at least "
+                             f"{len(names)} frequencies")
+    b = config.beam
+    ml, ei0 = b.mass_per_length * b.length, b.bending_stiffness
+    scales = {"mass": ml, "rotary_inertia": ml * b.length**2, "bending_stiffness": ei0}
+
+    def model(p: np.ndarray) -> np.ndarray:
+        vals = dict(zip(names, p * np.array([scales[n] for n in names]), strict=True))
+        over = {"payload.mass": vals["mass"],
+                "payload.rotary_inertia": vals.get("rotary_inertia",
+                                                   config.payload.rotary_inertia)}
+        cfg = config.with_overrides(over)
+        res = modal_analysis(cfg, f.size)
+        ratio = vals.get("bending_stiffness", ei0) / ei0
+        return res.frequencies_hz * np.sqrt(ratio)
+
+    def resid(p: np.ndarray) -> np.ndarray:
+        return model(p) / f - 1.0
+
+    x0 = np.array([config.payload.mass / ml + 0.1] + [0.01] * rotary_inertia + [1.0] * stiffness)
+    lo = np.zeros(len(names))
+    if stiffness:
+        lo[names.index("bending_stiffness")] = 1e-3
+    best = None
+    for start in (x0, x0 * 5 + 0.5):
+        sol = least_squares(resid, start, bounds=(lo, np.inf), xtol=1e-12, ftol=1e-12)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    vals = dict(zip(names, best.x * np.array([scales[n] for n in names]), strict=True))
+    fm = model(best.x)
+    return Identification(
+        mass=float(vals["mass"]),
+        rotary_inertia=float(vals.get("rotary_inertia", config.payload.rotary_inertia)),
+        bending_stiffness=float(vals.get("bending_stiffness", ei0)),
+        measured_hz=tuple(f.tolist()), model_hz=tuple(fm.tolist()),
+        residuals=tuple((fm / f - 1).tolist()), fitted=tuple(names))

@@ -1,0 +1,5 @@
+"""Figures in one consistent style (matplotlib, Agg backend)."""
+
+from fcrm.plots.style import new_figure, save_figure
+
+__all__ = ["new_figure", "save_figure"]

@@ -153,7 +153,7 @@ class Model(_Frozen):
     modes: Annotated[int, BeforeValidator(_integer), Field(ge=1, le=40)] = 3
     formulation: Literal["consistent", "ju2017"] = "consistent"
     epsilon: Annotated[float, BeforeValidator(_number), Field(gt=0, le=1)] = 1.0
-    kinematics: Literal["cubic"] = "cubic"
+    kinematics: Literal["cubic", "exact"] = "cubic"
 
 
 class Harmonic(_Frozen):

@@ -1,0 +1,189 @@
+"""Resumable parameter sweeps: a TOML spec, a grid of config points, a zarr store.
+
+    from fcrm.sweep import load_spec, run_sweep
+    res = run_sweep(load_spec("spec.toml"), "results.zarr", executor="processes")
+    ds = res.open()          # xarray Dataset labelled by config keys, with units
+
+Chunks are evaluated by an executor (serial, local processes, Dask) and written into their
+region of the pre-created store as they arrive; rerunning into the same store computes only
+the chunks not marked done.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fcrm.errors import FcrmInputError
+from fcrm.sweep.executors import DaskExecutor, ProcessExecutor, SerialExecutor, make_executor
+from fcrm.sweep.quantities import (
+    FAILED,
+    INVALID,
+    OK,
+    UNBOUNDED,
+    ChunkResult,
+    ChunkTask,
+    Unbounded,
+    compute_chunk,
+    get_quantity,
+    quantity_names,
+    register_quantity,
+)
+from fcrm.sweep.spec import Axis, SweepSpec, load_spec, parse_spec
+
+__all__ = ["Axis", "SweepSpec", "SweepResult", "load_spec", "parse_spec", "run_sweep",
+           "register_quantity", "quantity_names", "open_results", "Unbounded",
+           "SerialExecutor", "ProcessExecutor", "DaskExecutor", "ChunkResult",
+           "OK", "UNBOUNDED", "INVALID", "FAILED"]
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Summary of one run_sweep call; `open()` gives the stored Dataset."""
+
+    path: Path
+    quantity: str
+    n_points: int
+    n_chunks: int
+    chunks_computed: int
+    chunks_skipped: int
+    points_computed: int
+    n_errors: int  # points with a non-zero status among those computed in this call
+    elapsed_s: float
+    executor: str
+
+    @property
+    def points_per_second(self) -> float:
+        """Throughput of this call [points/s] (computed points over wall time)."""
+        return self.points_computed / self.elapsed_s if self.elapsed_s > 0 else float("nan")
+
+    def open(self):
+        """The store as an xarray Dataset."""
+        return open_results(self.path)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"path": str(self.path), "quantity": self.quantity, "n_points": self.n_points,
+                "n_chunks": self.n_chunks, "chunks_computed": self.chunks_computed,
+                "chunks_skipped": self.chunks_skipped, "points_computed": self.points_computed,
+                "n_errors": self.n_errors, "elapsed_s": self.elapsed_s,
+                "points_per_second": self.points_per_second, "executor": self.executor}
+
+
+def open_results(out: str | Path):
+    """Open a sweep store as an xarray Dataset (lazy)."""
+    from fcrm.sweep.store import open_results as _open
+
+    return _open(out)
+
+
+def _tasks(spec: SweepSpec, indices: list[tuple[int, ...]], func: Callable,
+           extra_shape: tuple[int, ...]) -> list[ChunkTask]:
+    keys = tuple(a.key for a in spec.axes)
+    out = []
+    for idx in indices:
+        sl = spec.chunk_slices(idx)
+        out.append(ChunkTask(
+            index=idx, start=tuple(s.start for s in sl),
+            values=tuple(a.values[s] for a, s in zip(spec.axes, sl, strict=True)),
+            keys=keys, base=spec.base, func=func, params=dict(spec.params),
+            extra_shape=extra_shape))
+    return out
+
+
+def run_sweep(spec: SweepSpec | str | Path, out: str | Path,
+              executor: str | Any = "processes", resume: bool = False,
+              progress: bool = True,
+              on_chunk: Callable[[ChunkResult, int, int], None] | None = None) -> SweepResult:
+    """Evaluate the spec's quantity on its grid into the zarr store `out`.
+
+    executor: 'serial', 'processes' (all cores), 'dask' (LocalCluster on all cores) or an
+    executor instance (e.g. DaskExecutor(address="tcp://HOST:PORT")).
+    resume: require `out` to exist already. Without it a missing store is created; an existing
+    store of the same spec is continued either way (only chunks not marked done run), one of
+    another spec raises FcrmInputError before anything is written.
+    progress: rich progress bar on stderr (points, rate, ETA).
+    on_chunk(result, chunks_done, chunks_total): called after each chunk is stored.
+    """
+    from fcrm.sweep.store import StoreWriter, check_store, create_store, read_done
+
+    if not isinstance(spec, SweepSpec):
+        spec = load_spec(spec)
+    out = Path(out)
+    quantity = get_quantity(spec.quantity)
+    exists = check_store(out, spec)
+    if resume and not exists:
+        raise FcrmInputError(f"--resume: no sweep store at {out}")
+    ex = make_executor(executor)
+    if not exists:
+        create_store(out, spec, quantity)
+    done = read_done(out)
+    todo = [i for i in spec.chunk_indices() if not done[i]]
+    extra_shape = tuple(len(c) for c in quantity.coords(spec.base, spec.params).values())
+    tasks = _tasks(spec, todo, quantity.func, extra_shape)
+    writer = StoreWriter(out, spec)
+    n_done = spec.n_chunks - len(todo)
+    pts_before = sum(int(np.prod([s.stop - s.start for s in spec.chunk_slices(i)]))
+                     for i in spec.chunk_indices() if done[i])
+    t0 = time.perf_counter()
+    computed = points = errors = 0
+    bar = _Bar(spec.n_points, pts_before, spec.quantity) if progress and tasks else None
+    try:
+        with ex:
+            for res in ex.imap_unordered(compute_chunk, tasks):
+                writer.write(res)
+                computed += 1
+                n = int(res.status.size)
+                points += n
+                errors += int(np.count_nonzero(res.status))
+                if bar is not None:
+                    bar.advance(n)
+                if on_chunk is not None:
+                    on_chunk(res, n_done + computed, spec.n_chunks)
+    finally:
+        if bar is not None:
+            bar.stop()
+    return SweepResult(path=out, quantity=spec.quantity, n_points=spec.n_points,
+                       n_chunks=spec.n_chunks, chunks_computed=computed,
+                       chunks_skipped=n_done, points_computed=points, n_errors=errors,
+                       elapsed_s=time.perf_counter() - t0, executor=getattr(ex, "name", "?"))
+
+
+class _Bar:
+    """Rich progress bar on stderr: points done, rate [points/s], elapsed, ETA."""
+
+    def __init__(self, total: int, completed: int, label: str) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            ProgressColumn,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+        from rich.text import Text
+
+        class Rate(ProgressColumn):
+            def render(self, task):  # noqa: ANN001
+                s = task.speed
+                return Text("-- pts/s" if s is None else f"{s:.3g} pts/s")
+
+        self._p = Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                           MofNCompleteColumn(), Rate(), TimeElapsedColumn(),
+                           TextColumn("ETA"), TimeRemainingColumn(),
+                           console=Console(stderr=True), transient=False,
+                           speed_estimate_period=60.0)
+        self._p.start()
+        self._task = self._p.add_task(label, total=total, completed=completed)
+
+    def advance(self, n: int) -> None:
+        self._p.advance(self._task, n)
+
+    def stop(self) -> None:
+        self._p.stop()

@@ -1,0 +1,195 @@
+"""Where chunks run: in-process, local worker processes, or a Dask cluster.
+
+Every executor is a context manager with `imap_unordered(fn, tasks)`, which yields results
+as they complete; the caller (the client process) writes each one to the store on arrival.
+At most `window` tasks are in flight, so memory stays bounded for huge grids.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+from fcrm.errors import FcrmInputError
+
+
+class SerialExecutor:
+    """Evaluate chunks one after another in this process (debugging, tiny sweeps)."""
+
+    name = "serial"
+    n_workers = 1
+
+    def __enter__(self) -> SerialExecutor:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def imap_unordered(self, fn: Callable, tasks: Iterable) -> Iterator:
+        for t in tasks:
+            yield fn(t)
+
+
+class ProcessExecutor:
+    """Local worker processes (spawned, so no inherited threads or locks).
+
+    A worker that dies (killed, out of memory) breaks the pool; the pool is then rebuilt and
+    the chunks that were in flight are resubmitted, each at most `retries` times.
+    """
+
+    name = "processes"
+
+    def __init__(self, workers: int | None = None, retries: int = 2) -> None:
+        if workers is not None and workers < 1:
+            raise FcrmInputError(f"--workers: must be >= 1 (got {workers})")
+        self.n_workers = workers or os.cpu_count() or 1
+        self.retries = retries
+        self._pool: ProcessPoolExecutor | None = None
+
+    def _new_pool(self) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(self.n_workers, mp_context=mp.get_context("spawn"))
+
+    def __enter__(self) -> ProcessExecutor:
+        self._pool = self._new_pool()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def imap_unordered(self, fn: Callable, tasks: Iterable) -> Iterator:
+        assert self._pool is not None, "use as a context manager"
+        todo = iter(tasks)
+        window = 4 * self.n_workers
+        inflight: dict[Any, Any] = {}
+        attempts: dict[int, int] = {}
+        requeue: list = []
+
+        def submit_more() -> None:
+            while len(inflight) < window:
+                t = requeue.pop() if requeue else next(todo, None)
+                if t is None:
+                    return
+                inflight[self._pool.submit(fn, t)] = t
+
+        submit_more()
+        while inflight:
+            done, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
+            broken = False
+            for fut in done:
+                t = inflight.pop(fut)
+                try:
+                    res = fut.result()
+                except BrokenProcessPool:
+                    broken = True
+                    n = attempts.get(id(t), 0) + 1
+                    if n > self.retries:
+                        raise RuntimeError(f"chunk {t.index}: worker lost {n} times") from None
+                    attempts[id(t)] = n
+                    requeue.append(t)
+                    continue
+                yield res
+            if broken:
+                # every pending future of a broken pool fails too: resubmit them all
+                requeue.extend(inflight.values())
+                inflight.clear()
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                self._pool = self._new_pool()
+            submit_more()
+
+
+class DaskExecutor:
+    """A Dask cluster: join one (`address`), use a `client`, or start a LocalCluster.
+
+    Tasks are submitted with `retries`; a task whose worker dies is rescheduled by the
+    scheduler on another worker.
+    """
+
+    name = "dask"
+
+    def __init__(self, address: str | None = None, n_workers: int | None = None,
+                 client: Any = None, retries: int = 2) -> None:
+        if n_workers is not None and n_workers < 1:
+            raise FcrmInputError(f"--dask-workers: must be >= 1 (got {n_workers})")
+        if address is not None and not address.startswith(("tcp://", "tls://", "inproc://",
+                                                            "ws://", "wss://", "ucx://")):
+            raise FcrmInputError(f"--scheduler: expected an address like tcp://HOST:PORT "
+                                 f"(got {address!r})")
+        self.address, self._n, self.retries = address, n_workers, retries
+        self.client, self._own_client, self._cluster = client, client is None, None
+
+    @property
+    def n_workers(self) -> int:
+        return max(1, len(self.client.scheduler_info().get("workers", {})))
+
+    def __enter__(self) -> DaskExecutor:
+        from distributed import Client, LocalCluster
+
+        if self.client is None:
+            if self.address is not None:
+                try:
+                    self.client = Client(self.address, timeout="10s")
+                except OSError as exc:
+                    raise FcrmInputError(f"--scheduler: cannot connect to {self.address} "
+                                         f"({exc})") from None
+            else:
+                self._cluster = LocalCluster(n_workers=self._n or os.cpu_count() or 1,
+                                             processes=True, threads_per_worker=1,
+                                             dashboard_address=None)
+                self.client = Client(self._cluster)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._own_client and self.client is not None:
+            self.client.close()
+            self.client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+    def imap_unordered(self, fn: Callable, tasks: Iterable) -> Iterator:
+        from distributed import as_completed
+
+        todo = iter(tasks)
+        window = 4 * self.n_workers + 4
+        first = [self.client.submit(fn, t, retries=self.retries, pure=False)
+                 for t in _take(todo, window)]
+        if not first:
+            return
+        ac = as_completed(first)
+        for fut in ac:
+            res = fut.result()
+            fut.release()
+            nxt = next(todo, None)
+            if nxt is not None:
+                ac.add(self.client.submit(fn, nxt, retries=self.retries, pure=False))
+            yield res
+
+
+def _take(it: Iterator, n: int) -> list:
+    out = []
+    for _ in range(n):
+        x = next(it, None)
+        if x is None:
+            break
+        out.append(x)
+    return out
+
+
+def make_executor(kind: str | Any = "processes", **kw: Any) -> Any:
+    """An executor from its name ('serial', 'processes', 'dask') or return an instance as is."""
+    if not isinstance(kind, str):
+        return kind
+    if kind == "serial":
+        return SerialExecutor()
+    if kind == "processes":
+        return ProcessExecutor(kw.get("workers"))
+    if kind == "dask":
+        return DaskExecutor(address=kw.get("address"), n_workers=kw.get("workers"))
+    raise FcrmInputError(f"--executor: unknown executor {kind!r} "
+                         "(choose from serial, processes, dask)")

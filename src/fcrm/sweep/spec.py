@@ -1,0 +1,312 @@
+"""Sweep specification: TOML in, a frozen, validated, hashable description of the grid.
+
+A spec is a base arm config (a config file and/or dotted overrides, or the paper defaults), an
+ordered list of axes over config keys and the quantity to evaluate at each grid point:
+
+    config = "arm.toml"          # optional, relative to the spec file
+    chunk_points = 16            # optional, points per stored chunk
+    [base]
+    "damping.ratio" = 0.01
+    [axes]
+    "payload.mass" = [0.0, 0.05, 0.1]
+    "excitation.axial_frequency" = { start = 2.0, stop = 12.0, num = 50 }   # log = true
+    [quantity]
+    name = "max_multiplier"
+    mode = 1
+
+Every axis value is applied with `Config.with_overrides`, so a bad key or value is rejected by
+the same validation as `--set`, before any store is touched.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fcrm.config import Config, ConfigError, load_config
+from fcrm.errors import FcrmInputError
+
+FORMAT = "fcrm-sweep/1"
+
+# SI unit of every numeric config key (stored on the axis coordinates)
+UNITS: dict[str, str] = {
+    "beam.length": "m",
+    "beam.density": "kg/m^3",
+    "beam.youngs_modulus": "Pa",
+    "beam.area": "m^2",
+    "beam.second_moment": "m^4",
+    "beam.width": "m",
+    "beam.thickness": "m",
+    "payload.mass": "kg",
+    "payload.rotary_inertia": "kg m^2",
+    "damping.ratio": "-",
+    "damping.dimensionless": "-",
+    "excitation.axial_amplitude": "m/s^2",
+    "excitation.axial_frequency": "Hz",
+    "excitation.lateral_amplitude": "m/s^2",
+    "excitation.lateral_frequency": "Hz",
+    "model.modes": "-",
+    "model.epsilon": "-",
+    "drive.screw_lead": "m",
+    "drive.pole_pairs": "-",
+}
+
+_TOP_KEYS = {"config", "chunk_points", "base", "axes", "quantity"}
+_RANGE_KEYS = {"start", "stop", "num", "log"}
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One grid dimension: a config key and its values (SI units of that key)."""
+
+    key: str
+    values: tuple[float | int, ...]
+
+    @property
+    def units(self) -> str:
+        """SI unit of the key ('-' for dimensionless)."""
+        return UNITS.get(self.key, "-")
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep: base config, axes (in order), quantity and its parameters."""
+
+    base: Config
+    axes: tuple[Axis, ...]
+    quantity: str
+    params: dict[str, Any] = field(default_factory=dict)
+    chunk_points: int = 1
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Number of values per axis."""
+        return tuple(len(a) for a in self.axes)
+
+    @property
+    def n_points(self) -> int:
+        """Total number of grid points."""
+        return math.prod(self.shape)
+
+    @property
+    def chunk_shape(self) -> tuple[int, ...]:
+        """Points per chunk along each axis: trailing axes are filled first."""
+        return chunk_shape(self.shape, self.chunk_points)
+
+    @property
+    def chunk_grid(self) -> tuple[int, ...]:
+        """Number of chunks along each axis."""
+        return tuple(-(-n // c) for n, c in zip(self.shape, self.chunk_shape, strict=True))
+
+    @property
+    def n_chunks(self) -> int:
+        return math.prod(self.chunk_grid)
+
+    def chunk_slices(self, index: tuple[int, ...]) -> tuple[slice, ...]:
+        """Grid region of the chunk at chunk-grid position `index`."""
+        return tuple(
+            slice(i * c, min((i + 1) * c, n))
+            for i, c, n in zip(index, self.chunk_shape, self.shape, strict=True)
+        )
+
+    def chunk_indices(self) -> list[tuple[int, ...]]:
+        """All chunk-grid positions in C order."""
+        return list(itertools.product(*(range(g) for g in self.chunk_grid)))
+
+    def canonical(self) -> dict[str, Any]:
+        """JSON-able canonical form: resolved base config, axes, quantity, chunking."""
+        return {
+            "format": FORMAT,
+            "base": self.base.model_dump(mode="json"),
+            "axes": [[a.key, list(a.values)] for a in self.axes],
+            "quantity": {"name": self.quantity, **dict(sorted(self.params.items()))},
+            "chunk_points": self.chunk_points,
+        }
+
+    def canonical_json(self) -> str:
+        """Canonical JSON text (sorted keys, shortest round-trip floats)."""
+        return json.dumps(self.canonical(), sort_keys=True, separators=(",", ":"))
+
+    @property
+    def sha256(self) -> str:
+        """Hash of the canonical JSON; a store only resumes a spec with the same hash."""
+        return hashlib.sha256(self.canonical_json().encode()).hexdigest()
+
+    def point_config(self, index: tuple[int, ...]) -> Config:
+        """Validated config of the grid point at `index` (raises FcrmInputError)."""
+        return self.base.with_overrides(
+            {a.key: a.values[i] for a, i in zip(self.axes, index, strict=True)}
+        )
+
+
+def chunk_shape(shape: tuple[int, ...], points: int) -> tuple[int, ...]:
+    """Chunk extents with about `points` points each, C order (last axis varies fastest)."""
+    out = [1] * len(shape)
+    budget = max(1, points)
+    for i in reversed(range(len(shape))):
+        out[i] = max(1, min(shape[i], budget))
+        budget = max(1, budget // out[i])
+    return tuple(out)
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _axis_values(key: str, raw: Any) -> tuple[float | int, ...]:
+    where = f"axes.{key}"
+    if isinstance(raw, list):
+        if not raw:
+            raise FcrmInputError(f"{where}: must not be empty")
+        for v in raw:
+            if not _is_number(v):
+                raise FcrmInputError(f"{where}: values must be numbers (got {v!r})")
+            if not math.isfinite(v):
+                raise FcrmInputError(f"{where}: values must be finite (got {v!r})")
+        if len(set(raw)) != len(raw):
+            raise FcrmInputError(f"{where}: values must be distinct")
+        if all(isinstance(v, int) for v in raw):
+            return tuple(int(v) for v in raw)
+        return tuple(float(v) for v in raw)
+    if isinstance(raw, dict):
+        unknown = set(raw) - _RANGE_KEYS
+        if unknown:
+            raise FcrmInputError(f"{where}.{sorted(unknown)[0]}: unknown key "
+                                 "(a range takes start, stop, num, log)")
+        for k in ("start", "stop", "num"):
+            if k not in raw:
+                raise FcrmInputError(f"{where}: a range needs start, stop and num")
+        start, stop, num, log = raw["start"], raw["stop"], raw["num"], raw.get("log", False)
+        for k, v in (("start", start), ("stop", stop)):
+            if not _is_number(v) or not math.isfinite(v):
+                raise FcrmInputError(f"{where}.{k}: must be a finite number (got {v!r})")
+        if not isinstance(num, int) or isinstance(num, bool):
+            raise FcrmInputError(f"{where}.num: must be an integer (got {num!r})")
+        if num < 1:
+            raise FcrmInputError(f"{where}.num: must be >= 1 (got {num}); empty axis")
+        if not isinstance(log, bool):
+            raise FcrmInputError(f"{where}.log: must be true or false (got {log!r})")
+        if num > 1 and start == stop:
+            raise FcrmInputError(f"{where}: start and stop must differ when num > 1")
+        if log:
+            if start <= 0 or stop <= 0:
+                raise FcrmInputError(f"{where}: log range needs start > 0 and stop > 0")
+            vals = np.geomspace(float(start), float(stop), num)
+        else:
+            vals = np.linspace(float(start), float(stop), num)
+        return tuple(float(v) for v in vals)
+    raise FcrmInputError(f"{where}: must be a list of numbers or a table "
+                         f"{{start, stop, num[, log]}} (got {raw!r})")
+
+
+def parse_spec(data: dict[str, Any], base_dir: str | Path | None = None) -> SweepSpec:
+    """Validate a spec given as a dict (the parsed TOML). Raises FcrmInputError (one line)."""
+    from fcrm.sweep.quantities import get_quantity
+
+    if not isinstance(data, dict):
+        raise FcrmInputError("spec: must be a table")
+    unknown = set(data) - _TOP_KEYS
+    if unknown:
+        raise FcrmInputError(f"{sorted(unknown)[0]}: unknown key in sweep spec "
+                             f"(allowed: {', '.join(sorted(_TOP_KEYS))})")
+    base_over = data.get("base", {})
+    if not isinstance(base_over, dict):
+        raise FcrmInputError("base: must be a table of dotted config keys")
+    cfg_path = data.get("config")
+    if cfg_path is not None:
+        if not isinstance(cfg_path, str):
+            raise FcrmInputError("config: must be a path string")
+        p = Path(cfg_path)
+        if not p.is_absolute() and base_dir is not None:
+            p = Path(base_dir) / p
+        cfg_path = p
+    try:
+        base = load_config(cfg_path, _flatten(base_over))
+    except ConfigError as exc:
+        raise FcrmInputError(f"base: {exc}") from None
+
+    axes_raw = data.get("axes")
+    if not isinstance(axes_raw, dict) or not axes_raw:
+        raise FcrmInputError("axes: at least one axis is required")
+    axes = []
+    for key, raw in _flatten(axes_raw, leaf_tables=True).items():
+        values = _axis_values(key, raw)
+        for v in values:  # the same validation as --set, value by value
+            try:
+                base.with_overrides({key: v})
+            except ConfigError as exc:
+                raise FcrmInputError(f"axes: {exc}") from None
+        axes.append(Axis(key, values))
+
+    q = data.get("quantity")
+    if not isinstance(q, dict) or "name" not in q:
+        raise FcrmInputError("quantity.name: required (choose from "
+                             f"{', '.join(_names())})")
+    q = dict(q)
+    name = q.pop("name")
+    quantity = get_quantity(name)
+    params = quantity.validate_params(q, base, tuple(a.key for a in axes))
+
+    spec = SweepSpec(base=base, axes=tuple(axes), quantity=name, params=params)
+    cp = data.get("chunk_points")
+    if cp is None:
+        cp = default_chunk_points(spec.n_points, quantity.max_chunk_points)
+    elif not isinstance(cp, int) or isinstance(cp, bool) or cp < 1:
+        raise FcrmInputError(f"chunk_points: must be an integer >= 1 (got {cp!r})")
+    spec = SweepSpec(base=base, axes=tuple(axes), quantity=name, params=params,
+                     chunk_points=int(cp))
+    # the first corner must build; other combinations are checked point by point
+    try:
+        spec.point_config((0,) * len(axes))
+    except ConfigError as exc:
+        raise FcrmInputError(f"axes: {exc}") from None
+    return spec
+
+
+def default_chunk_points(n_points: int, max_points: int) -> int:
+    """About 64 chunks (for load balance), at most `max_points` points each."""
+    return max(1, min(max_points, -(-n_points // 64)))
+
+
+def _names() -> list[str]:
+    from fcrm.sweep.quantities import quantity_names
+
+    return quantity_names()
+
+
+def _flatten(d: dict[str, Any], prefix: str = "", leaf_tables: bool = False) -> dict[str, Any]:
+    """{"payload": {"mass": 1}} or {"payload.mass": 1} -> {"payload.mass": 1}.
+
+    With leaf_tables, a table holding range keys is a value, not a section.
+    """
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and not (leaf_tables and (set(v) & _RANGE_KEYS or not v)):
+            out.update(_flatten(v, key + ".", leaf_tables))
+        else:
+            out[key] = v
+    return out
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and validate a TOML sweep spec file. Raises FcrmInputError (one line)."""
+    p = Path(path)
+    if not p.is_file():
+        raise FcrmInputError(f"spec {p}: file not found")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise FcrmInputError(f"spec {p}: invalid TOML ({exc})") from None
+    return parse_spec(data, base_dir=p.parent)

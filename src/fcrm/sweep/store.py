@@ -1,0 +1,178 @@
+"""The zarr store of a sweep: created once (atomically), then filled chunk by chunk.
+
+Layout (xarray Dataset, zarr format 3):
+  <quantity>(axes..., extra...) float64, NaN where a point has no value
+  error(axes...) int8 status: 0 ok, 1 unbounded, 2 invalid input, 3 failed
+  error_message(axes...) string, empty when ok
+  done(chunk.<axis>...) bool, one element per chunk, written after the chunk's data
+Every data array is chunked exactly like the sweep, so a chunk's region write touches only its
+own zarr chunks, each written atomically (temporary file + rename). A SIGKILL therefore loses
+at most the chunks in flight: a chunk without its done marker is recomputed on resume.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import shutil
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fcrm.errors import FcrmInputError
+from fcrm.sweep.quantities import MESSAGE_CHARS, STATUS_MEANINGS, ChunkResult, Quantity
+from fcrm.sweep.spec import FORMAT, SweepSpec
+
+_ZARR_KW = {"consolidated": False}
+
+
+def _xr():
+    import xarray as xr
+
+    return xr
+
+
+def chunk_dims(spec: SweepSpec) -> tuple[str, ...]:
+    return tuple(f"chunk.{a.key}" for a in spec.axes)
+
+
+def _template(spec: SweepSpec, quantity: Quantity, started: str):
+    import dask.array as da
+
+    import fcrm
+
+    xr = _xr()
+    extra = quantity.coords(spec.base, spec.params)
+    dims = tuple(a.key for a in spec.axes)
+    shape, cs = spec.shape, spec.chunk_shape
+    eshape = tuple(len(c) for c in extra.values())
+    coords: dict[str, Any] = {}
+    for a in spec.axes:
+        coords[a.key] = xr.Variable(a.key, np.asarray(a.values),
+                                    attrs={"units": a.units, "long_name": a.key})
+    for d, c in extra.items():
+        coords[d] = xr.Variable(d, c, attrs={"units": "-"})
+    value = da.full(shape + eshape, np.nan, chunks=cs + eshape, dtype=np.float64)
+    status = da.zeros(shape, chunks=cs, dtype=np.int8)
+    done = da.zeros(spec.chunk_grid, chunks=1, dtype=bool)
+    messages = np.full(shape, "", dtype=np.dtypes.StringDType())
+    ds = xr.Dataset(
+        {
+            spec.quantity: (dims + tuple(extra), value,
+                            {"units": quantity.units, "long_name": quantity.description,
+                             "quantity_params": json.dumps(spec.params, sort_keys=True)}),
+            "error": (dims, status, {"flag_values": [0, 1, 2, 3],
+                                     "flag_meanings": STATUS_MEANINGS}),
+            "error_message": (dims, messages, {"max_chars": MESSAGE_CHARS}),
+            "done": (chunk_dims(spec), done,
+                     {"chunk_shape": list(cs),
+                      "description": "chunk finished and stored (written after its data)"}),
+        },
+        coords=coords,
+        attrs={
+            "format": FORMAT,
+            "quantity": spec.quantity,
+            "spec": spec.canonical_json(),
+            "spec_sha256": spec.sha256,
+            "fcrm_version": fcrm.__version__,
+            "start_time": started,
+            "chunk_shape": list(cs),
+        },
+    )
+    enc = {spec.quantity: {"chunks": cs + eshape}, "error": {"chunks": cs},
+           "error_message": {"chunks": cs}, "done": {"chunks": (1,) * len(cs)}}
+    return ds, enc
+
+
+def check_store(out: Path, spec: SweepSpec) -> bool:
+    """True if `out` is a store of this spec, False if it does not exist; else FcrmInputError.
+
+    Reads metadata only: a store of another spec is never touched.
+    """
+    if not out.exists():
+        return False
+    try:
+        import zarr
+
+        g = zarr.open_group(str(out), mode="r")
+        attrs = dict(g.attrs)
+    except Exception:  # noqa: BLE001 - anything unreadable is "not a sweep store"
+        raise FcrmInputError(f"--out {out}: exists and is not an fcrm sweep store") from None
+    if attrs.get("format") != FORMAT or "spec_sha256" not in attrs:
+        raise FcrmInputError(f"--out {out}: exists and is not an fcrm sweep store")
+    if attrs["spec_sha256"] != spec.sha256:
+        raise FcrmInputError(f"--out {out}: store was written by a different spec "
+                             f"(hash {attrs['spec_sha256'][:12]} != {spec.sha256[:12]}); "
+                             "use a new --out")
+    return True
+
+
+def create_store(out: Path, spec: SweepSpec, quantity: Quantity) -> None:
+    """Write the empty store (metadata and coordinates) next to `out`, then rename into place,
+    so a store either exists completely or not at all."""
+    started = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+    ds, enc = _template(spec, quantity, started)
+    tmp = out.with_name(f".{out.name}.creating-{os.getpid()}")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=RuntimeWarning)
+        ds.to_zarr(str(tmp), mode="w-", compute=False, encoding=enc, **_ZARR_KW)
+    try:
+        os.rename(tmp, out)
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise FcrmInputError(f"--out {out}: appeared while the store was being created") from None
+
+
+def read_done(out: Path) -> np.ndarray:
+    """The chunk grid's done markers."""
+    import zarr
+
+    return np.asarray(zarr.open_array(str(out / "done"), mode="r")[...], dtype=bool)
+
+
+class StoreWriter:
+    """Region writes of finished chunks into an existing store (client process only)."""
+
+    def __init__(self, out: Path, spec: SweepSpec) -> None:
+        self.out, self.spec = out, spec
+        self.dims = tuple(a.key for a in spec.axes)
+        self.cdims = chunk_dims(spec)
+        self.var = spec.quantity
+        import zarr
+
+        self._extra_dims = tuple(
+            zarr.open_array(str(out / self.var), mode="r").metadata.dimension_names
+        )[len(self.dims):]
+
+    def write(self, res: ChunkResult) -> None:
+        xr = _xr()
+        region = dict(zip(self.dims, self.spec.chunk_slices(res.index), strict=True))
+        msgs = np.asarray(res.messages.astype(str), dtype=np.dtypes.StringDType())
+        data = xr.Dataset({
+            self.var: (self.dims + self._extra_dims, res.values),
+            "error": (self.dims, res.status),
+            "error_message": (self.dims, msgs),
+        })
+        data.to_zarr(str(self.out), region=region, mode="r+", **_ZARR_KW)
+        # the marker goes last: a chunk counts as done only once its data is on disk
+        mark = xr.Dataset({"done": (self.cdims, np.ones((1,) * len(self.cdims), dtype=bool))})
+        mark.to_zarr(str(self.out), mode="r+", **_ZARR_KW,
+                     region={d: slice(i, i + 1) for d, i in zip(self.cdims, res.index,
+                                                                strict=True)})
+
+
+def open_results(out: str | Path):
+    """Open a sweep store as an xarray Dataset (lazy)."""
+    p = Path(out)
+    if not p.exists():
+        raise FcrmInputError(f"{p}: no such store")
+    try:
+        return _xr().open_zarr(str(p), **_ZARR_KW)
+    except Exception as exc:  # noqa: BLE001
+        raise FcrmInputError(f"{p}: not a readable zarr store ({type(exc).__name__})") from None

@@ -11,7 +11,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(VENV)/bin/fcrm reproduce --out out/
+	$(VENV)/bin/fcrm modes
 
 test: $(STAMP)
 	$(PY) -m pytest

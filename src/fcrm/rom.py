@@ -37,16 +37,15 @@ def _panels(n: int) -> int:
     return max(8, 3 * n)
 
 
-def _coefficients(modal: ModalResult, config: Config, panels: int, order: int,
-                  formulation: str) -> dict[str, np.ndarray]:
-    L = modal.length
-    rho_a, ei = modal.mass_per_length, modal.bending_stiffness
-    mt, jt = modal.tip_mass, modal.tip_rotary_inertia
-    x, w = composite_gauss(L, panels, order)
-    p0, p1, p2 = (modal.shapes(x, d) for d in range(3))
-    xl = np.array([L])
-    t0, t1 = modal.shapes(xl)[:, 0], modal.shapes(xl, 1)[:, 0]
-
+def galerkin_tensors(x: np.ndarray, w: np.ndarray, p0: np.ndarray, p1: np.ndarray,
+                     p2: np.ndarray, t0: np.ndarray, t1: np.ndarray, *, length: float,
+                     mass_per_length: float, bending_stiffness: float, tip_mass: float,
+                     tip_rotary_inertia: float, panels: int, order: int = 16,
+                     formulation: str = "consistent") -> dict[str, np.ndarray]:
+    """Coefficient tensors for any shape functions sampled at composite Gauss nodes x
+    (weights w): p0, p1, p2 = phi, phi', phi'' (N, Q); t0, t1 = phi(L), phi'(L) (N,)."""
+    L, rho_a, ei = length, mass_per_length, bending_stiffness
+    mt, jt = tip_mass, tip_rotary_inertia
     mass = rho_a * (p0 * w) @ p0.T + mt * np.outer(t0, t0) + jt * np.outer(t1, t1)
     stiff = ei * (p2 * w) @ p2.T
     prod1 = p1[:, None, :] * p1[None, :, :]  # phi_i' phi_j' (N, N, Q)
@@ -70,6 +69,20 @@ def _coefficients(modal: ModalResult, config: Config, panels: int, order: int,
         cubic = 2.0 * _symmetrize(d)
     return dict(mass=mass, stiffness=stiff, parametric=par, forcing=force, inertia=inertia,
                 cubic=cubic, tip_shape=t0, tip_slope=t1)
+
+
+def _coefficients(modal: ModalResult, config: Config, panels: int, order: int,
+                  formulation: str) -> dict[str, np.ndarray]:
+    L = modal.length
+    x, w = composite_gauss(L, panels, order)
+    p0, p1, p2 = (modal.shapes(x, d) for d in range(3))
+    xl = np.array([L])
+    t0, t1 = modal.shapes(xl)[:, 0], modal.shapes(xl, 1)[:, 0]
+    return galerkin_tensors(x, w, p0, p1, p2, t0, t1, length=L,
+                            mass_per_length=modal.mass_per_length,
+                            bending_stiffness=modal.bending_stiffness, tip_mass=modal.tip_mass,
+                            tip_rotary_inertia=modal.tip_rotary_inertia, panels=panels,
+                            order=order, formulation=formulation)
 
 
 def quadrature_convergence(config: Config, modes: int | None = None) -> float:

@@ -1,3 +1,252 @@
-"""CLI commands (perturbation)."""
+"""CLI commands of the multiple-scales analysis: `fcrm frc`, `fcrm response`, `fcrm stability`,
+`fcrm primary` (JSON on stdout with --json, figure with --plot)."""
 
-from fcrm.cli.app import app  # noqa: F401
+from __future__ import annotations
+
+import math
+import sys
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from fcrm.cli.app import app
+from fcrm.cli.common import (
+    ConfigOpt,
+    JsonOpt,
+    PlotOpt,
+    SetOpt,
+    check_range,
+    emit_json,
+    get_config,
+    require,
+)
+from fcrm.errors import FcrmInputError
+
+ModeOpt = Annotated[int, typer.Option("--mode", help="Mode number p (1 = fundamental).")]
+PayloadsOpt = Annotated[list[float] | None, typer.Option(
+    "--payloads", help="Overlay several payload masses [kg] (space separated after the flag).")]
+PointsOpt = Annotated[int, typer.Option("--points", help="Number of grid points.")]
+
+
+def _payload_list(payloads: list[float] | None, extra: list[str] | None) -> list[float | None]:
+    require(not extra or payloads, f"unexpected arguments: {' '.join(extra or [])}")
+    vals = list(payloads or [])
+    for x in extra or []:
+        try:
+            vals.append(float(x))
+        except ValueError:
+            raise FcrmInputError(f"--payloads: masses must be numbers (got {x!r})") from None
+    for m in vals:
+        require(math.isfinite(m) and m >= 0, f"--payloads: masses must be >= 0 (got {m})")
+    return vals or [None]
+
+
+def _roms(config, set_, mode: int, payloads: list[float | None]):
+    """(label, rom) per payload; the model keeps at least `mode` modes."""
+    from fcrm.rom import build_rom
+
+    require(mode >= 1, f"--mode: must be >= 1 (got {mode})")
+    cfg = get_config(config, set_)
+    out = []
+    for m in payloads:
+        c = cfg if m is None else cfg.with_overrides({"payload.mass": m})
+        out.append((f"m_t = {c.payload.mass:g} kg", c,
+                    build_rom(c, modes=max(mode, c.model.modes))))
+    return out
+
+
+def _extra_args(ctx: typer.Context) -> list[str]:
+    """Extra positional values after --payloads (typer options take one value each)."""
+    return list(ctx.args)
+
+
+_CTX = {"allow_extra_args": True, "ignore_unknown_options": False}
+
+
+@app.command("frc", context_settings=_CTX)
+def frc_cmd(
+    ctx: typer.Context,
+    mode: ModeOpt = 1,
+    a0: Annotated[float | None, typer.Option(
+        "--a0", help="Axial acceleration amplitude [m/s^2] (default excitation.axial_amplitude)."
+    )] = None,
+    range_: Annotated[tuple[float, float] | None, typer.Option(
+        "--range", help="Excitation frequency window F1 F2 [Hz] (default around 2 f_p).")] = None,
+    points: PointsOpt = 401,
+    payloads: PayloadsOpt = None,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    json_: JsonOpt = False,
+    plot: PlotOpt = None,
+) -> None:
+    """Principal parametric resonance: frequency-response curves (all branches, stability)."""
+    from fcrm.perturbation import frequency_response
+
+    items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
+    require(points >= 2, f"--points: must be >= 2 (got {points})")
+    if range_ is not None:
+        check_range("--range", range_[0], range_[1], points, strict_lo=True)
+    results, labels = [], []
+    for label, cfg, rom in items:
+        amp = cfg.excitation.axial_amplitude if a0 is None else a0
+        require(math.isfinite(amp) and amp >= 0, f"--a0: must be >= 0 (got {amp})")
+        f = None if range_ is None else np.linspace(range_[0], range_[1], points)
+        res = frequency_response(rom, mode, amp, f)
+        if not res.above_threshold:
+            sys.stderr.write(f"note: {label}: a0 = {amp:g} m/s^2 is below the critical "
+                             f"{res.critical_a0_m_s2:.4g} m/s^2 of mode {mode}; only the "
+                             "trivial state exists\n")
+        results.append(res)
+        labels.append(label)
+    if plot is not None:
+        from fcrm.perturbation.plotting import plot_frequency_responses
+        plot_frequency_responses(results, labels, plot)
+    if json_:
+        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
+        emit_json(out[0] if len(out) == 1 else {"mode": mode, "results": out})
+    else:
+        for r, lab in zip(results, labels, strict=True):
+            sys.stdout.write(
+                f"{lab}: mode {mode} ({r.coefficients.frequency_hz:.4f} Hz, "
+                f"{r.coefficients.character}, kappa = {r.coefficients.kappa:.4g}), "
+                f"a0 = {r.a0_m_s2:g} m/s^2, critical a0 = {r.critical_a0_m_s2:.4g} m/s^2, "
+                f"jumps: {[round(j['frequency_hz'], 4) for j in r.jumps]}\n")
+
+
+@app.command("response", context_settings=_CTX)
+def response_cmd(
+    ctx: typer.Context,
+    mode: ModeOpt = 1,
+    frequency: Annotated[float | None, typer.Option(
+        "--frequency", help="Excitation frequency [Hz] (default excitation.axial_frequency).")
+    ] = None,
+    a0_range: Annotated[tuple[float, float] | None, typer.Option(
+        "--a0-range", help="a0 window A1 A2 [m/s^2] (default 0 .. 3x the bifurcation a0).")
+    ] = None,
+    points: PointsOpt = 301,
+    payloads: PayloadsOpt = None,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    json_: JsonOpt = False,
+    plot: PlotOpt = None,
+) -> None:
+    """Excitation-response curve (amplitude vs a0) at fixed frequency, with the saddle node."""
+    from fcrm.perturbation import excitation_response
+
+    items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
+    require(points >= 2, f"--points: must be >= 2 (got {points})")
+    if a0_range is not None:
+        check_range("--a0-range", a0_range[0], a0_range[1], points)
+    results, labels = [], []
+    for label, cfg, rom in items:
+        fz = cfg.excitation.axial_frequency if frequency is None else frequency
+        require(math.isfinite(fz) and fz > 0, f"--frequency: must be > 0 (got {fz})")
+        a = None if a0_range is None else np.linspace(a0_range[0], a0_range[1], points)
+        results.append(excitation_response(rom, mode, fz, a))
+        labels.append(label)
+    if plot is not None:
+        from fcrm.perturbation.plotting import plot_excitation_responses
+        plot_excitation_responses(results, labels, plot)
+    if json_:
+        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
+        emit_json(out[0] if len(out) == 1 else {"mode": mode, "results": out})
+    else:
+        for r, lab in zip(results, labels, strict=True):
+            sn = "none" if r.saddle_node is None else \
+                f"a0 = {r.saddle_node[0]:.4g} m/s^2, {r.saddle_node[1]:.4g} mm"
+            sys.stdout.write(f"{lab}: mode {mode} at {r.frequency_hz:g} Hz: {r.character}, "
+                             f"trivial unstable above a0 = {r.bifurcation_a0_m_s2:.4g} m/s^2, "
+                             f"saddle node {sn}\n")
+
+
+@app.command("stability", context_settings=_CTX)
+def stability_cmd(
+    ctx: typer.Context,
+    mode: ModeOpt = 1,
+    a0_max: Annotated[float | None, typer.Option(
+        "--a0-max", help="Largest a0 [m/s^2] of the curve (default ~3.2x critical).")] = None,
+    points: PointsOpt = 61,
+    payloads: PayloadsOpt = None,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    json_: JsonOpt = False,
+    plot: PlotOpt = None,
+) -> None:
+    """Transition curves: instability region of the trivial state in the (Omega, a0) plane."""
+    from fcrm.perturbation import transition_curve
+
+    items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
+    require(points >= 2, f"--points: must be >= 2 (got {points})")
+    results, labels = [], []
+    for label, cfg, rom in items:
+        base = transition_curve(rom, mode)
+        a0c = base.critical[1]
+        top = a0c * math.sqrt(10.0) if a0_max is None else a0_max
+        require(math.isfinite(top) and top > a0c,
+                f"--a0-max: must exceed the critical a0 {a0c:.4g} m/s^2 (got {top})")
+        s = np.linspace(0.0, math.sqrt((top / a0c) ** 2 - 1.0), points)
+        tc = transition_curve(rom, mode, a0c * np.sqrt(1.0 + s**2))
+        results.append(tc)
+        labels.append(label)
+        amp = cfg.excitation.axial_amplitude
+        tc_w = tc.width_hz(amp)
+        if not json_:
+            sys.stdout.write(
+                f"{label}: mode {mode}: critical a0 = {a0c:.4g} m/s^2 at {tc.critical[0]:.4f} Hz;"
+                f" width at a0 = {amp:g} m/s^2: {tc_w:.4g} Hz\n")
+    if plot is not None:
+        from fcrm.perturbation.plotting import plot_transition_curves
+        plot_transition_curves(results, labels, plot)
+    if json_:
+        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
+        if len(out) == 1:
+            emit_json(out[0])
+        else:
+            emit_json({"mode": mode, "critical": out[0]["critical"], "curve": out[0]["curve"],
+                       "results": out})
+
+
+@app.command("primary", context_settings=_CTX)
+def primary_cmd(
+    ctx: typer.Context,
+    mode: ModeOpt = 1,
+    lateral: Annotated[float | None, typer.Option(
+        "--lateral", help="Lateral acceleration amplitude [m/s^2] (default "
+        "excitation.lateral_amplitude).")] = None,
+    range_: Annotated[tuple[float, float] | None, typer.Option(
+        "--range", help="Excitation frequency window F1 F2 [Hz] (default around f_p).")] = None,
+    points: PointsOpt = 401,
+    payloads: PayloadsOpt = None,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    json_: JsonOpt = False,
+    plot: PlotOpt = None,
+) -> None:
+    """Primary resonance to lateral base excitation: Duffing frequency response, stability."""
+    from fcrm.perturbation import primary_resonance
+
+    items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
+    require(points >= 2, f"--points: must be >= 2 (got {points})")
+    if range_ is not None:
+        check_range("--range", range_[0], range_[1], points, strict_lo=True)
+    results, labels = [], []
+    for label, cfg, rom in items:
+        ay = cfg.excitation.lateral_amplitude if lateral is None else lateral
+        require(math.isfinite(ay) and ay > 0,
+                f"--lateral: lateral acceleration amplitude must be > 0 (got {ay}; set "
+                "--lateral or excitation.lateral_amplitude)")
+        f = None if range_ is None else np.linspace(range_[0], range_[1], points)
+        results.append(primary_resonance(rom, mode, ay, f))
+        labels.append(label)
+    if plot is not None:
+        from fcrm.perturbation.plotting import plot_frequency_responses
+        plot_frequency_responses(results, labels, plot)
+    if json_:
+        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
+        emit_json(out[0] if len(out) == 1 else {"mode": mode, "results": out})
+    else:
+        for r, lab in zip(results, labels, strict=True):
+            sn = [(round(f, 4), round(a, 4)) for f, a in r.saddle_nodes]
+            sys.stdout.write(f"{lab}: mode {mode}: peak {r.peak[1]:.4g} mm at {r.peak[0]:.5g} Hz;"
+                             f" saddle nodes {sn}\n")

@@ -1,0 +1,223 @@
+"""Single-mode coefficients and the first-order averaged equations (derivation:
+docs/perturbation.md).
+
+Mode p of the ROM, diagonal terms only (m = M0_pp, c = C_pp, k = K_pp, g = G_pp, f = f_p,
+k3 = K3_pppp, e = E_pppp), physical time t [s], modal amplitude q [m kg^0.5]:
+
+    m q'' + c q' + k q - Rx''(t) g q + Ry''(t) f + k3 q^3 + e (q^2 q'' + q q'^2) = 0
+
+With omega^2 = k/m, mu = zeta omega = c/(2m), Lambda = (3 k3 - 2 omega^2 e)/m and
+lam = Lambda/(8 omega), first-order multiple scales gives
+
+  parametric, Rx'' = a0 cos(Omega t), q = u cos(Omega t/2) + v sin(Omega t/2):
+      u' = -mu u + ( p - nu + lam r^2) v,   v' = -mu v + ( p + nu - lam r^2) u,
+      nu = Omega/2 - omega, p = g a0/(4 m omega), r^2 = u^2 + v^2;
+  primary, Ry'' = ay cos(Omega t), q = u cos(Omega t) + v sin(Omega t):
+      u' = -mu u + (lam r^2 - sig) v,        v' = -mu v + (sig - lam r^2) u - F,
+      sig = Omega - omega, F = f ay/(2 m omega).
+
+No bookkeeping parameter appears: every coefficient is a physical rate [1/s] or [1/(s q^2)].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from fcrm.errors import FcrmInputError
+from fcrm.rom_types import ReducedOrderModel
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class ModeCoefficients:
+    """Averaged-equation coefficients of one mode (1-based index `mode`), SI units.
+
+    omega [rad/s], frequency_hz [Hz], zeta [-], mass M0_pp [kg-equivalent of the modal
+    normalisation], parametric_gain g_p = L G_pp/M0_pp [-] (q'' + ... - (Rx''/L) g_p q = 0),
+    forcing_gain f_p/M0_pp [kg^-0.5], cubic = K3_pppp/M0_pp [1/(s^2 q^2)], inertia =
+    E_pppp/M0_pp [1/q^2], nonlinear_coefficient Lambda = 3 cubic - 2 omega^2 inertia
+    [1/(s^2 q^2)], kappa [-]: omega_NL = omega (1 + kappa (w_tip/L)^2), tip_shape |phi_p(L)|
+    [m/q], length L [m], character "hardening" | "softening" | "linear".
+    """
+
+    mode: int
+    omega: float
+    frequency_hz: float
+    zeta: float
+    mass: float
+    parametric_gain: float
+    forcing_gain: float
+    cubic: float
+    inertia: float
+    nonlinear_coefficient: float
+    kappa: float
+    tip_shape: float
+    length: float
+    character: str
+    coupling: float
+
+    @property
+    def mu(self) -> float:
+        """Modal decay rate zeta omega [1/s]."""
+        return self.zeta * self.omega
+
+    @property
+    def lam(self) -> float:
+        """Frequency shift per squared modal amplitude Lambda/(8 omega) [rad/s per q^2]."""
+        return self.nonlinear_coefficient / (8.0 * self.omega)
+
+    def p_of_a0(self, a0_m_s2: float | np.ndarray) -> float | np.ndarray:
+        """Parametric rate p = g_p a0 / (4 L omega) [1/s] for axial amplitude a0 [m/s^2]."""
+        return self.parametric_gain * np.asarray(a0_m_s2, float) / (4.0 * self.length * self.omega)
+
+    def a0_of_p(self, p: float | np.ndarray) -> float | np.ndarray:
+        """Inverse of p_of_a0 (|g_p| used: the sign of g_p only shifts the response phase)."""
+        return 4.0 * self.length * self.omega * np.asarray(p, float) / abs(self.parametric_gain)
+
+    def tip_mm(self, r: float | np.ndarray) -> float | np.ndarray:
+        """Tip deflection amplitude [mm] of modal amplitude r [m kg^0.5]."""
+        return 1e3 * self.tip_shape * np.asarray(r, float)
+
+    def modal_amplitude(self, tip_mm: float | np.ndarray) -> float | np.ndarray:
+        """Modal amplitude [m kg^0.5] of a tip amplitude [mm]."""
+        return np.asarray(tip_mm, float) / (1e3 * self.tip_shape)
+
+    def nu_of_hz(self, frequency_hz: float | np.ndarray) -> float | np.ndarray:
+        """Parametric detuning nu = Omega/2 - omega [rad/s] of excitation frequency [Hz]."""
+        return 0.5 * TWO_PI * np.asarray(frequency_hz, float) - self.omega
+
+    def hz_of_nu(self, nu: float | np.ndarray) -> float | np.ndarray:
+        """Excitation frequency [Hz] of parametric detuning nu [rad/s]."""
+        return 2.0 * (self.omega + np.asarray(nu, float)) / TWO_PI
+
+    def to_json_dict(self) -> dict:
+        """Plain-dict form for JSON output."""
+        d = asdict(self)
+        d["mu_1_s"] = self.mu
+        return d
+
+
+def check_mode(rom: ReducedOrderModel, mode: int) -> int:
+    """Zero-based index of the 1-based `mode`, or FcrmInputError."""
+    if isinstance(mode, bool) or not isinstance(mode, int | np.integer):
+        raise FcrmInputError(f"--mode: must be an integer (got {mode!r})")
+    if not 1 <= int(mode) <= rom.modes:
+        raise FcrmInputError(f"--mode: must be between 1 and {rom.modes} (got {mode})")
+    return int(mode) - 1
+
+
+def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
+    """Single-mode averaged-equation coefficients of `mode` (1 = fundamental) of `rom`.
+
+    Uses the diagonal terms only; `coupling` reports the largest relative off-diagonal entry of
+    M0 and K in row p (0 for exact modes), i.e. how good that single-mode reduction is.
+    """
+    i = check_mode(rom, mode)
+    m = float(rom.mass[i, i])
+    k = float(rom.stiffness[i, i])
+    if not (m > 0 and k > 0):
+        raise FcrmInputError(f"mode {mode}: M0_pp and K_pp must be positive")
+    omega = math.sqrt(k / m)
+    zeta = float(rom.damping[i, i]) / (2.0 * math.sqrt(k * m))
+    L = float(rom.length)
+    cubic = float(rom.cubic[i, i, i, i]) / m
+    inertia = float(rom.inertia[i, i, i, i]) / m
+    lam_big = 3.0 * cubic - 2.0 * omega**2 * inertia
+    phi = abs(float(rom.tip_shape[i]))
+    if phi == 0.0:
+        raise FcrmInputError(f"mode {mode}: tip_shape is zero, tip amplitude undefined")
+    kappa = lam_big * L**2 / (8.0 * omega**2 * phi**2)
+    tol = 1e-12 * (abs(3.0 * cubic) + abs(2.0 * omega**2 * inertia))
+    character = "hardening" if lam_big > tol else "softening" if lam_big < -tol else "linear"
+    off_m = np.delete(np.abs(rom.mass[i]), i)
+    off_k = np.delete(np.abs(rom.stiffness[i]), i)
+    coupling = float(max(off_m.max(initial=0.0) / m, off_k.max(initial=0.0) / k))
+    return ModeCoefficients(
+        mode=int(mode), omega=omega, frequency_hz=omega / TWO_PI, zeta=zeta, mass=m,
+        parametric_gain=L * float(rom.parametric[i, i]) / m,
+        forcing_gain=float(rom.forcing[i]) / m, cubic=cubic, inertia=inertia,
+        nonlinear_coefficient=lam_big, kappa=kappa, tip_shape=phi, length=L,
+        character=character, coupling=coupling)
+
+
+# --- averaged equations (parametric, Cartesian), vectorised over leading axes --------------
+
+def averaged_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
+                 a0_m_s2: float | np.ndarray) -> np.ndarray:
+    """Right side (u', v') [q/s] of the averaged parametric system, uv (..., 2) [m kg^0.5];
+    q(t) = u cos(Omega t/2) + v sin(Omega t/2), Rx'' = a0 cos(Omega t), Omega = 2 pi f."""
+    uv = np.asarray(uv, float)
+    u, v = uv[..., 0], uv[..., 1]
+    nu, p = c.nu_of_hz(frequency_hz), c.p_of_a0(a0_m_s2)
+    r2 = u * u + v * v
+    return np.stack([-c.mu * u + (p - nu + c.lam * r2) * v,
+                     -c.mu * v + (p + nu - c.lam * r2) * u], axis=-1)
+
+
+def averaged_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
+                      a0_m_s2: float | np.ndarray) -> np.ndarray:
+    """Jacobian d(u', v')/d(u, v) [1/s] of `averaged_rhs`, shape (..., 2, 2)."""
+    uv = np.asarray(uv, float)
+    u, v = uv[..., 0], uv[..., 1]
+    nu, p = c.nu_of_hz(frequency_hz), c.p_of_a0(a0_m_s2)
+    r2, lam = u * u + v * v, c.lam
+    j = np.empty(np.broadcast(u, nu, p).shape + (2, 2))
+    j[..., 0, 0] = -c.mu + 2 * lam * u * v
+    j[..., 0, 1] = p - nu + lam * r2 + 2 * lam * v * v
+    j[..., 1, 0] = p + nu - lam * r2 - 2 * lam * u * u
+    j[..., 1, 1] = -c.mu - 2 * lam * u * v
+    return j
+
+
+def averaged_rhs_polar(c: ModeCoefficients, a: float | np.ndarray, gamma: float | np.ndarray,
+                       frequency_hz: float | np.ndarray, a0_m_s2: float | np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Polar form (a', gamma') [q/s, rad/s] with q = a cos(Omega t/2 - gamma/2):
+    a' = -mu a + p a sin(gamma),  a gamma' = 2 nu a + 2 p a cos(gamma) - 2 lam a^3."""
+    a, gamma = np.asarray(a, float), np.asarray(gamma, float)
+    nu, p = c.nu_of_hz(frequency_hz), c.p_of_a0(a0_m_s2)
+    da = -c.mu * a + p * a * np.sin(gamma)
+    dg = 2 * nu + 2 * p * np.cos(gamma) - 2 * c.lam * a * a
+    return da, dg
+
+
+def primary_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
+                lateral_m_s2: float | np.ndarray) -> np.ndarray:
+    """Averaged primary-resonance system (u', v') [q/s]; q = u cos(Omega t) + v sin(Omega t),
+    Ry'' = ay cos(Omega t) [m/s^2], Omega = 2 pi f."""
+    uv = np.asarray(uv, float)
+    u, v = uv[..., 0], uv[..., 1]
+    sig = TWO_PI * np.asarray(frequency_hz, float) - c.omega
+    F = c.forcing_gain * np.asarray(lateral_m_s2, float) / (2 * c.omega)
+    r2 = u * u + v * v
+    return np.stack([-c.mu * u + (c.lam * r2 - sig) * v,
+                     -c.mu * v + (sig - c.lam * r2) * u - F], axis=-1)
+
+
+def primary_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray
+                     ) -> np.ndarray:
+    """Jacobian [1/s] of `primary_rhs` (independent of the forcing), shape (..., 2, 2)."""
+    uv = np.asarray(uv, float)
+    u, v = uv[..., 0], uv[..., 1]
+    sig = TWO_PI * np.asarray(frequency_hz, float) - c.omega
+    r2, lam = u * u + v * v, c.lam
+    j = np.empty(np.broadcast(u, sig).shape + (2, 2))
+    j[..., 0, 0] = -c.mu + 2 * lam * u * v
+    j[..., 0, 1] = lam * r2 - sig + 2 * lam * v * v
+    j[..., 1, 0] = sig - lam * r2 - 2 * lam * u * u
+    j[..., 1, 1] = -c.mu - 2 * lam * u * v
+    return j
+
+
+def is_stable(jac: np.ndarray, scale: float) -> np.ndarray:
+    """Stable where every eigenvalue of jac (..., 2, 2) has real part <= 1e-9 * scale [1/s]
+    (marginal points, e.g. exact bifurcations, count as stable)."""
+    jac = np.asarray(jac, float)
+    if jac.size == 0:
+        return np.zeros(jac.shape[:-2], bool)
+    ev = np.linalg.eigvals(jac)
+    return ev.real.max(axis=-1) <= 1e-9 * scale

@@ -1,0 +1,418 @@
+"""Principal parametric resonance Omega ~ 2 omega_p: steady states, stability, transition curves.
+
+Nontrivial steady states of the averaged system (see _core): with s = sqrt(p^2 - mu^2),
+
+    lam r^2 = nu + s   or   lam r^2 = nu - s          (the quadratic in r^2, solved exactly)
+
+The trivial state is unstable inside the tongue nu^2 < p^2 - mu^2. Stability of every state is
+taken from the eigenvalues of the Cartesian Jacobian (never assumed from the branch name).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fcrm.errors import FcrmInputError
+from fcrm.perturbation._core import (
+    ModeCoefficients,
+    averaged_jacobian,
+    is_stable,
+    mode_coefficients,
+)
+from fcrm.rom_types import ReducedOrderModel
+
+
+def _finite_array(name: str, x, positive: bool = False, nonneg: bool = False) -> np.ndarray:
+    a = np.atleast_1d(np.asarray(x, dtype=float))
+    if a.ndim != 1 or a.size == 0:
+        raise FcrmInputError(f"{name}: must be a non-empty 1-D array")
+    if not np.all(np.isfinite(a)):
+        raise FcrmInputError(f"{name}: values must be finite")
+    if positive and np.any(a <= 0):
+        raise FcrmInputError(f"{name}: values must be > 0")
+    if nonneg and np.any(a < 0):
+        raise FcrmInputError(f"{name}: values must be >= 0")
+    return a
+
+
+def _scalar(name: str, x, positive: bool = False, nonneg: bool = False) -> float:
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise FcrmInputError(f"{name}: must be a number (got {x!r})") from None
+    if not math.isfinite(v):
+        raise FcrmInputError(f"{name}: must be finite (got {v})")
+    if positive and v <= 0:
+        raise FcrmInputError(f"{name}: must be > 0 (got {v})")
+    if nonneg and v < 0:
+        raise FcrmInputError(f"{name}: must be >= 0 (got {v})")
+    return v
+
+
+def _tolist(x: np.ndarray) -> list:
+    return np.asarray(x).tolist()
+
+
+@dataclass(frozen=True)
+class Branch:
+    """One steady-state branch: the swept variable `x` (frequency_hz [Hz] for a frequency
+    response, a0_m_s2 [m/s^2] for an excitation response), tip_amplitude_mm [mm], stable,
+    kind "trivial" | "nontrivial", name ("trivial", "upper", "lower", ...)."""
+
+    kind: str
+    name: str
+    x_name: str
+    x: np.ndarray
+    tip_amplitude_mm: np.ndarray
+    stable: np.ndarray
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """Excitation frequency [Hz] (frequency responses)."""
+        if self.x_name != "frequency_hz":
+            raise AttributeError("this branch is swept over a0_m_s2")
+        return self.x
+
+    @property
+    def a0_m_s2(self) -> np.ndarray:
+        """Axial acceleration amplitude [m/s^2] (excitation responses)."""
+        if self.x_name != "a0_m_s2":
+            raise AttributeError("this branch is swept over frequency_hz")
+        return self.x
+
+    def to_json_dict(self) -> dict:
+        return {"kind": self.kind, "name": self.name, self.x_name: _tolist(self.x),
+                "tip_amplitude_mm": _tolist(self.tip_amplitude_mm),
+                "stable": [bool(s) for s in self.stable]}
+
+
+# --- states at one (nu, p) ------------------------------------------------------------------
+
+def _nontrivial_r2(c: ModeCoefficients, nu: np.ndarray, p: float | np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """(upper, lower) r^2 [q^2] of the nontrivial states; NaN where they do not exist."""
+    nu = np.asarray(nu, float)
+    p = np.broadcast_to(np.abs(np.asarray(p, float)), nu.shape)
+    with np.errstate(invalid="ignore"):
+        s = np.where(p >= c.mu, np.sqrt(np.maximum(p * p - c.mu**2, 0.0)), np.nan)
+    if c.lam == 0.0:
+        nan = np.full(nu.shape, np.nan)
+        return nan, nan.copy()
+    sg = math.copysign(1.0, c.lam)
+    up = (nu + sg * s) / c.lam
+    lo = (nu - sg * s) / c.lam
+    tol = 1e-12 * (np.abs(nu) + np.nan_to_num(s) + c.mu) / abs(c.lam)
+    up = np.where(up >= -tol, np.maximum(up, 0.0), np.nan)
+    lo = np.where(lo >= -tol, np.maximum(lo, 0.0), np.nan)
+    return up, lo
+
+
+def _state_uv(c: ModeCoefficients, r2: np.ndarray, nu: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Cartesian (u, v) of a nontrivial state: sin g = mu/p, cos g = (lam r^2 - nu)/p,
+    u = r cos(g/2), v = r sin(g/2) (the state -(u, v) is the same motion shifted by T)."""
+    r2, nu, p = np.broadcast_arrays(np.asarray(r2, float), np.asarray(nu, float),
+                                    np.asarray(p, float))
+    g = np.arctan2(c.mu / p, (c.lam * r2 - nu) / p)
+    r = np.sqrt(r2)
+    return np.stack([r * np.cos(g / 2), r * np.sin(g / 2)], axis=-1)
+
+
+def _stability(c: ModeCoefficients, uv: np.ndarray, f_hz: np.ndarray, a0: np.ndarray
+               ) -> np.ndarray:
+    jac = averaged_jacobian(c, uv, f_hz, a0)
+    scale = c.mu + np.max(np.abs(jac)) if jac.size else 1.0
+    return is_stable(jac, scale)
+
+
+# --- critical excitation and transition curve ------------------------------------------------
+
+def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
+    """Minimum axial acceleration amplitude a0 [m/s^2] (at Omega = 2 omega_p) above which the
+    trivial state of `mode` is unstable: a0_c = 4 zeta omega^2 M0_pp / |G_pp|; inf if G_pp = 0."""
+    c = mode_coefficients(rom, mode)
+    if c.parametric_gain == 0.0:
+        return math.inf
+    return float(c.a0_of_p(c.mu))
+
+
+@dataclass(frozen=True)
+class TransitionCurve:
+    """Boundary of the instability tongue of the trivial state in the (Omega, a0) plane.
+
+    a0_m_s2 [m/s^2] with the lower/upper boundary excitation frequencies [Hz] (NaN below the
+    critical a0); critical = (frequency_hz, a0_m_s2) of the tongue's tip.
+    """
+
+    mode: int
+    coefficients: ModeCoefficients
+    a0_m_s2: np.ndarray
+    frequency_lower_hz: np.ndarray
+    frequency_upper_hz: np.ndarray
+    critical: tuple[float, float]
+
+    def width_hz(self, a0_m_s2: float | np.ndarray) -> float | np.ndarray:
+        """Tongue width in excitation frequency [Hz] at a0 [m/s^2]: 4 sqrt(p^2 - mu^2)/(2 pi),
+        0 below the critical a0."""
+        c = self.coefficients
+        p = np.abs(c.p_of_a0(a0_m_s2))
+        w = 4.0 * np.sqrt(np.maximum(p * p - c.mu**2, 0.0)) / (2 * math.pi)
+        return float(w) if np.ndim(w) == 0 else w
+
+    def curve_points(self) -> list[dict]:
+        """Closed V: lower boundary from the largest a0 down to the tip, then the upper one."""
+        ok = np.isfinite(self.frequency_lower_hz)
+        a, lo, up = self.a0_m_s2[ok], self.frequency_lower_hz[ok], self.frequency_upper_hz[ok]
+        order = np.argsort(a)
+        pts = [{"frequency_hz": float(lo[k]), "a0_m_s2": float(a[k])} for k in order[::-1]]
+        pts += [{"frequency_hz": float(up[k]), "a0_m_s2": float(a[k])} for k in order]
+        return pts
+
+    def to_json_dict(self) -> dict:
+        return {"mode": self.mode, "frequency_hz_p": self.coefficients.frequency_hz,
+                "critical": {"frequency_hz": self.critical[0], "a0_m_s2": self.critical[1]},
+                "curve": self.curve_points(),
+                "a0_m_s2": _tolist(self.a0_m_s2),
+                "frequency_lower_hz": _tolist(self.frequency_lower_hz),
+                "frequency_upper_hz": _tolist(self.frequency_upper_hz),
+                "coefficients": self.coefficients.to_json_dict()}
+
+
+def transition_curve(rom: ReducedOrderModel, mode: int, a0_m_s2=None) -> TransitionCurve:
+    """Transition curve of `mode`: Omega/2 - omega = +-sqrt(p^2 - mu^2), p = g_p a0/(4 L omega).
+
+    Default a0 grid: a0_c sqrt(1 + s^2), s = 0..3 (61 points, uniform in tongue width).
+    """
+    c = mode_coefficients(rom, mode)
+    a0c = critical_a0(rom, mode)
+    if not math.isfinite(a0c):
+        raise FcrmInputError(f"mode {mode}: no parametric coupling (G_pp = 0)")
+    if a0_m_s2 is None:
+        a = a0c * np.sqrt(1.0 + np.linspace(0.0, 3.0, 61) ** 2)
+    else:
+        a = _finite_array("a0", a0_m_s2, nonneg=True)
+    p = np.abs(c.p_of_a0(a))
+    with np.errstate(invalid="ignore"):
+        s = np.where(p >= c.mu, np.sqrt(np.maximum(p * p - c.mu**2, 0.0)), np.nan)
+    return TransitionCurve(mode=c.mode, coefficients=c, a0_m_s2=a,
+                           frequency_lower_hz=c.hz_of_nu(-s), frequency_upper_hz=c.hz_of_nu(s),
+                           critical=(float(2 * c.frequency_hz), a0c))
+
+
+# --- frequency response at fixed a0 ----------------------------------------------------------
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """Parametric frequency response of `mode` at axial amplitude a0_m_s2 [m/s^2].
+
+    branches: trivial + nontrivial ("upper", "lower"), each over excitation frequency [Hz] with
+    the exact bifurcation points inserted; backbone: excitation frequency [Hz] 2 f_NL(w_tip) vs
+    tip amplitude [mm]; saddle_nodes: folds in frequency (none exist at first order for the
+    parametric resonance: both nontrivial branches are monotone in Omega); bifurcations:
+    (frequency_hz, "subcritical" | "supercritical") pitchforks of the trivial state; jumps:
+    dicts {frequency_hz, from_mm, to_mm, sweep} where a slow sweep leaves the trivial state.
+    """
+
+    mode: int
+    a0_m_s2: float
+    critical_a0_m_s2: float
+    coefficients: ModeCoefficients
+    branches: tuple[Branch, ...]
+    backbone_frequency_hz: np.ndarray
+    backbone_tip_amplitude_mm: np.ndarray
+    saddle_nodes: tuple[tuple[float, float], ...]
+    bifurcations: tuple[tuple[float, str], ...]
+    jumps: tuple[dict, ...]
+
+    @property
+    def above_threshold(self) -> bool:
+        return self.a0_m_s2 > self.critical_a0_m_s2
+
+    def to_json_dict(self) -> dict:
+        return {"mode": self.mode, "a0_m_s2": self.a0_m_s2,
+                "critical_a0_m_s2": self.critical_a0_m_s2,
+                "above_threshold": self.above_threshold,
+                "character": self.coefficients.character, "kappa": self.coefficients.kappa,
+                "branches": [b.to_json_dict() for b in self.branches],
+                "backbone": {"frequency_hz": _tolist(self.backbone_frequency_hz),
+                             "tip_amplitude_mm": _tolist(self.backbone_tip_amplitude_mm)},
+                "saddle_nodes": [{"frequency_hz": f, "tip_amplitude_mm": a}
+                                 for f, a in self.saddle_nodes],
+                "bifurcations": [{"frequency_hz": f, "tip_amplitude_mm": 0.0, "character": k}
+                                 for f, k in self.bifurcations],
+                "jumps": list(self.jumps)}
+
+
+def default_frequency_range(c: ModeCoefficients, a0_m_s2: float) -> tuple[float, float]:
+    """Excitation-frequency window [Hz] around 2 f_p: three tongue half-widths at a0 (or
+    ten damping half-widths below threshold) on each side."""
+    p = abs(float(c.p_of_a0(a0_m_s2)))
+    s = math.sqrt(max(p * p - c.mu**2, 0.0))
+    half = max(3.0 * s, 10.0 * c.mu)  # in nu [rad/s]
+    return float(c.hz_of_nu(-half)), float(c.hz_of_nu(half))
+
+
+def _branch_over_x(x: np.ndarray, r2: np.ndarray, x_end: list[float], r2_end: list[float]
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Existing points of a branch plus its exact end points, sorted by x."""
+    ok = np.isfinite(r2)
+    xs = np.concatenate([x[ok], np.asarray(x_end, float)])
+    rs = np.concatenate([r2[ok], np.asarray(r2_end, float)])
+    xs, idx = np.unique(xs, return_index=True)
+    return xs, rs[idx]
+
+
+def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
+                       frequencies_hz=None) -> FrequencyResponse:
+    """All steady states of the averaged parametric system of `mode` over excitation
+    frequencies [Hz] at axial amplitude a0 [m/s^2], stability from the Jacobian eigenvalues."""
+    c = mode_coefficients(rom, mode)
+    a0 = _scalar("a0", a0_m_s2, nonneg=True)
+    if frequencies_hz is None:
+        lo, hi = default_frequency_range(c, a0)
+        f = np.linspace(lo, hi, 401)
+    else:
+        f = np.unique(_finite_array("frequencies", frequencies_hz, positive=True))
+    a0c = critical_a0(rom, mode)
+    p = float(c.p_of_a0(a0))
+    nu = c.nu_of_hz(f)
+    pa = abs(p)
+    s = math.sqrt(pa * pa - c.mu**2) if pa >= c.mu else math.nan
+    inside = lambda fx: bool(f[0] <= fx <= f[-1])  # noqa: E731
+
+    # trivial branch, with the tongue edges inserted
+    edges = [] if math.isnan(s) else [float(c.hz_of_nu(-s)), float(c.hz_of_nu(s))]
+    ft = np.unique(np.concatenate([f, [e for e in edges if inside(e)]]))
+    stab_t = _stability(c, np.zeros(ft.shape + (2,)), ft, a0)
+    branches = [Branch("trivial", "trivial", "frequency_hz", ft, np.zeros_like(ft), stab_t)]
+
+    bif: list[tuple[float, str]] = []
+    jumps: list[dict] = []
+    rmax = 0.0
+    if not math.isnan(s) and c.lam != 0.0 and p != 0.0:
+        sg = math.copysign(1.0, c.lam)
+        up, lo = _nontrivial_r2(c, nu, p)
+        for name, r2, nu_end in (("upper", up, -sg * s), ("lower", lo, sg * s)):
+            f_end = float(c.hz_of_nu(nu_end))
+            xs, rs = _branch_over_x(f, r2, [f_end] if inside(f_end) else [],
+                                    [0.0] if inside(f_end) else [])
+            if xs.size == 0:
+                continue
+            uv = _state_uv(c, rs, c.nu_of_hz(xs), p)
+            branches.append(Branch("nontrivial", name, "frequency_hz", xs,
+                                   c.tip_mm(np.sqrt(rs)), _stability(c, uv, xs, a0)))
+            rmax = max(rmax, float(np.sqrt(rs.max())))
+        # the upper branch leaves the trivial state continuously (supercritical), the lower one
+        # arrives at the other edge with the upper branch at lam r^2 = 2 s (subcritical: jump)
+        f_sup, f_sub = float(c.hz_of_nu(-sg * s)), float(c.hz_of_nu(sg * s))
+        if s > 0:
+            bif = [(f_sup, "supercritical"), (f_sub, "subcritical")]
+            jumps.append({"frequency_hz": f_sub, "from_mm": 0.0,
+                          "to_mm": float(c.tip_mm(math.sqrt(2 * s / abs(c.lam)))),
+                          "sweep": "down" if sg > 0 else "up"})
+        else:
+            bif = [(f_sup, "supercritical")]
+    bb_r = np.linspace(0.0, max(rmax, float(c.modal_amplitude(1.0))), 101)
+    return FrequencyResponse(
+        mode=c.mode, a0_m_s2=a0, critical_a0_m_s2=a0c, coefficients=c,
+        branches=tuple(branches), backbone_frequency_hz=c.hz_of_nu(c.lam * bb_r**2),
+        backbone_tip_amplitude_mm=c.tip_mm(bb_r), saddle_nodes=(), bifurcations=tuple(bif),
+        jumps=tuple(jumps))
+
+
+# --- excitation response at fixed Omega ------------------------------------------------------
+
+@dataclass(frozen=True)
+class ExcitationResponse:
+    """Parametric response of `mode` against axial amplitude a0 [m/s^2] at excitation frequency
+    frequency_hz [Hz]. saddle_node: (a0_m_s2, tip_amplitude_mm) of the fold where the upper and
+    lower branches meet (at a0 = critical a0, lam r^2 = nu), or None; bifurcation_a0_m_s2: where
+    the trivial state loses stability; character: "subcritical" (nu lam > 0, hysteresis) or
+    "supercritical"."""
+
+    mode: int
+    frequency_hz: float
+    coefficients: ModeCoefficients
+    branches: tuple[Branch, ...]
+    saddle_node: tuple[float, float] | None
+    bifurcation_a0_m_s2: float
+    character: str
+
+    def to_json_dict(self) -> dict:
+        sn = None if self.saddle_node is None else {
+            "a0_m_s2": self.saddle_node[0], "tip_amplitude_mm": self.saddle_node[1]}
+        return {"mode": self.mode, "frequency_hz": self.frequency_hz,
+                "branches": [b.to_json_dict() for b in self.branches], "saddle_node": sn,
+                "bifurcation_a0_m_s2": self.bifurcation_a0_m_s2, "character": self.character}
+
+
+def excitation_response(rom: ReducedOrderModel, mode: int, frequency_hz: float,
+                        a0_m_s2=None) -> ExcitationResponse:
+    """Steady states of `mode` against a0 [m/s^2] at fixed excitation frequency [Hz]
+    (default a0 grid: 0 .. 3 x the bifurcation a0, 301 points)."""
+    c = mode_coefficients(rom, mode)
+    fz = _scalar("frequency", frequency_hz, positive=True)
+    nu = float(c.nu_of_hz(fz))
+    if c.parametric_gain == 0.0:
+        raise FcrmInputError(f"mode {mode}: no parametric coupling (G_pp = 0)")
+    a0_sn = float(c.a0_of_p(c.mu))
+    a0_b = float(c.a0_of_p(math.hypot(c.mu, nu)))
+    a = (np.linspace(0.0, 3.0 * a0_b, 301) if a0_m_s2 is None
+         else np.unique(_finite_array("a0", a0_m_s2, nonneg=True)))
+    inside = lambda x: bool(a[0] <= x <= a[-1])  # noqa: E731
+    sgn_g = math.copysign(1.0, c.parametric_gain)
+    at = np.unique(np.concatenate([a, [a0_b] if inside(a0_b) else []]))
+    branches = [Branch("trivial", "trivial", "a0_m_s2", at, np.zeros_like(at),
+                       _stability(c, np.zeros(at.shape + (2,)), fz, at))]
+    sub = c.lam != 0.0 and nu * c.lam > 0
+    character = "subcritical" if sub else "supercritical"
+    saddle = None
+    if c.lam != 0.0:
+        p_grid = sgn_g * np.abs(c.p_of_a0(a))
+        up, lo = _nontrivial_r2(c, np.full(a.shape, nu), p_grid)
+        r2_sn = nu / c.lam
+        ends = {"upper": ([a0_sn], [r2_sn]) if sub else ([a0_b], [0.0]),
+                "lower": ([a0_sn, a0_b], [r2_sn, 0.0]) if sub else ([], [])}
+        for name, r2 in (("upper", up), ("lower", lo)):
+            xe, re_ = ends[name]
+            keep = [k for k, x in enumerate(xe) if inside(x)]
+            xs, rs = _branch_over_x(a, r2, [xe[k] for k in keep], [re_[k] for k in keep])
+            if xs.size == 0:
+                continue
+            pp = sgn_g * np.abs(c.p_of_a0(xs))
+            uv = _state_uv(c, rs, np.full(xs.shape, nu), pp)
+            branches.append(Branch("nontrivial", name, "a0_m_s2", xs, c.tip_mm(np.sqrt(rs)),
+                                   _stability(c, uv, fz, xs)))
+        if sub:
+            saddle = (a0_sn, float(c.tip_mm(math.sqrt(r2_sn))))
+    return ExcitationResponse(mode=c.mode, frequency_hz=fz, coefficients=c,
+                              branches=tuple(branches), saddle_node=saddle,
+                              bifurcation_a0_m_s2=a0_b, character=character)
+
+
+def steady_amplitude(rom: ReducedOrderModel, mode: int, frequency_hz: float, a0_m_s2: float
+                     ) -> float:
+    """Steady tip amplitude [mm] of `mode` at excitation frequency [Hz] and a0 [m/s^2]: the
+    largest *stable* steady state (the upper branch where it coexists with the stable trivial
+    state, i.e. the state reached from a large initial deflection or a sweep that starts on the
+    resonance); 0.0 where the trivial state is the only stable one; inf where no state is
+    stable (linear mode, Lambda = 0, inside the tongue: unbounded growth)."""
+    c = mode_coefficients(rom, mode)
+    fz = _scalar("frequency", frequency_hz, positive=True)
+    a0 = _scalar("a0", a0_m_s2, nonneg=True)
+    nu, p = float(c.nu_of_hz(fz)), float(c.p_of_a0(a0))
+    best = -1.0
+    if p != 0.0:
+        up, lo = _nontrivial_r2(c, np.array([nu, nu]), p)
+        for r2 in (up[0], lo[0]):
+            if np.isfinite(r2) and r2 > 0:
+                uv = _state_uv(c, np.array([r2]), np.array([nu]), np.array([p]))
+                if _stability(c, uv, fz, a0)[0]:
+                    best = max(best, float(c.tip_mm(math.sqrt(r2))))
+    if best >= 0:
+        return best
+    if _stability(c, np.zeros((1, 2)), fz, a0)[0]:
+        return 0.0
+    return math.inf

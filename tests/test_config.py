@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pydantic import ValidationError
 
 import fcrm.cli
 from fcrm import ConfigError, load_config
@@ -28,7 +29,7 @@ def test_rectangular_section_and_dimensionless_damping(tmp_path):
     assert c.beam.section_area == pytest.approx(1.35e-4)
     assert c.damping.ratios([3.5, 22.0]) == pytest.approx([0.1 / 3.5, 0.1 / 22.0])
     assert c.payload.mass == 0.05
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         c.payload.mass = 1.0  # immutable
 
 

@@ -33,7 +33,9 @@ def test_reduces_to_paper_eq25_without_rotary_inertia():
 
     grid = np.linspace(0.05, 12, 4000)
     v = eq25(grid)
-    ref = [brentq(eq25, a, b) for a, b, fa, fb in zip(grid, grid[1:], v, v[1:]) if fa * fb < 0]
+    ref = [brentq(eq25, a, b)
+           for a, b, fa, fb in zip(grid[:-1], grid[1:], v[:-1], v[1:], strict=True)
+           if fa * fb < 0]
     np.testing.assert_allclose(beta_l_roots(len(ref), m_bar), ref, rtol=1e-10)
 
 

@@ -1,0 +1,153 @@
+"""Floquet stability of the trivial solution of the linearised N-mode model.
+
+    M0 q'' + C q' + (K - a(t) G) q = 0,   a(t) = Rx''(t) = a0 cos(Omega t)  [m/s^2]
+
+(cubic and inertia terms vanish on linearisation; lateral forcing does not change the stability
+of the trivial solution). The monodromy matrix over one excitation period is computed by a
+compiled fixed-step Taylor series of order 24 in unit-mass coordinates, with the step count set
+by the fastest rate of the system (highest mode) and the period; lanes of a0 share each
+Omega row. Multipliers mu: the trivial solution is asymptotically stable iff max |mu| < 1.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from fcrm.errors import FcrmInputError
+from fcrm.floquet._chart import StabilityChart, UnstableRegion, label_regions, stability_chart
+from fcrm.floquet._core import DEFAULT_ORDER, evaluate, prepare
+from fcrm.rom_types import ReducedOrderModel
+
+__all__ = [
+    "StabilityChart", "UnstableRegion", "monodromy", "floquet_multipliers", "max_multiplier",
+    "max_exponent", "max_multiplier_grid", "stability_chart", "periodic_max_multiplier",
+    "periodic_max_multiplier_batch", "label_regions",
+]
+
+
+def _check_pos(name: str, v: float) -> float:
+    v = float(v)
+    if not math.isfinite(v) or v <= 0:
+        raise FcrmInputError(f"{name}: must be finite and > 0 (got {v})")
+    return v
+
+
+def _check_nonneg(name: str, v: float) -> float:
+    v = float(v)
+    if not math.isfinite(v) or v < 0:
+        raise FcrmInputError(f"{name}: must be finite and >= 0 (got {v})")
+    return v
+
+
+def _harm_cos(frequency_hz: float) -> np.ndarray:
+    return np.array([[2 * np.pi * frequency_hz, 1.0, 0.0]])
+
+
+def monodromy(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float, *,
+              order: int = DEFAULT_ORDER, step_factor: float = 1.0) -> np.ndarray:
+    """Monodromy matrix (2N, 2N) over one period T = 1/frequency_hz [s] of the state
+    x = [q, q'] (q in m kg^0.5, q' in m kg^0.5 / s) for Rx'' = a0_m_s2 cos(2 pi f t) [m/s^2].
+
+    step_factor > 1 shortens the steps (for convergence studies)."""
+    f = _check_pos("frequency_hz", frequency_hz)
+    a = _check_nonneg("a0_m_s2", a0_m_s2)
+    p = prepare(rom)
+    _, mono, _ = evaluate(p, np.array([1.0 / f]), [_harm_cos(f)], np.array([[a]]), order=order,
+                          keep=True, step_factor=step_factor, lanes=1)
+    n = p.n
+    t = np.zeros((2 * n, 2 * n))
+    t[:n, :n] = t[n:, n:] = p.v
+    ti = np.zeros_like(t)
+    ti[:n, :n] = ti[n:, n:] = p.vinv
+    return t @ mono[0, 0] @ ti
+
+
+def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float,
+                        **kw) -> np.ndarray:
+    """Floquet multipliers (2N, complex, dimensionless), sorted by decreasing modulus."""
+    mono = monodromy(rom, frequency_hz, a0_m_s2, **kw)
+    if not np.all(np.isfinite(mono)):
+        raise FcrmInputError("a0_m_s2: solution overflows within one period (unbounded)")
+    mu = np.linalg.eigvals(mono)
+    return mu[np.argsort(-np.abs(mu), kind="stable")]
+
+
+def max_multiplier(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) -> float:
+    """Largest Floquet multiplier modulus [-] (inf if the solution overflows in one period)."""
+    f = _check_pos("frequency_hz", frequency_hz)
+    a = _check_nonneg("a0_m_s2", a0_m_s2)
+    res, _ = evaluate(prepare(rom), np.array([1.0 / f]), [_harm_cos(f)], np.array([[a]]),
+                      lanes=1)
+    return float(res[0, 0])
+
+
+def max_exponent(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) -> float:
+    """Largest characteristic (Floquet) exponent Re(lambda) = f ln max|mu| [1/s]."""
+    return float(frequency_hz) * math.log(max_multiplier(rom, frequency_hz, a0_m_s2))
+
+
+def max_multiplier_grid(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
+                        a0_m_s2: Sequence[float], *, order: int = DEFAULT_ORDER,
+                        step_factor: float = 1.0) -> np.ndarray:
+    """Largest |multiplier| on the grid (NF, NA) of frequencies [Hz] x amplitudes [m/s^2]."""
+    f = np.asarray(frequencies_hz, float).ravel()
+    a = np.asarray(a0_m_s2, float).ravel()
+    for v in f:
+        _check_pos("frequencies_hz", v)
+    for v in a:
+        _check_nonneg("a0_m_s2", v)
+    if f.size == 0 or a.size == 0:
+        raise FcrmInputError("frequencies_hz, a0_m_s2: need at least one value each")
+    res, _ = evaluate(prepare(rom), 1.0 / f, [_harm_cos(x) for x in f],
+                      np.broadcast_to(a, (f.size, a.size)), order=order, step_factor=step_factor)
+    return res
+
+
+def _harmonics(period: float, axial_harmonics) -> np.ndarray:
+    h = np.asarray(axial_harmonics, float)
+    if h.ndim != 2 or h.shape[1] != 3 or h.shape[0] == 0:
+        raise FcrmInputError("axial_harmonics: expected a sequence of (k, amplitude, phase)")
+    if not np.all(np.isfinite(h)):
+        raise FcrmInputError("axial_harmonics: values must be finite")
+    k = h[:, 0]
+    if np.any(k <= 0) or np.any(np.abs(k - np.round(k)) > 1e-12):
+        raise FcrmInputError("axial_harmonics: harmonic orders k must be positive integers")
+    return np.column_stack([2 * np.pi * np.round(k) / period, h[:, 1], h[:, 2]])
+
+
+def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float,
+                            axial_harmonics: Sequence[tuple[float, float, float]]) -> float:
+    """Largest |multiplier| for Rx''(t) = sum_k a_k cos(2 pi k t / period_s + phase_k).
+
+    axial_harmonics: (k, a_k [m/s^2], phase_k [rad]) with integer k >= 1; period_s [s] is the
+    common period. One Floquet computation over that period."""
+    return float(periodic_max_multiplier_batch(rom, [period_s], [axial_harmonics])[0])
+
+
+def periodic_max_multiplier_batch(rom: ReducedOrderModel, periods_s: Sequence[float],
+                                  axial_harmonics) -> np.ndarray:
+    """periodic_max_multiplier for many periods [s] at once (parallel over cores).
+
+    axial_harmonics: one (H, 3) spec shared by all periods, or a list of one spec per period."""
+    per = np.asarray(periods_s, float).ravel()
+    for v in per:
+        _check_pos("period_s", v)
+    h = np.asarray(axial_harmonics, dtype=object if _ragged(axial_harmonics) else float)
+    specs = [axial_harmonics] * per.size if (h.dtype != object and h.ndim == 2) \
+        else list(axial_harmonics)
+    if len(specs) != per.size:
+        raise FcrmInputError("axial_harmonics: need one spec per period or one shared spec")
+    harms = [_harmonics(t, s) for t, s in zip(per, specs, strict=True)]
+    res, _ = evaluate(prepare(rom), per, harms, np.ones((per.size, 1)), lanes=1)
+    return res[:, 0]
+
+
+def _ragged(x) -> bool:
+    try:
+        np.asarray(x, float)
+        return False
+    except ValueError:
+        return True

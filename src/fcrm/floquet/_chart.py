@@ -1,0 +1,212 @@
+"""Stability charts over (Omega, a0): grid, refined critical amplitude, labelled tongues."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.ndimage
+
+from fcrm.errors import FcrmInputError
+from fcrm.floquet._core import DEFAULT_ORDER, evaluate, lane_width, prepare
+from fcrm.rom_types import ReducedOrderModel
+
+# |mu| above this counts as unstable; the margin keeps round-off of undamped (|mu| = 1) models
+# from flagging neutral points
+UNSTABLE = 1.0 + 1e-9
+
+
+@dataclass(frozen=True)
+class UnstableRegion:
+    """One connected unstable region of a chart and the resonance it is closest to.
+
+    label: e.g. "2f1" (principal), "2f2/2" (k-th order), "f1+f2" (sum), "f2-f1" (difference).
+    frequency_hz: region centre at its lowest unstable grid a0; resonance_hz: the named value.
+    """
+
+    label: str
+    kind: str
+    modes: tuple[int, ...]
+    order: int
+    frequency_hz: float
+    resonance_hz: float
+    a0_min_m_s2: float
+    cells: int
+
+    def to_dict(self) -> dict:
+        return {"label": self.label, "kind": self.kind, "modes": list(self.modes),
+                "order": self.order, "frequency_hz": self.frequency_hz,
+                "resonance_hz": self.resonance_hz, "a0_min_m_s2": self.a0_min_m_s2,
+                "cells": self.cells}
+
+
+@dataclass(frozen=True)
+class StabilityChart:
+    """Largest Floquet multiplier |mu| (NF, NA) on frequencies [Hz] x a0 [m/s^2].
+
+    critical_a0: (NF,) lowest unstable a0 [m/s^2] per frequency, refined to `critical_rtol`
+    (NaN where the range holds no instability). regions: labelled unstable regions.
+    """
+
+    frequency_hz: np.ndarray
+    a0_m_s2: np.ndarray
+    max_multiplier: np.ndarray
+    critical_a0: np.ndarray
+    regions: tuple[UnstableRegion, ...]
+    natural_frequencies_hz: np.ndarray
+    critical_rtol: float
+    steps_per_period: np.ndarray = field(repr=False)
+
+    @property
+    def stable(self) -> np.ndarray:
+        """Boolean (NF, NA): trivial solution asymptotically stable."""
+        return self.max_multiplier <= UNSTABLE
+
+    @property
+    def resonance_labels(self) -> list[str]:
+        return [r.label for r in self.regions]
+
+    def to_xarray(self):
+        import xarray as xr
+
+        return xr.Dataset(
+            {"max_multiplier": (("frequency_hz", "a0_m_s2"), self.max_multiplier,
+                                {"long_name": "largest Floquet multiplier modulus", "units": "1"}),
+             "critical_a0": (("frequency_hz",), self.critical_a0,
+                             {"long_name": "lowest unstable axial amplitude",
+                              "units": "m/s^2"})},
+            coords={"frequency_hz": ("frequency_hz", self.frequency_hz, {"units": "Hz"}),
+                    "a0_m_s2": ("a0_m_s2", self.a0_m_s2, {"units": "m/s^2"})},
+            attrs={"natural_frequencies_hz": self.natural_frequencies_hz,
+                   "critical_rtol": self.critical_rtol,
+                   "regions": json.dumps([r.to_dict() for r in self.regions])})
+
+    def to_json_dict(self) -> dict:
+        crit = [None if not np.isfinite(c) else float(c) for c in self.critical_a0]
+        mm = [[None if not np.isfinite(v) else float(v) for v in row]
+              for row in self.max_multiplier]
+        return {"frequency_hz": self.frequency_hz.tolist(), "a0_m_s2": self.a0_m_s2.tolist(),
+                "max_multiplier": mm, "critical_a0_m_s2": crit,
+                "natural_frequencies_hz": self.natural_frequencies_hz.tolist(),
+                "regions": [r.to_dict() for r in self.regions]}
+
+
+def _check_grid(name: str, v: np.ndarray, positive: bool) -> None:
+    if v.ndim != 1 or v.size == 0:
+        raise FcrmInputError(f"{name}: need a non-empty 1-D grid")
+    if not np.all(np.isfinite(v)):
+        raise FcrmInputError(f"{name}: values must be finite")
+    if np.any(v <= 0) if positive else np.any(v < 0):
+        raise FcrmInputError(f"{name}: values must be {'> 0' if positive else '>= 0'}")
+    if v.size > 1 and np.any(np.diff(v) <= 0):
+        raise FcrmInputError(f"{name}: values must be strictly increasing")
+
+
+def _refine(prep, f: np.ndarray, lo: np.ndarray, hi: np.ndarray, mlo: np.ndarray,
+            mhi: np.ndarray, rtol: float, order: int) -> np.ndarray:
+    """Shrink brackets [lo (stable), hi (unstable)] by lanes-fold sections, all rows at once."""
+    lanes = lane_width(prep.n)
+    lo, hi, mlo, mhi = lo.copy(), hi.copy(), mlo.copy(), mhi.copy()
+    active = np.arange(f.size)
+    for _ in range(60):
+        active = active[(hi[active] - lo[active]) > rtol * hi[active]]
+        if active.size == 0:
+            break
+        frac = np.arange(1, lanes + 1) / (lanes + 1)
+        pts = lo[active, None] + (hi[active] - lo[active])[:, None] * frac
+        mu, _ = evaluate(prep, 1.0 / f[active], [np.array([[2 * np.pi * x, 1.0, 0.0]])
+                                                  for x in f[active]], pts, order=order)
+        for r, row in enumerate(active):
+            uns = np.nonzero(mu[r] > UNSTABLE)[0]
+            j = uns[0] if uns.size else lanes
+            if j > 0:
+                lo[row], mlo[row] = pts[r, j - 1], mu[r, j - 1]
+            if j < lanes:
+                hi[row], mhi[row] = pts[r, j], mu[r, j]
+    # linear interpolation of |mu| - 1 inside the final bracket
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.where(np.isfinite(mhi) & (mhi > mlo), (UNSTABLE - mlo) / (mhi - mlo), 0.5)
+    return lo + np.clip(w, 0.0, 1.0) * (hi - lo)
+
+
+def _candidates(fn: np.ndarray) -> list[tuple[str, str, tuple[int, ...], int, float]]:
+    out = []
+    n = fn.size
+    for p in range(n):
+        for k in (1, 2, 3):
+            lab = f"2f{p + 1}" + ("" if k == 1 else f"/{k}")
+            out.append((lab, "principal" if k == 1 else "parametric order k", (p + 1,), k,
+                        2 * fn[p] / k))
+    for i in range(n):
+        for j in range(i + 1, n):
+            out.append((f"f{i + 1}+f{j + 1}", "combination sum", (i + 1, j + 1), 1,
+                        fn[i] + fn[j]))
+            out.append((f"f{j + 1}-f{i + 1}", "combination difference", (i + 1, j + 1), 1,
+                        abs(fn[j] - fn[i])))
+    return out
+
+
+def label_regions(frequency_hz: np.ndarray, a0_m_s2: np.ndarray, max_multiplier: np.ndarray,
+                  natural_frequencies_hz: np.ndarray) -> tuple[UnstableRegion, ...]:
+    """Connected unstable regions, each named by the closest of 2 f_p / k (k = 1, 2, 3),
+    f_i + f_j and |f_i - f_j| (i != j) to its centre frequency at its lowest a0."""
+    mask = ~(max_multiplier <= UNSTABLE)
+    lab, nreg = scipy.ndimage.label(mask)
+    cands = _candidates(np.asarray(natural_frequencies_hz, float))
+    regions = []
+    for r in range(1, nreg + 1):
+        fi, ai = np.nonzero(lab == r)
+        amin = ai.min()
+        fc = float(np.mean(frequency_hz[fi[ai == amin]]))
+        best = min(cands, key=lambda c: abs(c[4] - fc))
+        regions.append(UnstableRegion(best[0], best[1], best[2], best[3], fc, float(best[4]),
+                                      float(a0_m_s2[amin]), int(fi.size)))
+    return tuple(sorted(regions, key=lambda x: x.frequency_hz))
+
+
+def stability_chart(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
+                    a0_m_s2: Sequence[float], *, refine: bool = True,
+                    critical_rtol: float = 1e-5, order: int = DEFAULT_ORDER,
+                    step_factor: float = 1.0) -> StabilityChart:
+    """Floquet chart of the linearised model for Rx'' = a0 cos(2 pi f t).
+
+    frequencies_hz [Hz] (> 0, increasing), a0_m_s2 [m/s^2] (>= 0, increasing). critical_a0 is
+    bracketed by the grid (last stable / first unstable a0 per frequency; 0 when the first grid
+    value is already unstable) and refined to critical_rtol (relative), not the grid spacing.
+    """
+    f = np.asarray(frequencies_hz, float)
+    a = np.asarray(a0_m_s2, float)
+    _check_grid("frequencies_hz", f, positive=True)
+    _check_grid("a0_m_s2", a, positive=False)
+    if not (0 < critical_rtol < 0.1):
+        raise FcrmInputError("critical_rtol: must lie in (0, 0.1)")
+    prep = prepare(rom)
+    mu, nsteps = evaluate(prep, 1.0 / f, [np.array([[2 * np.pi * x, 1.0, 0.0]]) for x in f],
+                          np.broadcast_to(a, (f.size, a.size)), order=order,
+                          step_factor=step_factor)
+    crit = np.full(f.size, np.nan)
+    uns = mu > UNSTABLE
+    rows = np.nonzero(uns.any(axis=1))[0]
+    if rows.size:
+        first = np.argmax(uns[rows], axis=1)
+        hi = a[first]
+        mhi = mu[rows, first]
+        lo = np.where(first > 0, a[np.maximum(first - 1, 0)], 0.0)
+        mlo = np.where(first > 0, mu[rows, np.maximum(first - 1, 0)], np.nan)
+        need0 = first == 0
+        if np.any(need0):
+            m0, _ = evaluate(prep, 1.0 / f[rows[need0]],
+                             [np.array([[2 * np.pi * x, 1.0, 0.0]]) for x in f[rows[need0]]],
+                             np.zeros((int(need0.sum()), 1)), order=order)
+            mlo[need0] = m0[:, 0]
+        neutral = mlo > UNSTABLE  # unstable already at a0 = 0 (undamped or negative damping)
+        if refine:
+            c = _refine(prep, f[rows], lo, hi, mlo, mhi, critical_rtol, order)
+        else:
+            c = hi
+        crit[rows] = np.where(neutral, 0.0, c)
+    regions = label_regions(f, a, mu, rom.natural_frequencies_hz)
+    return StabilityChart(f, a, mu, crit, regions, np.asarray(rom.natural_frequencies_hz),
+                          critical_rtol if refine else float("nan"), nsteps)

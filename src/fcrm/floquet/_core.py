@@ -1,0 +1,174 @@
+"""Model preparation, step selection and batched evaluation on top of the compiled kernels."""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from fcrm.errors import FcrmInputError
+from fcrm.floquet import _kernels
+from fcrm.rom_types import ReducedOrderModel
+
+DEFAULT_ORDER = 24
+# per-step truncation target of the Taylor series (relative); 1e-16 keeps the monodromy at the
+# 1e-10 level over thousands of steps (verified against solve_ivp in the tests)
+STEP_TOL = 1e-16
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """The linear part of a ROM in unit-mass coordinates r (q = V r)."""
+
+    kt: np.ndarray
+    dt: np.ndarray
+    gt: np.ndarray
+    kdiag: bool
+    ddiag: bool
+    v: np.ndarray
+    vinv: np.ndarray
+    omega_max: float  # rad/s, largest natural frequency
+    g_norm: float
+    d_norm: float
+
+    @property
+    def n(self) -> int:
+        return self.kt.shape[0]
+
+
+_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _is_diag(a: np.ndarray) -> bool:
+    off = a - np.diag(np.diag(a))
+    return bool(np.max(np.abs(off), initial=0.0) <= 1e-14 * max(np.max(np.abs(a)), 1e-300))
+
+
+def prepare(rom: ReducedOrderModel) -> Prepared:
+    """M0^-1-free form of the linearised model: r'' + D r' + Kt r - a(t) Gt r = 0 (cached)."""
+    try:
+        return _CACHE[rom]
+    except (KeyError, TypeError):
+        pass
+    m0, k, c, g = rom.mass, rom.stiffness, rom.damping, rom.parametric
+    for name, a in (("mass", m0), ("stiffness", k), ("damping", c), ("parametric", g)):
+        if not np.all(np.isfinite(a)):
+            raise FcrmInputError(f"rom.{name}: entries must be finite")
+    sym = np.allclose(m0, m0.T, rtol=1e-12, atol=1e-14 * np.abs(m0).max())
+    ksym = np.allclose(k, k.T, rtol=1e-10, atol=1e-12 * np.abs(k).max())
+    if sym and ksym:
+        # generalized eigenvectors: V^T M0 V = I, V^T K V diagonal (M0^-1 applied once here)
+        _, v = scipy.linalg.eigh(0.5 * (k + k.T), 0.5 * (m0 + m0.T))
+        vinv = v.T @ m0
+        kt, dt, gt = v.T @ k @ v, v.T @ c @ v, v.T @ g @ v
+    else:
+        minv = np.linalg.inv(m0)
+        v = np.eye(len(m0))
+        vinv = v
+        kt, dt, gt = minv @ k, minv @ c, minv @ g
+    kdiag, ddiag = _is_diag(kt), _is_diag(dt)
+    if kdiag:
+        kt = np.diag(np.diag(kt))
+    if ddiag:
+        dt = np.diag(np.diag(dt))
+    ev = np.linalg.eigvals(kt)
+    if np.any(ev.real <= 0):
+        raise FcrmInputError("rom.stiffness: M0^-1 K must be positive definite")
+    p = Prepared(np.ascontiguousarray(kt), np.ascontiguousarray(dt), np.ascontiguousarray(gt),
+                 kdiag, ddiag, v, vinv, float(np.sqrt(np.max(np.abs(ev)))),
+                 float(np.linalg.norm(gt, 2)), float(np.linalg.norm(dt, 2)))
+    try:
+        _CACHE[rom] = p
+    except TypeError:
+        pass
+    return p
+
+
+def step_reach(order: int, tol: float = STEP_TOL) -> float:
+    """x = rho h at which the Taylor remainder x^(p+1)/(p+1)! equals tol."""
+    return math.exp((math.log(tol) + math.lgamma(order + 2)) / (order + 1))
+
+
+def rho_bound(p: Prepared, a_max: float, omega_exc_max: float) -> float:
+    """Bound on the fastest rate of the linear system [rad/s]: stiffness + pumping + damping,
+    plus the excitation frequency (the solution carries the sidebands omega + Omega)."""
+    return math.sqrt(p.omega_max**2 + a_max * p.g_norm) + p.d_norm + omega_exc_max
+
+
+def steps_for(p: Prepared, period: float, a_max: float, omega_exc_max: float, order: int,
+              step_factor: float = 1.0) -> tuple[int, int]:
+    """(number of fixed steps over one period, excitation Taylor terms kept)."""
+    x = step_reach(order) / step_factor
+    ns = max(1, math.ceil(rho_bound(p, a_max, omega_exc_max) * period / x))
+    xe = omega_exc_max * period / ns
+    # excitation Taylor terms beyond jmax are below 1e-18 of its amplitude
+    jmax, term = 0, 1.0
+    while jmax < order - 2:
+        term *= xe / (jmax + 1)
+        if term < 1e-18:
+            break
+        jmax += 1
+    return ns, jmax
+
+
+def lane_width(n: int) -> int:
+    """a0 lanes per work unit: enough to fill AVX-512 rows, small enough for L1/L2."""
+    return 8 if n <= 4 else (4 if n <= 8 else 2)
+
+
+def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scales: np.ndarray,
+             order: int = DEFAULT_ORDER, keep: bool = False, step_factor: float = 1.0,
+             lanes: int | None = None):
+    """Largest multiplier (P, S) for rows of (period, harmonics (H, 3): omega, amp, phase) and
+    lane scales (P, S); with keep also the monodromies in r-coordinates (P, S, 2N, 2N)."""
+    periods = np.asarray(periods, float)
+    scales = np.atleast_2d(np.asarray(scales, float))
+    nrow, ns = scales.shape
+    lanes = lanes or lane_width(p.n)
+    lanes = min(lanes, ns) if ns < lanes else lanes
+    lp = -(-ns // lanes) * lanes
+    sc = np.empty((nrow, lp))
+    sc[:, :ns] = scales
+    sc[:, ns:] = scales[:, -1:]
+    hmax = max(len(h) for h in harmonics)
+    hf, ha, hph = (np.zeros((nrow, hmax)) for _ in range(3))
+    nsteps = np.empty(nrow, np.int64)
+    jmax = np.empty(nrow, np.int64)
+    for r, h in enumerate(harmonics):
+        h = np.asarray(h, float).reshape(-1, 3)
+        hf[r, :len(h)], ha[r, :len(h)], hph[r, :len(h)] = h[:, 0], h[:, 1], h[:, 2]
+        amax = float(np.max(np.abs(sc[r]))) * float(np.sum(np.abs(h[:, 1])))
+        nsteps[r], jmax[r] = steps_for(p, periods[r], amax, float(np.max(np.abs(h[:, 0]))),
+                                       order, step_factor)
+    rows, lane0 = np.meshgrid(np.arange(nrow), np.arange(0, lp, lanes), indexing="ij")
+    rows, lane0 = rows.ravel(), lane0.ravel()
+    # most expensive units first, scheduled dynamically one at a time: balances the cores
+    cost = nsteps[rows] * (order + jmax[rows])
+    idx = np.argsort(-cost, kind="stable")
+    n2 = 2 * p.n
+    mono = np.empty((nrow, lp, n2, n2)) if keep else np.empty((1, 1, n2, n2))
+    old = _kernels.set_chunksize(1)
+    try:
+        res = _kernels.batch_max_multiplier(
+            p.kt, p.dt, p.gt, p.kdiag, p.ddiag, periods, nsteps, jmax, hf, ha, hph, sc,
+            rows[idx].astype(np.int64), lane0[idx].astype(np.int64), lanes, order, keep, mono)
+    finally:
+        _kernels.set_chunksize(old)
+    if keep:
+        return res[:, :ns], mono[:, :ns], nsteps
+    return res[:, :ns], nsteps
+
+
+def flops_per_point(n: int, nsteps: np.ndarray, jmax: np.ndarray, order: int = DEFAULT_ORDER,
+                    kdiag: bool = True, ddiag: bool = True) -> np.ndarray:
+    """Floating-point operations the kernel executes per grid point (FMA = 2)."""
+    w = 2 * n
+    per_k = 2 * n * n * w + 2 * w * n * (n if not kdiag else 1) + 3 * w * n \
+        + 2 * w * n * (n if not ddiag else 1)
+    conv = np.array([sum(2 * n * w * (min(k, int(j)) + 1) for k in range(order - 1))
+                     for j in np.atleast_1d(jmax)])
+    summ = 3 * (order + 1) * n * w
+    return np.asarray(nsteps) * ((order - 1) * per_k + conv + summ)

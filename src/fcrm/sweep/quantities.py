@@ -62,6 +62,9 @@ class Quantity:
             if isinstance(default, int) or default is None:
                 if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                     raise FcrmInputError(f"quantity.{k}: must be an integer >= 1 (got {v!r})")
+            elif isinstance(default, str):
+                if not isinstance(v, str):
+                    raise FcrmInputError(f"quantity.{k}: must be a string (got {v!r})")
             elif isinstance(default, float):
                 if not isinstance(v, int | float) or isinstance(v, bool) or not np.isfinite(v):
                     raise FcrmInputError(f"quantity.{k}: must be a finite number (got {v!r})")

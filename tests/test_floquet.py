@@ -1,0 +1,238 @@
+"""Floquet charts: against solve_ivp, Hill's determinant (damped Mathieu), first-order theory,
+combination tongues, convergence of every grid point, periodic multi-harmonic excitation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+from scipy.integrate import solve_ivp
+
+from fcrm import floquet as fq
+from fcrm.errors import FcrmInputError
+from fcrm.rom_types import ReducedOrderModel
+
+
+def hand_rom(omegas_hz, zetas, g, mass=None) -> ReducedOrderModel:
+    w = 2 * np.pi * np.asarray(omegas_hz, float)
+    n = w.size
+    m = np.eye(n) if mass is None else np.asarray(mass, float)
+    return ReducedOrderModel(mass=m, damping=np.diag(2 * np.asarray(zetas) * w) @ m,
+                             stiffness=np.diag(w**2) @ m, parametric=np.asarray(g, float),
+                             forcing=np.zeros(n), cubic=np.zeros((n,) * 4),
+                             inertia=np.zeros((n,) * 4), tip_shape=np.ones(n), length=1.0)
+
+
+def ivp_monodromy(rom, f, a, rtol=1e-11, harmonics=None):
+    """Reference: DOP853 on the first-order matrix ODE of the full (non-transformed) model."""
+    n = rom.modes
+    mi = np.linalg.inv(rom.mass)
+    a0 = np.zeros((2 * n, 2 * n))
+    a0[:n, n:] = np.eye(n)
+    a0[n:, :n] = -mi @ rom.stiffness
+    a0[n:, n:] = -mi @ rom.damping
+    b = np.zeros_like(a0)
+    b[n:, :n] = mi @ rom.parametric
+    period = 1.0 / f
+    if harmonics is None:
+        harmonics = [(1, a, 0.0)]
+
+    def rhs(t, y):
+        e = sum(ak * np.cos(2 * np.pi * k * t / period + ph) for k, ak, ph in harmonics)
+        return ((a0 + e * b) @ y.reshape(2 * n, 2 * n)).ravel()
+
+    s = solve_ivp(rhs, (0, period), np.eye(2 * n).ravel(), method="DOP853", rtol=rtol,
+                  atol=rtol * 1e-3)
+    return s.y[:, -1].reshape(2 * n, 2 * n)
+
+
+def _scaled_err(rom, m, r):
+    s = np.diag(np.r_[np.ones(rom.modes), 1 / rom.natural_frequencies])
+    si = np.linalg.inv(s)
+    return np.abs(si @ (m - r) @ s).max() / np.abs(si @ r @ s).max()
+
+
+@pytest.fixture(scope="module")
+def mathieu():
+    return hand_rom([5.0], [0.02], [[1.0]])
+
+
+@pytest.fixture(scope="module")
+def three_mode():
+    # non-identity mass and coupled G: exercises the M0 transform
+    m = np.array([[1.0, 0.1, 0.0], [0.1, 1.2, 0.05], [0.0, 0.05, 0.9]])
+    g = np.array([[3.9, 1.1, -2.7], [1.1, 21.6, -4.7], [-2.7, -4.7, 62.4]])
+    w = 2 * np.pi * np.array([7.0, 44.0, 124.0])
+    return ReducedOrderModel(mass=m, damping=np.diag(2 * 0.01 * w), stiffness=np.diag(w**2),
+                             parametric=g, forcing=np.zeros(3), cubic=np.zeros((3,) * 4),
+                             inertia=np.zeros((3,) * 4), tip_shape=np.ones(3), length=0.4)
+
+
+@pytest.mark.parametrize("f,a", [(14.0, 20.0), (3.0, 50.0), (90.0, 300.0), (250.0, 800.0)])
+def test_monodromy_matches_solve_ivp(three_mode, f, a):
+    m = fq.monodromy(three_mode, f, a)
+    r = ivp_monodromy(three_mode, f, a)
+    assert _scaled_err(three_mode, m, r) < 1e-8
+    assert abs(fq.max_multiplier(three_mode, f, a) - np.abs(np.linalg.eigvals(r)).max()) < 1e-8
+
+
+def test_unforced_monodromy_is_matrix_exponential(three_mode):
+    # a0 = 0: Phi(T) = expm(A0 T) exactly
+    n = 3
+    mi = np.linalg.inv(three_mode.mass)
+    a0 = np.block([[np.zeros((n, n)), np.eye(n)],
+                   [-mi @ three_mode.stiffness, -mi @ three_mode.damping]])
+    m = fq.monodromy(three_mode, 5.0, 0.0)
+    assert _scaled_err(three_mode, m, scipy.linalg.expm(a0 * 0.2)) < 1e-10
+    mu = fq.floquet_multipliers(three_mode, 5.0, 0.0)
+    lam = np.linalg.eigvals(a0)
+    assert np.allclose(np.sort(np.abs(mu)), np.sort(np.abs(np.exp(lam * 0.2))), rtol=1e-10)
+    # largest exponent = -min(zeta w) for the unforced model
+    assert fq.max_exponent(three_mode, 5.0, 0.0) == pytest.approx(
+        np.max(lam.real), rel=1e-8)
+
+
+def hill_transition_a0(w0, zeta, g, f_exc, odd: bool, nmax: int = 41) -> float:
+    """Lowest a0 > 0 with a periodic (odd: period 2T, even: period T) solution of
+    x'' + 2 zeta w0 x' + (w0^2 - a0 g cos W t) x = 0: Hill's infinite determinant as a
+    generalized eigenvalue problem in a0 over x = sum c_n exp(i n W t / 2)."""
+    big_w = 2 * np.pi * f_exc
+    ns = np.arange(-nmax, nmax + 1)
+    ns = ns[(ns % 2 == 1)] if odd else ns[(ns % 2 == 0)]
+    d = np.diag(w0**2 - (ns * big_w / 2) ** 2 + 2j * zeta * w0 * ns * big_w / 2)
+    s = np.zeros((ns.size, ns.size))
+    for i in range(ns.size - 1):
+        s[i, i + 1] = s[i + 1, i] = g / 2
+    ev = scipy.linalg.eigvals(d, s.astype(complex))
+    ev = ev[np.isfinite(ev)]
+    real = ev[(np.abs(ev.imag) < 1e-8 * np.abs(ev)) & (ev.real > 0)].real
+    return float(real.min()) if real.size else np.inf
+
+
+def test_damped_mathieu_matches_hill_determinant(mathieu):
+    w0, zeta = 2 * np.pi * 5.0, 0.02
+    freqs = np.array([4.9, 5.0, 5.05, 9.6, 9.9, 10.0, 10.2, 10.5])
+    a = np.linspace(0.0, 700.0, 15)
+    chart = fq.stability_chart(mathieu, freqs, a, critical_rtol=1e-7)
+    for f, c in zip(freqs, chart.critical_a0, strict=True):
+        hill = min(hill_transition_a0(w0, zeta, 1.0, f, True),
+                   hill_transition_a0(w0, zeta, 1.0, f, False))
+        assert np.isfinite(hill) and hill < 700.0
+        assert c == pytest.approx(hill, rel=1e-4)
+    # the principal tongue bottom: first order 4 zeta w0^2 / g
+    assert chart.critical_a0[5] == pytest.approx(4 * zeta * w0**2, rel=0.02)
+    wide = fq.stability_chart(mathieu, np.linspace(3.0, 12.0, 37), a, refine=False)
+    assert [r.label for r in wide.regions] == ["2f1/3", "2f1/2", "2f1"]
+    for r in wide.regions:
+        # Hill's determinant confirms each tongue reaches below the top of the grid there
+        assert hill_transition_a0(w0, zeta, 1.0, r.frequency_hz, r.order % 2 == 1) < 700.0
+        assert r.frequency_hz == pytest.approx(r.resonance_hz, rel=0.05)
+
+
+def test_chart_grid_converged(three_mode):
+    # every grid point of a small chart against a twice-refined, higher-order chart
+    f = np.linspace(4.0, 260.0, 9)
+    a = np.linspace(0.0, 400.0, 7)
+    c1 = fq.stability_chart(three_mode, f, a, refine=False)
+    c2 = fq.stability_chart(three_mode, f, a, refine=False, order=30, step_factor=2.0)
+    assert np.max(np.abs(c1.max_multiplier - c2.max_multiplier)) < 1e-9
+    assert np.array_equal(c1.stable, c2.stable)
+    assert c1.max_multiplier.shape == (9, 7)
+    # and a sample of points against solve_ivp
+    for i, j in [(0, 6), (4, 3), (8, 6)]:
+        r = ivp_monodromy(three_mode, f[i], a[j])
+        assert abs(c1.max_multiplier[i, j] - np.abs(np.linalg.eigvals(r)).max()) < 1e-8
+
+
+def test_combination_tongue_only_with_coupling():
+    fz = [3.0, 7.0]
+    freqs = np.linspace(9.0, 11.0, 21)
+    a = np.linspace(0.0, 100.0, 11)
+    coupled = fq.stability_chart(hand_rom(fz, [0.01, 0.01], [[1.0, 1.0], [1.0, 1.0]]),
+                                 freqs, a)
+    uncoupled = fq.stability_chart(hand_rom(fz, [0.01, 0.01], [[1.0, 0.0], [0.0, 1.0]]),
+                                   freqs, a)
+    assert not np.any(~uncoupled.stable) and uncoupled.regions == ()
+    assert [r.label for r in coupled.regions] == ["f1+f2"]
+    # first-order combination threshold 4 zeta w1 w2 / |G12| at Omega = w1 + w2
+    w1, w2 = 2 * np.pi * 3.0, 2 * np.pi * 7.0
+    i = np.argmin(np.abs(freqs - 10.0))
+    assert coupled.critical_a0[i] == pytest.approx(4 * 0.01 * w1 * w2, rel=0.03)
+
+
+def test_periodic_excitation_matches_cos_and_ivp(three_mode):
+    # a single harmonic k = 1 is the cos chart point
+    assert fq.periodic_max_multiplier(three_mode, 1 / 14.0, [(1, 20.0, 0.0)]) == pytest.approx(
+        fq.max_multiplier(three_mode, 14.0, 20.0), abs=1e-12)
+    h = [(1, 15.0, 0.3), (2, 10.0, -1.0), (5, 30.0, 2.0)]
+    ref = np.abs(np.linalg.eigvals(ivp_monodromy(three_mode, 7.0, 0.0, harmonics=h))).max()
+    assert fq.periodic_max_multiplier(three_mode, 1 / 7.0, h) == pytest.approx(ref, abs=1e-8)
+    batch = fq.periodic_max_multiplier_batch(three_mode, [1 / 7.0, 1 / 14.0], h)
+    assert batch[0] == pytest.approx(ref, abs=1e-12)
+    assert batch[1] == pytest.approx(fq.periodic_max_multiplier(three_mode, 1 / 14.0, h),
+                                     abs=1e-12)
+
+
+def test_unbounded_is_reported_not_nan():
+    rom = hand_rom([5.0], [0.0], [[1.0]])
+    mu = fq.max_multiplier(rom, 10.0, 1e7)
+    assert mu == np.inf or (np.isfinite(mu) and mu > 1e3)
+
+
+@pytest.mark.parametrize("kw", [dict(frequencies_hz=[1.0, np.nan], a0_m_s2=[0.0, 1.0]),
+                                dict(frequencies_hz=[-1.0, 2.0], a0_m_s2=[0.0, 1.0]),
+                                dict(frequencies_hz=[2.0, 1.0], a0_m_s2=[0.0, 1.0]),
+                                dict(frequencies_hz=[1.0, 2.0], a0_m_s2=[-1.0, 1.0])])
+def test_bad_grid_raises(mathieu, kw):
+    with pytest.raises(FcrmInputError):
+        fq.stability_chart(mathieu, **kw)
+    with pytest.raises(FcrmInputError):
+        fq.periodic_max_multiplier(mathieu, 0.1, [(1.5, 1.0, 0.0)])
+
+
+def test_paper_arm_matches_first_order_boundary_at_small_a0():
+    from fcrm.config import load_config
+    from fcrm.rom import build_rom
+
+    rom = build_rom(load_config(), modes=3)
+    for p in (0, 1):
+        w, z = rom.natural_frequencies[p], rom.damping_ratios[p]
+        g = rom.parametric[p, p] / rom.mass[p, p]
+        f = 2 * w / (2 * np.pi) * np.array([1 - 0.01, 1.0, 1 + 0.01])
+        ac = 4 * z * w**2 / g
+        chart = fq.stability_chart(rom, f, np.linspace(0, 3 * ac, 7))
+        dw = 2 * np.pi * f - 2 * w
+        first = 2 * w / g * np.sqrt(dw**2 + (2 * z * w) ** 2)
+        np.testing.assert_allclose(chart.critical_a0, first, rtol=0.02)
+        assert all(r.label == f"2f{p + 1}" for r in chart.regions)
+
+
+def test_cli_json_keys_and_bad_grid(capsys, tmp_path):
+    import json
+
+    import fcrm.cli
+
+    with pytest.raises(SystemExit) as e:
+        fcrm.cli.main(["floquet", "--omega", "12", "16", "5", "--a0", "0", "40", "5", "--json",
+                       "--set", "model.modes=2", "--out", str(tmp_path / "c.nc"),
+                       "--plot", str(tmp_path / "c.png")])
+    assert e.value.code == 0
+    assert (tmp_path / "c.png").stat().st_size > 1000
+    d = json.loads(capsys.readouterr().out)
+    assert {"frequency_hz", "a0_m_s2", "max_multiplier", "critical_a0_m_s2"} <= set(d)
+    assert np.array(d["max_multiplier"], dtype=float).shape == (5, 5)
+    assert len(d["critical_a0_m_s2"]) == 5 and d["critical_a0_m_s2"][0] is None
+    import xarray as xr
+
+    ds = xr.open_dataset(tmp_path / "c.nc", engine="scipy")
+    assert ds["max_multiplier"].shape == (5, 5)
+    for bad in (["--omega", "16", "12", "5"], ["--omega", "0", "12", "5"],
+                ["--omega", "1", "12", "1"], ["--omega", "1", "12", "nan"]):
+        with pytest.raises(SystemExit) as e:
+            fcrm.cli.main(["floquet", *bad, "--a0", "0", "40", "5"])
+        assert e.value.code == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: --omega") and err.count("\n") == 1
+    with pytest.raises(SystemExit) as e:
+        fcrm.cli.main(["floquet", "--omega", "1", "12", "5", "--a0", "-1", "40", "5"])
+    assert e.value.code == 2

@@ -1,0 +1,191 @@
+"""`simulate`: one time history of the N-mode model under a given base motion."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from fcrm.errors import FcrmInputError
+from fcrm.simulate.base_motion import BaseMotion, harmonic_axial, harmonic_lateral
+from fcrm.simulate.integrators import OK, STATUS_TEXT, dopri5, rk4
+from fcrm.simulate.rhs import accel_into, base_acceleration, model_tuple
+
+LARGE_AMPLITUDE_FRACTION = 0.2  # |w_tip| / L beyond which the cubic model is not trusted
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Time history: t [s]; q [m kg^0.5] and qd (nt, N); tip deflection [m] and tip
+    acceleration relative to the base [m/s^2] (nt,); base accelerations Rx'', Ry'' [m/s^2],
+    base position [m] and speed [m/s] of a move (nt,). bounded is False when the run was
+    stopped (|w_tip| > tip_limit_m or non-finite state); the arrays then end there."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tip_deflection_m: np.ndarray
+    tip_acceleration_m_s2: np.ndarray
+    base_axial_acceleration_m_s2: np.ndarray
+    base_lateral_acceleration_m_s2: np.ndarray
+    base_position_m: np.ndarray
+    base_speed_m_s: np.ndarray
+    bounded: bool
+    status: str
+    method: str
+    tip_limit_m: float
+    warning: str | None = None
+
+    @property
+    def tip_deflection_mm(self) -> np.ndarray:
+        """Tip deflection [mm]."""
+        return 1e3 * self.tip_deflection_m
+
+    def to_xarray(self):
+        """xarray.Dataset with dims (time, mode); SI units in the attrs."""
+        import xarray as xr
+
+        mode = np.arange(1, self.q.shape[1] + 1)
+        ds = xr.Dataset(
+            {"q": (("time", "mode"), self.q, {"units": "m kg^0.5"}),
+             "qd": (("time", "mode"), self.qd, {"units": "m kg^0.5 / s"}),
+             "tip_deflection_mm": ("time", self.tip_deflection_mm, {"units": "mm"}),
+             "tip_acceleration": ("time", self.tip_acceleration_m_s2, {"units": "m/s^2"}),
+             "base_axial_acceleration": ("time", self.base_axial_acceleration_m_s2,
+                                         {"units": "m/s^2"}),
+             "base_lateral_acceleration": ("time", self.base_lateral_acceleration_m_s2,
+                                           {"units": "m/s^2"}),
+             "base_position": ("time", self.base_position_m, {"units": "m"}),
+             "base_speed": ("time", self.base_speed_m_s, {"units": "m/s"})},
+            coords={"time": ("time", self.t, {"units": "s"}), "mode": mode},
+            attrs={"bounded": int(self.bounded), "status": self.status, "method": self.method,
+                   "tip_limit_m": self.tip_limit_m, "warning": self.warning or ""})
+        return ds
+
+
+def as_motion(spec, direction: str) -> BaseMotion:
+    """None, a BaseMotion, or (amplitude [m/s^2], frequency [Hz][, phase]) -> BaseMotion."""
+    if spec is None:
+        return BaseMotion()
+    if isinstance(spec, BaseMotion):
+        return spec
+    try:
+        vals = tuple(float(v) for v in spec)
+    except TypeError:
+        raise FcrmInputError(f"{direction}: expected (amplitude_m_s2, frequency_hz)") from None
+    if len(vals) not in (2, 3):
+        raise FcrmInputError(f"{direction}: expected (amplitude_m_s2, frequency_hz)")
+    make = harmonic_axial if direction == "axial" else harmonic_lateral
+    return make(*vals)
+
+
+def initial_state(rom, q0, qd0, initial_tip_m: float) -> np.ndarray:
+    """y0 = [q0, qd0]; default q0 puts initial_tip_m [m] at the tip in mode 1's shape."""
+    n = rom.modes
+    if not math.isfinite(initial_tip_m):
+        raise FcrmInputError(f"initial_tip: must be finite (got {initial_tip_m})")
+    if q0 is None:
+        q0 = np.zeros(n)
+        if initial_tip_m != 0.0:
+            q0[0] = initial_tip_m / rom.tip_shape[0]
+    qd0 = np.zeros(n) if qd0 is None else qd0
+    y0 = np.concatenate([np.asarray(q0, float).ravel(), np.asarray(qd0, float).ravel()])
+    if y0.shape != (2 * n,) or not np.all(np.isfinite(y0)):
+        raise FcrmInputError(f"q0/qd0: need {n} finite values each")
+    return y0
+
+
+@numba.njit(cache=True)
+def _post(mdl: tuple, exc: tuple, t: np.ndarray, Y: np.ndarray, qdd: np.ndarray,
+          ab: np.ndarray) -> None:
+    n = Y.shape[1] // 2
+    mw = np.empty((n, n + 1))
+    harm, seg, rip, mv = exc
+    for k in range(t.shape[0]):
+        ax, ay = base_acceleration(t[k], harm, seg, rip, mv)
+        ab[k, 0] = ax
+        ab[k, 1] = ay
+        accel_into(Y[k], ax, ay, mdl, qdd[k], 0, mw)
+
+
+def default_step(rom, motion: BaseMotion, samples_per_period: int) -> float:
+    """Output / RK4 step [s]: samples_per_period per shortest excitation period, and at
+    least 8 per period of the highest retained mode."""
+    fr = [h[2] for h in motion.harmonics if h[2] > 0 and h[1] != 0]
+    f_hi = max(fr) if fr else rom.natural_frequencies_hz[0]
+    return min(1.0 / (samples_per_period * f_hi), 1.0 / (8 * rom.natural_frequencies_hz[-1]))
+
+
+def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotion | None = None,
+             q0: np.ndarray | None = None, qd0: np.ndarray | None = None,
+             initial_tip_m: float = 1e-3, method: str = "dopri5", rtol: float = 1e-9,
+             atol: float | None = None, tip_limit_m: float | None = None,
+             dt_s: float | None = None, samples_per_period: int = 50,
+             max_steps: int = 50_000_000) -> SimulationResult:
+    """Integrate the nonlinear N-mode model for duration_s [s].
+
+    axial / lateral: (amplitude [m/s^2], frequency [Hz]) harmonic base accelerations
+    Rx'' = a cos(2 pi f t), Ry'' likewise (or BaseMotion objects); motion: any further
+    BaseMotion (e.g. `point_to_point(...)`). The arm starts at rest with initial_tip_m [m]
+    at the tip in mode 1's shape unless q0 / qd0 are given.
+
+    method "dopri5": adaptive Dormand-Prince 5(4), tolerances rtol / atol (atol default
+    rtol * 1e-3 m scaled to modal units), output every dt_s [s] by dense output.
+    method "rk4": fixed step dt_s. dt_s defaults to `default_step`.
+    A run stops when |w_tip| > tip_limit_m (default rom.length) or the state is not finite;
+    it is then reported with bounded=False and its arrays end at the last good sample.
+    """
+    if method not in ("dopri5", "rk4"):
+        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise FcrmInputError(f"duration: must be > 0 s (got {duration_s})")
+    if not (math.isfinite(rtol) and rtol > 0):
+        raise FcrmInputError(f"rtol: must be > 0 (got {rtol})")
+    if samples_per_period < 2:
+        raise FcrmInputError(f"samples_per_period: must be >= 2 (got {samples_per_period})")
+    lim = rom.length if tip_limit_m is None else float(tip_limit_m)
+    if not (math.isfinite(lim) and lim > 0):
+        raise FcrmInputError(f"tip_limit: must be > 0 m (got {tip_limit_m})")
+    mot = as_motion(axial, "axial") + as_motion(lateral, "lateral")
+    if motion is not None:
+        mot = mot + motion
+    y0 = initial_state(rom, q0, qd0, initial_tip_m)
+    dt = default_step(rom, mot, samples_per_period) if dt_s is None else float(dt_s)
+    if not (math.isfinite(dt) and dt > 0):
+        raise FcrmInputError(f"dt: must be > 0 s (got {dt_s})")
+    nstep = max(1, int(math.ceil(duration_s / dt - 1e-9)))
+    if nstep > 20_000_000:
+        raise FcrmInputError(f"dt: {nstep} output samples is too many; raise dt")
+    dt = duration_s / nstep
+    t = dt * np.arange(nstep + 1)
+    mdl = model_tuple(rom)
+    exc = mot.pack()
+    Y = np.zeros((nstep + 1, 2 * rom.modes))
+    if method == "dopri5":
+        qs = 1e-3 / np.max(np.abs(rom.tip_shape))
+        at = rtol * qs if atol is None else float(atol)
+        st, nrow, _, _ = dopri5(mdl, exc, y0, 0.0, t, rtol, at, -1.0, np.inf, lim, max_steps, Y)
+    else:
+        st, nrow = rk4(mdl, exc, y0, 0.0, dt, nstep, 1, lim, Y)
+    t, Y = t[:nrow], Y[:nrow]
+    n = rom.modes
+    qdd = np.zeros((nrow, n))
+    ab = np.zeros((nrow, 2))
+    _post(mdl, exc, t, Y, qdd, ab)
+    base = mot.evaluate(t) if mot.move is not None else None
+    w = Y[:, :n] @ rom.tip_shape
+    warn = None
+    if nrow and np.max(np.abs(w)) > LARGE_AMPLITUDE_FRACTION * rom.length:
+        warn = (f"tip deflection reached {np.max(np.abs(w)) / rom.length:.2f} L: the cubic "
+                "model is past its range of validity")
+    zeros = np.zeros(nrow)
+    return SimulationResult(
+        t=t, q=Y[:, :n].copy(), qd=Y[:, n:].copy(), tip_deflection_m=w,
+        tip_acceleration_m_s2=qdd @ rom.tip_shape,
+        base_axial_acceleration_m_s2=ab[:, 0].copy(),
+        base_lateral_acceleration_m_s2=ab[:, 1].copy(),
+        base_position_m=zeros if base is None else base["position_m"],
+        base_speed_m_s=zeros if base is None else base["speed_m_s"],
+        bounded=st == OK, status=STATUS_TEXT[st], method=method, tip_limit_m=lim, warning=warn)

@@ -1,0 +1,283 @@
+"""Steady periodic response: transient detection by Poincare sampling at the excitation period,
+amplitude (half the peak-to-peak tip deflection), period-doubling and quasi-periodic flags."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from fcrm.errors import FcrmInputError
+from fcrm.simulate.base_motion import harmonic_axial, harmonic_lateral
+from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION, initial_state
+from fcrm.simulate.integrators import OK, STATUS_TEXT, dopri5, rk4_step
+from fcrm.simulate.rhs import model_tuple, tip_value
+
+# layout of the kernel's result vector
+R_STATUS, R_AMP, R_MULT, R_CONV, R_QUASI, R_PERIODS, R_H = range(7)
+NRES = 7
+
+
+@numba.njit(cache=True)
+def _dist2(a: np.ndarray, b: np.ndarray, n: int, om: float) -> float:
+    d = 0.0
+    for i in range(n):
+        d += (a[i] - b[i]) ** 2 + ((a[n + i] - b[n + i]) / om) ** 2
+    return d
+
+
+@numba.njit(cache=True)
+def _norm2(a: np.ndarray, n: int, om: float) -> float:
+    d = 0.0
+    for i in range(n):
+        d += a[i] ** 2 + (a[n + i] / om) ** 2
+    return d
+
+
+@numba.njit(cache=True)
+def _span(pmax: np.ndarray, pmin: np.ndarray, k0: int, k1: int) -> float:
+    hi = -np.inf
+    lo = np.inf
+    for k in range(k0, k1):
+        hi = max(hi, pmax[k])
+        lo = min(lo, pmin[k])
+    return 0.5 * (hi - lo)
+
+
+@numba.njit(cache=True)
+def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4: bool,
+                  spp: int, rtol: float, atol: float, tip_limit: float, min_periods: int,
+                  max_periods: int, tol: float, atol_q: float, nmax: int, h0: float,
+                  res: np.ndarray) -> None:
+    """Integrate whole excitation periods from state y (updated in place to the last
+    Poincare point) until the Poincare points repeat with period n <= nmax:
+    |P_k - P_(k-n)| <= tol |P_k| + atol_q for the last n points (q and q'/Omega metric).
+
+    spp samples (rk4: steps) per period give the tip extrema (parabolic refinement).
+    res <- (status, amplitude [m], n, converged, quasi-periodic, periods, last dopri5 step).
+    """
+    n2 = y.shape[0]
+    n = n2 // 2
+    tip = mdl[7]
+    om = 2.0 * math.pi / period
+    R = 2 * nmax + 1
+    P = np.zeros((R, n2))
+    pmax = np.full(max_periods + 1, -np.inf)
+    pmin = np.full(max_periods + 1, np.inf)
+    k1 = np.empty(n2)
+    k2 = np.empty(n2)
+    k3 = np.empty(n2)
+    k4 = np.empty(n2)
+    ys = np.empty(n2)
+    mw = np.empty((n, n + 1))
+    te = np.empty(spp)
+    Yd = np.empty((spp, n2))
+    for i in range(n2):
+        P[0, i] = y[i]
+    s2 = tip_value(y, tip)
+    s1 = s2
+    h = h0
+    res[R_CONV] = 0.0
+    res[R_QUASI] = 0.0
+    res[R_MULT] = 0.0
+    status = OK
+    k = 0
+    while k < max_periods:
+        k += 1
+        t0 = 0.0  # the excitation is periodic: restart the clock each period
+        if use_rk4:
+            hh = period / spp
+        else:
+            for j in range(spp):
+                te[j] = (j + 1) * period / spp
+            te[spp - 1] = period
+            st, nrow, h, _ = dopri5(mdl, exc, y, t0, te, rtol, atol, h, period, tip_limit,
+                                    100000000, Yd)
+            if st != OK:
+                status = st
+                break
+        for j in range(spp):
+            if use_rk4:
+                if not rk4_step(mdl, exc, t0 + j * hh, y, hh, k1, k2, k3, k4, ys, mw):
+                    status = 2
+                    break
+                s = tip_value(y, tip)
+                if not math.isfinite(s):
+                    status = 2
+                    break
+                if abs(s) > tip_limit:
+                    status = 1
+                    break
+            else:
+                s = tip_value(Yd[j], tip)
+            # extrema of the sampled tip deflection, refined by a parabola through 3 samples
+            pmax[k] = max(pmax[k], s)
+            pmin[k] = min(pmin[k], s)
+            den = s2 - 2.0 * s1 + s
+            if den != 0.0 and ((s1 >= s2 and s1 >= s) or (s1 <= s2 and s1 <= s)):
+                ext = s1 - (s2 - s) ** 2 / (8.0 * den)
+                pmax[k] = max(pmax[k], ext)
+                pmin[k] = min(pmin[k], ext)
+            s2 = s1
+            s1 = s
+        if status != OK:
+            break
+        if not use_rk4:
+            for i in range(n2):
+                y[i] = Yd[spp - 1, i]
+        ik = k % R
+        for i in range(n2):
+            P[ik, i] = y[i]
+        if k < min_periods:
+            continue
+        for m in range(1, nmax + 1):
+            if k < 2 * m:
+                break
+            good = True
+            for j in range(m):
+                a = P[(k - j) % R]
+                b = P[(k - j - m) % R]
+                lim = tol * math.sqrt(_norm2(a, n, om)) + atol_q
+                if _dist2(a, b, n, om) > lim * lim:
+                    good = False
+                    break
+            if good:
+                res[R_CONV] = 1.0
+                res[R_MULT] = m
+                res[R_AMP] = _span(pmax, pmin, k - m + 1, k + 1)
+                break
+        if res[R_CONV] == 1.0:
+            break
+    res[R_STATUS] = status
+    res[R_PERIODS] = k
+    res[R_H] = h
+    if status == OK and res[R_CONV] == 0.0:
+        # not periodic: a stationary envelope over two windows means quasi-periodic (or chaotic)
+        w = max(1, k // 4)
+        a1 = _span(pmax, pmin, k - 2 * w + 1, k - w + 1)
+        a2 = _span(pmax, pmin, k - w + 1, k + 1)
+        res[R_AMP] = a2
+        if abs(a2 - a1) <= 1e-2 * a2:
+            res[R_QUASI] = 1.0
+
+
+@dataclass(frozen=True, eq=False)
+class SteadyState:
+    """Steady response under harmonic base excitation.
+
+    tip_amplitude_mm: half the peak-to-peak tip deflection [mm] over one response period
+    (None if unbounded); period_s: response period [s] = period_multiple x excitation period;
+    transient_s: simulated time until the Poincare points repeated [s]; converged: a periodic
+    orbit was found; period_doubling: the orbit's period is at least twice the period expected
+    for that excitation (2T for purely parametric, T otherwise); quasi_periodic: not periodic
+    up to max_multiple periods but with a stationary envelope (quasi-periodic or chaotic);
+    final_state: [q, q'] at the last Poincare point.
+    """
+
+    bounded: bool
+    tip_amplitude_mm: float | None
+    period_s: float | None
+    excitation_period_s: float
+    period_multiple: int
+    converged: bool
+    period_doubling: bool
+    quasi_periodic: bool
+    transient_s: float
+    periods_simulated: int
+    final_state: np.ndarray
+    status: str
+    warning: str | None = None
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (no arrays)."""
+        return {k: getattr(self, k) for k in (
+            "bounded", "tip_amplitude_mm", "period_s", "excitation_period_s", "period_multiple",
+            "converged", "period_doubling", "quasi_periodic", "transient_s",
+            "periods_simulated", "status", "warning")}
+
+
+def excitation_motion(frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s2: float,
+                      lateral_frequency_hz: float | None):
+    """Harmonic base motion and its period [s] (raises if the frequencies are incommensurate)."""
+    for name, v in (("frequency", frequency_hz), ("a0", a0_m_s2),
+                    ("lateral_amplitude", lateral_amplitude_m_s2)):
+        if not (math.isfinite(v) and v >= 0):
+            raise FcrmInputError(f"{name}: must be finite and >= 0 (got {v})")
+    fl = frequency_hz if lateral_frequency_hz is None else float(lateral_frequency_hz)
+    mot = harmonic_axial(a0_m_s2, frequency_hz)
+    if lateral_amplitude_m_s2 > 0:
+        mot = mot + harmonic_lateral(lateral_amplitude_m_s2, fl)
+    if frequency_hz <= 0 and not (lateral_amplitude_m_s2 > 0 and fl > 0):
+        raise FcrmInputError("frequency: must be > 0 Hz")
+    per = mot.period_s
+    if per is None:
+        if a0_m_s2 == 0 and lateral_amplitude_m_s2 == 0:
+            per = 1.0 / frequency_hz
+        else:
+            raise FcrmInputError("lateral_frequency: must be commensurate with the axial one "
+                                 "(integer ratio up to 8)")
+    return mot, per
+
+
+def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s2: float = 0.0,
+                 lateral_frequency_hz: float | None = None, q0: np.ndarray | None = None,
+                 qd0: np.ndarray | None = None, initial_tip_m: float = 1e-3,
+                 method: str = "dopri5", samples_per_period: int = 50, rtol: float = 1e-9,
+                 atol: float | None = None, tol: float = 1e-6, atol_tip_m: float = 1e-9,
+                 min_periods: int = 20, max_periods: int = 5000, max_multiple: int = 8,
+                 tip_limit_m: float | None = None) -> SteadyState:
+    """Steady response to Rx'' = a0 cos(2 pi f t) [m/s^2, Hz] plus optional lateral
+    Ry'' = a_l cos(2 pi f_l t) (f_l defaults to f) from the given / default initial state
+    (initial_tip_m [m] in mode 1's shape).
+
+    method "dopri5" (rtol / atol, samples_per_period dense-output samples) or "rk4"
+    (samples_per_period fixed steps per period). Convergence: Poincare points repeat to
+    tol (relative) + atol_tip_m [m] (tip-equivalent absolute floor).
+    """
+    if method not in ("dopri5", "rk4"):
+        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
+    if samples_per_period < 4:
+        raise FcrmInputError(f"samples_per_period: must be >= 4 (got {samples_per_period})")
+    if not (1 <= max_multiple <= 64 and 1 <= min_periods <= max_periods):
+        raise FcrmInputError("max_periods: need 1 <= min_periods <= max_periods, "
+                             "1 <= max_multiple <= 64")
+    mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
+                                 lateral_frequency_hz)
+    lim = rom.length if tip_limit_m is None else float(tip_limit_m)
+    y = initial_state(rom, q0, qd0, initial_tip_m)
+    qs = 1e-3 / np.max(np.abs(rom.tip_shape))
+    at = rtol * qs if atol is None else float(atol)
+    res = np.zeros(NRES)
+    steady_kernel(model_tuple(rom), mot.pack(), y, per, method == "rk4", samples_per_period,
+                  rtol, at, lim, min_periods, max_periods, tol,
+                  atol_tip_m / np.max(np.abs(rom.tip_shape)), max_multiple, -1.0, res)
+    return _result(rom, res, per, y, a0_m_s2 > 0 and lateral_amplitude_m_s2 == 0)
+
+
+def _result(rom, res: np.ndarray, per: float, y: np.ndarray, parametric_only: bool
+            ) -> SteadyState:
+    st = int(res[R_STATUS])
+    bounded = st == OK
+    conv = bool(res[R_CONV]) and bounded
+    mult = int(res[R_MULT]) if conv else 0
+    amp = float(res[R_AMP]) if bounded else None
+    base = 2 if parametric_only else 1
+    warn = None
+    if not bounded:
+        warn = f"unbounded: {STATUS_TEXT[st]}"
+    elif amp is not None and amp > LARGE_AMPLITUDE_FRACTION * rom.length:
+        warn = (f"amplitude {amp / rom.length:.2f} L: the cubic model is past its range of "
+                "validity")
+    elif not conv:
+        warn = ("no periodic orbit up to the period budget: "
+                + ("stationary envelope (quasi-periodic or chaotic)" if res[R_QUASI]
+                   else "still transient"))
+    return SteadyState(
+        bounded=bounded, tip_amplitude_mm=None if amp is None else 1e3 * amp,
+        period_s=mult * per if conv else None, excitation_period_s=per, period_multiple=mult,
+        converged=conv, period_doubling=conv and mult >= 2 * base,
+        quasi_periodic=bool(res[R_QUASI]) and bounded, transient_s=float(res[R_PERIODS]) * per,
+        periods_simulated=int(res[R_PERIODS]), final_state=y.copy(), status=STATUS_TEXT[st],
+        warning=warn)

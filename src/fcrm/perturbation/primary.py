@@ -167,10 +167,11 @@ def primary_resonance(rom: ReducedOrderModel, mode: int, lateral_amplitude_m_s2:
         [(0, len(sig) - 1)]
     names = ["response"] if len(segs) == 1 else []
     if len(segs) > 1:
-        means = [x[a:b + 1].mean() for a, b in segs]
-        rank = np.argsort(np.argsort(means))
-        label = {0: "lower", len(segs) - 1: "upper"}
-        names = [label.get(int(r), "middle") for r in rank]
+        # along the arc: end segment with the peak = upper, the other end = lower
+        top = int(np.argmax([x[a:b + 1].max() for a, b in segs]))
+        names = ["middle"] * len(segs)
+        names[top] = "upper"
+        names[len(segs) - 1 - top] = "lower"
     branches = []
     for (a, b), name in zip(segs, names, strict=True):
         fs = (sig[a:b + 1] + c.omega) / TWO_PI

@@ -121,8 +121,7 @@ def plot_cmd(
         return f"{name} [{u}]"
 
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("0.6")
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.6")
     vals = np.ma.masked_invalid(da.values.astype(float))
     if vals.count() == 0:
         raise FcrmInputError(f"--var: {var} has no finite values in this selection")

@@ -46,7 +46,7 @@ def _roms(config, set_, mode: int, payloads: list[float | None]):
     """(label, rom) per payload; the model keeps at least `mode` modes."""
     from fcrm.rom import build_rom
 
-    require(mode >= 1, f"--mode: must be >= 1 (got {mode})")
+    require(1 <= mode <= 40, f"--mode: must be between 1 and 40 (got {mode})")
     cfg = get_config(config, set_)
     out = []
     for m in payloads:

@@ -1,0 +1,117 @@
+"""Drive ripple spectrum: from traverse speed v [m/s] to base-acceleration harmonics.
+
+Motor rotation frequency f_rot = v / lead [Hz]; electrical frequency = pole_pairs * f_rot.
+Harmonic of order n and reference r has frequency f = n * f_r; its acceleration amplitude is
+the given one [m/s^2] or, for a speed-ripple fraction eps, a = eps * v * 2 pi f (velocity
+ripple eps * v at frequency f). All harmonics are integer multiples m of the fundamental
+f0 = f_rot / D, where D is the least common denominator of the (rational) orders; the common
+period of the base acceleration is T = 1 / f0 = D / f_rot.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import NamedTuple
+
+import numpy as np
+
+from fcrm.config import Config, Drive
+from fcrm.errors import FcrmInputError
+
+MAX_DENOMINATOR = 48  # longer common periods are not a useful "periodic ripple"
+
+
+class DriveHarmonic(NamedTuple):
+    """One base-acceleration harmonic at a traverse speed: frequency [Hz], amplitude [m/s^2],
+    direction ("axial"|"lateral"), phase [rad], order [-] and reference
+    ("mechanical"|"electrical") as configured."""
+
+    frequency_hz: float
+    amplitude_m_s2: float
+    direction: str
+    phase: float
+    order: float
+    reference: str
+
+
+def _drive(config: Config | Drive) -> Drive:
+    return config.drive if isinstance(config, Config) else config
+
+
+def harmonic_multiples(config: Config | Drive) -> tuple[int, np.ndarray]:
+    """(D, m): the denominator D with common period D / f_rot, and the integer multiple m_i of
+    the fundamental f_rot / D of every drive harmonic (in config order).
+
+    Raises FcrmInputError for an order that is not a ratio of integers with denominator
+    <= MAX_DENOMINATOR (no common period of useful length)."""
+    drive = _drive(config)
+    fracs = []
+    for i, h in enumerate(drive.harmonics):
+        eff = h.order * (drive.pole_pairs if h.reference == "electrical" else 1)
+        fr = Fraction(eff).limit_denominator(MAX_DENOMINATOR)
+        if abs(float(fr) - eff) > 1e-9 * eff:
+            raise FcrmInputError(
+                f"drive.harmonics[{i}].order: {h.order} x f_{h.reference[:4]} is not a ratio of "
+                f"integers with denominator <= {MAX_DENOMINATOR}; the ripple has no common "
+                "period")
+        fracs.append(fr)
+    den = 1
+    for fr in fracs:
+        den = den * fr.denominator // math.gcd(den, fr.denominator)
+    return den, np.array([int(fr * den) for fr in fracs], dtype=np.int64)
+
+
+def _check_speed(speed_m_s: float) -> float:
+    v = float(speed_m_s)
+    if not math.isfinite(v) or v <= 0:
+        raise FcrmInputError(f"--speeds: traverse speed must be finite and > 0 m/s (got {v})")
+    return v
+
+
+def rotation_frequency_hz(config: Config | Drive, speed_m_s: float) -> float:
+    """Motor rotation frequency f_rot = v / screw_lead [Hz] at traverse speed v [m/s]."""
+    return _check_speed(speed_m_s) / _drive(config).screw_lead
+
+
+def common_period_s(config: Config | Drive, speed_m_s: float) -> float:
+    """Common period T [s] of all drive harmonics at traverse speed v [m/s]."""
+    den, _ = harmonic_multiples(config)
+    return den / rotation_frequency_hz(config, speed_m_s)
+
+
+def drive_spectrum(config: Config | Drive, speed_m_s: float) -> tuple[DriveHarmonic, ...]:
+    """The drive's base-acceleration harmonics at traverse speed v [m/s], in config order."""
+    drive = _drive(config)
+    v = _check_speed(speed_m_s)
+    f_rot = v / drive.screw_lead
+    out = []
+    for h in drive.harmonics:
+        f = h.order * f_rot * (drive.pole_pairs if h.reference == "electrical" else 1)
+        a = h.acceleration if h.acceleration is not None else h.speed_ripple * v * 2 * math.pi * f
+        out.append(DriveHarmonic(f, float(a), h.direction, float(h.phase), float(h.order),
+                                 h.reference))
+    return tuple(out)
+
+
+def harmonic_label(config: Config | Drive, index: int) -> str:
+    """Short readable name of drive harmonic `index` (1-based), e.g. "elec x2 (axial)"."""
+    h = _drive(config).harmonics[index - 1]
+    return f"{'mech' if h.reference == 'mechanical' else 'elec'} x{h.order:g} ({h.direction})"
+
+
+def axial_specs(config: Config | Drive, speeds_m_s: np.ndarray
+                ) -> tuple[np.ndarray, list[np.ndarray]]:
+    """(periods [s], specs): for each speed the common period and the axial harmonics as rows
+    (multiple m, amplitude [m/s^2], phase [rad]) for fcrm.floquet.periodic_max_multiplier.
+
+    With no axial harmonic the spec is one zero-amplitude row (pure damped decay)."""
+    den, mult = harmonic_multiples(config)
+    periods, specs = [], []
+    for v in np.asarray(speeds_m_s, float):
+        spec = drive_spectrum(config, v)
+        rows = [(float(m), h.amplitude_m_s2, h.phase) for m, h in zip(mult, spec, strict=True)
+                if h.direction == "axial"]
+        periods.append(den / rotation_frequency_hz(config, v))
+        specs.append(np.array(rows if rows else [(1.0, 0.0, 0.0)], float))
+    return np.array(periods), specs

@@ -165,3 +165,41 @@ def test_critical_frequency_is_twice_natural(roms):
         assert tc.critical[0] == pytest.approx(2 * roms[m].natural_frequencies_hz[1],
                                                rel=1e-10)
         assert math.isclose(tc.width_hz(tc.critical[1]), 0.0, abs_tol=1e-9)
+
+
+# --- cross-checks against the other solvers ---------------------------------------------------
+
+@pytest.mark.parametrize("mode", [1, 2])
+def test_transition_curve_against_floquet(mode):
+    """Tongue edges of the 2-mode ROM from Floquet multipliers (fcrm.floquet) lie within 2 %
+    of the multiple-scales half-width at a0 = 1.5 a0_c."""
+    from scipy.optimize import brentq
+
+    from fcrm.floquet import max_multiplier
+
+    rom = build_rom(load_config(), modes=2)
+    a0 = 1.5 * critical_a0(rom, mode)
+    tc = transition_curve(rom, mode, [a0])
+    lo, hi = tc.frequency_lower_hz[0], tc.frequency_upper_hz[0]
+    centre, half = tc.critical[0], (hi - lo) / 2
+    h = lambda f: max_multiplier(rom, f, a0) - 1.0  # noqa: E731
+    up = brentq(h, centre, centre + 3 * half, xtol=1e-9)
+    dn = brentq(h, centre - 3 * half, centre, xtol=1e-9)
+    assert abs(up - hi) < 0.02 * half and abs(dn - lo) < 0.02 * half
+
+
+def test_steady_amplitude_against_direct_simulation():
+    """Mode 2 (softening) inside its tongue, tip amplitude ~1.8 % of L: the compiled
+    simulation (fcrm.simulate.steady_state) of the 2-mode ROM agrees within 5 %."""
+    from fcrm.simulate import steady_state
+
+    rom = build_rom(load_config(), modes=2)
+    c = mode_coefficients(rom, 2)
+    a0 = 1.2 * critical_a0(rom, 2)
+    f = c.hz_of_nu(0.00463 * c.omega)
+    pred = steady_amplitude(rom, 2, f, a0)
+    assert 0 < pred < 0.02 * 1e3 * rom.length
+    q0 = np.array([0.0, pred / 1e3 / rom.tip_shape[1]])
+    ss = steady_state(rom, f, a0, q0=q0, max_periods=20000)
+    assert ss.bounded and ss.converged
+    assert ss.tip_amplitude_mm == pytest.approx(pred, rel=0.05)

@@ -24,10 +24,12 @@ from fcrm.sweep.executors import DaskExecutor, ProcessExecutor, SerialExecutor, 
 from fcrm.sweep.quantities import (
     FAILED,
     INVALID,
+    NOT_CONVERGED,
     OK,
     UNBOUNDED,
     ChunkResult,
     ChunkTask,
+    Flagged,
     Unbounded,
     compute_chunk,
     get_quantity,
@@ -39,7 +41,7 @@ from fcrm.sweep.spec import Axis, SweepSpec, load_spec, parse_spec
 __all__ = ["Axis", "SweepSpec", "SweepResult", "load_spec", "parse_spec", "run_sweep",
            "register_quantity", "quantity_names", "open_results", "Unbounded",
            "SerialExecutor", "ProcessExecutor", "DaskExecutor", "ChunkResult",
-           "OK", "UNBOUNDED", "INVALID", "FAILED"]
+           "Flagged", "OK", "UNBOUNDED", "INVALID", "FAILED", "NOT_CONVERGED"]
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,9 @@
 A quantity maps one validated `Config` (plus its spec parameters) to a float or a 1-D array
 over its extra dimensions. It signals a physically unbounded point by raising `Unbounded`
 (value NaN, status code 1); a bad combination of config values raises `FcrmInputError`
-(code 2); any other exception or a non-finite value is a failure (code 3). The sweep goes on.
+(code 2); any other exception or a non-finite value is a failure (code 3). A value that is
+stored but qualified (e.g. a steady state that did not converge) is returned as
+`Flagged(value, NOT_CONVERGED, message)` (code 4). The sweep goes on.
 
 The analysis modules are imported lazily inside the quantities so a worker only loads what its
 quantity needs.
@@ -21,13 +23,23 @@ import numpy as np
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 
-OK, UNBOUNDED, INVALID, FAILED = 0, 1, 2, 3
-STATUS_MEANINGS = "ok unbounded invalid_input failed"
+OK, UNBOUNDED, INVALID, FAILED, NOT_CONVERGED = 0, 1, 2, 3, 4
+STATUS_MEANINGS = "ok unbounded invalid_input failed not_converged"
 MESSAGE_CHARS = 200
 
 
 class Unbounded(Exception):  # noqa: N818 - it is a result, not a bug
-    """Raised by a quantity whose response diverges at this point (stored as NaN, code 1)."""
+    """Raised by a quantity that is unbounded at this point: a diverging response, an
+    infinite threshold, a multiplier that overflows (stored as NaN, code 1)."""
+
+
+@dataclass(frozen=True)
+class Flagged:
+    """A value that is stored together with a non-zero status code and a message."""
+
+    value: Any
+    code: int
+    message: str
 
 
 @dataclass(frozen=True)
@@ -145,30 +157,49 @@ def natural_frequencies(config: Config, modes: int) -> np.ndarray:
 
 
 def critical_a0(config: Config, mode: int) -> float:
-    """First-order principal parametric threshold of `mode` [m/s^2]."""
+    """First-order principal parametric threshold of `mode` (1 = fundamental) [m/s^2]:
+    a0_c = 4 zeta omega^2 M0_pp / |G_pp|; no threshold (G_pp = 0) -> Unbounded."""
     from fcrm.perturbation import critical_a0 as _crit
 
-    return float(_crit(_rom(config), mode))
+    v = float(_crit(_rom(config), mode))
+    if not np.isfinite(v):
+        raise Unbounded(f"mode {mode} has no parametric threshold (G_pp = 0)")
+    return v
 
 
 def max_multiplier(config: Config) -> float:
-    """Largest Floquet multiplier modulus [-] at the config's axial excitation (>1: unstable)."""
+    """Largest Floquet multiplier modulus [-] of the trivial state at the config's axial
+    excitation (a0 = excitation.axial_amplitude [m/s^2], f = excitation.axial_frequency [Hz]);
+    > 1: parametrically unstable. Overflow within one period -> Unbounded."""
     from fcrm.floquet import max_multiplier as _mm
 
     ex = config.excitation
-    return float(_mm(_rom(config), ex.axial_frequency, ex.axial_amplitude))
+    v = float(_mm(_rom(config), ex.axial_frequency, ex.axial_amplitude))
+    if not np.isfinite(v):
+        raise Unbounded("multiplier overflows within one period")
+    return v
 
 
-def steady_amplitude(config: Config) -> float:
-    """Steady-state tip amplitude [mm] under the config's harmonic base excitation.
+def steady_amplitude(config: Config, initial_tip_m: float = 1e-3,
+                     max_periods: int = 5000) -> float | Flagged:
+    """Steady-state tip amplitude [mm] (half peak-to-peak) under the config's harmonic axial
+    and lateral base excitation, from an initial tip deflection `initial_tip_m` [m] in mode 1.
 
-    Raises Unbounded when the response diverges.
+    Diverging response -> Unbounded; no periodic orbit within `max_periods` excitation periods
+    -> the last amplitude, flagged NOT_CONVERGED.
     """
     from fcrm.simulate import steady_state
 
-    res = steady_state(_rom(config), config=config)
-    if not res.bounded:
-        raise Unbounded("response unbounded")
+    ex = config.excitation
+    res = steady_state(_rom(config), ex.axial_frequency, ex.axial_amplitude,
+                       lateral_amplitude_m_s2=ex.lateral_amplitude,
+                       lateral_frequency_hz=ex.lateral_frequency,
+                       initial_tip_m=initial_tip_m, max_periods=max_periods)
+    if not res.bounded or res.tip_amplitude_mm is None:
+        raise Unbounded(res.warning or f"response unbounded ({res.status})")
+    if not res.converged:
+        return Flagged(float(res.tip_amplitude_mm), NOT_CONVERGED,
+                       res.warning or "no periodic orbit")
     return float(res.tip_amplitude_mm)
 
 
@@ -200,7 +231,7 @@ register_quantity("max_multiplier", max_multiplier, units="-",
                   max_chunk_points=16)
 register_quantity("steady_amplitude", steady_amplitude, units="mm",
                   description="steady-state tip amplitude under the base excitation",
-                  max_chunk_points=4)
+                  params={"initial_tip_m": 1e-3, "max_periods": 5000}, max_chunk_points=4)
 
 
 # -- chunk kernel (runs on the worker) -------------------------------------------------------
@@ -254,13 +285,17 @@ def compute_chunk(task: ChunkTask) -> ChunkResult:
         over = {k: task.values[a][i] for a, (k, i) in enumerate(zip(task.keys, idx, strict=True))}
         try:
             cfg = task.base.with_overrides(over)
-            v = np.asarray(task.func(cfg, **task.params), dtype=float)
+            out = task.func(cfg, **task.params)
+            flag = out if isinstance(out, Flagged) else None
+            v = np.asarray(flag.value if flag else out, dtype=float)
             if v.shape != task.extra_shape:
                 raise ValueError(f"quantity returned shape {v.shape}, "
                                  f"expected {task.extra_shape}")
             if not np.all(np.isfinite(v)):
                 raise FloatingPointError("non-finite value")
             values[idx] = v
+            if flag is not None:
+                status[idx], messages[idx] = flag.code, flag.message[:MESSAGE_CHARS]
         except Unbounded as exc:
             status[idx], messages[idx] = UNBOUNDED, _message(exc)
         except FcrmInputError as exc:

@@ -87,8 +87,9 @@ def prepare(rom: ReducedOrderModel) -> Prepared:
     return p
 
 
-def step_reach(order: int, tol: float = STEP_TOL) -> float:
-    """x = rho h at which the Taylor remainder x^(p+1)/(p+1)! equals tol."""
+def step_reach(order: int, tol: float | None = None) -> float:
+    """x = rho h at which the Taylor remainder x^(p+1)/(p+1)! equals tol (default STEP_TOL)."""
+    tol = STEP_TOL if tol is None else tol
     return math.exp((math.log(tol) + math.lgamma(order + 2)) / (order + 1))
 
 
@@ -116,7 +117,7 @@ def steps_for(p: Prepared, period: float, a_max: float, omega_exc_max: float, or
 
 def lane_width(n: int) -> int:
     """a0 lanes per work unit: enough to fill AVX-512 rows, small enough for L1/L2."""
-    return 8 if n <= 4 else (4 if n <= 8 else 2)
+    return 16 if n <= 4 else (4 if n <= 8 else 2)
 
 
 def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scales: np.ndarray,

@@ -112,13 +112,12 @@ def _unit(kt, dt, gt, kdiag, ddiag, period, nsteps, order, jmax,
         # r(t0 + h) = sum_k Q_k ; h r'(t0 + h) = sum_k k Q_k
         for i in range(n):
             for w in range(w_):
-                s0 = q[0, i, w] + q[1, i, w]
-                s1 = q[1, i, w]
-                for k in range(2, order + 1):
-                    s0 += q[k, i, w]
-                    s1 += k * q[k, i, w]
-                q[0, i, w] = s0
-                q[1, i, w] = s1
+                q[0, i, w] += q[1, i, w]
+        for k in range(2, order + 1):
+            for i in range(n):
+                for w in range(w_):
+                    q[0, i, w] += q[k, i, w]
+                    q[1, i, w] += k * q[k, i, w]
     for l in range(nl):
         for i in range(n):
             for c in range(2 * n):

@@ -236,3 +236,14 @@ def test_cli_json_keys_and_bad_grid(capsys, tmp_path):
     with pytest.raises(SystemExit) as e:
         fcrm.cli.main(["floquet", "--omega", "1", "12", "5", "--a0", "-1", "40", "5"])
     assert e.value.code == 2
+
+
+def test_critical_below_first_grid_value_is_refined(mathieu):
+    # the grid starts inside the tongue: the bracket [0, a0[0]] is refined, not clamped
+    w0, zeta = 2 * np.pi * 5.0, 0.02
+    chart = fq.stability_chart(mathieu, [10.0], [200.0, 300.0], critical_rtol=1e-7)
+    assert chart.critical_a0[0] == pytest.approx(
+        hill_transition_a0(w0, zeta, 1.0, 10.0, True), rel=1e-4)
+    empty = fq.stability_chart(mathieu, [7.5], [0.0, 50.0])
+    assert np.isnan(empty.critical_a0[0]) and empty.regions == ()
+    assert empty.to_json_dict()["critical_a0_m_s2"] == [None]

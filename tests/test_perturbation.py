@@ -116,6 +116,8 @@ def test_transition_curve_closed_form_and_width():
     assert tc.critical == pytest.approx((2 * omega / TWO_PI, a0c), rel=1e-12)
     assert tc.width_hz(3 * a0c) == pytest.approx(2 * sigma[3] / TWO_PI, rel=1e-12)
     assert tc.width_hz(0.5 * a0c) == 0.0
+    ds = tc.to_xarray()
+    np.testing.assert_array_equal(ds["frequency_upper_hz"].values, tc.frequency_upper_hz)
     pts = tc.curve_points()
     assert len(pts) == 6 and pts[0]["a0_m_s2"] == pytest.approx(3 * a0c)
 

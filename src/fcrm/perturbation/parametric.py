@@ -161,6 +161,17 @@ class TransitionCurve:
         w = 4.0 * np.sqrt(np.maximum(p * p - c.mu**2, 0.0)) / (2 * math.pi)
         return float(w) if np.ndim(w) == 0 else w
 
+    def to_xarray(self):
+        """Dataset of the boundary frequencies [Hz] over the a0 grid [m/s^2]."""
+        import xarray as xr
+
+        return xr.Dataset(
+            {"frequency_lower_hz": ("a0_m_s2", self.frequency_lower_hz),
+             "frequency_upper_hz": ("a0_m_s2", self.frequency_upper_hz)},
+            coords={"a0_m_s2": self.a0_m_s2},
+            attrs={"mode": self.mode, "critical_frequency_hz": self.critical[0],
+                   "critical_a0_m_s2": self.critical[1]})
+
     def curve_points(self) -> list[dict]:
         """Closed V: lower boundary from the largest a0 down to the tip, then the upper one."""
         ok = np.isfinite(self.frequency_lower_hz)

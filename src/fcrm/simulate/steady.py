@@ -64,6 +64,7 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
     om = 2.0 * math.pi / period
     R = 2 * nmax + 1
     P = np.zeros((R, n2))
+    D1 = np.zeros(R)  # distance between successive Poincare points
     pmax = np.full(max_periods + 1, -np.inf)
     pmin = np.full(max_periods + 1, np.inf)
     k1 = np.empty(n2)
@@ -130,6 +131,7 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
         ik = k % R
         for i in range(n2):
             P[ik, i] = y[i]
+        D1[ik] = math.sqrt(_dist2(P[ik], P[(k - 1) % R], n, om))
         if k < min_periods:
             continue
         for m in range(1, nmax + 1):
@@ -143,6 +145,12 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
                 if _dist2(a, b, n, om) > lim * lim:
                     good = False
                     break
+            if good and m > 1:
+                # a genuine period-m orbit has macroscopically distinct, steady successive
+                # points; a decaying transient at a half-integer frequency ratio does not
+                lim = tol * math.sqrt(_norm2(P[ik], n, om)) + atol_q
+                if D1[ik] < 100.0 * lim or abs(D1[ik] - D1[(k - m) % R]) > lim:
+                    good = False
             if good:
                 res[R_CONV] = 1.0
                 res[R_MULT] = m

@@ -214,22 +214,26 @@ def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray, specs: Sequence
 # --- lateral forced response ----------------------------------------------------------------
 
 def _half_peak_to_peak(w: np.ndarray, mult: np.ndarray) -> np.ndarray:
-    """Half peak-to-peak over one period of Re sum_j w[..., j] exp(i m_j theta) (parabolic
-    refinement of the sampled extrema; 64 samples per period of the highest harmonic)."""
+    """Half peak-to-peak over one period of s(theta) = Re sum_j w[..., j] exp(i m_j theta):
+    sampled extrema (64 samples per period of the highest harmonic) polished by Newton steps on
+    s'(theta) = 0 with the analytic derivatives (converged to round-off)."""
     if w.shape[-1] == 1:
         return np.abs(w[..., 0])
+    m = mult.astype(float)
     ns = int(64 * max(int(mult.max()), 1))
     th = 2 * np.pi * np.arange(ns) / ns
-    sig = np.real(w @ np.exp(1j * np.outer(mult, th)))  # (..., ns)
+    sig = np.real(w @ np.exp(1j * np.outer(m, th)))  # (..., ns)
 
-    def extreme(s):
-        k = np.argmax(s, axis=-1)
-        ym, y0, yp = (np.take_along_axis(s, ((k + d) % ns)[..., None], -1)[..., 0]
-                      for d in (-1, 0, 1))
-        den = ym - 2 * y0 + yp
-        return y0 - 0.125 * (yp - ym) ** 2 / np.where(den == 0, -1e-300, den)
+    def extreme(sign):
+        t = th[np.argmax(sign * sig, axis=-1)]
+        for _ in range(6):
+            e = np.exp(1j * t[..., None] * m)
+            d1 = np.real(np.sum(1j * m * w * e, axis=-1))
+            d2 = np.real(np.sum(-(m**2) * w * e, axis=-1))
+            t = t - np.where(d2 != 0, d1 / np.where(d2 == 0, 1.0, d2), 0.0)
+        return sign * np.real(np.sum(w * np.exp(1j * t[..., None] * m), axis=-1))
 
-    return 0.5 * (extreme(sig) + extreme(-sig))
+    return 0.5 * (extreme(1.0) + extreme(-1.0))
 
 
 def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.ndarray,

@@ -14,6 +14,7 @@ run: $(STAMP)
 	$(VENV)/bin/fcrm modes
 
 test: $(STAMP)
+	bash scripts/ensure-chromium.sh
 	$(PY) -m pytest
 
 lint: $(STAMP)

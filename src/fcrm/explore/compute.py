@@ -1,0 +1,146 @@
+"""Pure computations behind the explorer's panels (no HTTP here)."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from fcrm.config import Config, ConfigError, parse_value
+from fcrm.errors import FcrmInputError
+
+#: control name -> config key (the controls the page offers)
+CONTROLS: dict[str, str] = {
+    "payload_mass": "payload.mass",
+    "payload_rotary_inertia": "payload.rotary_inertia",
+    "damping_ratio": "damping.ratio",
+    "beam_length": "beam.length",
+    "beam_width": "beam.width",
+    "beam_thickness": "beam.thickness",
+    "modes": "model.modes",
+    "formulation": "model.formulation",
+    "axial_amplitude": "excitation.axial_amplitude",
+    "lateral_amplitude": "excitation.lateral_amplitude",
+}
+KEY_TO_CONTROL = {v: k for k, v in CONTROLS.items()}
+
+
+class ControlError(FcrmInputError):
+    """A bad control value; `control` names the offending control."""
+
+    def __init__(self, control: str, message: str) -> None:
+        super().__init__(message)
+        self.control = control
+
+
+def parse_params(base: Config, params: dict[str, Any]) -> tuple[Config, int]:
+    """Validated config and mode p from the page's raw control values (strings or numbers).
+
+    Raises ControlError with the same one-line message the CLI prints for the key.
+    """
+    overrides = {}
+    for name, raw in params.items():
+        if name == "mode" or name.startswith("_"):  # _n etc.: panel options, not config
+            continue
+        if name not in CONTROLS:
+            raise ControlError(name, f"{name}: unknown control")
+        key = CONTROLS[name]
+        value = parse_value(str(raw).strip()) if isinstance(raw, str) else raw
+        overrides[key] = value
+    try:
+        cfg = base.with_overrides(overrides)
+    except ConfigError as exc:
+        msg = str(exc)
+        key = msg.split(":", 1)[0].strip()
+        raise ControlError(KEY_TO_CONTROL.get(key, "config"), msg) from None
+    raw_mode = params.get("mode", 1)
+    mode = parse_value(str(raw_mode)) if isinstance(raw_mode, str) else raw_mode
+    if isinstance(mode, bool) or not isinstance(mode, int | float) or mode != int(mode) \
+            or not 1 <= int(mode) <= cfg.model.modes:
+        raise ControlError("mode", f"mode: must be an integer between 1 and model.modes = "
+                                   f"{cfg.model.modes} (got {raw_mode!r})")
+    return cfg, int(mode)
+
+
+def modes_panel(cfg: Config) -> dict:
+    """Mass-normalised mode shapes (dimensionless, sqrt(rho A L) phi) and frequencies [Hz]."""
+    from fcrm.modal import modal_analysis
+
+    n = min(cfg.model.modes, 4)
+    res = modal_analysis(cfg, cfg.model.modes)
+    x = np.linspace(0.0, cfg.beam.length, 121)
+    s = np.sqrt(cfg.beam.mass_per_length * cfg.beam.length)
+    shapes = res.shapes(x)[:n] * s
+    return {"x_mm": (x * 1e3).tolist(), "shapes": shapes.tolist(),
+            "frequencies_hz": res.frequencies_hz.tolist(),
+            "nodes_mm": [(res.nodes_m(k) * 1e3).tolist() for k in range(1, n + 1)]}
+
+
+def frc_panel(rom, mode: int, a0: float) -> dict:
+    """Multiple-scales frequency response of mode p at a0 [m/s^2] (branches, spine, jumps)."""
+    from fcrm.perturbation import critical_a0, frequency_response, transition_curve
+
+    fr = frequency_response(rom, mode, a0)
+    out = fr.to_json_dict()
+    out["critical_a0_m_s2"] = critical_a0(rom, mode)
+    out["transition_width_hz"] = float(transition_curve(rom, mode, [a0]).width_hz(a0))
+    return out
+
+
+def summary_panel(rom) -> list[dict]:
+    """Per-mode summary (gain, backbone coefficient, character, threshold)."""
+    from fcrm.perturbation import critical_a0
+    from fcrm.rom import mode_summary
+
+    rows = mode_summary(rom)
+    for r in rows:
+        r["critical_a0_m_s2"] = critical_a0(rom, r["index"])
+    return rows
+
+
+def chart_panel(rom, cfg: Config, n: int, cancel: threading.Event,
+                progress: Callable[[float], None]) -> dict | None:
+    """Floquet chart n x n over (Omega, a0) with the multiple-scales boundaries; computed in
+    row blocks so it can report progress and stop when cancelled (returns None then)."""
+    from fcrm.floquet import max_multiplier_grid
+    from fcrm.perturbation import critical_a0, transition_curve
+
+    w = rom.natural_frequencies_hz
+    f_hi = 2.3 * w[min(1, rom.modes - 1)] if rom.modes > 1 else 2.6 * w[0]
+    freqs = np.linspace(0.2 * w[0], f_hi, n)
+    a_max = 3.0 * max(critical_a0(rom, 1), cfg.excitation.axial_amplitude)
+    a0 = np.linspace(0.0, a_max, n)
+    mu = np.empty((n, n))
+    block = max(1, n // 10)
+    for i in range(0, n, block):
+        if cancel.is_set():
+            return None
+        mu[i:i + block] = max_multiplier_grid(rom, freqs[i:i + block], a0)
+        progress(min(1.0, (i + block) / n))
+    curves = []
+    for p in range(1, rom.modes + 1):
+        tc = transition_curve(rom, p, np.linspace(critical_a0(rom, p), a_max, 40))
+        curves.append({"mode": p, "lower_hz": np.asarray(tc.frequency_lower_hz).tolist(),
+                       "upper_hz": np.asarray(tc.frequency_upper_hz).tolist(),
+                       "a0_m_s2": np.asarray(tc.a0_m_s2).tolist()})
+    return {"frequency_hz": freqs.tolist(), "a0_m_s2": a0.tolist(),
+            "log10_max_multiplier": np.log10(np.maximum(mu, 1e-12)).tolist(),
+            "boundaries": curves}
+
+
+def envelope_panel(cfg: Config, cancel: threading.Event,
+                   progress: Callable[[float], None]) -> dict | None:
+    """Operating envelope over traverse speed for the configured payload and drive."""
+    from fcrm.envelope import operating_envelope
+
+    speeds = np.linspace(0.02, 1.0, 60)
+    if cancel.is_set():
+        return None
+    env = operating_envelope(cfg, speeds, [cfg.payload.mass])
+    progress(1.0)
+    d = env.to_json_dict()
+    return {"speed_m_s": d["speed_m_s"], "max_multiplier": [r[0] for r in d["max_multiplier"]],
+            "tip_amplitude_mm": [r[0] for r in d["tip_amplitude_mm"]],
+            "forbidden_bands": d["forbidden_bands"]}

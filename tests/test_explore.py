@@ -1,0 +1,136 @@
+"""Explorer: API behaviour, and an end-to-end run in headless Chromium (Selenium)."""
+
+import json
+import os
+import shutil
+import threading
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from fcrm import load_config
+from fcrm.explore import create_server
+
+
+@pytest.fixture(scope="module")
+def server():
+    srv = create_server(load_config(), port=0)
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{srv.server_address[1]}"
+    srv.shutdown()
+
+
+def post(url, body, sid="s1"):
+    req = urllib.request.Request(url, data=json.dumps(body).encode(),
+                                 headers={"X-Session": sid, "Content-Type": "application/json"})
+    return json.loads(urllib.request.urlopen(req, timeout=60).read())
+
+
+def defaults(url):
+    return json.loads(urllib.request.urlopen(url + "/api/defaults").read())["controls"]
+
+
+def test_panels_fast_and_errors_match_cli(server, capsys):
+    d = defaults(server)
+    post(server + "/api/panels", d)  # warm-up (imports, compilation)
+    t0 = time.perf_counter()
+    r = post(server + "/api/panels", dict(d, payload_mass="0.05"))
+    assert time.perf_counter() - t0 < 0.2, "multiple-scales panels must update in < 200 ms"
+    assert r["ok"] and r["modes"]["frequencies_hz"][0] < 5.0
+    bad = post(server + "/api/panels", dict(d, payload_mass="-1"))
+    assert not bad["ok"] and bad["control"] == "payload_mass"
+    import fcrm.cli
+
+    with pytest.raises(SystemExit):
+        fcrm.cli.main(["modes", "--set", "payload.mass=-1"])
+    assert capsys.readouterr().err.strip() == f"error: {bad['error']}"
+    for raw, ctl in (("nan", "payload_mass"), ("abc", "payload_mass")):
+        assert post(server + "/api/panels", dict(d, payload_mass=raw))["control"] == ctl
+    assert post(server + "/api/panels", dict(d, mode="7"))["control"] == "mode"
+    assert post(server + "/api/panels", d)["ok"]  # still serving
+
+
+def _wait_job(server, sid, kind, timeout=60):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        req = urllib.request.Request(server + f"/api/job/{kind}", headers={"X-Session": sid})
+        j = json.loads(urllib.request.urlopen(req).read())
+        if j["done"]:
+            return j
+        time.sleep(0.05)
+    raise AssertionError("job did not finish")
+
+
+def test_chart_sessions_are_independent_and_cancel(server):
+    d = defaults(server)
+    post(server + "/api/chart", dict(d, _n=20), sid="A")
+    first = post(server + "/api/chart", dict(d, _n=100, payload_mass=0.1), sid="A")  # cancels
+    post(server + "/api/chart", dict(d, _n=20, payload_mass=0.0), sid="B")
+    ja, jb = _wait_job(server, "A", "chart"), _wait_job(server, "B", "chart")
+    assert ja["seq"] == first["seq"] and len(ja["result"]["frequency_hz"]) == 100
+    assert len(jb["result"]["frequency_hz"]) == 20
+    t0 = time.perf_counter()
+    post(server + "/api/chart", dict(d, _n=100, payload_mass=0.05), sid="C")
+    _wait_job(server, "C", "chart")
+    assert time.perf_counter() - t0 < 2.0, "100 x 100 Floquet chart in < 2 s"
+
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+DRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+
+
+def test_end_to_end_in_headless_chromium(server, tmp_path):
+    assert Path(CHROMIUM).exists() and Path(DRIVER).exists(), (
+        "the end-to-end test needs Debian's chromium and chromium-driver "
+        "(make test installs them: scripts/ensure-chromium.sh)")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = CHROMIUM
+    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic",
+              "--no-first-run", "--disable-background-networking", "--disable-component-update",
+              "--disable-sync", "--window-size=1400,900", f"--user-data-dir={tmp_path / 'u'}"):
+        opts.add_argument(a)
+    drv = webdriver.Chrome(service=Service(DRIVER), options=opts)
+    try:
+        drv.get(server + "/")
+        wait = WebDriverWait(drv, 60)
+
+        def f1():
+            v = drv.find_element(By.ID, "freq1").get_attribute("data-f1")
+            return float(v) if v else None
+
+        wait.until(lambda d: f1() is not None)
+        f_before = f1()
+        d_before = drv.find_element(By.CSS_SELECTOR, "#modes_plot path.modeshape").get_attribute("d")
+        slider = drv.find_element(By.ID, "payload_mass_s")
+        slider.click()
+        for _ in range(10):
+            slider.send_keys(Keys.ARROW_RIGHT)
+        wait.until(lambda d: f1() is not None and f1() < f_before - 1.0)
+        d_after = drv.find_element(By.CSS_SELECTOR, "#modes_plot path.modeshape").get_attribute("d")
+        assert d_after != d_before
+        box = drv.find_element(By.ID, "payload_mass")
+        box.clear()
+        box.send_keys("abc", Keys.TAB)
+        wait.until(lambda d: "must be a number" in d.find_element(By.ID, "payload_mass_err").text)
+        box.clear()
+        box.send_keys("-0.2", Keys.TAB)
+        wait.until(lambda d: "greater than or equal to 0" in
+                   d.find_element(By.ID, "payload_mass_err").text)
+        box.clear()
+        box.send_keys("0.1", Keys.TAB)
+        wait.until(lambda d: d.find_element(By.ID, "payload_mass_err").text == "")
+        wait.until(lambda d: "done" in d.find_element(By.ID, "chartstat").text)
+        art = Path(os.environ.get("FCRM_ARTIFACTS", "artifacts"))
+        art.mkdir(parents=True, exist_ok=True)
+        drv.save_screenshot(str(art / "explorer.png"))
+        assert (art / "explorer.png").stat().st_size > 20_000
+    finally:
+        drv.quit()

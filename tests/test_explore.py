@@ -108,13 +108,14 @@ def test_end_to_end_in_headless_chromium(server, tmp_path):
 
         wait.until(lambda d: f1() is not None)
         f_before = f1()
-        d_before = drv.find_element(By.CSS_SELECTOR, "#modes_plot path.modeshape").get_attribute("d")
+        shape = (By.CSS_SELECTOR, "#modes_plot path.modeshape")
+        d_before = drv.find_element(*shape).get_attribute("d")
         slider = drv.find_element(By.ID, "payload_mass_s")
         slider.click()
         for _ in range(10):
             slider.send_keys(Keys.ARROW_RIGHT)
         wait.until(lambda d: f1() is not None and f1() < f_before - 1.0)
-        d_after = drv.find_element(By.CSS_SELECTOR, "#modes_plot path.modeshape").get_attribute("d")
+        d_after = drv.find_element(*shape).get_attribute("d")
         assert d_after != d_before
         box = drv.find_element(By.ID, "payload_mass")
         box.clear()

@@ -60,6 +60,7 @@ class Quantity:
     defaults: Callable[[Config, dict], dict] | None = None
     check: Callable[[Config, dict, tuple[str, ...]], None] | None = None
     max_chunk_points: int = 64
+    min_chunk_points: int = 1
 
     def validate_params(self, given: dict[str, Any], base: Config,
                         axis_keys: tuple[str, ...]) -> dict[str, Any]:
@@ -102,18 +103,19 @@ def register_quantity(name: str, func: Callable[..., Any],
                       dims: dict[str, Any] | Sequence[str] = (), *, units: str = "-",
                       description: str = "", params: dict[str, Any] | None = None,
                       defaults: Callable | None = None, check: Callable | None = None,
-                      max_chunk_points: int = 64) -> Quantity:
+                      max_chunk_points: int = 64, min_chunk_points: int = 1) -> Quantity:
     """Register a point function under `name` (replaces an existing one of that name).
 
     func must be a module-level function (it is pickled by reference to worker processes).
     dims: extra dimensions {name: coordinates or callable(base, params)}; a bare sequence
     of names gets coordinates 1..n from a parameter of the same name.
+    min/max_chunk_points bound the default chunk size (aim: ~0.25..2 s of work per chunk).
     """
     if not isinstance(dims, dict):
         dims = {d: (lambda b, p, _d=d: range(1, int(p[_d]) + 1)) for d in dims}
     q = Quantity(name=name, func=func, dims=dict(dims), units=units, description=description,
                  params=dict(params or {}), defaults=defaults, check=check,
-                 max_chunk_points=max_chunk_points)
+                 max_chunk_points=max_chunk_points, min_chunk_points=min_chunk_points)
     _REGISTRY[name] = q
     return q
 
@@ -222,13 +224,14 @@ register_quantity("natural_frequencies", natural_frequencies,
                   {"mode": lambda b, p: np.arange(1, p["modes"] + 1)}, units="Hz",
                   description="natural frequencies of the arm with payload",
                   params={"modes": None}, defaults=_modes_default, check=_check_modes,
-                  max_chunk_points=256)
+                  max_chunk_points=256, min_chunk_points=32)
 register_quantity("critical_a0", critical_a0, units="m/s^2",
                   description="principal parametric resonance threshold (first order)",
-                  params={"mode": 1}, check=_check_mode, max_chunk_points=64)
+                  params={"mode": 1}, check=_check_mode, max_chunk_points=64,
+                  min_chunk_points=16)
 register_quantity("max_multiplier", max_multiplier, units="-",
                   description="largest Floquet multiplier modulus at the axial excitation",
-                  max_chunk_points=16)
+                  max_chunk_points=32, min_chunk_points=8)
 register_quantity("steady_amplitude", steady_amplitude, units="mm",
                   description="steady-state tip amplitude under the base excitation",
                   params={"initial_tip_m": 1e-3, "max_periods": 5000}, max_chunk_points=4)

@@ -155,7 +155,9 @@ def chunk_shape(shape: tuple[int, ...], points: int) -> tuple[int, ...]:
     out = [1] * len(shape)
     budget = max(1, points)
     for i in reversed(range(len(shape))):
-        out[i] = max(1, min(shape[i], budget))
+        n = shape[i]
+        pieces = -(-n // max(1, budget))
+        out[i] = max(1, -(-n // pieces))  # equal pieces: 10 at budget 8 -> 5 + 5, not 8 + 2
         budget = max(1, budget // out[i])
     return tuple(out)
 
@@ -261,7 +263,8 @@ def parse_spec(data: dict[str, Any], base_dir: str | Path | None = None) -> Swee
     spec = SweepSpec(base=base, axes=tuple(axes), quantity=name, params=params)
     cp = data.get("chunk_points")
     if cp is None:
-        cp = default_chunk_points(spec.n_points, quantity.max_chunk_points)
+        cp = default_chunk_points(spec.n_points, quantity.min_chunk_points,
+                                  quantity.max_chunk_points)
     elif not isinstance(cp, int) or isinstance(cp, bool) or cp < 1:
         raise FcrmInputError(f"chunk_points: must be an integer >= 1 (got {cp!r})")
     spec = SweepSpec(base=base, axes=tuple(axes), quantity=name, params=params,
@@ -274,9 +277,10 @@ def parse_spec(data: dict[str, Any], base_dir: str | Path | None = None) -> Swee
     return spec
 
 
-def default_chunk_points(n_points: int, max_points: int) -> int:
-    """About 64 chunks (for load balance), at most `max_points` points each."""
-    return max(1, min(max_points, -(-n_points // 64)))
+def default_chunk_points(n_points: int, min_points: int, max_points: int) -> int:
+    """About 64 chunks (load balance), within [min_points, max_points] points each (enough
+    work per chunk to amortise scheduling and the store write, little lost on a kill)."""
+    return max(1, min(max_points, max(min_points, -(-n_points // 64))))
 
 
 def _names() -> list[str]:

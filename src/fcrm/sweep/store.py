@@ -150,6 +150,8 @@ class StoreWriter:
         self._extra_dims = tuple(
             zarr.open_array(str(out / self.var), mode="r").metadata.dimension_names
         )[len(self.dims):]
+        # one element per chunk: a direct zarr write, kept open (cheaper than a Dataset write)
+        self._done = zarr.open_array(str(out / "done"), mode="r+")
 
     def write(self, res: ChunkResult) -> None:
         xr = _xr()
@@ -162,10 +164,7 @@ class StoreWriter:
         })
         data.to_zarr(str(self.out), region=region, mode="r+", **_ZARR_KW)
         # the marker goes last: a chunk counts as done only once its data is on disk
-        mark = xr.Dataset({"done": (self.cdims, np.ones((1,) * len(self.cdims), dtype=bool))})
-        mark.to_zarr(str(self.out), mode="r+", **_ZARR_KW,
-                     region={d: slice(i, i + 1) for d, i in zip(self.cdims, res.index,
-                                                                strict=True)})
+        self._done[res.index] = True
 
 
 def open_results(out: str | Path):

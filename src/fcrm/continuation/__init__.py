@@ -1,0 +1,150 @@
+"""Periodic solutions of the N-mode arm model by numerical continuation.
+
+Methods are values passed to the analysis functions:
+`HarmonicBalance(harmonics=H)` (AFT harmonic balance, Hill stability) or `Shooting(rtol=...)`
+(period map with the monodromy from the variational equations).
+
+    continue_branch(rom, HarmonicBalance(7), "excitation.lateral_frequency", (3.5, 5.0),
+                    lateral_amplitude_m_s2=0.5) -> Branch
+    trace_parametric_resonance(rom, mode=1, a0_m_s2=12.0) -> ContinuationResult
+    continuation_diagram(rom, method, parameter, range, ...) -> ContinuationResult
+
+Parameters: "excitation.axial_frequency" [Hz], "excitation.axial_amplitude" [m/s^2],
+"excitation.lateral_frequency" [Hz], "excitation.lateral_amplitude" [m/s^2],
+"payload.mass" [kg] (needs config=). Tip amplitudes are half the peak-to-peak tip deflection
+over the response period [mm] (period 2/f under axial excitation, 1/f under lateral).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from fcrm.continuation.analysis import Method, _check_range, _Driver, make_problem
+from fcrm.continuation.hb import HarmonicBalance
+from fcrm.continuation.model import PARAMETERS, Excitation
+from fcrm.continuation.palc import PalcOptions
+from fcrm.continuation.results import Branch, ContinuationResult, SpecialPoint
+from fcrm.continuation.shooting import Shooting
+from fcrm.errors import FcrmInputError
+from fcrm.rom_types import ReducedOrderModel
+
+__all__ = ["PARAMETERS", "Branch", "ContinuationResult", "Excitation", "HarmonicBalance",
+           "PalcOptions", "Shooting", "SpecialPoint", "continuation_diagram", "continue_branch",
+           "trace_parametric_resonance"]
+
+
+def _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2, frequency_hz,
+            options, max_tip_mm) -> _Driver:
+    if not isinstance(rom, ReducedOrderModel):
+        raise FcrmInputError("rom: must be a ReducedOrderModel")
+    rng = _check_range(parameter, range)
+    pb = make_problem(rom, parameter, config=config, direction=excitation,
+                      amplitude_m_s2=amplitude_m_s2, frequency_hz=frequency_hz)
+    return _Driver(pb, method, rng, options, max_tip_mm)
+
+
+def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),
+                    parameter: str = "excitation.axial_frequency",
+                    range: tuple[float, float] = (1.0, 2.0), *, config: Any = None,
+                    excitation: str | None = None, amplitude_m_s2: float | None = None,
+                    frequency_hz: float | None = None, start: np.ndarray | None = None,
+                    start_parameter: float | None = None, direction: int = 1,
+                    options: PalcOptions | None = None, max_tip_mm: float | None = None,
+                    n_scan: int = 201) -> Branch:
+    """Continue one branch of periodic solutions in `parameter` over `range`.
+
+    The fixed excitation is `excitation` ("axial" | "lateral", default from the parameter)
+    with amplitude [m/s^2] and frequency [Hz] from the arguments or config.excitation.
+    Start: `start` (HB coefficients (2H+1, N) [m kg^0.5] or shooting state (2N,)) at
+    `start_parameter`; else under lateral forcing the linear response at the range end
+    (direction +1: lo, -1: hi); else the first branch point of the trivial solution q = 0 in
+    the range. Stops at the range boundary, at max_tip_mm (default L/2), or on return to q = 0.
+    """
+    d = _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2,
+                frequency_hz, options, max_tip_mm)
+    if direction not in (1, -1):
+        raise FcrmInputError(f"direction: must be +1 or -1 (got {direction!r})")
+    if start is not None:
+        lam0 = d.lo if start_parameter is None else float(start_parameter)
+        if not d.lo <= lam0 <= d.hi:
+            raise FcrmInputError(f"start_parameter: must lie in the range (got {lam0})")
+        x0 = d.sys.pack(np.asarray(start, dtype=float))
+        return d.from_state(x0, lam0, 1, direction)[0]
+    if d.problem.excitation.direction == "lateral":
+        lam0 = d.lo if direction > 0 else d.hi
+        return d.from_state(d.sys.initial_guess_linear(lam0), lam0, 1, direction)[0]
+    _, _, starts = d.trivial(n_scan)
+    if not starts:
+        raise FcrmInputError(f"--range: no branch point of the trivial solution in "
+                             f"{d.lo:g} .. {d.hi:g} (q = 0 is the only branch found)")
+    lam, v = starts[0] if direction > 0 else starts[-1]
+    return d.from_branch_point(lam, v, 1)[0]
+
+
+def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),
+                         parameter: str = "excitation.axial_frequency",
+                         range: tuple[float, float] = (1.0, 2.0), *, config: Any = None,
+                         excitation: str | None = None, amplitude_m_s2: float | None = None,
+                         frequency_hz: float | None = None, options: PalcOptions | None = None,
+                         max_tip_mm: float | None = None, n_scan: int = 201
+                         ) -> ContinuationResult:
+    """Every branch over `range`: under axial excitation the trivial branch q = 0 (with its
+    Floquet stability on n_scan points and its branch points) and each nontrivial branch
+    started from a branch point (a branch that ends on q = 0 at a later branch point uses
+    that one up); under lateral forcing the branch from the linear response at the range
+    start. Branch 0 is the trivial branch where there is one."""
+    d = _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2,
+                frequency_hz, options, max_tip_mm)
+    branches: list[Branch] = []
+    specials: list[SpecialPoint] = []
+    if d.problem.excitation.direction == "lateral":
+        b, sp, _ = d.from_state(d.sys.initial_guess_linear(d.lo), d.lo, 0)
+        branches.append(b)
+        specials += sp
+    else:
+        tb, sp, starts = d.trivial(n_scan)
+        branches.append(tb)
+        specials += sp
+        used = [False] * len(starts)
+        for i, (lam, v) in enumerate(starts):
+            if used[i]:
+                continue
+            used[i] = True
+            b, sp, why = d.from_branch_point(lam, v, len(branches))
+            branches.append(b)
+            specials += sp
+            if why == "trivial_solution":
+                end = b.parameter[-1]
+                j = int(np.argmin([abs(s[0] - end) if not used[k] else np.inf
+                                   for k, s in enumerate(starts)])) if not all(used) else -1
+                if j >= 0:
+                    used[j] = True
+    ex = d.problem.excitation
+    meta = {"method": d.method_name, "excitation": ex.direction,
+            "amplitude_m_s2": ex.amplitude_m_s2, "modes": rom.modes,
+            "harmonics": getattr(method, "harmonics", None),
+            "range": [d.lo, d.hi], "max_tip_mm": d.max_tip}
+    if not d.problem.parameter.endswith("_frequency"):
+        meta["frequency_hz"] = ex.frequency_hz
+    return ContinuationResult(d.problem.parameter, tuple(branches), tuple(specials), meta)
+
+
+def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
+                               range_hz: tuple[float, float] | None = None, *,
+                               method: Method = HarmonicBalance(harmonics=5),
+                               options: PalcOptions | None = None,
+                               max_tip_mm: float | None = None, n_scan: int = 201
+                               ) -> ContinuationResult:
+    """Principal parametric resonance of `mode` (1-based) under Rx'' = a0 cos(2 pi f t):
+    the trivial branch, its branch points (the transition curve at a0 [m/s^2]) and the
+    nontrivial branches started from them, over range_hz (default 2 f_mode (1 +- 5 %))."""
+    if not isinstance(mode, int | np.integer) or not 1 <= mode <= rom.modes:
+        raise FcrmInputError(f"--mode: must be an integer in 1..{rom.modes} (got {mode!r})")
+    if range_hz is None:
+        f2 = 2 * rom.natural_frequencies_hz[mode - 1]
+        range_hz = (0.95 * f2, 1.05 * f2)
+    return continuation_diagram(rom, method, "excitation.axial_frequency", range_hz,
+                                excitation="axial", amplitude_m_s2=a0_m_s2, options=options,
+                                max_tip_mm=max_tip_mm, n_scan=n_scan)

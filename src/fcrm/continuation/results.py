@@ -1,0 +1,121 @@
+"""Frozen result types of the continuation: branches, special points, and their exports."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+SPECIAL_TYPES = ("fold", "branch_point", "period_doubling", "neimark_sacker")
+
+
+@dataclass(frozen=True)
+class SpecialPoint:
+    """A located bifurcation: type (fold | branch_point | period_doubling | neimark_sacker),
+    parameter value (Hz, m/s^2 or kg), tip amplitude [mm], branch index, critical multiplier."""
+
+    type: str
+    parameter: float
+    tip_amplitude_mm: float
+    branch: int = 0
+    multiplier: complex | None = None
+
+    def to_json_dict(self) -> dict:
+        d = {"type": self.type, "parameter": self.parameter,
+             "tip_amplitude_mm": self.tip_amplitude_mm, "branch": self.branch}
+        if self.multiplier is not None:
+            d["multiplier"] = [self.multiplier.real, self.multiplier.imag]
+        return d
+
+
+def _ro(a, dtype=float) -> np.ndarray:
+    a = np.array(a, dtype=dtype)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Branch:
+    """One continued branch of periodic solutions.
+
+    parameter (K,) in the unit of `parameter_name` (Hz, m/s^2, kg); tip_amplitude_mm (K,):
+    half the peak-to-peak tip deflection over the response period [mm]; stable (K,) bool;
+    multipliers (K, 2N) complex Floquet multipliers over the response period period_s (K,) [s];
+    coefficients (K, 2H+1, N) harmonic coefficients [m kg^0.5] (HB) or (K, 2N) initial states
+    (shooting); kind "trivial" | "periodic"; stop the reason the continuation ended.
+    """
+
+    parameter_name: str
+    parameter: np.ndarray
+    tip_amplitude_mm: np.ndarray
+    stable: np.ndarray
+    multipliers: np.ndarray
+    period_s: np.ndarray
+    coefficients: np.ndarray
+    special_points: tuple[SpecialPoint, ...] = ()
+    kind: str = "periodic"
+    method: str = "harmonic_balance"
+    stop: str = ""
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name, dt in (("parameter", float), ("tip_amplitude_mm", float), ("stable", bool),
+                         ("multipliers", complex), ("period_s", float),
+                         ("coefficients", float)):
+            object.__setattr__(self, name, _ro(getattr(self, name), dt))
+
+    def __len__(self) -> int:
+        return len(self.parameter)
+
+    def to_json_dict(self) -> dict:
+        return {"kind": self.kind, "method": self.method, "parameter_name": self.parameter_name,
+                "parameter": self.parameter, "tip_amplitude_mm": self.tip_amplitude_mm,
+                "stable": self.stable, "max_multiplier": np.abs(self.multipliers).max(axis=1)
+                if len(self) else [], "stop": self.stop,
+                "special_points": [s.to_json_dict() for s in self.special_points]}
+
+    def to_xarray(self):
+        """xarray.Dataset over dimension `point` (multipliers split into real/imag)."""
+        import xarray as xr
+        nm = self.multipliers.shape[1] if self.multipliers.ndim == 2 else 0
+        ds = xr.Dataset(
+            {"tip_amplitude_mm": ("point", self.tip_amplitude_mm),
+             "stable": ("point", self.stable.astype(np.int8)),
+             "period_s": ("point", self.period_s),
+             "multiplier_real": (("point", "multiplier"), self.multipliers.real.reshape(-1, nm)),
+             "multiplier_imag": (("point", "multiplier"), self.multipliers.imag.reshape(-1, nm))},
+            coords={"parameter": ("point", self.parameter)},
+            attrs={"parameter_name": self.parameter_name, "kind": self.kind,
+                   "method": self.method, "stop": self.stop})
+        ds["tip_amplitude_mm"].attrs["units"] = "mm"
+        return ds
+
+
+@dataclass(frozen=True, eq=False)
+class ContinuationResult:
+    """All branches of one analysis (the trivial branch first where there is one) and the
+    special points on them."""
+
+    parameter_name: str
+    branches: tuple[Branch, ...]
+    special_points: tuple[SpecialPoint, ...]
+    meta: dict = field(default_factory=dict)
+
+    def to_json_dict(self) -> dict:
+        return {"parameter_name": self.parameter_name,
+                "branches": [b.to_json_dict() for b in self.branches],
+                "special_points": [s.to_json_dict() for s in self.special_points],
+                "meta": self.meta}
+
+    def to_xarray(self):
+        """One Dataset: all branches concatenated along `point`, with a `branch` index."""
+        import xarray as xr
+        parts = []
+        for i, b in enumerate(self.branches):
+            d = b.to_xarray()
+            d["branch"] = ("point", np.full(len(b), i, dtype=np.int32))
+            parts.append(d.drop_attrs() if hasattr(d, "drop_attrs") else d)
+        ds = xr.concat(parts, dim="point") if parts else xr.Dataset()
+        ds.attrs = {"parameter_name": self.parameter_name,
+                    "special_points": str([s.to_json_dict() for s in self.special_points])}
+        return ds

@@ -1,0 +1,181 @@
+"""Shooting: periodic orbits as fixed points of the period map, with the monodromy matrix from
+the variational equations integrated alongside (exact Newton Jacobian Phi(T) - I).
+
+The right-hand side, its state Jacobian and a fixed-step classical Runge-Kutta integrator over
+one period are compiled with numba. The step is h = c / omega_max with c = (100 rtol)^(1/4)
+(at most 0.05, so rtol = 1e-9 gives ~0.018 rad of the fastest mode per step); the tip
+deflection is sampled at every step for the amplitude.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from fcrm.continuation.model import Problem, tip_scale
+from fcrm.errors import FcrmInputError
+
+
+@dataclass(frozen=True)
+class Shooting:
+    """Shooting method: target relative accuracy rtol of the period map (sets the RK4 step,
+    see the module doc) or an explicit number of steps per response period."""
+
+    rtol: float = 1e-9
+    steps: int | None = None
+
+    def __post_init__(self) -> None:
+        v = self.rtol
+        if not (isinstance(v, float | int) and math.isfinite(v) and 0 < v < 1e-2):
+            raise FcrmInputError(f"rtol: must be in (0, 1e-2) (got {v!r})")
+        if self.steps is not None and not (isinstance(self.steps, int) and self.steps >= 16):
+            raise FcrmInputError(f"steps: must be an integer >= 16 (got {self.steps!r})")
+
+    def steps_for(self, period_s: float, omega_max: float) -> int:
+        """RK4 steps per period."""
+        if self.steps is not None:
+            return int(self.steps)
+        c = min(0.05, (100 * self.rtol) ** 0.25)
+        return max(256, int(math.ceil(period_s * omega_max / c)))
+
+
+@numba.njit(cache=True)
+def _rhs(t, z, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var):
+    q, v = z[:n], z[n:2 * n]
+    c = amp * math.cos(idx * w * t)
+    ax = c if axial else 0.0
+    ay = 0.0 if axial else c
+    M = M0.copy()
+    rest = np.zeros(n)
+    for m in range(n):
+        s = ay * f[m]
+        for l in range(n):
+            s += C[m, l] * v[l] + (K[m, l] - ax * G[m, l]) * q[l]
+            for i in range(n):
+                for k in range(n):
+                    M[m, l] += E[m, i, k, l] * q[i] * q[k]
+                    s += K3[m, i, k, l] * q[i] * q[k] * q[l] + E[m, i, k, l] * q[i] * v[k] * v[l]
+        rest[m] = s
+    a = np.linalg.solve(M, -rest)
+    dz = np.zeros(z.size)
+    dz[:n] = v
+    dz[n:2 * n] = a
+    if var:
+        jq = K - ax * G
+        jv = C.copy()
+        for m in range(n):
+            for p in range(n):
+                for i in range(n):
+                    for k in range(n):
+                        jq[m, p] += (K3[m, p, i, k] + K3[m, i, p, k] + K3[m, i, k, p]) * q[i] * q[k]
+                        jq[m, p] += E[m, p, i, k] * q[i] * a[k]
+                        jq[m, p] += E[m, i, p, k] * q[i] * a[k] + E[m, p, i, k] * v[i] * v[k]
+                        jv[m, p] += E[m, i, p, k] * q[i] * v[k] + E[m, i, k, p] * q[i] * v[k]
+        bq = np.linalg.solve(M, jq)
+        bv = np.linalg.solve(M, jv)
+        m2 = 2 * n
+        phi = z[m2:].reshape(m2, m2)
+        dphi = np.zeros((m2, m2))
+        for r in range(n):
+            dphi[r] = phi[n + r]
+            for c2 in range(m2):
+                s = 0.0
+                for j in range(n):
+                    s -= bq[r, j] * phi[j, c2] + bv[r, j] * phi[n + j, c2]
+                dphi[n + r, c2] = s
+        dz[m2:] = dphi.ravel()
+    return dz
+
+
+@numba.njit(cache=True)
+def _period_map(z0, nsteps, T, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var, tip):
+    """RK4 over one period; returns (z(T), min and max of the tip deflection)."""
+    h = T / nsteps
+    z = z0.copy()
+    wmin, wmax = 1e300, -1e300
+    t = 0.0
+    for _ in range(nsteps):
+        k1 = _rhs(t, z, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var)
+        k2 = _rhs(t + 0.5 * h, z + 0.5 * h * k1, n, w, amp, idx, axial, M0, C, K, G, f, K3, E,
+                  var)
+        k3 = _rhs(t + 0.5 * h, z + 0.5 * h * k2, n, w, amp, idx, axial, M0, C, K, G, f, K3, E,
+                  var)
+        k4 = _rhs(t + h, z + h * k3, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var)
+        z = z + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        t += h
+        y = 0.0
+        for i in range(n):
+            y += tip[i] * z[i]
+        if not math.isfinite(y) or abs(y) > 1e6:
+            z[:] = np.nan
+            return z, np.nan, np.nan
+        wmin = min(wmin, y)
+        wmax = max(wmax, y)
+    return z, wmin, wmax
+
+
+class ShootingSystem:
+    """F(x, lam) = phi_T(y0) - y0 on the scaled initial state x = S y0."""
+
+    def __init__(self, problem: Problem, method: Shooting, a_ref_mm: float) -> None:
+        self.problem, self.method = problem, method
+        rom = problem.rom
+        self.N = rom.modes
+        self.n = 2 * self.N
+        sq = tip_scale(rom) / a_ref_mm
+        self.S = np.concatenate([sq, sq / rom.natural_frequencies.min()])
+
+    def coefficients(self, x: np.ndarray) -> np.ndarray:
+        """Initial state (q(0), q'(0)) [m kg^0.5, m kg^0.5/s] (2N,)."""
+        return np.asarray(x) / self.S
+
+    def pack(self, y0: np.ndarray) -> np.ndarray:
+        return np.asarray(y0) * self.S
+
+    def integrate(self, y0: np.ndarray, lam: float, var: bool = True):
+        """(z(T), tip min, tip max) over one base period from y0 (physical); z holds the
+        monodromy after the state if var."""
+        rom, exc = self.problem.at(lam)
+        z0 = np.concatenate([y0, np.eye(self.n).ravel()]) if var else np.array(y0, float)
+        ns = self.method.steps_for(exc.period_s, float(rom.natural_frequencies.max()))
+        return _period_map(z0, ns, exc.period_s, self.N, exc.base_omega, exc.amplitude_m_s2,
+                           float(exc.index), exc.direction == "axial", rom.mass, rom.damping,
+                           rom.stiffness, rom.parametric, rom.forcing, rom.cubic, rom.inertia,
+                           var, rom.tip_shape)
+
+    def evaluate(self, x: np.ndarray, lam: float, jac: bool = True):
+        y0 = self.coefficients(x)
+        zT = self.integrate(y0, lam, var=jac)[0]
+        F = (zT[: self.n] - y0) * self.S
+        if not jac:
+            return F, None, None
+        phi = zT[self.n:].reshape(self.n, self.n)
+        Fx = (phi - np.eye(self.n)) * self.S[:, None] / self.S[None, :]
+        # one extra column: the period map is smooth in lam, central difference
+        h = 1e-6 * max(abs(lam), 1e-3)
+        lp, lm = lam + h, max(lam - h, 0.0)
+        yp = self.integrate(y0, lp, var=False)[0]
+        ym = self.integrate(y0, lm, var=False)[0]
+        Fl = (yp - ym) / (lp - lm) * self.S
+        return F, Fx, Fl
+
+    def monodromy(self, x: np.ndarray, lam: float) -> np.ndarray:
+        """Monodromy matrix over the response period (2N, 2N)."""
+        return self.integrate(self.coefficients(x), lam, var=True)[0][self.n:].reshape(
+            self.n, self.n)
+
+    def multipliers(self, x: np.ndarray, lam: float) -> np.ndarray:
+        from fcrm.continuation.stability import monodromy_multipliers
+        return monodromy_multipliers(self.monodromy(x, lam))
+
+    def tip_amplitude_mm(self, x: np.ndarray, lam: float) -> float:
+        """Half the peak-to-peak tip deflection over the period [mm]."""
+        _, lo, hi = self.integrate(self.coefficients(x), lam, var=False)
+        return float(0.5 * (hi - lo) * 1e3)
+
+    def initial_guess_linear(self, lam: float) -> np.ndarray:
+        """Zero state (Newton on the period map finds the forced orbit)."""
+        return np.zeros(self.n)

@@ -1,0 +1,72 @@
+"""Floquet stability of periodic orbits and the bifurcation tests.
+
+Hill's method: perturbations y = exp(s t) p(t), p periodic with the base frequency w_b, turn the
+linearised equations Ja y'' + Jv y' + Jq y = 0 into the quadratic eigenproblem
+(s^2 A2 + s A1 + A0) p = 0 on the same harmonic basis as the balance (A0 is the HB Jacobian).
+Each Floquet exponent appears 2H+1 times shifted by i k w_b; the representative is the one whose
+eigenvector sits lowest in harmonic index (its energy centroid; Lazarus & Thomas 2010). The
+multipliers over the base period T_b = 2 pi / w_b are exp(s T_b).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import eig
+
+UNIT_TOL = 1e-6  # |mu| - 1 above which an orbit counts as unstable
+
+
+def hill_multipliers(A0: np.ndarray, A1: np.ndarray, A2: np.ndarray, w: float, N: int,
+                     K: int) -> np.ndarray:
+    """Floquet multipliers (2N,) from the Hill matrices (n = N K), sorted by |mu| descending."""
+    n = A0.shape[0]
+    B = np.linalg.solve(A2, np.hstack([A0, A1]))
+    comp = np.zeros((2 * n, 2 * n))
+    comp[:n, n:] = np.eye(n)
+    comp[n:, :n] = -B[:, :n]
+    comp[n:, n:] = -B[:, n:]
+    s, z = eig(comp)
+    p = np.abs(z[:n]) ** 2  # (n, 2n) mode-major, harmonic columns [0, c1, s1, c2, s2, ...]
+    harm = (np.arange(K) + 1) // 2
+    wk = p.reshape(N, K, 2 * n).sum(axis=0)
+    centroid = (harm[:, None] * wk).sum(0) / (wk.sum(0) + 1e-300)
+    pick = np.argsort(centroid + 1e-9 * np.abs(s.imag))[: 2 * N]
+    mu = np.exp(s[pick] * 2 * np.pi / w)
+    return mu[np.argsort(-np.abs(mu))]
+
+
+def monodromy_multipliers(monodromy: np.ndarray) -> np.ndarray:
+    """Eigenvalues of the monodromy matrix, sorted by |mu| descending."""
+    mu = np.linalg.eigvals(monodromy)
+    return mu[np.argsort(-np.abs(mu))]
+
+
+def is_stable(mu: np.ndarray) -> bool:
+    """All multipliers inside the unit circle (to UNIT_TOL)."""
+    return bool(np.all(np.abs(mu) < 1 + UNIT_TOL))
+
+
+def n_unstable(mu: np.ndarray) -> int:
+    return int(np.sum(np.abs(mu) > 1 + UNIT_TOL))
+
+
+def critical_multiplier(mu_a: np.ndarray, mu_b: np.ndarray) -> complex:
+    """The multiplier that crossed the unit circle between two neighbouring orbits: the one of
+    either set closest to the circle."""
+    both = np.concatenate([mu_a, mu_b])
+    return complex(both[np.argmin(np.abs(np.abs(both) - 1))])
+
+
+def crossing_type(mu: complex, real_tol: float = 0.02) -> str:
+    """'real_plus_one' | 'period_doubling' | 'neimark_sacker' from the crossing multiplier."""
+    ang = abs(np.angle(mu))
+    if ang < real_tol * np.pi:
+        return "real_plus_one"
+    if ang > (1 - real_tol) * np.pi:
+        return "period_doubling"
+    return "neimark_sacker"
+
+
+def stability_test(mu: np.ndarray) -> float:
+    """Smooth test function: log of the largest |mu| (zero at a loss of stability)."""
+    return float(np.log(np.abs(mu).max()))

@@ -110,7 +110,9 @@ def chart_panel(rom, cfg: Config, n: int, cancel: threading.Event,
     w = rom.natural_frequencies_hz
     f_hi = 2.3 * w[min(1, rom.modes - 1)] if rom.modes > 1 else 2.6 * w[0]
     freqs = np.linspace(0.2 * w[0], f_hi, n)
-    a_max = 3.0 * max(critical_a0(rom, 1), cfg.excitation.axial_amplitude)
+    # up to 1.5x the highest threshold among the modes shown, so both tongues open
+    shown = range(1, min(2, rom.modes) + 1)
+    a_max = 1.5 * max(max(critical_a0(rom, p) for p in shown), cfg.excitation.axial_amplitude)
     a0 = np.linspace(0.0, a_max, n)
     mu = np.empty((n, n))
     block = max(1, n // 10)

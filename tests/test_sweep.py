@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
 from fcrm.errors import FcrmInputError
 from fcrm.sweep import (
@@ -33,6 +32,8 @@ def probe(config, fail_above: float = 1e9, unbounded_above: float = 1e9, delay: 
     if delay:
         time.sleep(delay)
     m, L = config.payload.mass, config.beam.length
+    if crash_marker == "always" and m == 0.05:
+        os._exit(1)
     if crash_marker and m == 0.05 and not os.path.exists(crash_marker):
         Path(crash_marker).write_text("crashed once")
         os._exit(1)  # the worker process dies without a word
@@ -151,6 +152,8 @@ def test_bad_specs_raise_one_line(data, msg):
 # -- values ---------------------------------------------------------------------------------
 def _tip_mass_roots(mu: float, n: int) -> np.ndarray:
     """Roots of 1 + cos l cosh l + mu l (cos l sinh l - sin l cosh l) = 0 (clamped-tip mass)."""
+    from scipy.optimize import brentq
+
     def g(x):  # divided by cosh for conditioning
         return 1 / np.cosh(x) + np.cos(x) + mu * x * (np.cos(x) * np.tanh(x) - np.sin(x))
     xs = np.linspace(0.1, 3.2 * n + 3, 20000)
@@ -281,3 +284,16 @@ def test_processes_equal_serial_and_survive_a_dying_worker(tmp_path):
     for k in ("test_probe", "error", "done"):
         assert a[k].tobytes() == b[k].tobytes(), k
     np.testing.assert_array_equal(a["test_probe"], expected_probe(masses, lengths))
+
+
+def test_processes_record_a_chunk_that_always_kills_its_worker(tmp_path):
+    masses, lengths = [0.0, 0.05, 0.1], [0.3, 0.4]
+    s = probe_spec(masses, lengths, chunk_points=2, crash_marker="always")
+    res = run_sweep(s, tmp_path / "k.zarr", executor=ProcessExecutor(2, retries=1),
+                    progress=False)
+    d = read_all(tmp_path / "k.zarr")
+    assert res.chunks_computed == s.n_chunks and d["done"].all()
+    assert list(d["error"][:, 0]) == [OK, FAILED, OK] and (d["error"][1] == FAILED).all()
+    assert "worker process died 2 times" in d["error_message"][1, 0]
+    ok = d["error"] == OK
+    np.testing.assert_array_equal(d["test_probe"][ok], expected_probe(masses, lengths)[ok])

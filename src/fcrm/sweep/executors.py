@@ -15,6 +15,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from fcrm.errors import FcrmInputError
+from fcrm.sweep.quantities import failed_chunk
 
 
 class SerialExecutor:
@@ -88,10 +89,11 @@ class ProcessExecutor:
                 except BrokenProcessPool:
                     broken = True
                     n = attempts.get(id(t), 0) + 1
-                    if n > self.retries:
-                        raise RuntimeError(f"chunk {t.index}: worker lost {n} times") from None
                     attempts[id(t)] = n
-                    requeue.append(t)
+                    if n > self.retries:  # a point that kills its worker: record, go on
+                        yield failed_chunk(t, f"worker process died {n} times on this chunk")
+                    else:
+                        requeue.append(t)
                     continue
                 yield res
             if broken:
@@ -154,20 +156,31 @@ class DaskExecutor:
 
     def imap_unordered(self, fn: Callable, tasks: Iterable) -> Iterator:
         from distributed import as_completed
+        from distributed.scheduler import KilledWorker
 
         todo = iter(tasks)
         window = 4 * self.n_workers + 4
-        first = [self.client.submit(fn, t, retries=self.retries, pure=False)
-                 for t in _take(todo, window)]
+        owner: dict[Any, Any] = {}
+
+        def submit(t: Any) -> Any:
+            fut = self.client.submit(fn, t, retries=self.retries, pure=False)
+            owner[fut.key] = t
+            return fut
+
+        first = [submit(t) for t in _take(todo, window)]
         if not first:
             return
         ac = as_completed(first)
         for fut in ac:
-            res = fut.result()
+            t = owner.pop(fut.key)
+            try:
+                res = fut.result()
+            except KilledWorker as exc:  # it killed every worker it ran on: record, go on
+                res = failed_chunk(t, f"KilledWorker: {exc}")
             fut.release()
             nxt = next(todo, None)
             if nxt is not None:
-                ac.add(self.client.submit(fn, nxt, retries=self.retries, pure=False))
+                ac.add(submit(nxt))
             yield res
 
 

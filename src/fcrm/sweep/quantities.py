@@ -306,3 +306,11 @@ def compute_chunk(task: ChunkTask) -> ChunkResult:
         except Exception as exc:  # noqa: BLE001 - a failing point must not stop the sweep
             status[idx], messages[idx] = FAILED, _message(exc)
     return ChunkResult(task.index, values, status, messages, time.perf_counter() - t0)
+
+
+def failed_chunk(task: ChunkTask, message: str) -> ChunkResult:
+    """Every point of a chunk FAILED (its worker died repeatedly): recorded, not raised."""
+    shape = task.shape
+    return ChunkResult(task.index, np.full(shape + task.extra_shape, np.nan),
+                       np.full(shape, FAILED, dtype=np.int8),
+                       np.full(shape, message[:MESSAGE_CHARS], dtype=object), 0.0)

@@ -1,0 +1,191 @@
+"""Time integration of the geometrically exact model: compiled Dormand-Prince 5(4).
+
+`dopri5_exact` is the classical embedded pair with step-size control and the 4th-order dense
+output (Hairer, Norsett & Wanner, Solving ODEs I, II.4-II.6), calling `exact_rhs`. A run stops
+with a status instead of producing NaN:
+
+    OK = 0, DIVERGED = 1 (|theta(L)| > theta_limit: the arm folded past the limit angle),
+    NONFINITE = 2, STEP_FAIL = 3 (step underflow / budget)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from fcrm.exact.model import exact_rhs
+
+OK, DIVERGED, NONFINITE, STEP_FAIL = 0, 1, 2, 3
+STATUS_TEXT = {OK: "ok", DIVERGED: "tip rotation exceeded the limit angle",
+               NONFINITE: "state became non-finite",
+               STEP_FAIL: "step size underflow or step budget exhausted"}
+
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_A = np.zeros((7, 6))
+_A[1, :1] = [1 / 5]
+_A[2, :2] = [3 / 40, 9 / 40]
+_A[3, :3] = [44 / 45, -56 / 15, 32 / 9]
+_A[4, :4] = [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729]
+_A[5, :5] = [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]
+_A[6, :6] = [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]
+# error coefficients b5 - b4
+_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+# dense output (Shampine's 4th-order interpolant): y(t + th h) = y + h sum_s K_s b_s(th)
+_D = np.array([
+    -12715105075 / 11282082432, 0.0, 87487479700 / 32700410799,
+    -10690763975 / 1880347072, 701980252875 / 199316789632, -1453857185 / 822651844,
+    69997945 / 29380423])
+
+
+@numba.njit(cache=True)
+def _tip_angle(y: np.ndarray, ptip: np.ndarray) -> float:
+    a = 0.0
+    for i in range(ptip.shape[0]):
+        a += ptip[i] * y[i]
+    return a
+
+
+@numba.njit(cache=True)
+def _status(y: np.ndarray, ptip: np.ndarray, limit: float) -> int:
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return NONFINITE
+    if abs(_tip_angle(y, ptip)) > limit:
+        return DIVERGED
+    return OK
+
+
+@numba.njit(cache=True)
+def _dense(y: np.ndarray, K: np.ndarray, h: float, th: float, out: np.ndarray) -> None:
+    """Shampine's continuous extension of DOPRI5 (as in Hairer's dopri5.f, contd5)."""
+    n2 = y.shape[0]
+    th1 = 1.0 - th
+    for i in range(n2):
+        ydiff = h * (35 / 384 * K[0, i] + 500 / 1113 * K[2, i] + 125 / 192 * K[3, i]
+                     - 2187 / 6784 * K[4, i] + 11 / 84 * K[5, i])
+        bspl = h * K[0, i] - ydiff
+        r3 = ydiff - h * K[6, i] - bspl
+        d = 0.0
+        for s in range(7):
+            d += _D[s] * K[s, i]
+        r4 = h * d
+        out[i] = y[i] + th * (ydiff + th1 * (bspl + th * (r3 + th1 * r4)))
+
+
+@numba.njit(cache=True)
+def dopri5_exact(mdl: tuple, harm: np.ndarray, y0: np.ndarray, t0: float,
+                 t_eval: np.ndarray, rtol: float, atol: float, h0: float, hmax: float,
+                 theta_limit: float, max_steps: int, Y: np.ndarray
+                 ) -> tuple[int, int, float, int]:
+    """Integrate y = [q, q'] from (t0, y0), writing the state at increasing t_eval into Y.
+
+    Returns (status, rows written, last step [s], accepted steps). Error norm: RMS of
+    err_i / (atol + rtol max(|y_i|, |y_i new|)). h0 <= 0 chooses the first step.
+    """
+    n2 = y0.shape[0]
+    n = n2 // 2
+    nq = mdl[3].shape[1]
+    ws = (np.empty((2 * n + 2, nq)), np.empty(2 * n + 2), np.empty((4, nq)),
+          np.empty((n, n + 1)))
+    ptip = mdl[4]
+    K = np.zeros((7, n2))
+    y = y0.copy()
+    ys = np.empty(n2)
+    nt = t_eval.shape[0]
+    if nt == 0:
+        return OK, 0, h0, 0
+    t = t0
+    t_end = t_eval[nt - 1]
+    io = 0
+    while io < nt and t_eval[io] <= t0:
+        Y[io, :] = y0
+        io += 1
+    st = _status(y, ptip, theta_limit)
+    if st != OK:
+        return st, io, h0, 0
+    if not exact_rhs(t, y, mdl, harm, ws, K[0]):
+        return NONFINITE, io, h0, 0
+    h = h0
+    if h <= 0.0:
+        d0 = 0.0
+        d1 = 0.0
+        for i in range(n2):
+            sc = atol + rtol * abs(y[i])
+            d0 += (y[i] / sc) ** 2
+            d1 += (K[0, i] / sc) ** 2
+        d0 = math.sqrt(d0 / n2)
+        d1 = math.sqrt(d1 / n2)
+        h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h = min(h, hmax, t_end - t)
+    nacc = 0
+    while t < t_end:
+        if nacc >= max_steps:
+            return STEP_FAIL, io, h, nacc
+        h = min(h, hmax)
+        last = False
+        if t + h >= t_end:
+            h = t_end - t
+            last = True
+        if h < 1e-14 * max(1.0, abs(t)):
+            return STEP_FAIL, io, h, nacc
+        ok = True
+        for s in range(1, 7):
+            for i in range(n2):
+                acc = y[i]
+                for r in range(s):
+                    acc += h * _A[s, r] * K[r, i]
+                ys[i] = acc
+            if not exact_rhs(t + _C[s] * h, ys, mdl, harm, ws, K[s]):
+                ok = False
+                break
+        err = 0.0
+        if ok:
+            for i in range(n2):
+                e = 0.0
+                for s in range(7):
+                    e += _E[s] * K[s, i]
+                sc = atol + rtol * max(abs(y[i]), abs(ys[i]))
+                err += (h * e / sc) ** 2
+            err = math.sqrt(err / n2)
+            ok = math.isfinite(err)
+        if not ok:
+            h *= 0.25
+            continue
+        if err > 1.0:
+            h *= max(0.2, 0.9 * err ** -0.2)
+            continue
+        tn = t_end if last else t + h
+        while io < nt and t_eval[io] <= tn:
+            _dense(y, K, h, (t_eval[io] - t) / h, Y[io])
+            io += 1
+        t = tn
+        for i in range(n2):
+            y[i] = ys[i]  # stage 7 is the 5th-order solution (FSAL)
+            K[0, i] = K[6, i]
+        nacc += 1
+        st = _status(y, ptip, theta_limit)
+        if st != OK:
+            return st, io, h, nacc
+        if not last:
+            h *= 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.2)
+    return OK, io, h, nacc
+
+
+def harmonic_rows(axial: tuple | None, lateral: tuple | None) -> np.ndarray:
+    """(nh, 4) harmonic rows from (amplitude [m/s^2], frequency [Hz][, phase rad]) pairs."""
+    rows = []
+    for d, spec in ((0.0, axial), (1.0, lateral)):
+        if spec is None:
+            continue
+        vals = [float(v) for v in spec]
+        if len(vals) not in (2, 3) or not all(math.isfinite(v) for v in vals):
+            from fcrm.errors import FcrmInputError
+            name = "axial" if d == 0.0 else "lateral"
+            raise FcrmInputError(f"{name}: expected finite (amplitude_m_s2, frequency_hz)")
+        if vals[1] < 0:
+            from fcrm.errors import FcrmInputError
+            raise FcrmInputError("frequency_hz: must be >= 0")
+        rows.append([d, vals[0], 2 * math.pi * vals[1], vals[2] if len(vals) == 3 else 0.0])
+    return np.array(rows, dtype=np.float64).reshape(-1, 4)

@@ -1,0 +1,386 @@
+"""Geometrically exact reduced model of the arm (inextensible, unshearable Euler-Bernoulli).
+
+The arm is described by its rotation angle, theta(s, t) = sum_i psi_i(s) q_i(t) with
+psi_i = phi_i' the slopes of the linear modes (theta(0) = 0 at the clamp), so that to first
+order the model is the linear modal model. In the moving base frame the centreline is
+
+    x(s) = int_0^s cos theta,     y(s) = int_0^s sin theta        (exact, any rotation)
+
+with mu = rho A ds + m_t delta(s - L) and the tip rotary inertia J_t:
+
+    T = 1/2 int mu (x_t^2 + y_t^2) + 1/2 J_t theta_t(L)^2
+    U = 1/2 EI int theta'^2 = 1/2 q^T K q                (curvature theta' is exact and linear)
+    V_base = Rx''(t) int mu x + Ry''(t) int mu y          (base acceleration = uniform body force)
+
+The cross term int mu (Rx' x_t + Ry' y_t) of the inertial kinetic energy equals
+d/dt(...) - (Rx'' int mu x + Ry'' int mu y), hence V_base with a plus sign: to second order
+int mu x = const - 1/2 q^T G q and int mu y = f^T q, which gives the cubic model's
+`- Rx'' G q + Ry'' f`. With x_i = dx/dq_i = -int_0^s sin theta psi_i,
+y_i = int_0^s cos theta psi_i and the velocity parts of the acceleration
+h_x = -int_0^s cos theta theta_t^2, h_y = -int_0^s sin theta theta_t^2, virtual work gives
+
+    M(q) q'' = -int mu [x_m (h_x + Rx'') + y_m (h_y + Ry'')] - K q - C q'
+    M_mj(q)  = int mu (x_m x_j + y_m y_j) + J_t psi_m(L) psi_j(L)
+
+with modal damping C = diag(2 zeta_p omega_p). Every integral is a composite Gauss quadrature;
+running integrals use the panel-local spectral integration matrix (exact for the degree G-1
+interpolant), so the tip values are the full integrals. The kernels are numba-compiled,
+allocation-free, and write into caller-provided work arrays.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+from fcrm.modal import modal_analysis
+from fcrm.quadrature import _reference, composite_gauss
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.ascontiguousarray(np.array(a, dtype=np.float64))
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class ExactModel:
+    """N-mode geometrically exact arm model, SI units.
+
+    nodes [m], weights [m] (Q,): composite Gauss rule on [0, L] (panels x order);
+    psi (N, Q) = phi_i'(s) [kg^-1/2 m^-1] (theta = psi^T q in rad for q in m kg^1/2);
+    phi (N, Q) = int_0^s psi_i = phi_i(s); psi_tip (N,) = phi_i'(L); tip_shape (N,) = phi_i(L)
+    (linear tip deflection); stiffness K and damping C (N, N); rho_a [kg/m]; tip_mass [kg];
+    tip_inertia J_t [kg m^2]; natural_frequencies [rad/s]; damping_ratios [-].
+    """
+
+    length: float
+    rho_a: float
+    bending_stiffness: float
+    tip_mass: float
+    tip_inertia: float
+    nodes: np.ndarray
+    weights: np.ndarray
+    panels: int
+    order: int
+    local_running: np.ndarray  # (G, G): int_{panel start}^{node a} of the interpolant
+    local_weights: np.ndarray  # (G,)
+    psi: np.ndarray
+    phi: np.ndarray
+    psi_tip: np.ndarray
+    tip_shape: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    natural_frequencies: np.ndarray
+    damping_ratios: np.ndarray
+    label: str = ""
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("nodes", "weights", "local_running", "local_weights", "psi", "phi",
+                     "psi_tip", "tip_shape", "stiffness", "damping", "natural_frequencies",
+                     "damping_ratios"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+
+    @property
+    def modes(self) -> int:
+        """Number of retained shape functions N."""
+        return self.psi.shape[0]
+
+    @property
+    def natural_frequencies_hz(self) -> np.ndarray:
+        """Linear natural frequencies [Hz]."""
+        return self.natural_frequencies / (2 * np.pi)
+
+    def as_tuple(self) -> tuple:
+        """The numba model tuple (rho_a w, S, w_local, psi, psi_tip, K, C, par) for the kernels;
+        par = [m_t, J_t, L]."""
+        return (np.ascontiguousarray(self.rho_a * self.weights), self.local_running,
+                self.local_weights, self.psi, self.psi_tip, self.stiffness, self.damping,
+                np.array([self.tip_mass, self.tip_inertia, self.length]))
+
+    def workspace(self) -> tuple:
+        """Fresh work arrays for the kernels (allocated once per integration)."""
+        n, q = self.psi.shape
+        return (np.empty((2 * n + 2, q)), np.empty(2 * n + 2), np.empty((4, q)),
+                np.empty((n, n + 1)))
+
+    # --- numpy-facing helpers (call the compiled kernels) ---------------------------------
+    def mass_and_force(self, q: np.ndarray, qd: np.ndarray, ax: float = 0.0,
+                       ay: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """M(q) (N, N) [kg^0] and the generalized force F(q, q', Rx'', Ry'') (N,) with
+        M q'' = F; ax, ay are the base accelerations [m/s^2]."""
+        q, qd = _vec(q, self.modes), _vec(qd, self.modes)
+        n = self.modes
+        M = np.empty((n, n))
+        F = np.empty(n)
+        mass_force(q, qd, ax, ay, self.as_tuple(), self.workspace(), M, F)
+        return M, F
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """State-dependent mass matrix M(q) (N, N)."""
+        return self.mass_and_force(q, np.zeros(self.modes))[0]
+
+    def acceleration(self, q: np.ndarray, qd: np.ndarray, ax: float = 0.0,
+                     ay: float = 0.0) -> np.ndarray:
+        """q'' (N,) at base accelerations ax = Rx'', ay = Ry'' [m/s^2]."""
+        M, F = self.mass_and_force(q, qd, ax, ay)
+        return np.linalg.solve(M, F)
+
+    def energy(self, q: np.ndarray, qd: np.ndarray) -> float:
+        """Kinetic + bending energy [J] (base at rest)."""
+        q, qd = _vec(q, self.modes), _vec(qd, self.modes)
+        return float(0.5 * qd @ self.mass_matrix(q) @ qd + 0.5 * q @ self.stiffness @ q)
+
+    def tip(self, q: np.ndarray) -> tuple[float, float, float]:
+        """(y(L) transverse tip deflection [m], L - x(L) axial pull-back [m], theta(L) [rad])."""
+        q = _vec(q, self.modes)
+        return tip_state(q, self.as_tuple())
+
+    def centreline(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """x(s), y(s) [m] at the quadrature nodes for the configuration q."""
+        q = _vec(q, self.modes)
+        th = q @ self.psi
+        ws = self.workspace()
+        out = np.empty((2, self.nodes.size))
+        centreline_into(th, self.as_tuple(), ws, out)
+        return out[0], out[1]
+
+
+def _vec(v, n: int) -> np.ndarray:
+    v = np.ascontiguousarray(np.asarray(v, dtype=np.float64).reshape(-1))
+    if v.size != n:
+        raise FcrmInputError(f"q: expected {n} modal coordinates (got {v.size})")
+    return v
+
+
+def default_panels(modes: int) -> int:
+    """Composite panels of order 8 used by build_exact_model: relative error of M and F below
+    1e-12 at theta(L) ~ 1.2 rad for N <= 5 (tests/test_exact_model.py checks it)."""
+    return max(2, modes + 1)
+
+
+def build_exact_model(config: Config, modes: int | None = None, panels: int | None = None,
+                      order: int = 8) -> ExactModel:
+    """Geometrically exact N-mode model of the configured arm (shape functions: slopes of the
+    linear modes of fcrm.modal; damping as in fcrm.rom.build_rom: C = 2 zeta_p omega_p)."""
+    n = config.model.modes if modes is None else int(modes)
+    if n < 1:
+        raise FcrmInputError(f"model.modes: must be >= 1 (got {n})")
+    p = default_panels(n) if panels is None else int(panels)
+    if p < 1 or order < 2:
+        raise FcrmInputError("exact quadrature: panels >= 1 and order >= 2")
+    modal = modal_analysis(config, n)
+    L = config.beam.length
+    x, w = composite_gauss(L, p, order)
+    _, wref, Sref = _reference(order)
+    h = L / p
+    xl = np.array([L])
+    omega = modal.omega_rad_s
+    zeta = np.array(config.damping.ratios(list(omega * config.beam.time_scale)))
+    psi = modal.shapes(x, 1)
+    ei = config.beam.bending_stiffness
+    # K_ij = EI int psi_i' psi_j' = omega_i^2 delta_ij for the exact modes; a finer rule than
+    # the dynamics' keeps it at machine precision
+    xf, wf = composite_gauss(L, max(8, 3 * n), 16)
+    d2 = modal.shapes(xf, 2)
+    K = ei * (d2 * wf) @ d2.T
+    K = 0.5 * (K + K.T)
+    C = np.diag(2.0 * zeta * omega)
+    return ExactModel(
+        length=L, rho_a=config.beam.mass_per_length, bending_stiffness=ei,
+        tip_mass=config.payload.mass, tip_inertia=config.payload.rotary_inertia,
+        nodes=x, weights=w, panels=p, order=order, local_running=0.5 * h * Sref,
+        local_weights=0.5 * h * wref, psi=psi, phi=modal.shapes(x, 0),
+        psi_tip=modal.shapes(xl, 1)[:, 0], tip_shape=modal.shapes(xl, 0)[:, 0],
+        stiffness=K, damping=C, natural_frequencies=omega, damping_ratios=zeta,
+        label=f"exact, m_t = {config.payload.mass:g} kg",
+        meta={"payload_mass_kg": config.payload.mass, "beta_l": modal.beta_l.tolist()})
+
+
+# --- compiled kernels -------------------------------------------------------------------
+
+@numba.njit(cache=True)
+def _running(f: np.ndarray, S: np.ndarray, wl: np.ndarray, out: np.ndarray, row: int) -> float:
+    """out[row, k] = int_0^{s_k} f (panel-wise spectral); returns int_0^L f."""
+    g = wl.shape[0]
+    npan = f.shape[0] // g
+    off = 0.0
+    for p in range(npan):
+        b0 = p * g
+        tot = 0.0
+        for a in range(g):
+            acc = 0.0
+            for b in range(g):
+                acc += S[a, b] * f[b0 + b]
+            out[row, b0 + a] = off + acc
+            tot += wl[a] * f[b0 + a]
+        off += tot
+    return off
+
+
+@numba.njit(cache=True)
+def mass_force(q: np.ndarray, qd: np.ndarray, ax: float, ay: float, mdl: tuple, ws: tuple,
+               M: np.ndarray, F: np.ndarray) -> None:
+    """Mass matrix M(q) and generalized force F (M q'' = F) into M (N, N) and F (N,)."""
+    mw, S, wl, psi, ptip, K, C, par = mdl
+    A, tot, tw, _ = ws
+    n = q.shape[0]
+    nq = psi.shape[1]
+    mt = par[0]
+    jt = par[1]
+    c = tw[0]
+    s = tw[1]
+    om2 = tw[2]
+    f = tw[3]
+    for k in range(nq):
+        th = 0.0
+        om = 0.0
+        for i in range(n):
+            th += psi[i, k] * q[i]
+            om += psi[i, k] * qd[i]
+        c[k] = math.cos(th)
+        s[k] = math.sin(th)
+        om2[k] = om * om
+    # rows 0..n-1: x_i(s); n..2n-1: y_i(s); 2n: h_x; 2n+1: h_y
+    for i in range(n):
+        for k in range(nq):
+            f[k] = -s[k] * psi[i, k]
+        tot[i] = _running(f, S, wl, A, i)
+        for k in range(nq):
+            f[k] = c[k] * psi[i, k]
+        tot[n + i] = _running(f, S, wl, A, n + i)
+    for k in range(nq):
+        f[k] = -c[k] * om2[k]
+    tot[2 * n] = _running(f, S, wl, A, 2 * n)
+    for k in range(nq):
+        f[k] = -s[k] * om2[k]
+    tot[2 * n + 1] = _running(f, S, wl, A, 2 * n + 1)
+    hxl = tot[2 * n] + ax
+    hyl = tot[2 * n + 1] + ay
+    for m in range(n):
+        acc = 0.0
+        for k in range(nq):
+            acc += mw[k] * (A[m, k] * (A[2 * n, k] + ax) + A[n + m, k] * (A[2 * n + 1, k] + ay))
+        acc += mt * (tot[m] * hxl + tot[n + m] * hyl)
+        r = -acc
+        for j in range(n):
+            r -= K[m, j] * q[j] + C[m, j] * qd[j]
+        F[m] = r
+        for j in range(m, n):
+            acc = 0.0
+            for k in range(nq):
+                acc += mw[k] * (A[m, k] * A[j, k] + A[n + m, k] * A[n + j, k])
+            acc += mt * (tot[m] * tot[j] + tot[n + m] * tot[n + j]) + jt * ptip[m] * ptip[j]
+            M[m, j] = acc
+            M[j, m] = acc
+
+
+@numba.njit(cache=True)
+def _cholesky_solve(mw: np.ndarray, n: int, out: np.ndarray) -> bool:
+    """Solve the SPD system held in mw[:, :n] | mw[:, n] in place; False if not SPD/finite."""
+    for j in range(n):
+        d = mw[j, j]
+        for k in range(j):
+            d -= mw[j, k] * mw[j, k]
+        if not (d > 0.0) or not math.isfinite(d):
+            return False
+        d = math.sqrt(d)
+        mw[j, j] = d
+        for i in range(j + 1, n):
+            v = mw[i, j]
+            for k in range(j):
+                v -= mw[i, k] * mw[j, k]
+            mw[i, j] = v / d
+    for i in range(n):
+        v = mw[i, n]
+        for k in range(i):
+            v -= mw[i, k] * out[k]
+        out[i] = v / mw[i, i]
+    for i in range(n - 1, -1, -1):
+        v = out[i]
+        for k in range(i + 1, n):
+            v -= mw[k, i] * out[k]
+        out[i] = v / mw[i, i]
+        if not math.isfinite(out[i]):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def exact_accel(q: np.ndarray, qd: np.ndarray, ax: float, ay: float, mdl: tuple, ws: tuple,
+                out: np.ndarray) -> bool:
+    """q'' into out (N,) at base accelerations ax, ay [m/s^2]; False if singular/non-finite."""
+    mwk = ws[3]
+    n = q.shape[0]
+    M = mwk[:, :n]
+    F = mwk[:, n]
+    mass_force(q, qd, ax, ay, mdl, ws, M, F)
+    return _cholesky_solve(mwk, n, out)
+
+
+@numba.njit(cache=True)
+def harmonic_acceleration(t: float, harm: np.ndarray) -> tuple[float, float]:
+    """(Rx'', Ry'') [m/s^2] of harmonic rows (direction 0 axial / 1 lateral, amplitude [m/s^2],
+    omega [rad/s], phase [rad]) giving amplitude cos(omega t + phase) (fcrm.simulate's layout)."""
+    ax = 0.0
+    ay = 0.0
+    for h in range(harm.shape[0]):
+        v = harm[h, 1] * math.cos(harm[h, 2] * t + harm[h, 3])
+        if harm[h, 0] == 0.0:
+            ax += v
+        else:
+            ay += v
+    return ax, ay
+
+
+@numba.njit(cache=True)
+def exact_rhs(t: float, y: np.ndarray, mdl: tuple, harm: np.ndarray, ws: tuple,
+              out: np.ndarray) -> bool:
+    """dy/dt of the state y = [q, q'] (2N) at time t [s] into out; harmonic base excitation
+    rows in harm (see harmonic_acceleration). False on a singular / non-finite state."""
+    n = y.shape[0] // 2
+    ax, ay = harmonic_acceleration(t, harm)
+    for i in range(n):
+        out[i] = y[n + i]
+    return exact_accel(y[:n], y[n:], ax, ay, mdl, ws, out[n:])
+
+
+@numba.njit(cache=True)
+def tip_state(q: np.ndarray, mdl: tuple) -> tuple[float, float, float]:
+    """(y(L) [m], L - x(L) [m], theta(L) [rad]) for modal coordinates q (one Gauss pass)."""
+    _, _, wl, psi, ptip, _, _, par = mdl
+    g = wl.shape[0]
+    nq = psi.shape[1]
+    xl = 0.0
+    yl = 0.0
+    for k in range(nq):
+        th = 0.0
+        for i in range(q.shape[0]):
+            th += psi[i, k] * q[i]
+        w = wl[k % g]
+        xl += w * math.cos(th)
+        yl += w * math.sin(th)
+    tl = 0.0
+    for i in range(q.shape[0]):
+        tl += ptip[i] * q[i]
+    return yl, par[2] - xl, tl
+
+
+@numba.njit(cache=True)
+def centreline_into(th: np.ndarray, mdl: tuple, ws: tuple, out: np.ndarray) -> None:
+    """x(s), y(s) [m] at the nodes for the angle field th (Q,) into out (2, Q)."""
+    S = mdl[1]
+    wl = mdl[2]
+    f = ws[2][3]
+    for k in range(th.shape[0]):
+        f[k] = math.cos(th[k])
+    _running(f, S, wl, out, 0)
+    for k in range(th.shape[0]):
+        f[k] = math.sin(th[k])
+    _running(f, S, wl, out, 1)

@@ -1,0 +1,178 @@
+"""Simulation and steady periodic response of the geometrically exact model."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fcrm.errors import FcrmInputError
+from fcrm.exact.integrate import OK, STATUS_TEXT, dopri5_exact, harmonic_rows
+from fcrm.exact.model import ExactModel, tip_state
+
+
+@dataclass(frozen=True, eq=False)
+class ExactSimulation:
+    """Time history of the exact model: t [s]; q [m kg^0.5], qd (nt, N); transverse tip
+    deflection y(L) [m], axial pull-back L - x(L) [m] and tip rotation theta(L) [rad] (nt,).
+    bounded is False when the run stopped (non-finite state, or |theta(L)| > theta_limit_rad);
+    the arrays then end there."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tip_deflection_m: np.ndarray
+    pullback_m: np.ndarray
+    tip_rotation_rad: np.ndarray
+    bounded: bool
+    status: str
+    steps: int
+    theta_limit_rad: float
+
+    @property
+    def tip_deflection_mm(self) -> np.ndarray:
+        """Transverse tip deflection y(L) [mm]."""
+        return 1e3 * self.tip_deflection_m
+
+    def to_xarray(self):
+        """xarray.Dataset with dims (time, mode); units in attrs."""
+        import xarray as xr
+
+        mode = np.arange(1, self.q.shape[1] + 1)
+        return xr.Dataset(
+            {"q": (("time", "mode"), self.q, {"units": "m kg^0.5"}),
+             "qd": (("time", "mode"), self.qd, {"units": "m kg^0.5 / s"}),
+             "tip_deflection_mm": ("time", self.tip_deflection_mm, {"units": "mm"}),
+             "pullback_mm": ("time", 1e3 * self.pullback_m, {"units": "mm"}),
+             "tip_rotation": ("time", self.tip_rotation_rad, {"units": "rad"})},
+            coords={"time": ("time", self.t, {"units": "s"}), "mode": mode},
+            attrs={"bounded": int(self.bounded), "status": self.status,
+                   "kinematics": "exact"})
+
+
+def _initial(model: ExactModel, q0, qd0) -> np.ndarray:
+    n = model.modes
+    y0 = np.zeros(2 * n)
+    for k, v in ((0, q0), (n, qd0)):
+        if v is not None:
+            v = np.asarray(v, dtype=float).reshape(-1)
+            if v.size != n or not np.all(np.isfinite(v)):
+                raise FcrmInputError(f"q0/qd0: expected {n} finite values")
+            y0[k:k + n] = v
+    return y0
+
+
+def simulate_exact(model: ExactModel, duration_s: float, axial: tuple | None = None,
+                   lateral: tuple | None = None, q0=None, qd0=None,
+                   t_eval: np.ndarray | None = None, samples_per_s: float | None = None,
+                   rtol: float = 1e-9, atol: float = 1e-12, theta_limit_rad: float = math.pi,
+                   max_steps: int = 50_000_000) -> ExactSimulation:
+    """Integrate the exact model for duration_s [s] under harmonic base accelerations
+    axial = (Rx'' amplitude [m/s^2], frequency [Hz][, phase rad]) and lateral likewise (cos).
+
+    Output at t_eval [s] or on a uniform grid (default 40 samples per period of the highest
+    linear mode or excitation). Tolerances are DOPRI5's mixed ones on y = [q, q']."""
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise FcrmInputError(f"duration_s: must be finite and > 0 (got {duration_s})")
+    if not (rtol > 0 and atol > 0):
+        raise FcrmInputError("rtol/atol: must be > 0")
+    harm = harmonic_rows(axial, lateral)
+    y0 = _initial(model, q0, qd0)
+    if t_eval is None:
+        fmax = max([model.natural_frequencies_hz[0]] + [h[2] / (2 * math.pi) for h in harm])
+        rate = 40.0 * fmax if samples_per_s is None else float(samples_per_s)
+        t_eval = np.linspace(0.0, duration_s, int(math.ceil(duration_s * rate)) + 1)
+    t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
+    if t_eval.size and (np.any(np.diff(t_eval) < 0) or not np.all(np.isfinite(t_eval))):
+        raise FcrmInputError("t_eval: must be finite and increasing")
+    Y = np.zeros((t_eval.size, 2 * model.modes))
+    mdl = model.as_tuple()
+    hmax = 0.25 / max(model.natural_frequencies_hz[-1], 1e-9)
+    st, rows, _, steps = dopri5_exact(mdl, harm, y0, 0.0, t_eval, rtol, atol, 0.0, hmax,
+                                      theta_limit_rad, max_steps, Y)
+    Y = Y[:rows]
+    n = model.modes
+    tips = np.array([tip_state(Y[k, :n], mdl) for k in range(rows)]).reshape(-1, 3)
+    return ExactSimulation(t=t_eval[:rows], q=Y[:, :n], qd=Y[:, n:],
+                           tip_deflection_m=tips[:, 0], pullback_m=tips[:, 1],
+                           tip_rotation_rad=tips[:, 2], bounded=st == OK,
+                           status=STATUS_TEXT[st], steps=int(steps),
+                           theta_limit_rad=theta_limit_rad)
+
+
+@dataclass(frozen=True, eq=False)
+class ExactSteadyState:
+    """Periodic response of the exact model: bounded; tip_amplitude_mm (half peak-to-peak of
+    y(L)); pullback_mm (max of L - x(L)); period_s (response period); orbit residual
+    |y(T) - y(0)| / |y| [-] (shooting converged when small); state y0 = [q, q'] at t0_s."""
+
+    bounded: bool
+    tip_amplitude_mm: float
+    pullback_mm: float
+    period_s: float
+    residual: float
+    state: np.ndarray
+    t0_s: float
+
+
+def _period_map(model, harm, y0, t0, period, rtol, atol, samples=400):
+    t = t0 + np.linspace(0.0, period, samples + 1)
+    Y = np.zeros((t.size, y0.size))
+    hmax = 0.25 / model.natural_frequencies_hz[-1]
+    st, rows, _, _ = dopri5_exact(model.as_tuple(), harm, y0, t0, t, rtol, atol, 0.0, hmax,
+                                  math.pi, 10_000_000, Y)
+    return st, Y[:rows]
+
+
+def steady_exact(model: ExactModel, axial: tuple | None = None, lateral: tuple | None = None,
+                 response_periods: int = 2, q0=None, qd0=None, settle_periods: int = 200,
+                 shooting_iterations: int = 8, rtol: float = 1e-10, atol: float = 1e-13
+                 ) -> ExactSteadyState:
+    """Steady periodic response: a transient of settle_periods excitation periods from
+    (q0, qd0), then Newton shooting on the response period (response_periods excitation
+    periods: 2 for the principal parametric resonance, 1 for forced response) with a
+    finite-difference monodromy matrix."""
+    harm = harmonic_rows(axial, lateral)
+    if harm.shape[0] == 0:
+        raise FcrmInputError("axial/lateral: give at least one excitation")
+    freqs = harm[:, 2] / (2 * math.pi)
+    fexc = float(freqs.max())
+    if not fexc > 0:
+        raise FcrmInputError("frequency_hz: must be > 0")
+    period = response_periods / fexc
+    y = _initial(model, q0, qd0)
+    t0 = settle_periods / fexc
+    if settle_periods > 0:
+        sim = simulate_exact(model, t0, axial, lateral, y[:model.modes], y[model.modes:],
+                             t_eval=np.array([0.0, t0]), rtol=rtol, atol=atol)
+        if not sim.bounded:
+            return ExactSteadyState(False, math.nan, math.nan, period, math.inf, y, t0)
+        y = np.concatenate([sim.q[-1], sim.qd[-1]])
+    n2 = y.size
+    res = math.inf
+    for _ in range(shooting_iterations):
+        st, Y = _period_map(model, harm, y, t0, period, rtol, atol)
+        if st != OK:
+            return ExactSteadyState(False, math.nan, math.nan, period, math.inf, y, t0)
+        r = Y[-1] - y
+        scale = np.abs(y).max() + 1e-300
+        res = float(np.abs(r).max() / scale)
+        if res < 1e-10:
+            break
+        J = np.empty((n2, n2))
+        for j in range(n2):
+            d = 1e-7 * max(abs(y[j]), scale * 1e-2)
+            yp = y.copy()
+            yp[j] += d
+            _, Yp = _period_map(model, harm, yp, t0, period, rtol, atol, samples=1)
+            J[:, j] = (Yp[-1] - yp - r) / d
+        y = y - np.linalg.solve(J, r)
+    st, Y = _period_map(model, harm, y, t0, period, rtol, atol)
+    if st != OK:
+        return ExactSteadyState(False, math.nan, math.nan, period, math.inf, y, t0)
+    mdl = model.as_tuple()
+    n = model.modes
+    tips = np.array([tip_state(Y[k, :n], mdl) for k in range(Y.shape[0])])
+    amp = 0.5 * (tips[:, 0].max() - tips[:, 0].min())
+    return ExactSteadyState(True, 1e3 * amp, 1e3 * tips[:, 1].max(), period, res, y, t0)

@@ -176,3 +176,14 @@ def test_cli_dask_workers_then_plot(tmp_path, capsys):
     code, _, err = cli(capsys, "plot", str(tmp_path / "missing.zarr"), "--x", "a", "--y", "b",
                        "--out", str(png))
     assert code == 2 and "no such store" in err
+
+
+def test_progress_bar_on_stderr_and_quiet(tmp_path, capsys):
+    spec = write_spec(tmp_path, extra="chunk_points = 20\n")
+    code, out, err = cli(capsys, "sweep", str(spec), "--out", str(tmp_path / "a.zarr"),
+                         "--executor", "serial")
+    assert code == 0 and out == ""
+    assert "60/60" in err and "pts/s" in err and "ETA" in err and "3 chunks" in err
+    code, out, err = cli(capsys, "sweep", str(spec), "--out", str(tmp_path / "a.zarr"),
+                         "--executor", "serial", "--quiet")
+    assert code == 0 and out == "" and err == ""  # complete store: nothing to do, silent

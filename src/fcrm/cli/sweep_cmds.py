@@ -15,7 +15,8 @@ from fcrm.errors import FcrmInputError
 
 @app.command("sweep")
 def sweep_cmd(
-    spec: Annotated[Path, typer.Argument(help="TOML sweep spec ([base], [axes], [quantity]).")],
+    spec: Annotated[Path, typer.Argument(
+        help="TOML sweep spec: tables base, axes, quantity (docs/sweep.md).")],
     out: Annotated[Path, typer.Option("--out", help="zarr store to write (or continue).")],
     scheduler: Annotated[str | None, typer.Option(
         "--scheduler", help="Join a running Dask cluster, e.g. tcp://HOST:8786.")] = None,
@@ -95,6 +96,7 @@ def plot_cmd(
     require(var in ds.data_vars, f"--var: {var!r} not in store "
             f"(choose from {', '.join(v for v in ds.data_vars if v != 'done')})")
     da = ds[var]
+    require(da.dtype.kind in "fiub", f"--var: {var} is not numeric")
     require(x in da.dims, f"--x: {x!r} is not a dimension of {var} ({', '.join(da.dims)})")
     require(y in da.dims, f"--y: {y!r} is not a dimension of {var} ({', '.join(da.dims)})")
     require(x != y, "--y: must differ from --x")

@@ -41,8 +41,8 @@ def candidates(freqs_hz: np.ndarray, multiples: np.ndarray, axial: list[int], de
         for kind, modes, f in conds:
             for n in range(1, MAX_ORDER + 1):
                 out.append({"kind": kind, "order": n, "mode": modes, "harmonic": [i + 1],
-                            "tone": "single", "multiple": m, "resonance_hz": f / n,
-                            "speed_resonance_m_s": lead * den * f / (n * m)})
+                            "tone": "single", "multiple": m, "resonance_hz": float(f / n),
+                            "speed_resonance_m_s": float(lead * den * f / (n * m))})
     for i, j in itertools.combinations(axial, 2):
         mi, mj = int(multiples[i]), int(multiples[j])
         tones = [(mi + mj, [i + 1, j + 1], "sum")]
@@ -54,8 +54,8 @@ def candidates(freqs_hz: np.ndarray, multiples: np.ndarray, axial: list[int], de
                 if kind == "difference":
                     continue
                 out.append({"kind": kind, "order": 2, "mode": modes, "harmonic": harm,
-                            "tone": tone, "multiple": m, "resonance_hz": f,
-                            "speed_resonance_m_s": lead * den * f / m})
+                            "tone": tone, "multiple": m, "resonance_hz": float(f),
+                            "speed_resonance_m_s": float(lead * den * f / m)})
     return out
 
 

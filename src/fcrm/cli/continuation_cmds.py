@@ -1,3 +1,126 @@
-"""CLI commands (continuation)."""
+"""`fcrm continue`: periodic branches by numerical continuation, with stability and
+bifurcations (fcrm.continuation)."""
 
-from fcrm.cli.app import app  # noqa: F401
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from fcrm.cli.app import app
+from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
+
+_UNITS = {"excitation.axial_frequency": "Hz", "excitation.lateral_frequency": "Hz",
+          "excitation.axial_amplitude": "m/s^2", "excitation.lateral_amplitude": "m/s^2",
+          "payload.mass": "kg"}
+
+
+def _default_range(rom, parameter: str, mode: int) -> tuple[float, float]:
+    f = float(rom.natural_frequencies_hz[mode - 1])
+    if parameter == "excitation.axial_frequency":
+        return 0.95 * 2 * f, 1.05 * 2 * f
+    if parameter == "excitation.lateral_frequency":
+        return 0.9 * f, 1.1 * f
+    from fcrm.errors import FcrmInputError
+    raise FcrmInputError(f"--range: required for --parameter {parameter}")
+
+
+def _plot(res, path: Path) -> None:
+    from fcrm.plots.style import COLORS, new_figure, save_figure
+
+    fig, ax = new_figure()
+    for i, b in enumerate(res.branches):
+        c = COLORS[i % len(COLORS)]
+        p, a, s = b.parameter, b.tip_amplitude_mm, b.stable
+        for j in range(len(b) - 1):
+            ax.plot(p[j:j + 2], a[j:j + 2], color=c, ls="-" if s[j] and s[j + 1] else "--",
+                    lw=1.6 if s[j] and s[j + 1] else 1.0)
+    marks = {"fold": "o", "branch_point": "s", "period_doubling": "^", "neimark_sacker": "D"}
+    for t, m in marks.items():
+        pts = [sp for sp in res.special_points if sp.type == t]
+        if pts:
+            ax.plot([sp.parameter for sp in pts], [sp.tip_amplitude_mm for sp in pts], m,
+                    color="k", mfc="none", label=t.replace("_", " "))
+    ax.set_xlabel(f"{res.parameter_name} [{_UNITS[res.parameter_name]}]")
+    ax.set_ylabel("tip amplitude (half peak-to-peak) [mm]")
+    ax.set_title("continuation: solid stable, dashed unstable")
+    if res.special_points:
+        ax.legend()
+    save_figure(fig, path)
+
+
+@app.command("continue")
+def continue_cmd(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    mode: Annotated[int, typer.Option("--mode", help="Mode P (1-based) whose resonance the "
+                                      "default range brackets.")] = 1,
+    parameter: Annotated[str, typer.Option(
+        "--parameter", help="excitation.axial_frequency | excitation.axial_amplitude | "
+        "excitation.lateral_frequency | excitation.lateral_amplitude | payload.mass")
+    ] = "excitation.axial_frequency",
+    range_: Annotated[tuple[float, float] | None, typer.Option(
+        "--range", help="Parameter range LO HI (Hz, m/s^2 or kg); default 2 f_P +- 5 % "
+        "(axial) or f_P +- 10 % (lateral).")] = None,
+    harmonics: Annotated[int, typer.Option("--harmonics", help="Harmonics H of the base "
+                                           "frequency (Omega/2 axial, Omega lateral).")] = 5,
+    method: Annotated[str, typer.Option("--method", help="hb | shooting")] = "hb",
+    points: Annotated[int, typer.Option("--points", help="Grid points of the trivial-branch "
+                                        "scan for branch points.")] = 201,
+    max_tip_mm: Annotated[float | None, typer.Option(
+        "--max-tip-mm", help="Stop a branch above this tip amplitude [mm] (default L/2).")
+    ] = None,
+    json_: JsonOpt = False,
+    plot: PlotOpt = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Write the branches as netCDF "
+                                             "(.nc).")] = None,
+) -> None:
+    """Periodic branches (stable and unstable), the trivial branch and the special points
+    (fold, branch_point, period_doubling, neimark_sacker) over a parameter range."""
+    from fcrm.continuation import HarmonicBalance, Shooting, continuation_diagram
+    from fcrm.continuation.model import PARAMETERS
+    from fcrm.rom import build_rom
+
+    cfg = get_config(config, set_)
+    require(parameter in PARAMETERS, f"--parameter: must be one of {', '.join(PARAMETERS)} "
+            f"(got {parameter!r})")
+    require(method in ("hb", "shooting"), f"--method: must be hb or shooting (got {method!r})")
+    require(1 <= harmonics <= 200, f"--harmonics: must be in 1..200 (got {harmonics})")
+    require(points >= 11, f"--points: must be >= 11 (got {points})")
+    n = cfg.model.modes
+    require(1 <= mode <= n, f"--mode: must be in 1..model.modes = {n} (got {mode})")
+    if out is not None:
+        require(out.suffix == ".nc", f"--out: must end in .nc (got {out})")
+    rom = build_rom(cfg)
+    rng = tuple(range_) if range_ is not None else _default_range(rom, parameter, mode)
+    meth = HarmonicBalance(harmonics=harmonics) if method == "hb" else Shooting()
+    res = continuation_diagram(rom, meth, parameter, rng, config=cfg, max_tip_mm=max_tip_mm,
+                               n_scan=points)
+    if plot is not None:
+        _plot(res, plot)
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        res.to_xarray().to_netcdf(out)
+    if json_:
+        d = res.to_json_dict()
+        d["meta"].update({"mode": mode, "payload_kg": cfg.payload.mass})
+        emit_json(d)
+        return
+    unit = _UNITS[parameter]
+    table = Table(title=f"continuation in {parameter}, {n} modes, m_t = "
+                  f"{cfg.payload.mass:g} kg")
+    for col in ("branch", "kind", "points", f"range [{unit}]", "max tip [mm]", "stable",
+                "stop"):
+        table.add_column(col, justify="right")
+    for i, b in enumerate(res.branches):
+        table.add_row(str(i), b.kind, str(len(b)), f"{b.parameter.min():.5g} .. "
+                      f"{b.parameter.max():.5g}", f"{np.max(b.tip_amplitude_mm):.3g}",
+                      f"{int(b.stable.sum())}/{len(b)}", b.stop)
+    Console().print(table)
+    for sp in res.special_points:
+        Console().print(f"{sp.type:16s} branch {sp.branch}: {parameter} = {sp.parameter:.6g} "
+                        f"{unit}, tip {sp.tip_amplitude_mm:.4g} mm")

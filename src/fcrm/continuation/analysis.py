@@ -56,6 +56,8 @@ def make_problem(rom: ReducedOrderModel, parameter: str, *, config: Any = None,
     if direction not in ("axial", "lateral"):
         raise FcrmInputError(f"excitation: must be 'axial' or 'lateral' (got {direction!r})")
     ex = config.excitation if config is not None else None
+    if amplitude_m_s2 is None and parameter.endswith("_amplitude"):
+        amplitude_m_s2 = 0.0  # set by the continuation
     if amplitude_m_s2 is None:
         if ex is None:
             raise FcrmInputError(f"{direction}_amplitude: required (m/s^2) or pass config")
@@ -148,24 +150,20 @@ class _Driver:
                 continue  # the singular start point (a branch point of q = 0)
             self.with_mu(a)
             self.with_mu(b)
-            found = False
             if a.tau[-1] * b.tau[-1] < 0:
                 p = c.locate(a, b, lambda p: p.tau[-1])
                 if p is not None:
                     out.append(self.special("fold", p, index))
-                    found = True
             elif a.det_sign * b.det_sign < 0:
                 p = c.locate(a, b, lambda p: p.det_sign)
                 if p is not None:
                     out.append(self.special("branch_point", p, index))
-                    found = True
             na, nb = n_unstable(a.mu), n_unstable(b.mu)
             if na != nb:
                 mu = critical_multiplier(a.mu, b.mu)
                 typ = crossing_type(mu)
-                if typ == "real_plus_one" and found:
-                    continue
-                typ = "branch_point" if typ == "real_plus_one" else typ
+                if typ == "real_plus_one":
+                    continue  # a fold or branch point: caught by the two robust tests above
 
                 def g(p: Point, na=na, nb=nb) -> float:
                     self.with_mu(p)

@@ -22,7 +22,7 @@ class PalcOptions:
 
     ds0: float = 0.02
     ds_min: float = 1e-6
-    ds_max: float = 0.08
+    ds_max: float = 0.25
     max_steps: int = 600
     tol: float = 1e-9
     max_iter: int = 12

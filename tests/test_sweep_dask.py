@@ -92,3 +92,33 @@ def test_dask_equals_serial_bitwise(client, tmp_path):
     b = xr.open_zarr(str(tmp_path / "dask.zarr"), consolidated=False).load()
     for k in ("natural_frequencies", "error", "done"):
         assert a[k].values.tobytes() == b[k].values.tobytes(), k
+
+
+def test_cli_joins_existing_scheduler(client, tmp_path, capsys):
+    import json
+
+    from fcrm.cli import main
+
+    spec_file = tmp_path / "s.toml"
+    spec_file.write_text('chunk_points = 2\n[axes]\n"payload.mass" = [0.0, 0.05, 0.1]\n'
+                         '[quantity]\nname = "natural_frequencies"\nmodes = 1\n')
+    addr = client.scheduler.address
+    assert addr.startswith("tcp://")
+    with pytest.raises(SystemExit) as exc:
+        main(["sweep", str(spec_file), "--out", str(tmp_path / "r.zarr"), "--scheduler", addr,
+              "--quiet", "--json"])
+    assert exc.value.code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["executor"] == "dask" and summary["chunks_computed"] == 2
+    f = values_nf(tmp_path / "r.zarr")
+    # bare arm (payload 0): f1 = 1.8751^2 / (2 pi L^2) sqrt(EI / rho A), L = 0.4 m
+    want = 1.875104068711961**2 / (2 * np.pi * 0.16) * np.sqrt(25e9 * 4.5e-11 / (2030 * 1.35e-4))
+    np.testing.assert_allclose(f[0, 0], want, rtol=1e-9)
+    assert f[1, 0] < f[0, 0] and f[2, 0] < f[1, 0]
+    assert len(client.scheduler_info()["workers"]) == 2  # the cluster is still there
+
+
+def values_nf(path):
+    import xarray as xr
+
+    return xr.open_zarr(str(path), consolidated=False)["natural_frequencies"].values

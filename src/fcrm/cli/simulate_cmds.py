@@ -1,3 +1,205 @@
-"""CLI commands (simulate)."""
+"""CLI commands of the direct time simulation: `fcrm simulate`, `fcrm sweep-frequency`."""
 
-from fcrm.cli.app import app  # noqa: F401
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from fcrm.cli.app import app
+from fcrm.cli.common import (
+    ConfigOpt,
+    JsonOpt,
+    PlotOpt,
+    SetOpt,
+    check_range,
+    emit_json,
+    get_config,
+    require,
+)
+
+MethodOpt = Annotated[str, typer.Option("--method", help="dopri5 (adaptive) or rk4 (fixed).")]
+
+
+def _figure():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _rom(cfg, modes: int | None = None):
+    from fcrm.rom import build_rom
+
+    return build_rom(cfg, modes=modes or cfg.model.modes)
+
+
+@app.command("simulate")
+def simulate_cmd(
+    duration: Annotated[float, typer.Option("--duration", help="Simulated time [s].")] = 5.0,
+    initial_tip: Annotated[float, typer.Option(
+        "--initial-tip", help="Initial tip deflection in mode 1's shape [mm].")] = 1.0,
+    move: Annotated[tuple[float, float, float] | None, typer.Option(
+        "--move", help="Point-to-point base move DIST VMAX ACC [m, m/s, m/s^2], ripple from "
+        "drive.harmonics, replacing the harmonic excitation.")] = None,
+    profile: Annotated[str, typer.Option(
+        "--profile", help="Move velocity profile: trapezoidal or s-curve.")] = "trapezoidal",
+    move_direction: Annotated[str, typer.Option(
+        "--move-direction", help="Move along the arm (axial) or across it (lateral).")
+    ] = "axial",
+    method: MethodOpt = "dopri5",
+    out: Annotated[Path | None, typer.Option("--out", help="Write the history (netCDF).")] = None,
+    plot: PlotOpt = None,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Integrate the nonlinear model under the excitation.* base accelerations (or a move)."""
+    from fcrm.simulate import point_to_point, simulate, steady_state
+    from fcrm.simulate.base_motion import drive_ripple, with_ripple
+
+    require(math.isfinite(duration) and duration > 0, f"--duration: must be > 0 s (got {duration})")
+    require(math.isfinite(initial_tip) and abs(initial_tip) < 1e3,
+            f"--initial-tip: must be a finite deflection in mm (got {initial_tip})")
+    require(method in ("dopri5", "rk4"), f"--method: must be dopri5 or rk4 (got {method!r})")
+    cfg = get_config(config, set_)
+    rom = _rom(cfg)
+    ex = cfg.excitation
+    kw = {}
+    if move is not None:
+        mot = point_to_point(*move, profile=profile, direction=move_direction,
+                             screw_lead_m=cfg.drive.screw_lead)
+        rows, _ = drive_ripple(cfg)
+        kw["motion"] = with_ripple(mot, rows)
+    else:
+        kw["axial"] = (ex.axial_amplitude, ex.axial_frequency)
+        kw["lateral"] = (ex.lateral_amplitude, ex.lateral_frequency)
+    res = simulate(rom, duration, initial_tip_m=1e-3 * initial_tip, method=method, **kw)
+    if move is None and (ex.axial_amplitude > 0 or ex.lateral_amplitude > 0):
+        st = steady_state(rom, ex.axial_frequency if ex.axial_amplitude > 0 else
+                          ex.lateral_frequency, ex.axial_amplitude,
+                          lateral_amplitude_m_s2=ex.lateral_amplitude,
+                          lateral_frequency_hz=ex.lateral_frequency,
+                          initial_tip_m=1e-3 * initial_tip, method="rk4")
+        steady = st.to_dict()
+    else:
+        # after a move (or with no excitation): the residual vibration over the last 10 %
+        tail = res.tip_deflection_mm[int(0.9 * len(res.t)):]
+        amp = 0.5 * float(np.ptp(tail)) if res.bounded and tail.size else None
+        steady = {"bounded": res.bounded, "tip_amplitude_mm": amp, "period_s": None,
+                  "converged": False, "warning": res.warning}
+    if out is not None:
+        res.to_xarray().to_netcdf(out, engine="scipy")
+    if plot is not None:
+        plt = _figure()
+        fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8, 5))
+        a1.plot(res.t, res.tip_deflection_mm, lw=0.8)
+        a1.set_ylabel("tip deflection [mm]")
+        a2.plot(res.t, res.base_axial_acceleration_m_s2, lw=0.8, label="axial Rx''")
+        a2.plot(res.t, res.base_lateral_acceleration_m_s2, lw=0.8, label="lateral Ry''")
+        a2.set_ylabel("base acceleration [m/s$^2$]")
+        a2.set_xlabel("time [s]")
+        a2.legend(loc="upper right")
+        a1.set_title("bounded" if res.bounded else f"unbounded: {res.status}")
+        fig.tight_layout()
+        fig.savefig(plot, dpi=120)
+        plt.close(fig)
+    summary = {
+        "duration_s": float(res.t[-1]) if len(res.t) else 0.0, "samples": len(res.t),
+        "bounded": res.bounded, "status": res.status, "method": method,
+        "max_tip_mm": float(np.max(np.abs(res.tip_deflection_mm))) if len(res.t) else None,
+        "final_tip_mm": float(res.tip_deflection_mm[-1]) if len(res.t) else None,
+        "warning": res.warning, "steady": steady,
+        "out": None if out is None else str(out), "plot": None if plot is None else str(plot)}
+    if json_:
+        emit_json(summary)
+    else:
+        a = steady.get("tip_amplitude_mm")
+        typer.echo(f"{'bounded' if res.bounded else 'UNBOUNDED'}; max |w_tip| = "
+                   f"{summary['max_tip_mm']:.4g} mm; steady amplitude = "
+                   f"{'-' if a is None else f'{a:.4g}'} mm")
+
+
+@app.command("sweep-frequency")
+def sweep_frequency_cmd(
+    mode: Annotated[int, typer.Option("--mode", help="Mode p whose 2 f_p tongue is swept.")] = 1,
+    a0: Annotated[float | None, typer.Option(
+        "--a0", help="Axial amplitude [m/s^2] (default excitation.axial_amplitude).")] = None,
+    range_: Annotated[tuple[float, float] | None, typer.Option(
+        "--range", help="Frequency window F1 F2 [Hz] (default 2 f_p +- 3 %).")] = None,
+    points: Annotated[int, typer.Option("--points", help="Number of frequencies.")] = 41,
+    direction: Annotated[str, typer.Option("--direction", help="up, down or both.")] = "both",
+    max_periods: Annotated[int, typer.Option(
+        "--max-periods", help="Excitation periods allowed per frequency.")] = 1500,
+    plot: PlotOpt = None,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Brute-force up/down sweep of the axial excitation frequency, continuing the state."""
+    from fcrm.simulate import frequency_sweep
+
+    cfg = get_config(config, set_)
+    require(1 <= mode <= 40, f"--mode: must be between 1 and 40 (got {mode})")
+    require(direction in ("up", "down", "both"),
+            f"--direction: must be up, down or both (got {direction!r})")
+    require(max_periods >= 20, f"--max-periods: must be >= 20 (got {max_periods})")
+    amp = cfg.excitation.axial_amplitude if a0 is None else a0
+    require(math.isfinite(amp) and amp >= 0, f"--a0: must be >= 0 m/s^2 (got {amp})")
+    rom = _rom(cfg, max(mode, cfg.model.modes))
+    fp = rom.natural_frequencies_hz[mode - 1]
+    lo, hi = (1.94 * fp, 2.06 * fp) if range_ is None else range_
+    check_range("--range", lo, hi, points, strict_lo=True)
+    freqs = np.linspace(lo, hi, points)
+    sw = frequency_sweep(rom, freqs, amp, direction=direction, mode=mode,
+                         max_periods=max_periods)
+    ms = None
+    try:
+        from fcrm.perturbation import frequency_response
+
+        ms = frequency_response(rom, mode, amp, freqs)
+    except (ImportError, ValueError):  # no multiple-scales curve for this case
+        ms = None
+    if plot is not None:
+        plt = _figure()
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for d, mk in zip(sw.directions, ("^", "v"), strict=False):
+            y = sw.branch(d)
+            ok = np.isfinite(y)
+            ax.plot(freqs[ok], y[ok], mk, ms=4, label=f"simulation, sweep {d}")
+            if np.any(~ok):
+                ax.plot(freqs[~ok], np.zeros(np.sum(~ok)), "rx", label=f"unbounded ({d})")
+        if ms is not None:
+            for b in ms.branches:
+                for st, ls in ((True, "-"), (False, "--")):
+                    yy = np.where(b.stable == st, b.tip_amplitude_mm, np.nan)
+                    ax.plot(b.x, yy, "k" + ls, lw=1,
+                            label=f"multiple scales ({'stable' if st else 'unstable'})"
+                            if b.kind == "nontrivial" and b.name == "upper" else None)
+        ax.set_xlabel("axial excitation frequency [Hz]")
+        ax.set_ylabel("tip amplitude [mm]")
+        ax.set_title(f"mode {mode}, a0 = {amp:g} m/s$^2$")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(plot, dpi=120)
+        plt.close(fig)
+    result = {"mode": mode, "a0_m_s2": amp, "frequencies_hz": freqs,
+              "directions": list(sw.directions), "elapsed_s": sw.elapsed_s,
+              "warning": sw.warning}
+    for i, d in enumerate(sw.directions):
+        result[d] = {"tip_amplitude_mm": [float(v) if np.isfinite(v) else None
+                                          for v in sw.tip_amplitude_mm[i, 0]],
+                     "bounded": sw.bounded[i, 0], "converged": sw.converged[i, 0],
+                     "period_multiple": sw.period_multiple[i, 0]}
+    if json_:
+        emit_json(result)
+    else:
+        for i, d in enumerate(sw.directions):
+            typer.echo(f"sweep {d}: max amplitude "
+                       f"{np.max(np.where(sw.bounded[i, 0], sw.tip_amplitude_mm[i, 0], 0)):.4g}"
+                       f" mm, unbounded at {int(np.sum(~sw.bounded[i, 0]))} frequencies")

@@ -231,7 +231,7 @@ register_quantity("critical_a0", critical_a0, units="m/s^2",
                   min_chunk_points=16)
 register_quantity("max_multiplier", max_multiplier, units="-",
                   description="largest Floquet multiplier modulus at the axial excitation",
-                  max_chunk_points=32, min_chunk_points=8)
+                  max_chunk_points=32, min_chunk_points=16)
 register_quantity("steady_amplitude", steady_amplitude, units="mm",
                   description="steady-state tip amplitude under the base excitation",
                   params={"initial_tip_m": 1e-3, "max_periods": 5000}, max_chunk_points=4)

@@ -20,6 +20,7 @@ from fcrm.continuation.model import (
     Problem,
     excitation_amplitude_derivative,
     excitation_signals,
+    half_peak_to_peak,
     residual,
     residual_jacobians,
     tip_scale,
@@ -88,7 +89,7 @@ class HBSystem:
         kd = np.abs(np.diag(problem.rom.stiffness)) + 1e-300
         self.sx = np.repeat(sx, self.K)
         self.sr = np.repeat(sx / kd, self.K)
-        fine = np.linspace(0, 2 * np.pi, 256, endpoint=False)
+        fine = np.linspace(0, 2 * np.pi, max(512, 16 * self.H), endpoint=False)
         Ef = np.empty((fine.size, self.K))
         Ef[:, 0] = 1.0
         kk = np.arange(1, self.H + 1)
@@ -151,7 +152,7 @@ class HBSystem:
         """Half the peak-to-peak tip deflection over the period [mm]."""
         rom, _ = self.problem.at(lam)
         w = self.E_fine @ self.coefficients(x) @ rom.tip_shape
-        return float(0.5 * (w.max() - w.min()) * 1e3)
+        return 1e3 * half_peak_to_peak(w)
 
     def hill_matrices(self, x: np.ndarray, lam: float):
         """Quadratic Hill problem (s^2 A2 + s A1 + A0) p = 0 of the linearised equations

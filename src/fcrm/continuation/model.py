@@ -154,3 +154,17 @@ def tip_scale(rom: ReducedOrderModel) -> np.ndarray:
     """Per-mode unit that makes modal coordinates read as mm of tip deflection (N,)."""
     s = 1e3 * np.abs(rom.tip_shape)
     return np.where(s > 1e-12, s, 1e3 * np.abs(rom.tip_shape).max() + 1e-300)
+
+
+def half_peak_to_peak(w: np.ndarray) -> float:
+    """Half the peak-to-peak value of a periodic signal sampled uniformly over one period,
+    the extremes refined by a parabola through the three samples around each (periodic)."""
+    w = np.asarray(w, dtype=float)
+
+    def peak(y: np.ndarray) -> float:
+        i = int(np.argmax(y))
+        ym, y0, yp = y[i - 1], y[i], y[(i + 1) % y.size]
+        den = ym - 2 * y0 + yp
+        return float(y0 - 0.125 * (yp - ym) ** 2 / den) if den < 0 else float(y0)
+
+    return 0.5 * (peak(w) + peak(-w))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from fcrm.continuation.model import Problem, tip_scale
+from fcrm.continuation.model import Problem, half_peak_to_peak, tip_scale
 from fcrm.errors import FcrmInputError
 
 
@@ -92,12 +92,12 @@ def _rhs(t, z, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var):
 
 @numba.njit(cache=True)
 def _period_map(z0, nsteps, T, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var, tip):
-    """RK4 over one period; returns (z(T), min and max of the tip deflection)."""
+    """RK4 over one period; returns (z(T), tip deflection after each step)."""
     h = T / nsteps
     z = z0.copy()
-    wmin, wmax = 1e300, -1e300
+    wt = np.empty(nsteps)
     t = 0.0
-    for _ in range(nsteps):
+    for s in range(nsteps):
         k1 = _rhs(t, z, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var)
         k2 = _rhs(t + 0.5 * h, z + 0.5 * h * k1, n, w, amp, idx, axial, M0, C, K, G, f, K3, E,
                   var)
@@ -110,11 +110,11 @@ def _period_map(z0, nsteps, T, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var
         for i in range(n):
             y += tip[i] * z[i]
         if not math.isfinite(y) or abs(y) > 1e6:
-            z[:] = np.nan
-            return z, np.nan, np.nan
-        wmin = min(wmin, y)
-        wmax = max(wmax, y)
-    return z, wmin, wmax
+            z[:] = np.nan  # diverged: reported as NaN, never as a number
+            wt[:] = np.nan
+            return z, wt
+        wt[s] = y
+    return z, wt
 
 
 class ShootingSystem:
@@ -136,7 +136,7 @@ class ShootingSystem:
         return np.asarray(y0) * self.S
 
     def integrate(self, y0: np.ndarray, lam: float, var: bool = True):
-        """(z(T), tip min, tip max) over one base period from y0 (physical); z holds the
+        """(z(T), tip deflection samples) over one base period from y0 (physical); z holds the
         monodromy after the state if var."""
         rom, exc = self.problem.at(lam)
         z0 = np.concatenate([y0, np.eye(self.n).ravel()]) if var else np.array(y0, float)
@@ -173,8 +173,8 @@ class ShootingSystem:
 
     def tip_amplitude_mm(self, x: np.ndarray, lam: float) -> float:
         """Half the peak-to-peak tip deflection over the period [mm]."""
-        _, lo, hi = self.integrate(self.coefficients(x), lam, var=False)
-        return float(0.5 * (hi - lo) * 1e3)
+        _, wt = self.integrate(self.coefficients(x), lam, var=False)
+        return 1e3 * half_peak_to_peak(wt)
 
     def initial_guess_linear(self, lam: float) -> np.ndarray:
         """Zero state (Newton on the period map finds the forced orbit)."""

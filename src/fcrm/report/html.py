@@ -125,8 +125,9 @@ def markdown_to_html(md: str, heading_offset: int = 1) -> str:
 # --- report items ---------------------------------------------------------------------------
 
 def _links(files: tuple[str, ...]) -> str:
-    names = {".svg": "SVG", ".csv": "data (CSV)", ".nc": "data (netCDF)", ".png": "PNG"}
-    return "".join(f'<a href="{html.escape(f)}">{names.get(Path(f).suffix, Path(f).name)}</a>'
+    names = {".svg": "SVG", ".png": "PNG"}
+    return "".join(f'<a href="{html.escape(f)}">'
+                   f'{html.escape(names.get(Path(f).suffix, "data: " + Path(f).name))}</a>'
                    for f in files)
 
 

@@ -102,20 +102,24 @@ def test_end_to_end_in_headless_chromium(server, tmp_path):
         drv.get(server + "/")
         wait = WebDriverWait(drv, 60)
 
-        def f1():
-            v = drv.find_element(By.ID, "freq1").get_attribute("data-f1")
+        def f1():  # read in one script call: panels are redrawn (replaced) on every update
+            v = drv.execute_script("return document.getElementById('freq1').dataset.f1 || null")
             return float(v) if v else None
+
+        def shape_d():
+            return drv.execute_script(
+                "const p = document.querySelector('#modes_plot path.modeshape');"
+                "return p ? p.getAttribute('d') : null")
 
         wait.until(lambda d: f1() is not None)
         f_before = f1()
-        shape = (By.CSS_SELECTOR, "#modes_plot path.modeshape")
-        d_before = drv.find_element(*shape).get_attribute("d")
+        d_before = shape_d()
         slider = drv.find_element(By.ID, "payload_mass_s")
         slider.click()
         for _ in range(10):
             slider.send_keys(Keys.ARROW_RIGHT)
         wait.until(lambda d: f1() is not None and f1() < f_before - 1.0)
-        d_after = drv.find_element(*shape).get_attribute("d")
+        d_after = shape_d()
         assert d_after != d_before
         box = drv.find_element(By.ID, "payload_mass")
         box.clear()

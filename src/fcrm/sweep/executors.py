@@ -39,7 +39,8 @@ class ProcessExecutor:
     """Local worker processes (spawned, so no inherited threads or locks).
 
     A worker that dies (killed, out of memory) breaks the pool; the pool is then rebuilt and
-    the chunks that were in flight are resubmitted, each at most `retries` times.
+    the chunks that were in flight are rerun one at a time. A chunk that kills its worker when
+    running alone more than `retries` times is recorded as FAILED and the sweep goes on.
     """
 
     name = "processes"
@@ -68,19 +69,38 @@ class ProcessExecutor:
         todo = iter(tasks)
         window = 4 * self.n_workers
         inflight: dict[Any, Any] = {}
-        attempts: dict[int, int] = {}
-        requeue: list = []
+        deaths: dict[int, int] = {}
+        # after a crash every chunk in flight is a suspect; suspects run one at a time, so a
+        # crash is charged to the chunk that caused it, never to its neighbours
+        suspects: list = []
+
+        def submit(t: Any) -> None:
+            try:
+                inflight[self._pool.submit(fn, t)] = t
+            except BrokenProcessPool:  # broke since the last wait: what ran is a suspect
+                suspects.extend(inflight.values())
+                inflight.clear()
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                self._pool = self._new_pool()
+                suspects.append(t)
 
         def submit_more() -> None:
+            while not inflight and suspects:
+                submit(suspects.pop(0))
+            if suspects:
+                return
             while len(inflight) < window:
-                t = requeue.pop() if requeue else next(todo, None)
+                t = next(todo, None)
                 if t is None:
                     return
-                inflight[self._pool.submit(fn, t)] = t
+                submit(t)
+                if suspects:
+                    return submit_more()
 
         submit_more()
         while inflight:
             done, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
+            alone = len(inflight) == 1
             broken = False
             for fut in done:
                 t = inflight.pop(fut)
@@ -88,17 +108,18 @@ class ProcessExecutor:
                     res = fut.result()
                 except BrokenProcessPool:
                     broken = True
-                    n = attempts.get(id(t), 0) + 1
-                    attempts[id(t)] = n
-                    if n > self.retries:  # a point that kills its worker: record, go on
-                        yield failed_chunk(t, f"worker process died {n} times on this chunk")
-                    else:
-                        requeue.append(t)
+                    if alone:
+                        deaths[id(t)] = n = deaths.get(id(t), 0) + 1
+                        if n > self.retries:  # it kills its worker: record, go on
+                            yield failed_chunk(t, f"worker process died {n} times on this "
+                                                  "chunk")
+                            continue
+                    suspects.append(t)
                     continue
                 yield res
             if broken:
-                # every pending future of a broken pool fails too: resubmit them all
-                requeue.extend(inflight.values())
+                # every pending future of a broken pool fails too
+                suspects.extend(inflight.values())
                 inflight.clear()
                 self._pool.shutdown(wait=False, cancel_futures=True)
                 self._pool = self._new_pool()

@@ -4,7 +4,10 @@ Hill's method: perturbations y = exp(s t) p(t), p periodic with the base frequen
 linearised equations Ja y'' + Jv y' + Jq y = 0 into the quadratic eigenproblem
 (s^2 A2 + s A1 + A0) p = 0 on the same harmonic basis as the balance (A0 is the HB Jacobian).
 Each Floquet exponent appears 2H+1 times shifted by i k w_b; the representative is the one whose
-eigenvector sits lowest in harmonic index (its energy centroid; Lazarus & Thomas 2010). The
+eigenvector, written in complex exponentials e^{i k tau}, has its signed harmonic centroid
+sum k |c_k|^2 / sum |c_k|^2 nearest zero (the symmetry criterion of Lazarus & Thomas 2010 and
+Guillot et al. 2020; the unsigned centroid fails when a strongly modulated mode spreads over
++-2 harmonics). The
 multipliers over the base period T_b = 2 pi / w_b are exp(s T_b).
 """
 
@@ -13,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import eig
 
-UNIT_TOL = 1e-6  # |mu| - 1 above which an orbit counts as unstable
+UNIT_TOL = 1e-8  # |mu| - 1 above which an orbit counts as unstable (Hill: ~1e-12 accurate)
 
 
 def hill_multipliers(A0: np.ndarray, A1: np.ndarray, A2: np.ndarray, w: float, N: int,
@@ -26,11 +29,16 @@ def hill_multipliers(A0: np.ndarray, A1: np.ndarray, A2: np.ndarray, w: float, N
     comp[n:, :n] = -B[:, :n]
     comp[n:, n:] = -B[:, n:]
     s, z = eig(comp)
-    p = np.abs(z[:n]) ** 2  # (n, 2n) mode-major, harmonic columns [0, c1, s1, c2, s2, ...]
-    harm = (np.arange(K) + 1) // 2
-    wk = p.reshape(N, K, 2 * n).sum(axis=0)
-    centroid = (harm[:, None] * wk).sum(0) / (wk.sum(0) + 1e-300)
-    pick = np.argsort(centroid + 1e-9 * np.abs(s.imag))[: 2 * N]
+    # eigenvectors in complex exponentials: c_{+k} = (a_k - i b_k)/2, c_{-k} = (a_k + i b_k)/2;
+    # the representative of each family has its signed harmonic centroid nearest zero
+    p = z[:n].reshape(N, K, 2 * n)
+    a, b = p[:, 1::2], p[:, 2::2]
+    cp = (np.abs(a - 1j * b) ** 2).sum(0)  # (H, 2n) weight at +k
+    cm = (np.abs(a + 1j * b) ** 2).sum(0)  # weight at -k
+    c0 = (np.abs(p[:, 0]) ** 2).sum(0)
+    k = np.arange(1, K // 2 + 1)[:, None]
+    centroid = np.abs((k * (cp - cm)).sum(0)) / (c0 + (cp + cm).sum(0) + 1e-300)
+    pick = np.argsort(centroid)[: 2 * N]
     mu = np.exp(s[pick] * 2 * np.pi / w)
     return mu[np.argsort(-np.abs(mu))]
 

@@ -19,7 +19,7 @@ Time integration: generalized-alpha (Chung & Hulbert 1993), second order, rho_in
 default: it damps the (physically meaningless) stiff axial/rotational nodal modes within a few
 dozen steps, while the algorithmic damping of the bending modes is O((omega dt)^3), ~3e-10 at
 400 steps per period, far below any modal damping used here. Full Newton iterations with the
-consistent tangent and a banded Cholesky solve.
+consistent tangent and a banded LDL^T solve.
 """
 
 from __future__ import annotations
@@ -183,33 +183,40 @@ def assemble(u: np.ndarray, v: np.ndarray, par: np.ndarray, nel: int, F: np.ndar
 
 
 @numba.njit(cache=True)
-def band_cholesky_solve(A: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> bool:
-    """Solve A x = rhs for SPD A in lower band storage A[i, d] = A_(i, i-d) (in place)."""
+def band_ldl_solve(A: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> bool:
+    """Solve A x = rhs for symmetric A in lower band storage A[i, d] = A_(i, i-d) by LDL^T
+    without pivoting (in place). The effective Newmark matrix of a pre-bent arm can be
+    indefinite (moment terms of the geometric stiffness against the small nodal rotary
+    inertia) but is dominated by its diagonal; False on a (near-)zero pivot."""
     n, bw = A.shape
     b = bw - 1
+    scale = 0.0
+    for i in range(n):
+        scale = max(scale, abs(A[i, 0]))
     for j in range(n):
         dj = A[j, 0]
         for k in range(max(0, j - b), j):
-            dj -= A[j, j - k] ** 2
-        if not (dj > 0.0):
+            dj -= A[j, j - k] ** 2 * A[k, 0]
+        if not (abs(dj) > 1e-13 * scale) or not math.isfinite(dj):
             return False
-        dj = math.sqrt(dj)
         A[j, 0] = dj
         for i in range(j + 1, min(n, j + b + 1)):
             sij = A[i, i - j]
             for k in range(max(0, i - b), j):
-                sij -= A[i, i - k] * A[j, j - k]
+                sij -= A[i, i - k] * A[j, j - k] * A[k, 0]
             A[i, i - j] = sij / dj
     for i in range(n):
         sv = rhs[i]
         for k in range(max(0, i - b), i):
             sv -= A[i, i - k] * out[k]
-        out[i] = sv / A[i, 0]
+        out[i] = sv
+    for i in range(n):
+        out[i] /= A[i, 0]
     for i in range(n - 1, -1, -1):
         sv = out[i]
         for k in range(i + 1, min(n, i + b + 1)):
             sv -= A[k, k - i] * out[k]
-        out[i] = sv / A[i, 0]
+        out[i] = sv
     return True
 
 
@@ -237,7 +244,7 @@ def newmark(par: np.ndarray, nel: int, mass: np.ndarray, node_mass: np.ndarray,
     """Generalized-alpha (Chung & Hulbert 1993) from (u, v) at t0 for nsteps of dt [s],
     advancing u, v in place; rho_inf = 1 is the trapezoidal rule. Every stride steps writes
     (t, u_tip, w_tip, theta_tip, kinetic energy) into out. Returns (status, max Newton
-    iterations, rows); status 0 ok, 2 non-finite / not SPD, 3 Newton did not converge."""
+    iterations, rows); status 0 ok, 2 non-finite / singular, 3 Newton did not converge."""
     n = u.shape[0]
     am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
     af = rho_inf / (rho_inf + 1.0)
@@ -294,7 +301,7 @@ def newmark(par: np.ndarray, nel: int, mass: np.ndarray, node_mass: np.ndarray,
                 for d in range(6):
                     KB[i, d] = (1 - af) * KB[i, d] + cc * CB[i, d]
                 KB[i, 0] += cm * mass[i]
-            if not band_cholesky_solve(KB, R, du):
+            if not band_ldl_solve(KB, R, du):
                 return 2, itmax, io
             big = 0.0
             for i in range(n):

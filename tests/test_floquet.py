@@ -247,3 +247,21 @@ def test_critical_below_first_grid_value_is_refined(mathieu):
     empty = fq.stability_chart(mathieu, [7.5], [0.0, 50.0])
     assert np.isnan(empty.critical_a0[0]) and empty.regions == ()
     assert empty.to_json_dict()["critical_a0_m_s2"] == [None]
+
+
+def test_compiled_spectral_radius_matches_lapack(three_mode):
+    from fcrm.floquet._kernels import spectral_radius
+
+    rng = np.random.default_rng(3)
+    mats = [rng.standard_normal((n, n)) for n in (2, 3, 6, 12) for _ in range(50)]
+    # badly scaled (balancing) and orthogonal (equal-modulus complex pairs) cases
+    mats += [(m * d[:, None]) / d[None, :] for m, d in
+             ((rng.standard_normal((8, 8)), 10.0 ** rng.uniform(-4, 4, 8)) for _ in range(50))]
+    mats += [0.97 * scipy.linalg.expm(s - s.T) for s in rng.standard_normal((50, 12, 12))]
+    mats += [fq.monodromy(three_mode, f, a) for f, a in ((14.0, 20.0), (88.0, 300.0))]
+    for m in mats:
+        ref = np.abs(np.linalg.eigvals(m)).max()
+        assert spectral_radius(m, np.empty_like(m)) == pytest.approx(ref, rel=1e-11)
+    bad = np.eye(3)
+    bad[1, 2] = np.inf
+    assert spectral_radius(bad, np.empty_like(bad)) == np.inf

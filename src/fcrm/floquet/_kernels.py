@@ -126,19 +126,213 @@ def _unit(kt, dt, gt, kdiag, ddiag, period, nsteps, order, jmax,
 
 
 @njit(cache=True)
-def _max_abs_eig(mono):
-    m = mono.shape[0]
-    for i in range(m):
-        for j in range(m):
-            if not np.isfinite(mono[i, j]):
-                return np.inf  # overflowed within one period: unbounded
-    ev = np.linalg.eigvals(mono.astype(np.complex128))
+def _balance(a, n):
+    """Diagonal similarity scaling by powers of 2 (EISPACK balanc): row/column norms equal."""
+    done = False
+    while not done:
+        done = True
+        for i in range(n):
+            c = 0.0
+            r = 0.0
+            for j in range(n):
+                if j != i:
+                    c += abs(a[j, i])
+                    r += abs(a[i, j])
+            if c != 0.0 and r != 0.0:
+                g = r / 2.0
+                f = 1.0
+                s = c + r
+                while c < g:
+                    f *= 2.0
+                    c *= 4.0
+                g = r * 2.0
+                while c > g:
+                    f /= 2.0
+                    c /= 4.0
+                if (c + r) / f < 0.95 * s:
+                    done = False
+                    g = 1.0 / f
+                    for j in range(n):
+                        a[i, j] *= g
+                    for j in range(n):
+                        a[j, i] *= f
+
+
+@njit(cache=True)
+def _hessenberg(a, n):
+    """Upper Hessenberg form by stabilised elementary similarity transforms (EISPACK elmhes)."""
+    for m in range(1, n - 1):
+        x = 0.0
+        piv = m
+        for j in range(m, n):
+            if abs(a[j, m - 1]) > abs(x):
+                x = a[j, m - 1]
+                piv = j
+        if piv != m:
+            for j in range(m - 1, n):
+                a[piv, j], a[m, j] = a[m, j], a[piv, j]
+            for j in range(n):
+                a[j, piv], a[j, m] = a[j, m], a[j, piv]
+        if x != 0.0:
+            for i in range(m + 1, n):
+                y = a[i, m - 1]
+                if y != 0.0:
+                    y /= x
+                    a[i, m - 1] = 0.0
+                    for j in range(m, n):
+                        a[i, j] -= y * a[m, j]
+                    for j in range(n):
+                        a[j, m] += y * a[j, i]
+
+
+@njit(cache=True)
+def _hqr_radius(a, n):
+    """Largest eigenvalue modulus of the upper Hessenberg a (destroyed): Francis double-shift
+    QR with deflation (EISPACK hqr). Returns -1.0 if it fails to converge."""
+    anorm = 0.0
+    for i in range(n):
+        for j in range(max(i - 1, 0), n):
+            anorm += abs(a[i, j])
     best = 0.0
-    for v in ev:
-        a = abs(v)
-        if a > best:
-            best = a
+    nn = n - 1
+    t = 0.0
+    while nn >= 0:
+        its = 0
+        while True:
+            l = 0
+            for ll in range(nn, 0, -1):
+                s = abs(a[ll - 1, ll - 1]) + abs(a[ll, ll])
+                if s == 0.0:
+                    s = anorm
+                if abs(a[ll, ll - 1]) + s == s:
+                    a[ll, ll - 1] = 0.0
+                    l = ll
+                    break
+            x = a[nn, nn]
+            if l == nn:
+                best = max(best, abs(x + t))
+                nn -= 1
+                break
+            y = a[nn - 1, nn - 1]
+            w = a[nn, nn - 1] * a[nn - 1, nn]
+            if l == nn - 1:
+                p = 0.5 * (y - x)
+                q = p * p + w
+                z = math.sqrt(abs(q))
+                x += t
+                if q >= 0.0:
+                    z = p + (z if p >= 0.0 else -z)
+                    r1 = x + z
+                    r2 = x - w / z if z != 0.0 else r1
+                    best = max(best, abs(r1), abs(r2))
+                else:
+                    best = max(best, math.sqrt((x + p) ** 2 + z * z))
+                nn -= 2
+                break
+            if its == 60:
+                return -1.0
+            if its == 10 or its == 20 or its == 40:
+                # exceptional shift
+                t += x
+                for i in range(nn + 1):
+                    a[i, i] -= x
+                s = abs(a[nn, nn - 1]) + abs(a[nn - 1, nn - 2])
+                x = 0.75 * s
+                y = x
+                w = -0.4375 * s * s
+            its += 1
+            m = nn - 2
+            while True:
+                z = a[m, m]
+                r = x - z
+                s = y - z
+                p = (r * s - w) / a[m + 1, m] + a[m, m + 1]
+                q = a[m + 1, m + 1] - z - r - s
+                r = a[m + 2, m + 1]
+                s = abs(p) + abs(q) + abs(r)
+                p /= s
+                q /= s
+                r /= s
+                if m == l:
+                    break
+                u = abs(a[m, m - 1]) * (abs(q) + abs(r))
+                v = abs(p) * (abs(a[m - 1, m - 1]) + abs(z) + abs(a[m + 1, m + 1]))
+                if u + v == v:
+                    break
+                m -= 1
+            for i in range(m + 2, nn + 1):
+                a[i, i - 2] = 0.0
+                if i != m + 2:
+                    a[i, i - 3] = 0.0
+            for k in range(m, nn):
+                if k != m:
+                    p = a[k, k - 1]
+                    q = a[k + 1, k - 1]
+                    r = 0.0
+                    if k != nn - 1:
+                        r = a[k + 2, k - 1]
+                    x = abs(p) + abs(q) + abs(r)
+                    if x != 0.0:
+                        p /= x
+                        q /= x
+                        r /= x
+                s = math.sqrt(p * p + q * q + r * r)
+                if p < 0.0:
+                    s = -s
+                if s != 0.0:
+                    if k == m:
+                        if l != m:
+                            a[k, k - 1] = -a[k, k - 1]
+                    else:
+                        a[k, k - 1] = -s * x
+                    p += s
+                    x = p / s
+                    y = q / s
+                    z = r / s
+                    q /= p
+                    r /= p
+                    for j in range(k, nn + 1):
+                        p = a[k, j] + q * a[k + 1, j]
+                        if k != nn - 1:
+                            p += r * a[k + 2, j]
+                            a[k + 2, j] -= p * z
+                        a[k + 1, j] -= p * y
+                        a[k, j] -= p * x
+                    mmin = nn if nn < k + 3 else k + 3
+                    for i in range(l, mmin + 1):
+                        p = x * a[i, k] + y * a[i, k + 1]
+                        if k != nn - 1:
+                            p += z * a[i, k + 2]
+                            a[i, k + 2] -= p * r
+                        a[i, k + 1] -= p * q
+                        a[i, k] -= p
+            if l >= nn - 1:
+                break
     return best
+
+
+@njit(cache=True)
+def spectral_radius(mono, work):
+    """max |eigenvalue| of the real square matrix mono; work: scratch of the same shape.
+    inf if mono holds a non-finite entry (overflow within one period: unbounded)."""
+    n = mono.shape[0]
+    for i in range(n):
+        for j in range(n):
+            v = mono[i, j]
+            if not np.isfinite(v):
+                return np.inf
+            work[i, j] = v
+    if n == 1:
+        return abs(work[0, 0])
+    _balance(work, n)
+    _hessenberg(work, n)
+    rho = _hqr_radius(work, n)
+    if rho < 0.0:  # no convergence (never seen): LAPACK
+        ev = np.linalg.eigvals(mono.astype(np.complex128))
+        rho = 0.0
+        for v in ev:
+            rho = max(rho, abs(v))
+    return rho
 
 
 @njit(cache=True, parallel=True)
@@ -155,10 +349,11 @@ def batch_max_multiplier(kt, dt, gt, kdiag, ddiag, periods, nsteps, jmax, hfreq,
         r = unit_row[u]
         l0 = unit_lane0[u]
         out = np.empty((lanes, 2 * n, 2 * n))
+        work = np.empty((2 * n, 2 * n))
         _unit(kt, dt, gt, kdiag, ddiag, periods[r], nsteps[r], order, jmax[r],
               hfreq[r], hamp[r], hphase[r], scales[r, l0:l0 + lanes], out)
         for l in range(lanes):
-            res[r, l0 + l] = _max_abs_eig(out[l])
+            res[r, l0 + l] = spectral_radius(out[l], work)
             if keep:
                 mono_out[r, l0 + l] = out[l]
     return res

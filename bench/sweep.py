@@ -48,7 +48,7 @@ def timed(n_workers: int, s, tmp: Path, repeat: int) -> dict:
     from fcrm.sweep import DaskExecutor, run_sweep
 
     cluster = distributed.LocalCluster(n_workers=n_workers, processes=True,
-                                       threads_per_worker=1, dashboard_address=None)
+                                       threads_per_worker=1, dashboard_address=":0")
     client = distributed.Client(cluster)
     try:
         ex = DaskExecutor(client=client)

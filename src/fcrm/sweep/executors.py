@@ -163,7 +163,7 @@ class DaskExecutor:
             else:
                 self._cluster = LocalCluster(n_workers=self._n or os.cpu_count() or 1,
                                              processes=True, threads_per_worker=1,
-                                             dashboard_address=None)
+                                             dashboard_address=":0")
                 self.client = Client(self._cluster)
         return self
 

@@ -23,7 +23,7 @@ def draw_branch(ax, x, y, stable, color: str, label: str | None = None, lw: floa
                 shift: float = 0.0) -> None:
     """A branch: solid where stable, dashed where unstable; label on the first stable run."""
     for xs, ys, st in segments(np.asarray(x) - shift, y, stable):
-        ax.plot(xs, ys, color=color, ls="-" if st else "--", lw=lw if st else 0.9 * lw,
+        ax.plot(xs, ys, color=color, ls="-" if st else (0, (4.0, 2.5)), lw=lw if st else 0.9 * lw,
                 label=label if (label and st) else None)
         if st:
             label = None

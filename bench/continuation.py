@@ -56,7 +56,8 @@ def main() -> None:
         for f, a_s in zip(freqs, a, strict=True):
             if not np.isfinite(a_s):
                 continue
-            cand = [np.interp(f, *seg) for seg in _stable_segments(b) if seg[0][0] <= f <= seg[0][-1]]
+            cand = [np.interp(f, *seg) for seg in _stable_segments(b)
+                    if seg[0][0] <= f <= seg[0][-1]]
             if cand:
                 errs.append(min(abs(c - a_s) for c in cand) / max(a_s, 1e-9))
     errs = np.array(errs)

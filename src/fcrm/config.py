@@ -175,9 +175,12 @@ class Harmonic(_Frozen):
 
 
 class Drive(_Frozen):
-    """Screw drive: lead [m/rev], motor pole pairs, ripple spectrum."""
+    """Screw drive: lead [m/rev], motor pole pairs, ripple spectrum, and the traverse speed
+    [m/s] of one operating point (the axis of envelope sweeps). Defaults are assumptions for
+    the paper's disturbance sources (docs/envelope.md)."""
 
     screw_lead: Positive = 0.01
+    traverse_speed: Positive = 0.5
     pole_pairs: Annotated[int, BeforeValidator(_integer), Field(ge=1)] = 4
     harmonics: tuple[Harmonic, ...] = (
         Harmonic(order=1, direction="axial", speed_ripple=0.01),

@@ -22,6 +22,7 @@ import numpy as np
 from fcrm.errors import FcrmInputError
 from fcrm.sweep.executors import DaskExecutor, ProcessExecutor, SerialExecutor, make_executor
 from fcrm.sweep.quantities import (
+    CAPPED,
     FAILED,
     INVALID,
     NOT_CONVERGED,
@@ -41,7 +42,7 @@ from fcrm.sweep.spec import Axis, SweepSpec, load_spec, parse_spec
 __all__ = ["Axis", "SweepSpec", "SweepResult", "load_spec", "parse_spec", "run_sweep",
            "register_quantity", "quantity_names", "open_results", "Unbounded",
            "SerialExecutor", "ProcessExecutor", "DaskExecutor", "ChunkResult",
-           "Flagged", "OK", "UNBOUNDED", "INVALID", "FAILED", "NOT_CONVERGED"]
+           "Flagged", "OK", "UNBOUNDED", "INVALID", "FAILED", "NOT_CONVERGED", "CAPPED"]
 
 
 @dataclass(frozen=True)

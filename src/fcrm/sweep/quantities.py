@@ -5,7 +5,8 @@ over its extra dimensions. It signals a physically unbounded point by raising `U
 (value NaN, status code 1); a bad combination of config values raises `FcrmInputError`
 (code 2); any other exception or a non-finite value is a failure (code 3). A value that is
 stored but qualified (e.g. a steady state that did not converge) is returned as
-`Flagged(value, NOT_CONVERGED, message)` (code 4). The sweep goes on.
+`Flagged(value, NOT_CONVERGED, message)` (code 4); a value beyond a search cap is stored as
+the cap with code 5 (CAPPED). The sweep goes on.
 
 The analysis modules are imported lazily inside the quantities so a worker only loads what its
 quantity needs.
@@ -23,8 +24,8 @@ import numpy as np
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 
-OK, UNBOUNDED, INVALID, FAILED, NOT_CONVERGED = 0, 1, 2, 3, 4
-STATUS_MEANINGS = "ok unbounded invalid_input failed not_converged"
+OK, UNBOUNDED, INVALID, FAILED, NOT_CONVERGED, CAPPED = 0, 1, 2, 3, 4, 5
+STATUS_MEANINGS = "ok unbounded invalid_input failed not_converged capped"
 MESSAGE_CHARS = 200
 
 
@@ -205,6 +206,43 @@ def steady_amplitude(config: Config, initial_tip_m: float = 1e-3,
     return float(res.tip_amplitude_mm)
 
 
+def _envelope_point(config: Config):
+    from fcrm.envelope import operating_envelope
+
+    return operating_envelope(config, [config.drive.traverse_speed], [config.payload.mass])
+
+
+def envelope_max_multiplier(config: Config) -> float:
+    """Largest Floquet multiplier modulus [-] over one motor revolution under the whole axial
+    ripple spectrum of the drive at drive.traverse_speed [m/s] (> 1: unstable)."""
+    v = float(_envelope_point(config).max_multiplier[0, 0])
+    if not np.isfinite(v):
+        raise Unbounded("multiplier overflows within one period")
+    return v
+
+
+def envelope_margin(config: Config, margin_cap: float = 1e3) -> float | Flagged:
+    """Factor [-] by which the drive's whole axial ripple may grow before the straight arm
+    turns unstable at drive.traverse_speed; beyond margin_cap: the cap, status CAPPED."""
+    from fcrm.envelope import operating_envelope
+
+    env = operating_envelope(config, [config.drive.traverse_speed], [config.payload.mass],
+                             margin_cap=margin_cap)
+    v = float(env.margin[0, 0])
+    if not np.isfinite(v):
+        return Flagged(margin_cap, CAPPED, f"margin > {margin_cap:g}")
+    return v
+
+
+def envelope_tip_amplitude(config: Config) -> float:
+    """Forced tip amplitude [mm] (half peak-to-peak) from the drive's lateral ripple at
+    drive.traverse_speed; unbounded where the straight arm is parametrically unstable."""
+    v = float(_envelope_point(config).tip_amplitude_mm[0, 0])
+    if not np.isfinite(v):
+        raise Unbounded("parametrically unstable: no bounded forced response")
+    return v
+
+
 def _modes_default(base: Config, p: dict) -> dict:
     return {"modes": base.model.modes}
 
@@ -232,6 +270,15 @@ register_quantity("critical_a0", critical_a0, units="m/s^2",
 register_quantity("max_multiplier", max_multiplier, units="-",
                   description="largest Floquet multiplier modulus at the axial excitation",
                   max_chunk_points=32, min_chunk_points=16)
+register_quantity("envelope_max_multiplier", envelope_max_multiplier, units="-",
+                  description="operating envelope: max Floquet multiplier under the drive ripple",
+                  max_chunk_points=16, min_chunk_points=4)
+register_quantity("envelope_margin", envelope_margin, units="-", params={"margin_cap": 1e3},
+                  description="operating envelope: ripple growth factor to instability",
+                  max_chunk_points=8, min_chunk_points=2)
+register_quantity("envelope_tip_amplitude", envelope_tip_amplitude, units="mm",
+                  description="operating envelope: forced tip amplitude from lateral ripple",
+                  max_chunk_points=16, min_chunk_points=4)
 register_quantity("steady_amplitude", steady_amplitude, units="mm",
                   description="steady-state tip amplitude under the base excitation",
                   params={"initial_tip_m": 1e-3, "max_periods": 5000}, max_chunk_points=4)

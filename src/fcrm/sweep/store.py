@@ -2,7 +2,8 @@
 
 Layout (xarray Dataset, zarr format 3):
   <quantity>(axes..., extra...) float64, NaN where a point has no value
-  error(axes...) int8 status: 0 ok, 1 unbounded, 2 invalid input, 3 failed, 4 not converged
+  error(axes...) int8 status: 0 ok, 1 unbounded, 2 invalid input, 3 failed, 4 not converged,
+  5 capped (value beyond a search cap, stored as the cap)
     (value kept)
   error_message(axes...) string, empty when ok
   done(chunk.<axis>...) bool, one element per chunk, written after the chunk's data
@@ -65,7 +66,7 @@ def _template(spec: SweepSpec, quantity: Quantity, started: str):
             spec.quantity: (dims + tuple(extra), value,
                             {"units": quantity.units, "long_name": quantity.description,
                              "quantity_params": json.dumps(spec.params, sort_keys=True)}),
-            "error": (dims, status, {"flag_values": [0, 1, 2, 3, 4],
+            "error": (dims, status, {"flag_values": [0, 1, 2, 3, 4, 5],
                                      "flag_meanings": STATUS_MEANINGS}),
             "error_message": (dims, messages, {"max_chars": MESSAGE_CHARS}),
             "done": (chunk_dims(spec), done,

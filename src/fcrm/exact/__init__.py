@@ -1,9 +1,14 @@
 """Geometrically exact reduced model of the arm and its corotational FE validation.
 
-Public API: `ExactModel`, `build_exact_model`, `exact_rhs` (compiled RHS), `simulate_exact`,
-`steady_exact` and, in `fcrm.exact.corotational`, the independent corotational beam FE.
+Public API: `ExactModel`, `build_exact_model`, `exact_rhs` / `exact_accel` (compiled kernels),
+`dopri5_exact` (compiled integrator), `simulate_exact`, `steady_exact`; the independent
+corotational beam FE is in `fcrm.exact.corotational`, the validation in `fcrm.exact.compare`.
 """
 
+from fcrm.exact.integrate import dopri5_exact, harmonic_rows
 from fcrm.exact.model import ExactModel, build_exact_model, exact_accel, exact_rhs
+from fcrm.exact.simulate import ExactSimulation, ExactSteadyState, simulate_exact, steady_exact
 
-__all__ = ["ExactModel", "build_exact_model", "exact_accel", "exact_rhs"]
+__all__ = ["ExactModel", "ExactSimulation", "ExactSteadyState", "build_exact_model",
+           "dopri5_exact", "exact_accel", "exact_rhs", "harmonic_rows", "simulate_exact",
+           "steady_exact"]

@@ -265,3 +265,44 @@ def test_compiled_spectral_radius_matches_lapack(three_mode):
     bad = np.eye(3)
     bad[1, 2] = np.inf
     assert spectral_radius(bad, np.empty_like(bad)) == np.inf
+
+
+def test_amplitude_polynomial_path_matches_taylor_every_point(three_mode):
+    # rows of >= POLY_MIN_LANES lanes take the amplitude-polynomial path; every point against
+    # the per-lane Taylor integration at twice the steps and order 30 (deep into the tongues:
+    # several sub-intervals per period, multipliers up to ~1e3)
+    from fcrm.floquet import _core
+
+    p = _core.prepare(three_mode)
+    f = np.linspace(3.0, 260.0, 11)
+    a = np.linspace(0.0, 900.0, 40)
+    harm = [np.array([[2 * np.pi * x, 1.0, 0.0]]) for x in f]
+    sc = np.broadcast_to(a, (f.size, a.size))
+    mu, mono, _ = _core.evaluate(p, 1 / f, harm, sc, keep=True, method="poly")
+    assert _core.LAST_PLAN.count.max() > 1
+    ref, ref_mono, _ = _core.evaluate(p, 1 / f, harm, sc, order=30, step_factor=2.0, keep=True,
+                                      method="taylor")
+    assert np.all(np.abs(mu - ref) <= 1e-10 * np.maximum(1.0, ref))
+    assert np.array_equal(mu > 1 + 1e-9, ref > 1 + 1e-9) and np.any(ref > 1.5)
+    s = np.r_[p.omega, np.ones(3)]
+    err = np.abs((mono - ref_mono) * s[:, None] / s[None, :]).max(axis=(2, 3))
+    assert np.all(err <= 1e-10 * np.maximum(1.0, np.abs(ref_mono).max(axis=(2, 3))))
+    # the public chart uses this path for wide rows
+    chart = fq.stability_chart(three_mode, f, a, refine=False)
+    assert np.array_equal(chart.max_multiplier, mu)
+
+
+def test_polynomial_tail_check_subdivides(three_mode, monkeypatch):
+    # an a priori interval length far too long: the a posteriori tail check must subdivide
+    from fcrm.floquet import _core
+
+    p = _core.prepare(three_mode)
+    f = np.array([5.0, 40.0])
+    a = np.linspace(0.0, 600.0, 32)
+    harm = [np.array([[2 * np.pi * x, 1.0, 0.0]]) for x in f]
+    sc = np.broadcast_to(a, (2, a.size))
+    ref, _ = _core.evaluate(p, 1 / f, harm, sc, method="taylor")
+    monkeypatch.setattr(_core, "POLY_REACH", 1e3)
+    mu, _ = _core.evaluate(p, 1 / f, harm, sc, method="poly")
+    assert _core.LAST_PLAN.count[0] > 1
+    assert np.all(np.abs(mu - ref) <= 1e-10 * np.maximum(1.0, ref))

@@ -33,6 +33,8 @@ class Prepared:
     omega_max: float  # rad/s, largest natural frequency
     g_norm: float
     d_norm: float
+    omega: np.ndarray  # rad/s per coordinate: scales r to omega r, commensurate with r'
+    g_scaled: float  # ||Gt diag(1/omega)||_2 [s^-2 per unit scale / (rad/s)]
 
     @property
     def n(self) -> int:
@@ -77,9 +79,11 @@ def prepare(rom: ReducedOrderModel) -> Prepared:
     ev = np.linalg.eigvals(kt)
     if np.any(ev.real <= 0):
         raise FcrmInputError("rom.stiffness: M0^-1 K must be positive definite")
+    om = np.sqrt(np.maximum(np.abs(np.diag(kt)), np.min(np.abs(ev))))
     p = Prepared(np.ascontiguousarray(kt), np.ascontiguousarray(dt), np.ascontiguousarray(gt),
                  kdiag, ddiag, v, vinv, float(np.sqrt(np.max(np.abs(ev)))),
-                 float(np.linalg.norm(gt, 2)), float(np.linalg.norm(dt, 2)))
+                 float(np.linalg.norm(gt, 2)), float(np.linalg.norm(dt, 2)), om,
+                 float(np.linalg.norm(gt / om[None, :], 2)))
     try:
         _CACHE[rom] = p
     except TypeError:
@@ -104,15 +108,19 @@ def steps_for(p: Prepared, period: float, a_max: float, omega_exc_max: float, or
     """(number of fixed steps over one period, excitation Taylor terms kept)."""
     x = step_reach(order) / step_factor
     ns = max(1, math.ceil(rho_bound(p, a_max, omega_exc_max) * period / x))
-    xe = omega_exc_max * period / ns
-    # excitation Taylor terms beyond jmax are below 1e-18 of its amplitude
+    return ns, excitation_terms(omega_exc_max * period / ns, order)
+
+
+def excitation_terms(xe: float, order: int) -> int:
+    """Excitation Taylor terms kept for a step of phase xe = Omega h: the rest is below 1e-18
+    of its amplitude."""
     jmax, term = 0, 1.0
     while jmax < order - 2:
         term *= xe / (jmax + 1)
         if term < 1e-18:
             break
         jmax += 1
-    return ns, jmax
+    return jmax
 
 
 def lane_width(n: int) -> int:
@@ -122,12 +130,20 @@ def lane_width(n: int) -> int:
 
 def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scales: np.ndarray,
              order: int = DEFAULT_ORDER, keep: bool = False, step_factor: float = 1.0,
-             lanes: int | None = None):
+             lanes: int | None = None, method: str = "auto"):
     """Largest multiplier (P, S) for rows of (period, harmonics (H, 3): omega, amp, phase) and
-    lane scales (P, S); with keep also the monodromies in r-coordinates (P, S, 2N, 2N)."""
+    lane scales (P, S); with keep also the monodromies in r-coordinates (P, S, 2N, 2N).
+
+    method: "taylor" integrates every lane; "poly" computes each row's amplitude-polynomial
+    propagators once and evaluates them per lane; "auto" takes "poly" for rows of at least
+    POLY_MIN_LANES lanes."""
     periods = np.asarray(periods, float)
     scales = np.atleast_2d(np.asarray(scales, float))
     nrow, ns = scales.shape
+    if method not in ("auto", "taylor", "poly"):
+        raise FcrmInputError(f"method: unknown choice {method!r}")
+    if method == "poly" or (method == "auto" and ns >= POLY_MIN_LANES):
+        return _evaluate_poly(p, periods, harmonics, scales, order, keep, step_factor)
     lanes = lanes or lane_width(p.n)
     lanes = min(lanes, ns) if ns < lanes else lanes
     lp = -(-ns // lanes) * lanes
@@ -161,6 +177,124 @@ def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scal
     if keep:
         return res[:, :ns], mono[:, :ns], nsteps
     return res[:, :ns], nsteps
+
+
+POLY_TERMS = 16  # powers of the amplitude scale kept per sub-interval propagator
+POLY_REACH = 0.6  # a priori bound on a_max ||G/omega|| tau: the 16th term is below 1e-16
+POLY_TAIL = 1e-15  # a posteriori: last kept term / sum of terms (scaled max norm)
+POLY_DROP = 1e-18  # Horner degree: terms below this fraction of the sum are not evaluated
+POLY_MIN_LANES = 2 * POLY_TERMS
+POLY_LANES = 8  # lanes per evaluation unit
+
+
+@dataclass(frozen=True)
+class PolyPlan:
+    """Sub-interval layout of the amplitude-polynomial path (one entry per row / interval)."""
+
+    count: np.ndarray  # (P,) sub-intervals per period
+    first: np.ndarray  # (P,) index of the row's first interval
+    nsteps: np.ndarray  # (I,) Taylor steps per interval
+    jmax: np.ndarray  # (I,) excitation Taylor terms
+    degree: np.ndarray  # (I,) Horner degree evaluated
+    steps_per_period: np.ndarray  # (P,)
+
+
+def _harm_arrays(harmonics: list[np.ndarray], nrow: int):
+    hmax = max(len(h) for h in harmonics)
+    hf, ha, hph = (np.zeros((nrow, hmax)) for _ in range(3))
+    for r, h in enumerate(harmonics):
+        h = np.asarray(h, float).reshape(-1, 3)
+        hf[r, :len(h)], ha[r, :len(h)], hph[r, :len(h)] = h[:, 0], h[:, 1], h[:, 2]
+    return hf, ha, hph
+
+
+def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, order, step_factor):
+    """Coefficients of all rows' sub-interval propagators and the per-interval plan."""
+    ci, t0, h, nst, jm = [], [], [], [], []
+    for r in range(periods.size):
+        wmax = float(np.max(np.abs(hf[r])))
+        ns, _ = steps_for(p, periods[r], amax[r], wmax, order, step_factor)
+        c = int(count[r])
+        sf = -(-ns // c)
+        hh = periods[r] / (c * sf)
+        j = excitation_terms(wmax * hh, order)
+        for k in range(c):
+            ci.append(r)
+            t0.append(k * sf * hh)
+            h.append(hh)
+            nst.append(sf)
+            jm.append(j)
+    ci = np.asarray(ci, np.int64)
+    nst = np.asarray(nst, np.int64)
+    jm = np.asarray(jm, np.int64)
+    units = np.argsort(-(nst * (order + jm)), kind="stable").astype(np.int64)
+    coef = _kernels.batch_poly_coefficients(
+        p.kt, p.dt, p.gt, p.kdiag, p.ddiag, np.asarray(t0), np.asarray(h), nst, jm,
+        hf[ci], ha[ci], hph[ci], order, POLY_TERMS, units)
+    return ci, nst, jm, coef
+
+
+def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_factor):
+    nrow, ns = scales.shape
+    hf, ha, hph = _harm_arrays(harmonics, nrow)
+    amax = np.max(np.abs(scales), axis=1) * np.sum(np.abs(ha), axis=1)
+    count = np.maximum(1, np.ceil(amax * p.g_scaled * periods * step_factor / POLY_REACH))
+    count = count.astype(np.int64)
+    sv = np.r_[p.omega, np.ones(p.n)]
+    pw = np.arange(POLY_TERMS)
+    todo = np.arange(nrow)
+    parts: dict[int, tuple] = {}
+    for _ in range(20):
+        ci, nst, jm, coef = _poly_coefficients(p, periods[todo], hf[todo], ha[todo], hph[todo],
+                                               amax[todo], count[todo], order, step_factor)
+        with np.errstate(over="ignore", invalid="ignore"):
+            mag = np.max(np.abs(coef * sv[None, None, :, None] / sv[None, None, None, :]),
+                         axis=(2, 3)) * amax[todo][ci, None] ** pw
+            tot = mag.sum(axis=1)
+            bad = ~(mag[:, -1] <= POLY_TAIL * tot)
+        badrows = np.zeros(todo.size, bool)
+        badrows[ci[bad]] = True
+        for k, r in enumerate(todo):
+            if not badrows[k]:
+                sel = ci == k
+                deg = np.array([int(np.max(np.nonzero(mg > POLY_DROP * t)[0], initial=0))
+                                for mg, t in zip(mag[sel], tot[sel], strict=True)])
+                parts[int(r)] = (coef[sel], nst[sel], jm[sel], deg)
+        todo = todo[badrows]
+        if todo.size == 0:
+            break
+        count[todo] *= 2
+    else:
+        raise FcrmInputError("a0_m_s2: amplitude too large for the polynomial propagators")
+    first = np.zeros(nrow, np.int64)
+    first[1:] = np.cumsum(count)[:-1]
+    coef = np.concatenate([parts[r][0] for r in range(nrow)])
+    degree = np.concatenate([parts[r][3] for r in range(nrow)]).astype(np.int64)
+    nst_all = np.concatenate([parts[r][1] for r in range(nrow)])
+    lanes = POLY_LANES
+    lp = -(-ns // lanes) * lanes
+    sc = np.empty((nrow, lp))
+    sc[:, :ns] = scales
+    sc[:, ns:] = scales[:, -1:]
+    rows, lane0 = np.meshgrid(np.arange(nrow), np.arange(0, lp, lanes), indexing="ij")
+    rows, lane0 = rows.ravel(), lane0.ravel()
+    cost = np.array([degree[first[r]:first[r] + count[r]].sum() for r in range(nrow)])
+    idx = np.argsort(-(cost[rows] + 50 * count[rows]), kind="stable")
+    n2 = 2 * p.n
+    mono = np.empty((nrow, lp, n2, n2)) if keep else np.empty((1, 1, n2, n2))
+    res = _kernels.batch_poly_max_multiplier(
+        coef, first, count, degree, sc, rows[idx].astype(np.int64),
+        lane0[idx].astype(np.int64), lanes, keep, mono)
+    spp = np.array([nst_all[first[r]:first[r] + count[r]].sum() for r in range(nrow)])
+    global LAST_PLAN
+    LAST_PLAN = PolyPlan(count, first, nst_all, np.concatenate([parts[r][2] for r in
+                                                                range(nrow)]), degree, spp)
+    if keep:
+        return res[:, :ns], mono[:, :ns], spp
+    return res[:, :ns], spp
+
+
+LAST_PLAN: PolyPlan | None = None  # layout of the latest poly evaluation (for the benchmark)
 
 
 def flops_per_point(n: int, nsteps: np.ndarray, jmax: np.ndarray, order: int = DEFAULT_ORDER,

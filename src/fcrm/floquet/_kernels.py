@@ -362,3 +362,179 @@ def batch_max_multiplier(kt, dt, gt, kdiag, ddiag, periods, nsteps, jmax, hfreq,
 def set_chunksize(n: int) -> int:
     """Dynamic scheduling granularity of the prange loops (returns the previous value)."""
     return numba.set_parallel_chunksize(n)
+
+
+# ---------------------------------------------------------------------------------------------
+# Amplitude-polynomial propagators: within one Omega row every a0 lane sees the same excitation
+# shape, so the propagator over a sub-interval is an entire function of the scale s,
+# Phi_c(s) = sum_m s^m P_c,m. The coefficients are computed once per row by the same Taylor
+# recursion (the coupling term raises the power m by one instead of multiplying by s); each lane
+# then costs a Horner evaluation per sub-interval, a small matrix product and the eigenvalues.
+
+
+@njit(cache=True, fastmath=_FM)
+def _poly_interval(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, order, jmax, hfreq, hamp, hphase,
+                   npow, out):
+    """Coefficients out (npow, 2N, 2N) of the propagator over [t0, t0 + nsteps h] in powers of
+    the amplitude scale, truncated after npow terms (the caller checks the tail)."""
+    n = kt.shape[0]
+    w_ = 2 * n * npow
+    q = np.zeros((order + 1, n, w_))
+    psi = np.zeros((order - 1, n, w_))
+    ebase = np.zeros(jmax + 1)
+    acc = np.empty(w_)
+    kd = np.empty(n)
+    dd = np.empty(n)
+    for i in range(n):
+        kd[i] = kt[i, i]
+        dd[i] = dt[i, i]
+        q[0, i, i * npow] = 1.0
+        q[1, i, (i + n) * npow] = h
+    nh = hfreq.shape[0]
+    for step in range(nsteps):
+        t = t0 + step * h
+        for j in range(jmax + 1):
+            ebase[j] = 0.0
+        for m in range(nh):
+            th = hfreq[m] * t + hphase[m]
+            c = math.cos(th)
+            s = math.sin(th)
+            x = hfreq[m] * h
+            fac = hamp[m]
+            for j in range(jmax + 1):
+                r = j & 3
+                v = c if r == 0 else (-s if r == 1 else (-c if r == 2 else s))
+                ebase[j] += fac * v
+                fac *= x / (j + 1)
+        for k in range(order - 1):
+            for i in range(n):
+                pk = psi[k, i]
+                for w in range(w_):
+                    pk[w] = 0.0
+                for m in range(n):
+                    g = gt[i, m]
+                    if g != 0.0:
+                        qm = q[k, m]
+                        for w in range(w_):
+                            pk[w] += g * qm[w]
+            c1 = -h / (k + 2)
+            c2 = h * h / ((k + 2) * (k + 1))
+            jm = min(k, jmax)
+            for i in range(n):
+                dst = q[k + 2, i]
+                e0 = ebase[0]
+                p0 = psi[k, i]
+                for w in range(w_):
+                    acc[w] = e0 * p0[w]
+                for j in range(1, jm + 1):
+                    ej = ebase[j]
+                    pj = psi[k - j, i]
+                    for w in range(w_):
+                        acc[w] += ej * pj[w]
+                if kdiag:
+                    a = -kd[i]
+                    for w in range(w_):
+                        dst[w] = a * q[k, i, w]
+                else:
+                    for w in range(w_):
+                        dst[w] = 0.0
+                    for m in range(n):
+                        a = -kt[i, m]
+                        for w in range(w_):
+                            dst[w] += a * q[k, m, w]
+                # the coupling raises the power by one; the top power falls off (tail-checked)
+                for cc in range(2 * n):
+                    base = cc * npow
+                    for m in range(1, npow):
+                        dst[base + m] += acc[base + m - 1]
+                for w in range(w_):
+                    dst[w] *= c2
+                if ddiag:
+                    a = c1 * dd[i]
+                    for w in range(w_):
+                        dst[w] += a * q[k + 1, i, w]
+                else:
+                    for m in range(n):
+                        a = c1 * dt[i, m]
+                        for w in range(w_):
+                            dst[w] += a * q[k + 1, m, w]
+        for i in range(n):
+            for w in range(w_):
+                q[0, i, w] += q[1, i, w]
+        for k in range(2, order + 1):
+            for i in range(n):
+                for w in range(w_):
+                    q[0, i, w] += q[k, i, w]
+                    q[1, i, w] += k * q[k, i, w]
+    for m in range(npow):
+        for i in range(n):
+            for c in range(2 * n):
+                out[m, i, c] = q[0, i, c * npow + m]
+                out[m, n + i, c] = q[1, i, c * npow + m] / h
+
+
+@njit(cache=True, parallel=True)
+def batch_poly_coefficients(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, jmax, hfreq, hamp, hphase,
+                            order, npow, units):
+    """Propagator coefficients (I, npow, 2N, 2N) of I sub-intervals (start t0, step h, nsteps
+    steps, excitation rows hfreq/hamp/hphase), processed in the order `units`."""
+    n = kt.shape[0]
+    out = np.empty((t0.shape[0], npow, 2 * n, 2 * n))
+    for u in prange(units.shape[0]):
+        i = units[u]
+        _poly_interval(kt, dt, gt, kdiag, ddiag, t0[i], h[i], nsteps[i], order, jmax[i],
+                       hfreq[i], hamp[i], hphase[i], npow, out[i])
+    return out
+
+
+@njit(cache=True, parallel=True, fastmath=_FM)
+def batch_poly_max_multiplier(coef, first, count, degree, scales, unit_row, unit_lane0, lanes,
+                              keep, mono_out):
+    """Largest |multiplier| for every (row, lane): row r's monodromy is the product of the
+    sub-interval propagators first[r] .. first[r] + count[r] - 1, each evaluated at the lane's
+    scale by Horner's rule up to degree[interval]."""
+    m2 = coef.shape[2]
+    res = np.empty(scales.shape)
+    for u in prange(unit_row.shape[0]):
+        r = unit_row[u]
+        l0 = unit_lane0[u]
+        s = scales[r, l0:l0 + lanes]
+        tot = np.empty((m2, m2, lanes))
+        phi = np.empty((m2, m2, lanes))
+        nxt = np.empty((m2, m2, lanes))
+        acc = np.empty(lanes)
+        mono = np.empty((m2, m2))
+        work = np.empty((m2, m2))
+        for c in range(count[r]):
+            ii = first[r] + c
+            dg = degree[ii]
+            dst = tot if c == 0 else phi
+            for a in range(m2):
+                for b in range(m2):
+                    top = coef[ii, dg, a, b]
+                    for l in range(lanes):
+                        acc[l] = top
+                    for m in range(dg - 1, -1, -1):
+                        pm = coef[ii, m, a, b]
+                        for l in range(lanes):
+                            acc[l] = acc[l] * s[l] + pm
+                    for l in range(lanes):
+                        dst[a, b, l] = acc[l]
+            if c > 0:
+                for a in range(m2):
+                    for b in range(m2):
+                        for l in range(lanes):
+                            nxt[a, b, l] = 0.0
+                    for k in range(m2):
+                        for b in range(m2):
+                            for l in range(lanes):
+                                nxt[a, b, l] += phi[a, k, l] * tot[k, b, l]
+                tot, nxt = nxt, tot
+        for l in range(lanes):
+            for a in range(m2):
+                for b in range(m2):
+                    mono[a, b] = tot[a, b, l]
+            res[r, l0 + l] = spectral_radius(mono, work)
+            if keep:
+                mono_out[r, l0 + l] = mono
+    return res

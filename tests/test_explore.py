@@ -139,3 +139,17 @@ def test_end_to_end_in_headless_chromium(server, tmp_path):
         assert (art / "explorer.png").stat().st_size > 20_000
     finally:
         drv.quit()
+
+
+def test_continuation_branch_job(server):
+    d = defaults(server)
+    body = dict(d, payload_mass=0.05, axial_amplitude=12.0, modes=2, _f_lo=8.2, _f_hi=8.6)
+    assert post(server + "/api/branch", body, sid="D")["ok"]
+    j = _wait_job(server, "D", "branch", timeout=120)
+    kinds = [b["kind"] for b in j["result"]["branches"]]
+    assert "trivial" in kinds and len(kinds) >= 2
+    bps = [p["parameter"] for p in j["result"]["special_points"] if p["type"] == "branch_point"]
+    # the branch points of the trivial state are the multiple-scales tongue edges (first order)
+    fr = post(server + "/api/panels", dict(d, payload_mass=0.05, axial_amplitude=12.0, modes=2))
+    width = fr["frc"]["transition_width_hz"]
+    assert abs((max(bps) - min(bps)) - width) < 0.05 * width

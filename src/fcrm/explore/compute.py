@@ -146,3 +146,21 @@ def envelope_panel(cfg: Config, cancel: threading.Event,
     return {"speed_m_s": d["speed_m_s"], "max_multiplier": [r[0] for r in d["max_multiplier"]],
             "tip_amplitude_mm": [r[0] for r in d["tip_amplitude_mm"]],
             "forbidden_bands": d["forbidden_bands"]}
+
+
+def branch_panel(cfg: Config, mode: int, range_hz: tuple[float, float],
+                 cancel: threading.Event, progress: Callable[[float], None]) -> dict | None:
+    """Continuation (harmonic balance, 5 harmonics) of the parametric resonance of mode p over
+    range_hz [Hz] at a0 = excitation.axial_amplitude: the full N-mode periodic branches."""
+    from fcrm.continuation import trace_parametric_resonance
+    from fcrm.rom import build_rom
+
+    if cancel.is_set():
+        return None
+    res = trace_parametric_resonance(build_rom(cfg), mode, cfg.excitation.axial_amplitude,
+                                     range_hz, max_tip_mm=0.9e3 * cfg.beam.length)
+    progress(1.0)
+    return {"branches": [{"kind": b.kind, "frequency_hz": np.asarray(b.parameter).tolist(),
+                          "tip_amplitude_mm": np.asarray(b.tip_amplitude_mm).tolist(),
+                          "stable": np.asarray(b.stable).tolist()} for b in res.branches],
+            "special_points": [sp.to_json_dict() for sp in res.special_points]}

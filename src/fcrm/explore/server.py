@@ -139,7 +139,7 @@ def make_handler(base: Config, sessions: Sessions):
                        "frc": compute.frc_panel(rom, mode, cfg.excitation.axial_amplitude)}
                 out["elapsed_ms"] = 1e3 * (time.perf_counter() - t0)
                 self._json(200, out)
-            elif path in ("/api/chart", "/api/envelope"):
+            elif path in ("/api/chart", "/api/envelope", "/api/branch"):
                 if not sid:
                     self._json(400, {"ok": False, "control": None, "error": "missing X-Session"})
                     return
@@ -154,6 +154,9 @@ def make_handler(base: Config, sessions: Sessions):
                         from fcrm.rom import build_rom
 
                         return compute.chart_panel(build_rom(cfg), cfg, n, job.cancel, prog)
+                    if kind == "branch":
+                        rng = (float(params["_f_lo"]), float(params["_f_hi"]))
+                        return compute.branch_panel(cfg, mode, rng, job.cancel, prog)
                     return compute.envelope_panel(cfg, job.cancel, prog)
 
                 job = sessions.start(sid, kind, target)

@@ -104,9 +104,9 @@ def rho_bound(p: Prepared, a_max: float, omega_exc_max: float) -> float:
 
 
 def steps_for(p: Prepared, period: float, a_max: float, omega_exc_max: float, order: int,
-              step_factor: float = 1.0) -> tuple[int, int]:
+              step_factor: float = 1.0, tol: float | None = None) -> tuple[int, int]:
     """(number of fixed steps over one period, excitation Taylor terms kept)."""
-    x = step_reach(order) / step_factor
+    x = step_reach(order, tol) / step_factor
     ns = max(1, math.ceil(rho_bound(p, a_max, omega_exc_max) * period / x))
     return ns, excitation_terms(omega_exc_max * period / ns, order)
 
@@ -184,6 +184,10 @@ POLY_REACH = 0.6  # a priori bound on a_max ||G/omega|| tau: the 16th term is be
 POLY_TAIL = 1e-15  # a posteriori: last kept term / sum of terms (scaled max norm)
 POLY_DROP = 1e-18  # Horner degree: terms below this fraction of the sum are not evaluated
 POLY_MIN_LANES = 2 * POLY_TERMS
+# per-step truncation bound of the grid path, set from a 1e-10 target on the multiplier: the
+# bound (rate sqrt(w_max^2 + a g) + |D| + Omega) overestimates the measured error by ~1e2-1e4
+# (tests: every point of wide grids against order 30 at half the step)
+POLY_STEP_TOL = 1e-13
 POLY_LANES = 8  # lanes per evaluation unit
 
 
@@ -213,7 +217,7 @@ def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, order, st
     ci, t0, h, nst, jm = [], [], [], [], []
     for r in range(periods.size):
         wmax = float(np.max(np.abs(hf[r])))
-        ns, _ = steps_for(p, periods[r], amax[r], wmax, order, step_factor)
+        ns, _ = steps_for(p, periods[r], amax[r], wmax, order, step_factor, POLY_STEP_TOL)
         c = int(count[r])
         sf = -(-ns // c)
         hh = periods[r] / (c * sf)

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pytest
 
-from fcrm.report import reproduce
 from fcrm.report._sync import assumptions_section
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,38 +30,61 @@ class _Links(HTMLParser):
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
+    """`fcrm reproduce --out DIR --quick` through the CLI (as `make run` calls it)."""
+    from typer.testing import CliRunner
+
+    import fcrm.cli  # noqa: F401  (registers the commands)
+    from fcrm.cli.app import app
+
     out = tmp_path_factory.mktemp("report")
-    res = reproduce(out, quick=True, progress=False)
-    return out, res, res.html_path.read_text(encoding="utf-8")
+    res = CliRunner().invoke(app, ["reproduce", "--out", str(out), "--quick", "--quiet"])
+    return out, res, (out / "report.html").read_text(encoding="utf-8")
 
 
-def test_report_written_without_failures(report):
+def test_cli_prints_report_path_and_succeeds(report):
     out, res, page = report
-    assert res.html_path == out / "report.html"
-    assert not res.failed, [f"{m.title}: {m.reason}" for m in res.failed]
+    assert res.exit_code == 0, res.output
+    assert res.stdout.strip().splitlines()[-1] == str((out / "report.html").resolve())
     assert page.startswith("<!DOCTYPE html>") and page.rstrip().endswith("</html>")
+    assert "failed." not in page, "an analysis raised while building the report"
 
 
-def test_every_figure_file_exists_nonempty_and_is_linked(report):
-    out, res, page = report
+def test_every_file_exists_nonempty_and_is_linked(report):
+    out, _, page = report
     parser = _Links()
     parser.feed(page)
     refs = set(parser.refs)
-    assert res.figures, "no figure was made"
-    for f in res.files:
-        assert f.exists() and f.stat().st_size > 0, f
-        if f.name != "report.html":
-            assert f.name in refs, f"{f.name} is not referenced from report.html"
-    # every figure has PNG, SVG and its data
-    for key in res.figures:
-        names = {Path(p).suffix for p in refs if Path(p).name.startswith(key)}
-        assert {".png", ".svg", ".csv"} <= names, (key, names)
-    # SVGs are SVG, PNGs are PNG
-    for f in res.files:
+    files = sorted(p for p in out.iterdir() if p.name != "report.html")
+    assert len([p for p in files if p.suffix == ".png"]) >= 12, "figures missing"
+    for f in files:
+        assert f.stat().st_size > 0, f
+        assert f.name in refs, f"{f.name} is not referenced from report.html"
+    # every figure: PNG shown, SVG and data linked beside it
+    imgs = [r for r in parser.refs if r.endswith(".png")]
+    for png in imgs:
+        stem = Path(png).stem
+        assert f"{stem}.svg" in refs and any(r.startswith(stem) and r.endswith(".csv")
+                                             for r in refs), stem
+    for f in files:
         if f.suffix == ".png":
             assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         if f.suffix == ".svg":
             assert b"<svg" in f.read_bytes()[:2000]
+
+
+def test_all_planned_items_present(report):
+    """Every planned figure and table of every group is in the page (as itself, not as a
+    'missing' box): the modules it needs have all landed."""
+    import importlib
+
+    from fcrm.report import GROUPS
+
+    _, _, page = report
+    for _, _, _, name in GROUPS:
+        mod = importlib.import_module(f"fcrm.report.{name}")
+        for key, title in mod.PLANNED:
+            assert f'id="{key}"' in page, key
+            assert f'<div class="missing" id="{key}"' not in page, f"{title} is missing"
 
 
 def test_no_broken_links(report):
@@ -111,3 +133,51 @@ def test_table1_numbers_are_computed(report):
     f1 = 1.8751040687 ** 2 / (2 * math.pi * L * L) * math.sqrt(ei / rho_a)
     assert float(first["analytic_hz"]) == pytest.approx(f1, rel=1e-8)
     assert float(first["paper_hz"]) == 7.080
+
+
+def test_missing_module_and_failure_are_reported_plainly(tmp_path):
+    """A group whose module does not import, and one whose analysis raises, appear in the page
+    with the reason instead of being skipped."""
+    import types
+
+    from fcrm.report import _run_group
+    from fcrm.report._common import Context, MissingItem
+    from fcrm.report.html import render_item
+
+    ctx = Context(tmp_path, quick=True)
+    absent = types.SimpleNamespace(REQUIRES=("fcrm.no_such_module",),
+                                   PLANNED=[("figX", "Fig. X: something")],
+                                   build=lambda c: pytest.fail("must not be called"))
+    (item,) = _run_group(ctx, absent)
+    assert isinstance(item, MissingItem) and not item.failed
+    html = render_item(item)
+    assert "Fig. X: something is missing" in html and "fcrm.no_such_module" in html
+
+    def boom(c):
+        raise RuntimeError("solver diverged")
+
+    broken = types.SimpleNamespace(REQUIRES=(), PLANNED=[("figY", "Fig. Y")], build=boom)
+    (item,) = _run_group(ctx, broken)
+    assert item.failed and "solver diverged" in render_item(item)
+
+
+def test_out_must_be_a_folder(tmp_path, capsys):
+    import fcrm.cli
+
+    f = tmp_path / "file.txt"
+    f.write_text("x")
+    with pytest.raises(SystemExit) as exc:
+        fcrm.cli.main(["reproduce", "--out", str(f), "--quick", "--quiet"])
+    assert exc.value.code == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_markdown_subset():
+    from fcrm.report.html import markdown_to_html
+
+    html = markdown_to_html("# T\n\na *b* **c** `d<e`\n\n| x | y |\n|---|---|\n| 1 | 2 |\n\n"
+                            "- one\n  cont\n- two\n")
+    assert "<h2>T</h2>" in html and "<i>b</i>" in html and "<b>c</b>" in html
+    assert "<code>d&lt;e</code>" in html
+    assert "<th>x</th>" in html and "<td>2</td>" in html
+    assert "<li>one cont</li>" in html and "<li>two</li>" in html

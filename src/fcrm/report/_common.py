@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+import traceback
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -150,3 +151,19 @@ def pct(v: float, digits: int = 2) -> str:
 
 def payload_label(mt: float) -> str:
     return f"$m_t$ = {mt:g} kg"
+
+
+def guarded(ctx: Context, key: str, title: str, fn: Callable[[Context], object]) -> list:
+    """fn(ctx) as a list of items; if it raises, one failed MissingItem that says why (the
+    traceback goes to the progress log), so one broken analysis does not hide the others."""
+    from fcrm.errors import FcrmInputError
+
+    try:
+        out = fn(ctx)
+    except FcrmInputError:
+        raise
+    except Exception as exc:
+        ctx.log(traceback.format_exc())
+        return [MissingItem(key, title, f"The analysis raised {type(exc).__name__}: {exc}",
+                            failed=True)]
+    return list(out) if isinstance(out, list | tuple) else [out]

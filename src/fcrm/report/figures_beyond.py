@@ -16,6 +16,7 @@ from fcrm.report._common import (
     FigureItem,
     MissingItem,
     fmt,
+    guarded,
     save,
     write_csv,
 )
@@ -52,7 +53,7 @@ def _tip_a0(rom, f_center: float, rel: float, n: int) -> float:
     from fcrm.floquet import stability_chart
 
     f = np.linspace(f_center * (1 - rel), f_center * (1 + rel), n)
-    a = np.linspace(0.0, 400.0, 41)
+    a = np.linspace(0.0, 400.0, 21)  # bracket only: critical_a0 is refined to 1e-5
     crit = stability_chart(rom, f, a).critical_a0
     return float(np.nanmin(crit)) if np.any(np.isfinite(crit)) else float("nan")
 
@@ -66,8 +67,8 @@ def _fig9(ctx: Context) -> FigureItem:
 
     rom = ctx.rom(PAYLOAD)
     fn = rom.natural_frequencies_hz
-    f = np.geomspace(2.0, 80.0, ctx.n(400, 160))  # log axis: tongues at 2f_p/k and f_i + f_j
-    a = np.linspace(0.0, 200.0, ctx.n(100, 40))
+    f = np.geomspace(2.4, 80.0, ctx.n(300, 160))  # log axis: tongues at 2f_p/k and f_i + f_j
+    a = np.linspace(0.0, 200.0, ctx.n(80, 40))
     ch = stability_chart(rom, f, a)
     fig, ax = new_figure(width=8.5, height=4.8)
     with np.errstate(divide="ignore"):
@@ -75,7 +76,7 @@ def _fig9(ctx: Context) -> FigureItem:
     lim = float(min(max(np.nanmax(np.abs(z)), 1e-6), 1.0))
     norm = mcolors.TwoSlopeNorm(vcenter=0.0, vmin=-lim, vmax=lim)
     mesh = ax.pcolormesh(f, a, np.clip(z, -lim, lim).T, cmap="RdBu_r", norm=norm,
-                         shading="auto")
+                         shading="auto", rasterized=True)  # keeps the SVG small
     fig.colorbar(mesh, ax=ax, label="log10 max |Floquet multiplier| per period")
     ax.contour(f, a, ch.max_multiplier.T, levels=[1.0], colors="k", linewidths=0.9)
     aa = np.linspace(0.0, a[-1], 200)
@@ -94,9 +95,11 @@ def _fig9(ctx: Context) -> FigureItem:
         ax.annotate(r.label, (r.frequency_hz, r.a0_min_m_s2), textcoords="offset points",
                     xytext=(0, -11), ha="center", fontsize=8, fontweight="bold")
     ax.set_xscale("log")
+    ax.minorticks_off()
     ax.set_xlim(f[0], f[-1])
     ax.set_ylim(a[0], a[-1])
-    ax.set_xticks([2, 3, 5, 10, 20, 30, 50, 80], ["2", "3", "5", "10", "20", "30", "50", "80"])
+    ticks = [3, 4, 5, 7, 10, 15, 20, 30, 40, 50, 70]
+    ax.set_xticks(ticks, [str(t) for t in ticks])
     ax.set_xlabel("axial excitation frequency Ω/2π [Hz] (log scale)")
     ax.set_ylabel("axial base acceleration amplitude a0 [m/s²]")
     ax.set_title(f"Trivial state of the {rom.modes}-mode model, m_t = {PAYLOAD:g} kg "
@@ -106,7 +109,7 @@ def _fig9(ctx: Context) -> FigureItem:
     csv = write_csv(ctx, "fig09_floquet_chart.csv",
                     ["series", "frequency_hz", "a0_m_s2", "max_multiplier",
                      "frequency_upper_hz"], rows)
-    fl = {p: _tip_a0(rom, 2 * fn[p - 1], 0.02, ctx.n(41, 21)) for p in (1, 2)}
+    fl = {p: _tip_a0(rom, 2 * fn[p - 1], 0.02, ctx.n(31, 15)) for p in (1, 2)}
     # tongue widths at the top of the chart: Floquet (grid-resolved) against multiple scales
     j = a.size - 1
     near = (f > 0.6 * 2 * fn[0]) & (f < 1.4 * 2 * fn[0])
@@ -156,6 +159,12 @@ def _fig10(ctx: Context) -> list:
         c = mode_coefficients(rom, mode)
         a0 = REL_A0 * critical_a0(rom, mode)
         lo, hi = default_frequency_range(c, a0)
+        # window: the tongue, widened on the side the response bends to (weak nonlinearity
+        # bends little: the default window of +-3 tongue half-widths would waste sweep points)
+        e0, e1 = sorted(b[0] for b in frequency_response(rom, mode, a0, [lo, hi]).bifurcations)
+        w = e1 - e0
+        lo, hi = ((max(lo, e0 - w), min(hi, e1 + 1.5 * w)) if c.lam > 0
+                  else (max(lo, e0 - 4 * w), min(hi, e1 + w)))
         ms = frequency_response(rom, mode, a0, np.linspace(lo, hi, 301))
         for b in ms.branches:
             draw_branch(ax, b.frequency_hz, b.tip_amplitude_mm, b.stable, "0.3",
@@ -166,7 +175,8 @@ def _fig10(ctx: Context) -> list:
         if why_cont is None:
             from fcrm.continuation import trace_parametric_resonance
 
-            res = trace_parametric_resonance(rom, mode, a0, (lo, hi), max_tip_mm=0.5 * top)
+            res = trace_parametric_resonance(rom, mode, a0, (lo, hi), max_tip_mm=0.5 * top,
+                                             n_scan=ctx.n(101, 41))
             first = True
             for b in res.branches:
                 if b.kind == "trivial" or len(b) == 0:
@@ -351,6 +361,6 @@ def build(ctx: Context) -> list:
                                      "lands."))
             continue
         ctx.log(f"  {title} ...")
-        out = {"fig09": _fig9, "fig10": _fig10, "fig11": _fig11, "fig12": _fig12}[key](ctx)
-        items += out if isinstance(out, list) else [out]
+        fn = {"fig09": _fig9, "fig10": _fig10, "fig11": _fig11, "fig12": _fig12}[key]
+        items += guarded(ctx, key, title, fn)
     return items

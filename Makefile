@@ -11,7 +11,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(VENV)/bin/fcrm modes
+	$(VENV)/bin/fcrm reproduce --out out/
 
 test: $(STAMP)
 	bash scripts/ensure-chromium.sh

@@ -387,8 +387,8 @@ def _poly_interval(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, order, jmax, hfreq, 
     w_ = 2 * n * npow
     q = np.zeros((order + 1, n, w_))
     psi = np.zeros((order - 1, n, w_))
-    ebase = np.zeros(jmax + 1)
-    acc = np.empty(w_)
+    ebase = np.zeros(jmax + 4)
+    acc = np.empty(w_ + 1)
     kd = np.empty(n)
     dd = np.empty(n)
     for i in range(n):
@@ -399,7 +399,7 @@ def _poly_interval(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, order, jmax, hfreq, 
     nh = hfreq.shape[0]
     for step in range(nsteps):
         t = t0 + step * h
-        for j in range(jmax + 1):
+        for j in range(jmax + 4):
             ebase[j] = 0.0
         for m in range(nh):
             th = hfreq[m] * t + hphase[m]
@@ -413,65 +413,82 @@ def _poly_interval(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, order, jmax, hfreq, 
                 ebase[j] += fac * v
                 fac *= x / (j + 1)
         for k in range(order - 1):
+            # psi_k = Gt q_k, two columns of Gt per pass (register reuse of psi)
+            qk = q[k]
             for i in range(n):
                 pk = psi[k, i]
+                g0 = gt[i, 0]
+                q0 = qk[0]
                 for w in range(w_):
-                    pk[w] = 0.0
-                for m in range(n):
-                    g = gt[i, m]
-                    if g != 0.0:
-                        qm = q[k, m]
-                        for w in range(w_):
-                            pk[w] += g * qm[w]
+                    pk[w] = g0 * q0[w]
+                for m in range(1, n - 1, 2):
+                    g0 = gt[i, m]
+                    g1 = gt[i, m + 1]
+                    q0 = qk[m]
+                    q1 = qk[m + 1]
+                    for w in range(w_):
+                        pk[w] += g0 * q0[w] + g1 * q1[w]
+                if n % 2 == 0 and n > 1:
+                    g0 = gt[i, n - 1]
+                    q0 = qk[n - 1]
+                    for w in range(w_):
+                        pk[w] += g0 * q0[w]
             c1 = -h / (k + 2)
             c2 = h * h / ((k + 2) * (k + 1))
             jm = min(k, jmax)
             for i in range(n):
-                dst = q[k + 2, i]
-                e0 = ebase[0]
+                # acc[w + 1] = c2 sum_j e_j psi_{k-j}[w]: the coupling raises the power by one
+                # (the shift), four terms per pass (missing terms weigh 0)
+                e0 = c2 * ebase[0]
                 p0 = psi[k, i]
                 for w in range(w_):
-                    acc[w] = e0 * p0[w]
-                for j in range(1, jm + 1):
-                    ej = ebase[j]
-                    pj = psi[k - j, i]
+                    acc[w + 1] = e0 * p0[w]
+                for j in range(1, jm + 1, 4):
+                    e0 = c2 * ebase[j]
+                    e1 = c2 * ebase[j + 1] if j + 1 <= jm else 0.0
+                    e2 = c2 * ebase[j + 2] if j + 2 <= jm else 0.0
+                    e3 = c2 * ebase[j + 3] if j + 3 <= jm else 0.0
+                    p0 = psi[k - j, i]
+                    p1 = psi[max(k - j - 1, 0), i]
+                    p2 = psi[max(k - j - 2, 0), i]
+                    p3 = psi[max(k - j - 3, 0), i]
                     for w in range(w_):
-                        acc[w] += ej * pj[w]
-                if kdiag:
-                    a = -kd[i]
-                    for w in range(w_):
-                        dst[w] = a * q[k, i, w]
-                else:
-                    for w in range(w_):
-                        dst[w] = 0.0
-                    for m in range(n):
-                        a = -kt[i, m]
-                        for w in range(w_):
-                            dst[w] += a * q[k, m, w]
-                # the coupling raises the power by one; the top power falls off (tail-checked)
+                        acc[w + 1] += e0 * p0[w] + e1 * p1[w] + e2 * p2[w] + e3 * p3[w]
+                # power 0 receives nothing; the top power falls off (tail-checked)
                 for cc in range(2 * n):
-                    base = cc * npow
-                    for m in range(1, npow):
-                        dst[base + m] += acc[base + m - 1]
-                for w in range(w_):
-                    dst[w] *= c2
-                if ddiag:
-                    a = c1 * dd[i]
+                    acc[cc * npow] = 0.0
+                dst = q[k + 2, i]
+                if kdiag and ddiag:
+                    a = -kd[i] * c2
+                    b = c1 * dd[i]
+                    qa = q[k, i]
+                    qb = q[k + 1, i]
                     for w in range(w_):
-                        dst[w] += a * q[k + 1, i, w]
+                        dst[w] = a * qa[w] + b * qb[w] + acc[w]
                 else:
+                    for w in range(w_):
+                        dst[w] = acc[w]
                     for m in range(n):
-                        a = c1 * dt[i, m]
+                        a = -kt[i, m] * c2
+                        b = c1 * dt[i, m]
+                        qa = q[k, m]
+                        qb = q[k + 1, m]
                         for w in range(w_):
-                            dst[w] += a * q[k + 1, m, w]
+                            dst[w] += a * qa[w] + b * qb[w]
+        r0 = q[0]
+        r1 = q[1]
         for i in range(n):
             for w in range(w_):
-                q[0, i, w] += q[1, i, w]
+                r0[i, w] += r1[i, w]
         for k in range(2, order + 1):
+            fk = float(k)
             for i in range(n):
+                qki = q[k, i]
+                a0 = r0[i]
+                a1 = r1[i]
                 for w in range(w_):
-                    q[0, i, w] += q[k, i, w]
-                    q[1, i, w] += k * q[k, i, w]
+                    a0[w] += qki[w]
+                    a1[w] += fk * qki[w]
     for m in range(npow):
         for i in range(n):
             for c in range(2 * n):

@@ -181,3 +181,22 @@ def test_markdown_subset():
     assert "<code>d&lt;e</code>" in html
     assert "<th>x</th>" in html and "<td>2</td>" in html
     assert "<li>one cont</li>" in html and "<li>two</li>" in html
+
+
+def test_threshold_statement_is_computed_at_run_time(tmp_path):
+    """The headline threshold numbers follow the configured damping: with zeta = 0.02 the note
+    states a0* = 4 zeta omega^2 M0_11 / G_11 (closed form from the model's matrices), twice the
+    zeta = 0.01 value, and still says the paper's 1.5 m/s^2 is below every threshold."""
+    from fcrm.config import load_config
+    from fcrm.report import figures_perturbation as fp
+    from fcrm.report._common import Context, NoteItem, fmt
+
+    ctx = Context(tmp_path, quick=True, config=load_config(overrides={"damping.ratio": 0.02}))
+    items = fp._threshold_items(ctx, fp._thresholds(ctx))
+    note = next(it for it in items if isinstance(it, NoteItem))
+    rom = ctx.rom(0.0)
+    w = rom.natural_frequencies[0]
+    a0 = 4 * 0.02 * w**2 * rom.mass[0, 0] / rom.parametric[0, 0]
+    assert a0 == pytest.approx(2 * 20.19, rel=2e-3)  # docs/validation.md: 20.19 at zeta = 0.01
+    assert fmt(a0, 4) in note.html
+    assert "below every" in note.html

@@ -129,10 +129,9 @@ def reproduce(out_dir: str | Path, quick: bool = False, progress: bool = True,
         notes += [it for it in items if isinstance(it, NoteItem)]
         sections.append(Section(anchor, title, intro,
                                 tuple(it for it in items if not isinstance(it, NoteItem))))
-    sections.append(Section("errata", "Errata: where fcrm differs from the paper", "",
-                            ()))
-    sections[-1] = Section("errata", sections[-1].title,
-                           markdown_to_html(ERRATA_MD, heading_offset=2), ())
+    sections.append(Section("errata", "Errata: where fcrm differs from the paper",
+                            "<p class=\"meta\">From docs/errata.md (a copy ships with the "
+                            "package).</p>" + markdown_to_html(ERRATA_MD, heading_offset=2), ()))
     sections.append(Section("assumptions", "Assumptions and limits of the model",
                             markdown_to_html(ASSUMPTIONS_MD) + _limits_html(), ()))
     items = [it for s in sections for it in s.items]

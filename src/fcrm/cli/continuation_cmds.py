@@ -1,5 +1,5 @@
 """`fcrm continue`: periodic branches by numerical continuation, with stability and
-bifurcations (fcrm.continuation)."""
+bifurcations (fcrm.continuation). With model.kinematics = exact only --method shooting."""
 
 from __future__ import annotations
 
@@ -82,8 +82,9 @@ def continue_cmd(
     """Periodic branches (stable and unstable), the trivial branch and the special points
     (fold, branch_point, period_doubling, neimark_sacker) over a parameter range."""
     from fcrm.continuation import HarmonicBalance, Shooting, continuation_diagram
+    from fcrm.continuation.analysis import EXACT_NEEDS_SHOOTING
     from fcrm.continuation.model import PARAMETERS
-    from fcrm.rom import build_rom
+    from fcrm.models import build_model
 
     cfg = get_config(config, set_)
     require(parameter in PARAMETERS, f"--parameter: must be one of {', '.join(PARAMETERS)} "
@@ -95,7 +96,8 @@ def continue_cmd(
     require(1 <= mode <= n, f"--mode: must be in 1..model.modes = {n} (got {mode})")
     if out is not None:
         require(out.suffix == ".nc", f"--out: must end in .nc (got {out})")
-    rom = build_rom(cfg)
+    require(method == "shooting" or cfg.model.kinematics == "cubic", EXACT_NEEDS_SHOOTING)
+    rom = build_model(cfg)
     rng = tuple(range_) if range_ is not None else _default_range(rom, parameter, mode)
     meth = HarmonicBalance(harmonics=harmonics) if method == "hb" else Shooting()
     res = continuation_diagram(rom, meth, parameter, rng, config=cfg, max_tip_mm=max_tip_mm,
@@ -107,12 +109,13 @@ def continue_cmd(
         res.to_xarray().to_netcdf(out)
     if json_:
         d = res.to_json_dict()
-        d["meta"].update({"mode": mode, "payload_kg": cfg.payload.mass})
+        d["meta"].update({"mode": mode, "payload_kg": cfg.payload.mass,
+                          "kinematics": cfg.model.kinematics})
         emit_json(d)
         return
     unit = _UNITS[parameter]
-    table = Table(title=f"continuation in {parameter}, {n} modes, m_t = "
-                  f"{cfg.payload.mass:g} kg")
+    table = Table(title=f"continuation in {parameter}, {n} modes "
+                  f"({cfg.model.kinematics}), m_t = {cfg.payload.mass:g} kg")
     for col in ("branch", "kind", "points", f"range [{unit}]", "max tip [mm]", "stable",
                 "stop"):
         table.add_column(col, justify="right")

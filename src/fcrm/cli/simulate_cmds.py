@@ -1,4 +1,7 @@
-"""CLI commands of the direct time simulation: `fcrm simulate`, `fcrm sweep-frequency`."""
+"""CLI commands of the direct time simulation: `fcrm simulate`, `fcrm sweep-frequency`.
+
+Both integrate the model of `model.kinematics` (fcrm.models.build_model): "cubic" (default)
+or the geometrically exact "exact" (tip deflection = exact y(L)); the JSON says which."""
 
 from __future__ import annotations
 
@@ -34,9 +37,16 @@ def _figure():
 
 
 def _rom(cfg, modes: int | None = None):
+    """The model of cfg.model.kinematics (cubic ReducedOrderModel or ExactModel)."""
+    from fcrm.models import build_model
+
+    return build_model(cfg, modes=modes or cfg.model.modes)
+
+
+def _cubic(cfg, modes: int):
     from fcrm.rom import build_rom
 
-    return build_rom(cfg, modes=modes or cfg.model.modes)
+    return build_rom(cfg, modes=modes)
 
 
 @app.command("simulate")
@@ -59,7 +69,8 @@ def simulate_cmd(
     set_: SetOpt = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Integrate the nonlinear model under the excitation.* base accelerations (or a move)."""
+    """Integrate the nonlinear model (model.kinematics: cubic or exact) under the
+    excitation.* base accelerations (or a move)."""
     from fcrm.simulate import point_to_point, simulate, steady_state
     from fcrm.simulate.base_motion import drive_ripple, with_ripple
 
@@ -114,7 +125,7 @@ def simulate_cmd(
         "bounded": res.bounded, "status": res.status, "method": method,
         "max_tip_mm": float(np.max(np.abs(res.tip_deflection_mm))) if len(res.t) else None,
         "final_tip_mm": float(res.tip_deflection_mm[-1]) if len(res.t) else None,
-        "warning": res.warning, "steady": steady,
+        "warning": res.warning, "steady": steady, "kinematics": cfg.model.kinematics,
         "out": None if out is None else str(out), "plot": None if plot is None else str(plot)}
     if json_:
         emit_json(summary)
@@ -141,7 +152,8 @@ def sweep_frequency_cmd(
     set_: SetOpt = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Brute-force up/down sweep of the axial excitation frequency, continuing the state."""
+    """Brute-force up/down sweep of the axial excitation frequency, continuing the state
+    (model.kinematics: cubic or exact; the multiple-scales overlay is the cubic model's)."""
     from fcrm.simulate import frequency_sweep
 
     cfg = get_config(config, set_)
@@ -162,10 +174,13 @@ def sweep_frequency_cmd(
     try:
         from fcrm.perturbation import frequency_response
 
-        ms = frequency_response(rom, mode, amp, freqs)
+        # a cubic-model result: with exact kinematics it is drawn beside the exact sweep
+        ms_rom = rom if cfg.model.kinematics == "cubic" else _cubic(cfg, rom.modes)
+        ms = frequency_response(ms_rom, mode, amp, freqs)
     except (ImportError, ValueError):  # no multiple-scales curve for this case
         ms = None
     if plot is not None:
+        ms_tag = "" if cfg.model.kinematics == "cubic" else ", cubic model"
         plt = _figure()
         fig, ax = plt.subplots(figsize=(7, 4.5))
         for d, mk in zip(sw.directions, ("^", "v"), strict=False):
@@ -179,18 +194,18 @@ def sweep_frequency_cmd(
                 for st, ls in ((True, "-"), (False, "--")):
                     yy = np.where(b.stable == st, b.tip_amplitude_mm, np.nan)
                     ax.plot(b.x, yy, "k" + ls, lw=1,
-                            label=f"multiple scales ({'stable' if st else 'unstable'})"
+                            label=f"multiple scales{ms_tag} ({'stable' if st else 'unstable'})"
                             if b.kind == "nontrivial" and b.name == "upper" else None)
         ax.set_xlabel("axial excitation frequency [Hz]")
         ax.set_ylabel("tip amplitude [mm]")
-        ax.set_title(f"mode {mode}, a0 = {amp:g} m/s$^2$")
+        ax.set_title(f"mode {mode}, a0 = {amp:g} m/s$^2$, {cfg.model.kinematics} kinematics")
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(plot, dpi=120)
         plt.close(fig)
     result = {"mode": mode, "a0_m_s2": amp, "frequencies_hz": freqs,
               "directions": list(sw.directions), "elapsed_s": sw.elapsed_s,
-              "warning": sw.warning}
+              "warning": sw.warning, "kinematics": cfg.model.kinematics}
     for i, d in enumerate(sw.directions):
         result[d] = {"tip_amplitude_mm": [float(v) if np.isfinite(v) else None
                                           for v in sw.tip_amplitude_mm[i, 0]],

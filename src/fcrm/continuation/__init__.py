@@ -2,7 +2,9 @@
 
 Methods are values passed to the analysis functions:
 `HarmonicBalance(harmonics=H)` (AFT harmonic balance, Hill stability) or `Shooting(rtol=...)`
-(period map with the monodromy from the variational equations).
+(period map with the monodromy from the variational equations). Shooting also accepts the
+geometrically exact model (fcrm.models.build_model with model.kinematics = "exact"; monodromy
+by finite differences of the period map, see ExactShootingSystem); harmonic balance does not.
 
     continue_branch(rom, HarmonicBalance(7), "excitation.lateral_frequency", (3.5, 5.0),
                     lateral_amplitude_m_s2=0.5) -> Branch
@@ -21,7 +23,13 @@ from typing import Any
 
 import numpy as np
 
-from fcrm.continuation.analysis import Method, _check_range, _Driver, make_problem
+from fcrm.continuation.analysis import (
+    EXACT_NEEDS_SHOOTING,
+    Method,
+    _check_range,
+    _Driver,
+    make_problem,
+)
 from fcrm.continuation.hb import HarmonicBalance
 from fcrm.continuation.model import PARAMETERS, Excitation
 from fcrm.continuation.palc import PalcOptions
@@ -37,8 +45,14 @@ __all__ = ["PARAMETERS", "Branch", "ContinuationResult", "Excitation", "Harmonic
 
 def _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2, frequency_hz,
             options, max_tip_mm) -> _Driver:
-    if not isinstance(rom, ReducedOrderModel):
-        raise FcrmInputError("rom: must be a ReducedOrderModel")
+    from fcrm.models import is_exact
+
+    if is_exact(rom):
+        if not isinstance(method, Shooting):  # no tensor form of the exact model for HB
+            raise FcrmInputError(EXACT_NEEDS_SHOOTING)
+    elif not isinstance(rom, ReducedOrderModel):
+        raise FcrmInputError("rom: must be a ReducedOrderModel or an exact model "
+                             "(fcrm.models.build_model)")
     rng = _check_range(parameter, range)
     pb = make_problem(rom, parameter, config=config, direction=excitation,
                       amplitude_m_s2=amplitude_m_s2, frequency_hz=frequency_hz)

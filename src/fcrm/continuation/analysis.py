@@ -13,7 +13,7 @@ from fcrm.continuation.hb import HarmonicBalance, HBSystem
 from fcrm.continuation.model import PARAMETERS, Excitation, Problem
 from fcrm.continuation.palc import Continuation, PalcOptions, Point
 from fcrm.continuation.results import Branch, SpecialPoint
-from fcrm.continuation.shooting import Shooting, ShootingSystem
+from fcrm.continuation.shooting import ExactShootingSystem, Shooting, ShootingSystem
 from fcrm.continuation.stability import (
     critical_multiplier,
     crossing_type,
@@ -24,6 +24,8 @@ from fcrm.errors import FcrmInputError
 from fcrm.rom_types import ReducedOrderModel
 
 Method = HarmonicBalance | Shooting
+EXACT_NEEDS_SHOOTING = ("--method: harmonic balance needs the cubic model; with "
+                        "model.kinematics = exact use --method shooting")
 
 
 def _finite(name: str, v: Any, positive: bool = False) -> float:
@@ -71,6 +73,12 @@ def make_problem(rom: ReducedOrderModel, parameter: str, *, config: Any = None,
 
 
 def make_system(problem: Problem, method: Method, a_ref_mm: float):
+    from fcrm.models import is_exact
+
+    if is_exact(problem.rom):
+        if isinstance(method, Shooting):
+            return ExactShootingSystem(problem, method, a_ref_mm)
+        raise FcrmInputError(EXACT_NEEDS_SHOOTING)
     if isinstance(method, HarmonicBalance):
         return HBSystem(problem, method, a_ref_mm)
     if isinstance(method, Shooting):

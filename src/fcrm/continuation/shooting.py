@@ -179,3 +179,79 @@ class ShootingSystem:
     def initial_guess_linear(self, lam: float) -> np.ndarray:
         """Zero state (Newton on the period map finds the forced orbit)."""
         return np.zeros(self.n)
+
+
+class ExactShootingSystem(ShootingSystem):
+    """Shooting on the geometrically exact model (fcrm.exact.ExactModel).
+
+    Period map: the compiled fixed-step RK4 of the exact equations
+    (fcrm.simulate.exact_path.rk4_exact) with the step rule of `Shooting.steps_for`; the tip
+    deflection samples are the exact y(L). Monodromy: central finite differences of the
+    period map in the scaled state x (step 1e-5 max(1, |x|), i.e. 1e-5 of a_ref = L/20 of tip
+    deflection; the fixed-step map is smooth in the initial state, so the error is
+    O(step^2) + O(roundoff / step) ~ 1e-10). This costs 4N + 1 period maps per Jacobian.
+    A diverging orbit (|theta(L)| > pi or a non-finite state) is reported as NaN.
+    """
+
+    def __init__(self, problem: Problem, method: Shooting, a_ref_mm: float) -> None:
+        super().__init__(problem, method, a_ref_mm)
+        self._models: dict[float, object] = {}
+
+    def model_at(self, lam: float):
+        """(ExactModel, Excitation) with the parameter set to lam."""
+        pb = self.problem
+        if pb.parameter != "payload.mass":
+            return pb.at(lam)
+        key = round(float(lam), 15)
+        if key not in self._models:
+            from fcrm.exact.model import build_exact_model
+
+            if len(self._models) > 64:
+                self._models.clear()
+            cfg = pb.config.with_overrides({"payload.mass": max(float(lam), 0.0)})
+            self._models[key] = build_exact_model(cfg, modes=pb.rom.modes)
+        return self._models[key], pb.excitation
+
+    def _map(self, model, exc_tuple, y0: np.ndarray, ns: int, T: float, Y: np.ndarray):
+        from fcrm.simulate.exact_path import OK, rk4_exact
+
+        st, _ = rk4_exact(model.as_tuple(), exc_tuple, np.ascontiguousarray(y0, float), 0.0,
+                          T / ns, ns, math.pi, Y)
+        return st == OK
+
+    def integrate(self, y0: np.ndarray, lam: float, var: bool = True):
+        """(z(T), exact tip deflection after each step) over one response period from y0;
+        z holds the monodromy (finite differences) after the state if var."""
+        from fcrm.simulate.exact_path import tips_into
+
+        model, exc = self.model_at(lam)
+        T = exc.period_s
+        ns = self.method.steps_for(T, float(model.natural_frequencies.max()))
+        harm = np.array([[0.0 if exc.direction == "axial" else 1.0, exc.amplitude_m_s2,
+                          2 * math.pi * exc.frequency_hz, 0.0]])
+        et = (harm, np.zeros((0, 5)), np.zeros((0, 5)), np.array([0.0, 0.0, 1.0]))
+        n = self.n
+        Y = np.empty((ns + 1, n))
+        nan = (np.full(n + n * n if var else n, np.nan), np.full(ns, np.nan))
+        if not self._map(model, et, y0, ns, T, Y):
+            return nan
+        tips = np.empty((ns, 3))
+        tips_into(Y[1:], model.as_tuple(), tips)
+        zT = Y[-1].copy()
+        if not var:
+            return zT, tips[:, 0]
+        x = np.asarray(y0) * self.S
+        hx = 1e-5 * max(1.0, float(np.abs(x).max()))
+        phi = np.empty((n, n))
+        Yp = np.empty_like(Y)
+        for j in range(n):
+            d = hx / self.S[j]
+            e = np.zeros(n)
+            e[j] = d
+            if not self._map(model, et, y0 + e, ns, T, Yp):
+                return nan
+            zp = Yp[-1].copy()
+            if not self._map(model, et, y0 - e, ns, T, Yp):
+                return nan
+            phi[:, j] = (zp - Yp[-1]) / (2 * d)
+        return np.concatenate([zT, phi.ravel()]), tips[:, 0]

@@ -35,6 +35,8 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
@@ -339,13 +341,42 @@ def harmonic_acceleration(t: float, harm: np.ndarray) -> tuple[float, float]:
     return ax, ay
 
 
+def base_accel(t: float, exc) -> tuple[float, float]:
+    """(Rx'', Ry'') [m/s^2] at time t [s] of either excitation form: harmonic rows (nh, 4)
+    (see harmonic_acceleration), or fcrm.simulate's packed base motion (harm, seg, rip, mv)
+    (harmonics plus a point-to-point move with servo ripple, fcrm.simulate.rhs)."""
+    from fcrm.simulate.rhs import base_acceleration
+
+    if isinstance(exc, tuple):
+        return base_acceleration(t, *exc)
+    return harmonic_acceleration(t, exc)
+
+
+@overload(base_accel, jit_options={"cache": True})
+def _base_accel_nb(t, exc):
+    # resolved at compile time on the type of exc; fcrm.simulate is imported only here so
+    # that fcrm.exact and fcrm.simulate can import each other's modules in either order
+    if isinstance(exc, types.BaseTuple):
+        from fcrm.simulate.rhs import base_acceleration
+
+        def impl(t, exc):
+            return base_acceleration(t, exc[0], exc[1], exc[2], exc[3])
+        return impl
+
+    def impl_h(t, exc):
+        return harmonic_acceleration(t, exc)
+    return impl_h
+
+
 @numba.njit(cache=True)
-def exact_rhs(t: float, y: np.ndarray, mdl: tuple, harm: np.ndarray, ws: tuple,
+def exact_rhs(t: float, y: np.ndarray, mdl: tuple, harm, ws: tuple,
               out: np.ndarray) -> bool:
-    """dy/dt of the state y = [q, q'] (2N) at time t [s] into out; harmonic base excitation
-    rows in harm (see harmonic_acceleration). False on a singular / non-finite state."""
+    """dy/dt of the state y = [q, q'] (2N) at time t [s] into out. The excitation harm is
+    either harmonic rows (nh, 4) (see harmonic_acceleration) or fcrm.simulate's packed base
+    motion (harm, seg, rip, mv) with moves and servo ripple (`BaseMotion.pack()`), see
+    base_accel. False on a singular / non-finite state."""
     n = y.shape[0] // 2
-    ax, ay = harmonic_acceleration(t, harm)
+    ax, ay = base_accel(t, harm)
     for i in range(n):
         out[i] = y[n + i]
     return exact_accel(y[:n], y[n:], ax, ay, mdl, ws, out[n:])

@@ -2,8 +2,22 @@
 
 Public API: `simulate`, `steady_state`, `frequency_sweep`, the base-motion builders and the
 compiled integrators (`dopri5`, `rk4`, `rk4_batch`).
+
+`simulate`, `steady_state` and `frequency_sweep` take either model of `fcrm.models.
+build_model`: the cubic `ReducedOrderModel` (fcrm.simulate.core / steady / sweep) or the
+geometrically exact `fcrm.exact.ExactModel` (fcrm.simulate.exact_path: exact tip deflection
+y(L), divergence on the tip rotation |theta(L)| > theta_limit_rad = pi), with the same
+arguments and result types.
 """
 
+from __future__ import annotations
+
+import functools
+import sys
+
+from fcrm.simulate import core as _core
+from fcrm.simulate import steady as _steady
+from fcrm.simulate import sweep as _sweep
 from fcrm.simulate.base_motion import (
     BaseMotion,
     harmonic,
@@ -11,10 +25,44 @@ from fcrm.simulate.base_motion import (
     harmonic_lateral,
     point_to_point,
 )
-from fcrm.simulate.core import SimulationResult, simulate
+from fcrm.simulate.core import SimulationResult
 from fcrm.simulate.integrators import dopri5, rk4, rk4_batch
-from fcrm.simulate.steady import SteadyState, steady_state
-from fcrm.simulate.sweep import FrequencySweep, frequency_sweep
+from fcrm.simulate.steady import SteadyState
+from fcrm.simulate.sweep import FrequencySweep
+
+_EXACT_NOTE = """
+    Model: a cubic ReducedOrderModel or a geometrically exact fcrm.exact.ExactModel (then
+    integrated by fcrm.simulate.exact_path, tip deflection = exact y(L); extra keyword
+    theta_limit_rad [rad], default pi, stops a run whose tip rotation exceeds it)."""
+
+
+def _is_exact(model) -> bool:
+    # an ExactModel can only exist once fcrm.exact.model is loaded: cubic callers never
+    # import it
+    if "fcrm.exact.model" not in sys.modules:
+        return False
+    from fcrm.models import is_exact
+
+    return is_exact(model)
+
+
+def _dispatch(cubic, exact_name: str):
+    @functools.wraps(cubic)
+    def run(model, *args, **kwargs):
+        if _is_exact(model):
+            from fcrm.simulate import exact_path
+
+            return getattr(exact_path, exact_name)(model, *args, **kwargs)
+        return cubic(model, *args, **kwargs)
+
+    run.__doc__ = (cubic.__doc__ or "") + _EXACT_NOTE
+    run.__module__ = __name__
+    return run
+
+
+simulate = _dispatch(_core.simulate, "simulate_exact_model")
+steady_state = _dispatch(_steady.steady_state, "steady_state_exact_model")
+frequency_sweep = _dispatch(_sweep.frequency_sweep, "frequency_sweep_exact_model")
 
 __all__ = ["BaseMotion", "FrequencySweep", "SimulationResult", "SteadyState", "dopri5",
            "frequency_sweep", "harmonic", "harmonic_axial", "harmonic_lateral",

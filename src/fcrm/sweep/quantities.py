@@ -152,6 +152,23 @@ def _rom(config: Config):
     return rom
 
 
+def _model(config: Config):
+    """Model of config.model.kinematics (cubic ROM or exact model, fcrm.models.build_model);
+    cached per worker like _rom (the cache key includes model.kinematics)."""
+    if config.model.kinematics == "cubic":
+        return _rom(config)
+    from fcrm.models import build_model
+
+    key = "model:" + config.model_dump_json(include={"beam", "payload", "damping", "model"})
+    m = _ROM_CACHE.get(key)
+    if m is None:
+        m = build_model(config)
+        if len(_ROM_CACHE) >= 16:
+            _ROM_CACHE.pop(next(iter(_ROM_CACHE)))
+        _ROM_CACHE[key] = m
+    return m
+
+
 def natural_frequencies(config: Config, modes: int) -> np.ndarray:
     """Natural frequencies [Hz] of the first `modes` bending modes of the arm with payload."""
     from fcrm.modal import modal_analysis
@@ -186,7 +203,8 @@ def max_multiplier(config: Config) -> float:
 def steady_amplitude(config: Config, initial_tip_m: float = 1e-3,
                      max_periods: int = 5000) -> float | Flagged:
     """Steady-state tip amplitude [mm] (half peak-to-peak) under the config's harmonic axial
-    and lateral base excitation, from an initial tip deflection `initial_tip_m` [m] in mode 1.
+    and lateral base excitation, from an initial tip deflection `initial_tip_m` [m] in mode 1,
+    with the model of model.kinematics ("cubic" or the geometrically "exact" one).
 
     Diverging response -> Unbounded; no periodic orbit within `max_periods` excitation periods
     -> the last amplitude, flagged NOT_CONVERGED.
@@ -194,7 +212,7 @@ def steady_amplitude(config: Config, initial_tip_m: float = 1e-3,
     from fcrm.simulate import steady_state
 
     ex = config.excitation
-    res = steady_state(_rom(config), ex.axial_frequency, ex.axial_amplitude,
+    res = steady_state(_model(config), ex.axial_frequency, ex.axial_amplitude,
                        lateral_amplitude_m_s2=ex.lateral_amplitude,
                        lateral_frequency_hz=ex.lateral_frequency,
                        initial_tip_m=initial_tip_m, max_periods=max_periods)

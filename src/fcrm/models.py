@@ -1,0 +1,49 @@
+"""One factory for the arm model chosen by `model.kinematics` (issue 12).
+
+    build_model(config)          # config.model.kinematics == "cubic" (default):
+                                 #   fcrm.rom.build_rom -> ReducedOrderModel
+                                 # == "exact": fcrm.exact.build_exact_model -> ExactModel
+
+Both models share the linear modes, modal damping, `modes`, `length` [m], `tip_shape`,
+`natural_frequencies` [rad/s] / `natural_frequencies_hz` [Hz] and `damping_ratios`; the
+time-domain analyses (fcrm.simulate, the sweep quantity steady_amplitude, shooting
+continuation) accept either.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+
+KINEMATICS = ("cubic", "exact")
+
+
+def build_model(config: Config, modes: int | None = None) -> Any:
+    """The N-mode model of the configured arm (N = modes or config.model.modes):
+    the cubic `ReducedOrderModel` or the geometrically exact `ExactModel`, by
+    config.model.kinematics."""
+    kin = config.model.kinematics
+    if kin == "exact":
+        from fcrm.exact.model import build_exact_model
+
+        return build_exact_model(config, modes=modes)
+    if kin == "cubic":
+        from fcrm.rom import build_rom
+
+        return build_rom(config, modes=modes)
+    raise FcrmInputError(f"model.kinematics: must be one of {', '.join(KINEMATICS)} "
+                         f"(got {kin!r})")
+
+
+def is_exact(model: Any) -> bool:
+    """True for the geometrically exact model (fcrm.exact.ExactModel)."""
+    from fcrm.exact.model import ExactModel
+
+    return isinstance(model, ExactModel)
+
+
+def kinematics_of(model: Any) -> str:
+    """"exact" or "cubic"."""
+    return "exact" if is_exact(model) else "cubic"

@@ -306,3 +306,36 @@ def test_polynomial_tail_check_subdivides(three_mode, monkeypatch):
     mu, _ = _core.evaluate(p, 1 / f, harm, sc, method="poly")
     assert _core.LAST_PLAN.count[0] > 1
     assert np.all(np.abs(mu - ref) <= 1e-10 * np.maximum(1.0, ref))
+
+
+def test_lane_batched_spectral_radius_matches_lapack(three_mode):
+    # lanes that do not deflate within the sweep limit are flagged (the caller falls back to
+    # the scalar routine); every other lane must match LAPACK
+    from fcrm.floquet._kernels import batch_radius
+
+    rng = np.random.default_rng(5)
+    for m2 in (2, 4, 6, 12):
+        lanes = 16
+        mats = rng.standard_normal((lanes, m2, m2))
+        mats[1] = 0.97 * scipy.linalg.expm(mats[1] - mats[1].T)  # equal-modulus pairs
+        mats[2] = np.diag(np.arange(1.0, m2 + 1))  # exactly split
+        h = np.ascontiguousarray(np.moveaxis(mats, 0, 2))
+        res, failed = np.empty(lanes), np.empty(lanes, bool)
+        batch_radius(h, res, failed, 30)
+        ref = np.abs(np.linalg.eigvals(mats)).max(axis=1)
+        assert (~failed).sum() >= lanes // 2
+        np.testing.assert_allclose(res[~failed], ref[~failed], rtol=1e-12)
+    # monodromies (scaled coordinates) deflate without fallback
+    p = fq._core.prepare(three_mode)
+    s = np.r_[p.omega, np.ones(3)]
+    t = np.zeros((6, 6))
+    t[:3, :3] = t[3:, 3:] = p.vinv
+    ti = np.zeros((6, 6))
+    ti[:3, :3] = ti[3:, 3:] = p.v
+    mats = np.array([s[:, None] * (t @ fq.monodromy(three_mode, f, a) @ ti) / s[None, :]
+                     for f in (5.0, 14.0, 60.0, 88.0) for a in (30.0, 150.0, 300.0, 600.0)])
+    h = np.ascontiguousarray(np.moveaxis(mats, 0, 2))
+    res, failed = np.empty(16), np.empty(16, bool)
+    batch_radius(h, res, failed, 30)
+    assert not failed.any()
+    np.testing.assert_allclose(res, np.abs(np.linalg.eigvals(mats)).max(axis=1), rtol=1e-12)

@@ -188,7 +188,7 @@ POLY_MIN_LANES = 2 * POLY_TERMS
 # bound (rate sqrt(w_max^2 + a g) + |D| + Omega) overestimates the measured error by ~1e2-1e4
 # (tests: every point of wide grids against order 30 at half the step)
 POLY_STEP_TOL = 1e-13
-POLY_LANES = 8  # lanes per evaluation unit
+POLY_LANES = 16  # lanes per evaluation unit (the eigenvalue sweeps run across them)
 
 
 @dataclass(frozen=True)
@@ -288,7 +288,7 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
     mono = np.empty((nrow, lp, n2, n2)) if keep else np.empty((1, 1, n2, n2))
     res = _kernels.batch_poly_max_multiplier(
         coef, first, count, degree, sc, rows[idx].astype(np.int64),
-        lane0[idx].astype(np.int64), lanes, keep, mono)
+        lane0[idx].astype(np.int64), lanes, np.r_[p.omega, np.ones(p.n)], keep, mono)
     spp = np.array([nst_all[first[r]:first[r] + count[r]].sum() for r in range(nrow)])
     global LAST_PLAN
     LAST_PLAN = PolyPlan(count, first, nst_all, np.concatenate([parts[r][2] for r in
@@ -311,3 +311,26 @@ def flops_per_point(n: int, nsteps: np.ndarray, jmax: np.ndarray, order: int = D
                      for j in np.atleast_1d(jmax)])
     summ = 3 * (order + 1) * n * w
     return np.asarray(nsteps) * ((order - 1) * per_k + conv + summ)
+
+
+def poly_flops(plan: PolyPlan, n: int, lanes: np.ndarray, order: int = DEFAULT_ORDER,
+               kdiag: bool = True, ddiag: bool = True) -> dict[str, float]:
+    """Floating-point operations (FMA = 2) of one poly-path evaluation, by part: coefficient
+    recursion (once per row), Horner + interval products (per lane), eigenvalues (nominal
+    10 (2N)^3 per lane, Golub & Van Loan's count for the real Schur eigenvalues)."""
+    w = 2 * n * POLY_TERMS
+    m2 = 2 * n
+    per_k = 2 * n * n * w + (1 if kdiag else 2 * n) * n * w + 2 * n * w \
+        + (2 if ddiag else 2 * n) * n * w
+    coef = 0.0
+    for ns, jm in zip(plan.nsteps, plan.jmax, strict=True):
+        conv = sum(2 * n * w * (min(k, int(jm)) + 1) for k in range(order - 1))
+        coef += int(ns) * ((order - 1) * per_k + conv + 3 * order * n * w)
+    lanes = np.asarray(lanes, float)
+    horner = 0.0
+    for r in range(plan.count.size):
+        deg = plan.degree[plan.first[r]:plan.first[r] + plan.count[r]]
+        horner += lanes[r] * (2 * m2 * m2 * float(deg.sum())
+                              + 2 * m2**3 * (int(plan.count[r]) - 1))
+    eig = 10.0 * m2**3 * float(lanes.sum())
+    return {"coefficients": coef, "lanes": horner, "eigenvalues": eig}

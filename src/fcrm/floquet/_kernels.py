@@ -341,6 +341,229 @@ def spectral_radius(mono, work):
     return rho
 
 
+_EPS = 2.220446049250313e-16
+
+
+@njit(cache=True, fastmath=_FM)
+def _hessenberg_lanes(h, v, sv, tau, beta):
+    """Householder reduction of every lane h[:, :, l] to upper Hessenberg form."""
+    m2 = h.shape[0]
+    nl = h.shape[2]
+    for col in range(m2 - 2):
+        for l in range(nl):
+            sig = 0.0
+            for i in range(col + 2, m2):
+                sig += h[i, col, l] * h[i, col, l]
+            alpha = h[col + 1, col, l]
+            nrm = math.sqrt(alpha * alpha + sig)
+            b = -nrm if alpha >= 0.0 else nrm
+            if sig == 0.0:
+                tau[l] = 0.0
+                beta[l] = alpha
+                d = 0.0
+            else:
+                tau[l] = (b - alpha) / b
+                beta[l] = b
+                d = 1.0 / (alpha - b)
+            v[col + 1, l] = 1.0
+            for i in range(col + 2, m2):
+                v[i, l] = h[i, col, l] * d
+        for j in range(col, m2):
+            for l in range(nl):
+                sv[j, l] = 0.0
+            for i in range(col + 1, m2):
+                for l in range(nl):
+                    sv[j, l] += v[i, l] * h[i, j, l]
+            for i in range(col + 1, m2):
+                for l in range(nl):
+                    h[i, j, l] -= tau[l] * v[i, l] * sv[j, l]
+        for i in range(m2):
+            for l in range(nl):
+                sv[i, l] = 0.0
+            for j in range(col + 1, m2):
+                for l in range(nl):
+                    sv[i, l] += h[i, j, l] * v[j, l]
+            for j in range(col + 1, m2):
+                for l in range(nl):
+                    h[i, j, l] -= tau[l] * sv[i, l] * v[j, l]
+        for l in range(nl):
+            h[col + 1, col, l] = beta[l]
+            for i in range(col + 2, m2):
+                h[i, col, l] = 0.0
+
+
+@njit(cache=True)
+def _eig2_radius(a, b, c, d):
+    """Largest eigenvalue modulus of [[a, b], [c, d]]."""
+    pm = 0.5 * (a - d)
+    disc = pm * pm + b * c
+    mid = 0.5 * (a + d)
+    if disc >= 0.0:
+        sq = math.sqrt(disc)
+        return max(abs(mid + sq), abs(mid - sq))
+    return math.sqrt(mid * mid - disc)
+
+
+@njit(cache=True, fastmath=_FM)
+def batch_radius(h, res, failed, max_its):
+    """Spectral radius of L real (M, M) matrices h[:, :, l] (destroyed), vectorised across
+    lanes l: Householder Hessenberg reduction, then Francis double-shift sweeps in which every
+    lane keeps its own active window [0, nn_l] (reflectors beyond it are the identity) and
+    deflates its own 1x1 / 2x2 blocks. failed[l]: no deflation within max_its sweeps (the
+    caller recomputes that lane)."""
+    m2 = h.shape[0]
+    nl = h.shape[2]
+    v = np.empty((m2, nl))
+    sv = np.empty((m2, nl))
+    tau = np.empty(nl)
+    beta = np.empty(nl)
+    _hessenberg_lanes(h, v, sv, tau, beta)
+    nnl = np.empty(nl, np.int64)
+    its = np.zeros(nl, np.int64)
+    pp = np.empty(nl)
+    qq = np.empty(nl)
+    rr = np.empty(nl)
+    xx = np.empty(nl)
+    yy = np.empty(nl)
+    zz = np.empty(nl)
+    for l in range(nl):
+        res[l] = 0.0
+        failed[l] = False
+        nnl[l] = m2 - 1
+    while True:
+        nmax = -1
+        for l in range(nl):
+            while nnl[l] >= 0:
+                nn = nnl[l]
+                if nn == 0:
+                    res[l] = max(res[l], abs(h[0, 0, l]))
+                    nnl[l] = -1
+                    break
+                sub = abs(h[nn, nn - 1, l])
+                if sub == 0.0 or sub <= _EPS * (abs(h[nn - 1, nn - 1, l]) + abs(h[nn, nn, l])):
+                    res[l] = max(res[l], abs(h[nn, nn, l]))
+                    nnl[l] = nn - 1
+                    its[l] = 0
+                    continue
+                if nn == 1:
+                    res[l] = max(res[l], _eig2_radius(h[0, 0, l], h[0, 1, l], h[1, 0, l],
+                                                      h[1, 1, l]))
+                    nnl[l] = -1
+                    break
+                sub = abs(h[nn - 1, nn - 2, l])
+                if sub == 0.0 or sub <= _EPS * (abs(h[nn - 2, nn - 2, l])
+                                                + abs(h[nn - 1, nn - 1, l])):
+                    res[l] = max(res[l], _eig2_radius(h[nn - 1, nn - 1, l], h[nn - 1, nn, l],
+                                                      h[nn, nn - 1, l], h[nn, nn, l]))
+                    nnl[l] = nn - 2
+                    its[l] = 0
+                    continue
+                break
+            if nnl[l] >= 0 and its[l] >= max_its:
+                failed[l] = True
+                nnl[l] = -1
+            nmax = max(nmax, nnl[l])
+        if nmax < 0:
+            break
+        # first column of (H - s1)(H - s2) e1 from each lane's trailing 2x2 (exceptional
+        # shifts after 10 and 20 sweeps without deflation)
+        for l in range(nl):
+            nn = nnl[l]
+            pp[l] = 0.0
+            qq[l] = 0.0
+            rr[l] = 0.0
+            if nn < 2:
+                continue
+            its[l] += 1
+            if its[l] == 11 or its[l] == 21:
+                s = abs(h[nn, nn - 1, l]) + abs(h[nn - 1, nn - 2, l])
+                e = 0.75 * s + h[nn, nn, l]
+                tr = 2.0 * e
+                det = e * e + 0.4375 * s * s
+            else:
+                x = h[nn, nn, l]
+                y = h[nn - 1, nn - 1, l]
+                tr = x + y
+                det = x * y - h[nn, nn - 1, l] * h[nn - 1, nn, l]
+            h00 = h[0, 0, l]
+            h10 = h[1, 0, l]
+            p = h00 * (h00 - tr) + h[0, 1, l] * h10 + det
+            q = h10 * (h00 + h[1, 1, l] - tr)
+            r = h10 * h[2, 1, l] if nn >= 2 else 0.0
+            sc = abs(p) + abs(q) + abs(r)
+            if sc != 0.0:
+                inv = 1.0 / sc
+                pp[l] = p * inv
+                qq[l] = q * inv
+                rr[l] = r * inv
+        for k in range(nmax):
+            three = k != nmax - 1
+            # Householder reflector of every lane, branch-free (vectorises across lanes); the
+            # identity for lanes whose window ends before k
+            for l in range(nl):
+                on = k <= nnl[l] - 1
+                keep3 = three and k != nnl[l] - 1
+                if k != 0:
+                    p = h[k, k - 1, l]
+                    q = h[k + 1, k - 1, l]
+                    r = h[k + 2 if three else k + 1, k - 1, l]
+                else:
+                    p = pp[l]
+                    q = qq[l]
+                    r = rr[l]
+                r = r if keep3 else 0.0
+                sc = abs(p) + abs(q) + abs(r)
+                ok = on and sc != 0.0
+                inv = 1.0 / (sc if ok else 1.0)
+                inv = inv if ok else 0.0
+                p *= inv
+                q *= inv
+                r *= inv
+                s = math.copysign(math.sqrt(p * p + q * q + r * r), p)
+                ok = s != 0.0
+                if k != 0:
+                    h[k, k - 1, l] = -s * sc if ok else h[k, k - 1, l]
+                    h[k + 1, k - 1, l] = 0.0 if ok else h[k + 1, k - 1, l]
+                    if three:
+                        h[k + 2, k - 1, l] = 0.0 if (ok and keep3) else h[k + 2, k - 1, l]
+                p += s
+                inv = 1.0 / (s if ok else 1.0)
+                inv = inv if ok else 0.0
+                xx[l] = p * inv
+                yy[l] = q * inv
+                zz[l] = r * inv
+                inv = 1.0 / (p if ok else 1.0)
+                inv = inv if ok else 0.0
+                qq[l] = q * inv
+                rr[l] = r * inv
+            mmin = nmax if nmax < k + 3 else k + 3
+            if three:
+                for j in range(k, nmax + 1):
+                    for l in range(nl):
+                        p = h[k, j, l] + qq[l] * h[k + 1, j, l] + rr[l] * h[k + 2, j, l]
+                        h[k + 2, j, l] -= p * zz[l]
+                        h[k + 1, j, l] -= p * yy[l]
+                        h[k, j, l] -= p * xx[l]
+                for i in range(0, mmin + 1):
+                    for l in range(nl):
+                        p = xx[l] * h[i, k, l] + yy[l] * h[i, k + 1, l] + zz[l] * h[i, k + 2, l]
+                        h[i, k + 2, l] -= p * rr[l]
+                        h[i, k + 1, l] -= p * qq[l]
+                        h[i, k, l] -= p
+            else:
+                for j in range(k, nmax + 1):
+                    for l in range(nl):
+                        p = h[k, j, l] + qq[l] * h[k + 1, j, l]
+                        h[k + 1, j, l] -= p * yy[l]
+                        h[k, j, l] -= p * xx[l]
+                for i in range(0, mmin + 1):
+                    for l in range(nl):
+                        p = xx[l] * h[i, k, l] + yy[l] * h[i, k + 1, l]
+                        h[i, k + 1, l] -= p * qq[l]
+                        h[i, k, l] -= p
+    return res
+
+
 @njit(cache=True, parallel=True)
 def batch_max_multiplier(kt, dt, gt, kdiag, ddiag, periods, nsteps, jmax, hfreq, hamp, hphase,
                          scales, unit_row, unit_lane0, lanes, order, keep, mono_out):
@@ -512,10 +735,11 @@ def batch_poly_coefficients(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, jmax, hfreq
 
 @njit(cache=True, parallel=True, fastmath=_FM)
 def batch_poly_max_multiplier(coef, first, count, degree, scales, unit_row, unit_lane0, lanes,
-                              keep, mono_out):
+                              sv, keep, mono_out):
     """Largest |multiplier| for every (row, lane): row r's monodromy is the product of the
     sub-interval propagators first[r] .. first[r] + count[r] - 1, each evaluated at the lane's
-    scale by Horner's rule up to degree[interval]."""
+    scale by Horner's rule up to degree[interval]. sv: coordinate scales (omega, 1) for the
+    eigenvalue problem."""
     m2 = coef.shape[2]
     res = np.empty(scales.shape)
     for u in prange(unit_row.shape[0]):
@@ -528,6 +752,10 @@ def batch_poly_max_multiplier(coef, first, count, degree, scales, unit_row, unit
         acc = np.empty(lanes)
         mono = np.empty((m2, m2))
         work = np.empty((m2, m2))
+        hh = np.empty((m2, m2, lanes))
+        rad = np.empty(lanes)
+        failed = np.empty(lanes, np.bool_)
+        finite = np.empty(lanes, np.bool_)
         for c in range(count[r]):
             ii = first[r] + c
             dg = degree[ii]
@@ -553,11 +781,33 @@ def batch_poly_max_multiplier(coef, first, count, degree, scales, unit_row, unit
                             for l in range(lanes):
                                 nxt[a, b, l] += phi[a, k, l] * tot[k, b, l]
                 tot, nxt = nxt, tot
+        # eigenvalues of all lanes at once, in coordinates (omega r, r') that balance the
+        # monodromy; lanes that do not deflate (exact splits, e.g. a0 = 0) and non-finite
+        # lanes (overflow within one period: unbounded) go through the scalar routine
         for l in range(lanes):
+            fin = True
             for a in range(m2):
                 for b in range(m2):
-                    mono[a, b] = tot[a, b, l]
-            res[r, l0 + l] = spectral_radius(mono, work)
+                    v = tot[a, b, l]
+                    fin = fin and np.isfinite(v)
+                    hh[a, b, l] = sv[a] * v / sv[b]
+            finite[l] = fin
+            if not fin:
+                for a in range(m2):
+                    for b in range(m2):
+                        hh[a, b, l] = 1.0 if a == b else 0.0
+        batch_radius(hh, rad, failed, 30)
+        for l in range(lanes):
+            if keep or failed[l]:
+                for a in range(m2):
+                    for b in range(m2):
+                        mono[a, b] = tot[a, b, l]
+            if not finite[l]:
+                res[r, l0 + l] = np.inf
+            elif failed[l]:
+                res[r, l0 + l] = spectral_radius(mono, work)
+            else:
+                res[r, l0 + l] = rad[l]
             if keep:
                 mono_out[r, l0 + l] = mono
     return res

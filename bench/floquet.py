@@ -1,10 +1,13 @@
 """Floquet chart benchmark: 200 x 200 (Omega, a0) grid of the paper's arm for N = 1, 3, 6.
 
-Prints, per N: points/s of the compiled fast path; points/s of a DOP853 solve_ivp loop
-(rtol 1e-8, timed on a random sample of grid points and extrapolated); their ratio; the
-accuracy of both against a converged chart (order 30, steps halved) on the sample, and of
-the whole fast grid (largest |mu| difference, stable/unstable label changes); the flops per
-point the kernel executes and the fraction of this machine's measured matmul peak it reaches.
+Prints, per N: points/s of the compiled fast path (the public max_multiplier_grid: amplitude-
+polynomial propagators per Omega row) and of the per-lane Taylor path; points/s of a DOP853
+solve_ivp loop (rtol 1e-8, timed on a random sample of grid points and extrapolated); their
+ratio; the accuracy of all three against a converged chart (per-lane Taylor, order 30, half
+the step) on the whole grid / the sample (largest |mu| difference, stable/unstable label
+changes); the flops per point the fast path executes, by part, and the fraction of this
+machine's measured matmul peak it reaches. The machine is shared: every timing is the best
+of `--reps` runs and the peak is re-measured before each N (the largest value is used).
 
 Usage: .venv/bin/python bench/floquet.py [--grid 200] [--sample 12] [--modes 1 3 6]
 """
@@ -12,6 +15,7 @@ Usage: .venv/bin/python bench/floquet.py [--grid 200] [--sample 12] [--modes 1 3
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -19,8 +23,10 @@ from scipy.integrate import solve_ivp
 
 from fcrm import floquet as fq
 from fcrm.config import load_config
-from fcrm.floquet import _core
+from fcrm.floquet import _core, _kernels
 from fcrm.rom import build_rom
+
+THR = 1.0 + 1e-9
 
 
 def matmul_peak(n: int = 3000, reps: int = 3) -> float:
@@ -55,63 +61,114 @@ def ivp_max_multiplier(rom, f, a, rtol=1e-8):
     return float(np.abs(np.linalg.eigvals(s.y[:, -1].reshape(2 * n, 2 * n))).max())
 
 
-def run(n_modes: int, grid: int, sample: int, peak: float) -> None:
+class _Timer:
+    """Wall time spent inside the two compiled poly-path kernels."""
+
+    def __init__(self):
+        self.t = {"coefficients": 0.0, "lanes": 0.0}
+        self._orig = {}
+        for key, name in (("coefficients", "batch_poly_coefficients"),
+                          ("lanes", "batch_poly_max_multiplier")):
+            f = getattr(_kernels, name)
+            self._orig[name] = f
+
+            def g(*a, _f=f, _k=key):
+                t = time.perf_counter()
+                r = _f(*a)
+                self.t[_k] += time.perf_counter() - t
+                return r
+            setattr(_kernels, name, g)
+
+    def close(self):
+        for name, f in self._orig.items():
+            setattr(_kernels, name, f)
+
+
+def best_time(fn, reps):
+    best, out = np.inf, None
+    for _ in range(reps):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def run(n_modes: int, grid: int, sample: int, peak: float, reps: int) -> None:
     rom = build_rom(load_config(), modes=n_modes)
     fn = rom.natural_frequencies_hz
     f = np.linspace(0.5 * fn[0], 2.2 * fn[-1], grid)
     a = np.linspace(0.0, 200.0, grid)
-    fq.max_multiplier_grid(rom, f[:2], a[:2])  # compile / load cache
-    t = time.perf_counter()
-    mu = fq.max_multiplier_grid(rom, f, a)
-    t_fast = time.perf_counter() - t
     pts = f.size * a.size
     prep = _core.prepare(rom)
-    fl = 0.0
-    for x in f:
-        ns, jm = _core.steps_for(prep, 1 / x, a[-1], 2 * np.pi * x, _core.DEFAULT_ORDER)
-        fl += a.size * float(_core.flops_per_point(n_modes, ns, jm, kdiag=prep.kdiag,
-                                                   ddiag=prep.ddiag)[0])
-    rate = fl / t_fast
-
+    harm = [np.array([[2 * np.pi * x, 1.0, 0.0]]) for x in f]
+    sc = np.broadcast_to(a, (f.size, a.size))
+    fq.max_multiplier_grid(rom, f[:2], a)  # compile / load cache
+    _core.evaluate(prep, 1 / f[:2], harm[:2], sc[:2, :4], method="taylor")
     rng = np.random.default_rng(1)
     idx = [(rng.integers(f.size), rng.integers(a.size)) for _ in range(sample)]
+    # the machine is shared: fast path and solve_ivp sample alternate, best of each
+    t_fast = t_ivp = np.inf
+    for _ in range(reps):
+        dt, mu = best_time(lambda: fq.max_multiplier_grid(rom, f, a), 1)
+        t_fast = min(t_fast, dt)
+        dt, ivp = best_time(lambda: np.array([ivp_max_multiplier(rom, f[i], a[j])
+                                              for i, j in idx]), 1)
+        t_ivp = min(t_ivp, dt / sample)
+    plan = _core.LAST_PLAN
+    tm = _Timer()
+    fq.max_multiplier_grid(rom, f, a)
+    tm.close()
+    fl = _core.poly_flops(plan, n_modes, np.full(f.size, a.size), kdiag=prep.kdiag,
+                          ddiag=prep.ddiag)
+    flops = sum(fl.values())
+    t_tay, mu_tay = best_time(lambda: _core.evaluate(prep, 1 / f, harm, sc, method="taylor")[0],
+                              1)
     t = time.perf_counter()
-    ivp = np.array([ivp_max_multiplier(rom, f[i], a[j]) for i, j in idx])
-    t_ivp = (time.perf_counter() - t) / sample
-    conv = np.array([fq.max_multiplier_grid(rom, [f[i]], [a[j]], order=30, step_factor=2.0)[0, 0]
-                     for i, j in idx])
-    fast_s = np.array([mu[i, j] for i, j in idx])
-    t = time.perf_counter()
-    mu_conv = fq.max_multiplier_grid(rom, f, a, order=30, step_factor=2.0)
+    mu_conv = _core.evaluate(prep, 1 / f, harm, sc, order=30, step_factor=2.0,
+                             method="taylor")[0]
     t_conv = time.perf_counter() - t
-    thr = 1.0 + 1e-9
-    flips = int(np.sum((mu > thr) != (mu_conv > thr)))
-    ivp_flips = int(np.sum((ivp > thr) != (conv > thr)))
+    conv_s = np.array([mu_conv[i, j] for i, j in idx])
+
+    def acc(m):
+        return f"max |d mu| {np.max(np.abs(m - mu_conv)):.1e}, " \
+               f"{int(np.sum((m > THR) != (mu_conv > THR)))} label flips"
 
     print(f"N = {n_modes}: grid {grid} x {grid}, f = {f[0]:.2f}..{f[-1]:.1f} Hz, "
-          f"a0 = 0..{a[-1]:.0f} m/s^2, highest mode {fn[-1]:.1f} Hz")
-    print(f"  fast path      : {pts / t_fast:12.1f} points/s  ({t_fast:.2f} s for the grid)")
-    print(f"  solve_ivp loop : {1 / t_ivp:12.1f} points/s  (DOP853 rtol 1e-8, {sample} sampled "
-          f"points, extrapolated {t_ivp * pts:.0f} s for the grid)")
-    print(f"  ratio          : {t_ivp * pts / t_fast:12.0f} x")
-    print(f"  accuracy vs converged chart: fast grid max |d mu| = "
-          f"{np.max(np.abs(mu - mu_conv)):.2e} ({flips} label flips of {pts}); "
-          f"sample fast {np.max(np.abs(fast_s - conv)):.2e}, solve_ivp "
-          f"{np.max(np.abs(ivp - conv)):.2e} ({ivp_flips} flips); converged grid {t_conv:.1f} s")
-    print(f"  flops          : {fl / pts:.3e} per point, {rate / 1e9:.2f} GFLOP/s = "
-          f"{100 * rate / peak:.1f} % of measured peak")
+          f"a0 = 0..{a[-1]:.0f} m/s^2, highest mode {fn[-1]:.1f} Hz, "
+          f"{int(np.sum(mu_conv > THR))} unstable points")
+    print(f"  fast path (poly)   : {pts / t_fast:12.0f} points/s  ({t_fast:.3f} s; "
+          f"coefficients {tm.t['coefficients']:.3f} s, lanes {tm.t['lanes']:.3f} s)  "
+          f"{acc(mu)}")
+    print(f"  per-lane Taylor    : {pts / t_tay:12.0f} points/s  ({t_tay:.3f} s)  {acc(mu_tay)}")
+    print(f"  solve_ivp loop     : {1 / t_ivp:12.1f} points/s  (DOP853 rtol 1e-8, {sample} "
+          f"sampled points, 1 core, extrapolated {t_ivp * pts:.0f} s)  sample max |d mu| "
+          f"{np.max(np.abs(ivp - conv_s)):.1e}, "
+          f"{int(np.sum((ivp > THR) != (conv_s > THR)))} flips")
+    print(f"  ratio fast/ivp     : {t_ivp * pts / t_fast:12.0f} x   (converged chart "
+          f"{t_conv:.1f} s)")
+    print(f"  flops per point    : {flops / pts:.3e} = coefficients {fl['coefficients'] / pts:.2e}"
+          f" + Horner/products {fl['lanes'] / pts:.2e} + eigenvalues (nominal 10 (2N)^3) "
+          f"{fl['eigenvalues'] / pts:.2e}")
+    print(f"  rate               : {flops / t_fast / 1e9:.2f} GFLOP/s = "
+          f"{100 * flops / t_fast / peak:.1f} % of measured peak; coefficient kernel alone "
+          f"{fl['coefficients'] / tm.t['coefficients'] / 1e9:.2f} GFLOP/s = "
+          f"{100 * fl['coefficients'] / tm.t['coefficients'] / peak:.1f} %")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--grid", type=int, default=200)
     ap.add_argument("--sample", type=int, default=12)
+    ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--modes", type=int, nargs="+", default=[1, 3, 6])
     args = ap.parse_args()
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     peak = matmul_peak()
-    print(f"measured matmul peak: {peak / 1e9:.1f} GFLOP/s (numpy BLAS, 3000^3, all cores)")
     for n in args.modes:
-        run(n, args.grid, args.sample, peak)
+        peak = max(peak, matmul_peak())
+        print(f"measured matmul peak: {peak / 1e9:.1f} GFLOP/s (numpy BLAS, 3000^3, all cores, "
+              f"best so far)")
+        run(n, args.grid, args.sample, peak, args.reps)
 
 
 if __name__ == "__main__":

@@ -341,8 +341,9 @@ def _fig12(ctx: Context) -> FigureItem:
            f"{len(env.forbidden_bands)} forbidden speed band(s); the smallest ripple margin "
            f"(factor on all axial ripple amplitudes before instability) is "
            f"{_list(marg)} for m_t = {', '.join(f'{m:g}' for m in payloads)} kg, so the "
-           f"parametric ripple of the default drive is harmless; the lateral run-out matters "
-           f"most: the largest tip amplitude is {_list(np.nanmax(tip, axis=0))} mm, at "
+           f"parametric ripple of this drive is "
+           f"{'harmless' if np.all(marg > 1) else 'destabilising at some speeds'}; the lateral "
+           f"run-out gives the largest tip amplitude, {_list(np.nanmax(tip, axis=0))} mm, at "
            f"{_list(speeds[jmax])} m/s, where the run-out frequency v/lead meets f1 (v = f1 × "
            f"lead = {_list(env.natural_frequencies_hz[:, 0] * ctx.config.drive.screw_lead)} "
            f"m/s).")

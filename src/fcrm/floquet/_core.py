@@ -185,9 +185,12 @@ POLY_TAIL = 1e-15  # a posteriori: last kept term / sum of terms (scaled max nor
 POLY_DROP = 1e-18  # Horner degree: terms below this fraction of the sum are not evaluated
 POLY_MIN_LANES = 2 * POLY_TERMS
 # per-step truncation bound of the grid path, set from a 1e-10 target on the multiplier: the
-# bound (rate sqrt(w_max^2 + a g) + |D| + Omega) overestimates the measured error by ~1e2-1e4
-# (tests: every point of wide grids against order 30 at half the step)
-POLY_STEP_TOL = 1e-13
+# bound (rate sqrt(w_max^2 + a g) + |D| + Omega) overestimates the measured error, so 1e-14
+# instead of the 1e-16 of the per-lane path keeps every point of the paper's arm (N = 1, 3, 6)
+# and of the test models within 5e-11 (near multiplier collisions, where the eigenvalue is
+# sqrt-sensitive, within 3e-10, as the per-lane path); tests: wide grids against order 30 at
+# half the step
+POLY_STEP_TOL = 1e-14
 POLY_LANES = 16  # lanes per evaluation unit (the eigenvalue sweeps run across them)
 
 
@@ -201,6 +204,7 @@ class PolyPlan:
     jmax: np.ndarray  # (I,) excitation Taylor terms
     degree: np.ndarray  # (I,) Horner degree evaluated
     steps_per_period: np.ndarray  # (P,)
+    npow: np.ndarray  # (I,) powers of the amplitude computed
 
 
 def _harm_arrays(harmonics: list[np.ndarray], nrow: int):
@@ -212,7 +216,18 @@ def _harm_arrays(harmonics: list[np.ndarray], nrow: int):
     return hf, ha, hph
 
 
-def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, order, step_factor):
+def poly_terms(beta: float) -> int:
+    """Powers kept for a sub-interval of a priori reach beta = a_max ||G/omega|| tau: the first
+    omitted term beta^P / P! is below 1e-17 (at least 4, at most POLY_TERMS)."""
+    pt, term = 1, beta
+    while pt < POLY_TERMS and term > 1e-17:
+        pt += 1
+        term *= beta / pt
+    return max(4, pt)
+
+
+def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, npow, order,
+                       step_factor):
     """Coefficients of all rows' sub-interval propagators and the per-interval plan."""
     ci, t0, h, nst, jm = [], [], [], [], []
     for r in range(periods.size):
@@ -231,11 +246,12 @@ def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, order, st
     ci = np.asarray(ci, np.int64)
     nst = np.asarray(nst, np.int64)
     jm = np.asarray(jm, np.int64)
-    units = np.argsort(-(nst * (order + jm)), kind="stable").astype(np.int64)
+    npi = np.asarray(npow, np.int64)[ci]
+    units = np.argsort(-(nst * (order + jm) * npi), kind="stable").astype(np.int64)
     coef = _kernels.batch_poly_coefficients(
         p.kt, p.dt, p.gt, p.kdiag, p.ddiag, np.asarray(t0), np.asarray(h), nst, jm,
-        hf[ci], ha[ci], hph[ci], order, POLY_TERMS, units)
-    return ci, nst, jm, coef
+        hf[ci], ha[ci], hph[ci], order, POLY_TERMS, npi, units)
+    return ci, nst, jm, coef, npi
 
 
 def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_factor):
@@ -244,18 +260,21 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
     amax = np.max(np.abs(scales), axis=1) * np.sum(np.abs(ha), axis=1)
     count = np.maximum(1, np.ceil(amax * p.g_scaled * periods * step_factor / POLY_REACH))
     count = count.astype(np.int64)
+    npow = np.array([poly_terms(a * p.g_scaled * t * step_factor / c)
+                     for a, t, c in zip(amax, periods, count, strict=True)], np.int64)
     sv = np.r_[p.omega, np.ones(p.n)]
     pw = np.arange(POLY_TERMS)
     todo = np.arange(nrow)
     parts: dict[int, tuple] = {}
     for _ in range(20):
-        ci, nst, jm, coef = _poly_coefficients(p, periods[todo], hf[todo], ha[todo], hph[todo],
-                                               amax[todo], count[todo], order, step_factor)
+        ci, nst, jm, coef, npi = _poly_coefficients(
+            p, periods[todo], hf[todo], ha[todo], hph[todo], amax[todo], count[todo],
+            npow[todo], order, step_factor)
         with np.errstate(over="ignore", invalid="ignore"):
             mag = np.max(np.abs(coef * sv[None, None, :, None] / sv[None, None, None, :]),
                          axis=(2, 3)) * amax[todo][ci, None] ** pw
             tot = mag.sum(axis=1)
-            bad = ~(mag[:, -1] <= POLY_TAIL * tot)
+            bad = ~(mag[np.arange(ci.size), npi - 1] <= POLY_TAIL * tot)
         badrows = np.zeros(todo.size, bool)
         badrows[ci[bad]] = True
         for k, r in enumerate(todo):
@@ -263,11 +282,14 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
                 sel = ci == k
                 deg = np.array([int(np.max(np.nonzero(mg > POLY_DROP * t)[0], initial=0))
                                 for mg, t in zip(mag[sel], tot[sel], strict=True)])
-                parts[int(r)] = (coef[sel], nst[sel], jm[sel], deg)
+                parts[int(r)] = (coef[sel], nst[sel], jm[sel], deg, npi[sel])
         todo = todo[badrows]
         if todo.size == 0:
             break
-        count[todo] *= 2
+        # more powers first, then shorter sub-intervals
+        full = npow[todo] >= POLY_TERMS
+        count[todo[full]] *= 2
+        npow[todo[~full]] = POLY_TERMS
     else:
         raise FcrmInputError("a0_m_s2: amplitude too large for the polynomial propagators")
     first = np.zeros(nrow, np.int64)
@@ -291,8 +313,9 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
         lane0[idx].astype(np.int64), lanes, np.r_[p.omega, np.ones(p.n)], keep, mono)
     spp = np.array([nst_all[first[r]:first[r] + count[r]].sum() for r in range(nrow)])
     global LAST_PLAN
-    LAST_PLAN = PolyPlan(count, first, nst_all, np.concatenate([parts[r][2] for r in
-                                                                range(nrow)]), degree, spp)
+    LAST_PLAN = PolyPlan(count, first, nst_all,
+                         np.concatenate([parts[r][2] for r in range(nrow)]), degree, spp,
+                         np.concatenate([parts[r][4] for r in range(nrow)]))
     if keep:
         return res[:, :ns], mono[:, :ns], spp
     return res[:, :ns], spp
@@ -318,12 +341,12 @@ def poly_flops(plan: PolyPlan, n: int, lanes: np.ndarray, order: int = DEFAULT_O
     """Floating-point operations (FMA = 2) of one poly-path evaluation, by part: coefficient
     recursion (once per row), Horner + interval products (per lane), eigenvalues (nominal
     10 (2N)^3 per lane, Golub & Van Loan's count for the real Schur eigenvalues)."""
-    w = 2 * n * POLY_TERMS
     m2 = 2 * n
-    per_k = 2 * n * n * w + (1 if kdiag else 2 * n) * n * w + 2 * n * w \
-        + (2 if ddiag else 2 * n) * n * w
     coef = 0.0
-    for ns, jm in zip(plan.nsteps, plan.jmax, strict=True):
+    for ns, jm, npw in zip(plan.nsteps, plan.jmax, plan.npow, strict=True):
+        w = 2 * n * int(npw)
+        per_k = 2 * n * n * w + (1 if kdiag else 2 * n) * n * w + 2 * n * w \
+            + (2 if ddiag else 2 * n) * n * w
         conv = sum(2 * n * w * (min(k, int(jm)) + 1) for k in range(order - 1))
         coef += int(ns) * ((order - 1) * per_k + conv + 3 * order * n * w)
     lanes = np.asarray(lanes, float)

@@ -721,15 +721,16 @@ def _poly_interval(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, order, jmax, hfreq, 
 
 @njit(cache=True, parallel=True)
 def batch_poly_coefficients(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, jmax, hfreq, hamp, hphase,
-                            order, npow, units):
-    """Propagator coefficients (I, npow, 2N, 2N) of I sub-intervals (start t0, step h, nsteps
-    steps, excitation rows hfreq/hamp/hphase), processed in the order `units`."""
+                            order, npmax, npow, units):
+    """Propagator coefficients (I, npmax, 2N, 2N) of I sub-intervals (start t0, step h, nsteps
+    steps, excitation rows hfreq/hamp/hphase, npow[i] powers; the rest are zero), processed
+    in the order `units`."""
     n = kt.shape[0]
-    out = np.empty((t0.shape[0], npow, 2 * n, 2 * n))
+    out = np.zeros((t0.shape[0], npmax, 2 * n, 2 * n))
     for u in prange(units.shape[0]):
         i = units[u]
         _poly_interval(kt, dt, gt, kdiag, ddiag, t0[i], h[i], nsteps[i], order, jmax[i],
-                       hfreq[i], hamp[i], hphase[i], npow, out[i])
+                       hfreq[i], hamp[i], hphase[i], npow[i], out[i])
     return out
 
 

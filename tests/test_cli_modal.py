@@ -55,3 +55,18 @@ def test_rom_json(capsys):
     assert set(d["modes"][0]) >= {"index", "omega_rad_s", "parametric_gain",
                                   "backbone_coefficient", "character"}
     assert len(d["tensors"]["cubic"]) == 2
+
+
+def test_mode_shape_plot_with_fem_overlay(tmp_path):
+    """The FE shapes drawn over the analytic ones (the paper's Fig. 3 beside Fig. 2)."""
+    from fcrm import load_config
+    from fcrm.fem import fem_modes
+    from fcrm.modal import modal_analysis
+    from fcrm.plots.modes import plot_mode_shapes
+    from fcrm.plots.style import save_figure
+
+    cfgs = [load_config(overrides={"payload.mass": m}) for m in (0.0, 0.1)]
+    fig = plot_mode_shapes([modal_analysis(c, 3) for c in cfgs], ["0", "0.1"], modes=3,
+                           fem=[fem_modes(c, modes=3) for c in cfgs])
+    out = save_figure(fig, tmp_path / "f.png", formats=("svg",))
+    assert all(p.stat().st_size > 5_000 for p in out)

@@ -28,7 +28,7 @@ def plot_mode_shapes(results: list, labels: list[str], modes: int = 3, fem: list
             if fem is not None:
                 fm = fem[i]
                 xs = np.linspace(0, res.length, 21)
-                w = fm.shape(xs)[k - 1]
+                w = fm.shape(xs, k)
                 w = w * np.sign(w[-1] * phi[-1]) / s
                 ax.plot(xs * 1e3, w, "x", ms=4, color=COLORS[i % len(COLORS)])
         ax.set_xlabel("x [mm]")

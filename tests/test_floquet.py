@@ -339,3 +339,19 @@ def test_lane_batched_spectral_radius_matches_lapack(three_mode):
     batch_radius(h, res, failed, 30)
     assert not failed.any()
     np.testing.assert_allclose(res, np.abs(np.linalg.eigvals(mats)).max(axis=1), rtol=1e-12)
+
+
+def test_unconverged_qr_points_go_to_lapack(three_mode):
+    # the kernels flag a non-converged QR iteration with -1; those points are recomputed
+    from fcrm.floquet import _core
+
+    p = _core.prepare(three_mode)
+    f = np.array([14.0, 60.0])
+    harm = [np.array([[2 * np.pi * x, 1.0, 0.0]]) for x in f]
+    mu, mono, _ = _core.evaluate(p, 1 / f, harm, np.array([[20.0, 300.0]] * 2), keep=True,
+                                 method="taylor")
+    res = mu.copy()
+    res[0, 1] = res[1, 0] = -1.0
+    _core._lapack_unconverged(res, mono, p)
+    np.testing.assert_allclose(res, mu, rtol=1e-12)
+    assert res[0, 1] == pytest.approx(np.abs(np.linalg.eigvals(mono[0, 1])).max(), rel=1e-12)

@@ -174,9 +174,23 @@ def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scal
             rows[idx].astype(np.int64), lane0[idx].astype(np.int64), lanes, order, keep, mono)
     finally:
         _kernels.set_chunksize(old)
+    res = res[:, :ns]
     if keep:
-        return res[:, :ns], mono[:, :ns], nsteps
-    return res[:, :ns], nsteps
+        _lapack_unconverged(res, mono[:, :ns], p)
+        return res, mono[:, :ns], nsteps
+    if np.any(res < 0):
+        _, mono, _ = evaluate(p, periods, harmonics, scales, order, True, step_factor, lanes,
+                              "taylor")
+        _lapack_unconverged(res, mono, p)
+    return res, nsteps
+
+
+def _lapack_unconverged(res: np.ndarray, mono: np.ndarray, p: Prepared) -> None:
+    """Points whose compiled QR iteration did not converge (flagged -1): LAPACK, in place."""
+    bad = np.argwhere(res < 0)
+    s = np.r_[p.omega, np.ones(p.n)]
+    for r, c in bad:
+        res[r, c] = np.abs(np.linalg.eigvals(s[:, None] * mono[r, c] / s[None, :])).max()
 
 
 POLY_TERMS = 16  # powers of the amplitude scale kept per sub-interval propagator
@@ -312,13 +326,18 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
         coef, first, count, degree, sc, rows[idx].astype(np.int64),
         lane0[idx].astype(np.int64), lanes, np.r_[p.omega, np.ones(p.n)], keep, mono)
     spp = np.array([nst_all[first[r]:first[r] + count[r]].sum() for r in range(nrow)])
+    res = res[:, :ns]
+    if np.any(res < 0):  # the compiled QR did not converge somewhere (never seen): LAPACK
+        if not keep:
+            _, mono, _ = _evaluate_poly(p, periods, harmonics, scales, order, True, step_factor)
+        _lapack_unconverged(res, mono[:, :ns], p)
     global LAST_PLAN
     LAST_PLAN = PolyPlan(count, first, nst_all,
                          np.concatenate([parts[r][2] for r in range(nrow)]), degree, spp,
                          np.concatenate([parts[r][4] for r in range(nrow)]))
     if keep:
-        return res[:, :ns], mono[:, :ns], spp
-    return res[:, :ns], spp
+        return res, mono[:, :ns], spp
+    return res, spp
 
 
 LAST_PLAN: PolyPlan | None = None  # layout of the latest poly evaluation (for the benchmark)

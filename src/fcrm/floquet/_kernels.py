@@ -320,7 +320,8 @@ def _hqr_radius(a, n):
 @njit(cache=True)
 def spectral_radius(mono, work):
     """max |eigenvalue| of the real square matrix mono; work: scratch of the same shape.
-    inf if mono holds a non-finite entry (overflow within one period: unbounded)."""
+    inf if mono holds a non-finite entry (overflow within one period: unbounded), -1.0 if the
+    QR iteration does not converge."""
     n = mono.shape[0]
     for i in range(n):
         for j in range(n):
@@ -332,13 +333,9 @@ def spectral_radius(mono, work):
         return abs(work[0, 0])
     _balance(work, n)
     _hessenberg(work, n)
-    rho = _hqr_radius(work, n)
-    if rho < 0.0:  # no convergence (never seen): LAPACK
-        ev = np.linalg.eigvals(mono.astype(np.complex128))
-        rho = 0.0
-        for v in ev:
-            rho = max(rho, abs(v))
-    return rho
+    # -1.0 if the QR iteration did not converge (never seen): the caller recomputes the point
+    # with LAPACK (kept out of the kernels: its numba binding costs seconds of compilation)
+    return _hqr_radius(work, n)
 
 
 _EPS = 2.220446049250313e-16
@@ -734,81 +731,86 @@ def batch_poly_coefficients(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, jmax, hfreq
     return out
 
 
-@njit(cache=True, parallel=True, fastmath=_FM)
+@njit(cache=True, fastmath=_FM)
+def _poly_unit(coef, first, count, degree, scales, r, l0, lanes, sv, keep, mono_out, res):
+    """One (row, lane block) of batch_poly_max_multiplier."""
+    m2 = coef.shape[2]
+    s = scales[r, l0:l0 + lanes]
+    tot = np.empty((m2, m2, lanes))
+    phi = np.empty((m2, m2, lanes))
+    nxt = np.empty((m2, m2, lanes))
+    acc = np.empty(lanes)
+    mono = np.empty((m2, m2))
+    work = np.empty((m2, m2))
+    hh = np.empty((m2, m2, lanes))
+    rad = np.empty(lanes)
+    failed = np.empty(lanes, np.bool_)
+    finite = np.empty(lanes, np.bool_)
+    for c in range(count[r]):
+        ii = first[r] + c
+        dg = degree[ii]
+        dst = tot if c == 0 else phi
+        for a in range(m2):
+            for b in range(m2):
+                top = coef[ii, dg, a, b]
+                for l in range(lanes):
+                    acc[l] = top
+                for m in range(dg - 1, -1, -1):
+                    pm = coef[ii, m, a, b]
+                    for l in range(lanes):
+                        acc[l] = acc[l] * s[l] + pm
+                for l in range(lanes):
+                    dst[a, b, l] = acc[l]
+        if c > 0:
+            for a in range(m2):
+                for b in range(m2):
+                    for l in range(lanes):
+                        nxt[a, b, l] = 0.0
+                for k in range(m2):
+                    for b in range(m2):
+                        for l in range(lanes):
+                            nxt[a, b, l] += phi[a, k, l] * tot[k, b, l]
+            tot, nxt = nxt, tot
+    # eigenvalues of all lanes at once, in coordinates (omega r, r') that balance the
+    # monodromy; lanes that do not deflate (exact splits, e.g. a0 = 0) and non-finite
+    # lanes (overflow within one period: unbounded) go through the scalar routine
+    for l in range(lanes):
+        fin = True
+        for a in range(m2):
+            for b in range(m2):
+                v = tot[a, b, l]
+                fin = fin and np.isfinite(v)
+                hh[a, b, l] = sv[a] * v / sv[b]
+        finite[l] = fin
+        if not fin:
+            for a in range(m2):
+                for b in range(m2):
+                    hh[a, b, l] = 1.0 if a == b else 0.0
+    batch_radius(hh, rad, failed, 30)
+    for l in range(lanes):
+        if keep or failed[l]:
+            for a in range(m2):
+                for b in range(m2):
+                    mono[a, b] = tot[a, b, l]
+        if not finite[l]:
+            res[r, l0 + l] = np.inf
+        elif failed[l]:
+            res[r, l0 + l] = spectral_radius(mono, work)
+        else:
+            res[r, l0 + l] = rad[l]
+        if keep:
+            mono_out[r, l0 + l] = mono
+
+
+@njit(cache=True, parallel=True)
 def batch_poly_max_multiplier(coef, first, count, degree, scales, unit_row, unit_lane0, lanes,
                               sv, keep, mono_out):
     """Largest |multiplier| for every (row, lane): row r's monodromy is the product of the
     sub-interval propagators first[r] .. first[r] + count[r] - 1, each evaluated at the lane's
     scale by Horner's rule up to degree[interval]. sv: coordinate scales (omega, 1) for the
     eigenvalue problem."""
-    m2 = coef.shape[2]
     res = np.empty(scales.shape)
     for u in prange(unit_row.shape[0]):
-        r = unit_row[u]
-        l0 = unit_lane0[u]
-        s = scales[r, l0:l0 + lanes]
-        tot = np.empty((m2, m2, lanes))
-        phi = np.empty((m2, m2, lanes))
-        nxt = np.empty((m2, m2, lanes))
-        acc = np.empty(lanes)
-        mono = np.empty((m2, m2))
-        work = np.empty((m2, m2))
-        hh = np.empty((m2, m2, lanes))
-        rad = np.empty(lanes)
-        failed = np.empty(lanes, np.bool_)
-        finite = np.empty(lanes, np.bool_)
-        for c in range(count[r]):
-            ii = first[r] + c
-            dg = degree[ii]
-            dst = tot if c == 0 else phi
-            for a in range(m2):
-                for b in range(m2):
-                    top = coef[ii, dg, a, b]
-                    for l in range(lanes):
-                        acc[l] = top
-                    for m in range(dg - 1, -1, -1):
-                        pm = coef[ii, m, a, b]
-                        for l in range(lanes):
-                            acc[l] = acc[l] * s[l] + pm
-                    for l in range(lanes):
-                        dst[a, b, l] = acc[l]
-            if c > 0:
-                for a in range(m2):
-                    for b in range(m2):
-                        for l in range(lanes):
-                            nxt[a, b, l] = 0.0
-                    for k in range(m2):
-                        for b in range(m2):
-                            for l in range(lanes):
-                                nxt[a, b, l] += phi[a, k, l] * tot[k, b, l]
-                tot, nxt = nxt, tot
-        # eigenvalues of all lanes at once, in coordinates (omega r, r') that balance the
-        # monodromy; lanes that do not deflate (exact splits, e.g. a0 = 0) and non-finite
-        # lanes (overflow within one period: unbounded) go through the scalar routine
-        for l in range(lanes):
-            fin = True
-            for a in range(m2):
-                for b in range(m2):
-                    v = tot[a, b, l]
-                    fin = fin and np.isfinite(v)
-                    hh[a, b, l] = sv[a] * v / sv[b]
-            finite[l] = fin
-            if not fin:
-                for a in range(m2):
-                    for b in range(m2):
-                        hh[a, b, l] = 1.0 if a == b else 0.0
-        batch_radius(hh, rad, failed, 30)
-        for l in range(lanes):
-            if keep or failed[l]:
-                for a in range(m2):
-                    for b in range(m2):
-                        mono[a, b] = tot[a, b, l]
-            if not finite[l]:
-                res[r, l0 + l] = np.inf
-            elif failed[l]:
-                res[r, l0 + l] = spectral_radius(mono, work)
-            else:
-                res[r, l0 + l] = rad[l]
-            if keep:
-                mono_out[r, l0 + l] = mono
+        _poly_unit(coef, first, count, degree, scales, unit_row[u], unit_lane0[u], lanes, sv,
+                   keep, mono_out, res)
     return res

@@ -198,13 +198,16 @@ POLY_REACH = 0.6  # a priori bound on a_max ||G/omega|| tau: the 16th term is be
 POLY_TAIL = 1e-15  # a posteriori: last kept term / sum of terms (scaled max norm)
 POLY_DROP = 1e-18  # Horner degree: terms below this fraction of the sum are not evaluated
 POLY_MIN_LANES = 2 * POLY_TERMS
-# per-step truncation bound of the grid path, set from a 1e-10 target on the multiplier: the
-# bound (rate sqrt(w_max^2 + a g) + |D| + Omega) overestimates the measured error, so 1e-14
-# instead of the 1e-16 of the per-lane path keeps every point of the paper's arm (N = 1, 3, 6)
-# and of the test models within 5e-11 (near multiplier collisions, where the eigenvalue is
-# sqrt-sensitive, within 3e-10, as the per-lane path); tests: wide grids against order 30 at
-# half the step
+# per-step truncation bound of the grid path, set from a 1e-10 target on the multiplier. The
+# bound (rate sqrt(w_max^2 + a g) + |D| + Omega) overestimates the error of the full solution,
+# but the high powers of the amplitude carry polynomial-in-time factors whose Taylor
+# coefficients decay more slowly: rows needing at most POLY_LOOSE_TERMS powers use 1e-14,
+# the others the 1e-16 of the per-lane path. Measured: every point of the paper's arm
+# (N = 1, 3, 6) and of the test models within 1e-13, 3e-10 near multiplier collisions (where
+# the eigenvalue is sqrt-sensitive) as the per-lane path; tests: wide grids against order 30
+# at half the step
 POLY_STEP_TOL = 1e-14
+POLY_LOOSE_TERMS = 12
 POLY_LANES = 16  # lanes per evaluation unit (the eigenvalue sweeps run across them)
 
 
@@ -246,7 +249,8 @@ def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, npow, ord
     ci, t0, h, nst, jm = [], [], [], [], []
     for r in range(periods.size):
         wmax = float(np.max(np.abs(hf[r])))
-        ns, _ = steps_for(p, periods[r], amax[r], wmax, order, step_factor, POLY_STEP_TOL)
+        tol = POLY_STEP_TOL if npow[r] <= POLY_LOOSE_TERMS else STEP_TOL
+        ns, _ = steps_for(p, periods[r], amax[r], wmax, order, step_factor, tol)
         c = int(count[r])
         sf = -(-ns // c)
         hh = periods[r] / (c * sf)

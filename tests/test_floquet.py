@@ -355,3 +355,20 @@ def test_unconverged_qr_points_go_to_lapack(three_mode):
     _core._lapack_unconverged(res, mono, p)
     np.testing.assert_allclose(res, mu, rtol=1e-12)
     assert res[0, 1] == pytest.approx(np.abs(np.linalg.eigvals(mono[0, 1])).max(), rel=1e-12)
+
+
+def test_polynomial_path_single_mode_every_point(mathieu):
+    # one mode, strong pumping: many sub-intervals and all 16 powers (the regime where the
+    # amplitude powers need the strict step bound); tolerance set by multiplier collisions
+    from fcrm.floquet import _core
+
+    p = _core.prepare(mathieu)
+    f = np.linspace(3.0, 12.0, 19)
+    a = np.linspace(0.0, 700.0, 40)
+    harm = [np.array([[2 * np.pi * x, 1.0, 0.0]]) for x in f]
+    sc = np.broadcast_to(a, (f.size, a.size))
+    mu, _ = _core.evaluate(p, 1 / f, harm, sc, method="poly")
+    assert _core.LAST_PLAN.npow.max() == _core.POLY_TERMS
+    ref, _ = _core.evaluate(p, 1 / f, harm, sc, order=30, step_factor=2.0, method="taylor")
+    assert np.all(np.abs(mu - ref) <= 1e-9 * np.maximum(1.0, ref))
+    assert np.array_equal(mu > 1 + 1e-9, ref > 1 + 1e-9) and np.any(ref > 1.5)

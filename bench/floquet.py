@@ -116,8 +116,13 @@ def run(n_modes: int, grid: int, sample: int, peak: float, reps: int) -> None:
         t_ivp = min(t_ivp, dt / sample)
     plan = _core.LAST_PLAN
     tm = _Timer()
-    fq.max_multiplier_grid(rom, f, a)
+    parts = {"coefficients": np.inf, "lanes": np.inf}
+    for _ in range(reps):
+        tm.t = {"coefficients": 0.0, "lanes": 0.0}
+        fq.max_multiplier_grid(rom, f, a)
+        parts = {k: min(v, tm.t[k]) for k, v in parts.items()}
     tm.close()
+    tm.t = parts
     fl = _core.poly_flops(plan, n_modes, np.full(f.size, a.size), kdiag=prep.kdiag,
                           ddiag=prep.ddiag)
     flops = sum(fl.values())
@@ -137,7 +142,8 @@ def run(n_modes: int, grid: int, sample: int, peak: float, reps: int) -> None:
           f"a0 = 0..{a[-1]:.0f} m/s^2, highest mode {fn[-1]:.1f} Hz, "
           f"{int(np.sum(mu_conv > THR))} unstable points")
     print(f"  fast path (poly)   : {pts / t_fast:12.0f} points/s  ({t_fast:.3f} s; "
-          f"coefficients {tm.t['coefficients']:.3f} s, lanes {tm.t['lanes']:.3f} s)  "
+          f"kernels, best of {reps}: coefficients {tm.t['coefficients']:.3f} s, lanes "
+          f"{tm.t['lanes']:.3f} s)  "
           f"{acc(mu)}")
     print(f"  per-lane Taylor    : {pts / t_tay:12.0f} points/s  ({t_tay:.3f} s)  {acc(mu_tay)}")
     print(f"  solve_ivp loop     : {1 / t_ivp:12.1f} points/s  (DOP853 rtol 1e-8, {sample} "

@@ -372,3 +372,18 @@ def test_polynomial_path_single_mode_every_point(mathieu):
     ref, _ = _core.evaluate(p, 1 / f, harm, sc, order=30, step_factor=2.0, method="taylor")
     assert np.all(np.abs(mu - ref) <= 1e-9 * np.maximum(1.0, ref))
     assert np.array_equal(mu > 1 + 1e-9, ref > 1 + 1e-9) and np.any(ref > 1.5)
+
+
+def test_huge_amplitudes_on_wide_rows_fall_back_to_per_lane_path():
+    # a0 so large that the polynomial propagators would need ~5e6 sub-intervals: the grid is
+    # evaluated lane by lane instead, and overflow is reported as unbounded, not NaN
+    from fcrm.floquet import _core
+
+    rom = hand_rom([5.0], [0.0], [[1.0]])
+    a = np.linspace(0.0, 1e9, 40)
+    mu = fq.max_multiplier_grid(rom, [10.0], a)
+    assert not np.any(np.isnan(mu)) and mu[0, -1] > 1e3
+    assert mu[0, 0] == pytest.approx(1.0, abs=1e-9)
+    with pytest.raises(FcrmInputError):
+        _core.evaluate(_core.prepare(rom), np.array([0.1]), [np.array([[20 * np.pi, 1.0, 0.0]])],
+                       a[None, :], method="poly")

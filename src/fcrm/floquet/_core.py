@@ -143,7 +143,11 @@ def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scal
     if method not in ("auto", "taylor", "poly"):
         raise FcrmInputError(f"method: unknown choice {method!r}")
     if method == "poly" or (method == "auto" and ns >= POLY_MIN_LANES):
-        return _evaluate_poly(p, periods, harmonics, scales, order, keep, step_factor)
+        out = _evaluate_poly(p, periods, harmonics, scales, order, keep, step_factor)
+        if out is not None:
+            return out
+        if method == "poly":
+            raise FcrmInputError("a0_m_s2: amplitude too large for the polynomial propagators")
     lanes = lanes or lane_width(p.n)
     lanes = min(lanes, ns) if ns < lanes else lanes
     lp = -(-ns // lanes) * lanes
@@ -272,11 +276,19 @@ def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, npow, ord
     return ci, nst, jm, coef, npi
 
 
+POLY_MAX_BYTES = 2**28  # coefficient storage beyond which the per-lane path is used
+
+
 def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_factor):
+    """The amplitude-polynomial path; None where the amplitudes need more sub-intervals than
+    POLY_MAX_BYTES of coefficients allow (huge a0: the per-lane path is cheaper then)."""
     nrow, ns = scales.shape
+    per_interval = POLY_TERMS * (2 * p.n) ** 2 * 8
     hf, ha, hph = _harm_arrays(harmonics, nrow)
     amax = np.max(np.abs(scales), axis=1) * np.sum(np.abs(ha), axis=1)
     count = np.maximum(1, np.ceil(amax * p.g_scaled * periods * step_factor / POLY_REACH))
+    if float(np.sum(count)) * per_interval > POLY_MAX_BYTES:
+        return None
     count = count.astype(np.int64)
     npow = np.array([poly_terms(a * p.g_scaled * t * step_factor / c)
                      for a, t, c in zip(amax, periods, count, strict=True)], np.int64)
@@ -308,8 +320,10 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
         full = npow[todo] >= POLY_TERMS
         count[todo[full]] *= 2
         npow[todo[~full]] = POLY_TERMS
+        if float(np.sum(count)) * per_interval > POLY_MAX_BYTES:
+            return None
     else:
-        raise FcrmInputError("a0_m_s2: amplitude too large for the polynomial propagators")
+        return None
     first = np.zeros(nrow, np.int64)
     first[1:] = np.cumsum(count)[:-1]
     coef = np.concatenate([parts[r][0] for r in range(nrow)])

@@ -1,14 +1,22 @@
 """Compiled time integrators for the reduced-order model.
 
-* `dopri5`: Dormand-Prince 5(4) with step-size control (Hairer, Norsett & Wanner, 1993,
-  II.4/II.5) and its 4th-order continuous extension (the one scipy's RK45 uses) for output at
-  arbitrary times.
+* `dop853`: Dormand-Prince 8(5,3) with step-size control and its 7th-order continuous
+  extension (Hairer, Norsett & Wanner, 1993, II.5-II.6; the tableau of scipy's DOP853, read
+  from scipy at import), for output at arbitrary times. The default adaptive method: at the
+  tolerances used here (rtol 1e-8 .. 1e-12) it takes several times fewer right-hand-side
+  evaluations than DP5.
+* `dopri5`: Dormand-Prince 5(4) with step-size control and its 4th-order continuous
+  extension (the one scipy's RK45 uses).
 * `rk4`, `rk4_batch`: classical fixed-step RK4, one trajectory or a batch in parallel (prange).
 
 All of them stop a run as soon as the tip deflection leaves [-tip_limit, tip_limit] [m] or the
 state is not finite, and return a status code instead of producing NaN:
 
     OK = 0, DIVERGED = 1 (|w_tip| > limit), NONFINITE = 2, STEP_FAIL = 3 (h underflow / budget)
+
+The stepping kernels are compiled without numba's reference counting (``_nrt=False``; they
+allocate nothing): with it, every use of the model / excitation tuples inside the inlined
+right-hand side cost an atomic incref / decref pair, which was 4x the arithmetic for N = 3.
 """
 
 from __future__ import annotations
@@ -18,6 +26,7 @@ import math
 import numba
 import numpy as np
 from numba import prange
+from scipy.integrate._ivp import dop853_coefficients as _d853
 
 from fcrm.simulate.rhs import state_derivative, tip_value
 
@@ -49,8 +58,27 @@ _P = np.array([
     [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
     [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423]])
 
+# Dormand-Prince 8(5,3): 12 stages, the 13th is f(t + h, y_new) (FSAL), 3 more for dense
+# output; A8 (16, 16) rows 1..11 stages, row 12 = weights, rows 13..15 extra stages
+_NS8 = _d853.N_STAGES
+_A8 = np.ascontiguousarray(_d853.A, dtype=np.float64)
+_C8 = np.ascontiguousarray(_d853.C, dtype=np.float64)
+_E3_8 = np.ascontiguousarray(_d853.E3, dtype=np.float64)
+_E5_8 = np.ascontiguousarray(_d853.E5, dtype=np.float64)
+_D8 = np.ascontiguousarray(_d853.D, dtype=np.float64)
+assert _NS8 == 12 and _A8.shape == (16, 16) and _D8.shape == (4, 16)
+
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+
 
 @numba.njit(cache=True)
+def _check_sizes(mdl: tuple, n2: int, Y: np.ndarray) -> None:
+    # the kernels take the state size from the model's type (no bounds checks): guard it
+    if n2 != 2 * mdl[12].ndim or (Y.shape[0] > 0 and Y.shape[1] != n2):
+        raise ValueError("state and output sizes must be 2N for the model's N modes")
+
+
+@numba.njit(cache=True, _nrt=False)
 def _check(y: np.ndarray, tip: np.ndarray, tip_limit: float) -> int:
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
@@ -60,31 +88,177 @@ def _check(y: np.ndarray, tip: np.ndarray, tip_limit: float) -> int:
     return OK
 
 
-@numba.njit(cache=True)
-def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
-           rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
-           max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
-    """Integrate from (t0, y0) and write the state at the increasing times t_eval into Y.
+@numba.njit(cache=True, _nrt=False)
+def _initial_step(order: int, mdl: tuple, exc: tuple, t: float, y: np.ndarray,
+                  f0: np.ndarray, ys: np.ndarray, f1: np.ndarray, mw: np.ndarray,
+                  rtol: float, atol: float, span: float) -> float:
+    """Starting step [s] (Hairer, Norsett & Wanner II.4; scipy's select_initial_step)."""
+    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(n2):
+        sc = atol + rtol * abs(y[i])
+        d0 += (y[i] / sc) ** 2
+        d1 += (f0[i] / sc) ** 2
+    d0 = math.sqrt(d0 / n2)
+    d1 = math.sqrt(d1 / n2)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, span)
+    for i in range(n2):
+        ys[i] = y[i] + h0 * f0[i]
+    if not state_derivative(t + h0, ys, mdl, exc, f1, mw):
+        return h0
+    d2 = 0.0
+    for i in range(n2):
+        sc = atol + rtol * abs(y[i])
+        d2 += ((f1[i] - f0[i]) / sc) ** 2
+    d2 = math.sqrt(d2 / n2) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
+    return min(100.0 * h0, h1, span)
 
-    Returns (status, rows written, last step size [s], accepted steps). Tolerances are the
-    usual mixed ones: err_i <= atol + rtol |y_i| (RMS norm). h0 <= 0 picks the first step.
+
+@numba.njit(cache=True, _nrt=False)
+def _dp5_attempt(mdl: tuple, exc: tuple, t: float, h: float, y: np.ndarray, K: np.ndarray,
+                 ys: np.ndarray, ynew: np.ndarray, mw: np.ndarray, rtol: float,
+                 atol: float) -> float:
+    """One DP5(4) step of h [s] from (t, y) with K[0] = f(t, y): ynew, K[1..6] (K[6] =
+    f(t + h, ynew), FSAL); returns the RMS error norm, inf on a failed evaluation."""
+    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
+    for s in range(1, 7):
+        for i in range(n2):
+            acc = y[i]
+            for r in range(s):
+                acc += h * _A[s, r] * K[r, i]
+            ys[i] = acc
+        if not state_derivative(t + _C[s] * h, ys, mdl, exc, K[s], mw):
+            return np.inf
+    err = 0.0
+    for i in range(n2):
+        ynew[i] = ys[i]  # stage 7 is evaluated at the 5th-order solution (FSAL)
+        e = 0.0
+        for s in range(7):
+            e += _E[s] * K[s, i]
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        err += (h * e / sc) ** 2
+    err = math.sqrt(err / n2)
+    return err if math.isfinite(err) else np.inf
+
+
+@numba.njit(cache=True, _nrt=False, inline="always")
+def _dp5_eval(K: np.ndarray, y: np.ndarray, h: float, th: float, Y: np.ndarray, io: int,
+              n2: int) -> None:
+    for i in range(n2):
+        acc = 0.0
+        for s in range(7):
+            ps = _P[s, 0] * th + (_P[s, 1] + (_P[s, 2] + _P[s, 3] * th) * th) * th * th
+            acc += K[s, i] * ps
+        Y[io, i] = y[i] + h * acc
+
+
+@numba.njit(cache=True, _nrt=False)
+def _dop853_attempt(mdl: tuple, exc: tuple, t: float, h: float, y: np.ndarray,
+                    K: np.ndarray, ys: np.ndarray, ynew: np.ndarray, mw: np.ndarray,
+                    rtol: float, atol: float) -> float:
+    """One DOP853 step of h [s] from (t, y) with K[0] = f(t, y): ynew, K[1..12] (K[12] =
+    f(t + h, ynew), FSAL); returns scipy's combined 5th / 3rd-order error norm, inf on a
+    failed evaluation."""
+    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
+    for s in range(1, _NS8):
+        for i in range(n2):
+            acc = 0.0
+            for r in range(s):
+                acc += _A8[s, r] * K[r, i]
+            ys[i] = y[i] + h * acc
+        if not state_derivative(t + _C8[s] * h, ys, mdl, exc, K[s], mw):
+            return np.inf
+    for i in range(n2):
+        acc = 0.0
+        for r in range(_NS8):
+            acc += _A8[_NS8, r] * K[r, i]
+        ynew[i] = y[i] + h * acc
+    if not state_derivative(t + h, ynew, mdl, exc, K[_NS8], mw):
+        return np.inf
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n2):
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        a5 = 0.0
+        a3 = 0.0
+        for s in range(_NS8 + 1):
+            a5 += _E5_8[s] * K[s, i]
+            a3 += _E3_8[s] * K[s, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n2)
+    return err if math.isfinite(err) else np.inf
+
+
+@numba.njit(cache=True, _nrt=False)
+def _dop853_dense(mdl: tuple, exc: tuple, t: float, h: float, y: np.ndarray,
+                  ynew: np.ndarray, K: np.ndarray, ys: np.ndarray, F: np.ndarray,
+                  mw: np.ndarray) -> bool:
+    """The 7th-order interpolant of the accepted step (t, y) -> (t + h, ynew) into F (7, 2N)
+    (three more stages, K[13..15])."""
+    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
+    for s in range(_NS8 + 1, 16):
+        for i in range(n2):
+            acc = 0.0
+            for r in range(s):
+                acc += _A8[s, r] * K[r, i]
+            ys[i] = y[i] + h * acc
+        if not state_derivative(t + _C8[s] * h, ys, mdl, exc, K[s], mw):
+            return False
+    for i in range(n2):
+        dy = ynew[i] - y[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (K[_NS8, i] + K[0, i])
+        for j in range(4):
+            acc = 0.0
+            for s in range(16):
+                acc += _D8[j, s] * K[s, i]
+            F[3 + j, i] = h * acc
+    return True
+
+
+@numba.njit(cache=True, _nrt=False, inline="always")
+def _dop853_eval(F: np.ndarray, y: np.ndarray, x: float, Y: np.ndarray, io: int,
+                 n2: int) -> None:
+    for i in range(n2):
+        acc = 0.0
+        for j in range(6, -1, -1):
+            acc += F[j, i]
+            acc *= x if (6 - j) % 2 == 0 else 1.0 - x
+        Y[io, i] = y[i] + acc
+
+
+@numba.njit(cache=True, _nrt=False)
+def _adaptive(mdl: tuple, exc: tuple, y: np.ndarray, t0: float,
+              t_eval: np.ndarray, rtol: float, atol: float, h0: float, hmax: float,
+              tip_limit: float, max_steps: int, Y: np.ndarray, K: np.ndarray, ys: np.ndarray,
+              ynew: np.ndarray, F: np.ndarray, mw: np.ndarray) -> tuple[int, int, float, int]:
+    """Step-size controlled driver shared by dop853 (K has 16 rows) and dopri5 (7 rows); y is
+    overwritten. One compiled variant serves both (the method is a run-time branch per step).
     """
-    n2 = y0.shape[0]
+    eight = K.shape[0] == 16
+    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
     tip = mdl[7]
-    K = np.zeros((7, n2))
-    y = y0.copy()
-    ynew = np.empty(n2)
-    ys = np.empty(n2)
-    mw = np.empty((n2 // 2, n2 // 2 + 1))
     nt = t_eval.shape[0]
     t = t0
     if nt == 0:
         return OK, 0, h0, 0
+    fsal = _NS8 if eight else 6
+    expo = -1.0 / 8.0 if eight else -1.0 / 5.0
     t_end = t_eval[nt - 1]
     io = 0
     while io < nt and t_eval[io] <= t0:
         for i in range(n2):
-            Y[io, i] = y0[i]
+            Y[io, i] = y[i]
         io += 1
     st = _check(y, tip, tip_limit)
     if st != OK:
@@ -92,19 +266,11 @@ def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
     if not state_derivative(t, y, mdl, exc, K[0], mw):
         return NONFINITE, io, h0, 0
     h = h0
-    if h <= 0.0:
-        # Hairer's starting-step heuristic
-        d0 = 0.0
-        d1 = 0.0
-        for i in range(n2):
-            sc = atol + rtol * abs(y[i])
-            d0 += (y[i] / sc) ** 2
-            d1 += (K[0, i] / sc) ** 2
-        d0 = math.sqrt(d0 / n2)
-        d1 = math.sqrt(d1 / n2)
-        h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-        h = min(h, hmax, t_end - t)
+    if h <= 0.0 and t_end > t:
+        h = _initial_step(7 if eight else 4, mdl, exc, t, y, K[0], ys, K[1], mw, rtol, atol,
+                          t_end - t)
     nacc = 0
+    rejected = False
     while t < t_end:
         if nacc >= max_steps:
             return STEP_FAIL, io, h, nacc
@@ -115,66 +281,85 @@ def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
             last = True
         if h < 1e-14 * max(1.0, abs(t)):
             return STEP_FAIL, io, h, nacc
-        # stages 2..7
-        ok = True
-        for s in range(1, 7):
-            for i in range(n2):
-                acc = y[i]
-                for r in range(s):
-                    acc += h * _A[s, r] * K[r, i]
-                ys[i] = acc
-            if not state_derivative(t + _C[s] * h, ys, mdl, exc, K[s], mw):
-                ok = False
-                break
-        err = 0.0
-        if ok:
-            for i in range(n2):
-                ynew[i] = ys[i]  # stage 7 is evaluated at the 5th-order solution (FSAL)
-                e = 0.0
-                for s in range(7):
-                    e += _E[s] * K[s, i]
-                sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
-                err += (h * e / sc) ** 2
-            err = math.sqrt(err / n2)
-            if not math.isfinite(err):
-                ok = False
-        if not ok:
+        if eight:
+            err = _dop853_attempt(mdl, exc, t, h, y, K, ys, ynew, mw, rtol, atol)
+        else:
+            err = _dp5_attempt(mdl, exc, t, h, y, K, ys, ynew, mw, rtol, atol)
+        if err == np.inf:
             h *= 0.25
+            rejected = True
             continue
         if err > 1.0:
-            h *= max(0.2, 0.9 * err ** -0.2)
+            h *= max(MIN_FACTOR, SAFETY * err ** expo)
+            rejected = True
             continue
         # accepted: dense output for the output times inside (t, t + h]
         tn = t_end if last else t + h
+        dense = False
         while io < nt and t_eval[io] <= tn:
             th = (t_eval[io] - t) / h
-            for i in range(n2):
-                acc = 0.0
-                for s in range(7):
-                    ps = _P[s, 0] * th + (_P[s, 1] + (_P[s, 2] + _P[s, 3] * th) * th) * th * th
-                    acc += K[s, i] * ps
-                Y[io, i] = y[i] + h * acc
+            if eight:
+                if not dense:
+                    if not _dop853_dense(mdl, exc, t, h, y, ynew, K, ys, F, mw):
+                        return NONFINITE, io, h, nacc
+                    dense = True
+                _dop853_eval(F, y, th, Y, io, n2)
+            else:
+                _dp5_eval(K, y, h, th, Y, io, n2)
             io += 1
         t = tn
         for i in range(n2):
             y[i] = ynew[i]
-            K[0, i] = K[6, i]
+            K[0, i] = K[fsal, i]
         nacc += 1
         st = _check(y, tip, tip_limit)
         if st != OK:
             return st, io, h, nacc
-        fac = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.2)
+        fac = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** expo)
+        if rejected:
+            fac = min(1.0, fac)
+        rejected = False
         if not last:
             h *= fac
     return OK, io, h, nacc
 
 
 @numba.njit(cache=True)
+def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
+           rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
+           max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
+    """Integrate from (t0, y0) and write the state at the increasing times t_eval into Y
+    (Dormand-Prince 5(4), 4th-order dense output).
+
+    Returns (status, rows written, last step size [s], accepted steps). Tolerances are the
+    usual mixed ones: err_i <= atol + rtol |y_i| (RMS norm). h0 <= 0 picks the first step.
+    """
+    n2 = y0.shape[0]
+    _check_sizes(mdl, n2, Y)
+    return _adaptive(mdl, exc, y0.copy(), t0, t_eval, rtol, atol, h0, hmax, tip_limit,
+                     max_steps, Y, np.zeros((7, n2)), np.empty(n2), np.empty(n2),
+                     np.empty((1, n2)), np.empty((n2 // 2, n2 // 2 + 1)))
+
+
+@numba.njit(cache=True)
+def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
+           rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
+           max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
+    """As `dopri5`, with the Dormand-Prince 8(5,3) pair and its 7th-order dense output
+    (the method of scipy's DOP853: same tableau, error norm and step-size control)."""
+    n2 = y0.shape[0]
+    _check_sizes(mdl, n2, Y)
+    return _adaptive(mdl, exc, y0.copy(), t0, t_eval, rtol, atol, h0, hmax, tip_limit,
+                     max_steps, Y, np.zeros((16, n2)), np.empty(n2), np.empty(n2),
+                     np.empty((7, n2)), np.empty((n2 // 2, n2 // 2 + 1)))
+
+
+@numba.njit(cache=True, _nrt=False)
 def rk4_step(mdl: tuple, exc: tuple, t: float, y: np.ndarray, h: float, k1: np.ndarray,
              k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, ys: np.ndarray,
              mw: np.ndarray) -> bool:
     """One classical RK4 step of size h [s], y updated in place; False on failure."""
-    n2 = y.shape[0]
+    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
     ok = state_derivative(t, y, mdl, exc, k1, mw)
     for i in range(n2):
         ys[i] = y[i] + 0.5 * h * k1[i]
@@ -190,22 +375,20 @@ def rk4_step(mdl: tuple, exc: tuple, t: float, y: np.ndarray, h: float, k1: np.n
     return ok
 
 
-@numba.njit(cache=True)
-def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int,
-        stride: int, tip_limit: float, Y: np.ndarray) -> tuple[int, int]:
-    """nsteps fixed RK4 steps of h [s]; Y[k] = state at t0 + k*stride*h. (status, rows)."""
-    n2 = y0.shape[0]
+@numba.njit(cache=True, _nrt=False)
+def _rk4_loop(mdl: tuple, exc: tuple, y: np.ndarray, t0: float, h: float, nsteps: int,
+              stride: int, tip_limit: float, Y: np.ndarray, record: bool, k1: np.ndarray,
+              k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, ys: np.ndarray,
+              mw: np.ndarray) -> tuple[int, int]:
+    """nsteps RK4 steps from (t0, y) (y updated); with record, Y[k] = state at t0 + k stride h
+    (Y[0] = y). Returns (status, rows written)."""
+    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
     tip = mdl[7]
-    y = y0.copy()
-    k1 = np.empty(n2)
-    k2 = np.empty(n2)
-    k3 = np.empty(n2)
-    k4 = np.empty(n2)
-    ys = np.empty(n2)
-    mw = np.empty((n2 // 2, n2 // 2 + 1))
-    for i in range(n2):
-        Y[0, i] = y[i]
-    io = 1
+    io = 0
+    if record:
+        for i in range(n2):
+            Y[0, i] = y[i]
+        io = 1
     st = _check(y, tip, tip_limit)
     if st != OK:
         return st, io
@@ -215,11 +398,22 @@ def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int
         st = _check(y, tip, tip_limit)
         if st != OK:
             return st, io
-        if (k + 1) % stride == 0:
+        if record and (k + 1) % stride == 0:
             for i in range(n2):
                 Y[io, i] = y[i]
             io += 1
     return OK, io
+
+
+@numba.njit(cache=True)
+def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int,
+        stride: int, tip_limit: float, Y: np.ndarray) -> tuple[int, int]:
+    """nsteps fixed RK4 steps of h [s]; Y[k] = state at t0 + k*stride*h. (status, rows)."""
+    n2 = y0.shape[0]
+    _check_sizes(mdl, n2, Y)
+    return _rk4_loop(mdl, exc, y0.copy(), t0, h, nsteps, stride, tip_limit, Y, True,
+                     np.empty(n2), np.empty(n2), np.empty(n2), np.empty(n2), np.empty(n2),
+                     np.empty((n2 // 2, n2 // 2 + 1)))
 
 
 @numba.njit(cache=True, parallel=True)
@@ -231,24 +425,13 @@ def rk4_batch(mdl: tuple, harm: np.ndarray, seg: np.ndarray, rip: np.ndarray, mv
     Final states into Yend (B, 2N), status codes into status (B,).
     """
     nb = Y0.shape[0]
+    n2 = Y0.shape[1]
+    _check_sizes(mdl, n2, Yend)
     for b in prange(nb):
-        n2 = Y0.shape[1]
         y = Y0[b].copy()
-        k1 = np.empty(n2)
-        k2 = np.empty(n2)
-        k3 = np.empty(n2)
-        k4 = np.empty(n2)
-        ys = np.empty(n2)
-        mw = np.empty((n2 // 2, n2 // 2 + 1))
-        exc = (harm[b], seg, rip, mv)
-        st = _check(y, mdl[7], tip_limit)
-        for k in range(nsteps):
-            if st != OK:
-                break
-            if not rk4_step(mdl, exc, t0 + k * h[b], y, h[b], k1, k2, k3, k4, ys, mw):
-                st = NONFINITE
-                break
-            st = _check(y, mdl[7], tip_limit)
+        st, _ = _rk4_loop(mdl, (harm[b], seg, rip, mv), y, t0, h[b], nsteps, 1, tip_limit,
+                          Yend, False, np.empty(n2), np.empty(n2), np.empty(n2),
+                          np.empty(n2), np.empty(n2), np.empty((n2 // 2, n2 // 2 + 1)))
         for i in range(n2):
             Yend[b, i] = y[i]
         status[b] = st

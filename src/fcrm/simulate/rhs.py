@@ -7,8 +7,10 @@ Equations (see fcrm.rom_types):
 The state is y = [q, q'] (2N). Every function here writes into caller-provided arrays and
 allocates nothing, so the integrators can call them millions of times.
 
-The model travels through numba as the tuple ``mdl = (M0, C, K, G, f, K3, E, tip)``; the base
-excitation as ``exc = (harm, seg, rip, mv)``:
+The model travels through numba as the tuple built by `model_tuple`, ``mdl = (M0, C, K, G, f,
+K3, E, tip, Em, Ev, K3c, sym, dims)`` (Em, Ev, K3c: the tensors folded over symmetric index
+sets; sym, dims: dummy arrays whose ndim carries static flags); the base excitation as
+``exc = (harm, seg, rip, mv)``:
 
 * harm (nh, 4): rows (direction 0=axial / 1=lateral, amplitude [m/s^2], omega [rad/s], phase)
   giving a cos(omega t + phase).
@@ -23,6 +25,7 @@ excitation as ``exc = (harm, seg, rip, mv)``:
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numba
@@ -31,7 +34,7 @@ import numpy as np
 TWO_PI = 2.0 * math.pi
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, _nrt=False)
 def move_state(t: float, seg: np.ndarray) -> tuple[float, float, float]:
     """Base position [m], speed [m/s] and acceleration [m/s^2] of the move at time t [s]."""
     ns = seg.shape[0]
@@ -51,6 +54,39 @@ def move_state(t: float, seg: np.ndarray) -> tuple[float, float, float]:
 
 
 @numba.njit(cache=True)
+def _move_acceleration(t: float, seg: np.ndarray, rip: np.ndarray,
+                       mv: np.ndarray) -> tuple[float, float]:
+    """(Rx'', Ry'') [m/s^2] of the point-to-point move with its servo ripple at t [s].
+
+    Kept out of line: inlined, this branch made LLVM compile the whole right-hand side
+    about 4x slower even for runs without a move."""
+    ax = 0.0
+    ay = 0.0
+    x, v, a = move_state(t, seg)
+    if mv[1] == 0.0:
+        ax += a
+    else:
+        ay += a
+    # ripple at multiples of the motor angle theta = 2 pi x / lead:
+    # dv = r v sin(n theta + phi)  ->  d(dv)/dt = r a sin(.) + r v n theta' cos(.)
+    thd = TWO_PI * v / mv[2]
+    th = TWO_PI * x / mv[2]
+    for r in range(rip.shape[0]):
+        arg = rip[r, 0] * th + rip[r, 2]
+        if rip[r, 3] == 0.0:
+            acc = rip[r, 1] * (a * math.sin(arg) + v * rip[r, 0] * thd * math.cos(arg))
+        elif v != 0.0:
+            acc = rip[r, 1] * math.sin(arg)
+        else:
+            acc = 0.0
+        if rip[r, 4] == 0.0:
+            ax += acc
+        else:
+            ay += acc
+    return ax, ay
+
+
+@numba.njit(cache=True, _nrt=False)
 def base_acceleration(t: float, harm: np.ndarray, seg: np.ndarray, rip: np.ndarray,
                       mv: np.ndarray) -> tuple[float, float]:
     """(Rx'', Ry'') [m/s^2] at time t [s]: harmonics plus the move with its servo ripple."""
@@ -63,57 +99,92 @@ def base_acceleration(t: float, harm: np.ndarray, seg: np.ndarray, rip: np.ndarr
         else:
             ay += val
     if mv[0] != 0.0:
-        x, v, a = move_state(t, seg)
-        if mv[1] == 0.0:
-            ax += a
-        else:
-            ay += a
-        # ripple at multiples of the motor angle theta = 2 pi x / lead:
-        # dv = r v sin(n theta + phi)  ->  d(dv)/dt = r a sin(.) + r v n theta' cos(.)
-        thd = TWO_PI * v / mv[2]
-        th = TWO_PI * x / mv[2]
-        for r in range(rip.shape[0]):
-            arg = rip[r, 0] * th + rip[r, 2]
-            if rip[r, 3] == 0.0:
-                acc = rip[r, 1] * (a * math.sin(arg) + v * rip[r, 0] * thd * math.cos(arg))
-            elif v != 0.0:
-                acc = rip[r, 1] * math.sin(arg)
-            else:
-                acc = 0.0
-            if rip[r, 4] == 0.0:
-                ax += acc
-            else:
-                ay += acc
+        bx, by = _move_acceleration(t, seg, rip, mv)
+        ax += bx
+        ay += by
     return ax, ay
 
 
-@numba.njit(cache=True)
-def accel_into(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndarray, off: int,
-               mw: np.ndarray) -> bool:
-    """q'' of the state y = [q, q'] into out[off:off+N] for base accelerations ax, ay
-    [m/s^2]; mw is an (N, N+1) workspace. No slicing, no allocation.
+@numba.njit(cache=True, _nrt=False)
+def _assemble(y: np.ndarray, ax: float, ay: float, mdl: tuple, mw: np.ndarray,
+              full: bool) -> None:
+    """M(q) into mw[:, :N] (upper triangle only unless full) and the right-hand side
+    -(C q' + (K - ax G) q + ay f + K3[q,q,q] + E[q,q',q']) into mw[:, N].
 
-    Solves M(q) q'' = rhs by Gaussian elimination with partial pivoting (N is small).
-    Returns False if the mass matrix is singular or the result is not finite.
+    Uses the coefficients folded over the symmetric index pairs / triples by model_tuple
+    (N^2 (N+1)/2 + N^2 (N+1) (N+2)/6 terms instead of 2 N^4); each sum is accumulated in a
+    register with the monomials formed on the fly, so no workspace beyond mw is needed.
     """
-    M0, C, K, G, f, K3, E, tip = mdl
-    n = M0.shape[0]
+    M0, C, K, G, f, _, _, _, Em, Ev, K3c, _, dims = mdl
+    n = dims.ndim  # a compile-time constant: the small loops below unroll
     for m in range(n):
         s = ay * f[m]
         for l in range(n):
             s += C[m, l] * y[n + l] + (K[m, l] - ax * G[m, l]) * y[l]
-            mw[m, l] = M0[m, l]
-        for j in range(n):
-            qj = y[j]
-            for k in range(n):
-                qjk = qj * y[k]
-                qjvk = qj * y[n + k]
-                for l in range(n):
-                    e = E[m, j, k, l]
-                    s += (K3[m, j, k, l] * qjk * y[l]) + e * qjvk * y[n + l]
-                    mw[m, l] += e * qjk
+        p = 0
+        c = 0
+        for i in range(n):
+            qi = y[i]
+            vi = y[n + i]
+            for j in range(i, n):
+                # E[q, q', q']: pair (i, j) of the velocities, contracted with q
+                t = 0.0
+                for r in range(n):
+                    t += Ev[m, p, r] * y[r]
+                s += vi * y[n + j] * t
+                p += 1
+                qij = qi * y[j]
+                for k in range(j, n):
+                    s += K3c[m, c] * (qij * y[k])
+                    c += 1
         mw[m, n] = -s
-    # forward elimination
+        for l in range(0 if full else m, n):
+            a = M0[m, l]
+            p = 0
+            for i in range(n):
+                qi = y[i]
+                for j in range(i, n):
+                    a += Em[m, l, p] * (qi * y[j])
+                    p += 1
+            mw[m, l] = a
+
+
+@numba.njit(cache=True, _nrt=False)
+def _solve_ldl(mw: np.ndarray, out: np.ndarray, off: int, n: int) -> bool:
+    """Solve M x = b in place by M = U^T D U (U unit upper; upper triangle of mw, b in
+    mw[:, N]); False on a zero or non-finite pivot. M(q) is positive definite inside the
+    model's range (it is the kinetic-energy matrix), where no pivoting is needed."""
+    for i in range(n):
+        d = mw[i, i]
+        for k in range(i):
+            d -= mw[k, i] * mw[k, i] * mw[k, k]
+        if d == 0.0 or not math.isfinite(d):
+            return False
+        mw[i, i] = d
+        inv = 1.0 / d
+        for j in range(i + 1, n):
+            s = mw[i, j]
+            for k in range(i):
+                s -= mw[k, i] * mw[k, j] * mw[k, k]
+            mw[i, j] = s * inv
+        b = mw[i, n]
+        for k in range(i):
+            b -= mw[k, i] * mw[k, n]
+        mw[i, n] = b
+    for i in range(n - 1, -1, -1):
+        x = mw[i, n] / mw[i, i]
+        for j in range(i + 1, n):
+            x -= mw[i, j] * out[off + j]
+        if not math.isfinite(x):
+            return False
+        out[off + i] = x
+    return True
+
+
+@numba.njit(cache=True)
+def _solve_ge(mw: np.ndarray, out: np.ndarray, off: int) -> bool:
+    """Solve [M | b] (full mw) by Gaussian elimination with partial pivoting."""
+    n = mw.shape[0]
     for c in range(n):
         p = c
         big = abs(mw[c, c])
@@ -144,11 +215,29 @@ def accel_into(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndarray,
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
+def accel_into(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndarray, off: int,
+               mw: np.ndarray) -> bool:
+    """q'' of the state y = [q, q'] into out[off:off+N] for base accelerations ax, ay
+    [m/s^2]; mw is an (N, N+1) workspace. No slicing, no allocation.
+
+    A symmetric M(q) (every model from fcrm.rom; mdl[11].ndim == 1) is solved by an LDL^T
+    factorization, any other by Gaussian elimination with partial pivoting; the choice is
+    static (part of the tuple's type), so each variant compiles to straight-line code.
+    Returns False if M(q) is singular or the result is not finite.
+    """
+    if mdl[11].ndim == 1:
+        _assemble(y, ax, ay, mdl, mw, False)
+        return _solve_ldl(mw, out, off, mdl[12].ndim)
+    _assemble(y, ax, ay, mdl, mw, True)
+    return _solve_ge(mw, out, off)
+
+
+@numba.njit(cache=True, _nrt=False)
 def state_derivative(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.ndarray,
                      mw: np.ndarray) -> bool:
     """dy/dt of y = [q, q'] at time t [s] into dy (2N); False on singular / non-finite."""
-    n = y.shape[0] // 2
+    n = mdl[12].ndim
     harm, seg, rip, mv = exc
     ax, ay = base_acceleration(t, harm, seg, rip, mv)
     for i in range(n):
@@ -166,10 +255,42 @@ def tip_value(y: np.ndarray, tip: np.ndarray) -> float:
 
 
 def model_tuple(rom) -> tuple:
-    """The numba model tuple (M0, C, K, G, f, K3, E, tip) of a ReducedOrderModel."""
-    return tuple(np.ascontiguousarray(a, dtype=np.float64) for a in (
+    """The numba model tuple (M0, C, K, G, f, K3, E, tip, Em, Ev, K3c, sym, dims) of a
+    ReducedOrderModel.
+
+    Em (N, N, P), Ev (N, P, N), K3c (N, T): the inertia and cubic tensors folded over the
+    P = N (N+1)/2 index pairs i <= j and T = N (N+1) (N+2)/6 triples i <= j <= k (sums over
+    the orderings, so no symmetry is assumed):
+    M(q)_ml = M0_ml + sum_p Em[m, l, p] q_i q_j, E[q,q',q']_m = sum_p,r Ev[m, p, r] q_r
+    q'_i q'_j, K3[q,q,q]_m = sum_c K3c[m, c] q_i q_j q_k. sym, dims: dummy arrays whose
+    ndim is static information: sym.ndim = 1 if M(q) is symmetric for every q (then it is
+    factorized by LDL^T), else 2; dims.ndim = N.
+    """
+    M0, C, K, G, f, K3, E, tip = (np.ascontiguousarray(a, dtype=np.float64) for a in (
         rom.mass, rom.damping, rom.stiffness, rom.parametric, rom.forcing, rom.cubic,
         rom.inertia, rom.tip_shape))
+    n = M0.shape[0]
+    pairs = [(i, j) for i in range(n) for j in range(i, n)]
+    triples = [(i, j, k) for i in range(n) for j in range(i, n) for k in range(j, n)]
+    Em = np.zeros((n, n, len(pairs)))
+    Ev = np.zeros((n, len(pairs), n))
+    for p, (i, j) in enumerate(pairs):
+        for a, b in {(i, j), (j, i)}:
+            Em[:, :, p] += E[:, a, b, :]
+            Ev[:, p, :] += E[:, :, a, b]
+    K3c = np.zeros((n, len(triples)))
+    for c, (i, j, k) in enumerate(triples):
+        for a, b, d in set(itertools.permutations((i, j, k))):
+            K3c[:, c] += K3[:, a, b, d]
+    scale = max(np.max(np.abs(M0)), np.max(np.abs(Em), initial=0.0), 1e-300)
+    sym = (np.max(np.abs(M0 - M0.T)) <= 1e-13 * scale
+           and np.max(np.abs(Em - Em.transpose(1, 0, 2)), initial=0.0) <= 1e-13 * scale)
+    # static flags carried by the number of dimensions of two dummy arrays (part of the type,
+    # so numba compiles one straight-line variant per N; tuples of ints would do the same
+    # but numba's parfor lowering rejects them): sym.ndim = 1 for a symmetric M(q) (LDL^T),
+    # 2 otherwise (pivoted elimination); dims.ndim = N lets the small loops unroll
+    sym_flag = np.zeros(1) if sym else np.zeros((1, 1))
+    return (M0, C, K, G, f, K3, E, tip, Em, Ev, K3c, sym_flag, np.zeros((1,) * n))
 
 
 def make_python_rhs(rom, exc_eval):

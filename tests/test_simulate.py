@@ -48,21 +48,29 @@ def _scipy_reference(rom, motion, y0, t, rtol=1e-10, atol=1e-13):
     return sol.y.T
 
 
-def test_dopri5_agrees_with_solve_ivp_two_mode():
+ADAPTIVE = pytest.mark.parametrize("method", ["dop853", "dopri5"])
+
+
+@ADAPTIVE
+def test_adaptive_agrees_with_solve_ivp_two_mode(method):
     rom = two_mode(damped=True)
     mot = harmonic_axial(30.0, 7.3) + harmonic_lateral(2.0, 4.1)
     q0 = np.array([0.02, -0.01])
-    r = simulate(rom, 4.0, motion=mot, q0=q0, rtol=1e-10, atol=1e-13, dt_s=1e-2)
+    r = simulate(rom, 4.0, motion=mot, q0=q0, rtol=1e-10, atol=1e-13, dt_s=1e-2,
+                 method=method)
+    assert r.method == method
     ref = _scipy_reference(rom, mot, np.r_[q0, 0, 0], r.t)
     err = np.max(np.abs(np.c_[r.q, r.qd] - ref), axis=0) / np.max(np.abs(ref), axis=0)
     assert r.bounded
     assert np.max(err) < 1e-6
 
 
-def test_dopri5_agrees_with_solve_ivp_paper_arm(arm):
+@ADAPTIVE
+def test_adaptive_agrees_with_solve_ivp_paper_arm(arm, method):
     # above the first-mode parametric threshold (~20 m/s^2), so the nonlinearity matters
     mot = harmonic_axial(25.0, 14.1) + harmonic_lateral(0.5, 14.1)
-    r = simulate(arm, 3.0, motion=mot, initial_tip_m=5e-3, rtol=1e-10, dt_s=5e-3)
+    r = simulate(arm, 3.0, motion=mot, initial_tip_m=5e-3, rtol=1e-10, dt_s=5e-3,
+                 method=method)
     y0 = np.r_[r.q[0], r.qd[0]]
     ref = _scipy_reference(arm, mot, y0, r.t, atol=1e-14)
     assert np.max(np.abs(r.tip_deflection_m - ref[:, :3] @ arm.tip_shape)) < 1e-6 * np.max(
@@ -71,30 +79,33 @@ def test_dopri5_agrees_with_solve_ivp_paper_arm(arm):
     assert np.max(err) < 1e-6
 
 
-def _energy_drift(rom, q0, periods, f1):
-    r = simulate(rom, periods / f1, q0=q0, rtol=1e-12, atol=1e-15, dt_s=1.0 / f1)
+def _energy_drift(rom, q0, periods, f1, method):
+    r = simulate(rom, periods / f1, q0=q0, rtol=1e-12, atol=1e-15, dt_s=1.0 / f1,
+                 method=method)
     e = np.array([rom.energy(q, qd) for q, qd in zip(r.q, r.qd, strict=True)])
     assert r.bounded
     return np.max(np.abs(e - e[0])) / e[0]
 
 
-def test_energy_conserved_two_mode_nonlinear():
+@ADAPTIVE
+def test_energy_conserved_two_mode_nonlinear(method):
     rom = two_mode(damped=False)
     q0 = np.array([0.03, 0.015])
     # the nonlinear terms are not negligible at this amplitude
     lin = 0.5 * q0 @ rom.stiffness @ q0
     assert abs(rom.energy(q0, np.zeros(2)) - lin) / lin > 1e-3
-    assert _energy_drift(rom, q0, 1000, 4.0) < 1e-8
+    assert _energy_drift(rom, q0, 1000, 4.0, method) < 1e-8
 
 
-def test_energy_conserved_paper_arm():
+@ADAPTIVE
+def test_energy_conserved_paper_arm(method):
     # two modes keep the step count (set by the fastest mode) affordable
     arm = build_rom(load_config(), modes=2)
     rom = dataclasses.replace(arm, damping=np.zeros((2, 2)))
     q0 = 0.08 / arm.tip_shape[0] * np.array([1.0, 0.05])  # 80 mm tip: energy 3 % nonlinear
     lin = 0.5 * q0 @ rom.stiffness @ q0
     assert abs(rom.energy(q0, np.zeros(2)) - lin) / lin > 1e-2
-    assert _energy_drift(rom, q0, 1000, arm.natural_frequencies_hz[0]) < 1e-8
+    assert _energy_drift(rom, q0, 1000, arm.natural_frequencies_hz[0], method) < 1e-8
 
 
 def test_rk4_fourth_order():

@@ -10,7 +10,7 @@ import numpy as np
 
 from fcrm.errors import FcrmInputError
 from fcrm.simulate.base_motion import BaseMotion, harmonic_axial, harmonic_lateral
-from fcrm.simulate.integrators import OK, STATUS_TEXT, dopri5, rk4
+from fcrm.simulate.integrators import OK, STATUS_TEXT, dop853, dopri5, rk4
 from fcrm.simulate.rhs import accel_into, base_acceleration, model_tuple
 
 LARGE_AMPLITUDE_FRACTION = 0.2  # |w_tip| / L beyond which the cubic model is not trusted
@@ -120,7 +120,7 @@ def default_step(rom, motion: BaseMotion, samples_per_period: int) -> float:
 
 def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotion | None = None,
              q0: np.ndarray | None = None, qd0: np.ndarray | None = None,
-             initial_tip_m: float = 1e-3, method: str = "dopri5", rtol: float = 1e-9,
+             initial_tip_m: float = 1e-3, method: str = "dop853", rtol: float = 1e-9,
              atol: float | None = None, tip_limit_m: float | None = None,
              dt_s: float | None = None, samples_per_period: int = 50,
              max_steps: int = 50_000_000) -> SimulationResult:
@@ -131,14 +131,17 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
     BaseMotion (e.g. `point_to_point(...)`). The arm starts at rest with initial_tip_m [m]
     at the tip in mode 1's shape unless q0 / qd0 are given.
 
-    method "dopri5": adaptive Dormand-Prince 5(4), tolerances rtol / atol (atol default
-    rtol * 1e-3 m scaled to modal units), output every dt_s [s] by dense output.
+    method "dop853" (default): adaptive Dormand-Prince 8(5,3), "dopri5": Dormand-Prince
+    5(4); tolerances rtol / atol (atol default rtol * 1e-3 m scaled to modal units), output
+    every dt_s [s] by dense output. DOP853 takes ~4x fewer steps at rtol 1e-8 .. 1e-10; on a
+    transient that grows exponentially (inside an instability tongue) its global error at
+    the same rtol can be larger than DP5's, so tighten rtol by ~10x there.
     method "rk4": fixed step dt_s. dt_s defaults to `default_step`.
     A run stops when |w_tip| > tip_limit_m (default rom.length) or the state is not finite;
     it is then reported with bounded=False and its arrays end at the last good sample.
     """
-    if method not in ("dopri5", "rk4"):
-        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
+    if method not in ("dop853", "dopri5", "rk4"):
+        raise FcrmInputError(f"method: must be 'dop853', 'dopri5' or 'rk4' (got {method!r})")
     if not (math.isfinite(duration_s) and duration_s > 0):
         raise FcrmInputError(f"duration: must be > 0 s (got {duration_s})")
     if not (math.isfinite(rtol) and rtol > 0):
@@ -163,10 +166,11 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
     mdl = model_tuple(rom)
     exc = mot.pack()
     Y = np.zeros((nstep + 1, 2 * rom.modes))
-    if method == "dopri5":
+    if method in ("dop853", "dopri5"):
         qs = 1e-3 / np.max(np.abs(rom.tip_shape))
         at = rtol * qs if atol is None else float(atol)
-        st, nrow, _, _ = dopri5(mdl, exc, y0, 0.0, t, rtol, at, -1.0, np.inf, lim, max_steps, Y)
+        step = dop853 if method == "dop853" else dopri5
+        st, nrow, _, _ = step(mdl, exc, y0, 0.0, t, rtol, at, -1.0, np.inf, lim, max_steps, Y)
     else:
         st, nrow = rk4(mdl, exc, y0, 0.0, dt, nstep, 1, lim, Y)
     t, Y = t[:nrow], Y[:nrow]

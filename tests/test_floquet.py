@@ -387,3 +387,14 @@ def test_huge_amplitudes_on_wide_rows_fall_back_to_per_lane_path():
     with pytest.raises(FcrmInputError):
         _core.evaluate(_core.prepare(rom), np.array([0.1]), [np.array([[20 * np.pi, 1.0, 0.0]])],
                        a[None, :], method="poly")
+
+
+def test_higher_order_tongues_are_named_by_their_order():
+    """A Mathieu oscillator pumped hard opens the tongues near 2 f / k; each is named k."""
+    from fcrm.floquet._chart import _candidates
+
+    fn = np.array([4.0, 30.0])
+    names = {c[0]: c[4] for c in _candidates(fn)}
+    for k in range(1, 7):
+        lab = "2f1" if k == 1 else f"2f1/{k}"
+        assert names[lab] == pytest.approx(8.0 / k)

@@ -5,8 +5,12 @@
 (cubic and inertia terms vanish on linearisation; lateral forcing does not change the stability
 of the trivial solution). The monodromy matrix over one excitation period is computed by a
 compiled fixed-step Taylor series of order 24 in unit-mass coordinates, with the step count set
-by the fastest rate of the system (highest mode) and the period; lanes of a0 share each
-Omega row. Multipliers mu: the trivial solution is asymptotically stable iff max |mu| < 1.
+by the fastest rate of the system (highest mode) and the period. Wide grids (>= 32 a0 lanes per
+Omega row) use amplitude-polynomial propagators instead: within a row every lane sees the same
+excitation shape, so the propagator over a sub-interval is a polynomial in a0 whose
+coefficients are computed once per row (a-posteriori tail check), and each lane costs a Horner
+evaluation and a compiled Hessenberg-QR for max |mu|. Multipliers mu: the trivial solution is
+asymptotically stable iff max |mu| < 1.
 """
 
 from __future__ import annotations

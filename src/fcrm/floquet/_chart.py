@@ -131,11 +131,14 @@ def _refine(prep, f: np.ndarray, lo: np.ndarray, hi: np.ndarray, mlo: np.ndarray
     return lo + np.clip(w, 0.0, 1.0) * (hi - lo)
 
 
+MAX_ORDER = 6  # tongues 2 f_p / k, k = 1..6 (higher orders are too thin to matter)
+
+
 def _candidates(fn: np.ndarray) -> list[tuple[str, str, tuple[int, ...], int, float]]:
     out = []
     n = fn.size
     for p in range(n):
-        for k in (1, 2, 3):
+        for k in range(1, MAX_ORDER + 1):
             lab = f"2f{p + 1}" + ("" if k == 1 else f"/{k}")
             out.append((lab, "principal" if k == 1 else "parametric order k", (p + 1,), k,
                         2 * fn[p] / k))
@@ -150,7 +153,7 @@ def _candidates(fn: np.ndarray) -> list[tuple[str, str, tuple[int, ...], int, fl
 
 def label_regions(frequency_hz: np.ndarray, a0_m_s2: np.ndarray, max_multiplier: np.ndarray,
                   natural_frequencies_hz: np.ndarray) -> tuple[UnstableRegion, ...]:
-    """Connected unstable regions, each named by the closest of 2 f_p / k (k = 1, 2, 3),
+    """Connected unstable regions, each named by the closest of 2 f_p / k (k = 1..6),
     f_i + f_j and |f_i - f_j| (i != j) to its centre frequency at its lowest a0."""
     mask = ~(max_multiplier <= UNSTABLE)
     lab, nreg = scipy.ndimage.label(mask)

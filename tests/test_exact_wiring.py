@@ -202,6 +202,7 @@ def test_simulate_move_and_limits():
     assert np.abs(big.tip_deflection_m).max() <= 0.1 and big.t[-1] < 5.0
     with pytest.raises(FcrmInputError, match="method"):
         simulate(ex, 1.0, method="euler")
+    assert simulate(ex, 0.1, method="dop853").method == "dopri5"  # no DOP853 for exact
 
 
 def _cli(capsys, args):

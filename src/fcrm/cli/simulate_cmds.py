@@ -24,7 +24,8 @@ from fcrm.cli.common import (
     require,
 )
 
-MethodOpt = Annotated[str, typer.Option("--method", help="dopri5 (adaptive) or rk4 (fixed).")]
+MethodOpt = Annotated[str, typer.Option(
+    "--method", help="dopri5 or dop853 (adaptive; exact kinematics: dopri5) or rk4 (fixed).")]
 
 
 def _figure():
@@ -77,7 +78,8 @@ def simulate_cmd(
     require(math.isfinite(duration) and duration > 0, f"--duration: must be > 0 s (got {duration})")
     require(math.isfinite(initial_tip) and abs(initial_tip) < 1e3,
             f"--initial-tip: must be a finite deflection in mm (got {initial_tip})")
-    require(method in ("dopri5", "rk4"), f"--method: must be dopri5 or rk4 (got {method!r})")
+    require(method in ("dop853", "dopri5", "rk4"),
+            f"--method: must be dop853, dopri5 or rk4 (got {method!r})")
     cfg = get_config(config, set_)
     rom = _rom(cfg)
     ex = cfg.excitation
@@ -122,7 +124,7 @@ def simulate_cmd(
         plt.close(fig)
     summary = {
         "duration_s": float(res.t[-1]) if len(res.t) else 0.0, "samples": len(res.t),
-        "bounded": res.bounded, "status": res.status, "method": method,
+        "bounded": res.bounded, "status": res.status, "method": res.method,
         "max_tip_mm": float(np.max(np.abs(res.tip_deflection_mm))) if len(res.t) else None,
         "final_tip_mm": float(res.tip_deflection_mm[-1]) if len(res.t) else None,
         "warning": res.warning, "steady": steady, "kinematics": cfg.model.kinematics,

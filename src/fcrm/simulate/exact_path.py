@@ -29,7 +29,7 @@ import numba
 import numpy as np
 
 from fcrm.errors import FcrmInputError
-from fcrm.exact.integrate import DIVERGED, NONFINITE, OK, dopri5_exact
+from fcrm.exact.integrate import NONFINITE, OK, _status, dopri5_exact
 from fcrm.exact.integrate import STATUS_TEXT as _EXACT_TEXT
 from fcrm.exact.model import ExactModel, exact_accel, exact_rhs, tip_state
 from fcrm.simulate.base_motion import BaseMotion
@@ -54,17 +54,6 @@ STATUS_TEXT = {**_EXACT_TEXT, TIP_LIMIT: "tip deflection exceeded the tip limit"
 
 
 # --- compiled helpers ---------------------------------------------------------------------
-
-@numba.njit(cache=True)
-def _status(y: np.ndarray, ptip: np.ndarray, theta_limit: float) -> int:
-    a = 0.0
-    for i in range(y.shape[0]):
-        if not math.isfinite(y[i]):
-            return NONFINITE
-    for i in range(ptip.shape[0]):
-        a += ptip[i] * y[i]
-    return DIVERGED if abs(a) > theta_limit else OK
-
 
 @numba.njit(cache=True)
 def rk4_exact(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nstep: int,
@@ -257,9 +246,12 @@ def simulate_exact_model(model: ExactModel, duration_s: float, axial=None, later
                          tip_limit_m: float | None = None, dt_s: float | None = None,
                          samples_per_period: int = 50, max_steps: int = 50_000_000,
                          theta_limit_rad: float = math.pi) -> SimulationResult:
-    """`fcrm.simulate.simulate` for the exact model (same arguments; see the module doc)."""
-    if method not in ("dopri5", "rk4"):
-        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
+    """`fcrm.simulate.simulate` for the exact model (same arguments; see the module doc).
+    The exact model has no DOP853: method "dop853" (the cubic path's default adaptive
+    method) integrates with its DOPRI5 at the same tolerances; result.method says "dopri5"."""
+    if method not in ("dop853", "dopri5", "rk4"):
+        raise FcrmInputError(f"method: must be 'dop853', 'dopri5' or 'rk4' (got {method!r})")
+    method = "dopri5" if method == "dop853" else method
     if not (math.isfinite(duration_s) and duration_s > 0):
         raise FcrmInputError(f"duration: must be > 0 s (got {duration_s})")
     if not (math.isfinite(rtol) and rtol > 0):

@@ -55,7 +55,7 @@ def test_every_file_exists_nonempty_and_is_linked(report):
     parser.feed(page)
     refs = set(parser.refs)
     files = sorted(p for p in out.iterdir() if p.name != "report.html")
-    assert len([p for p in files if p.suffix == ".png"]) >= 11, "figures missing"  # Figs. 2-12
+    assert len([p for p in files if p.suffix == ".png"]) >= 12, "figures missing"  # Figs. 2-13
     for f in files:
         assert f.stat().st_size > 0, f
         assert f.name in refs, f"{f.name} is not referenced from report.html"

@@ -34,6 +34,10 @@ GROUPS: tuple[tuple[str, str, str, str], ...] = (
     ("beyond", "Beyond the paper",
      "<p>Checks of the perturbation results by other methods, and the arm in operation.</p>",
      "figures_beyond"),
+    ("exact", "Large deflection: cubic versus geometrically exact kinematics (Fig. 13)",
+     "<p>The arm's parametric vibration saturates only at large deflection; the cubic model is "
+     "compared with the geometrically exact one (<code>fcrm.exact</code>).</p>",
+     "figures_exact"),
 )
 
 

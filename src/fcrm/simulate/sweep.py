@@ -1,15 +1,27 @@
 """Brute-force frequency sweeps: step the excitation frequency up and / or down, continuing
-the state from the previous frequency, so jumps and hysteresis show. Independent chains
-(directions x amplitudes) run in parallel over cores (numba prange)."""
+the state from the previous frequency, so jumps and hysteresis show.
+
+Parallel over cores with exact results. A chain (one direction at one a0) is sequential, and
+two chains on two cores balance badly (their costs differ by 10-30 %), so the frequencies of
+a chain are also worked on speculatively: an idle thread starts a *lane* at the middle of
+the largest stretch of points nobody is computing, from the state a chain takes after its
+response decayed below the floor (the re-seeded state, a common case: everywhere outside the
+instability tongues). When the lane behind it reaches a point whose start state (and step)
+is bitwise equal to the lane's recorded one, the two lanes join; a lane that turns out not
+to match is overtaken and dropped. Results are therefore identical to the sequential sweep
+on any number of threads; only the idle time is spent on guesses. The per-point kernel runs
+without the GIL (numba nogil) on Python threads.
+"""
 
 from __future__ import annotations
 
 import math
+import threading
+import time
 from dataclasses import dataclass
 
 import numba
 import numpy as np
-from numba import prange
 
 from fcrm.errors import FcrmInputError
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION
@@ -27,52 +39,210 @@ from fcrm.simulate.steady import (
     steady_kernel,
 )
 
+# counters of the last sweep (for the benchmark): points computed, points whose speculative
+# result was used, points computed and discarded, busy CPU seconds per thread
+last_sweep_stats: dict = {}
 
-@numba.njit(cache=True, parallel=True)
-def sweep_kernel(mdl: tuple, nharm: int, seg: np.ndarray, rip: np.ndarray, mv: np.ndarray,
-                 freqs: np.ndarray, a0: np.ndarray, lat: float, y0: np.ndarray, use_rk4: bool,
-                 spp: int, rtol: float, atol: float, tip_limit: float, min_periods: int,
-                 max_periods: int, tol: float, atol_q: float, nmax: int, floor_q: float,
-                 out: np.ndarray, yend: np.ndarray) -> None:
-    """Chains c (rows of freqs [Hz], amplitude a0[c] [m/s^2], lateral lat [m/s^2] at the same
-    frequency) in parallel; along a chain each frequency starts from the previous end state,
-    re-seeded with y0 (scaled to floor_q) once the state has decayed below floor_q, restarted
-    from y0 after a divergence. out (C, NF, NRES), yend (C, NF, 2N)."""
-    nc, nf = freqs.shape
+
+@numba.njit(cache=True)
+def start_state(prev: np.ndarray, prev_ok: bool, prev_h: float, y0: np.ndarray, om: float,
+                floor_q: float, y: np.ndarray) -> float:
+    """State y [q, q'] a chain starts a frequency (omega om [rad/s]) with, from the previous
+    end state prev: y0 after a divergence, y0 scaled to floor_q (modal norm) once the state
+    has decayed below floor_q. Returns the first dopri5 step (-1: choose)."""
     n2 = y0.shape[0]
     n = n2 // 2
-    for c in prange(nc):
-        y = y0.copy()
-        harm = np.zeros((nharm, 4))
-        harm[0, 1] = a0[c]
-        if nharm > 1:
-            harm[1, 0] = 1.0
-            harm[1, 1] = lat
+    h = prev_h
+    if prev_ok:
+        for j in range(n2):
+            y[j] = prev[j]
+    else:
+        for j in range(n2):
+            y[j] = y0[j]
         h = -1.0
-        res = np.zeros(NRES)
-        for i in range(nf):
-            f = freqs[c, i]
-            om = 2.0 * math.pi * f
-            for r in range(nharm):
-                harm[r, 2] = om
-            exc = (harm, seg, rip, mv)
-            nrm = math.sqrt(_norm2(y, n, om))
-            if nrm < floor_q:
-                y0n = math.sqrt(_norm2(y0, n, om))
-                for j in range(n2):
-                    y[j] = y0[j] * floor_q / y0n
-            steady_kernel(mdl, exc, y, 1.0 / f, use_rk4, spp, rtol, atol, tip_limit,
-                          min_periods, max_periods, tol, atol_q, nmax, h, res)
-            for j in range(NRES):
-                out[c, i, j] = res[j]
-            for j in range(n2):
-                yend[c, i, j] = y[j]
-            if res[R_STATUS] != OK:
-                for j in range(n2):
-                    y[j] = y0[j]
-                h = -1.0
-            else:
-                h = res[R_H]
+    if math.sqrt(_norm2(y, n, om)) < floor_q:
+        y0n = math.sqrt(_norm2(y0, n, om))
+        for j in range(n2):
+            y[j] = y0[j] * floor_q / y0n
+        h = -1.0  # a re-seeded point is a fresh start: history-free, so lanes can join there
+    return h
+
+
+@numba.njit(cache=True, nogil=True)
+def sweep_point(mdl: tuple, nharm: int, seg: np.ndarray, rip: np.ndarray, mv: np.ndarray,
+                f: float, a0: float, lat: float, y: np.ndarray, h: float, use_rk4: bool,
+                spp: int, rtol: float, atol: float, tip_limit: float, min_periods: int,
+                max_periods: int, tol: float, atol_q: float, nmax: int,
+                res: np.ndarray) -> None:
+    """Steady response at f [Hz] to Rx'' = a0 cos(2 pi f t) (+ Ry'' = lat cos(2 pi f t))
+    [m/s^2] from the state y (overwritten with the end state); res as steady_kernel's."""
+    harm = np.zeros((nharm, 4))
+    harm[0, 1] = a0
+    if nharm > 1:
+        harm[1, 0] = 1.0
+        harm[1, 1] = lat
+    for r in range(nharm):
+        harm[r, 2] = 2.0 * math.pi * f
+    steady_kernel(mdl, (harm, seg, rip, mv), y, 1.0 / f, use_rk4, spp, rtol, atol, tip_limit,
+                  min_periods, max_periods, tol, atol_q, nmax, h, res)
+
+
+class _Lane:
+    """Consecutive points [start, pos) of one chain computed from one start state."""
+
+    __slots__ = ("chain", "first", "start", "pos", "busy", "abort", "ys", "hs", "res", "yend")
+
+    def __init__(self, chain: int, first: int, nf: int, n2: int) -> None:
+        self.chain, self.first, self.start, self.pos = chain, first, first, first
+        self.busy, self.abort = False, False
+        self.ys = np.zeros((nf, n2))  # start state of each point (after re-seeding)
+        self.hs = np.zeros(nf)
+        self.res = np.zeros((nf, NRES))
+        self.yend = np.zeros((nf, n2))
+
+
+def _run_chains(point, freqs: np.ndarray, y0: np.ndarray, floor_q: float,
+                threads: int) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Run the chains (rows of freqs [Hz]) on `threads` threads; point(c, f, y, h, res)
+    computes one frequency. Returns out (C, NF, NRES), yend (C, NF, 2N), stats."""
+    nc, nf = freqs.shape
+    n2 = y0.shape[0]
+    cond = threading.Condition()
+    lanes: list[list[_Lane]] = [[] for _ in range(nc)]
+    started = [False] * nc
+    stats = {"computed": 0, "discarded": 0, "lanes": 0, "busy_s": []}
+    zero = np.zeros(n2)
+    failed: list[BaseException] = []  # an exception in a worker stops all and is re-raised
+
+    def init_state(c: int, i: int, prev: np.ndarray, ok: bool, h: float) -> tuple:
+        y = np.empty(n2)
+        h = start_state(prev, ok, h, y0, 2.0 * math.pi * freqs[c, i], floor_q, y)
+        return y, h
+
+    def done() -> bool:
+        return all(started) and all(len(ls) == 1 and ls[0].start == 0 and ls[0].pos == nf
+                                    for ls in lanes)
+
+    def pick() -> tuple | None:
+        for c in range(nc):
+            if not started[c]:
+                started[c] = True
+                lane = _Lane(c, 0, nf, n2)
+                lanes[c].append(lane)
+                return lane, init_state(c, 0, y0, True, -1.0)
+        best, where = 1, None  # speculate only on gaps of >= 2 points
+        for c in range(nc):
+            for k, lane in enumerate(lanes[c]):
+                if lane.pos >= nf or not lane.busy:
+                    continue
+                nxt = lanes[c][k + 1].start if k + 1 < len(lanes[c]) else nf
+                gap = nxt - (lane.pos + 1)
+                if gap > best:
+                    best, where = gap, (c, k, lane.pos + 1 + gap // 2)
+        if where is None:
+            return None
+        c, k, m = where
+        lane = _Lane(c, m, nf, n2)
+        lanes[c].insert(k + 1, lane)
+        stats["lanes"] += 1
+        return lane, init_state(c, m, zero, True, -1.0)
+
+    def run(lane: _Lane, y: np.ndarray, h: float) -> None:
+        c = lane.chain
+        while True:
+            with cond:
+                while True:
+                    j = lane.pos
+                    ls = lanes[c]
+                    if j >= nf and not lane.abort:
+                        # the end: any lane still behind us covers nothing we need
+                        k = ls.index(lane)
+                        for nxt in ls[k + 1:]:
+                            stats["discarded"] += max(0, nxt.pos - nxt.start)
+                            nxt.abort = True
+                        del ls[k + 1:]
+                    if lane.abort or j >= nf or failed:
+                        lane.busy = False
+                        cond.notify_all()
+                        return
+                    if j > lane.first:
+                        prev = lane.res[j - 1]
+                        y, h = init_state(c, j, lane.yend[j - 1], prev[R_STATUS] == OK,
+                                          prev[R_H])
+                    k = ls.index(lane)
+                    nxt = ls[k + 1] if k + 1 < len(ls) else None
+                    if nxt is None or nxt.start > j:
+                        break
+                    if j < nxt.pos:
+                        if np.array_equal(y, nxt.ys[j]) and h == nxt.hs[j]:
+                            # join: our points [start, j) then the next lane's from j on
+                            sl = slice(lane.start, j)
+                            nxt.ys[sl], nxt.hs[sl] = lane.ys[sl], lane.hs[sl]
+                            nxt.res[sl], nxt.yend[sl] = lane.res[sl], lane.yend[sl]
+                            stats["discarded"] += j - nxt.start
+                            nxt.start = lane.start
+                            ls.pop(k)
+                            lane.busy = False
+                            cond.notify_all()
+                            return
+                        stats["discarded"] += 1
+                        nxt.start = j + 1  # its result at j came from another history
+                        if nxt.start >= nxt.pos and not nxt.busy:
+                            ls.pop(k + 1)  # finished, and nothing of it is left to use
+                            cond.notify_all()
+                        break
+                    if nxt.busy and nxt.pos == j:
+                        cond.wait()  # it is computing this very point: wait and compare
+                        continue
+                    # the next lane is behind us: drop it
+                    stats["discarded"] += nxt.pos - nxt.start
+                    nxt.abort = True
+                    ls.pop(k + 1)
+                    cond.notify_all()
+                lane.ys[j], lane.hs[j] = y, h
+            yy = y.copy()
+            res = np.zeros(NRES)
+            point(c, freqs[c, j], yy, h, res)
+            with cond:
+                stats["computed"] += 1
+                lane.res[j], lane.yend[j] = res, yy
+                lane.pos = j + 1
+                cond.notify_all()
+
+    def worker() -> None:
+        t0 = time.thread_time()
+        try:
+            while True:
+                with cond:
+                    got = None if failed else pick()
+                    while got is None and not done() and not failed:
+                        cond.wait()
+                        got = pick()
+                    if got is None:
+                        break
+                    lane, (y, h) = got
+                    lane.busy = True
+                run(lane, y, h)
+        except BaseException as e:  # noqa: BLE001  (re-raised in the calling thread)
+            with cond:
+                failed.append(e)
+        with cond:
+            stats["busy_s"].append(time.thread_time() - t0)
+            cond.notify_all()
+
+    if threads <= 1:
+        worker()
+    else:
+        pool = [threading.Thread(target=worker, daemon=True) for _ in range(threads)]
+        for th in pool:
+            th.start()
+        for th in pool:
+            th.join()
+    if failed:
+        raise failed[0]
+    out = np.stack([ls[0].res for ls in lanes])
+    yend = np.stack([ls[0].yend for ls in lanes])
+    return out, yend, stats
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,7 +301,9 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
     (plus Ry'' = lateral_amplitude_m_s2 cos(2 pi f t)), continuing the state.
 
     direction "up", "down" or "both"; a0_m_s2 a number or a list (one chain per value and
-    direction, all chains in parallel on `threads` cores). The first frequency starts from
+    direction); the chains and, speculatively, stretches of each chain run in parallel on
+    `threads` threads (default numba's thread count), with results identical to a
+    sequential sweep. The first frequency starts from
     initial_tip_m [m] at the tip in mode `mode`'s shape; a state that decays below
     floor_tip_m [m] is re-seeded in that shape (a stand-in for ambient noise) so that a
     parametric instability can grow. method "rk4" (samples_per_period steps per period) or
@@ -154,6 +326,12 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
         raise FcrmInputError("lateral_amplitude: must be finite and >= 0")
     if samples_per_period < 4 or not 1 <= min_periods <= max_periods:
         raise FcrmInputError("samples_per_period: must be >= 4; need min_periods <= max_periods")
+    if not (math.isfinite(initial_tip_m) and initial_tip_m > 0):
+        raise FcrmInputError(f"initial_tip: must be > 0 m (got {initial_tip_m})")
+    if not (math.isfinite(floor_tip_m) and floor_tip_m >= 0):
+        raise FcrmInputError(f"floor_tip: must be >= 0 m (got {floor_tip_m})")
+    if threads is not None and int(threads) < 1:
+        raise FcrmInputError(f"threads: must be >= 1 (got {threads})")
     dirs = ("up", "down") if direction == "both" else (direction,)
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)
     n = rom.modes
@@ -167,24 +345,25 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
     chains = [(d, ia) for d in dirs for ia in range(a0.size)]
     freqs = np.array([f if d == "up" else f[::-1] for d, _ in chains])
     a0c = np.array([a0[ia] for _, ia in chains])
-    out = np.zeros((len(chains), f.size, NRES))
-    yend = np.zeros((len(chains), f.size, 2 * n))
     mdl = model_tuple(rom)
     nharm = 2 if lateral_amplitude_m_s2 > 0 else 1
-    old = numba.get_num_threads()
-    import time
+    seg, rip, mv = np.zeros((0, 5)), np.zeros((0, 5)), np.array([0.0, 0.0, 1.0])
+    lat = float(lateral_amplitude_m_s2)
+    use_rk4 = method == "rk4"
+    aq = atol_tip_m / tmax
 
-    try:
-        if threads is not None:
-            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-        t0 = time.perf_counter()
-        sweep_kernel(mdl, nharm, np.zeros((0, 5)), np.zeros((0, 5)), np.array([0.0, 0.0, 1.0]),
-                     freqs, a0c, float(lateral_amplitude_m_s2), y0, method == "rk4",
-                     samples_per_period, rtol, at, lim, min_periods, max_periods, tol,
-                     atol_tip_m / tmax, max_multiple, floor_tip_m / tmax, out, yend)
-        elapsed = time.perf_counter() - t0
-    finally:
-        numba.set_num_threads(old)
+    def point(c: int, fc: float, y: np.ndarray, h: float, res: np.ndarray) -> None:
+        sweep_point(mdl, nharm, seg, rip, mv, fc, a0c[c], lat, y, h, use_rk4,
+                    samples_per_period, rtol, at, lim, min_periods, max_periods, tol, aq,
+                    max_multiple, res)
+
+    nthreads = numba.get_num_threads() if threads is None else int(threads)
+    nthreads = max(1, min(nthreads, numba.config.NUMBA_NUM_THREADS))
+    t0 = time.perf_counter()
+    out, yend, stats = _run_chains(point, freqs, y0, floor_tip_m / tmax, nthreads)
+    elapsed = time.perf_counter() - t0
+    last_sweep_stats.clear()
+    last_sweep_stats.update(stats, threads=nthreads, elapsed_s=elapsed)
     shape = (len(dirs), a0.size, f.size)
     amp = np.full(shape, np.inf)
     bounded = np.zeros(shape, bool)

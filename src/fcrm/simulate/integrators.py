@@ -69,6 +69,9 @@ _D8 = np.ascontiguousarray(_d853.D, dtype=np.float64)
 assert _NS8 == 12 and _A8.shape == (16, 16) and _D8.shape == (4, 16)
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+# stage ranges for _stages: DP5 1..6, DOP853 1..12 and its dense-output stages 13..15 (read
+# from an array: integer constants would be typed as literals, one compilation per value)
+_RANGES = np.array([[1, 7], [1, _NS8 + 1], [_NS8 + 1, 16]], dtype=np.int64)
 
 
 @numba.njit(cache=True)
@@ -89,6 +92,13 @@ def _check(y: np.ndarray, tip: np.ndarray, tip_limit: float) -> int:
 
 
 @numba.njit(cache=True, _nrt=False)
+def _f_once(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.ndarray,
+            mw: np.ndarray) -> bool:
+    """state_derivative out of line, for the calls made once per run (compile size)."""
+    return state_derivative(t, y, mdl, exc, dy, mw)
+
+
+@numba.njit(cache=True, _nrt=False)
 def _initial_step(order: int, mdl: tuple, exc: tuple, t: float, y: np.ndarray,
                   f0: np.ndarray, ys: np.ndarray, f1: np.ndarray, mw: np.ndarray,
                   rtol: float, atol: float, span: float) -> float:
@@ -106,7 +116,7 @@ def _initial_step(order: int, mdl: tuple, exc: tuple, t: float, y: np.ndarray,
     h0 = min(h0, span)
     for i in range(n2):
         ys[i] = y[i] + h0 * f0[i]
-    if not state_derivative(t + h0, ys, mdl, exc, f1, mw):
+    if not _f_once(t + h0, ys, mdl, exc, f1, mw):
         return h0
     d2 = 0.0
     for i in range(n2):
@@ -121,20 +131,32 @@ def _initial_step(order: int, mdl: tuple, exc: tuple, t: float, y: np.ndarray,
 
 
 @numba.njit(cache=True, _nrt=False)
+def _stages(mdl: tuple, exc: tuple, t: float, h: float, y: np.ndarray, K: np.ndarray,
+            ys: np.ndarray, mw: np.ndarray, A: np.ndarray, C: np.ndarray, s0: int,
+            s1: int) -> bool:
+    """Explicit Runge-Kutta stages s0 .. s1-1: K[s] = f(t + C[s] h, y + h sum_r A[s, r] K[r]).
+    The one place (per method family) where the right-hand side is inlined."""
+    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
+    for s in range(s0, s1):
+        for i in range(n2):
+            acc = 0.0
+            for r in range(s):
+                acc += A[s, r] * K[r, i]
+            ys[i] = y[i] + h * acc
+        if not state_derivative(t + C[s] * h, ys, mdl, exc, K[s], mw):
+            return False
+    return True
+
+
+@numba.njit(cache=True, _nrt=False)
 def _dp5_attempt(mdl: tuple, exc: tuple, t: float, h: float, y: np.ndarray, K: np.ndarray,
                  ys: np.ndarray, ynew: np.ndarray, mw: np.ndarray, rtol: float,
                  atol: float) -> float:
     """One DP5(4) step of h [s] from (t, y) with K[0] = f(t, y): ynew, K[1..6] (K[6] =
     f(t + h, ynew), FSAL); returns the RMS error norm, inf on a failed evaluation."""
     n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
-    for s in range(1, 7):
-        for i in range(n2):
-            acc = y[i]
-            for r in range(s):
-                acc += h * _A[s, r] * K[r, i]
-            ys[i] = acc
-        if not state_derivative(t + _C[s] * h, ys, mdl, exc, K[s], mw):
-            return np.inf
+    if not _stages(mdl, exc, t, h, y, K, ys, mw, _A, _C, _RANGES[0, 0], _RANGES[0, 1]):
+        return np.inf
     err = 0.0
     for i in range(n2):
         ynew[i] = ys[i]  # stage 7 is evaluated at the 5th-order solution (FSAL)
@@ -166,21 +188,11 @@ def _dop853_attempt(mdl: tuple, exc: tuple, t: float, h: float, y: np.ndarray,
     f(t + h, ynew), FSAL); returns scipy's combined 5th / 3rd-order error norm, inf on a
     failed evaluation."""
     n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
-    for s in range(1, _NS8):
-        for i in range(n2):
-            acc = 0.0
-            for r in range(s):
-                acc += _A8[s, r] * K[r, i]
-            ys[i] = y[i] + h * acc
-        if not state_derivative(t + _C8[s] * h, ys, mdl, exc, K[s], mw):
-            return np.inf
-    for i in range(n2):
-        acc = 0.0
-        for r in range(_NS8):
-            acc += _A8[_NS8, r] * K[r, i]
-        ynew[i] = y[i] + h * acc
-    if not state_derivative(t + h, ynew, mdl, exc, K[_NS8], mw):
+    # stage 12 (row 12 of A8 = the weights) is evaluated at y_new: FSAL
+    if not _stages(mdl, exc, t, h, y, K, ys, mw, _A8, _C8, _RANGES[1, 0], _RANGES[1, 1]):
         return np.inf
+    for i in range(n2):
+        ynew[i] = ys[i]
     e5 = 0.0
     e3 = 0.0
     for i in range(n2):
@@ -205,14 +217,8 @@ def _dop853_dense(mdl: tuple, exc: tuple, t: float, h: float, y: np.ndarray,
     """The 7th-order interpolant of the accepted step (t, y) -> (t + h, ynew) into F (7, 2N)
     (three more stages, K[13..15])."""
     n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
-    for s in range(_NS8 + 1, 16):
-        for i in range(n2):
-            acc = 0.0
-            for r in range(s):
-                acc += _A8[s, r] * K[r, i]
-            ys[i] = y[i] + h * acc
-        if not state_derivative(t + _C8[s] * h, ys, mdl, exc, K[s], mw):
-            return False
+    if not _stages(mdl, exc, t, h, y, K, ys, mw, _A8, _C8, _RANGES[2, 0], _RANGES[2, 1]):
+        return False
     for i in range(n2):
         dy = ynew[i] - y[i]
         F[0, i] = dy
@@ -263,7 +269,7 @@ def _adaptive(mdl: tuple, exc: tuple, y: np.ndarray, t0: float,
     st = _check(y, tip, tip_limit)
     if st != OK:
         return st, io, h0, 0
-    if not state_derivative(t, y, mdl, exc, K[0], mw):
+    if not _f_once(t, y, mdl, exc, K[0], mw):
         return NONFINITE, io, h0, 0
     h = h0
     if h <= 0.0 and t_end > t:
@@ -354,24 +360,31 @@ def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
                      np.empty((7, n2)), np.empty((n2 // 2, n2 // 2 + 1)))
 
 
+_RK4_C = np.array([0.0, 0.5, 0.5, 1.0, 0.0])
+_RK4_W = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+
+
 @numba.njit(cache=True, _nrt=False)
 def rk4_step(mdl: tuple, exc: tuple, t: float, y: np.ndarray, h: float, k1: np.ndarray,
              k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, ys: np.ndarray,
              mw: np.ndarray) -> bool:
-    """One classical RK4 step of size h [s], y updated in place; False on failure."""
-    n2 = 2 * mdl[12].ndim  # static: the stage loops unroll
-    ok = state_derivative(t, y, mdl, exc, k1, mw)
+    """One classical RK4 step of size h [s], y updated in place; False on failure.
+    (k1 stage derivative, k2 weighted sum; k3, k4 unused: one call site of the inlined
+    right-hand side instead of four keeps the compiled code small.)"""
+    n2 = 2 * mdl[12].ndim  # static: the loops unroll
+    ok = True
     for i in range(n2):
-        ys[i] = y[i] + 0.5 * h * k1[i]
-    ok &= state_derivative(t + 0.5 * h, ys, mdl, exc, k2, mw)
+        ys[i] = y[i]
+        k2[i] = 0.0
+    for s in range(4):
+        ok &= state_derivative(t + _RK4_C[s] * h, ys, mdl, exc, k1, mw)
+        w = _RK4_W[s]
+        c = _RK4_C[s + 1] * h
+        for i in range(n2):
+            k2[i] += w * k1[i]
+            ys[i] = y[i] + c * k1[i]
     for i in range(n2):
-        ys[i] = y[i] + 0.5 * h * k2[i]
-    ok &= state_derivative(t + 0.5 * h, ys, mdl, exc, k3, mw)
-    for i in range(n2):
-        ys[i] = y[i] + h * k3[i]
-    ok &= state_derivative(t + h, ys, mdl, exc, k4, mw)
-    for i in range(n2):
-        y[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+        y[i] += h * k2[i]
     return ok
 
 

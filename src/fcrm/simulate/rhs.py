@@ -5,7 +5,16 @@ Equations (see fcrm.rom_types):
     M(q) q'' = -(C q' + K q - Rx''(t) G q + Ry''(t) f + K3[q,q,q] + E[q,q',q'])
 
 The state is y = [q, q'] (2N). Every function here writes into caller-provided arrays and
-allocates nothing, so the integrators can call them millions of times.
+allocates nothing, so the integrators can call them millions of times. The hot one,
+`state_derivative`, is inlined into the integrator kernels at numba level (inline="always";
+the kernels are compiled with _nrt=False): as a separate function, passing the model tuple
+(13 array structs) cost as much as the arithmetic, and inside reference-counted code every
+use of the tuple cost an atomic incref / decref pair. It is written out flat because nested
+inlining compiles several times slower.
+
+Note on numba's cache: a cached caller keeps the machine code of what it inlined or called
+when it was compiled, and numba checks only the caller's own file; after changing this file,
+delete the __pycache__/*.nbi / *.nbc files of the modules that use it.
 
 The model travels through numba as the tuple built by `model_tuple`, ``mdl = (M0, C, K, G, f,
 K3, E, tip, Em, Ev, K3c, sym, dims)`` (Em, Ev, K3c: the tensors folded over symmetric index
@@ -34,7 +43,7 @@ import numpy as np
 TWO_PI = 2.0 * math.pi
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False, inline="always")
 def move_state(t: float, seg: np.ndarray) -> tuple[float, float, float]:
     """Base position [m], speed [m/s] and acceleration [m/s^2] of the move at time t [s]."""
     ns = seg.shape[0]
@@ -106,17 +115,11 @@ def base_acceleration(t: float, harm: np.ndarray, seg: np.ndarray, rip: np.ndarr
 
 
 @numba.njit(cache=True, _nrt=False)
-def _assemble(y: np.ndarray, ax: float, ay: float, mdl: tuple, mw: np.ndarray,
-              full: bool) -> None:
-    """M(q) into mw[:, :N] (upper triangle only unless full) and the right-hand side
-    -(C q' + (K - ax G) q + ay f + K3[q,q,q] + E[q,q',q']) into mw[:, N].
-
-    Uses the coefficients folded over the symmetric index pairs / triples by model_tuple
-    (N^2 (N+1)/2 + N^2 (N+1) (N+2)/6 terms instead of 2 N^4); each sum is accumulated in a
-    register with the monomials formed on the fly, so no workspace beyond mw is needed.
-    """
+def _assemble(y: np.ndarray, ax: float, ay: float, mdl: tuple, mw: np.ndarray) -> None:
+    """Full M(q) into mw[:, :N] and -(C q' + (K - ax G) q + ay f + K3[q,q,q] + E[q,q',q'])
+    into mw[:, N] (the general path; the fast path in accel_into has the same sums)."""
     M0, C, K, G, f, _, _, _, Em, Ev, K3c, _, dims = mdl
-    n = dims.ndim  # a compile-time constant: the small loops below unroll
+    n = dims.ndim
     for m in range(n):
         s = ay * f[m]
         for l in range(n):
@@ -124,66 +127,32 @@ def _assemble(y: np.ndarray, ax: float, ay: float, mdl: tuple, mw: np.ndarray,
         p = 0
         c = 0
         for i in range(n):
-            qi = y[i]
-            vi = y[n + i]
             for j in range(i, n):
-                # E[q, q', q']: pair (i, j) of the velocities, contracted with q
                 t = 0.0
                 for r in range(n):
                     t += Ev[m, p, r] * y[r]
-                s += vi * y[n + j] * t
+                s += y[n + i] * y[n + j] * t
                 p += 1
-                qij = qi * y[j]
                 for k in range(j, n):
-                    s += K3c[m, c] * (qij * y[k])
+                    s += K3c[m, c] * (y[i] * y[j] * y[k])
                     c += 1
         mw[m, n] = -s
-        for l in range(0 if full else m, n):
+        for l in range(n):
             a = M0[m, l]
             p = 0
             for i in range(n):
-                qi = y[i]
                 for j in range(i, n):
-                    a += Em[m, l, p] * (qi * y[j])
+                    a += Em[m, l, p] * (y[i] * y[j])
                     p += 1
             mw[m, l] = a
 
 
 @numba.njit(cache=True, _nrt=False)
-def _solve_ldl(mw: np.ndarray, out: np.ndarray, off: int, n: int) -> bool:
-    """Solve M x = b in place by M = U^T D U (U unit upper; upper triangle of mw, b in
-    mw[:, N]); False on a zero or non-finite pivot. M(q) is positive definite inside the
-    model's range (it is the kinetic-energy matrix), where no pivoting is needed."""
-    for i in range(n):
-        d = mw[i, i]
-        for k in range(i):
-            d -= mw[k, i] * mw[k, i] * mw[k, k]
-        if d == 0.0 or not math.isfinite(d):
-            return False
-        mw[i, i] = d
-        inv = 1.0 / d
-        for j in range(i + 1, n):
-            s = mw[i, j]
-            for k in range(i):
-                s -= mw[k, i] * mw[k, j] * mw[k, k]
-            mw[i, j] = s * inv
-        b = mw[i, n]
-        for k in range(i):
-            b -= mw[k, i] * mw[k, n]
-        mw[i, n] = b
-    for i in range(n - 1, -1, -1):
-        x = mw[i, n] / mw[i, i]
-        for j in range(i + 1, n):
-            x -= mw[i, j] * out[off + j]
-        if not math.isfinite(x):
-            return False
-        out[off + i] = x
-    return True
-
-
-@numba.njit(cache=True)
-def _solve_ge(mw: np.ndarray, out: np.ndarray, off: int) -> bool:
-    """Solve [M | b] (full mw) by Gaussian elimination with partial pivoting."""
+def _accel_general(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndarray,
+                   off: int, mw: np.ndarray) -> bool:
+    """accel_into for a model whose M(q) is not symmetric: Gaussian elimination with partial
+    pivoting. Out of line (rarely used; keeps the inlined fast path small)."""
+    _assemble(y, ax, ay, mdl, mw)
     n = mw.shape[0]
     for c in range(n):
         p = c
@@ -219,30 +188,138 @@ def _solve_ge(mw: np.ndarray, out: np.ndarray, off: int) -> bool:
 def accel_into(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndarray, off: int,
                mw: np.ndarray) -> bool:
     """q'' of the state y = [q, q'] into out[off:off+N] for base accelerations ax, ay
-    [m/s^2]; mw is an (N, N+1) workspace. No slicing, no allocation.
-
-    A symmetric M(q) (every model from fcrm.rom; mdl[11].ndim == 1) is solved by an LDL^T
-    factorization, any other by Gaussian elimination with partial pivoting; the choice is
-    static (part of the tuple's type), so each variant compiles to straight-line code.
-    Returns False if M(q) is singular or the result is not finite.
-    """
-    if mdl[11].ndim == 1:
-        _assemble(y, ax, ay, mdl, mw, False)
-        return _solve_ldl(mw, out, off, mdl[12].ndim)
-    _assemble(y, ax, ay, mdl, mw, True)
-    return _solve_ge(mw, out, off)
+    [m/s^2]; mw is an (N, N+1) workspace. No slicing, no allocation. (The same equations
+    as the fast path inside state_derivative, assembled in full and solved by LDL^T for a
+    symmetric M(q), pivoted elimination otherwise.) False if M(q) is singular or the
+    result is not finite."""
+    if mdl[11].ndim != 1:
+        return _accel_general(y, ax, ay, mdl, out, off, mw)
+    _assemble(y, ax, ay, mdl, mw)
+    return _solve_ldl(mw, out, off)
 
 
 @numba.njit(cache=True, _nrt=False)
+def _solve_ldl(mw: np.ndarray, out: np.ndarray, off: int) -> bool:
+    """Solve M x = b in place (upper triangle of mw, b in mw[:, N]) by M = U^T D U."""
+    n = mw.shape[0]
+    for i in range(n):
+        d = mw[i, i]
+        for k in range(i):
+            d -= mw[k, i] * mw[k, i] * mw[k, k]
+        if d == 0.0 or not math.isfinite(d):
+            return False
+        mw[i, i] = d
+        inv = 1.0 / d
+        for j in range(i + 1, n):
+            s = mw[i, j]
+            for k in range(i):
+                s -= mw[k, i] * mw[k, j] * mw[k, k]
+            mw[i, j] = s * inv
+        b = mw[i, n]
+        for k in range(i):
+            b -= mw[k, i] * mw[k, n]
+        mw[i, n] = b
+    for i in range(n - 1, -1, -1):
+        x = mw[i, n] / mw[i, i]
+        for j in range(i + 1, n):
+            x -= mw[i, j] * out[off + j]
+        if not math.isfinite(x):
+            return False
+        out[off + i] = x
+    return True
+
+
+@numba.njit(cache=True, _nrt=False, inline="always")
 def state_derivative(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.ndarray,
                      mw: np.ndarray) -> bool:
-    """dy/dt of y = [q, q'] at time t [s] into dy (2N); False on singular / non-finite."""
-    n = mdl[12].ndim
+    """dy/dt of y = [q, q'] at time t [s] into dy (2N); False on singular / non-finite.
+
+    The hot path, inlined into the integrators and written out flat (nested inlining
+    compiles several times slower): the base acceleration, then the equations summed over
+    the coefficients folded by model_tuple (N^2 (N+1)/2 + N^2 (N+1) (N+2)/6 terms instead
+    of 2 N^4), each accumulated in a register with the monomials formed on the fly; N is
+    static (mdl[12].ndim), so the loops unroll. A symmetric M(q) (every model from
+    fcrm.rom; mdl[11].ndim == 1) is solved in place by M = U^T D U (U unit upper); M(q) is
+    the kinetic-energy matrix, positive definite inside the model's range, where LDL^T
+    needs no pivoting. A non-symmetric M(q) goes to pivoted elimination (out of line).
+    """
     harm, seg, rip, mv = exc
-    ax, ay = base_acceleration(t, harm, seg, rip, mv)
+    ax = 0.0
+    ay = 0.0
+    for r in range(harm.shape[0]):
+        val = harm[r, 1] * math.cos(harm[r, 2] * t + harm[r, 3])
+        if harm[r, 0] == 0.0:
+            ax += val
+        else:
+            ay += val
+    if mv[0] != 0.0:
+        bx, by = _move_acceleration(t, seg, rip, mv)
+        ax += bx
+        ay += by
+    n = mdl[12].ndim
     for i in range(n):
         dy[i] = y[n + i]
-    return accel_into(y, ax, ay, mdl, dy, n, mw)
+    if mdl[11].ndim != 1:
+        return _accel_general(y, ax, ay, mdl, dy, n, mw)
+    M0, C, K, G, f, _, _, _, Em, Ev, K3c, _, dims = mdl
+    for m in range(n):
+        s = ay * f[m]
+        for l in range(n):
+            s += C[m, l] * y[n + l] + (K[m, l] - ax * G[m, l]) * y[l]
+        p = 0
+        c = 0
+        for i in range(n):
+            qi = y[i]
+            vi = y[n + i]
+            for j in range(i, n):
+                # E[q, q', q']: pair (i, j) of the velocities, contracted with q
+                t = 0.0
+                for r in range(n):
+                    t += Ev[m, p, r] * y[r]
+                s += vi * y[n + j] * t
+                p += 1
+                qij = qi * y[j]
+                for k in range(j, n):
+                    s += K3c[m, c] * (qij * y[k])
+                    c += 1
+        mw[m, n] = -s
+        for l in range(m, n):  # upper triangle of the symmetric M(q)
+            a = M0[m, l]
+            p = 0
+            for i in range(n):
+                qi = y[i]
+                for j in range(i, n):
+                    a += Em[m, l, p] * (qi * y[j])
+                    p += 1
+            mw[m, l] = a
+    # LDL^T in place: mw[k, i] (k < i) <- U_ki, mw[i, i] <- d_i, mw[i, N] <- (U^-T b)_i
+    for i in range(n):
+        d = mw[i, i]
+        for k in range(i):
+            d -= mw[k, i] * mw[k, i] * mw[k, k]
+        if d == 0.0 or not math.isfinite(d):
+            return False
+        mw[i, i] = d
+        inv = 1.0 / d
+        for j in range(i + 1, n):
+            s = mw[i, j]
+            for k in range(i):
+                s -= mw[k, i] * mw[k, j] * mw[k, k]
+            mw[i, j] = s * inv
+        b = mw[i, n]
+        for k in range(i):
+            b -= mw[k, i] * mw[k, n]
+        mw[i, n] = b
+    for i in range(n - 1, -1, -1):
+        x = mw[i, n] / mw[i, i]
+        for j in range(i + 1, n):
+            x -= mw[i, j] * dy[n + j]
+        if not math.isfinite(x):
+            return False
+        dy[n + i] = x
+    return True
+
+
 
 
 @numba.njit(cache=True)

@@ -61,6 +61,21 @@ def test_parallel_sweep_identical_to_sequential(K3):
         assert np.all(one.bounded) and np.max(one.branch("up")) > 1.0
 
 
+def test_parallel_dopri5_sweep_identical():
+    # dopri5 carries its step size along a chain; a re-seeded point restarts it, so lanes
+    # join there too and the result is again independent of the thread count
+    rom = mathieu_duffing(W, ZETA, 1.0, 2720.0 * 8 * W / 3, 0.0, tip=TIP)
+    fr = _frequencies(8)
+    kw = dict(KW, method="dopri5", rtol=1e-8)
+    one = frequency_sweep(rom, fr, A0, direction="down", threads=1, **kw)
+    two = frequency_sweep(rom, fr, A0, direction="down", threads=2, **kw)
+    assert last_sweep_stats["lanes"] >= 1
+    np.testing.assert_array_equal(one.tip_amplitude_mm, two.tip_amplitude_mm)
+    rk = frequency_sweep(rom, fr, A0, direction="down", threads=1, **KW)
+    np.testing.assert_allclose(one.tip_amplitude_mm, rk.tip_amplitude_mm, rtol=1e-3,
+                               atol=1e-5)
+
+
 def test_threads_must_be_positive():
     rom = mathieu_duffing(W, ZETA, 1.0, 0.0, 0.0, tip=TIP)
     with pytest.raises(FcrmInputError, match="threads"):

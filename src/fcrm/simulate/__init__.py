@@ -26,7 +26,7 @@ from fcrm.simulate.base_motion import (
     point_to_point,
 )
 from fcrm.simulate.core import SimulationResult
-from fcrm.simulate.integrators import dopri5, rk4, rk4_batch
+from fcrm.simulate.integrators import dop853, dopri5, rk4, rk4_batch
 from fcrm.simulate.steady import SteadyState
 from fcrm.simulate.sweep import FrequencySweep
 
@@ -64,6 +64,6 @@ simulate = _dispatch(_core.simulate, "simulate_exact_model")
 steady_state = _dispatch(_steady.steady_state, "steady_state_exact_model")
 frequency_sweep = _dispatch(_sweep.frequency_sweep, "frequency_sweep_exact_model")
 
-__all__ = ["BaseMotion", "FrequencySweep", "SimulationResult", "SteadyState", "dopri5",
+__all__ = ["BaseMotion", "FrequencySweep", "SimulationResult", "SteadyState", "dop853", "dopri5",
            "frequency_sweep", "harmonic", "harmonic_axial", "harmonic_lateral",
            "point_to_point", "rk4", "rk4_batch", "simulate", "steady_state"]

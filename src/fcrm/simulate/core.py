@@ -118,6 +118,38 @@ def default_step(rom, motion: BaseMotion, samples_per_period: int) -> float:
     return min(1.0 / (samples_per_period * f_hi), 1.0 / (8 * rom.natural_frequencies_hz[-1]))
 
 
+def check_run_arguments(method: str, duration_s: float, rtol: float,
+                        samples_per_period: int) -> None:
+    """Validate the arguments every simulation path shares (raises FcrmInputError)."""
+    if method not in ("dop853", "dopri5", "rk4"):
+        raise FcrmInputError(f"method: must be 'dop853', 'dopri5' or 'rk4' (got {method!r})")
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise FcrmInputError(f"duration: must be > 0 s (got {duration_s})")
+    if not (math.isfinite(rtol) and rtol > 0):
+        raise FcrmInputError(f"rtol: must be > 0 (got {rtol})")
+    if samples_per_period < 2:
+        raise FcrmInputError(f"samples_per_period: must be >= 2 (got {samples_per_period})")
+
+
+def combined_motion(axial, lateral, motion: BaseMotion | None) -> BaseMotion:
+    """The base motion of a run: harmonic axial + lateral parts plus any further motion."""
+    mot = as_motion(axial, "axial") + as_motion(lateral, "lateral")
+    return mot if motion is None else mot + motion
+
+
+def output_times(model, motion: BaseMotion, duration_s: float, dt_s: float | None,
+                 samples_per_period: int) -> np.ndarray:
+    """Output instants [s] 0 .. duration_s at a step of dt_s (default `default_step`),
+    rounded so that they end exactly at duration_s."""
+    dt = default_step(model, motion, samples_per_period) if dt_s is None else float(dt_s)
+    if not (math.isfinite(dt) and dt > 0):
+        raise FcrmInputError(f"dt: must be > 0 s (got {dt_s})")
+    nstep = max(1, int(math.ceil(duration_s / dt - 1e-9)))
+    if nstep > 20_000_000:
+        raise FcrmInputError(f"dt: {nstep} output samples is too many; raise dt")
+    return (duration_s / nstep) * np.arange(nstep + 1)
+
+
 def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotion | None = None,
              q0: np.ndarray | None = None, qd0: np.ndarray | None = None,
              initial_tip_m: float = 1e-3, method: str = "dop853", rtol: float = 1e-9,
@@ -140,29 +172,15 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
     A run stops when |w_tip| > tip_limit_m (default rom.length) or the state is not finite;
     it is then reported with bounded=False and its arrays end at the last good sample.
     """
-    if method not in ("dop853", "dopri5", "rk4"):
-        raise FcrmInputError(f"method: must be 'dop853', 'dopri5' or 'rk4' (got {method!r})")
-    if not (math.isfinite(duration_s) and duration_s > 0):
-        raise FcrmInputError(f"duration: must be > 0 s (got {duration_s})")
-    if not (math.isfinite(rtol) and rtol > 0):
-        raise FcrmInputError(f"rtol: must be > 0 (got {rtol})")
-    if samples_per_period < 2:
-        raise FcrmInputError(f"samples_per_period: must be >= 2 (got {samples_per_period})")
+    check_run_arguments(method, duration_s, rtol, samples_per_period)
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)
     if not (math.isfinite(lim) and lim > 0):
         raise FcrmInputError(f"tip_limit: must be > 0 m (got {tip_limit_m})")
-    mot = as_motion(axial, "axial") + as_motion(lateral, "lateral")
-    if motion is not None:
-        mot = mot + motion
+    mot = combined_motion(axial, lateral, motion)
     y0 = initial_state(rom, q0, qd0, initial_tip_m)
-    dt = default_step(rom, mot, samples_per_period) if dt_s is None else float(dt_s)
-    if not (math.isfinite(dt) and dt > 0):
-        raise FcrmInputError(f"dt: must be > 0 s (got {dt_s})")
-    nstep = max(1, int(math.ceil(duration_s / dt - 1e-9)))
-    if nstep > 20_000_000:
-        raise FcrmInputError(f"dt: {nstep} output samples is too many; raise dt")
+    t = output_times(rom, mot, duration_s, dt_s, samples_per_period)
+    nstep = t.size - 1
     dt = duration_s / nstep
-    t = dt * np.arange(nstep + 1)
     mdl = model_tuple(rom)
     exc = mot.pack()
     Y = np.zeros((nstep + 1, 2 * rom.modes))

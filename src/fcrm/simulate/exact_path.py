@@ -33,7 +33,12 @@ from fcrm.exact.integrate import NONFINITE, OK, _status, dopri5_exact
 from fcrm.exact.integrate import STATUS_TEXT as _EXACT_TEXT
 from fcrm.exact.model import ExactModel, exact_accel, exact_rhs, tip_state
 from fcrm.simulate.base_motion import BaseMotion
-from fcrm.simulate.core import SimulationResult, as_motion, default_step
+from fcrm.simulate.core import (
+    SimulationResult,
+    check_run_arguments,
+    combined_motion,
+    output_times,
+)
 from fcrm.simulate.rhs import base_acceleration
 from fcrm.simulate.steady import (
     NRES,
@@ -249,28 +254,14 @@ def simulate_exact_model(model: ExactModel, duration_s: float, axial=None, later
     """`fcrm.simulate.simulate` for the exact model (same arguments; see the module doc).
     The exact model has no DOP853: method "dop853" (the cubic path's default adaptive
     method) integrates with its DOPRI5 at the same tolerances; result.method says "dopri5"."""
-    if method not in ("dop853", "dopri5", "rk4"):
-        raise FcrmInputError(f"method: must be 'dop853', 'dopri5' or 'rk4' (got {method!r})")
+    check_run_arguments(method, duration_s, rtol, samples_per_period)
     method = "dopri5" if method == "dop853" else method
-    if not (math.isfinite(duration_s) and duration_s > 0):
-        raise FcrmInputError(f"duration: must be > 0 s (got {duration_s})")
-    if not (math.isfinite(rtol) and rtol > 0):
-        raise FcrmInputError(f"rtol: must be > 0 (got {rtol})")
-    if samples_per_period < 2:
-        raise FcrmInputError(f"samples_per_period: must be >= 2 (got {samples_per_period})")
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
-    mot = as_motion(axial, "axial") + as_motion(lateral, "lateral")
-    if motion is not None:
-        mot = mot + motion
+    mot = combined_motion(axial, lateral, motion)
     y0 = initial_state_exact(model, q0, qd0, initial_tip_m)
-    dt = default_step(model, mot, samples_per_period) if dt_s is None else float(dt_s)
-    if not (math.isfinite(dt) and dt > 0):
-        raise FcrmInputError(f"dt: must be > 0 s (got {dt_s})")
-    nstep = max(1, int(math.ceil(duration_s / dt - 1e-9)))
-    if nstep > 20_000_000:
-        raise FcrmInputError(f"dt: {nstep} output samples is too many; raise dt")
+    t = output_times(model, mot, duration_s, dt_s, samples_per_period)
+    nstep = t.size - 1
     dt = duration_s / nstep
-    t = dt * np.arange(nstep + 1)
     mdl = model.as_tuple()
     exc = mot.pack()
     Y = np.zeros((nstep + 1, 2 * model.modes))

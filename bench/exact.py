@@ -1,9 +1,11 @@
 """Cost of the exact model per simulated period relative to the cubic model.
 
 Both run the same problem (paper's arm, m_t = 0.05 kg, N modes, parametric excitation at
-2 f_1 and 1.3 x threshold from a 0.3 L tip deflection) with DOPRI5 at the same rtol; the cubic
-model through fcrm.simulate.simulate (its compiled path), the exact one through
-fcrm.exact.simulate_exact. Prints wall time per simulated mode-1 period and the ratio.
+2 f_1 and 1.3 x threshold from a 0.3 L tip deflection) with the same method: DOPRI5 at the same
+rtol, and fixed-step RK4 at the same step; the cubic model through fcrm.simulate.simulate (its
+compiled path), the exact one through the same function with model.kinematics = "exact".
+Prints wall time per simulated mode-1 period and the ratios (cubic DOP853, the cubic default,
+is printed for reference).
 
     .venv/bin/python bench/exact.py [modes] [periods]
 """
@@ -18,7 +20,6 @@ import numpy as np
 from fcrm.config import load_config
 from fcrm.exact import build_exact_model
 from fcrm.exact.compare import threshold
-from fcrm.exact.simulate import simulate_exact
 from fcrm.rom import build_rom
 from fcrm.simulate import simulate
 
@@ -36,11 +37,20 @@ def main() -> None:
     qc = np.eye(modes)[0] * 0.3 * L / rom.tip_shape[0]
     rtol = 1e-9
     out = {}
-    for name, run in (
-        ("cubic", lambda d: simulate(rom, d, axial=axial, q0=qc, rtol=rtol, dt_s=d / 50,
-                                     tip_limit_m=10 * L)),
-        ("exact", lambda d: simulate_exact(ex, d, axial=axial, q0=qc, rtol=rtol,
-                                           t_eval=np.linspace(0, d, 51)))):
+    h = 1.0 / (f1 * 400)  # RK4 step: 400 per mode-1 period, fine enough for mode 3
+    runs = (
+        ("cubic dop853", lambda d: simulate(rom, d, axial=axial, q0=qc, rtol=rtol,
+                                            dt_s=d / 50, tip_limit_m=10 * L)),
+        ("cubic dopri5", lambda d: simulate(rom, d, axial=axial, q0=qc, rtol=rtol,
+                                            method="dopri5", dt_s=d / 50, tip_limit_m=10 * L)),
+        ("exact dopri5", lambda d: simulate(ex, d, axial=axial, q0=qc, rtol=rtol,
+                                            method="dopri5", dt_s=d / 50, tip_limit_m=10 * L)),
+        ("cubic rk4", lambda d: simulate(rom, d, axial=axial, q0=qc, method="rk4", dt_s=h,
+                                         tip_limit_m=10 * L)),
+        ("exact rk4", lambda d: simulate(ex, d, axial=axial, q0=qc, method="rk4", dt_s=h,
+                                         tip_limit_m=10 * L)),
+    )
+    for name, run in runs:
         run(1.0 / f1)  # compile / load the cache
         best = np.inf
         for _ in range(3):
@@ -48,12 +58,10 @@ def main() -> None:
             r = run(T)
             best = min(best, time.perf_counter() - t0)
         out[name] = best / periods
-        amp = 0.5 * np.ptp(r.tip_deflection_m[len(r.tip_deflection_m) // 2:])
-        print(f"{name:5s}: {1e3 * out[name]:8.3f} ms per period "
-              f"(bounded {r.bounded}, late tip amplitude {1e3 * amp:.1f} mm)")
-    print(f"ratio exact / cubic: {out['exact'] / out['cubic']:.1f} (N = {modes}, "
-          f"{periods} periods, rtol {rtol:g})")
-
+        print(f"{name:13s}: {1e3 * out[name]:8.3f} ms per period (bounded {r.bounded})")
+    for m in ("dopri5", "rk4"):
+        print(f"ratio exact / cubic, {m}: {out['exact ' + m] / out['cubic ' + m]:.1f} "
+              f"(N = {modes}, {periods} periods, rtol {rtol:g})")
 
 if __name__ == "__main__":
     main()

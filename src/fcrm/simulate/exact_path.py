@@ -50,9 +50,10 @@ from fcrm.simulate.steady import (
     R_QUASI,
     R_STATUS,
     SteadyState,
+    check_steady_arguments,
     excitation_motion,
 )
-from fcrm.simulate.sweep import FrequencySweep
+from fcrm.simulate.sweep import FrequencySweep, check_sweep_arguments
 
 TIP_LIMIT = 4
 STATUS_TEXT = {**_EXACT_TEXT, TIP_LIMIT: "tip deflection exceeded the tip limit"}
@@ -411,13 +412,7 @@ def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: fl
                              tip_limit_m: float | None = None,
                              theta_limit_rad: float = math.pi) -> SteadyState:
     """`fcrm.simulate.steady_state` for the exact model (same arguments and criteria)."""
-    if method not in ("dopri5", "rk4"):
-        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
-    if samples_per_period < 4:
-        raise FcrmInputError(f"samples_per_period: must be >= 4 (got {samples_per_period})")
-    if not (1 <= max_multiple <= 64 and 1 <= min_periods <= max_periods):
-        raise FcrmInputError("max_periods: need 1 <= min_periods <= max_periods, "
-                             "1 <= max_multiple <= 64")
+    check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
                                  lateral_frequency_hz)
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
@@ -444,23 +439,9 @@ def frequency_sweep_exact_model(model: ExactModel, frequencies_hz, a0_m_s2,
                                 theta_limit_rad: float = math.pi) -> FrequencySweep:
     """`fcrm.simulate.frequency_sweep` for the exact model (same arguments and re-seeding
     rules; `threads` is accepted and ignored: the chains run one after the other)."""
-    f = np.asarray(frequencies_hz, dtype=float).ravel()
-    if f.size < 1 or not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise FcrmInputError("frequencies: need finite values > 0 Hz")
-    f = np.sort(f)
-    a0 = np.atleast_1d(np.asarray(a0_m_s2, dtype=float)).ravel()
-    if a0.size < 1 or not np.all(np.isfinite(a0)) or np.any(a0 < 0):
-        raise FcrmInputError("a0: need finite values >= 0 m/s^2")
-    if direction not in ("up", "down", "both"):
-        raise FcrmInputError(f"direction: must be 'up', 'down' or 'both' (got {direction!r})")
-    if method not in ("dopri5", "rk4"):
-        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
-    if not 1 <= mode <= model.modes:
-        raise FcrmInputError(f"mode: must be in 1..{model.modes} (got {mode})")
-    if not (math.isfinite(lateral_amplitude_m_s2) and lateral_amplitude_m_s2 >= 0):
-        raise FcrmInputError("lateral_amplitude: must be finite and >= 0")
-    if samples_per_period < 4 or not 1 <= min_periods <= max_periods:
-        raise FcrmInputError("samples_per_period: must be >= 4; need min_periods <= max_periods")
+    f, a0 = check_sweep_arguments(model.modes, frequencies_hz, a0_m_s2, direction, method, mode,
+                                  lateral_amplitude_m_s2, samples_per_period, min_periods,
+                                  max_periods)
     if model.tip_shape[mode - 1] == 0:
         raise FcrmInputError(f"mode: mode {mode} has no tip deflection to seed")
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)

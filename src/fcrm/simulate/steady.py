@@ -206,6 +206,18 @@ class SteadyState:
             "periods_simulated", "status", "warning")}
 
 
+def check_steady_arguments(method: str, samples_per_period: int, min_periods: int,
+                           max_periods: int, max_multiple: int) -> None:
+    """Validate the steady-state search's arguments (raises FcrmInputError)."""
+    if method not in ("dopri5", "rk4"):
+        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
+    if samples_per_period < 4:
+        raise FcrmInputError(f"samples_per_period: must be >= 4 (got {samples_per_period})")
+    if not (1 <= max_multiple <= 64 and 1 <= min_periods <= max_periods):
+        raise FcrmInputError("max_periods: need 1 <= min_periods <= max_periods, "
+                             "1 <= max_multiple <= 64")
+
+
 def excitation_motion(frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s2: float,
                       lateral_frequency_hz: float | None):
     """Harmonic base motion and its period [s] (raises if the frequencies are incommensurate)."""
@@ -244,13 +256,7 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     (samples_per_period fixed steps per period). Convergence: Poincare points repeat to
     tol (relative) + atol_tip_m [m] (tip-equivalent absolute floor).
     """
-    if method not in ("dopri5", "rk4"):
-        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
-    if samples_per_period < 4:
-        raise FcrmInputError(f"samples_per_period: must be >= 4 (got {samples_per_period})")
-    if not (1 <= max_multiple <= 64 and 1 <= min_periods <= max_periods):
-        raise FcrmInputError("max_periods: need 1 <= min_periods <= max_periods, "
-                             "1 <= max_multiple <= 64")
+    check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
                                  lateral_frequency_hz)
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)

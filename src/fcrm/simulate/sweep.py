@@ -289,6 +289,31 @@ class FrequencySweep:
             attrs={"method": self.method, "warning": self.warning or ""})
 
 
+def check_sweep_arguments(modes: int, frequencies_hz, a0_m_s2, direction: str, method: str,
+                          mode: int, lateral_amplitude_m_s2: float, samples_per_period: int,
+                          min_periods: int, max_periods: int) -> tuple[np.ndarray, np.ndarray]:
+    """Validate a frequency sweep's arguments (raises FcrmInputError); returns the sorted
+    frequencies [Hz] and the a0 values [m/s^2] as arrays."""
+    f = np.asarray(frequencies_hz, dtype=float).ravel()
+    if f.size < 1 or not np.all(np.isfinite(f)) or np.any(f <= 0):
+        raise FcrmInputError("frequencies: need finite values > 0 Hz")
+    f = np.sort(f)
+    a0 = np.atleast_1d(np.asarray(a0_m_s2, dtype=float)).ravel()
+    if a0.size < 1 or not np.all(np.isfinite(a0)) or np.any(a0 < 0):
+        raise FcrmInputError("a0: need finite values >= 0 m/s^2")
+    if direction not in ("up", "down", "both"):
+        raise FcrmInputError(f"direction: must be 'up', 'down' or 'both' (got {direction!r})")
+    if method not in ("dopri5", "rk4"):
+        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
+    if not 1 <= mode <= modes:
+        raise FcrmInputError(f"mode: must be in 1..{modes} (got {mode})")
+    if not (math.isfinite(lateral_amplitude_m_s2) and lateral_amplitude_m_s2 >= 0):
+        raise FcrmInputError("lateral_amplitude: must be finite and >= 0")
+    if samples_per_period < 4 or not 1 <= min_periods <= max_periods:
+        raise FcrmInputError("samples_per_period: must be >= 4; need min_periods <= max_periods")
+    return f, a0
+
+
 def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
                     lateral_amplitude_m_s2: float = 0.0, mode: int = 1,
                     initial_tip_m: float = 1e-3, floor_tip_m: float = 1e-6,
@@ -309,23 +334,9 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
     parametric instability can grow. method "rk4" (samples_per_period steps per period) or
     "dopri5" (rtol / atol).
     """
-    f = np.asarray(frequencies_hz, dtype=float).ravel()
-    if f.size < 1 or not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise FcrmInputError("frequencies: need finite values > 0 Hz")
-    f = np.sort(f)
-    a0 = np.atleast_1d(np.asarray(a0_m_s2, dtype=float)).ravel()
-    if a0.size < 1 or not np.all(np.isfinite(a0)) or np.any(a0 < 0):
-        raise FcrmInputError("a0: need finite values >= 0 m/s^2")
-    if direction not in ("up", "down", "both"):
-        raise FcrmInputError(f"direction: must be 'up', 'down' or 'both' (got {direction!r})")
-    if method not in ("dopri5", "rk4"):
-        raise FcrmInputError(f"method: must be 'dopri5' or 'rk4' (got {method!r})")
-    if not 1 <= mode <= rom.modes:
-        raise FcrmInputError(f"mode: must be in 1..{rom.modes} (got {mode})")
-    if not (math.isfinite(lateral_amplitude_m_s2) and lateral_amplitude_m_s2 >= 0):
-        raise FcrmInputError("lateral_amplitude: must be finite and >= 0")
-    if samples_per_period < 4 or not 1 <= min_periods <= max_periods:
-        raise FcrmInputError("samples_per_period: must be >= 4; need min_periods <= max_periods")
+    f, a0 = check_sweep_arguments(rom.modes, frequencies_hz, a0_m_s2, direction, method, mode,
+                                  lateral_amplitude_m_s2, samples_per_period, min_periods,
+                                  max_periods)
     if not (math.isfinite(initial_tip_m) and initial_tip_m > 0):
         raise FcrmInputError(f"initial_tip: must be > 0 m (got {initial_tip_m})")
     if not (math.isfinite(floor_tip_m) and floor_tip_m >= 0):

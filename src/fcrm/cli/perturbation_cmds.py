@@ -56,6 +56,29 @@ def _roms(config, set_, mode: int, payloads: list[float | None]):
     return out
 
 
+def _grid(flag: str, window: tuple[float, float] | None, points: int,
+          strict_lo: bool) -> np.ndarray | None:
+    """The --range / --a0-range grid (None: the analysis picks its default window)."""
+    require(points >= 2, f"--points: must be >= 2 (got {points})")
+    if window is None:
+        return None
+    check_range(flag, window[0], window[1], points, strict_lo=strict_lo)
+    return np.linspace(window[0], window[1], points)
+
+
+def _emit(results: list, labels: list[str], mode: int, json_: bool, plot, plotter,
+          describe) -> None:
+    """Figure (plotter(results, labels, path)), then JSON or one text line per payload."""
+    if plot is not None:
+        plotter(results, labels, plot)
+    if json_:
+        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
+        emit_json(out[0] if len(out) == 1 else {"mode": mode, "results": out})
+    else:
+        for r, lab in zip(results, labels, strict=True):
+            sys.stdout.write(f"{lab}: mode {mode}{describe(r)}\n")
+
+
 def _extra_args(ctx: typer.Context) -> list[str]:
     """Extra positional values after --payloads (typer options take one value each)."""
     return list(ctx.args)
@@ -84,14 +107,11 @@ def frc_cmd(
     from fcrm.perturbation import frequency_response
 
     items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
-    require(points >= 2, f"--points: must be >= 2 (got {points})")
-    if range_ is not None:
-        check_range("--range", range_[0], range_[1], points, strict_lo=True)
+    f = _grid("--range", range_, points, strict_lo=True)
     results, labels = [], []
     for label, cfg, rom in items:
         amp = cfg.excitation.axial_amplitude if a0 is None else a0
         require(math.isfinite(amp) and amp >= 0, f"--a0: must be >= 0 (got {amp})")
-        f = None if range_ is None else np.linspace(range_[0], range_[1], points)
         res = frequency_response(rom, mode, amp, f)
         if not res.above_threshold:
             sys.stderr.write(f"note: {label}: a0 = {amp:g} m/s^2 is below the critical "
@@ -99,19 +119,13 @@ def frc_cmd(
                              "trivial state exists\n")
         results.append(res)
         labels.append(label)
-    if plot is not None:
-        from fcrm.perturbation.plotting import plot_frequency_responses
-        plot_frequency_responses(results, labels, plot)
-    if json_:
-        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
-        emit_json(out[0] if len(out) == 1 else {"mode": mode, "results": out})
-    else:
-        for r, lab in zip(results, labels, strict=True):
-            sys.stdout.write(
-                f"{lab}: mode {mode} ({r.coefficients.frequency_hz:.4f} Hz, "
-                f"{r.coefficients.character}, kappa = {r.coefficients.kappa:.4g}), "
-                f"a0 = {r.a0_m_s2:g} m/s^2, critical a0 = {r.critical_a0_m_s2:.4g} m/s^2, "
-                f"jumps: {[round(j['frequency_hz'], 4) for j in r.jumps]}\n")
+    from fcrm.perturbation.plotting import plot_frequency_responses
+
+    _emit(results, labels, mode, json_, plot, plot_frequency_responses, lambda r: (
+        f" ({r.coefficients.frequency_hz:.4f} Hz, {r.coefficients.character}, "
+        f"kappa = {r.coefficients.kappa:.4g}), a0 = {r.a0_m_s2:g} m/s^2, critical a0 = "
+        f"{r.critical_a0_m_s2:.4g} m/s^2, "
+        f"jumps: {[round(j['frequency_hz'], 4) for j in r.jumps]}"))
 
 
 @app.command("response", context_settings=_CTX)
@@ -135,29 +149,22 @@ def response_cmd(
     from fcrm.perturbation import excitation_response
 
     items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
-    require(points >= 2, f"--points: must be >= 2 (got {points})")
-    if a0_range is not None:
-        check_range("--a0-range", a0_range[0], a0_range[1], points)
+    a = _grid("--a0-range", a0_range, points, strict_lo=False)
     results, labels = [], []
     for label, cfg, rom in items:
         fz = cfg.excitation.axial_frequency if frequency is None else frequency
         require(math.isfinite(fz) and fz > 0, f"--frequency: must be > 0 (got {fz})")
-        a = None if a0_range is None else np.linspace(a0_range[0], a0_range[1], points)
         results.append(excitation_response(rom, mode, fz, a))
         labels.append(label)
-    if plot is not None:
-        from fcrm.perturbation.plotting import plot_excitation_responses
-        plot_excitation_responses(results, labels, plot)
-    if json_:
-        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
-        emit_json(out[0] if len(out) == 1 else {"mode": mode, "results": out})
-    else:
-        for r, lab in zip(results, labels, strict=True):
-            sn = "none" if r.saddle_node is None else \
-                f"a0 = {r.saddle_node[0]:.4g} m/s^2, {r.saddle_node[1]:.4g} mm"
-            sys.stdout.write(f"{lab}: mode {mode} at {r.frequency_hz:g} Hz: {r.character}, "
-                             f"trivial unstable above a0 = {r.bifurcation_a0_m_s2:.4g} m/s^2, "
-                             f"saddle node {sn}\n")
+    from fcrm.perturbation.plotting import plot_excitation_responses
+
+    def describe(r) -> str:
+        sn = "none" if r.saddle_node is None else \
+            f"a0 = {r.saddle_node[0]:.4g} m/s^2, {r.saddle_node[1]:.4g} mm"
+        return (f" at {r.frequency_hz:g} Hz: {r.character}, trivial unstable above "
+                f"a0 = {r.bifurcation_a0_m_s2:.4g} m/s^2, saddle node {sn}")
+
+    _emit(results, labels, mode, json_, plot, plot_excitation_responses, describe)
 
 
 @app.command("stability", context_settings=_CTX)
@@ -227,26 +234,17 @@ def primary_cmd(
     from fcrm.perturbation import primary_resonance
 
     items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
-    require(points >= 2, f"--points: must be >= 2 (got {points})")
-    if range_ is not None:
-        check_range("--range", range_[0], range_[1], points, strict_lo=True)
+    f = _grid("--range", range_, points, strict_lo=True)
     results, labels = [], []
     for label, cfg, rom in items:
         ay = cfg.excitation.lateral_amplitude if lateral is None else lateral
         require(math.isfinite(ay) and ay > 0,
                 f"--lateral: lateral acceleration amplitude must be > 0 (got {ay}; set "
                 "--lateral or excitation.lateral_amplitude)")
-        f = None if range_ is None else np.linspace(range_[0], range_[1], points)
         results.append(primary_resonance(rom, mode, ay, f))
         labels.append(label)
-    if plot is not None:
-        from fcrm.perturbation.plotting import plot_frequency_responses
-        plot_frequency_responses(results, labels, plot)
-    if json_:
-        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
-        emit_json(out[0] if len(out) == 1 else {"mode": mode, "results": out})
-    else:
-        for r, lab in zip(results, labels, strict=True):
-            sn = [(round(f, 4), round(a, 4)) for f, a in r.saddle_nodes]
-            sys.stdout.write(f"{lab}: mode {mode}: peak {r.peak[1]:.4g} mm at {r.peak[0]:.5g} Hz;"
-                             f" saddle nodes {sn}\n")
+    from fcrm.perturbation.plotting import plot_frequency_responses
+
+    _emit(results, labels, mode, json_, plot, plot_frequency_responses, lambda r: (
+        f": peak {r.peak[1]:.4g} mm at {r.peak[0]:.5g} Hz; saddle nodes "
+        f"{[(round(fx, 4), round(ax, 4)) for fx, ax in r.saddle_nodes]}"))

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 GRIDS = {
-    # lateral forcing sweep through mode 1 (~0.35 s per point: compute-bound)
+    # lateral forcing sweep through mode 1 (~45 ms per point since the compiled DOP853)
     "steady_amplitude": lambda n: {
         "base": {"excitation.axial_amplitude": 0.0},
         "axes": {"excitation.lateral_frequency": {"start": 2.0, "stop": 12.0, "num": n},
@@ -70,8 +70,8 @@ def timed(n_workers: int, s, tmp: Path, repeat: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quantity", default="steady_amplitude", choices=sorted(GRIDS))
-    ap.add_argument("--points", type=int, default=12, help="values on the first axis")
-    ap.add_argument("--chunk-points", type=int, default=None, help="default: the spec default")
+    ap.add_argument("--points", type=int, default=60, help="values on the first axis")
+    ap.add_argument("--chunk-points", type=int, default=4, help="points per chunk")
     ap.add_argument("--repeat", type=int, default=1, help="timed runs per case (best counts)")
     a = ap.parse_args()
     s = spec(a.quantity, a.points, a.chunk_points)

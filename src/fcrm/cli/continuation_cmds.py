@@ -9,6 +9,7 @@ from typing import Annotated
 import numpy as np
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from fcrm.cli.app import app
@@ -118,7 +119,7 @@ def continue_cmd(
                   f"({cfg.model.kinematics}), m_t = {cfg.payload.mass:g} kg")
     for col in ("branch", "kind", "points", f"range [{unit}]", "max tip [mm]", "stable",
                 "stop"):
-        table.add_column(col, justify="right")
+        table.add_column(escape(col), justify="right")  # "[mm]" is not rich markup
     for i, b in enumerate(res.branches):
         table.add_row(str(i), b.kind, str(len(b)), f"{b.parameter.min():.5g} .. "
                       f"{b.parameter.max():.5g}", f"{np.max(b.tip_amplitude_mm):.3g}",

@@ -6,6 +6,7 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from fcrm.cli.app import app
@@ -70,7 +71,7 @@ def modes_cmd(
         return
     table = Table(title=f"{method} modes, m_t = {cfg.payload.mass:g} kg")
     for col in ("mode", "beta L", "frequency [Hz]", "nodes [mm]"):
-        table.add_column(col, justify="right")
+        table.add_column(escape(col), justify="right")  # "[mm]" is not rich markup
     for r in rows:
         table.add_row(str(r["index"]), f"{r['beta_l']:.5f}", f"{r['frequency_hz']:.4f}",
                       ", ".join(f"{1e3 * v:.1f}" for v in r["nodes_m"]) or "-")
@@ -109,7 +110,7 @@ def identify_cmd(
         con.print(f"EI                {res.bending_stiffness:.6g} N m^2")
     table = Table()
     for col in ("mode", "measured [Hz]", "model [Hz]", "residual [%]"):
-        table.add_column(col, justify="right")
+        table.add_column(escape(col), justify="right")  # "[mm]" is not rich markup
     for k, (fm, fo, r) in enumerate(zip(res.measured_hz, res.model_hz, res.residuals,
                                         strict=True)):
         table.add_row(str(k + 1), f"{fm:.4f}", f"{fo:.4f}", f"{100 * r:+.3f}")

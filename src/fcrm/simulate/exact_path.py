@@ -52,6 +52,8 @@ from fcrm.simulate.steady import (
     SteadyState,
     check_steady_arguments,
     excitation_motion,
+    finish_steady,
+    poincare_check,
 )
 from fcrm.simulate.sweep import FrequencySweep, check_sweep_arguments
 
@@ -346,36 +348,9 @@ def steady_loop(model: ExactModel, mdl: tuple, exc: tuple, y: np.ndarray, period
         D1[ik] = _norm(P[ik] - P[(k - 1) % R], n, om)
         if k < min_periods:
             continue
-        for m in range(1, nmax + 1):
-            if k < 2 * m:
-                break
-            good = True
-            for j in range(m):
-                a, b = P[(k - j) % R], P[(k - j - m) % R]
-                if _norm(a - b, n, om) > tol * _norm(a, n, om) + atol_q:
-                    good = False
-                    break
-            if good and m > 1:
-                # a genuine period-m orbit has distinct, steady successive points
-                lim = tol * _norm(P[ik], n, om) + atol_q
-                if D1[ik] < 100.0 * lim or abs(D1[ik] - D1[(k - m) % R]) > lim:
-                    good = False
-            if good:
-                res[R_CONV], res[R_MULT] = 1.0, m
-                res[R_AMP] = 0.5 * (pmax[k - m + 1:k + 1].max() - pmin[k - m + 1:k + 1].min())
-                break
-        if res[R_CONV] == 1.0:
+        if poincare_check(P, D1, k, nmax, tol, atol_q, n, om, pmax, pmin, res):
             break
-    res[R_STATUS], res[R_PERIODS], res[R_H] = status, k, h
-    if status == OK and res[R_CONV] == 0.0:
-        w = max(1, k // 4)
-
-        def span(k0: int, k1: int) -> float:
-            return 0.5 * (pmax[k0:k1].max() - pmin[k0:k1].min())
-
-        a1, a2 = span(k - 2 * w + 1, k - w + 1), span(k - w + 1, k + 1)
-        res[R_AMP] = a2
-        res[R_QUASI] = 1.0 if abs(a2 - a1) <= 1e-2 * a2 else 0.0
+    finish_steady(res, pmax, pmin, k, status, h)
 
 
 def _steady_result(res: np.ndarray, per: float, y: np.ndarray, parametric_only: bool

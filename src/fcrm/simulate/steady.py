@@ -47,6 +47,58 @@ def _span(pmax: np.ndarray, pmin: np.ndarray, k0: int, k1: int) -> float:
 
 
 @numba.njit(cache=True)
+def poincare_check(P: np.ndarray, D1: np.ndarray, k: int, nmax: int, tol: float,
+                   atol_q: float, n: int, om: float, pmax: np.ndarray, pmin: np.ndarray,
+                   res: np.ndarray) -> bool:
+    """After Poincare point k (ring buffer P of 2 nmax + 1 states, D1 the distances of
+    successive points): True, with res[R_CONV] = 1, res[R_MULT] = m and res[R_AMP], if the
+    points repeat with period m <= nmax to tol (relative) + atol_q (absolute)."""
+    R = P.shape[0]
+    ik = k % R
+    for m in range(1, nmax + 1):
+        if k < 2 * m:
+            break
+        good = True
+        for j in range(m):
+            a = P[(k - j) % R]
+            b = P[(k - j - m) % R]
+            lim = tol * math.sqrt(_norm2(a, n, om)) + atol_q
+            if _dist2(a, b, n, om) > lim * lim:
+                good = False
+                break
+        if good and m > 1:
+            # a genuine period-m orbit has macroscopically distinct, steady successive
+            # points; a decaying transient at a half-integer frequency ratio does not
+            lim = tol * math.sqrt(_norm2(P[ik], n, om)) + atol_q
+            if D1[ik] < 100.0 * lim or abs(D1[ik] - D1[(k - m) % R]) > lim:
+                good = False
+        if good:
+            res[R_CONV] = 1.0
+            res[R_MULT] = m
+            res[R_AMP] = _span(pmax, pmin, k - m + 1, k + 1)
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def finish_steady(res: np.ndarray, pmax: np.ndarray, pmin: np.ndarray, k: int, status: int,
+                  h: float) -> None:
+    """Status, period count and last step into res; for a run that ended without a periodic
+    orbit, the late amplitude and the quasi-periodic flag."""
+    res[R_STATUS] = status
+    res[R_PERIODS] = k
+    res[R_H] = h
+    if status == OK and res[R_CONV] == 0.0:
+        # not periodic: a stationary envelope over two windows means quasi-periodic (or chaotic)
+        w = max(1, k // 4)
+        a1 = _span(pmax, pmin, k - 2 * w + 1, k - w + 1)
+        a2 = _span(pmax, pmin, k - w + 1, k + 1)
+        res[R_AMP] = a2
+        if abs(a2 - a1) <= 1e-2 * a2:
+            res[R_QUASI] = 1.0
+
+
+@numba.njit(cache=True)
 def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4: bool,
                   spp: int, rtol: float, atol: float, tip_limit: float, min_periods: int,
                   max_periods: int, tol: float, atol_q: float, nmax: int, h0: float,
@@ -134,41 +186,9 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
         D1[ik] = math.sqrt(_dist2(P[ik], P[(k - 1) % R], n, om))
         if k < min_periods:
             continue
-        for m in range(1, nmax + 1):
-            if k < 2 * m:
-                break
-            good = True
-            for j in range(m):
-                a = P[(k - j) % R]
-                b = P[(k - j - m) % R]
-                lim = tol * math.sqrt(_norm2(a, n, om)) + atol_q
-                if _dist2(a, b, n, om) > lim * lim:
-                    good = False
-                    break
-            if good and m > 1:
-                # a genuine period-m orbit has macroscopically distinct, steady successive
-                # points; a decaying transient at a half-integer frequency ratio does not
-                lim = tol * math.sqrt(_norm2(P[ik], n, om)) + atol_q
-                if D1[ik] < 100.0 * lim or abs(D1[ik] - D1[(k - m) % R]) > lim:
-                    good = False
-            if good:
-                res[R_CONV] = 1.0
-                res[R_MULT] = m
-                res[R_AMP] = _span(pmax, pmin, k - m + 1, k + 1)
-                break
-        if res[R_CONV] == 1.0:
+        if poincare_check(P, D1, k, nmax, tol, atol_q, n, om, pmax, pmin, res):
             break
-    res[R_STATUS] = status
-    res[R_PERIODS] = k
-    res[R_H] = h
-    if status == OK and res[R_CONV] == 0.0:
-        # not periodic: a stationary envelope over two windows means quasi-periodic (or chaotic)
-        w = max(1, k // 4)
-        a1 = _span(pmax, pmin, k - 2 * w + 1, k - w + 1)
-        a2 = _span(pmax, pmin, k - w + 1, k + 1)
-        res[R_AMP] = a2
-        if abs(a2 - a1) <= 1e-2 * a2:
-            res[R_QUASI] = 1.0
+    finish_steady(res, pmax, pmin, k, status, h)
 
 
 @dataclass(frozen=True, eq=False)

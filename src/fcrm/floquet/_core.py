@@ -226,6 +226,7 @@ class PolyPlan:
     degree: np.ndarray  # (I,) Horner degree evaluated
     steps_per_period: np.ndarray  # (P,)
     npow: np.ndarray  # (I,) powers of the amplitude computed
+    mirror: np.ndarray  # (P,) intervals cover half the period, reused at the opposite amplitude
 
 
 def _harm_arrays(harmonics: list[np.ndarray], nrow: int):
@@ -247,10 +248,12 @@ def poly_terms(beta: float) -> int:
     return max(4, pt)
 
 
-def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, npow, order,
+def _poly_coefficients(p: Prepared, spans, hf, ha, hph, amax, count, npow, order,
                        step_factor):
-    """Coefficients of all rows' sub-interval propagators and the per-interval plan."""
+    """Coefficients of all rows' sub-interval propagators over [0, spans[r]] and the
+    per-interval plan."""
     ci, t0, h, nst, jm = [], [], [], [], []
+    periods = spans
     for r in range(periods.size):
         wmax = float(np.max(np.abs(hf[r])))
         tol = POLY_STEP_TOL if npow[r] <= POLY_LOOSE_TERMS else STEP_TOL
@@ -277,6 +280,17 @@ def _poly_coefficients(p: Prepared, periods, hf, ha, hph, amax, count, npow, ord
 
 
 POLY_MAX_BYTES = 2**28  # coefficient storage beyond which the per-lane path is used
+HALF_PERIOD_TOL = 1e-12
+
+
+def half_period_odd(hf: np.ndarray, ha: np.ndarray, periods: np.ndarray) -> np.ndarray:
+    """Rows whose excitation changes sign under a half-period shift, e(t + T/2) = -e(t): every
+    harmonic with a non-zero amplitude has an odd number of cycles per period. For those the
+    propagator over the second half is the first half's at the opposite amplitude."""
+    cyc = np.abs(hf) * periods[:, None] / (2 * np.pi)
+    odd = (np.abs(cyc - np.round(cyc)) <= HALF_PERIOD_TOL * np.maximum(cyc, 1.0)) \
+        & (np.round(cyc) % 2 == 1)
+    return np.all(odd | (ha == 0.0), axis=1) & np.any(ha != 0.0, axis=1)
 
 
 def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_factor):
@@ -286,19 +300,21 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
     per_interval = POLY_TERMS * (2 * p.n) ** 2 * 8
     hf, ha, hph = _harm_arrays(harmonics, nrow)
     amax = np.max(np.abs(scales), axis=1) * np.sum(np.abs(ha), axis=1)
-    count = np.maximum(1, np.ceil(amax * p.g_scaled * periods * step_factor / POLY_REACH))
+    mirror = half_period_odd(hf, ha, periods)
+    spans = np.where(mirror, 0.5, 1.0) * periods  # time covered by the computed intervals
+    count = np.maximum(1, np.ceil(amax * p.g_scaled * spans * step_factor / POLY_REACH))
     if float(np.sum(count)) * per_interval > POLY_MAX_BYTES:
         return None
     count = count.astype(np.int64)
     npow = np.array([poly_terms(a * p.g_scaled * t * step_factor / c)
-                     for a, t, c in zip(amax, periods, count, strict=True)], np.int64)
+                     for a, t, c in zip(amax, spans, count, strict=True)], np.int64)
     sv = np.r_[p.omega, np.ones(p.n)]
     pw = np.arange(POLY_TERMS)
     todo = np.arange(nrow)
     parts: dict[int, tuple] = {}
     for _ in range(20):
         ci, nst, jm, coef, npi = _poly_coefficients(
-            p, periods[todo], hf[todo], ha[todo], hph[todo], amax[todo], count[todo],
+            p, spans[todo], hf[todo], ha[todo], hph[todo], amax[todo], count[todo],
             npow[todo], order, step_factor)
         with np.errstate(over="ignore", invalid="ignore"):
             mag = np.max(np.abs(coef * sv[None, None, :, None] / sv[None, None, None, :]),
@@ -336,14 +352,15 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
     sc[:, ns:] = scales[:, -1:]
     rows, lane0 = np.meshgrid(np.arange(nrow), np.arange(0, lp, lanes), indexing="ij")
     rows, lane0 = rows.ravel(), lane0.ravel()
-    cost = np.array([degree[first[r]:first[r] + count[r]].sum() for r in range(nrow)])
-    idx = np.argsort(-(cost[rows] + 50 * count[rows]), kind="stable")
+    reps = np.where(mirror, 2, 1)
+    cost = np.array([degree[first[r]:first[r] + count[r]].sum() for r in range(nrow)]) * reps
+    idx = np.argsort(-(cost[rows] + 50 * (count * reps)[rows]), kind="stable")
     n2 = 2 * p.n
     mono = np.empty((nrow, lp, n2, n2)) if keep else np.empty((1, 1, n2, n2))
     res = _kernels.batch_poly_max_multiplier(
-        coef, first, count, degree, sc, rows[idx].astype(np.int64),
+        coef, first, count, mirror, degree, sc, rows[idx].astype(np.int64),
         lane0[idx].astype(np.int64), lanes, np.r_[p.omega, np.ones(p.n)], keep, mono)
-    spp = np.array([nst_all[first[r]:first[r] + count[r]].sum() for r in range(nrow)])
+    spp = np.array([nst_all[first[r]:first[r] + count[r]].sum() for r in range(nrow)]) * reps
     res = res[:, :ns]
     if np.any(res < 0):  # the compiled QR did not converge somewhere (never seen): LAPACK
         if not keep:
@@ -352,7 +369,7 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
     global LAST_PLAN
     LAST_PLAN = PolyPlan(count, first, nst_all,
                          np.concatenate([parts[r][2] for r in range(nrow)]), degree, spp,
-                         np.concatenate([parts[r][4] for r in range(nrow)]))
+                         np.concatenate([parts[r][4] for r in range(nrow)]), mirror)
     if keep:
         return res, mono[:, :ns], spp
     return res, spp
@@ -390,7 +407,8 @@ def poly_flops(plan: PolyPlan, n: int, lanes: np.ndarray, order: int = DEFAULT_O
     horner = 0.0
     for r in range(plan.count.size):
         deg = plan.degree[plan.first[r]:plan.first[r] + plan.count[r]]
-        horner += lanes[r] * (2 * m2 * m2 * float(deg.sum())
-                              + 2 * m2**3 * (int(plan.count[r]) - 1))
+        reps = 2 if plan.mirror[r] else 1
+        horner += lanes[r] * (2 * m2 * m2 * float(deg.sum()) * reps
+                              + 2 * m2**3 * (int(plan.count[r]) * reps - 1))
     eig = 10.0 * m2**3 * float(lanes.sum())
     return {"coefficients": coef, "lanes": horner, "eigenvalues": eig}

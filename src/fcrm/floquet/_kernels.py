@@ -305,10 +305,12 @@ def batch_poly_coefficients(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, jmax, hfreq
 
 
 @njit(cache=True, fastmath=_FM)
-def _poly_unit(coef, first, count, degree, scales, r, l0, lanes, sv, keep, mono_out, res):
+def _poly_unit(coef, first, count, mirror, degree, scales, r, l0, lanes, sv, keep, mono_out,
+               res):
     """One (row, lane block) of batch_poly_max_multiplier."""
     m2 = coef.shape[2]
-    s = scales[r, l0:l0 + lanes]
+    sp = scales[r, l0:l0 + lanes]
+    sn = -sp
     tot = np.empty((m2, m2, lanes))
     phi = np.empty((m2, m2, lanes))
     nxt = np.empty((m2, m2, lanes))
@@ -319,8 +321,11 @@ def _poly_unit(coef, first, count, degree, scales, r, l0, lanes, sv, keep, mono_
     rad = np.empty(lanes)
     failed = np.empty(lanes, np.bool_)
     finite = np.empty(lanes, np.bool_)
-    for c in range(count[r]):
-        ii = first[r] + c
+    nc = count[r] * (2 if mirror[r] else 1)
+    for c in range(nc):
+        # mirrored rows: the second half period is the first one at the opposite amplitude
+        ii = first[r] + c % count[r]
+        s = sn if c >= count[r] else sp
         dg = degree[ii]
         dst = tot if c == 0 else phi
         for a in range(m2):
@@ -376,14 +381,15 @@ def _poly_unit(coef, first, count, degree, scales, r, l0, lanes, sv, keep, mono_
 
 
 @njit(cache=True, parallel=True)
-def batch_poly_max_multiplier(coef, first, count, degree, scales, unit_row, unit_lane0, lanes,
-                              sv, keep, mono_out):
+def batch_poly_max_multiplier(coef, first, count, mirror, degree, scales, unit_row, unit_lane0,
+                              lanes, sv, keep, mono_out):
     """Largest |multiplier| for every (row, lane): row r's monodromy is the product of the
     sub-interval propagators first[r] .. first[r] + count[r] - 1, each evaluated at the lane's
-    scale by Horner's rule up to degree[interval]. sv: coordinate scales (omega, 1) for the
-    eigenvalue problem."""
+    scale by Horner's rule up to degree[interval]; where mirror[r], followed by the same
+    propagators at the opposite scale (excitation odd under a half-period shift: the intervals
+    cover half the period). sv: coordinate scales (omega, 1) for the eigenvalue problem."""
     res = np.empty(scales.shape)
     for u in prange(unit_row.shape[0]):
-        _poly_unit(coef, first, count, degree, scales, unit_row[u], unit_lane0[u], lanes, sv,
-                   keep, mono_out, res)
+        _poly_unit(coef, first, count, mirror, degree, scales, unit_row[u], unit_lane0[u], lanes,
+                   sv, keep, mono_out, res)
     return res

@@ -398,3 +398,29 @@ def test_higher_order_tongues_are_named_by_their_order():
     for k in range(1, 7):
         lab = "2f1" if k == 1 else f"2f1/{k}"
         assert names[lab] == pytest.approx(8.0 / k)
+
+
+def test_half_period_mirror_only_for_odd_excitation(three_mode):
+    # rows whose excitation is odd under a half-period shift reuse the first half's
+    # propagators at the opposite amplitude; an even harmonic breaks the symmetry. Both kinds
+    # against the per-lane Taylor integration over the whole period, every point
+    from fcrm.floquet import _core
+
+    p = _core.prepare(three_mode)
+    w = 2 * np.pi * 14.0  # near the principal tongue of the first mode
+    f = np.array([14.0, 14.0, 14.0, 7.0])
+    harm = [np.array([[w, 1.0, 0.3]]),
+            np.array([[w, 0.8, 0.0], [3 * w, 0.4, 1.0]]),
+            np.array([[w, 0.8, 0.0], [2 * w, 0.4, 1.0]]),
+            np.array([[w, 0.8, 0.0], [1.5 * w, 0.4, 1.0]])]
+    a = np.linspace(0.0, 500.0, 40)
+    sc = np.broadcast_to(a, (f.size, a.size))
+    mu, _ = _core.evaluate(p, 1 / f, harm, sc, method="poly")
+    assert _core.LAST_PLAN.mirror.tolist() == [True, True, False, False]
+    ref, _ = _core.evaluate(p, 1 / f, harm, sc, order=30, step_factor=2.0, method="taylor")
+    assert np.all(np.abs(mu - ref) <= 1e-10 * np.maximum(1.0, ref))
+    assert np.any(ref > 1 + 1e-9)
+    hf = np.array([[2 * np.pi * 9.0, 0.0], [2 * np.pi, 6 * np.pi], [2 * np.pi, 4 * np.pi]])
+    ha = np.array([[1.0, 0.0], [1.0, 0.5], [1.0, 0.5]])
+    assert _core.half_period_odd(hf, ha, np.array([1 / 9.0, 1.0, 1.0])).tolist() == \
+        [True, True, False]

@@ -123,6 +123,16 @@ def excitation_terms(xe: float, order: int) -> int:
     return jmax
 
 
+def static_balance(order: np.ndarray) -> np.ndarray:
+    """Work units sorted by falling cost, re-dealt for a static parallel split: numba's prange
+    hands each thread one contiguous block, so thread t gets every T-th unit of the sorted
+    list (sorted order alone would give the first thread all the expensive units)."""
+    import numba
+
+    t = max(1, int(numba.get_num_threads()))
+    return np.concatenate([order[i::t] for i in range(t)]).astype(np.int64)
+
+
 def lane_width(n: int) -> int:
     """a0 lanes per work unit: enough to fill AVX-512 rows, small enough for L1/L2."""
     return 16 if n <= 4 else (4 if n <= 8 else 2)
@@ -272,7 +282,7 @@ def _poly_coefficients(p: Prepared, spans, hf, ha, hph, amax, count, npow, order
     nst = np.asarray(nst, np.int64)
     jm = np.asarray(jm, np.int64)
     npi = np.asarray(npow, np.int64)[ci]
-    units = np.argsort(-(nst * (order + jm) * npi), kind="stable").astype(np.int64)
+    units = static_balance(np.argsort(-(nst * (order + jm) * npi), kind="stable"))
     coef = _kernels.batch_poly_coefficients(
         p.kt, p.dt, p.gt, p.kdiag, p.ddiag, np.asarray(t0), np.asarray(h), nst, jm,
         hf[ci], ha[ci], hph[ci], order, POLY_TERMS, npi, units)
@@ -354,7 +364,7 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
     rows, lane0 = rows.ravel(), lane0.ravel()
     reps = np.where(mirror, 2, 1)
     cost = np.array([degree[first[r]:first[r] + count[r]].sum() for r in range(nrow)]) * reps
-    idx = np.argsort(-(cost[rows] + 50 * (count * reps)[rows]), kind="stable")
+    idx = static_balance(np.argsort(-(cost[rows] + 50 * (count * reps)[rows]), kind="stable"))
     n2 = 2 * p.n
     mono = np.empty((nrow, lp, n2, n2)) if keep else np.empty((1, 1, n2, n2))
     res = _kernels.batch_poly_max_multiplier(

@@ -9,7 +9,13 @@ changes); the flops per point the fast path executes, by part, and the fraction 
 machine's measured matmul peak it reaches. The machine is shared: every timing is the best
 of `--reps` runs and the peak is re-measured before each N (the largest value is used).
 
+Two frequency spacings over the same range 0.5 f1 .. 2.2 fN: linear (the chart a user asks for
+first) and geometric (every mode's tongues resolved: the low-Omega rows, with many Taylor steps
+per period set by the highest mode, carry most of the work). One-core rates of kernels of the
+same shape, for what numba reaches at best: bench/floquet_ceiling.py.
+
 Usage: .venv/bin/python bench/floquet.py [--grid 200] [--sample 12] [--modes 1 3 6]
+       [--spacing linear log]
 """
 
 from __future__ import annotations
@@ -93,10 +99,11 @@ def best_time(fn, reps):
     return best, out
 
 
-def run(n_modes: int, grid: int, sample: int, peak: float, reps: int) -> None:
+def run(n_modes: int, grid: int, sample: int, peak: float, reps: int,
+        spacing: str = "linear") -> None:
     rom = build_rom(load_config(), modes=n_modes)
     fn = rom.natural_frequencies_hz
-    f = np.linspace(0.5 * fn[0], 2.2 * fn[-1], grid)
+    f = (np.geomspace if spacing == "log" else np.linspace)(0.5 * fn[0], 2.2 * fn[-1], grid)
     a = np.linspace(0.0, 200.0, grid)
     pts = f.size * a.size
     prep = _core.prepare(rom)
@@ -138,7 +145,7 @@ def run(n_modes: int, grid: int, sample: int, peak: float, reps: int) -> None:
         return f"max |d mu| {np.max(np.abs(m - mu_conv)):.1e}, " \
                f"{int(np.sum((m > THR) != (mu_conv > THR)))} label flips"
 
-    print(f"N = {n_modes}: grid {grid} x {grid}, f = {f[0]:.2f}..{f[-1]:.1f} Hz, "
+    print(f"N = {n_modes}: grid {grid} x {grid}, f = {f[0]:.2f}..{f[-1]:.1f} Hz ({spacing}), "
           f"a0 = 0..{a[-1]:.0f} m/s^2, highest mode {fn[-1]:.1f} Hz, "
           f"{int(np.sum(mu_conv > THR))} unstable points")
     print(f"  fast path (poly)   : {pts / t_fast:12.0f} points/s  ({t_fast:.3f} s; "
@@ -167,14 +174,16 @@ def main() -> None:
     ap.add_argument("--sample", type=int, default=12)
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--modes", type=int, nargs="+", default=[1, 3, 6])
+    ap.add_argument("--spacing", nargs="+", choices=("linear", "log"), default=["linear", "log"])
     args = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     peak = matmul_peak()
-    for n in args.modes:
-        peak = max(peak, matmul_peak())
-        print(f"measured matmul peak: {peak / 1e9:.1f} GFLOP/s (numpy BLAS, 3000^3, all cores, "
-              f"best so far)")
-        run(n, args.grid, args.sample, peak, args.reps)
+    for spacing in args.spacing:
+        for n in args.modes:
+            peak = max(peak, matmul_peak())
+            print(f"measured matmul peak: {peak / 1e9:.1f} GFLOP/s (numpy BLAS, 3000^3, all "
+                  f"cores, best so far)")
+            run(n, args.grid, args.sample, peak, args.reps, spacing)
 
 
 if __name__ == "__main__":

@@ -9,8 +9,11 @@ by the fastest rate of the system (highest mode) and the period. Wide grids (>= 
 Omega row) use amplitude-polynomial propagators instead: within a row every lane sees the same
 excitation shape, so the propagator over a sub-interval is a polynomial in a0 whose
 coefficients are computed once per row (a-posteriori tail check), and each lane costs a Horner
-evaluation and a compiled Hessenberg-QR for max |mu|. Multipliers mu: the trivial solution is
-asymptotically stable iff max |mu| < 1.
+evaluation and a compiled Hessenberg-QR for max |mu|. An excitation that is odd under a
+half-period shift (cos, or only odd harmonics of the period) needs the coefficients over half
+the period only: the second half is the first at the opposite amplitude. Multipliers mu: the
+trivial solution is asymptotically stable iff max |mu| < 1. Method, accuracy and speed:
+docs/floquet.md.
 """
 
 from __future__ import annotations

@@ -424,3 +424,21 @@ def test_half_period_mirror_only_for_odd_excitation(three_mode):
     ha = np.array([[1.0, 0.0], [1.0, 0.5], [1.0, 0.5]])
     assert _core.half_period_odd(hf, ha, np.array([1 / 9.0, 1.0, 1.0])).tolist() == \
         [True, True, False]
+
+
+def test_static_balance_deals_sorted_units_round_robin(monkeypatch):
+    # numba's static prange split gives each thread one contiguous block: after re-dealing,
+    # the blocks of a falling cost list carry nearly equal work
+    import numba
+
+    from fcrm.floquet import _core
+
+    cost = np.sort(np.random.default_rng(3).pareto(1.5, 401))[::-1]
+    order = np.arange(cost.size)
+    for t in (1, 2):
+        monkeypatch.setattr(numba, "get_num_threads", lambda t=t: t)
+        dealt = _core.static_balance(order)
+        assert np.array_equal(np.sort(dealt), order)
+        blocks = np.array_split(cost[dealt], t)
+        share = np.array([b.sum() for b in blocks]) / cost.sum()
+        assert share.max() - share.min() <= cost[0] / cost.sum() + 1e-12

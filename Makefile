@@ -23,6 +23,10 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/simulate.py
 	$(PY) bench/floquet.py
+	$(PY) bench/floquet_ceiling.py
+	$(PY) bench/continuation.py
+	$(PY) bench/exact.py
+	$(PY) bench/sweep.py
 
 clean:
 	rm -rf $(VENV) out

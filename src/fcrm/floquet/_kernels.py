@@ -314,7 +314,6 @@ def _poly_unit(coef, first, count, mirror, degree, scales, r, l0, lanes, sv, kee
     tot = np.empty((m2, m2, lanes))
     phi = np.empty((m2, m2, lanes))
     nxt = np.empty((m2, m2, lanes))
-    acc = np.empty(lanes)
     mono = np.empty((m2, m2))
     work = np.empty((m2, m2))
     hh = np.empty((m2, m2, lanes))
@@ -328,26 +327,39 @@ def _poly_unit(coef, first, count, mirror, degree, scales, r, l0, lanes, sv, kee
         s = sn if c >= count[r] else sp
         dg = degree[ii]
         dst = tot if c == 0 else phi
+        # Horner, independent chains across the row's entries (a chain per entry is
+        # latency-bound)
         for a in range(m2):
+            da = dst[a]
+            ca = coef[ii, :, a]
             for b in range(m2):
-                top = coef[ii, dg, a, b]
+                top = ca[dg, b]
+                db = da[b]
                 for l in range(lanes):
-                    acc[l] = top
-                for m in range(dg - 1, -1, -1):
-                    pm = coef[ii, m, a, b]
+                    db[l] = top
+            for m in range(dg - 1, -1, -1):
+                cm = ca[m]
+                for b in range(m2):
+                    pm = cm[b]
+                    db = da[b]
                     for l in range(lanes):
-                        acc[l] = acc[l] * s[l] + pm
-                for l in range(lanes):
-                    dst[a, b, l] = acc[l]
+                        db[l] = db[l] * s[l] + pm
         if c > 0:
             for a in range(m2):
+                na = nxt[a]
+                pa = phi[a]
                 for b in range(m2):
+                    nb = na[b]
                     for l in range(lanes):
-                        nxt[a, b, l] = 0.0
+                        nb[l] = 0.0
                 for k in range(m2):
+                    pak = pa[k]
+                    tk = tot[k]
                     for b in range(m2):
+                        nb = na[b]
+                        tb = tk[b]
                         for l in range(lanes):
-                            nxt[a, b, l] += phi[a, k, l] * tot[k, b, l]
+                            nb[l] += pak[l] * tb[l]
             tot, nxt = nxt, tot
     # eigenvalues of all lanes at once, in coordinates (omega r, r') that balance the
     # monodromy; lanes that do not deflate (exact splits, e.g. a0 = 0) and non-finite

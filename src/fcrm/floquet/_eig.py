@@ -293,7 +293,7 @@ def _eig2_radius(a, b, c, d):
     return math.sqrt(mid * mid - disc)
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, fastmath=_FM, error_model="numpy")
 def batch_radius(h, res, failed, max_its):
     """Spectral radius of L real (M, M) matrices h[:, :, l] (destroyed), vectorised across
     lanes l: Householder Hessenberg reduction, then Francis double-shift sweeps in which every
@@ -309,12 +309,12 @@ def batch_radius(h, res, failed, max_its):
     _hessenberg_lanes(h, v, sv, tau, beta)
     nnl = np.empty(nl, np.int64)
     its = np.zeros(nl, np.int64)
-    pp = np.empty(nl)
-    qq = np.empty(nl)
-    rr = np.empty(nl)
-    xx = np.empty(nl)
-    yy = np.empty(nl)
-    zz = np.empty(nl)
+    # per-lane scratch as rows of one array: the reflector loop then touches a single object
+    # besides h and vectorises (separate arrays need too many runtime alias checks)
+    wk = np.empty((16, nl))
+    pw, qw, rw, onw, k3w, scw = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5]
+    xx, yy, zz, qq, rr, sw, okw = wk[6], wk[7], wk[8], wk[9], wk[10], wk[11], wk[12]
+    pp, q0, r0 = wk[13], wk[14], wk[15]
     for l in range(nl):
         res[l] = 0.0
         failed[l] = False
@@ -359,8 +359,8 @@ def batch_radius(h, res, failed, max_its):
         for l in range(nl):
             nn = nnl[l]
             pp[l] = 0.0
-            qq[l] = 0.0
-            rr[l] = 0.0
+            q0[l] = 0.0
+            r0[l] = 0.0
             if nn < 2:
                 continue
             its[l] += 1
@@ -383,26 +383,33 @@ def batch_radius(h, res, failed, max_its):
             if sc != 0.0:
                 inv = 1.0 / sc
                 pp[l] = p * inv
-                qq[l] = q * inv
-                rr[l] = r * inv
+                q0[l] = q * inv
+                r0[l] = r * inv
         for k in range(nmax):
             three = k != nmax - 1
             # Householder reflector of every lane, branch-free (vectorises across lanes); the
-            # identity for lanes whose window ends before k
+            # identity for lanes whose window ends before k. Gather, compute, scatter.
+            if k != 0:
+                src0 = h[k, k - 1]
+                src1 = h[k + 1, k - 1]
+                src2 = h[k + 2 if three else k + 1, k - 1]
+            else:
+                src0 = pp
+                src1 = q0
+                src2 = r0
             for l in range(nl):
-                on = k <= nnl[l] - 1
-                keep3 = three and k != nnl[l] - 1
-                if k != 0:
-                    p = h[k, k - 1, l]
-                    q = h[k + 1, k - 1, l]
-                    r = h[k + 2 if three else k + 1, k - 1, l]
-                else:
-                    p = pp[l]
-                    q = qq[l]
-                    r = rr[l]
-                r = r if keep3 else 0.0
+                pw[l] = src0[l]
+                qw[l] = src1[l]
+                rw[l] = src2[l]
+            for l in range(nl):
+                onw[l] = 1.0 if k <= nnl[l] - 1 else 0.0
+                k3w[l] = 1.0 if (three and k != nnl[l] - 1) else 0.0
+            for l in range(nl):
+                p = pw[l]
+                q = qw[l]
+                r = rw[l] if k3w[l] != 0.0 else 0.0
                 sc = abs(p) + abs(q) + abs(r)
-                ok = on and sc != 0.0
+                ok = onw[l] != 0.0 and sc != 0.0
                 inv = 1.0 / (sc if ok else 1.0)
                 inv = inv if ok else 0.0
                 p *= inv
@@ -410,11 +417,9 @@ def batch_radius(h, res, failed, max_its):
                 r *= inv
                 s = math.copysign(math.sqrt(p * p + q * q + r * r), p)
                 ok = s != 0.0
-                if k != 0:
-                    h[k, k - 1, l] = -s * sc if ok else h[k, k - 1, l]
-                    h[k + 1, k - 1, l] = 0.0 if ok else h[k + 1, k - 1, l]
-                    if three:
-                        h[k + 2, k - 1, l] = 0.0 if (ok and keep3) else h[k + 2, k - 1, l]
+                scw[l] = sc
+                sw[l] = s
+                okw[l] = 1.0 if ok else 0.0
                 p += s
                 inv = 1.0 / (s if ok else 1.0)
                 inv = inv if ok else 0.0
@@ -425,6 +430,17 @@ def batch_radius(h, res, failed, max_its):
                 inv = inv if ok else 0.0
                 qq[l] = q * inv
                 rr[l] = r * inv
+            if k != 0:
+                d0 = h[k, k - 1]
+                d1 = h[k + 1, k - 1]
+                for l in range(nl):
+                    ok = okw[l] != 0.0
+                    d0[l] = -sw[l] * scw[l] if ok else d0[l]
+                    d1[l] = 0.0 if ok else d1[l]
+                if three:
+                    d2 = h[k + 2, k - 1]
+                    for l in range(nl):
+                        d2[l] = 0.0 if (okw[l] != 0.0 and k3w[l] != 0.0) else d2[l]
             mmin = nmax if nmax < k + 3 else k + 3
             if three:
                 for j in range(k, nmax + 1):

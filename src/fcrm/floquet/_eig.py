@@ -309,8 +309,8 @@ def batch_radius(h, res, failed, max_its):
     _hessenberg_lanes(h, v, sv, tau, beta)
     nnl = np.empty(nl, np.int64)
     its = np.zeros(nl, np.int64)
-    # per-lane scratch as rows of one array: the reflector loop then touches a single object
-    # besides h and vectorises (separate arrays need too many runtime alias checks)
+    # per-lane scratch as rows of one array, and numpy's error model (no zero-division
+    # branches; every division is guarded by a select): the reflector loop vectorises
     wk = np.empty((16, nl))
     pw, qw, rw, onw, k3w, scw = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5]
     xx, yy, zz, qq, rr, sw, okw = wk[6], wk[7], wk[8], wk[9], wk[10], wk[11], wk[12]

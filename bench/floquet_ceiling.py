@@ -148,18 +148,6 @@ def child(grid: int) -> dict:
     return out
 
 
-def matmul_peak(n: int = 3000, reps: int = 5) -> float:
-    a = np.random.default_rng(0).standard_normal((n, n))
-    b = a.T.copy()
-    a @ b
-    t = np.inf
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        a @ b
-        t = min(t, time.perf_counter() - t0)
-    return 2.0 * n**3 / t
-
-
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--grid", type=int, default=100)
@@ -169,6 +157,7 @@ def main() -> None:
         print(json.dumps(child(args.grid)))
         return
     import llvmlite.binding as ll
+    from floquet import matmul_peak  # bench/floquet.py, beside this script
 
     peak = matmul_peak()
     ncores = os.cpu_count() or 1

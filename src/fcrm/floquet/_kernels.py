@@ -36,6 +36,25 @@ __all__ = ["batch_max_multiplier", "batch_poly_coefficients", "batch_poly_max_mu
 
 
 @njit(cache=True, fastmath=_FM)
+def _excitation_series(hfreq, hamp, hphase, t, h, jmax, ebase):
+    """Scaled Taylor coefficients ebase[j] = h^j e^(j)(t) / j! of the unit-scale excitation
+    e(t) = sum_m hamp_m cos(hfreq_m t + hphase_m), j <= jmax (the rest of ebase is zeroed)."""
+    for j in range(ebase.shape[0]):
+        ebase[j] = 0.0
+    for m in range(hfreq.shape[0]):
+        th = hfreq[m] * t + hphase[m]
+        c = math.cos(th)
+        s = math.sin(th)
+        x = hfreq[m] * h
+        fac = hamp[m]
+        for j in range(jmax + 1):
+            r = j & 3
+            v = c if r == 0 else (-s if r == 1 else (-c if r == 2 else s))
+            ebase[j] += fac * v
+            fac *= x / (j + 1)
+
+
+@njit(cache=True, fastmath=_FM)
 def _unit(kt, dt, gt, kdiag, ddiag, period, nsteps, order, jmax,
           hfreq, hamp, hphase, scales, out):
     """Monodromy (L, 2N, 2N) of one excitation period for L lane scales, written into out."""
@@ -59,22 +78,8 @@ def _unit(kt, dt, gt, kdiag, ddiag, period, nsteps, order, jmax,
         for l in range(nl):
             q[0, i, i * nl + l] = 1.0
             q[1, i, (i + n) * nl + l] = h
-    nh = hfreq.shape[0]
     for step in range(nsteps):
-        t0 = step * h
-        for j in range(jmax + 1):
-            ebase[j] = 0.0
-        for m in range(nh):
-            th = hfreq[m] * t0 + hphase[m]
-            c = math.cos(th)
-            s = math.sin(th)
-            x = hfreq[m] * h
-            fac = hamp[m]
-            for j in range(jmax + 1):
-                r = j & 3
-                v = c if r == 0 else (-s if r == 1 else (-c if r == 2 else s))
-                ebase[j] += fac * v
-                fac *= x / (j + 1)
+        _excitation_series(hfreq, hamp, hphase, step * h, h, jmax, ebase)
         for j in range(jmax + 1):
             for w in range(w_):
                 ecoef[j, w] = ebase[j] * lane_scale[w]
@@ -189,22 +194,8 @@ def _poly_interval(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, order, jmax, hfreq, 
         dd[i] = dt[i, i]
         q[0, i, i * npow] = 1.0
         q[1, i, (i + n) * npow] = h
-    nh = hfreq.shape[0]
     for step in range(nsteps):
-        t = t0 + step * h
-        for j in range(jmax + 4):
-            ebase[j] = 0.0
-        for m in range(nh):
-            th = hfreq[m] * t + hphase[m]
-            c = math.cos(th)
-            s = math.sin(th)
-            x = hfreq[m] * h
-            fac = hamp[m]
-            for j in range(jmax + 1):
-                r = j & 3
-                v = c if r == 0 else (-s if r == 1 else (-c if r == 2 else s))
-                ebase[j] += fac * v
-                fac *= x / (j + 1)
+        _excitation_series(hfreq, hamp, hphase, t0 + step * h, h, jmax, ebase)
         for k in range(order - 1):
             # psi_k = Gt q_k, two columns of Gt per pass (register reuse of psi)
             qk = q[k]

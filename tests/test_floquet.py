@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from fcrm import floquet as fq
@@ -442,3 +444,27 @@ def test_static_balance_deals_sorted_units_round_robin(monkeypatch):
         blocks = np.array_split(cost[dealt], t)
         share = np.array([b.sum() for b in blocks]) / cost.sum()
         assert share.max() - share.min() <= cost[0] / cost.sum() + 1e-12
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_polynomial_path_random_models_and_odd_excitations(seed):
+    # random coupled two-mode models, random odd harmonics and phases (mirrored rows): every
+    # point of a wide row against the per-lane Taylor integration over the whole period
+    from fcrm.floquet import _core
+
+    rng = np.random.default_rng(seed)
+    w = 2 * np.pi * np.sort(rng.uniform(3.0, 60.0, 2))
+    g = rng.uniform(-1.0, 1.0, (2, 2))
+    g = (g + g.T) * w[None, :] * w[:, None] / w[0] ** 2 * rng.uniform(0.5, 3.0)
+    rom = hand_rom(w / (2 * np.pi), rng.uniform(0.005, 0.05, 2), g)
+    p = _core.prepare(rom)
+    f = rng.uniform(0.5, 2.5) * w[0] / np.pi
+    harm = np.array([[2 * np.pi * f * k, rng.uniform(0.2, 1.0), rng.uniform(0, 2 * np.pi)]
+                     for k in (1, 3)])
+    a = np.linspace(0.0, rng.uniform(50.0, 800.0), 32)
+    mu, _ = _core.evaluate(p, np.array([1 / f]), [harm], a[None, :], method="poly")
+    assert _core.LAST_PLAN.mirror.tolist() == [True]
+    ref, _ = _core.evaluate(p, np.array([1 / f]), [harm], a[None, :], order=30,
+                            step_factor=2.0, method="taylor")
+    assert np.all(np.abs(mu - ref) <= 1e-9 * np.maximum(1.0, ref))

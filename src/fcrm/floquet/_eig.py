@@ -315,6 +315,7 @@ def batch_radius(h, res, failed, max_its):
     pw, qw, rw, onw, k3w, scw = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5]
     xx, yy, zz, qq, rr, sw, okw = wk[6], wk[7], wk[8], wk[9], wk[10], wk[11], wk[12]
     pp, q0, r0 = wk[13], wk[14], wk[15]
+    pr = np.empty(nl)
     for l in range(nl):
         res[l] = 0.0
         failed[l] = False
@@ -442,28 +443,56 @@ def batch_radius(h, res, failed, max_its):
                     for l in range(nl):
                         d2[l] = 0.0 if (okw[l] != 0.0 and k3w[l] != 0.0) else d2[l]
             mmin = nmax if nmax < k + 3 else k + 3
+            # reflector applied to rows k.. and columns k..: loops with few distinct arrays
+            # each, so that LLVM's runtime alias checks stay within its limit and the lane
+            # loops vectorise (one fused loop over 8 arrays ran scalar)
+            hk0 = h[k]
+            hk1 = h[k + 1]
             if three:
+                hk2 = h[k + 2]
                 for j in range(k, nmax + 1):
+                    a0 = hk0[j]
+                    a1 = hk1[j]
+                    a2 = hk2[j]
                     for l in range(nl):
-                        p = h[k, j, l] + qq[l] * h[k + 1, j, l] + rr[l] * h[k + 2, j, l]
-                        h[k + 2, j, l] -= p * zz[l]
-                        h[k + 1, j, l] -= p * yy[l]
-                        h[k, j, l] -= p * xx[l]
+                        pr[l] = a0[l] + qq[l] * a1[l] + rr[l] * a2[l]
+                    for l in range(nl):
+                        a2[l] -= pr[l] * zz[l]
+                    for l in range(nl):
+                        a1[l] -= pr[l] * yy[l]
+                    for l in range(nl):
+                        a0[l] -= pr[l] * xx[l]
                 for i in range(0, mmin + 1):
+                    hi = h[i]
+                    a0 = hi[k]
+                    a1 = hi[k + 1]
+                    a2 = hi[k + 2]
                     for l in range(nl):
-                        p = xx[l] * h[i, k, l] + yy[l] * h[i, k + 1, l] + zz[l] * h[i, k + 2, l]
-                        h[i, k + 2, l] -= p * rr[l]
-                        h[i, k + 1, l] -= p * qq[l]
-                        h[i, k, l] -= p
+                        pr[l] = xx[l] * a0[l] + yy[l] * a1[l] + zz[l] * a2[l]
+                    for l in range(nl):
+                        a2[l] -= pr[l] * rr[l]
+                    for l in range(nl):
+                        a1[l] -= pr[l] * qq[l]
+                    for l in range(nl):
+                        a0[l] -= pr[l]
             else:
                 for j in range(k, nmax + 1):
+                    a0 = hk0[j]
+                    a1 = hk1[j]
                     for l in range(nl):
-                        p = h[k, j, l] + qq[l] * h[k + 1, j, l]
-                        h[k + 1, j, l] -= p * yy[l]
-                        h[k, j, l] -= p * xx[l]
+                        pr[l] = a0[l] + qq[l] * a1[l]
+                    for l in range(nl):
+                        a1[l] -= pr[l] * yy[l]
+                    for l in range(nl):
+                        a0[l] -= pr[l] * xx[l]
                 for i in range(0, mmin + 1):
+                    hi = h[i]
+                    a0 = hi[k]
+                    a1 = hi[k + 1]
                     for l in range(nl):
-                        p = xx[l] * h[i, k, l] + yy[l] * h[i, k + 1, l]
-                        h[i, k + 1, l] -= p * qq[l]
-                        h[i, k, l] -= p
+                        pr[l] = xx[l] * a0[l] + yy[l] * a1[l]
+                    for l in range(nl):
+                        a1[l] -= pr[l] * qq[l]
+                    for l in range(nl):
+                        a0[l] -= pr[l]
     return res

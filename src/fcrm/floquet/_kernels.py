@@ -311,6 +311,7 @@ def _poly_unit(coef, first, count, mirror, degree, scales, r, l0, lanes, sv, kee
     rad = np.empty(lanes)
     failed = np.empty(lanes, np.bool_)
     finite = np.empty(lanes, np.bool_)
+    chk = np.empty(lanes)
     nc = count[r] * (2 if mirror[r] else 1)
     for c in range(nc):
         # mirrored rows: the second half period is the first one at the opposite amplitude
@@ -355,15 +356,21 @@ def _poly_unit(coef, first, count, mirror, degree, scales, r, l0, lanes, sv, kee
     # eigenvalues of all lanes at once, in coordinates (omega r, r') that balance the
     # monodromy; lanes that do not deflate (exact splits, e.g. a0 = 0) and non-finite
     # lanes (overflow within one period: unbounded) go through the scalar routine
+    # (lane loops innermost so they vectorise; x - x is NaN exactly for non-finite x)
     for l in range(lanes):
-        fin = True
-        for a in range(m2):
-            for b in range(m2):
-                v = tot[a, b, l]
-                fin = fin and np.isfinite(v)
-                hh[a, b, l] = sv[a] * v / sv[b]
-        finite[l] = fin
-        if not fin:
+        chk[l] = 0.0
+    for a in range(m2):
+        for b in range(m2):
+            rab = sv[a] / sv[b]
+            src = tot[a, b]
+            dst = hh[a, b]
+            for l in range(lanes):
+                dst[l] = rab * src[l]
+            for l in range(lanes):
+                chk[l] += src[l] - src[l]
+    for l in range(lanes):
+        finite[l] = chk[l] == 0.0
+        if not finite[l]:
             for a in range(m2):
                 for b in range(m2):
                     hh[a, b, l] = 1.0 if a == b else 0.0

@@ -135,6 +135,7 @@ def child(grid: int) -> dict:
     out["coef"] = fl["coefficients"] / t_coef
     sv = np.r_[p.omega, np.ones(6)]
     hm = (sv[None, None, :, None] * mono / sv[None, None, None, :]).reshape(-1, m, m)
+    lanes = _core.POLY_LANES  # as the fast path batches them
     nb = hm.shape[0] // lanes
     blocks = np.ascontiguousarray(np.moveaxis(hm[:nb * lanes].reshape(nb, lanes, m, m), 1, 3))
     rad = np.empty(lanes)

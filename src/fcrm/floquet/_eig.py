@@ -422,13 +422,15 @@ def batch_radius(h, res, failed, max_its):
                 sw[l] = s
                 okw[l] = 1.0 if ok else 0.0
                 p += s
-                inv = 1.0 / (s if ok else 1.0)
-                inv = inv if ok else 0.0
+                # one division for 1/s and 1/p: after the scaling by sc, 1/3 <= |s| <= sqrt(3)
+                # and p + s has the sign of s, so s p neither overflows nor cancels
+                t = 1.0 / (s * p if ok else 1.0)
+                t = t if ok else 0.0
+                inv = p * t
                 xx[l] = p * inv
                 yy[l] = q * inv
                 zz[l] = r * inv
-                inv = 1.0 / (p if ok else 1.0)
-                inv = inv if ok else 0.0
+                inv = s * t
                 qq[l] = q * inv
                 rr[l] = r * inv
             if k != 0:

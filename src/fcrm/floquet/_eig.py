@@ -422,7 +422,7 @@ def batch_radius(h, res, failed, max_its):
                 sw[l] = s
                 okw[l] = 1.0 if ok else 0.0
                 p += s
-                # one division for 1/s and 1/p: after the scaling by sc, 1/3 <= |s| <= sqrt(3)
+                # one division for 1/s and 1/p: after the scaling by sc, 1/3 <= |s| <= 1
                 # and p + s has the sign of s, so s p neither overflows nor cancels
                 t = 1.0 / (s * p if ok else 1.0)
                 t = t if ok else 0.0

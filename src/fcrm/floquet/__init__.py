@@ -4,7 +4,7 @@
 
 (cubic and inertia terms vanish on linearisation; lateral forcing does not change the stability
 of the trivial solution). The monodromy matrix over one excitation period is computed by a
-compiled fixed-step Taylor series of order 24 in unit-mass coordinates, with the step count set
+compiled fixed-step Taylor series of order 32 in unit-mass coordinates, with the step count set
 by the fastest rate of the system (highest mode) and the period. Wide grids (>= 32 a0 lanes per
 Omega row) use amplitude-polynomial propagators instead: within a row every lane sees the same
 excitation shape, so the propagator over a sub-interval is a polynomial in a0 whose

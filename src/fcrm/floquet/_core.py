@@ -13,7 +13,7 @@ from fcrm.errors import FcrmInputError
 from fcrm.floquet import _kernels
 from fcrm.rom_types import ReducedOrderModel
 
-DEFAULT_ORDER = 24
+DEFAULT_ORDER = 32
 # per-step truncation target of the Taylor series (relative); 1e-16 keeps the monodromy at the
 # 1e-10 level over thousands of steps (verified against solve_ivp in the tests)
 STEP_TOL = 1e-16

@@ -264,14 +264,13 @@ def _poly_coefficients(p: Prepared, spans, hf, ha, hph, amax, count, npow, order
     """Coefficients of all rows' sub-interval propagators over [0, spans[r]] and the
     per-interval plan."""
     ci, t0, h, nst, jm = [], [], [], [], []
-    periods = spans
-    for r in range(periods.size):
+    for r in range(spans.size):
         wmax = float(np.max(np.abs(hf[r])))
         tol = POLY_STEP_TOL if npow[r] <= POLY_LOOSE_TERMS else STEP_TOL
-        ns, _ = steps_for(p, periods[r], amax[r], wmax, order, step_factor, tol)
+        ns, _ = steps_for(p, spans[r], amax[r], wmax, order, step_factor, tol)
         c = int(count[r])
         sf = -(-ns // c)
-        hh = periods[r] / (c * sf)
+        hh = spans[r] / (c * sf)
         j = excitation_terms(wmax * hh, order)
         for k in range(c):
             ci.append(r)

@@ -189,8 +189,59 @@ class Drive(_Frozen):
     )
 
 
+STANDARD_GRAVITY = 9.80665  # m/s^2
+_ORIENTATIONS = {"none": (0.0, 0.0), "hanging": (1.0, 0.0), "standing": (-1.0, 0.0),
+                 "horizontal": (0.0, -1.0)}
+
+
+class Gravity(_Frozen):
+    """Gravitational acceleration in the arm's frame [m/s^2] (default: none, the paper's case).
+
+    Either the components, `axial` along the arm from the clamp towards the tip (positive:
+    the tip hangs below the clamp, the arm is in tension) and `lateral` across the arm in its
+    plane of vibration (positive along +w), or `orientation` ("none", "hanging", "standing",
+    "horizontal": gravity along -w) with the magnitude `g` (default 9.80665), not both.
+    """
+
+    axial: Num | None = None
+    lateral: Num | None = None
+    orientation: Literal["none", "hanging", "standing", "horizontal"] | None = None
+    g: NonNegative | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self) -> Gravity:
+        components = self.axial is not None or self.lateral is not None
+        if components and (self.orientation is not None or self.g is not None):
+            raise ValueError("gravity: give either gravity.axial/lateral or "
+                             "gravity.orientation (with gravity.g), not both")
+        if self.g is not None and self.orientation is None:
+            raise ValueError("gravity: gravity.g needs gravity.orientation")
+        return self
+
+    @property
+    def axial_m_s2(self) -> float:
+        """Axial component [m/s^2] (positive towards the tip: tension)."""
+        if self.orientation is not None:
+            g = STANDARD_GRAVITY if self.g is None else self.g
+            return _ORIENTATIONS[self.orientation][0] * g
+        return 0.0 if self.axial is None else self.axial
+
+    @property
+    def lateral_m_s2(self) -> float:
+        """Lateral component [m/s^2] (positive along +w)."""
+        if self.orientation is not None:
+            g = STANDARD_GRAVITY if self.g is None else self.g
+            return _ORIENTATIONS[self.orientation][1] * g
+        return 0.0 if self.lateral is None else self.lateral
+
+    @property
+    def active(self) -> bool:
+        """True when any component is non-zero."""
+        return self.axial_m_s2 != 0.0 or self.lateral_m_s2 != 0.0
+
+
 class Config(_Frozen):
-    """One arm: beam, payload, damping, base excitation, model options, drive."""
+    """One arm: beam, payload, damping, base excitation, model options, drive, gravity."""
 
     beam: Beam = Beam()
     payload: Payload = Payload()
@@ -198,6 +249,7 @@ class Config(_Frozen):
     excitation: Excitation = Excitation()
     model: Model = Model()
     drive: Drive = Drive()
+    gravity: Gravity = Gravity()
 
     @property
     def mass_ratio(self) -> float:
@@ -259,6 +311,11 @@ def _apply(data: dict[str, Any], overrides: dict[str, Any]) -> None:
         if section == "damping":
             other = "dimensionless" if name == "ratio" else "ratio"
             data["damping"].pop(other, None)
+        if section == "gravity":
+            # one form replaces the other, as for the beam section
+            drop = ("orientation", "g") if name in ("axial", "lateral") else ("axial", "lateral")
+            for other in drop:
+                data["gravity"].pop(other, None)
         if isinstance(value, list):
             value = tuple(value)
         data[section][name] = value
@@ -273,7 +330,7 @@ def _validate(data: dict[str, Any]) -> Config:
         loc = loc.replace(".function-after[_number(), float]", "")
         msg = err["msg"].removeprefix("Value error, ")
         key = loc if loc else "config"
-        if msg.startswith(("beam.", "damping.", "drive.")):
+        if msg.startswith(("beam.", "damping.", "drive.", "gravity:")):
             raise ConfigError(msg) from None
         raise ConfigError(f"{key}: {msg}") from None
 

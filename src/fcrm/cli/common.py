@@ -8,11 +8,11 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any
 
-import numpy as np
 import typer
 
 from fcrm.config import Config, load_config, parse_assignments
 from fcrm.errors import FcrmInputError
+from fcrm.jsonable import to_jsonable
 
 ConfigOpt = Annotated[
     Path | None, typer.Option("--config", help="TOML file describing the arm (SI units).")
@@ -48,18 +48,7 @@ def check_range(name: str, lo: float, hi: float, n: int | None = None, lo_min: f
         require(n >= 2, f"{name}: number of points must be >= 2 (got {n})")
 
 
-def _clean(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, np.generic):
-        return _clean(obj.item())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
+_clean = to_jsonable  # the one JSON convention, shared with the explorer
 
 
 def emit_json(obj: Any) -> None:

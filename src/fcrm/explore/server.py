@@ -82,9 +82,9 @@ def make_handler(base: Config, sessions: Sessions):
             self.wfile.write(body)
 
         def _json(self, code: int, obj: Any) -> None:
-            from fcrm.cli.common import _clean
+            from fcrm.jsonable import to_jsonable
 
-            self._send(code, json.dumps(_clean(obj)).encode())
+            self._send(code, json.dumps(to_jsonable(obj)).encode())
 
         def do_GET(self) -> None:  # noqa: N802
             path = self.path.split("?", 1)[0]

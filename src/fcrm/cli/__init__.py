@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import sys
 
-import click
-
 # each module registers its commands on `app`
 from fcrm.cli import (
     continuation_cmds,  # noqa: F401,E402
@@ -20,22 +18,27 @@ from fcrm.cli import (
     sweep_cmds,  # noqa: F401,E402
 )
 from fcrm.cli.app import app
+from fcrm.cli.errors import ABORT, EXIT, NO_ARGS_HELP, USAGE, one_line
 from fcrm.errors import FcrmInputError
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console entry point."""
+    """Console entry point: exit 0 on success, 2 with one stderr line on any usage error."""
     try:
-        rv = app(args=argv, standalone_mode=False)
+        rv = app(args=argv, prog_name="fcrm", standalone_mode=False)
     except FcrmInputError as exc:
-        sys.stderr.write(f"error: {exc}\n")
+        sys.stderr.write(f"error: {one_line(str(exc))}\n")
         sys.exit(2)
-    except click.exceptions.Exit as exc:
+    except NO_ARGS_HELP as exc:
+        # bare `fcrm` / `fcrm sweep`: the help text is what the user asked for, not an error
+        sys.stdout.write(exc.format_message().rstrip() + "\n")
+        sys.exit(0)
+    except EXIT as exc:
         sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
+    except ABORT:
         sys.stderr.write("aborted\n")
         sys.exit(130)
-    except click.ClickException as exc:
-        sys.stderr.write(f"error: {exc.format_message()}\n")
+    except USAGE as exc:
+        sys.stderr.write(f"error: {one_line(exc.format_message())}\n")
         sys.exit(2)
     sys.exit(rv if isinstance(rv, int) else 0)

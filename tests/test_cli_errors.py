@@ -77,6 +77,6 @@ def test_bare_command_prints_help(results):
 
 
 def test_one_line_folds_multiline_messages():
-    from fcrm.cli.errors import one_line
+    from fcrm.cli.common import one_line
 
     assert one_line("a\n  b\n\nc\n") == "a; b; c"

@@ -18,7 +18,7 @@ from fcrm.cli import (
     sweep_cmds,  # noqa: F401,E402
 )
 from fcrm.cli.app import app
-from fcrm.cli.errors import ABORT, EXIT, NO_ARGS_HELP, USAGE, one_line
+from fcrm.cli.common import ABORT, EXIT, NO_ARGS_HELP, USAGE, one_line
 from fcrm.errors import FcrmInputError
 
 

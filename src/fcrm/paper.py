@@ -8,7 +8,7 @@ import numpy as np
 
 from fcrm.config import Config, load_config
 
-#: Table 1 of the paper: FE (ANSYS) frequencies [Hz] of modes 1-3 per payload [kg]
+#: Table 1 of the paper: FE (ANSYS) frequencies [Hz] of modes 1-3 per payload [kg].
 TABLE1_HZ: dict[float, tuple[float, float, float]] = {
     0.0: (7.080, 44.443, 124.638),
     0.05: (3.479, 33.199, 103.314),

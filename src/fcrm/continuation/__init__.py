@@ -5,6 +5,7 @@ Methods are values passed to the analysis functions:
 (period map with the monodromy from the variational equations). Shooting also accepts the
 geometrically exact model (fcrm.models.build_model with model.kinematics = "exact"; monodromy
 by finite differences of the period map, see ExactShootingSystem); harmonic balance does not.
+Entry points::
 
     continue_branch(rom, HarmonicBalance(7), "excitation.lateral_frequency", (3.5, 5.0),
                     lateral_amplitude_m_s2=0.5) -> Branch

@@ -82,7 +82,7 @@ def dopri5_exact(mdl: tuple, harm: np.ndarray, y0: np.ndarray, t0: float,
     """Integrate y = [q, q'] from (t0, y0), writing the state at increasing t_eval into Y.
 
     Returns (status, rows written, last step [s], accepted steps). Error norm: RMS of
-    err_i / (atol + rtol max(|y_i|, |y_i new|)). h0 <= 0 chooses the first step.
+    ``err_i / (atol + rtol max(|y_i|, |y_i new|))``. h0 <= 0 chooses the first step.
     """
     n2 = y0.shape[0]
     n = n2 // 2

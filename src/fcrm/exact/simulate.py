@@ -16,7 +16,7 @@ from fcrm.exact.model import ExactModel, tip_state
 class ExactSimulation:
     """Time history of the exact model: t [s]; q [m kg^0.5], qd (nt, N); transverse tip
     deflection y(L) [m], axial pull-back L - x(L) [m] and tip rotation theta(L) [rad] (nt,).
-    bounded is False when the run stopped (non-finite state, or |theta(L)| > theta_limit_rad);
+    bounded is False when the run stopped (non-finite state, or ``|theta(L)| > theta_limit_rad``);
     the arrays then end there."""
 
     t: np.ndarray
@@ -105,7 +105,7 @@ def simulate_exact(model: ExactModel, duration_s: float, axial: tuple | None = N
 class ExactSteadyState:
     """Periodic response of the exact model: bounded; tip_amplitude_mm (half peak-to-peak of
     y(L)); pullback_mm (max of L - x(L)); period_s (response period); orbit residual
-    |y(T) - y(0)| / |y| [-] (shooting converged when small); state y0 = [q, q'] at t0_s."""
+    ``|y(T) - y(0)| / |y|`` [-] (shooting converged when small); state y0 = [q, q'] at t0_s."""
 
     bounded: bool
     tip_amplitude_mm: float

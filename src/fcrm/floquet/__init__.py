@@ -9,10 +9,10 @@ by the fastest rate of the system (highest mode) and the period. Wide grids (>= 
 Omega row) use amplitude-polynomial propagators instead: within a row every lane sees the same
 excitation shape, so the propagator over a sub-interval is a polynomial in a0 whose
 coefficients are computed once per row (a-posteriori tail check), and each lane costs a Horner
-evaluation and a compiled Hessenberg-QR for max |mu|. An excitation that is odd under a
+evaluation and a compiled Hessenberg-QR for ``max |mu|``. An excitation that is odd under a
 half-period shift (cos, or only odd harmonics of the period) needs the coefficients over half
 the period only: the second half is the first at the opposite amplitude. Multipliers mu: the
-trivial solution is asymptotically stable iff max |mu| < 1. Method, accuracy and speed:
+trivial solution is asymptotically stable iff ``max |mu| < 1``. Method, accuracy and speed:
 docs/floquet.md.
 """
 
@@ -99,7 +99,7 @@ def max_exponent(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) ->
 def max_multiplier_grid(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
                         a0_m_s2: Sequence[float], *, order: int = DEFAULT_ORDER,
                         step_factor: float = 1.0) -> np.ndarray:
-    """Largest |multiplier| on the grid (NF, NA) of frequencies [Hz] x amplitudes [m/s^2]."""
+    """Largest ``|multiplier|`` on the grid (NF, NA) of frequencies [Hz] x amplitudes [m/s^2]."""
     f = np.asarray(frequencies_hz, float).ravel()
     a = np.asarray(a0_m_s2, float).ravel()
     for v in f:
@@ -127,7 +127,7 @@ def _harmonics(period: float, axial_harmonics) -> np.ndarray:
 
 def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float,
                             axial_harmonics: Sequence[tuple[float, float, float]]) -> float:
-    """Largest |multiplier| for Rx''(t) = sum_k a_k cos(2 pi k t / period_s + phase_k).
+    """Largest ``|multiplier|`` for Rx''(t) = sum_k a_k cos(2 pi k t / period_s + phase_k).
 
     axial_harmonics: (k, a_k [m/s^2], phase_k [rad]) with integer k >= 1; period_s [s] is the
     common period. One Floquet computation over that period."""

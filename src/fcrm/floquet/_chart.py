@@ -44,7 +44,7 @@ class UnstableRegion:
 
 @dataclass(frozen=True)
 class StabilityChart:
-    """Largest Floquet multiplier |mu| (NF, NA) on frequencies [Hz] x a0 [m/s^2].
+    """Largest Floquet multiplier ``|mu|`` (NF, NA) on frequencies [Hz] x a0 [m/s^2].
 
     critical_a0: (NF,) lowest unstable a0 [m/s^2] per frequency, refined to `critical_rtol`
     (NaN where the range holds no instability). regions: labelled unstable regions.
@@ -154,7 +154,7 @@ def _candidates(fn: np.ndarray) -> list[tuple[str, str, tuple[int, ...], int, fl
 def label_regions(frequency_hz: np.ndarray, a0_m_s2: np.ndarray, max_multiplier: np.ndarray,
                   natural_frequencies_hz: np.ndarray) -> tuple[UnstableRegion, ...]:
     """Connected unstable regions, each named by the closest of 2 f_p / k (k = 1..6),
-    f_i + f_j and |f_i - f_j| (i != j) to its centre frequency at its lowest a0."""
+    ``f_i + f_j`` and ``|f_i - f_j|`` (i != j) to its centre frequency at its lowest a0."""
     mask = ~(max_multiplier <= UNSTABLE)
     lab, nreg = scipy.ndimage.label(mask)
     cands = _candidates(np.asarray(natural_frequencies_hz, float))

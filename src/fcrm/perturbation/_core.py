@@ -40,7 +40,7 @@ class ModeCoefficients:
     normalisation], parametric_gain g_p = L G_pp/M0_pp [-] (q'' + ... - (Rx''/L) g_p q = 0),
     forcing_gain f_p/M0_pp [kg^-0.5], cubic = K3_pppp/M0_pp [1/(s^2 q^2)], inertia =
     E_pppp/M0_pp [1/q^2], nonlinear_coefficient Lambda = 3 cubic - 2 omega^2 inertia
-    [1/(s^2 q^2)], kappa [-]: omega_NL = omega (1 + kappa (w_tip/L)^2), tip_shape |phi_p(L)|
+    [1/(s^2 q^2)], kappa [-]: omega_NL = omega (1 + kappa (w_tip/L)^2), tip_shape ``|phi_p(L)|``
     [m/q], length L [m], character "hardening" | "softening" | "linear".
     """
 
@@ -75,7 +75,7 @@ class ModeCoefficients:
         return self.parametric_gain * np.asarray(a0_m_s2, float) / (4.0 * self.length * self.omega)
 
     def a0_of_p(self, p: float | np.ndarray) -> float | np.ndarray:
-        """Inverse of p_of_a0 (|g_p| used: the sign of g_p only shifts the response phase)."""
+        """Inverse of p_of_a0 (``|g_p|`` used: the sign of g_p only shifts the response phase)."""
         return 4.0 * self.length * self.omega * np.asarray(p, float) / abs(self.parametric_gain)
 
     def tip_mm(self, r: float | np.ndarray) -> float | np.ndarray:

@@ -21,7 +21,7 @@ from fcrm.report.html import Section, markdown_to_html, render_page
 
 __all__ = ["ReportResult", "reproduce", "GROUPS"]
 
-#: (anchor, section title, introduction, figure module)
+#: The report's sections: (anchor, section title, introduction, figure module).
 GROUPS: tuple[tuple[str, str, str, str], ...] = (
     ("modes", "Modes of the arm with payload (Figs. 2-3, Table 1)",
      "<p>Analytic modes with the tip-mass boundary conditions (<code>fcrm.modal</code>) and an "

@@ -6,7 +6,7 @@ compiled integrators (`dopri5`, `rk4`, `rk4_batch`).
 `simulate`, `steady_state` and `frequency_sweep` take either model of `fcrm.models.
 build_model`: the cubic `ReducedOrderModel` (fcrm.simulate.core / steady / sweep) or the
 geometrically exact `fcrm.exact.ExactModel` (fcrm.simulate.exact_path: exact tip deflection
-y(L), divergence on the tip rotation |theta(L)| > theta_limit_rad = pi), with the same
+y(L), divergence on the tip rotation ``|theta(L)| > theta_limit_rad = pi``), with the same
 arguments and result types.
 """
 

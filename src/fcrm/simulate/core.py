@@ -21,7 +21,7 @@ class SimulationResult:
     """Time history: t [s]; q [m kg^0.5] and qd (nt, N); tip deflection [m] and tip
     acceleration relative to the base [m/s^2] (nt,); base accelerations Rx'', Ry'' [m/s^2],
     base position [m] and speed [m/s] of a move (nt,). bounded is False when the run was
-    stopped (|w_tip| > tip_limit_m or non-finite state); the arrays then end there."""
+    stopped (``|w_tip| > tip_limit_m`` or non-finite state); the arrays then end there."""
 
     t: np.ndarray
     q: np.ndarray
@@ -169,7 +169,7 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
     transient that grows exponentially (inside an instability tongue) its global error at
     the same rtol can be larger than DP5's, so tighten rtol by ~10x there.
     method "rk4": fixed step dt_s. dt_s defaults to `default_step`.
-    A run stops when |w_tip| > tip_limit_m (default rom.length) or the state is not finite;
+    A run stops when ``|w_tip| > tip_limit_m`` (default rom.length) or the state is not finite;
     it is then reported with bounded=False and its arrays end at the last good sample.
     """
     check_run_arguments(method, duration_s, rtol, samples_per_period)

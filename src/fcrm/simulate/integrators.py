@@ -338,7 +338,7 @@ def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
     (Dormand-Prince 5(4), 4th-order dense output).
 
     Returns (status, rows written, last step size [s], accepted steps). Tolerances are the
-    usual mixed ones: err_i <= atol + rtol |y_i| (RMS norm). h0 <= 0 picks the first step.
+    usual mixed ones: ``err_i <= atol + rtol |y_i|`` (RMS norm). h0 <= 0 picks the first step.
     """
     n2 = y0.shape[0]
     _check_sizes(mdl, n2, Y)

@@ -1,0 +1,119 @@
+"""Sphinx configuration of the fcrm documentation site (`make docs`).
+
+Offline by construction: no intersphinx, no remote images; the gallery scripts in
+../examples run during the build and their figures are embedded.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # the gallery runs headless
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+sys.path.insert(0, str(ROOT / "src"))  # a fresh clone documents its own sources
+
+import fcrm  # noqa: E402
+
+project = "fcrm"
+author = "fcrm developers"
+copyright = "fcrm developers"
+release = fcrm.__version__
+version = release
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+    "numpydoc",
+    "sphinx_gallery.gen_gallery",
+    "myst_parser",
+]
+
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+root_doc = "index"
+default_role = "literal"  # `x` in docstrings is code, as their authors meant
+exclude_patterns = ["_build", "**/sg_execution_times.rst", "auto_examples/*.ipynb"]
+templates_path: list[str] = []
+
+# --- autodoc / numpydoc -------------------------------------------------------------------
+autodoc_member_order = "bysource"
+autodoc_typehints = "none"  # numpydoc sections carry the types; signatures stay readable
+autodoc_default_options = {"members": True, "show-inheritance": False}
+numpydoc_show_class_members = False  # members are documented by autodoc, not in a table
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+numpydoc_attributes_as_param_list = False
+# Every check numpydoc has, except those the docstrings do not meet yet: most are written as
+# one prose paragraph naming parameters with their units inline (SI, "[m/s^2]") rather than
+# as Parameters / Returns / See Also / Examples sections (ES01 EX01 PR01 RT01 SA01), many
+# summaries run over two lines (GL02 SS06), and summaries are noun phrases that may begin
+# with a symbol ("m_bar = ...", "xarray Dataset ...": SS02, SS05's verb heuristic). Everything
+# else (a docstring on every documented object, summary ends with a period, well-formed
+# sections, documented parameters that exist and are in order, ...) is enforced: a violation
+# fails `make docs`.
+numpydoc_validation_checks = {"all", "ES01", "EX01", "GL02", "PR01", "RT01", "SA01", "SS02",
+                              "SS05", "SS06"}
+
+
+def _foreign_names() -> set[str]:
+    """Names under fcrm that are imported from elsewhere (scipy's brentq in fcrm.fem, ...):
+    autodoc reads their docstrings while choosing members; they are not fcrm's to validate."""
+    import importlib
+    import pkgutil
+
+    out = set()
+    for info in pkgutil.walk_packages(fcrm.__path__, "fcrm."):
+        if info.name.startswith(("fcrm.cli", "fcrm.explore")):
+            continue
+        mod = importlib.import_module(info.name)
+        for name, obj in vars(mod).items():
+            owner = getattr(obj, "__module__", None)
+            if callable(obj) and isinstance(owner, str) and not owner.startswith("fcrm"):
+                out.add("^" + re.escape(f"{info.name}.{name}") + "$")
+            # NamedTuple fields carry Python's generated "Alias for field number k"
+            for field in getattr(obj, "_fields", ()) if isinstance(obj, type) else ():
+                out.add("^" + re.escape(f"{info.name}.{name}.{field}") + "$")
+    return out
+
+
+numpydoc_validation_exclude = _foreign_names()
+
+# --- myst: the existing Markdown pages -------------------------------------------------------
+myst_enable_extensions = ["dollarmath"]
+myst_heading_anchors = 3
+
+# --- sphinx-gallery ---------------------------------------------------------------------------
+sphinx_gallery_conf = {
+    "examples_dirs": str(ROOT / "examples"),
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"/plot_",  # every plot_*.py runs at build time
+    "ignore_pattern": r"__init__\.py|_helpers\.py",
+    "download_all_examples": False,
+    "remove_config_comments": True,
+    "within_subsection_order": "FileNameSortKey",
+    "matplotlib_animations": False,
+    "image_scrapers": ("matplotlib",),
+    "reset_modules": ("matplotlib",),
+    "abort_on_example_error": True,
+    "capture_repr": (),
+    "show_memory": False,
+    "reference_url": {},
+}
+
+# --- HTML ---------------------------------------------------------------------------------
+html_theme = "furo"
+html_title = f"fcrm {release}"
+html_static_path: list[str] = []
+html_extra_path: list[str] = []
+html_last_updated_fmt = None
+html_show_sourcelink = False
+
+# Building the docs must never reach the network.
+os.environ.setdefault("MPLBACKEND", "Agg")

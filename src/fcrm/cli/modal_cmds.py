@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated
 
+import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -11,6 +12,27 @@ from rich.table import Table
 
 from fcrm.cli.app import app
 from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
+
+
+def gravity_rows(cfg, method: str, n: int) -> tuple[list[dict], dict]:
+    """Rows (index, beta_l, frequency_hz, omega_rad_s, nodes_m) of the modes about the
+    static equilibrium under gravity, and the gravity summary for the JSON."""
+    from fcrm.gravity.modes import modes_about_equilibrium
+
+    res = modes_about_equilibrium(cfg, "galerkin" if method == "analytic" else method, count=n)
+    b = cfg.beam
+    scale = (b.mass_per_length * b.length**4 / b.bending_stiffness) ** 0.25
+    rows = [{"index": k + 1, "beta_l": float(np.sqrt(w) * scale),
+             "frequency_hz": float(w / (2 * np.pi)), "omega_rad_s": float(w),
+             "nodes_m": None if res.nodes_m is None else [float(v) for v in res.nodes_m[k]]}
+            for k, w in enumerate(res.omega_rad_s)]
+    info = {"method": res.method, "axial_m_s2": res.axial_m_s2,
+            "lateral_m_s2": res.lateral_m_s2}
+    if res.axial_m_s2 > 0:  # standing: compression
+        info["buckling"] = {"load_factor": res.buckling_load_factor,
+                            "margin": res.buckling_load_factor - 1.0,
+                            "critical_payload_kg": res.critical_payload_kg}
+    return rows, info | {"static_tip_mm": 1e3 * res.static_tip_m}
 
 
 def modes_table_rows(cfg, method: str, n: int) -> list[dict]:
@@ -36,7 +58,9 @@ def modes_table_rows(cfg, method: str, n: int) -> list[dict]:
 def modes_cmd(
     config: ConfigOpt = None,
     set_: SetOpt = None,
-    method: Annotated[str, typer.Option(help="analytic | fem")] = "analytic",
+    method: Annotated[str, typer.Option(
+        help="analytic | fem (under gravity also galerkin | exact; analytic -> galerkin)")
+    ] = "analytic",
     json_: JsonOpt = False,
     plot: PlotOpt = None,
     payloads: Annotated[list[float] | None, typer.Option(
@@ -45,12 +69,17 @@ def modes_cmd(
 ) -> None:
     """Natural frequencies, beta L and node positions of the first model.modes modes."""
     cfg = get_config(config, set_)
-    require(method in ("analytic", "fem"), f"--method: must be analytic or fem (got {method!r})")
+    gravity = cfg.gravity.active
+    allowed = ("analytic", "fem", "galerkin", "exact") if gravity else ("analytic", "fem")
+    require(method in allowed, f"--method: must be {' or '.join(allowed)} (got {method!r})")
     masses = list(payloads or []) + [float(v) for v in (extra or [])]
     for m in masses:
         require(m >= 0 and m == m, f"--payloads: masses must be >= 0 kg (got {m})")
     n = cfg.model.modes
-    rows = modes_table_rows(cfg, method, n)
+    if gravity:
+        rows, ginfo = gravity_rows(cfg, method, n)
+    else:
+        rows, ginfo = modes_table_rows(cfg, method, n), {"static_tip_mm": 0.0}
     if plot is not None:
         from fcrm.modal import modal_analysis
         from fcrm.plots.modes import plot_mode_shapes
@@ -67,15 +96,26 @@ def modes_cmd(
                                [f"m_t = {m:g} kg" for m in ms], modes=min(3, n), fem=fem)
         save_figure(fig, plot)
     if json_:
-        emit_json({"method": method, "payload_kg": cfg.payload.mass, "modes": rows})
+        out = {"method": method, "payload_kg": cfg.payload.mass, "modes": rows,
+               "static_tip_mm": ginfo.pop("static_tip_mm")}
+        emit_json(out | ({"gravity": ginfo} if gravity else {}))
         return
-    table = Table(title=f"{method} modes, m_t = {cfg.payload.mass:g} kg")
+    title = f"{method} modes, m_t = {cfg.payload.mass:g} kg"
+    if gravity:
+        title = (f"{ginfo['method']} modes about the static equilibrium, m_t = "
+                 f"{cfg.payload.mass:g} kg, static tip {ginfo['static_tip_mm']:.3f} mm")
+    table = Table(title=title)
     for col in ("mode", "beta L", "frequency [Hz]", "nodes [mm]"):
         table.add_column(escape(col), justify="right")  # "[mm]" is not rich markup
     for r in rows:
         table.add_row(str(r["index"]), f"{r['beta_l']:.5f}", f"{r['frequency_hz']:.4f}",
-                      ", ".join(f"{1e3 * v:.1f}" for v in r["nodes_m"]) or "-")
+                      ", ".join(f"{1e3 * v:.1f}" for v in r["nodes_m"] or []) or "-")
     Console().print(table)
+    if gravity and "buckling" in ginfo:
+        bk = ginfo["buckling"]
+        Console().print(f"buckling: load factor {bk['load_factor']:.4g} (margin "
+                        f"{100 * bk['margin']:.1f} %), critical payload "
+                        f"{bk['critical_payload_kg']:.4g} kg")
     if plot is not None:
         Console(stderr=True).print(f"wrote {plot}")
 

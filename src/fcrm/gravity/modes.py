@@ -1,0 +1,200 @@
+"""Natural frequencies of the linearisation about the static equilibrium under gravity.
+
+* "galerkin": the cubic ROM linearised about its equilibrium q0,
+  M(q0) r'' + (K - Rx''_s G + dK3(q0)) r = 0 (geometric stiffness G of the free modes,
+  curvature stiffening and inertia of the sag);
+* "exact": the geometrically exact model linearised about its equilibrium (Jacobian of the
+  compiled generalised force by central differences);
+* "fem": Hermite FE with the geometric stiffness of N(x) = Rx''_s (rho A (L - x) + m_t),
+  (K - Rx''_s Kg) v = omega^2 M v, about the straight arm (exact when gravity is axial); with a
+  lateral component the FE is linearised about its sagged state, as the corotational FE
+  (fcrm.exact.corotational, consistent tangent, lumped mass).
+
+There is no closed form with the variable axial load N(x) of self-weight, so no "analytic"
+route with gravity (fcrm.modal's analytic modes are those of the unloaded arm).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.linalg import eigh
+
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+from fcrm.gravity.loads import buckling, check_buckling, static_acceleration
+from fcrm.gravity.statics import cubic_jacobian, static_equilibrium
+
+METHODS = ("galerkin", "exact", "fem")
+
+
+@dataclass(frozen=True, eq=False)
+class GravityModes:
+    """Frequencies about the static equilibrium. omega_rad_s [rad/s], frequencies_hz [Hz]
+    (modes,); static_tip_m [m]; method; axial_m_s2 / lateral_m_s2 the constant base
+    acceleration [m/s^2]; buckling_load_factor [-] and critical_payload_kg [kg] (inf when
+    the arm is in tension)."""
+
+    omega_rad_s: np.ndarray
+    static_tip_m: float
+    method: str
+    axial_m_s2: float
+    lateral_m_s2: float
+    buckling_load_factor: float
+    critical_payload_kg: float
+    nodes_m: tuple | None = None  # per mode: interior zeros [m] (galerkin only)
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Natural frequencies [Hz]."""
+        return self.omega_rad_s / (2 * math.pi)
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary."""
+        return {"method": self.method, "frequencies_hz": self.frequencies_hz.tolist(),
+                "static_tip_mm": 1e3 * self.static_tip_m, "axial_m_s2": self.axial_m_s2,
+                "lateral_m_s2": self.lateral_m_s2,
+                "buckling_load_factor": self.buckling_load_factor,
+                "critical_payload_kg": self.critical_payload_kg}
+
+    def to_xarray(self) -> Any:
+        """Frequencies over dim mode (units as attrs)."""
+        import xarray as xr
+
+        return xr.Dataset(
+            {"frequency": (("mode",), self.frequencies_hz, {"units": "Hz"})},
+            coords={"mode": np.arange(1, self.omega_rad_s.size + 1)},
+            attrs={"static_tip_m": self.static_tip_m, "method": self.method})
+
+    def plot(self, ax: Any = None) -> Any:
+        """Frequencies per mode; returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        ax = ax or plt.figure().add_subplot()
+        ax.semilogy(np.arange(1, self.omega_rad_s.size + 1), self.frequencies_hz, "o")
+        ax.set_xlabel("mode")
+        ax.set_ylabel("frequency [Hz]")
+        return ax
+
+
+def _eig(k: np.ndarray, m: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    k = 0.5 * (k + k.T)
+    m = 0.5 * (m + m.T)
+    if np.linalg.eigvalsh(k)[0] <= 0:
+        raise FcrmInputError("gravity: the equilibrium is unstable (non-positive stiffness)")
+    # inverse problem (M v = mu K v, largest mu): accurate low modes, as in fcrm.fem
+    mu, v = eigh(m, k, subset_by_index=[k.shape[0] - count, k.shape[0] - 1])
+    return np.sqrt(1.0 / mu[::-1]), v[:, ::-1]
+
+
+def _nodes(config: Config, vectors: np.ndarray) -> tuple:
+    """Interior zeros [m] of each Galerkin mode sum_i v_i phi_i(x)."""
+    from scipy.optimize import brentq
+
+    from fcrm.modal import modal_analysis
+
+    modal = modal_analysis(config, vectors.shape[0])
+    L = config.beam.length
+    x = np.linspace(0.0, L, 400 * vectors.shape[1] + 400)[1:]
+    out = []
+    for v in vectors.T:
+        f = v @ modal.shapes(x)
+        zs = [brentq(lambda s, v=v: float(v @ modal.shapes(np.array([s]))[:, 0]), x[i], x[i + 1],
+                     xtol=1e-13) for i in np.nonzero(f[:-1] * f[1:] < 0)[0]]
+        out.append(tuple(zs))
+    return tuple(out)
+
+
+def galerkin_linearisation(rom: Any, q0: np.ndarray, axial_m_s2: float
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    """(M(q0), K - Rx''_s G + dK3(q0)): mass and tangent stiffness of the cubic ROM about
+    its equilibrium q0 [m kg^1/2]."""
+    kt = rom.stiffness - axial_m_s2 * rom.parametric + cubic_jacobian(rom.cubic, q0)
+    return rom.mass_matrix(q0), kt
+
+
+def _exact_linearisation(model: Any, q0: np.ndarray, ax: float, ay: float
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    n = model.modes
+    zero = np.zeros(n)
+    h = 1e-6 * model.length / float(np.abs(model.tip_shape).max())
+    kt = np.empty((n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = h
+        fp = model.mass_and_force(q0 + e, zero, ax, ay)[1]
+        fm = model.mass_and_force(q0 - e, zero, ax, ay)[1]
+        kt[:, j] = -(fp - fm) / (2 * h)
+    return model.mass_matrix(q0), kt
+
+
+def _corotational_frequencies(config: Config, elements: int, ax: float, ay: float,
+                              count: int) -> tuple[np.ndarray, float]:
+    from fcrm.exact.corotational import assemble as co_assemble
+    from fcrm.gravity.statics import corotational_static_state
+
+    beam, u = corotational_static_state(config, elements, ax, ay)
+    n = beam.dofs
+    F, KB, CB = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
+    co_assemble(u, np.zeros(n), beam.params(), beam.elements, F, KB, CB)
+    K = np.zeros((n, n))
+    for d in range(6):
+        i = np.arange(d, n)
+        K[i, i - d] = KB[d:, d]
+        K[i - d, i] = KB[d:, d]
+    w2 = eigh(K, np.diag(beam.mass), eigvals_only=True, subset_by_index=[0, count - 1])
+    return np.sqrt(w2), float(u[-2])
+
+
+def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int | None = None,
+                            count: int | None = None, elements: int = 40,
+                            base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0
+                            ) -> GravityModes:
+    """Frequencies of the first `count` modes (default config.model.modes) about the static
+    equilibrium under gravity plus a constant base acceleration [m/s^2].
+
+    method "galerkin" (cubic ROM with `modes` modes, default config.model.modes), "exact"
+    (exact model) or "fem" (`elements` Hermite elements; corotational FE with a lateral
+    component). Raises ConfigError (naming gravity) if the arm buckles.
+    """
+    if method not in METHODS:
+        raise FcrmInputError(f"method: must be one of {', '.join(METHODS)} (got {method!r})")
+    n = config.model.modes if modes is None else int(modes)
+    c = n if count is None else int(count)
+    if not 1 <= c <= (2 * elements if method == "fem" else n):
+        raise FcrmInputError(f"count: must be in [1, {n}] (got {count})")
+    ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
+    check_buckling(config, base_axial_m_s2)
+    bk = buckling(config, base_axial_m_s2)
+    nodes = None
+    if method == "fem":
+        if ay == 0.0:
+            from fcrm.fem import assemble
+            from fcrm.gravity.loads import axial_force
+
+            fe = assemble(config, elements, axial_force=axial_force(config, ax))
+            omega, tip = _eig(fe.K - fe.Kg, fe.M, c)[0], 0.0
+        else:
+            omega, tip = _corotational_frequencies(config, elements, ax, ay, c)
+    else:
+        from fcrm.models import build_model
+
+        kin = "cubic" if method == "galerkin" else "exact"
+        eq = static_equilibrium(config, modes=n, kinematics=kin,
+                                base_axial_m_s2=base_axial_m_s2,
+                                base_lateral_m_s2=base_lateral_m_s2)
+        model = build_model(config.with_overrides({"model.kinematics": kin}), n)
+        if kin == "cubic":
+            m, k = galerkin_linearisation(model, eq.q, ax)
+        else:
+            m, k = _exact_linearisation(model, eq.q, ax, ay)
+        omega, vec = _eig(k, m, c)
+        tip = eq.tip_m
+        nodes = _nodes(config, vec) if kin == "cubic" else None
+    return GravityModes(omega_rad_s=np.asarray(omega), static_tip_m=tip, method=method,
+                        axial_m_s2=ax, lateral_m_s2=ay,
+                        buckling_load_factor=bk.load_factor,
+                        critical_payload_kg=bk.critical_payload_kg, nodes_m=nodes)

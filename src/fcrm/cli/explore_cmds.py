@@ -22,8 +22,16 @@ def explore_cmd(
 
     require(0 <= port <= 65535, f"--port: must be in 0..65535 (got {port})")
     cfg = get_config(config, set_)
+    # the page opens at 1.2x mode 1's threshold unless the user chose the amplitude
+    explicit = any(a.split("=", 1)[0].strip() == "excitation.axial_amplitude"
+                   for a in set_ or [])
+    if config is not None and not explicit:
+        import tomllib
+
+        explicit = "axial_amplitude" in tomllib.loads(config.read_text()).get("excitation", {})
     try:
-        srv = create_server(cfg, host, port)
+        srv = create_server(cfg, host, port,
+                            cfg.excitation.axial_amplitude if explicit else None)
     except OSError as exc:
         require(False, f"--port: cannot bind {host}:{port} ({exc.strerror})")
     h, p = srv.server_address[:2]

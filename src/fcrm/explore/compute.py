@@ -26,6 +26,13 @@ CONTROLS: dict[str, str] = {
 }
 KEY_TO_CONTROL = {v: k for k, v in CONTROLS.items()}
 
+#: largest Floquet chart side a request may ask for (n x n points; 400^2 is ~10 s on one core)
+MAX_CHART_N = 400
+#: largest request body the server reads [bytes]; a page's controls are well under 1 kB
+MAX_BODY_BYTES = 1 << 20
+#: the explorer opens at this multiple of mode 1's parametric threshold, inside the tongue
+DEFAULT_THRESHOLD_FACTOR = 1.2
+
 
 class ControlError(FcrmInputError):
     """A bad control value; `control` names the offending control."""
@@ -62,6 +69,52 @@ def parse_params(base: Config, params: dict[str, Any]) -> tuple[Config, int]:
         raise ControlError("mode", f"mode: must be an integer between 1 and model.modes = "
                                    f"{cfg.model.modes} (got {raw_mode!r})")
     return cfg, int(mode)
+
+
+def chart_size(params: dict[str, Any], default: int = 100) -> int:
+    """The chart side `_n` of a request: an integer in 2..MAX_CHART_N (else ControlError)."""
+    raw = params.get("_n", default)
+    n = parse_value(raw.strip()) if isinstance(raw, str) else raw
+    if isinstance(n, bool) or not isinstance(n, int | float) or not np.isfinite(n) \
+            or n != int(n) or not 2 <= int(n) <= MAX_CHART_N:
+        raise ControlError("_n", f"_n: chart size must be an integer in 2..{MAX_CHART_N} "
+                                 f"(got {raw!r})")
+    return int(n)
+
+
+def branch_range(params: dict[str, Any]) -> tuple[float, float]:
+    """The branch panel's frequency range (`_f_lo`, `_f_hi`) [Hz]: finite, 0 < lo < hi."""
+    try:
+        lo, hi = float(params["_f_lo"]), float(params["_f_hi"])
+    except (KeyError, TypeError, ValueError):
+        raise ControlError("_f_lo", "_f_lo, _f_hi: both required, numbers in Hz") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 < lo < hi):
+        raise ControlError("_f_lo", f"_f_lo, _f_hi: need finite 0 < _f_lo < _f_hi "
+                                    f"(got {lo}, {hi})")
+    return lo, hi
+
+
+def default_axial_amplitude(cfg: Config) -> float:
+    """DEFAULT_THRESHOLD_FACTOR x mode 1's first-order parametric threshold [m/s^2], so the
+    first screen shows the resonance (the paper arm's 1.5 m/s^2 lies far below it)."""
+    from fcrm.perturbation import critical_a0
+    from fcrm.rom import build_rom
+
+    return DEFAULT_THRESHOLD_FACTOR * float(critical_a0(build_rom(cfg), 1))
+
+
+def chart_grid(rom, cfg: Config, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The chart's (frequency [Hz], a0 [m/s^2]) axes: frequencies geometric from 0.2 f1 to
+    2.3 f2, so the thin low-frequency tongues (2 f_p / k) get as many columns as the wide
+    ones; a0 linear up to 1.5x the highest threshold of the modes shown (both tongues open)."""
+    from fcrm.perturbation import critical_a0
+
+    w = rom.natural_frequencies_hz
+    f_hi = 2.3 * w[min(1, rom.modes - 1)] if rom.modes > 1 else 2.6 * w[0]
+    freqs = np.geomspace(0.2 * w[0], f_hi, n)
+    shown = range(1, min(2, rom.modes) + 1)
+    a_max = 1.5 * max(max(critical_a0(rom, p) for p in shown), cfg.excitation.axial_amplitude)
+    return freqs, np.linspace(0.0, a_max, n)
 
 
 def modes_panel(cfg: Config) -> dict:
@@ -102,18 +155,14 @@ def summary_panel(rom) -> list[dict]:
 
 def chart_panel(rom, cfg: Config, n: int, cancel: threading.Event,
                 progress: Callable[[float], None]) -> dict | None:
-    """Floquet chart n x n over (Omega, a0) with the multiple-scales boundaries; computed in
-    row blocks so it can report progress and stop when cancelled (returns None then)."""
+    """Floquet chart n x n over (Omega, a0) (grid: chart_grid) with the multiple-scales
+    boundaries; computed in row blocks so it can report progress and stop when cancelled
+    (returns None then)."""
     from fcrm.floquet import max_multiplier_grid
     from fcrm.perturbation import critical_a0, transition_curve
 
-    w = rom.natural_frequencies_hz
-    f_hi = 2.3 * w[min(1, rom.modes - 1)] if rom.modes > 1 else 2.6 * w[0]
-    freqs = np.linspace(0.2 * w[0], f_hi, n)
-    # up to 1.5x the highest threshold among the modes shown, so both tongues open
-    shown = range(1, min(2, rom.modes) + 1)
-    a_max = 1.5 * max(max(critical_a0(rom, p) for p in shown), cfg.excitation.axial_amplitude)
-    a0 = np.linspace(0.0, a_max, n)
+    freqs, a0 = chart_grid(rom, cfg, n)
+    a_max = float(a0[-1])
     mu = np.empty((n, n))
     block = max(1, n // 10)
     for i in range(0, n, block):
@@ -127,7 +176,7 @@ def chart_panel(rom, cfg: Config, n: int, cancel: threading.Event,
         curves.append({"mode": p, "lower_hz": np.asarray(tc.frequency_lower_hz).tolist(),
                        "upper_hz": np.asarray(tc.frequency_upper_hz).tolist(),
                        "a0_m_s2": np.asarray(tc.a0_m_s2).tolist()})
-    return {"frequency_hz": freqs.tolist(), "a0_m_s2": a0.tolist(),
+    return {"frequency_hz": freqs.tolist(), "frequency_scale": "log", "a0_m_s2": a0.tolist(),
             "log10_max_multiplier": np.log10(np.maximum(mu, 1e-12)).tolist(),
             "boundaries": curves}
 

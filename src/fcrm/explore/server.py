@@ -64,7 +64,11 @@ class Sessions:
             return self._jobs.get((sid, kind))
 
 
-def make_handler(base: Config, sessions: Sessions):
+def make_handler(base: Config, sessions: Sessions, axial_amplitude: float | None = None):
+    """The request handler class. axial_amplitude [m/s^2]: the page's initial a0 (None:
+    compute.default_axial_amplitude, 1.2x mode 1's threshold)."""
+    a0_default = (compute.default_axial_amplitude(_section_base(base)) if axial_amplitude is None
+                  else float(axial_amplitude))
     page = resources.files("fcrm.explore").joinpath("static/index.html").read_bytes()
 
     class Handler(BaseHTTPRequestHandler):
@@ -108,7 +112,7 @@ def make_handler(base: Config, sessions: Sessions):
                     "beam_length": b.beam.length, "beam_width": b.beam.width,
                     "beam_thickness": b.beam.thickness,
                     "modes": base.model.modes, "formulation": base.model.formulation,
-                    "axial_amplitude": base.excitation.axial_amplitude,
+                    "axial_amplitude": a0_default,
                     "lateral_amplitude": base.excitation.lateral_amplitude, "mode": 1}})
             else:
                 self._json(404, {"error": f"not found: {path}"})
@@ -118,14 +122,28 @@ def make_handler(base: Config, sessions: Sessions):
             sid = self.headers.get("X-Session", "")
             try:
                 n = int(self.headers.get("Content-Length", "0"))
+            except ValueError:
+                n = -1
+            if not 0 <= n <= compute.MAX_BODY_BYTES:
+                # refuse before reading: the body's size is the client's to choose
+                self.close_connection = True
+                self._json(413, {"ok": False, "control": None,
+                                 "error": f"request body: Content-Length must be 0.."
+                                          f"{compute.MAX_BODY_BYTES} bytes (got "
+                                          f"{self.headers.get('Content-Length')!r})"})
+                return
+            try:
                 params = json.loads(self.rfile.read(n) or b"{}")
                 if not isinstance(params, dict):
                     raise ValueError("body must be a JSON object")
-            except ValueError as exc:
+            except (ValueError, RecursionError) as exc:  # RecursionError: absurd nesting
                 self._json(400, {"ok": False, "control": None, "error": str(exc)})
                 return
+            kind = path.rsplit("/", 1)[-1]
             try:
                 cfg, mode = compute.parse_params(_section_base(base), params)
+                n = compute.chart_size(params) if kind == "chart" else 0
+                rng = compute.branch_range(params) if kind == "branch" else None
             except ControlError as exc:
                 self._json(200, {"ok": False, "control": exc.control, "error": str(exc)})
                 return
@@ -143,8 +161,6 @@ def make_handler(base: Config, sessions: Sessions):
                 if not sid:
                     self._json(400, {"ok": False, "control": None, "error": "missing X-Session"})
                     return
-                kind = path.rsplit("/", 1)[-1]
-                n = int(params.get("_n", 100)) if kind == "chart" else 0
 
                 def target(job: Job) -> dict | None:
                     def prog(v: float) -> None:
@@ -155,7 +171,6 @@ def make_handler(base: Config, sessions: Sessions):
 
                         return compute.chart_panel(build_rom(cfg), cfg, n, job.cancel, prog)
                     if kind == "branch":
-                        rng = (float(params["_f_lo"]), float(params["_f_hi"]))
                         return compute.branch_panel(cfg, mode, rng, job.cancel, prog)
                     return compute.envelope_panel(cfg, job.cancel, prog)
 
@@ -176,8 +191,12 @@ def _section_base(base: Config) -> Config:
     return base.with_overrides({"beam.width": a / t, "beam.thickness": t})
 
 
-def create_server(base: Config, host: str = "127.0.0.1", port: int = 8765) -> ThreadingHTTPServer:
-    """A ready (not yet serving) explorer server bound to host:port (port 0: any free)."""
-    srv = ThreadingHTTPServer((host, port), make_handler(base, Sessions()))
+def create_server(base: Config, host: str = "127.0.0.1", port: int = 8765,
+                  axial_amplitude: float | None = None) -> ThreadingHTTPServer:
+    """A ready (not yet serving) explorer server bound to host:port (port 0: any free).
+
+    axial_amplitude [m/s^2]: the page's initial axial amplitude; None (the default) opens at
+    1.2x mode 1's parametric threshold so the first screen shows the resonance."""
+    srv = ThreadingHTTPServer((host, port), make_handler(base, Sessions(), axial_amplitude))
     srv.daemon_threads = True
     return srv

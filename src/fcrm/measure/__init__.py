@@ -1,0 +1,12 @@
+"""Measured vibration in: accelerometer records -> spectra -> modes and damping (docs/measure.md).
+
+    rec = read_record("raw_data_x.csv")          # Klipper raw / PSD CSV or a generic CSV
+    ident = identify_modes(rec)                  # .modes: frequency_hz, damping_ratio, SDs
+"""
+
+from fcrm.measure.modes import Mode, ModeIdentification, identify_modes
+from fcrm.measure.record import Record, RecordError, read_record
+from fcrm.measure.spectra import Spectrum, detect_decay, periodogram, welch_psd
+
+__all__ = ["Mode", "ModeIdentification", "Record", "RecordError", "Spectrum", "detect_decay",
+           "identify_modes", "periodogram", "read_record", "welch_psd"]

@@ -1,0 +1,176 @@
+"""`identify_modes`: the first modes of a record (frequency, damping ratio, each with a
+standard deviation) by the method fit for its type: free decay (tap) or output-only
+(chirp / ambient)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fcrm.measure.record import Record, RecordError
+from fcrm.measure.spectra import detect_decay, periodogram
+
+METHODS = ("auto", "decay", "spectrum")
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One identified mode: index (1-based, ascending frequency), undamped natural frequency
+    [Hz] and damping ratio [-], each with its standard deviation."""
+
+    index: int
+    frequency_hz: float
+    frequency_sd_hz: float
+    damping_ratio: float
+    damping_sd: float
+
+    def to_dict(self) -> dict:
+        """JSON-ready: index, frequency_hz, frequency_sd_hz, damping_ratio, damping_sd."""
+        return {"index": self.index, "frequency_hz": self.frequency_hz,
+                "frequency_sd_hz": self.frequency_sd_hz, "damping_ratio": self.damping_ratio,
+                "damping_sd": self.damping_sd}
+
+
+@dataclass(frozen=True, eq=False)
+class ModeIdentification:
+    """Modes identified from a record, with what is needed to draw the fit.
+
+    Attributes
+    ----------
+    modes : tuple of Mode
+        Ascending in frequency.
+    method : str
+        ``"decay"`` (free decay: ESPRIT + least squares) or ``"spectrum"`` (output-only:
+        modal PSD fit on the full-record periodogram).
+    record : dict
+        The record's summary (format, samples, rate_hz, duration_s, axis, ...).
+    details : dict
+        Method data for plots: spectrum (frequency_hz, psd, fits) or decay (time_s, signal,
+        start index, fitted poles).
+    """
+
+    modes: tuple[Mode, ...]
+    method: str
+    record: dict
+    details: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Identified natural frequencies [Hz]."""
+        return np.array([m.frequency_hz for m in self.modes])
+
+    @property
+    def frequency_sds_hz(self) -> np.ndarray:
+        """Their standard deviations [Hz]."""
+        return np.array([m.frequency_sd_hz for m in self.modes])
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Identified damping ratios [-]."""
+        return np.array([m.damping_ratio for m in self.modes])
+
+    def to_dict(self) -> dict:
+        """JSON-ready: record, method, modes."""
+        return {"record": dict(self.record), "method": self.method,
+                "modes": [m.to_dict() for m in self.modes]}
+
+    def to_xarray(self):
+        """xarray.Dataset over dim mode: frequency_hz, frequency_sd_hz (Hz), damping_ratio,
+        damping_sd (-)."""
+        import xarray as xr
+
+        idx = [m.index for m in self.modes]
+        data = {k: ("mode", [getattr(m, k) for m in self.modes],
+                    {"units": "Hz" if "frequency" in k else "1"})
+                for k in ("frequency_hz", "frequency_sd_hz", "damping_ratio", "damping_sd")}
+        return xr.Dataset(data, coords={"mode": idx},
+                          attrs={"method": self.method, "format": self.record.get("format", ""),
+                                 "axis": self.record.get("axis", "")})
+
+    def plot(self, ax=None):
+        """PSD (or decay) with the fitted modal model and the identified peaks; the Axes."""
+        from fcrm.measure.plot import plot_identification
+
+        return plot_identification(self, ax)
+
+
+def _noise_rms(x: np.ndarray, start: int, rate_hz: float) -> float:
+    """Sensor-noise rms: the quiet part before a tap, else the differenced tail (white noise
+    of rms s gives differences of rms s sqrt 2; the slow decay barely contributes)."""
+    pre = x[: max(0, start - int(0.01 * rate_hz))]
+    if pre.size >= 64:
+        return float(np.std(pre))
+    tail = x[-max(64, x.size // 10):]
+    return float(np.std(np.diff(tail)) / np.sqrt(2))
+
+
+def identify_modes(record: Record, *, n_modes: int | None = None, method: str = "auto",
+                   axis: str | None = None, min_frequency_hz: float | None = None,
+                   max_frequency_hz: float | None = None) -> ModeIdentification:
+    """Identify the first modes of an accelerometer record.
+
+    Parameters
+    ----------
+    record : Record
+        From `read_record` (a time record; PSD records: see docs/measure.md).
+    n_modes : int, optional
+        Number of modes to report (the lowest ones). Default: every mode identified.
+    method : {"auto", "decay", "spectrum"}
+        ``"decay"``: free decay after a tap (ESPRIT poles refined by a least-squares fit of
+        damped sinusoids). ``"spectrum"``: output-only, for a chirp or ambient excitation
+        (modal PSD model fitted to the full-record periodogram, resolution 1 / duration).
+        ``"auto"``: decay if a tap followed by a decay is detected, else spectrum.
+    axis : str, optional
+        Channel (default ``record.axis``).
+    min_frequency_hz, max_frequency_hz : float, optional
+        Band searched [Hz]. Default: 10 / duration (at least 0.5 Hz) to 0.4 x the sampling
+        rate.
+
+    Returns
+    -------
+    ModeIdentification
+        ``.modes``: index, frequency_hz, frequency_sd_hz, damping_ratio, damping_sd.
+    """
+    if method not in METHODS:
+        raise RecordError(f"method {method!r}: must be one of {', '.join(METHODS)}", "method")
+    if n_modes is not None and (int(n_modes) != n_modes or n_modes < 1):
+        raise RecordError(f"n_modes {n_modes!r}: must be an integer >= 1", "n_modes")
+    if record.is_psd:
+        from fcrm.measure.psdfile import identify_psd_record
+
+        return identify_psd_record(record, n_modes=n_modes, axis=axis,
+                                   min_frequency_hz=min_frequency_hz,
+                                   max_frequency_hz=max_frequency_hz)
+    fs = record.rate_hz
+    x = record.signal(axis)
+    lo = max(0.5, 10.0 / record.duration_s) if min_frequency_hz is None else min_frequency_hz
+    hi = 0.4 * fs if max_frequency_hz is None else max_frequency_hz
+    if not (0 < lo < hi <= 0.5 * fs):
+        raise RecordError(f"min_frequency_hz, max_frequency_hz: need 0 < {lo!r} < {hi!r} <= "
+                          f"half the sampling rate {0.5 * fs:g}", "max_frequency_hz")
+    det = detect_decay(x, fs)
+    use = method if method != "auto" else ("decay" if det.is_decay else "spectrum")
+    summary = dict(record.summary(), axis=record.axis if axis is None else axis)
+    if use == "decay":
+        from fcrm.measure.decay import identify_decay
+
+        found = identify_decay(x, fs, det.start, (lo, hi), _noise_rms(x, det.start, fs))
+        details = {"time_s": record.time_s, "signal": x, "start": det.start,
+                   "onset_ratio": det.onset_ratio, "decay_ratio": det.decay_ratio,
+                   "found": found}
+    else:
+        from fcrm.measure.psdfit import identify_spectrum
+
+        f, p = periodogram(x, fs)
+        found = identify_spectrum(f, p, (lo, hi))
+        details = {"frequency_hz": f, "psd": p, "found": found}
+    if n_modes is not None:
+        if len(found) < n_modes:
+            raise RecordError(f"{record.path}: n_modes {n_modes}: only {len(found)} modes "
+                              f"identified between {lo:g} and {hi:g} Hz", "n_modes")
+        found = found[:n_modes]
+    modes = tuple(Mode(k + 1, d["frequency_hz"], d["frequency_sd_hz"], d["damping_ratio"],
+                       d["damping_sd"]) for k, d in enumerate(found))
+    details["band_hz"] = (lo, hi)
+    return ModeIdentification(modes, use, summary, details)

@@ -228,3 +228,48 @@ def with_ripple(motion: BaseMotion, ripple_rows: np.ndarray) -> BaseMotion:
     mv = Move(m.segments, np.asarray(ripple_rows, dtype=float).reshape(-1, 5), m.direction,
               m.screw_lead_m, m.distance_m, m.duration_s)
     return BaseMotion(motion.harmonics, mv, motion.label)
+
+
+def _segment_state(seg: np.ndarray, tau: float, probe: float) -> np.ndarray:
+    """(x, v, a, jerk) at time tau [s] of the move segment in force at time probe [s]
+    (probe inside the interval that starts at tau, so that round-off in tau cannot pick the
+    neighbouring segment)."""
+    if probe < seg[0, 0]:
+        return np.array([seg[0, 1], 0.0, 0.0, 0.0])
+    k = int(np.searchsorted(seg[:, 0], probe, side="right")) - 1
+    dt = tau - seg[k, 0]
+    x0, v0, a0, j = seg[k, 1:5]
+    return np.array([x0 + dt * (v0 + dt * (0.5 * a0 + j * dt / 6.0)),
+                     v0 + dt * (a0 + 0.5 * j * dt), a0 + j * dt, j])
+
+
+def shaped_move(motion: BaseMotion, times_s, amplitudes) -> BaseMotion:
+    """The same base motion with its move's commanded acceleration convolved with the pulse
+    train (times_s [s] >= 0, amplitudes > 0, normalised here to sum 1): an input shaper.
+
+    The shaped position is sum_i a_i x(t - t_i), again piecewise cubic (breakpoints at every
+    segment start shifted by every t_i); it ends at rest at the same distance, max(times_s)
+    later. The servo ripple keeps following the (shaped) motor angle."""
+    if motion.move is None:
+        raise FcrmInputError("shaper: needs a point-to-point move")
+    t = np.asarray(times_s, float).ravel()
+    a = np.asarray(amplitudes, float).ravel()
+    if (t.size == 0 or t.shape != a.shape or not np.all(np.isfinite(t))
+            or not np.all(np.isfinite(a)) or np.any(t < 0) or np.any(a < 0) or a.sum() <= 0):
+        raise FcrmInputError("shaper: pulse times must be finite and >= 0, amplitudes >= 0 "
+                             "with a positive sum")
+    a = a / a.sum()
+    m = motion.move
+    seg = m.segments
+    tb = np.sort((seg[:, 0][:, None] + t[None, :]).ravel())
+    tb = tb[np.concatenate([[True], np.diff(tb) > 1e-12 * max(tb[-1], 1.0)])]
+    rows = []
+    for tk, tn in zip(tb[:-1], tb[1:], strict=True):
+        st = np.zeros(4)
+        for ti, ai in zip(t, a, strict=True):
+            st += ai * _segment_state(seg, tk - ti, 0.5 * (tk + tn) - ti)
+        rows.append((tk, *st))
+    rows.append((tb[-1], seg[-1, 1], 0.0, 0.0, 0.0))  # exact rest state at the end
+    mv = Move(np.array(rows, dtype=float), m.ripple, m.direction, m.screw_lead_m,
+              m.distance_m, float(tb[-1] - seg[0, 0]))
+    return BaseMotion(motion.harmonics, mv, motion.label + " (shaped)")

@@ -1,0 +1,36 @@
+"""Vibration control: input shapers for the arm's commanded motion (issue 20).
+
+Pulse trains (ZV, MZV, ZVD, EI, 2-hump and 3-hump EI, specified-insensitivity), their residual
+vibration V(f, zeta), Klipper's smoothing and maximum acceleration, multi-mode convolution;
+modes from the model (any payload) or a measured record; the recommendation for the arm
+(every mode that matters at V <= tolerance, least duration), one robust shaper over a payload
+range and a per-payload schedule; the linear prediction of a shaped move's residual vibration.
+See docs/shaping.md.
+"""
+
+from fcrm.shaping.design import (
+    Candidate,
+    ShaperDesign,
+    candidate,
+    choose,
+    design_shapers,
+    evaluate,
+)
+from fcrm.shaping.modes import ModeSet, axial_frequencies, model_modes, record_modes
+from fcrm.shaping.shapers import (
+    ALL_TYPES,
+    STANDARD_TYPES,
+    Shaper,
+    convolve,
+    klipper_config,
+    max_acceleration,
+    residual_vibration,
+    shaper_smoothing,
+    standard_shaper,
+)
+from fcrm.shaping.si import si_shaper
+
+__all__ = ["ALL_TYPES", "Candidate", "ModeSet", "STANDARD_TYPES", "Shaper", "ShaperDesign",
+           "axial_frequencies", "candidate", "choose", "convolve", "design_shapers", "evaluate",
+           "klipper_config", "max_acceleration", "model_modes", "record_modes",
+           "residual_vibration", "shaper_smoothing", "si_shaper", "standard_shaper"]

@@ -18,6 +18,7 @@ from fcrm.sweep import (
     UNBOUNDED,
     ProcessExecutor,
     Unbounded,
+    error_messages,
     parse_spec,
     register_quantity,
     run_sweep,
@@ -66,8 +67,13 @@ def expected_probe(masses, lengths):
 def read_all(path):
     import xarray as xr
 
-    ds = xr.open_zarr(str(path), consolidated=False).load()
-    return {k: ds[k].values for k in ds.variables}
+    ds = xr.open_zarr(str(path)).load()
+    out = {k: ds[k].values for k in ds.variables}
+    dense = np.full(ds["error"].shape, "", dtype=object)  # the sparse messages, densified
+    for idx, text in error_messages(ds).items():
+        dense[idx] = text
+    out["error_message"] = dense
+    return out
 
 
 def assert_bitwise_equal(a, b):

@@ -7,7 +7,7 @@ import pytest
 
 from fcrm.config import load_config
 from fcrm.rom import build_rom
-from fcrm.sweep import OK, UNBOUNDED, parse_spec, run_sweep
+from fcrm.sweep import OK, UNBOUNDED, error_messages, parse_spec, run_sweep
 
 
 def sweep(tmp_path, name, axes, **q):
@@ -80,7 +80,7 @@ def test_steady_amplitude_diverging_point_is_flagged(tmp_path):
     ds = run_sweep(s, tmp_path / "div.zarr", executor="serial", progress=False).open().load()
     assert ds["error"].values[0] == UNBOUNDED
     assert np.isnan(ds["steady_amplitude"].values[0])
-    assert "unbounded" in str(ds["error_message"].values[0]).lower()
+    assert "unbounded" in error_messages(ds)[(0,)].lower()
 
 
 @pytest.mark.parametrize("q, msg", [({"max_periods": 0}, "max_periods"),

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from fcrm.errors import FcrmInputError
+from fcrm.sweep.chunks import ChunkResult, ChunkTask, compute_chunk
 from fcrm.sweep.executors import DaskExecutor, ProcessExecutor, SerialExecutor, make_executor
 from fcrm.sweep.quantities import (
     CAPPED,
@@ -28,11 +29,9 @@ from fcrm.sweep.quantities import (
     NOT_CONVERGED,
     OK,
     UNBOUNDED,
-    ChunkResult,
-    ChunkTask,
+    Block,
     Flagged,
     Unbounded,
-    compute_chunk,
     get_quantity,
     quantity_names,
     register_quantity,
@@ -42,7 +41,8 @@ from fcrm.sweep.spec import Axis, SweepSpec, load_spec, parse_spec
 __all__ = ["Axis", "SweepSpec", "SweepResult", "load_spec", "parse_spec", "run_sweep",
            "register_quantity", "quantity_names", "open_results", "Unbounded",
            "SerialExecutor", "ProcessExecutor", "DaskExecutor", "ChunkResult",
-           "Flagged", "OK", "UNBOUNDED", "INVALID", "FAILED", "NOT_CONVERGED", "CAPPED"]
+           "Flagged", "Block", "error_messages", "OK", "UNBOUNDED", "INVALID", "FAILED",
+           "NOT_CONVERGED", "CAPPED"]
 
 
 @dataclass(frozen=True)
@@ -84,18 +84,26 @@ def open_results(out: str | Path):
     return _open(out)
 
 
-def _tasks(spec: SweepSpec, indices: list[tuple[int, ...]], func: Callable,
-           extra_shape: tuple[int, ...]) -> list[ChunkTask]:
+def error_messages(ds) -> dict[tuple[int, ...], str]:
+    """{grid index: message} of the points with a non-zero `error` in a sweep Dataset (the
+    store keeps them sparsely, per chunk)."""
+    from fcrm.sweep.store import error_messages as _msgs
+
+    return _msgs(ds)
+
+
+def _tasks(spec: SweepSpec, indices: list[tuple[int, ...]], quantity,
+           extra_shape: tuple[int, ...]):
+    """Chunk tasks, generated lazily (a 10^7-point sweep has 10^5 chunks)."""
     keys = tuple(a.key for a in spec.axes)
-    out = []
     for idx in indices:
         sl = spec.chunk_slices(idx)
-        out.append(ChunkTask(
+        yield ChunkTask(
             index=idx, start=tuple(s.start for s in sl),
             values=tuple(a.values[s] for a, s in zip(spec.axes, sl, strict=True)),
-            keys=keys, base=spec.base, func=func, params=dict(spec.params),
-            extra_shape=extra_shape))
-    return out
+            keys=keys, base=spec.base, func=quantity.func, params=dict(spec.params),
+            extra_shape=extra_shape, block=quantity.block,
+            vector_keys=quantity.vector_keys)
 
 
 def run_sweep(spec: SweepSpec | str | Path, out: str | Path,
@@ -112,7 +120,7 @@ def run_sweep(spec: SweepSpec | str | Path, out: str | Path,
     progress: rich progress bar on stderr (points, rate, ETA).
     on_chunk(result, chunks_done, chunks_total): called after each chunk is stored.
     """
-    from fcrm.sweep.store import StoreWriter, check_store, create_store, read_done
+    from fcrm.sweep.store import StoreWriter, check_store, consolidate, create_store, read_done
 
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
@@ -127,14 +135,14 @@ def run_sweep(spec: SweepSpec | str | Path, out: str | Path,
     done = read_done(out)
     todo = [i for i in spec.chunk_indices() if not done[i]]
     extra_shape = tuple(len(c) for c in quantity.coords(spec.base, spec.params).values())
-    tasks = _tasks(spec, todo, quantity.func, extra_shape)
+    tasks = _tasks(spec, todo, quantity, extra_shape)
     writer = StoreWriter(out, spec)
     n_done = spec.n_chunks - len(todo)
     pts_before = sum(int(np.prod([s.stop - s.start for s in spec.chunk_slices(i)]))
                      for i in spec.chunk_indices() if done[i])
     t0 = time.perf_counter()
     computed = points = errors = 0
-    bar = _Bar(spec.n_points, pts_before, spec.quantity) if progress and tasks else None
+    bar = _Bar(spec.n_points, pts_before, spec.quantity) if progress and todo else None
     try:
         with ex:
             for res in ex.imap_unordered(compute_chunk, tasks):
@@ -150,6 +158,7 @@ def run_sweep(spec: SweepSpec | str | Path, out: str | Path,
     finally:
         if bar is not None:
             bar.stop()
+    consolidate(out)  # metadata is unchanged by the run; rewritten so every run ends with it
     return SweepResult(path=out, quantity=spec.quantity, n_points=spec.n_points,
                        n_chunks=spec.n_chunks, chunks_computed=computed,
                        chunks_skipped=n_done, points_computed=points, n_errors=errors,

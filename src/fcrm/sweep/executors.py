@@ -15,7 +15,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from fcrm.errors import FcrmInputError
-from fcrm.sweep.quantities import failed_chunk
+from fcrm.sweep.chunks import failed_chunk
 
 
 class SerialExecutor:
@@ -53,7 +53,19 @@ class ProcessExecutor:
         self._pool: ProcessPoolExecutor | None = None
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(self.n_workers, mp_context=mp.get_context("spawn"))
+        from fcrm.sweep.lifeline import pool_initializer
+
+        # each worker dies with this process (SIGKILL included) and gets its share of cores
+        threads = max(1, (os.cpu_count() or 1) // self.n_workers)
+        return ProcessPoolExecutor(self.n_workers, mp_context=mp.get_context("spawn"),
+                                   initializer=pool_initializer,
+                                   initargs=(os.getpid(), threads))
+
+    @property
+    def worker_pids(self) -> list[int]:
+        """PIDs of the current pool's worker processes (for tests and monitoring)."""
+        procs = getattr(self._pool, "_processes", None) or {}
+        return sorted(int(p) for p in procs)
 
     def __enter__(self) -> ProcessExecutor:
         self._pool = self._new_pool()
@@ -161,9 +173,13 @@ class DaskExecutor:
                     raise FcrmInputError(f"--scheduler: cannot connect to {self.address} "
                                          f"({exc})") from None
             else:
-                self._cluster = LocalCluster(n_workers=self._n or os.cpu_count() or 1,
-                                             processes=True, threads_per_worker=1,
-                                             dashboard_address=":0")
+                n = self._n or os.cpu_count() or 1
+                # workers die with this process (lifeline preload) and share the cores
+                self._cluster = LocalCluster(
+                    n_workers=n, processes=True, threads_per_worker=1,
+                    dashboard_address=None, host="127.0.0.1",
+                    preload=["fcrm.sweep.lifeline"],
+                    env={"NUMBA_NUM_THREADS": str(max(1, (os.cpu_count() or 1) // n))})
                 self.client = Client(self._cluster)
         return self
 

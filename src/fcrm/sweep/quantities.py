@@ -1,4 +1,4 @@
-"""Point functions of a sweep and the chunk kernel that evaluates them on a worker.
+"""The quantities of a sweep: point functions, their block (batched) forms, the registry.
 
 A quantity maps one validated `Config` (plus its spec parameters) to a float or a 1-D array
 over its extra dimensions. It signals a physically unbounded point by raising `Unbounded`
@@ -8,13 +8,19 @@ stored but qualified (e.g. a steady state that did not converge) is returned as
 `Flagged(value, NOT_CONVERGED, message)` (code 4); a value beyond a search cap is stored as
 the cap with code 5 (CAPPED). The sweep goes on.
 
+A quantity may also have a *block* function, block(config, grid, **params) -> Block | None,
+that evaluates a whole sub-grid at once: `grid` maps each of the quantity's `vector_keys` that
+is an axis of the chunk to its values there (in chunk axis order); the config carries every
+other axis value. It returns the values and status codes of the sub-grid, or None to have the
+points evaluated one by one (fcrm.sweep.chunks). The built-in blocks are in fcrm.sweep.blocks.
+
 The analysis modules are imported lazily inside the quantities so a worker only loads what its
 quantity needs.
 """
 
 from __future__ import annotations
 
-import time
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -44,6 +50,25 @@ class Flagged:
 
 
 @dataclass(frozen=True)
+class Block:
+    """Result of a block function on a sub-grid of shape S (the vector axes, in chunk order).
+
+    values: S + extra shape, float (NaN where there is no value); status: S, int8 codes as the
+    point function's; messages: {flat index in S (C order): text} for the non-zero statuses.
+    """
+
+    values: np.ndarray
+    status: np.ndarray
+    messages: dict[int, str] = field(default_factory=dict)
+
+
+# config keys that change the excitation but not the model (the axes a batched solver sweeps)
+EXCITATION_KEYS = ("excitation.axial_frequency", "excitation.axial_amplitude",
+                   "excitation.lateral_frequency", "excitation.lateral_amplitude",
+                   "drive.traverse_speed", "drive.screw_lead", "drive.pole_pairs")
+
+
+@dataclass(frozen=True)
 class Quantity:
     """A registered point function.
 
@@ -62,6 +87,9 @@ class Quantity:
     check: Callable[[Config, dict, tuple[str, ...]], None] | None = None
     max_chunk_points: int = 64
     min_chunk_points: int = 1
+    block: Callable[..., Block | None] | str | None = None
+    vector_keys: tuple[str, ...] = ()
+    cost: Callable[[Config, dict], tuple[float, float]] | None = None
 
     def validate_params(self, given: dict[str, Any], base: Config,
                         axis_keys: tuple[str, ...]) -> dict[str, Any]:
@@ -104,19 +132,27 @@ def register_quantity(name: str, func: Callable[..., Any],
                       dims: dict[str, Any] | Sequence[str] = (), *, units: str = "-",
                       description: str = "", params: dict[str, Any] | None = None,
                       defaults: Callable | None = None, check: Callable | None = None,
-                      max_chunk_points: int = 64, min_chunk_points: int = 1) -> Quantity:
+                      max_chunk_points: int = 64, min_chunk_points: int = 1,
+                      block: Callable | str | None = None, vector_keys: Sequence[str] = (),
+                      cost: Callable[[Config, dict], tuple[float, float]] | None = None
+                      ) -> Quantity:
     """Register a point function under `name` (replaces an existing one of that name).
 
     func must be a module-level function (it is pickled by reference to worker processes).
     dims: extra dimensions {name: coordinates or callable(base, params)}; a bare sequence
     of names gets coordinates 1..n from a parameter of the same name.
-    min/max_chunk_points bound the default chunk size (aim: ~0.25..2 s of work per chunk).
+    min/max_chunk_points bound the default chunk size of a point quantity.
+    block: optional batched form, block(config, grid, **params) -> Block | None (a
+    module-level function or 'module:function'), vectorising over `vector_keys`; axes not in
+    vector_keys are looped over outside it. cost(base, params) -> (seconds per model build,
+    seconds per point) of one worker core sets the default chunk shape of a block quantity.
     """
     if not isinstance(dims, dict):
         dims = {d: (lambda b, p, _d=d: range(1, int(p[_d]) + 1)) for d in dims}
     q = Quantity(name=name, func=func, dims=dict(dims), units=units, description=description,
                  params=dict(params or {}), defaults=defaults, check=check,
-                 max_chunk_points=max_chunk_points, min_chunk_points=min_chunk_points)
+                 max_chunk_points=max_chunk_points, min_chunk_points=min_chunk_points,
+                 block=block, vector_keys=tuple(vector_keys), cost=cost)
     _REGISTRY[name] = q
     return q
 
@@ -142,7 +178,7 @@ def _rom(config: Config):
     """ROM of a config; cached per worker on the parts a ROM depends on (not the excitation)."""
     from fcrm.rom import build_rom
 
-    key = config.model_dump_json(include={"beam", "payload", "damping", "model"})
+    key = config.model_dump_json(exclude={"excitation", "drive"})
     rom = _ROM_CACHE.get(key)
     if rom is None:
         rom = build_rom(config)
@@ -159,7 +195,7 @@ def _model(config: Config):
         return _rom(config)
     from fcrm.models import build_model
 
-    key = "model:" + config.model_dump_json(include={"beam", "payload", "damping", "model"})
+    key = "model:" + config.model_dump_json(exclude={"excitation", "drive"})
     m = _ROM_CACHE.get(key)
     if m is None:
         m = build_model(config)
@@ -216,6 +252,11 @@ def steady_amplitude(config: Config, initial_tip_m: float = 1e-3,
                        lateral_amplitude_m_s2=ex.lateral_amplitude,
                        lateral_frequency_hz=ex.lateral_frequency,
                        initial_tip_m=initial_tip_m, max_periods=max_periods)
+    return steady_value(res)
+
+
+def steady_value(res) -> float | Flagged:
+    """The stored value of a SteadyState (raises Unbounded for a diverging response)."""
     if not res.bounded or res.tip_amplitude_mm is None:
         raise Unbounded(res.warning or f"response unbounded ({res.status})")
     if not res.converged:
@@ -276,106 +317,64 @@ def _check_modes(base: Config, p: dict, axis_keys: tuple[str, ...]) -> None:
         raise FcrmInputError(f"quantity.modes: must be <= 40 (got {p['modes']})")
 
 
+def _n_modes(base: Config, p: dict) -> int:
+    return int(p.get("modes") or base.model.modes)
+
+
+def _cost_floquet(base: Config, p: dict) -> tuple[float, float]:
+    # one worker core, measured on the paper's arm: ROM ~0.1 s, Floquet point ~2.5 us N^2
+    return 0.15, 2.5e-6 * _n_modes(base, p) ** 2
+
+
+def _cost_model_only(base: Config, p: dict) -> tuple[float, float]:
+    return 0.15, 1e-7
+
+
+def _cost_steady(base: Config, p: dict) -> tuple[float, float]:
+    exact = base.model.kinematics == "exact"
+    return 0.15, (20.0 if exact else 1.0) * 0.015 * _n_modes(base, p)
+
+
+def _cost_envelope(base: Config, p: dict) -> tuple[float, float]:
+    n = _n_modes(base, p)
+    return 0.15, 4e-3 * n * max(1.0, math.log2(p.get("margin_cap", 2.0)) / 4)
+
+
+_B = "fcrm.sweep.blocks:"
+_MODEL_FREE = EXCITATION_KEYS  # quantities of the model alone: one value per model
+
 register_quantity("natural_frequencies", natural_frequencies,
                   {"mode": lambda b, p: np.arange(1, p["modes"] + 1)}, units="Hz",
                   description="natural frequencies of the arm with payload",
                   params={"modes": None}, defaults=_modes_default, check=_check_modes,
-                  max_chunk_points=256, min_chunk_points=32)
+                  block=_B + "natural_frequencies_block",
+                  vector_keys=_MODEL_FREE, cost=_cost_model_only)
 register_quantity("critical_a0", critical_a0, units="m/s^2",
                   description="principal parametric resonance threshold (first order)",
-                  params={"mode": 1}, check=_check_mode, max_chunk_points=64,
-                  min_chunk_points=16)
+                  params={"mode": 1}, check=_check_mode, block=_B + "critical_a0_block",
+                  vector_keys=_MODEL_FREE, cost=_cost_model_only)
 register_quantity("max_multiplier", max_multiplier, units="-",
                   description="largest Floquet multiplier modulus at the axial excitation",
-                  max_chunk_points=32, min_chunk_points=16)
+                  block=_B + "max_multiplier_block",
+                  vector_keys=("excitation.axial_frequency", "excitation.axial_amplitude"),
+                  cost=_cost_floquet)
+_ENV_KEYS = ("drive.traverse_speed", "payload.mass")
 register_quantity("envelope_max_multiplier", envelope_max_multiplier, units="-",
                   description="operating envelope: max Floquet multiplier under the drive ripple",
-                  max_chunk_points=16, min_chunk_points=4)
+                  block=_B + "envelope_max_multiplier_block",
+                  vector_keys=_ENV_KEYS, cost=_cost_envelope)
 register_quantity("envelope_margin", envelope_margin, units="-", params={"margin_cap": 1e3},
                   description="operating envelope: ripple growth factor to instability",
-                  max_chunk_points=8, min_chunk_points=2)
+                  block=_B + "envelope_margin_block",
+                  vector_keys=_ENV_KEYS, cost=_cost_envelope)
 register_quantity("envelope_tip_amplitude", envelope_tip_amplitude, units="mm",
                   description="operating envelope: forced tip amplitude from lateral ripple",
-                  max_chunk_points=16, min_chunk_points=4)
+                  block=_B + "envelope_tip_amplitude_block",
+                  vector_keys=_ENV_KEYS, cost=_cost_envelope)
 register_quantity("steady_amplitude", steady_amplitude, units="mm",
                   description="steady-state tip amplitude under the base excitation",
-                  params={"initial_tip_m": 1e-3, "max_periods": 5000}, max_chunk_points=4)
-
-
-# -- chunk kernel (runs on the worker) -------------------------------------------------------
-
-@dataclass(frozen=True)
-class ChunkTask:
-    """One chunk: its grid position and region, and everything a worker needs to evaluate it."""
-
-    index: tuple[int, ...]
-    start: tuple[int, ...]
-    values: tuple[tuple[Any, ...], ...]  # axis values of this chunk, one tuple per axis
-    keys: tuple[str, ...]
-    base: Config
-    func: Callable[..., Any]
-    params: dict[str, Any]
-    extra_shape: tuple[int, ...]
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        return tuple(len(v) for v in self.values)
-
-    @property
-    def n_points(self) -> int:
-        return int(np.prod(self.shape))
-
-
-@dataclass(frozen=True)
-class ChunkResult:
-    """Values (chunk shape + extra shape), status codes and messages of one chunk."""
-
-    index: tuple[int, ...]
-    values: np.ndarray
-    status: np.ndarray
-    messages: np.ndarray
-    elapsed_s: float
-
-
-def _message(exc: BaseException) -> str:
-    text = " ".join(f"{type(exc).__name__}: {exc}".split())
-    return text[:MESSAGE_CHARS]
-
-
-def compute_chunk(task: ChunkTask) -> ChunkResult:
-    """Evaluate every point of a chunk; per-point errors are recorded, never raised."""
-    t0 = time.perf_counter()
-    shape = task.shape
-    values = np.full(shape + task.extra_shape, np.nan)
-    status = np.zeros(shape, dtype=np.int8)
-    messages = np.full(shape, "", dtype=object)
-    for idx in np.ndindex(*shape):
-        over = {k: task.values[a][i] for a, (k, i) in enumerate(zip(task.keys, idx, strict=True))}
-        try:
-            cfg = task.base.with_overrides(over)
-            out = task.func(cfg, **task.params)
-            flag = out if isinstance(out, Flagged) else None
-            v = np.asarray(flag.value if flag else out, dtype=float)
-            if v.shape != task.extra_shape:
-                raise ValueError(f"quantity returned shape {v.shape}, "
-                                 f"expected {task.extra_shape}")
-            if not np.all(np.isfinite(v)):
-                raise FloatingPointError("non-finite value")
-            values[idx] = v
-            if flag is not None:
-                status[idx], messages[idx] = flag.code, flag.message[:MESSAGE_CHARS]
-        except Unbounded as exc:
-            status[idx], messages[idx] = UNBOUNDED, _message(exc)
-        except FcrmInputError as exc:
-            status[idx], messages[idx] = INVALID, _message(exc)
-        except Exception as exc:  # noqa: BLE001 - a failing point must not stop the sweep
-            status[idx], messages[idx] = FAILED, _message(exc)
-    return ChunkResult(task.index, values, status, messages, time.perf_counter() - t0)
-
-
-def failed_chunk(task: ChunkTask, message: str) -> ChunkResult:
-    """Every point of a chunk FAILED (its worker died repeatedly): recorded, not raised."""
-    shape = task.shape
-    return ChunkResult(task.index, np.full(shape + task.extra_shape, np.nan),
-                       np.full(shape, FAILED, dtype=np.int8),
-                       np.full(shape, message[:MESSAGE_CHARS], dtype=object), 0.0)
+                  params={"initial_tip_m": 1e-3, "max_periods": 5000},
+                  block=_B + "steady_block",
+                  vector_keys=("excitation.axial_frequency", "excitation.axial_amplitude",
+                               "excitation.lateral_frequency", "excitation.lateral_amplitude"),
+                  cost=_cost_steady)

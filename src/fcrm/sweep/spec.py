@@ -4,7 +4,8 @@ A spec is a base arm config (a config file and/or dotted overrides, or the paper
 ordered list of axes over config keys and the quantity to evaluate at each grid point:
 
     config = "arm.toml"          # optional, relative to the spec file
-    chunk_points = 16            # optional, points per stored chunk
+    chunk_points = 16            # optional, points per stored chunk (or:)
+    chunks = { "payload.mass" = 1 }   # optional, chunk extent per axis
     [base]
     "damping.ratio" = 0.01
     [axes]
@@ -34,7 +35,7 @@ import numpy as np
 from fcrm.config import Config, ConfigError, load_config
 from fcrm.errors import FcrmInputError
 
-FORMAT = "fcrm-sweep/1"
+FORMAT = "fcrm-sweep/2"
 
 # SI unit of every numeric config key (stored on the axis coordinates)
 UNITS: dict[str, str] = {
@@ -59,7 +60,9 @@ UNITS: dict[str, str] = {
     "drive.pole_pairs": "-",
 }
 
-_TOP_KEYS = {"config", "chunk_points", "base", "axes", "quantity"}
+_TOP_KEYS = {"config", "chunk_points", "chunks", "base", "axes", "quantity"}
+MAX_CHUNK_BYTES = 2 * 1024**3  # one chunk of values must fit a zarr chunk and a worker's RAM
+MIN_CHUNK_BYTES = 64 * 1024  # below this, per-file and per-task overheads dominate
 _RANGE_KEYS = {"start", "stop", "num", "log"}
 
 
@@ -87,7 +90,7 @@ class SweepSpec:
     axes: tuple[Axis, ...]
     quantity: str
     params: dict[str, Any] = field(default_factory=dict)
-    chunk_points: int = 1
+    chunks: tuple[int, ...] = ()  # points per chunk along each axis (empty: one chunk)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -101,8 +104,8 @@ class SweepSpec:
 
     @property
     def chunk_shape(self) -> tuple[int, ...]:
-        """Points per chunk along each axis: trailing axes are filled first."""
-        return chunk_shape(self.shape, self.chunk_points)
+        """Points per chunk along each axis (one zarr chunk and one task each)."""
+        return tuple(self.chunks) or self.shape
 
     @property
     def chunk_grid(self) -> tuple[int, ...]:
@@ -131,7 +134,7 @@ class SweepSpec:
             "base": self.base.model_dump(mode="json"),
             "axes": [[a.key, list(a.values)] for a in self.axes],
             "quantity": {"name": self.quantity, **dict(sorted(self.params.items()))},
-            "chunk_points": self.chunk_points,
+            "chunks": list(self.chunk_shape),
         }
 
     def canonical_json(self) -> str:
@@ -150,11 +153,13 @@ class SweepSpec:
         )
 
 
-def chunk_shape(shape: tuple[int, ...], points: int) -> tuple[int, ...]:
-    """Chunk extents with about `points` points each, C order (last axis varies fastest)."""
+def chunk_shape(shape: tuple[int, ...], points: int,
+                order: list[int] | None = None) -> tuple[int, ...]:
+    """Chunk extents with about `points` points each, axes filled in `order` (default: last
+    axis first, C order)."""
     out = [1] * len(shape)
     budget = max(1, points)
-    for i in reversed(range(len(shape))):
+    for i in (reversed(range(len(shape))) if order is None else order):
         n = shape[i]
         pieces = -(-n // max(1, budget))
         out[i] = max(1, -(-n // pieces))  # equal pieces: 10 at budget 8 -> 5 + 5, not 8 + 2
@@ -260,21 +265,104 @@ def parse_spec(data: dict[str, Any], base_dir: str | Path | None = None) -> Swee
     quantity = get_quantity(name)
     params = quantity.validate_params(q, base, tuple(a.key for a in axes))
 
-    spec = SweepSpec(base=base, axes=tuple(axes), quantity=name, params=params)
-    cp = data.get("chunk_points")
-    if cp is None:
-        cp = default_chunk_points(spec.n_points, quantity.min_chunk_points,
-                                  quantity.max_chunk_points)
-    elif not isinstance(cp, int) or isinstance(cp, bool) or cp < 1:
-        raise FcrmInputError(f"chunk_points: must be an integer >= 1 (got {cp!r})")
-    spec = SweepSpec(base=base, axes=tuple(axes), quantity=name, params=params,
-                     chunk_points=int(cp))
+    chunks = _chunks(data, tuple(axes), quantity, base, params)
+    spec = SweepSpec(base=base, axes=tuple(axes), quantity=name, params=params, chunks=chunks)
     # the first corner must build; other combinations are checked point by point
     try:
         spec.point_config((0,) * len(axes))
     except ConfigError as exc:
         raise FcrmInputError(f"axes: {exc}") from None
     return spec
+
+
+def _fill_order(keys: tuple[str, ...], vector_keys: tuple[str, ...]) -> list[int]:
+    """Axes in the order chunks grow along them: the block's vector axes first (a batched
+    solver wants whole rows), then the others, each group last axis first."""
+    n = len(keys)
+    vec = [i for i in reversed(range(n)) if keys[i] in vector_keys]
+    return vec + [i for i in reversed(range(n)) if i not in vec]
+
+
+def default_chunks(axes: tuple[Axis, ...], quantity, base: Config, params: dict,
+                   fixed: dict[int, int] | None = None, extra: int = 1) -> tuple[int, ...]:
+    """Default chunk extents of a block quantity from its cost model (model_s per model
+    build, point_s per point, one core): about 1-4 s of work and >= 64 KiB of values per
+    chunk, at least ~8 chunks where the sweep takes longer than 8 such chunks; the vector
+    axes are filled first, in equal pieces."""
+    shape = tuple(len(a) for a in axes)
+    keys = tuple(a.key for a in axes)
+    model_s, point_s = quantity.cost(base, params)
+    vec = {i for i, k in enumerate(keys) if k in quantity.vector_keys}
+    cs = [1] * len(shape)
+    fixed = fixed or {}
+    for i, e in fixed.items():
+        cs[i] = e
+
+    def cost(c: list[int]) -> float:
+        n_models = math.prod(c[i] for i in range(len(c)) if i not in vec)
+        return n_models * model_s + math.prod(c) * point_s
+
+    def nbytes(c: list[int]) -> int:
+        return 8 * extra * math.prod(c)
+
+    total = cost(list(shape))
+    target = min(2.0, max(total / 8, 0.25))
+    for i in _fill_order(keys, quantity.vector_keys):
+        if i in fixed:
+            continue
+        n = shape[i]
+        for pieces in range(1, n + 1):
+            e = -(-n // pieces)
+            trial = cs.copy()
+            trial[i] = e
+            t = cost(trial)
+            if t <= target or (nbytes(cs) < MIN_CHUNK_BYTES and t <= 4.0):
+                cs[i] = e
+                break
+        if cs[i] < n:
+            break  # this axis is split: the axes after it stay 1
+    return tuple(cs)
+
+
+def _chunks(data: dict, axes: tuple[Axis, ...], quantity, base: Config, params: dict
+            ) -> tuple[int, ...]:
+    """Chunk extents from the spec's chunks / chunk_points, or the quantity's default."""
+    shape = tuple(len(a) for a in axes)
+    keys = tuple(a.key for a in axes)
+    cp, ch = data.get("chunk_points"), data.get("chunks")
+    if cp is not None and ch is not None:
+        raise FcrmInputError("chunks: give chunks or chunk_points, not both")
+    extra = math.prod(len(c) for c in quantity.coords(base, params).values())
+    fixed: dict[int, int] = {}
+    if ch is not None:
+        if not isinstance(ch, dict):
+            raise FcrmInputError("chunks: must be a table {axis key = points per chunk}")
+        for k, e in _flatten(ch).items():
+            if k not in keys:
+                raise FcrmInputError(f"chunks.{k}: not an axis (axes: {', '.join(keys)})")
+            if not isinstance(e, int) or isinstance(e, bool) or e < 1:
+                raise FcrmInputError(f"chunks.{k}: must be an integer >= 1 (got {e!r})")
+            fixed[keys.index(k)] = min(int(e), shape[keys.index(k)])
+    if cp is not None:
+        if not isinstance(cp, int) or isinstance(cp, bool) or cp < 1:
+            raise FcrmInputError(f"chunk_points: must be an integer >= 1 (got {cp!r})")
+        cs = chunk_shape(shape, int(cp), _fill_order(keys, quantity.vector_keys))
+    elif quantity.cost is not None and quantity.block is not None:
+        cs = default_chunks(axes, quantity, base, params, fixed, extra)
+    else:
+        pts = default_chunk_points(math.prod(shape), quantity.min_chunk_points,
+                                   quantity.max_chunk_points)
+        rest = [i for i in _fill_order(keys, ()) if i not in fixed]
+        cs = list(chunk_shape(shape, max(1, pts // math.prod(fixed.values() or [1])), rest))
+        for i, e in fixed.items():
+            cs[i] = e
+        cs = tuple(cs)
+    nbytes = 8 * extra * math.prod(cs)
+    if nbytes > MAX_CHUNK_BYTES:
+        src = "chunk_points" if cp is not None else "chunks"
+        raise FcrmInputError(f"{src}: a chunk of {math.prod(cs)} points x {extra} values "
+                             f"({nbytes / 1024**3:.1f} GiB) exceeds 2 GiB; use smaller chunks")
+    return tuple(cs)
 
 
 def default_chunk_points(n_points: int, min_points: int, max_points: int) -> int:

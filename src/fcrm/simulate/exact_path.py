@@ -54,6 +54,7 @@ from fcrm.simulate.steady import (
     excitation_motion,
     finish_steady,
     poincare_check,
+    static_motion,
 )
 from fcrm.simulate.sweep import FrequencySweep, check_sweep_arguments
 
@@ -385,11 +386,15 @@ def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: fl
                              atol_tip_m: float = 1e-9, min_periods: int = 20,
                              max_periods: int = 5000, max_multiple: int = 8,
                              tip_limit_m: float | None = None,
-                             theta_limit_rad: float = math.pi) -> SteadyState:
+                             theta_limit_rad: float = math.pi,
+                             static_acceleration_m_s2: tuple[float, float] | None = None
+                             ) -> SteadyState:
     """`fcrm.simulate.steady_state` for the exact model (same arguments and criteria)."""
     check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
                                  lateral_frequency_hz)
+    static = static_motion(static_acceleration_m_s2)
+    mot = mot + static
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
     y = initial_state_exact(model, q0, qd0, initial_tip_m)
     tmax = float(np.max(np.abs(model.tip_shape)))
@@ -397,7 +402,8 @@ def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: fl
     steady_loop(model, model.as_tuple(), mot.pack(), y, per, method == "rk4",
                 samples_per_period, rtol, _atol(model, rtol, atol), lim, thl, min_periods,
                 max_periods, tol, atol_tip_m / tmax, max_multiple, -1.0, res)
-    return _steady_result(res, per, y, a0_m_s2 > 0 and lateral_amplitude_m_s2 == 0)
+    return _steady_result(res, per, y, a0_m_s2 > 0 and lateral_amplitude_m_s2 == 0
+                          and not any(h[0] == "lateral" for h in static.harmonics))
 
 
 # --- frequency sweep ----------------------------------------------------------------------

@@ -10,7 +10,7 @@ import numba
 import numpy as np
 
 from fcrm.errors import FcrmInputError
-from fcrm.simulate.base_motion import harmonic_axial, harmonic_lateral
+from fcrm.simulate.base_motion import BaseMotion, harmonic_axial, harmonic_lateral
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION, initial_state
 from fcrm.simulate.integrators import OK, STATUS_TEXT, dopri5, rk4_step
 from fcrm.simulate.rhs import model_tuple, tip_value
@@ -261,13 +261,26 @@ def excitation_motion(frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     return mot, per
 
 
+def static_motion(static_acceleration_m_s2: tuple[float, float] | None) -> BaseMotion:
+    """Constant base acceleration (Rx''_s, Ry''_s) [m/s^2] (e.g. gravity, fcrm.gravity) as
+    zero-frequency harmonic rows; an empty motion for None or (0, 0)."""
+    if static_acceleration_m_s2 is None:
+        return BaseMotion()
+    ax, ay = (float(v) for v in static_acceleration_m_s2)
+    if not (math.isfinite(ax) and math.isfinite(ay)):
+        raise FcrmInputError("static_acceleration_m_s2: must be finite")
+    rows = tuple((d, v, 0.0, 0.0) for d, v in (("axial", ax), ("lateral", ay)) if v != 0.0)
+    return BaseMotion(rows, label="static" if rows else "")
+
+
 def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s2: float = 0.0,
                  lateral_frequency_hz: float | None = None, q0: np.ndarray | None = None,
                  qd0: np.ndarray | None = None, initial_tip_m: float = 1e-3,
                  method: str = "dopri5", samples_per_period: int = 50, rtol: float = 1e-9,
                  atol: float | None = None, tol: float = 1e-6, atol_tip_m: float = 1e-9,
                  min_periods: int = 20, max_periods: int = 5000, max_multiple: int = 8,
-                 tip_limit_m: float | None = None) -> SteadyState:
+                 tip_limit_m: float | None = None,
+                 static_acceleration_m_s2: tuple[float, float] | None = None) -> SteadyState:
     """Steady response to Rx'' = a0 cos(2 pi f t) [m/s^2, Hz] plus optional lateral
     Ry'' = a_l cos(2 pi f_l t) (f_l defaults to f) from the given / default initial state
     (initial_tip_m [m] in mode 1's shape).
@@ -275,10 +288,15 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     method "dopri5" (rtol / atol, samples_per_period dense-output samples) or "rk4"
     (samples_per_period fixed steps per period). Convergence: Poincare points repeat to
     tol (relative) + atol_tip_m [m] (tip-equivalent absolute floor).
+    static_acceleration_m_s2: a constant base acceleration (Rx''_s, Ry''_s) [m/s^2] added to
+    the excitation (gravity: fcrm.gravity.static_acceleration; start from its equilibrium).
+    The amplitude is half the peak-to-peak tip deflection, i.e. about the mean.
     """
     check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
                                  lateral_frequency_hz)
+    static = static_motion(static_acceleration_m_s2)
+    mot = mot + static
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)
     y = initial_state(rom, q0, qd0, initial_tip_m)
     qs = 1e-3 / np.max(np.abs(rom.tip_shape))
@@ -287,7 +305,8 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     steady_kernel(model_tuple(rom), mot.pack(), y, per, method == "rk4", samples_per_period,
                   rtol, at, lim, min_periods, max_periods, tol,
                   atol_tip_m / np.max(np.abs(rom.tip_shape)), max_multiple, -1.0, res)
-    return _result(rom, res, per, y, a0_m_s2 > 0 and lateral_amplitude_m_s2 == 0)
+    return _result(rom, res, per, y, a0_m_s2 > 0 and lateral_amplitude_m_s2 == 0
+                   and not any(h[0] == "lateral" for h in static.harmonics))
 
 
 def _result(rom, res: np.ndarray, per: float, y: np.ndarray, parametric_only: bool

@@ -1,0 +1,263 @@
+"""The cubic ROM expanded about its static equilibrium: quadratic terms and direct forcing.
+
+With q = q0 + r (q0: the equilibrium of fcrm.gravity.statics under Rx''_s, Ry''_s) and the
+base excitation Rx'' = Rx''_s + a_x(t), Ry'' = Ry''_s + a_y(t), the equations of
+fcrm.rom_types become, exactly (nothing dropped),
+
+    M1 r'' + C r' + Kt r + Q[r,r] + K3[r,r,r] + Md[r] r'' + E[r, r, r''] + E[q0, r', r']
+        + E[r, r', r'] - a_x(t) G r = a_x(t) G q0 - a_y(t) f
+
+    M1 = M(q0) = M0 + E[q0, ., q0, .],    Kt = K - Rx''_s G + dK3(q0)
+    Q_mkl = K3_mjkl q0_j + K3_mkjl q0_j + K3_mklj q0_j          (quadratic stiffness)
+    Md[r]_ml = E_mikl (q0_i r_k + r_i q0_k)                         (quadratic inertia)
+
+The sag turns the axial ripple a_x into a direct force a_x G q0: a primary resonance at
+Omega = omega_p that the straight arm (q0 = 0) cannot show. `linear_rom` is the linear part
+(M1, C, Kt, G) as a ReducedOrderModel, for Floquet charts of the equilibrium;
+`linear_periodic_response` the harmonic-balance solution of the linear periodic forced
+problem M1 r'' + C r' + (Kt - a cos(Omega t) G) r = a cos(Omega t) G q0 (an independent
+check of the time simulation about the equilibrium).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+from fcrm.gravity.loads import check_buckling, static_acceleration
+from fcrm.gravity.statics import cubic_equilibrium, cubic_jacobian
+from fcrm.rom_types import ReducedOrderModel
+
+
+@dataclass(frozen=True, eq=False)
+class SagModel:
+    """The cubic ROM about its static equilibrium (module doc). rom: the model about the
+    straight arm; q0 [m kg^1/2] and static_tip_m [m]; axial_m_s2, lateral_m_s2: the constant
+    base acceleration incl. gravity [m/s^2]; mass M1, stiffness Kt (N, N); quadratic Q and
+    mass_gradient (N, N, N) with Md[r]_ml = mass_gradient_mlk r_k; direct_axial = G q0 (N,)
+    [kg^1/2]: the force per unit axial ripple acceleration."""
+
+    rom: ReducedOrderModel
+    q0: np.ndarray
+    static_tip_m: float
+    axial_m_s2: float
+    lateral_m_s2: float
+    mass: np.ndarray
+    stiffness: np.ndarray
+    quadratic: np.ndarray
+    mass_gradient: np.ndarray
+    direct_axial: np.ndarray
+
+    @property
+    def modes(self) -> int:
+        """Number of modes N."""
+        return self.rom.modes
+
+    @property
+    def natural_frequencies(self) -> np.ndarray:
+        """Frequencies of the linearisation about the equilibrium [rad/s]."""
+        w2 = np.linalg.eigvals(np.linalg.solve(self.mass, self.stiffness)).real
+        return np.sqrt(np.sort(w2))
+
+    @property
+    def natural_frequencies_hz(self) -> np.ndarray:
+        """Frequencies about the equilibrium [Hz]."""
+        return self.natural_frequencies / (2 * math.pi)
+
+    def direct_gains(self) -> np.ndarray:
+        """Modal direct-forcing gains d_p [m per m/s^2 of ripple, at the tip]: the static tip
+        deflection of mode p per unit axial acceleration, phi_p(L) (v_p . G q0) / omega_p^2
+        with v_p the mass-normalised modes of (M1, Kt)."""
+        from scipy.linalg import eigh
+
+        w2, v = eigh(0.5 * (self.stiffness + self.stiffness.T),
+                     0.5 * (self.mass + self.mass.T))
+        return (v.T @ self.direct_axial) * (v.T @ self.rom.tip_shape) / w2
+
+    def linear_rom(self) -> ReducedOrderModel:
+        """(M1, C, Kt, G, f) without nonlinear terms: the variational equation of the
+        equilibrium, for Floquet charts (fcrm.floquet) and the multiple-scales thresholds."""
+        n = self.modes
+        zeta = self.rom.damping_ratios
+        w = self.natural_frequencies
+        damp = self.rom.damping
+        return ReducedOrderModel(
+            mass=self.mass, damping=damp, stiffness=self.stiffness,
+            parametric=self.rom.parametric, forcing=self.rom.forcing,
+            cubic=np.zeros((n,) * 4), inertia=np.zeros((n,) * 4),
+            tip_shape=self.rom.tip_shape, tip_slope=self.rom.tip_slope,
+            length=self.rom.length, natural_frequencies=w, damping_ratios=zeta,
+            time_scale=self.rom.time_scale, formulation=self.rom.formulation,
+            label=self.rom.label + " about the static equilibrium",
+            meta=dict(self.rom.meta) | {"static_tip_m": self.static_tip_m})
+
+    def nonlinear_force(self, r: np.ndarray, rd: np.ndarray, rdd: np.ndarray) -> np.ndarray:
+        """Every nonlinear term of the r-equation (N,): Q[r,r] + K3[r,r,r] + Md[r] r''
+        + E[r, r, r''] + E[q0 + r, r', r']."""
+        e = self.rom.inertia
+        return (np.einsum("mkl,k,l->m", self.quadratic, r, r)
+                + np.einsum("mjkl,j,k,l->m", self.rom.cubic, r, r, r)
+                + np.einsum("mlk,k,l->m", self.mass_gradient, r, rdd)
+                + np.einsum("mikl,i,k,l->m", e, r, r, rdd)
+                + np.einsum("mikl,i,k,l->m", e, self.q0 + r, rd, rd))
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary."""
+        return {"static_tip_mm": 1e3 * self.static_tip_m, "axial_m_s2": self.axial_m_s2,
+                "lateral_m_s2": self.lateral_m_s2,
+                "frequencies_hz": self.natural_frequencies_hz.tolist(),
+                "direct_gain_m_per_m_s2": self.direct_gains().tolist()}
+
+
+def expand_about_equilibrium(rom: ReducedOrderModel, axial_m_s2: float, lateral_m_s2: float
+                             ) -> SagModel:
+    """The cubic ROM expanded about its equilibrium under the constant base acceleration
+    (axial_m_s2, lateral_m_s2) [m/s^2] (gravity included, fcrm.gravity.static_acceleration)."""
+    q0, _, _ = cubic_equilibrium(rom, axial_m_s2, lateral_m_s2)
+    k3, e = rom.cubic, rom.inertia
+    quad = (np.einsum("mjkl,j->mkl", k3, q0) + np.einsum("mkjl,j->mkl", k3, q0)
+            + np.einsum("mklj,j->mkl", k3, q0))
+    # Md[r]_ml = E_mikl (q0_i r_k + r_i q0_k), stored as [m, l, k]
+    grad = np.einsum("mikl,i->mlk", e, q0) + np.einsum("mkil,i->mlk", e, q0)
+    kt = rom.stiffness - axial_m_s2 * rom.parametric + cubic_jacobian(k3, q0)
+    return SagModel(rom=rom, q0=q0, static_tip_m=float(rom.tip_shape @ q0),
+                    axial_m_s2=float(axial_m_s2), lateral_m_s2=float(lateral_m_s2),
+                    mass=rom.mass_matrix(q0), stiffness=kt, quadratic=quad,
+                    mass_gradient=grad, direct_axial=rom.parametric @ q0)
+
+
+def sag_model(config: Config, modes: int | None = None, base_axial_m_s2: float = 0.0,
+              base_lateral_m_s2: float = 0.0) -> SagModel:
+    """SagModel of the configured arm under its gravity plus a constant base acceleration
+    [m/s^2]. Raises ConfigError (naming gravity) if the arm buckles."""
+    from fcrm.rom import build_rom
+
+    check_buckling(config, base_axial_m_s2)
+    ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
+    return expand_about_equilibrium(build_rom(config, modes), ax, ay)
+
+
+@dataclass(frozen=True, eq=False)
+class LinearPeriodicResponse:
+    """Harmonic-balance solution of the linear periodic forced problem about the equilibrium.
+    frequency_hz [Hz], a0_m_s2 [m/s^2]; coefficients (2H+1, N) complex, r = sum_k c_k
+    exp(i k Omega t); tip_amplitude_m: half the peak-to-peak tip deflection [m];
+    truncation: relative size of the outermost harmonics (the HB's error indicator)."""
+
+    frequency_hz: float
+    a0_m_s2: float
+    coefficients: np.ndarray
+    tip_shape: np.ndarray
+    tip_amplitude_m: float
+    truncation: float
+
+    def tip(self, t_s: np.ndarray) -> np.ndarray:
+        """Tip deflection about the equilibrium [m] at times t [s]."""
+        h = (self.coefficients.shape[0] - 1) // 2
+        k = np.arange(-h, h + 1)
+        ph = np.exp(1j * 2 * math.pi * self.frequency_hz * np.outer(np.asarray(t_s), k))
+        return (ph @ (self.coefficients @ self.tip_shape)).real
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary."""
+        return {"frequency_hz": self.frequency_hz, "a0_m_s2": self.a0_m_s2,
+                "tip_amplitude_mm": 1e3 * self.tip_amplitude_m,
+                "truncation": self.truncation}
+
+
+def linear_periodic_response(model: SagModel, frequency_hz: float, a0_m_s2: float,
+                             harmonics: int = 12) -> LinearPeriodicResponse:
+    """Steady periodic solution of M1 r'' + C r' + (Kt - a0 cos(W t) G) r = a0 cos(W t) G q0
+    (W = 2 pi frequency_hz) by harmonic balance with `harmonics` harmonics: one complex linear
+    solve. Raises FcrmInputError when the truncation indicator exceeds 1e-8 (raise
+    `harmonics`) or the system is singular (inside a parametric tongue the periodic solution
+    is not the attracting one: check with fcrm.floquet on model.linear_rom())."""
+    f, a = float(frequency_hz), float(a0_m_s2)
+    if not (math.isfinite(f) and f > 0):
+        raise FcrmInputError(f"frequency_hz: must be > 0 (got {frequency_hz})")
+    if not (math.isfinite(a) and a >= 0):
+        raise FcrmInputError(f"a0_m_s2: must be finite and >= 0 (got {a0_m_s2})")
+    h = int(harmonics)
+    n = model.modes
+    om = 2 * math.pi * f
+    m, c, k, g = model.mass, model.rom.damping, model.stiffness, model.rom.parametric
+    size = (2 * h + 1) * n
+    A = np.zeros((size, size), dtype=complex)
+    b = np.zeros(size, dtype=complex)
+    for i, kk in enumerate(range(-h, h + 1)):
+        s = slice(i * n, (i + 1) * n)
+        A[s, s] = -(kk * om) ** 2 * m + 1j * kk * om * c + k
+        for j in (i - 1, i + 1):
+            if 0 <= j <= 2 * h:
+                A[s, j * n:(j + 1) * n] -= 0.5 * a * g
+        if abs(kk) == 1:
+            b[s] = 0.5 * a * model.direct_axial
+    try:
+        x = np.linalg.solve(A, b).reshape(2 * h + 1, n)
+    except np.linalg.LinAlgError:
+        raise FcrmInputError("linear_periodic_response: singular harmonic balance") from None
+    tipc = x @ model.rom.tip_shape
+    trunc = float(abs(tipc[0]) + abs(tipc[-1])) / max(float(np.abs(tipc).max()), 1e-300)
+    if not np.all(np.isfinite(x)) or trunc > 1e-8:
+        raise FcrmInputError(f"harmonics: {h} harmonics leave a truncation of {trunc:.1e}; "
+                             "raise it")
+    t = np.linspace(0.0, 1.0 / f, 2049)
+    res = LinearPeriodicResponse(f, a, x, model.rom.tip_shape, 0.0, trunc)
+    w = res.tip(t)
+    return LinearPeriodicResponse(f, a, x, model.rom.tip_shape,
+                                  0.5 * float(w.max() - w.min()), trunc)
+
+
+def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0_m_s2: float,
+                             base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0,
+                             **kwargs: Any) -> Any:
+    """fcrm.simulate.steady_state of `model` (cubic ROM or exact model) under the axial
+    ripple a0 cos(2 pi f t) [m/s^2, Hz] plus gravity and the constant base acceleration,
+    started at rest at the model's static equilibrium (the amplitude is about the mean,
+    i.e. about the equilibrium). Further keywords go to steady_state."""
+    from fcrm.gravity.statics import exact_equilibrium
+    from fcrm.models import is_exact
+    from fcrm.simulate import steady_state
+
+    check_buckling(config, base_axial_m_s2)
+    ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
+    solve = exact_equilibrium if is_exact(model) else cubic_equilibrium
+    q0 = solve(model, ax, ay)[0]
+    kwargs.setdefault("q0", q0)
+    kwargs.setdefault("qd0", np.zeros(model.modes))
+    # the Poincare test is relative to |q|, which here includes the sag q0: at the default
+    # 1e-6 a 0.1 mm oscillation about a 17 mm sag would stop while still transient
+    kwargs.setdefault("tol", 1e-9)
+    return steady_state(model, frequency_hz, a0_m_s2, static_acceleration_m_s2=(ax, ay),
+                        **kwargs)
+
+
+def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
+                               base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0,
+                               **kwargs: Any) -> tuple[Any, float]:
+    """fcrm.simulate.simulate of `model` under gravity plus the constant base acceleration
+    (and the excitation in kwargs: axial, lateral, motion), started at rest at the static
+    equilibrium. Returns (result, static tip deflection [m]); result.tip_deflection_m minus
+    the static tip is the motion about the equilibrium."""
+    from fcrm.gravity.statics import exact_equilibrium
+    from fcrm.models import is_exact
+    from fcrm.simulate import simulate
+    from fcrm.simulate.steady import static_motion
+
+    check_buckling(config, base_axial_m_s2)
+    ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
+    exact = is_exact(model)
+    q0 = (exact_equilibrium if exact else cubic_equilibrium)(model, ax, ay)[0]
+    tip0 = float(model.tip(q0)[0]) if exact else float(model.tip_shape @ q0)
+    static = static_motion((ax, ay))
+    motion = kwargs.pop("motion", None)
+    kwargs.setdefault("q0", q0)
+    kwargs.setdefault("qd0", np.zeros(model.modes))
+    res = simulate(model, duration_s, motion=static if motion is None else static + motion,
+                   **kwargs)
+    return res, tip0

@@ -1,0 +1,81 @@
+"""Gravity (issue 21): the sag-driven primary resonance about the static equilibrium.
+
+Reference: the harmonic-balance solution of the linear periodic problem about the
+equilibrium (one complex linear solve, independent of the time integrators), against the
+nonlinear time simulation started at the equilibrium.
+"""
+
+import numpy as np
+import pytest
+
+from fcrm.config import load_config
+from fcrm.gravity.sag import (
+    linear_periodic_response,
+    sag_model,
+    simulate_about_equilibrium,
+    steady_about_equilibrium,
+)
+from fcrm.gravity.statics import static_equilibrium
+from fcrm.rom import build_rom
+
+
+@pytest.fixture(scope="module")
+def horizontal():
+    c = load_config(overrides={"payload.mass": 0.05, "gravity.orientation": "horizontal",
+                               "model.modes": 3})
+    return c, sag_model(c), build_rom(c)
+
+
+def test_expansion_reproduces_the_full_equations(horizontal):
+    """r-equation terms of the SagModel == the full ROM's forces at q0 + r minus those at q0
+    (random state, exact algebra: agreement to rounding)."""
+    c, sm, rom = horizontal
+    rng = np.random.default_rng(3)
+    r, rd, rdd = (1e-3 * rng.standard_normal(3) for _ in range(3))
+    q = sm.q0 + r
+    ax = sm.axial_m_s2
+
+    def full(q, qd, qdd):
+        return (rom.mass_matrix(q) @ qdd + rom.stiffness @ q - ax * rom.parametric @ q
+                + sm.lateral_m_s2 * rom.forcing + rom.nonlinear_force(q, qd))
+
+    lhs = full(q, rd, rdd) - full(sm.q0, np.zeros(3), np.zeros(3))
+    mine = sm.mass @ rdd + sm.stiffness @ r + sm.nonlinear_force(r, rd, rdd)
+    assert np.allclose(mine, lhs, rtol=0, atol=1e-12 * np.abs(lhs).max())
+    assert sm.static_tip_m == pytest.approx(static_equilibrium(c, modes=3).tip_m, rel=1e-12)
+
+
+def test_sag_driven_resonance_matches_linear_periodic_solution(horizontal):
+    """At Omega = omega_1 (about the sag) a small axial ripple drives the sagged arm
+    directly; steady amplitude about the equilibrium vs harmonic balance: 1 %."""
+    c, sm, rom = horizontal
+    f1 = sm.natural_frequencies_hz[0]
+    hb = linear_periodic_response(sm, f1, 0.2)
+    assert hb.truncation < 1e-12
+    assert linear_periodic_response(sm, f1, 0.2, harmonics=4).tip_amplitude_m == \
+        pytest.approx(hb.tip_amplitude_m, rel=1e-10)
+    ss = steady_about_equilibrium(rom, c, f1, 0.2)
+    assert ss.converged and ss.period_multiple == 1
+    assert 1e-3 * ss.tip_amplitude_mm == pytest.approx(hb.tip_amplitude_m, rel=1e-2)
+    # the modal estimate: |d_1| a / (2 zeta), d_1 the static tip per unit ripple
+    est = abs(sm.direct_gains()[0]) * 0.2 / (2 * rom.damping_ratios[0])
+    assert hb.tip_amplitude_m == pytest.approx(est, rel=0.05)
+
+
+def test_without_gravity_the_same_excitation_leaves_the_arm_at_rest(horizontal):
+    c, sm, _ = horizontal
+    c0 = c.with_overrides({"gravity.orientation": "none"})
+    rom0 = build_rom(c0)
+    f1 = sm.natural_frequencies_hz[0]
+    ss = steady_about_equilibrium(rom0, c0, f1, 0.2, initial_tip_m=0.0)
+    assert ss.converged and ss.tip_amplitude_mm == 0.0
+    res, tip0 = simulate_about_equilibrium(rom0, c0, 2.0, axial=(0.2, f1), initial_tip_m=0.0)
+    assert tip0 == 0.0 and res.bounded and np.all(res.tip_deflection_m == 0.0)
+
+
+def test_simulation_starts_and_stays_at_the_equilibrium(horizontal):
+    """No excitation: the arm released at its equilibrium does not move (to 1e-9 of the sag)."""
+    c, sm, rom = horizontal
+    res, tip0 = simulate_about_equilibrium(rom, c, 1.0)
+    assert tip0 == pytest.approx(sm.static_tip_m, rel=1e-12)
+    assert np.max(np.abs(res.tip_deflection_m - tip0)) < 1e-9 * abs(tip0)

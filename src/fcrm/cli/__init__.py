@@ -14,6 +14,7 @@ from fcrm.cli import (
     perturbation_cmds,  # noqa: F401,E402
     report_cmds,  # noqa: F401,E402
     rom_cmds,  # noqa: F401,E402
+    shaper_cmds,  # noqa: F401,E402
     simulate_cmds,  # noqa: F401,E402
     sweep_cmds,  # noqa: F401,E402
 )

@@ -63,6 +63,10 @@ def simulate_cmd(
     move_direction: Annotated[str, typer.Option(
         "--move-direction", help="Move along the arm (axial) or across it (lateral).")
     ] = "axial",
+    shaper: Annotated[str | None, typer.Option(
+        "--shaper", help="Input shaper for the --move: TYPE@F (zv, mzv, zvd, ei, 2hump_ei, "
+        "3hump_ei at F Hz, mode 1's damping) or 'recommended' (fcrm shaper's choice).")
+    ] = None,
     method: MethodOpt = "dopri5",
     out: Annotated[Path | None, typer.Option("--out", help="Write the history (netCDF).")] = None,
     plot: PlotOpt = None,
@@ -89,7 +93,14 @@ def simulate_cmd(
                              screw_lead_m=cfg.drive.screw_lead)
         rows, _ = drive_ripple(cfg)
         kw["motion"] = with_ripple(mot, rows)
+        if shaper is not None:
+            from fcrm.cli.shaper_cmds import shaper_from_flag
+            from fcrm.shaping.verify import apply_shaper
+
+            shaper_obj = shaper_from_flag(shaper, cfg)
+            kw["motion"] = apply_shaper(kw["motion"], shaper_obj)
     else:
+        require(shaper is None, "--shaper: needs a --move to shape")
         kw["axial"] = (ex.axial_amplitude, ex.axial_frequency)
         kw["lateral"] = (ex.lateral_amplitude, ex.lateral_frequency)
     res = simulate(rom, duration, initial_tip_m=1e-3 * initial_tip, method=method, **kw)
@@ -106,6 +117,17 @@ def simulate_cmd(
         amp = 0.5 * float(np.ptp(tail)) if res.bounded and tail.size else None
         steady = {"bounded": res.bounded, "tip_amplitude_mm": amp, "period_s": None,
                   "converged": False, "warning": res.warning}
+    extra = {}
+    if move is not None:
+        from fcrm.shaping.verify import residual_from_history, residual_window
+
+        win = residual_window(kw["motion"], float(rom.natural_frequencies_hz[0]))
+        r = residual_from_history(res.t, res.tip_deflection_m, win) if res.bounded else None
+        extra = {"residual_tip_mm": r, "residual_window_s": list(win),
+                 "shaper": None if shaper is None else shaper_obj.to_dict()}
+        if r is None and res.bounded:
+            extra["residual_note"] = (f"--duration: {win[1]:.4g} s needed to cover 5 mode-1 "
+                                      "periods after the move")
     if out is not None:
         res.to_xarray().to_netcdf(out, engine="scipy")
     if plot is not None:
@@ -129,6 +151,7 @@ def simulate_cmd(
         "final_tip_mm": float(res.tip_deflection_mm[-1]) if len(res.t) else None,
         "warning": res.warning, "steady": steady, "kinematics": cfg.model.kinematics,
         "out": None if out is None else str(out), "plot": None if plot is None else str(plot)}
+    summary.update(extra)
     if json_:
         emit_json(summary)
     else:

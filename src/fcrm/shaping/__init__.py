@@ -16,7 +16,15 @@ from fcrm.shaping.design import (
     design_shapers,
     evaluate,
 )
-from fcrm.shaping.modes import ModeSet, axial_frequencies, model_modes, record_modes
+from fcrm.shaping.modes import (
+    ModeSet,
+    axial_frequencies,
+    calibrated_modes,
+    identify_record,
+    model_modes,
+    record_band_hz,
+    record_modes,
+)
 from fcrm.shaping.shapers import (
     ALL_TYPES,
     STANDARD_TYPES,
@@ -31,6 +39,7 @@ from fcrm.shaping.shapers import (
 from fcrm.shaping.si import si_shaper
 
 __all__ = ["ALL_TYPES", "Candidate", "ModeSet", "STANDARD_TYPES", "Shaper", "ShaperDesign",
-           "axial_frequencies", "candidate", "choose", "convolve", "design_shapers", "evaluate",
-           "klipper_config", "max_acceleration", "model_modes", "record_modes",
+           "axial_frequencies", "calibrated_modes", "candidate", "choose", "convolve",
+           "design_shapers", "evaluate", "identify_record", "klipper_config",
+           "max_acceleration", "model_modes", "record_band_hz", "record_modes",
            "residual_vibration", "shaper_smoothing", "si_shaper", "standard_shaper"]

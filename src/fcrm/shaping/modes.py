@@ -84,31 +84,61 @@ def axial_frequencies(config: Config, acceleration_m_s2: float, payload_kg: floa
     return np.where(w2 > 0, np.sqrt(np.abs(w2)), np.nan) / (2 * np.pi)
 
 
-def record_modes(record_path, model: ModeSet | None = None, **identify_kw) -> ModeSet:
-    """Modes identified from a measured record (fcrm.measure.read_record and
-    identify_modes). With `model` given, the record calibrates the model: the record's
-    frequencies and damping replace the model's for the modes it identifies, the model keeps
-    the participation (and the modes the record misses)."""
-    try:
-        from fcrm import measure
-    except ImportError as exc:  # the measurement module is another issue's
-        raise FcrmInputError(f"record: fcrm.measure is not available ({exc})") from None
+def identify_record(record_path, **identify_kw):
+    """Read and identify a measured record (fcrm.measure.read_record, identify_modes);
+    returns the ModeIdentification (.modes, .details["band_hz"])."""
+    from fcrm import measure
+
     rec = measure.read_record(record_path)
     ident = measure.identify_modes(rec, **identify_kw)
-    found = sorted(ident.modes, key=lambda m: m.index)
-    if not found:
+    if not ident.modes:
         raise FcrmInputError(f"record: no mode identified in {record_path}")
-    if model is None:
-        f = np.array([m.frequency_hz for m in found], float)
-        z = np.array([m.damping_ratio for m in found], float)
-        sd = np.array([m.frequency_sd_hz for m in found], float)
-        # without a model every identified mode counts equally
-        return ModeSet(f, z, np.full(f.size, 1.0 / f.size), sd, None, "record")
-    f = model.frequencies_hz.copy()
-    z = model.damping.copy()
-    sd = model.frequency_sd_hz.copy()
-    for m in found:
-        k = int(m.index) - 1
-        if 0 <= k < f.size:
-            f[k], z[k], sd[k] = m.frequency_hz, m.damping_ratio, m.frequency_sd_hz
-    return ModeSet(f, z, model.participation, sd, model.payload_kg, "record+model")
+    return ident
+
+
+def record_band_hz(ident) -> tuple[float, float]:
+    """The frequency band [Hz] the identification searched."""
+    lo, hi = ident.details.get("band_hz", (0.0, math.inf))
+    return float(lo), float(hi)
+
+
+def record_modes(ident) -> ModeSet:
+    """Modes of the record alone. With no model there is no participation to weigh them:
+    every identified mode counts as one that matters (equal shares)."""
+    found = sorted(ident.modes, key=lambda m: m.index)
+    f = np.array([m.frequency_hz for m in found], float)
+    return ModeSet(f, np.array([m.damping_ratio for m in found], float),
+                   np.full(f.size, 1.0 / f.size),
+                   np.array([m.frequency_sd_hz for m in found], float), None, "record")
+
+
+def calibrated_modes(config: Config, ident, payloads_kg=None,
+                     modes: int | None = None) -> list[ModeSet]:
+    """The record calibrates, the model carries the payload dependence: each identified mode
+    is matched to the model mode nearest in log-frequency at the config's payload (the one
+    the record was taken with; within a factor 1.5), which gets the ratio f_record / f_model
+    applied at every payload, the record's damping and its relative standard deviation.
+    Model modes without a match keep the model's values. payloads_kg: masses [kg] (default:
+    the config's payload)."""
+    base = model_modes(config, None, modes)
+    ratio = np.ones(base.modes)
+    damping = base.damping.copy()
+    rel_sd = np.zeros(base.modes)
+    matched = 0
+    for m in ident.modes:
+        k = int(np.argmin(np.abs(np.log(base.frequencies_hz / m.frequency_hz))))
+        if abs(math.log(base.frequencies_hz[k] / m.frequency_hz)) <= math.log(1.5):
+            ratio[k] = m.frequency_hz / base.frequencies_hz[k]
+            damping[k] = m.damping_ratio
+            rel_sd[k] = m.frequency_sd_hz / m.frequency_hz
+            matched += 1
+    if matched == 0:
+        raise FcrmInputError("record: none of its modes is within a factor 1.5 of a mode of "
+                             "the model at payload.mass; check the config or the record")
+    out = []
+    for mass in ([None] if payloads_kg is None else payloads_kg):
+        s = base if mass is None else model_modes(config, mass, modes)
+        f = s.frequencies_hz * ratio
+        out.append(ModeSet(f, damping, s.participation, f * rel_sd, s.payload_kg,
+                           "record+model"))
+    return out

@@ -23,19 +23,36 @@ class Identification:
     model_hz: tuple[float, ...]
     residuals: tuple[float, ...]  # relative (model - measured) / measured
     fitted: tuple[str, ...]
+    # standard deviations [kg, kg m^2, N m^2] propagated from the frequency SDs (None: no SDs)
+    sd: dict[str, float] | None = None
+    chi2: float | None = None  # sum ((model - measured) / sd)^2
 
     def to_json_dict(self) -> dict:
-        return {"payload": {"mass": self.mass, "rotary_inertia": self.rotary_inertia},
-                "bending_stiffness_n_m2": self.bending_stiffness,
+        payload = {"mass": self.mass, "rotary_inertia": self.rotary_inertia}
+        out: dict = {}
+        if self.sd is not None:
+            payload["mass_sd"] = self.sd.get("mass", 0.0)
+            payload["rotary_inertia_sd"] = self.sd.get("rotary_inertia", 0.0)
+            out = {"bending_stiffness_sd_n_m2": self.sd.get("bending_stiffness", 0.0),
+                   "chi2": self.chi2}
+        return {"payload": payload,
+                "bending_stiffness_n_m2": self.bending_stiffness, **out,
                 "fitted": list(self.fitted), "measured_hz": list(self.measured_hz),
                 "model_hz": list(self.model_hz), "residuals": list(self.residuals),
                 "rms_relative_residual": float(np.sqrt(np.mean(np.square(self.residuals))))}
 
 
 def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia: bool = False,
-                     stiffness: bool = False) -> Identification:
-    """Least-squares fit of the payload mass (and optionally J_t and/or EI) to the first
-    len(frequencies_hz) natural frequencies [Hz], relative residuals."""
+                     stiffness: bool = False, frequency_sd_hz: list[float] | None = None
+                     ) -> Identification:
+    """Least-squares fit of the payload mass [kg] (and optionally J_t [kg m^2] and/or EI
+    [N m^2]) to the first len(frequencies_hz) natural frequencies [Hz].
+
+    Without `frequency_sd_hz` the residuals are relative, (model - measured) / measured.
+    With it (one SD [Hz] per frequency) they are weighted, (model - measured) / sd, and the
+    parameters' SDs follow from the fit's Jacobian, (J^T J)^-1, scaled by chi^2 / dof when
+    the misfit exceeds the SDs (dof = frequencies - unknowns > 0).
+    """
     f = np.asarray(frequencies_hz, dtype=float)
     if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
         raise FcrmInputError("--frequencies: need positive finite values [Hz]")
@@ -60,8 +77,17 @@ def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia
         ratio = vals.get("bending_stiffness", ei0) / ei0
         return res.frequencies_hz * np.sqrt(ratio)
 
+    if frequency_sd_hz is not None:
+        sd = np.asarray(frequency_sd_hz, dtype=float)
+        if sd.shape != f.shape or not np.all(np.isfinite(sd)) or np.any(sd <= 0):
+            raise FcrmInputError("frequency_sd_hz: need one positive finite SD [Hz] per "
+                                 "frequency")
+        weight = 1.0 / sd
+    else:
+        weight = 1.0 / f
+
     def resid(p: np.ndarray) -> np.ndarray:
-        return model(p) / f - 1.0
+        return (model(p) - f) * weight
 
     x0 = np.array([config.payload.mass / ml + 0.1] + [0.01] * rotary_inertia + [1.0] * stiffness)
     lo = np.zeros(len(names))
@@ -74,9 +100,15 @@ def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia
             best = sol
     vals = dict(zip(names, best.x * np.array([scales[n] for n in names]), strict=True))
     fm = model(best.x)
+    sds, chi2 = None, None
+    if frequency_sd_hz is not None:
+        chi2 = float(np.sum(best.fun**2))
+        dof = f.size - len(names)
+        cov = np.linalg.pinv(best.jac.T @ best.jac) * (max(1.0, chi2 / dof) if dof > 0 else 1.0)
+        sds = {n: float(np.sqrt(max(cov[i, i], 0.0)) * scales[n]) for i, n in enumerate(names)}
     return Identification(
         mass=float(vals["mass"]),
         rotary_inertia=float(vals.get("rotary_inertia", config.payload.rotary_inertia)),
         bending_stiffness=float(vals.get("bending_stiffness", ei0)),
         measured_hz=tuple(f.tolist()), model_hz=tuple(fm.tolist()),
-        residuals=tuple((fm / f - 1).tolist()), fitted=tuple(names))
+        residuals=tuple((fm / f - 1).tolist()), fitted=tuple(names), sd=sds, chi2=chi2)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Annotated
 
 import numpy as np
@@ -122,22 +123,56 @@ def modes_cmd(
 
 @app.command("identify")
 def identify_cmd(
-    frequencies: Annotated[list[float], typer.Option(
-        "--frequencies", help="Measured natural frequencies [Hz], modes 1, 2, ...")],
+    frequencies: Annotated[list[float] | None, typer.Option(
+        "--frequencies", help="Measured natural frequencies [Hz], modes 1, 2, ...")] = None,
     extra: Annotated[list[float] | None, typer.Argument(
         help="More frequencies [Hz] (so --frequencies 3.479 33.199 103.314 works)")] = None,
+    record: Annotated[Path | None, typer.Option(
+        "--record", help="Accelerometer record (Klipper raw or PSD CSV, or a generic CSV): "
+        "modes, damping and payload with SDs (docs/measure.md).")] = None,
+    columns: Annotated[str | None, typer.Option(
+        "--columns", help="Generic CSV: TIME,ACC[,ACC...] column names or indices.")] = None,
+    units: Annotated[str | None, typer.Option(
+        "--units", help="Acceleration unit in the record: m/s2, mm/s2 or g.")] = None,
+    axis: Annotated[str | None, typer.Option(
+        "--axis", help="x, y, z, xyz (default: the most dynamic channel).")] = None,
+    method: Annotated[str, typer.Option(
+        "--method", help="auto | decay (tap test) | spectrum (chirp / ambient).")] = "auto",
+    n_modes: Annotated[int | None, typer.Option(
+        "--modes", help="Number of modes to identify (default: all found).")] = None,
+    min_frequency: Annotated[float | None, typer.Option(
+        "--min-frequency", help="Lowest frequency searched [Hz].")] = None,
+    max_frequency: Annotated[float | None, typer.Option(
+        "--max-frequency", help="Highest frequency searched [Hz].")] = None,
+    write_config: Annotated[Path | None, typer.Option(
+        "--write-config", help="Write a TOML config with the fitted payload and the "
+        "measured damping ratios.")] = None,
     rotary_inertia: Annotated[bool, typer.Option(
         "--rotary-inertia", help="Also fit the payload rotary inertia.")] = False,
     stiffness: Annotated[bool, typer.Option("--stiffness", help="Also fit EI.")] = False,
     config: ConfigOpt = None,
     set_: SetOpt = None,
     json_: JsonOpt = False,
+    plot: PlotOpt = None,
 ) -> None:
-    """Fit the payload mass (and optionally J_t or EI) to measured frequencies."""
+    """Fit the payload mass (and optionally J_t or EI) to measured frequencies or a record."""
     from fcrm.identify import identify_payload
 
     cfg = get_config(config, set_)
-    freqs = list(frequencies) + list(extra or [])
+    freqs = list(frequencies or []) + list(extra or [])
+    require((record is None) != (not freqs), "identify: give --frequencies or --record "
+                                             "(one of them)")
+    if record is not None:
+        from fcrm.cli.measure_cmds import identify_record
+
+        identify_record(cfg, record, columns=columns, units=units, axis=axis, method=method,
+                        n_modes=n_modes, min_frequency=min_frequency,
+                        max_frequency=max_frequency, rotary_inertia=rotary_inertia,
+                        stiffness=stiffness, json_=json_, plot=plot, write_config=write_config)
+        return
+    for flag, v in (("--plot", plot), ("--write-config", write_config), ("--columns", columns),
+                    ("--units", units), ("--axis", axis), ("--modes", n_modes)):
+        require(v is None, f"{flag}: needs --record")
     res = identify_payload(cfg, freqs, rotary_inertia=rotary_inertia, stiffness=stiffness)
     if json_:
         emit_json(res.to_json_dict())

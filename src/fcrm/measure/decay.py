@@ -39,11 +39,11 @@ def _design(s_re: np.ndarray, s_im: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def fit_decay(x: np.ndarray, rate_hz: float, poles: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Least-squares fit of y(t) = sum_k exp(sigma_k t) (a_k cos w_k t + b_k sin w_k t).
 
     Returns (poles s_k [1/s], their 2 x 2 covariances of (Re s, Im s) [1/s^2], amplitudes
-    |a + i b| [units of x], amplitude SDs, residual rms [units of x]).
+    |a + i b| [units of x], amplitude SDs, the fitted y [units of x]).
     """
     t = np.arange(x.size) / rate_hz
     k = poles.size
@@ -85,7 +85,7 @@ def fit_decay(x: np.ndarray, rate_hz: float, poles: np.ndarray
         g = np.array([a[i], b[i]]) / amp
         ib = [2 * k + i, 3 * k + i]
         amp_sd[i] = float(np.sqrt(max(g @ cov[np.ix_(ib, ib)] @ g, 0.0)))
-    return sr + 1j * si, covs, np.hypot(a, b), amp_sd, float(np.sqrt(s2))
+    return sr + 1j * si, covs, np.hypot(a, b), amp_sd, sol.fun + x
 
 
 def pole_to_modal(s: complex, cov: np.ndarray) -> tuple[float, float, float, float]:
@@ -113,11 +113,12 @@ def decay_end(x: np.ndarray, rate_hz: float, noise_rms: float) -> int:
 
 
 def identify_decay(x: np.ndarray, rate_hz: float, start: int, f_range: tuple[float, float],
-                   noise_rms: float) -> list[dict]:
+                   noise_rms: float) -> tuple[list[dict], np.ndarray]:
     """Modes of a free decay x[start:]: ESPRIT, least-squares refinement, significance.
 
     Returns one dict per significant mode in f_range [Hz] (frequency_hz, frequency_sd_hz,
-    damping_ratio, damping_sd, amplitude [units of x]), ascending in frequency.
+    damping_ratio, damping_sd, amplitude [units of x]), ascending in frequency, and the
+    fitted decay (all poles) on x[start:start + len(fit)].
     """
     seg = x[start:]
     seg = seg[:decay_end(seg, rate_hz, noise_rms)]
@@ -127,8 +128,8 @@ def identify_decay(x: np.ndarray, rate_hz: float, start: int, f_range: tuple[flo
     keep = (-poles.real / np.abs(poles) > 0) & (-poles.real / np.abs(poles) < MAX_ZETA)
     poles = poles[keep & (poles.imag > 2 * np.pi * 0.2) & (poles.imag < np.pi * rate_hz * 0.95)]
     if poles.size == 0:
-        return []
-    s, covs, amp, amp_sd, _ = fit_decay(seg, rate_hz, poles)
+        return [], np.zeros(0)
+    s, covs, amp, amp_sd, fitted = fit_decay(seg, rate_hz, poles)
     out = []
     for i in np.argsort(np.abs(s)):
         f, fsd, z, zsd = pole_to_modal(s[i], covs[i])
@@ -137,4 +138,4 @@ def identify_decay(x: np.ndarray, rate_hz: float, start: int, f_range: tuple[flo
             continue
         out.append({"frequency_hz": f, "frequency_sd_hz": fsd, "damping_ratio": z,
                     "damping_sd": zsd, "amplitude": float(amp[i])})
-    return out
+    return out, fitted

@@ -155,16 +155,17 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
     if use == "decay":
         from fcrm.measure.decay import identify_decay
 
-        found = identify_decay(x, fs, det.start, (lo, hi), _noise_rms(x, det.start, fs))
-        details = {"time_s": record.time_s, "signal": x, "start": det.start,
+        found, fitted = identify_decay(x, fs, det.start, (lo, hi),
+                                       _noise_rms(x, det.start, fs))
+        details = {"time_s": record.time_s, "signal": x, "start": det.start, "model": fitted,
                    "onset_ratio": det.onset_ratio, "decay_ratio": det.decay_ratio,
                    "found": found}
     else:
-        from fcrm.measure.psdfit import identify_spectrum
+        from fcrm.measure.psdfit import identify_spectrum, model_psd
 
         f, p = periodogram(x, fs)
         found = identify_spectrum(f, p, (lo, hi))
-        details = {"frequency_hz": f, "psd": p, "found": found}
+        details = {"frequency_hz": f, "psd": p, "found": found, "model_psd": model_psd}
     if n_modes is not None:
         if len(found) < n_modes:
             raise RecordError(f"{record.path}: n_modes {n_modes}: only {len(found)} modes "

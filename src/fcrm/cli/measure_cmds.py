@@ -1,0 +1,134 @@
+"""`fcrm identify --record FILE`: accelerometer record -> modes -> payload (docs/measure.md)."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from fcrm.cli.common import emit_json, require
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+
+# library parameter -> CLI flag, for error messages
+FLAGS = {"columns": "--columns", "units": "--units", "axis": "--axis", "n_modes": "--modes",
+         "method": "--method", "min_frequency_hz": "--min-frequency",
+         "max_frequency_hz": "--max-frequency"}
+
+
+def _flagged(exc: FcrmInputError) -> FcrmInputError:
+    """The same one-line error with the library's parameter names replaced by CLI flags."""
+    msg = str(exc)
+    param = getattr(exc, "param", None)
+    if param:
+        for name in sorted(FLAGS, key=len, reverse=True):
+            msg = re.sub(rf"(?<![\w-]){name}(?![\w])", FLAGS[name], msg)
+    return FcrmInputError(msg)
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"no TOML form for {v!r}")
+
+
+def config_toml(cfg: Config, header: str = "") -> str:
+    """A TOML config (all SI) that loads back to cfg."""
+    data = cfg.model_dump(exclude_none=True)
+    lines = [f"# {ln}" for ln in header.splitlines()]
+    for section, body in data.items():
+        tables = {k: v for k, v in body.items()
+                  if isinstance(v, list | tuple) and v and isinstance(v[0], dict)}
+        lines.append(f"\n[{section}]")
+        for k, v in body.items():
+            if k not in tables:
+                lines.append(f"{k} = {_toml_value(v)}")
+        for k, items in tables.items():
+            for item in items:
+                lines.append(f"\n[[{section}.{k}]]")
+                lines += [f"{kk} = {_toml_value(vv)}" for kk, vv in item.items()
+                          if vv is not None]
+    return "\n".join(lines) + "\n"
+
+
+def identify_record(cfg: Config, record: Path, *, columns: str | None, units: str | None,
+                    axis: str | None, method: str, n_modes: int | None,
+                    min_frequency: float | None, max_frequency: float | None,
+                    rotary_inertia: bool, stiffness: bool, json_: bool, plot: Path | None,
+                    write_config: Path | None) -> None:
+    """Read the record, identify its modes, fit the payload with SDs; print / write."""
+    from fcrm.identify import identify_payload
+    from fcrm.measure import identify_modes, read_record
+
+    for name, path in (("--plot", plot), ("--write-config", write_config)):
+        if path is not None:
+            require(path.parent.is_dir(), f"{name} {path}: directory does not exist")
+    if write_config is not None:
+        require(write_config.suffix == ".toml", f"--write-config {write_config}: must end .toml")
+    try:
+        rec = read_record(record, columns=columns, units=units, axis=axis)
+        ident = identify_modes(rec, n_modes=n_modes, method=method,
+                               min_frequency_hz=min_frequency, max_frequency_hz=max_frequency)
+    except FcrmInputError as exc:
+        raise _flagged(exc) from None
+    require(len(ident.modes) > 0, f"--record {record}: no mode identified "
+                                  f"({ident.method} method)")
+    f = [m.frequency_hz for m in ident.modes]
+    sd = [max(m.frequency_sd_hz, 1e-12 * m.frequency_hz) for m in ident.modes]
+    fit = identify_payload(cfg, f, rotary_inertia=rotary_inertia, stiffness=stiffness,
+                           frequency_sd_hz=sd)
+    out = {"record": ident.record, "method": ident.method,
+           "modes": [m.to_dict() for m in ident.modes], **fit.to_json_dict()}
+    zetas = [m.damping_ratio for m in ident.modes]
+    if plot is not None:
+        from fcrm.plots.style import save_figure
+
+        ax = ident.plot()
+        save_figure(ax.figure, plot)
+    if write_config is not None:
+        over = {"payload.mass": fit.mass, "payload.rotary_inertia": fit.rotary_inertia,
+                "damping.ratio": zetas}
+        if stiffness:
+            over["beam.youngs_modulus"] = fit.bending_stiffness / cfg.beam.section_second_moment
+        new = cfg.with_overrides(over)
+        write_config.write_text(config_toml(new, (
+            f"fcrm identify --record {record.name}: payload fitted to {len(f)} modes "
+            f"({ident.method} method), damping.ratio measured per mode")))
+    if json_:
+        emit_json(out)
+        return
+    con = Console()
+    r = ident.record
+    con.print(f"record            {escape(str(record))}: {r['format']}, {r['samples']} samples, "
+              f"{r['rate_hz']:.6g} Hz, {r['duration_s']:.4g} s, axis {r['axis']} "
+              f"({escape(r.get('axis_reason', ''))})")
+    for note in r.get("notes", []):
+        con.print(f"note              {escape(note)}")
+    mass_sd = fit.sd.get("mass", math.nan) if fit.sd else math.nan
+    con.print(f"payload mass      {fit.mass:.6g} ± {mass_sd:.2g} kg")
+    if rotary_inertia:
+        con.print(f"rotary inertia    {fit.rotary_inertia:.6g} kg m^2")
+    if stiffness:
+        con.print(f"EI                {fit.bending_stiffness:.6g} N m^2")
+    table = Table(title=f"modes ({ident.method} method)")
+    for col in ("mode", "measured [Hz]", "sd [Hz]", "damping ratio", "sd", "model [Hz]",
+                "residual [%]"):
+        table.add_column(escape(col), justify="right")
+    for m, fo, res in zip(ident.modes, fit.model_hz, fit.residuals, strict=True):
+        table.add_row(str(m.index), f"{m.frequency_hz:.4f}", f"{m.frequency_sd_hz:.2g}",
+                      f"{m.damping_ratio:.5f}", f"{m.damping_sd:.2g}", f"{fo:.4f}",
+                      f"{100 * res:+.3f}")
+    con.print(table)
+    for path in (plot, write_config):
+        if path is not None:
+            Console(stderr=True).print(f"wrote {escape(str(path))}")

@@ -1,0 +1,52 @@
+"""Figure of a mode identification: the PSD (or the decay) with the fitted modal model and
+the identified peaks."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def plot_identification(ident, ax=None):
+    """Draw `ident` (a ModeIdentification) on ax (a new figure if None); returns the Axes."""
+    if ax is None:
+        from fcrm.plots.style import new_figure
+
+        _, ax = new_figure(width=7.0, height=4.2)
+    d = ident.details
+    if ident.method == "decay":
+        t, x, i0, fit = d["time_s"], d["signal"], d["start"], d["model"]
+        ax.plot(t, x, lw=0.6, color="0.55", label="record")
+        ax.plot(t[i0:i0 + fit.size], fit, lw=0.9, color="#d62728", label="fitted modal decay")
+        ax.axvline(t[i0], color="k", lw=0.8, ls=":", label="decay start")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("acceleration [m/s²]")
+        text = "\n".join(f"mode {m.index}: {m.frequency_hz:.3f} ± {m.frequency_sd_hz:.2g} Hz, "
+                         f"ζ = {m.damping_ratio:.4f} ± {m.damping_sd:.1g}" for m in ident.modes)
+        ax.text(0.98, 0.97, text, transform=ax.transAxes, ha="right", va="top", fontsize=8)
+    else:
+        f, p = d["frequency_hz"], d["psd"]
+        top = max([m.frequency_hz for m in ident.modes] + [0.0])
+        band = d.get("band_hz", (f[1], f[-1]))
+        hi = min(band[1], 1.5 * top) if top > 0 else band[1]
+        sel = (f >= band[0]) & (f <= hi)
+        ax.semilogy(f[sel], p[sel], lw=0.5, color="0.6", label="periodogram")
+        model_curve = d.get("model_psd")
+        for k, res in enumerate(d.get("found", [])):
+            fb = f[(f >= res["band_hz"][0]) & (f <= res["band_hz"][1])]
+            y = model_curve(res, fb) if model_curve is not None else None
+            if y is not None:
+                ax.semilogy(fb, y, color="#d62728", lw=1.2,
+                            label="fitted modal PSD" if k == 0 else None)
+        for m in ident.modes:
+            ax.axvline(m.frequency_hz, color="#1f77b4", lw=0.8, ls="--")
+            ax.annotate(f"{m.frequency_hz:.3f} Hz\nζ={m.damping_ratio:.4f}",
+                        (m.frequency_hz, np.max(p[sel]) if sel.any() else 1.0),
+                        fontsize=7, ha="left", va="top", xytext=(3, 0),
+                        textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("PSD [(m/s²)²/Hz]")
+    ax.set_title(f"{ident.record.get('format', '')}, axis {ident.record.get('axis', '')}: "
+                 f"{len(ident.modes)} modes ({ident.method})", fontsize=9)
+    ax.legend(loc="lower left", fontsize=8)
+    return ax

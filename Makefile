@@ -1,13 +1,16 @@
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+# the newest versions pyproject.toml allows, no constraints: catches a breaking release early
+VENV_LATEST := .venv-latest
 
-.PHONY: run test lint bench clean
+.PHONY: run test test-latest lock lint bench clean
 
-$(STAMP): pyproject.toml
+# installs the pinned versions of constraints.txt (make lock regenerates it)
+$(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[test]'
+	$(PY) -m pip install -q -c constraints.txt -e '.[test]'
 	touch $(STAMP)
 
 run: $(STAMP)
@@ -16,6 +19,20 @@ run: $(STAMP)
 test: $(STAMP)
 	bash scripts/ensure-chromium.sh
 	$(PY) -m pytest
+
+# a fresh venv each time, so "latest" means today's releases, not last month's
+test-latest:
+	rm -rf $(VENV_LATEST)
+	python3 -m venv $(VENV_LATEST)
+	$(VENV_LATEST)/bin/python -m pip install -q --upgrade pip
+	$(VENV_LATEST)/bin/python -m pip install -q -e '.[test]'
+	$(VENV_LATEST)/bin/fcrm --version
+	bash scripts/ensure-chromium.sh
+	$(VENV_LATEST)/bin/python -m pytest
+
+# constraints.txt from a fresh venv with every extra installed (scripts/lock.sh)
+lock:
+	bash scripts/lock.sh
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests bench
@@ -30,4 +47,4 @@ bench: $(STAMP)
 	$(PY) bench/sweep.py
 
 clean:
-	rm -rf $(VENV) out
+	rm -rf $(VENV) $(VENV_LATEST) out

@@ -119,15 +119,18 @@ def test_quartic_lagrangian_reproduces_cubic_model_K3_and_E(pair):
     assert abs(cT[2]) > 1e-3 * abs(t4)  # the exact model does differ at the next order
 
 
-def test_energy_conserved_over_1000_periods():
+def test_energy_conserved_over_100_periods():
+    # the integrator's drift grows linearly (1.4e-10 per 100 periods, 1.4e-9 per 1000): 100
+    # periods at 1e-9 is the same 7x margin per period as 1000 at 1e-8, in a tenth of the time;
+    # an inconsistent term of the equations of motion changes E at O(1) within one period
     ex = build_exact_model(CFG, 1)
     period = 2 * math.pi / ex.natural_frequencies[0]
     q0 = np.array([0.6 * CFG.beam.length / ex.tip_shape[0]])  # 0.5 L tip deflection
-    t = np.linspace(0.0, 1000 * period, 1001)
+    t = np.linspace(0.0, 100 * period, 401)
     sim = simulate_exact(ex, t[-1], q0=q0, t_eval=t, rtol=1e-12, atol=1e-15)
     assert sim.bounded and sim.tip_deflection_m.max() > 0.45 * CFG.beam.length
     E = np.array([ex.energy(a, b) for a, b in zip(sim.q, sim.qd, strict=True)])
-    assert np.abs(E - E[0]).max() < 1e-8 * E[0]
+    assert np.abs(E - E[0]).max() < 1e-9 * E[0]
 
 
 def _frequency_ratio(ex, amp_over_l):

@@ -64,9 +64,10 @@ def test_build_model_by_kinematics():
 
 
 def test_small_amplitude_mode2_steady_state_agrees():
-    # principal parametric resonance of mode 2 (zeta = 0.002, a0 = 1.1 a_c): a ~1.2 mm
-    # (0.003 L) orbit whose backbone shift kappa_2 (w/L)^2 ~ 1e-3 exceeds mode 1's at 0.05 L
-    cu, ex = _pair(**{"damping.ratio": 0.002})
+    # principal parametric resonance of mode 2 (zeta = 0.008, a0 = 1.1 a_c): a ~2.4 mm
+    # (0.006 L) orbit whose backbone shift kappa_2 (w/L)^2 ~ 4e-3 exceeds mode 1's at 0.05 L.
+    # zeta = 0.008 rather than 0.002: the transient (~1/zeta periods) is 4x shorter
+    cu, ex = _pair(**{"damping.ratio": 0.008})
     f2 = cu.natural_frequencies_hz[1]
     a0 = 1.1 * critical_a0(cu, 2)
     amp = {}
@@ -76,7 +77,7 @@ def test_small_amplitude_mode2_steady_state_agrees():
                           max_periods=20000)
         assert st.converged and st.period_multiple == 2 and st.warning is None
         amp[name] = st.tip_amplitude_mm
-    assert abs(amp["exact"] / amp["cubic"] - 1) < 5e-3  # measured 1.0e-4
+    assert abs(amp["exact"] / amp["cubic"] - 1) < 5e-3  # measured 3.7e-4
     # second method: first-order multiple scales of the cubic model
     assert abs(amp["exact"] / ms_amplitude(cu, 2, 2 * f2, a0) - 1) < 1e-2
 

@@ -79,3 +79,35 @@ def test_simulation_starts_and_stays_at_the_equilibrium(horizontal):
     res, tip0 = simulate_about_equilibrium(rom, c, 1.0)
     assert tip0 == pytest.approx(sm.static_tip_m, rel=1e-12)
     assert np.max(np.abs(res.tip_deflection_m - tip0)) < 1e-9 * abs(tip0)
+
+
+def test_equilibrium_chart_tongues_move_and_primary_band_appears():
+    """Hanging arm: the principal tongue sits at 2 f1 of the prestressed arm (not of the
+    straight one); horizontal arm: a primary band at f1 about the sag, where the HB response
+    peaks, beside the parametric tongue; no band without gravity."""
+    from fcrm.gravity.charts import equilibrium_chart
+    from fcrm.gravity.modes import modes_about_equilibrium
+
+    f = np.linspace(7.9, 9.1, 49)
+    a = np.linspace(0.0, 20.0, 11)
+    hang = load_config(overrides={"payload.mass": 0.05, "gravity.orientation": "hanging"})
+    ch = equilibrium_chart(hang, f, a)
+    f1 = modes_about_equilibrium(hang, "fem", count=1).frequencies_hz[0]
+    i = int(np.nanargmin(ch.critical_a0))
+    assert abs(ch.frequency_hz[i] - 2 * f1) <= 0.025 + 1e-9  # one grid step
+    assert ch.primary_bands == ()  # axial gravity: no sag, no direct forcing
+    straight = load_config(overrides={"payload.mass": 0.05})
+    f1s = modes_about_equilibrium(straight, "fem", count=1).frequencies_hz[0]
+    assert abs(2 * f1 - 2 * f1s) > 0.15  # the shift is several grid steps
+
+    hor = load_config(overrides={"payload.mass": 0.05, "gravity.orientation": "horizontal",
+                                 "model.modes": 3})
+    fp = np.linspace(3.8, 4.6, 81)
+    ch = equilibrium_chart(hor, fp, np.array([0.0, 0.2]))
+    band = ch.primary_bands[0]
+    assert band["mode"] == 1
+    k = int(np.argmax(ch.tip_amplitude_mm[:, 1]))
+    assert band["frequency_min_hz"] <= ch.frequency_hz[k] <= band["frequency_max_hz"]
+    assert np.all(ch.tip_amplitude_mm[:, 0] == 0.0)
+    ax = ch.plot()
+    assert ax.get_xlabel().startswith("axial ripple frequency")

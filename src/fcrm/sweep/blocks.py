@@ -94,13 +94,19 @@ def _to_grid(arr: np.ndarray, keys: tuple[str, ...], grid: dict[str, np.ndarray]
 
 def max_multiplier_block(config: Config, grid: dict[str, np.ndarray]) -> Block | None:
     """Largest Floquet multiplier on the sub-grid frequency x amplitude (one batched call)."""
-    from fcrm.floquet import max_multiplier_grid
+    from fcrm.floquet import max_multiplier, max_multiplier_grid
 
     ex = config.excitation
     (f, a), order = _axes_of(grid, (AF, AA), (ex.axial_frequency, ex.axial_amplitude))
     if not (np.all(f > 0) and np.all(np.isfinite(f)) and np.all(a >= 0)):
         return None  # the point function names the bad value
-    mu = _to_grid(max_multiplier_grid(_rom(config), f, a), (AF, AA), grid, order)
+    rom = _rom(config)
+    mu = max_multiplier_grid(rom, f, a)
+    # the steps of a row are set by its largest amplitude: a lane that overflowed next to a
+    # larger one is redone alone, as the point function does (statuses must agree)
+    for i, j in zip(*np.nonzero(~np.isfinite(mu)), strict=True):
+        mu[i, j] = max_multiplier(rom, float(f[i]), float(a[j]))
+    mu = _to_grid(mu, (AF, AA), grid, order)
     bad = ~np.isfinite(mu)
     values = np.where(bad, np.nan, mu)
     status = np.where(bad, UNBOUNDED, 0).astype(np.int8)

@@ -352,7 +352,7 @@ def _chunks(data: dict, axes: tuple[Axis, ...], quantity, base: Config, params: 
     else:
         pts = default_chunk_points(math.prod(shape), quantity.min_chunk_points,
                                    quantity.max_chunk_points)
-        rest = [i for i in _fill_order(keys, ()) if i not in fixed]
+        rest = [i for i in _fill_order(keys, quantity.vector_keys) if i not in fixed]
         cs = list(chunk_shape(shape, max(1, pts // math.prod(fixed.values() or [1])), rest))
         for i, e in fixed.items():
             cs[i] = e

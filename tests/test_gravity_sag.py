@@ -111,3 +111,27 @@ def test_equilibrium_chart_tongues_move_and_primary_band_appears():
     assert np.all(ch.tip_amplitude_mm[:, 0] == 0.0)
     ax = ch.plot()
     assert ax.get_xlabel().startswith("axial ripple frequency")
+
+
+def test_envelope_shows_the_sag_driven_primary_band():
+    """One axial drive harmonic (0.2 m/s^2 at the rotation frequency): at the speed where it
+    meets f1 about the sag, the envelope's forced tip response equals the harmonic balance
+    of the linear periodic problem (1 %), inside the reported primary band; none without
+    gravity."""
+    from fcrm.envelope import operating_envelope
+
+    harm = [{"order": 1, "direction": "axial", "acceleration": 0.2}]
+    hor = load_config(overrides={"payload.mass": 0.05, "gravity.orientation": "horizontal",
+                                 "model.modes": 3, "drive.harmonics": harm})
+    sm = sag_model(hor)
+    f1 = sm.natural_frequencies_hz[0]
+    v1 = f1 * hor.drive.screw_lead  # rotation frequency v / lead = f1
+    env = operating_envelope(hor, [0.9 * v1, v1, 1.1 * v1], [0.05])
+    (band,) = [b for b in env.primary_bands if b["mode"] == [1]]
+    assert band["speed_min_m_s"] < v1 < band["speed_max_m_s"]
+    hb = linear_periodic_response(sm, f1, 0.2)
+    assert env.tip_linear_mm[1, 0] == pytest.approx(1e3 * hb.tip_amplitude_m, rel=1e-2)
+    assert band["tip_at_resonance_mm"] == pytest.approx(1e3 * hb.tip_amplitude_m, rel=5e-2)
+    straight = hor.with_overrides({"gravity.orientation": "none"})
+    env0 = operating_envelope(straight, [0.9 * v1, v1, 1.1 * v1], [0.05])
+    assert env0.primary_bands == () and np.all(env0.tip_linear_mm == 0.0)

@@ -77,6 +77,7 @@ class Envelope:
     pole_pairs: int
     harmonics: tuple[dict, ...]
     margin_cap: float
+    primary_bands: tuple[dict, ...] = ()  # sag-driven primary resonances (gravity only)
 
     def to_json_dict(self) -> dict:
         """Plain dict for JSON (inf becomes null in fcrm.cli.common.emit_json)."""
@@ -89,6 +90,7 @@ class Envelope:
             "nonlinear": self.nonlinear.tolist(),
             "natural_frequencies_hz": self.natural_frequencies_hz.tolist(),
             "forbidden_bands": [dict(b) for b in self.forbidden_bands],
+            "primary_bands": [dict(b) for b in self.primary_bands],
             "drive": {"screw_lead_m": self.screw_lead_m, "pole_pairs": self.pole_pairs,
                       "harmonics": [dict(h) for h in self.harmonics]},
         }
@@ -237,12 +239,15 @@ def _half_peak_to_peak(w: np.ndarray, mult: np.ndarray) -> np.ndarray:
 
 
 def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.ndarray,
-                         nonlinear: bool = True) -> tuple[np.ndarray, ...]:
+                         nonlinear: bool = True, direct_axial: np.ndarray | None = None
+                         ) -> tuple[np.ndarray, ...]:
     """(linear half-p-p [mm], bound [mm], best estimate [mm], nonlinear flag) per speed [m/s]
-    for the lateral drive harmonics of `config` acting on `rom`."""
+    for the lateral drive harmonics of `config` acting on `rom`; with direct_axial (the sag's
+    G q0 [kg^1/2], fcrm.gravity.sag) the axial harmonics' direct force a G q0 as well."""
     den, mult = harmonic_multiples(config)
     speeds = np.asarray(speeds_m_s, float)
-    lat = [i for i, h in enumerate(config.drive.harmonics) if h.direction == "lateral"]
+    lat = [i for i, h in enumerate(config.drive.harmonics) if h.direction == "lateral"
+           or direct_axial is not None]
     nv = speeds.size
     zero = np.zeros(nv)
     if not lat:
@@ -254,7 +259,9 @@ def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.
     w = 2 * np.pi * f
     dyn = (rom.stiffness[None, None] - (w**2)[..., None, None] * rom.mass[None, None]
            + 1j * w[..., None, None] * rom.damping[None, None])
-    rhs = np.broadcast_to(-rom.forcing.astype(complex)[:, None], dyn.shape[:-1] + (1,))
+    force = np.array([-rom.forcing if config.drive.harmonics[i].direction == "lateral"
+                      else np.asarray(direct_axial) for i in lat], dtype=complex)  # (H, N)
+    rhs = np.broadcast_to(force[None, :, :, None], dyn.shape[:-1] + (1,))
     q = np.linalg.solve(dyn, rhs)[..., 0]
     wtip = 1e3 * (q @ rom.tip_shape) * b  # complex tip amplitude [mm]
     linear = _half_peak_to_peak(wtip, mult[lat])
@@ -269,6 +276,8 @@ def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.
             if c.mu <= 0 or c.forcing_gain == 0:
                 continue
             near = (np.abs(w - c.omega) <= NL_WINDOW * c.mu) & (np.abs(b) > 0)
+            near &= np.array([config.drive.harmonics[i].direction == "lateral"
+                              for i in lat])[None, :]
             for k, j in zip(*np.nonzero(near), strict=True):
                 ay = float(abs(b[k, j]))
                 pr = primary_resonance(rom, p + 1, ay, [float(f[k, j])])
@@ -357,6 +366,7 @@ def operating_envelope(config: Config, speeds_m_s: Sequence[float],
     payloads = _grid("--payloads", payloads_kg, False, 1)
     if not (math.isfinite(margin_cap) and margin_cap > 1):
         raise FcrmInputError(f"margin_cap: must be finite and > 1 (got {margin_cap})")
+    gravity = rom_builder is None and config.gravity.active
     if rom_builder is None:
         from fcrm.rom import build_rom
 
@@ -371,15 +381,25 @@ def operating_envelope(config: Config, speeds_m_s: Sequence[float],
     margin = np.empty((nv, nm))
     lin, bound, best = (np.empty((nv, nm)) for _ in range(3))
     flag = np.zeros((nv, nm), bool)
-    freqs, bands = [], []
+    freqs, bands, primary = [], [], []
     for j, m in enumerate(payloads):
         cfg = config.with_overrides({"payload.mass": float(m)})
-        rom = rom_builder(cfg)
+        direct = None
+        if gravity:
+            # about the static equilibrium: prestressed, sagged arm (fcrm.gravity)
+            from fcrm.gravity.charts import primary_speed_bands
+            from fcrm.gravity.sag import sag_model
+
+            sm = sag_model(cfg, modes)
+            rom, direct = sm.linear_rom(), sm.direct_axial
+            primary += primary_speed_bands(sm, cfg, speeds, float(m))
+        else:
+            rom = rom_builder(cfg)
         freqs.append(np.asarray(rom.natural_frequencies_hz, float))
         mu[:, j] = max_multipliers(rom, periods, specs)
         margin[:, j] = ripple_margin(rom, periods, specs, mu[:, j], margin_cap)
         lin[:, j], bound[:, j], best[:, j], flag[:, j] = lateral_tip_response(
-            rom, cfg, speeds, nonlinear)
+            rom, cfg, speeds, nonlinear, direct_axial=direct)
         cands = candidates(freqs[-1], mult, axial, den, config.drive.screw_lead)
         bands += _bands_for(rom, cfg, speeds, mu[:, j], m, cands, names, refine_bands)
     tip = np.where(mu > UNSTABLE, np.inf, best)
@@ -396,4 +416,4 @@ def operating_envelope(config: Config, speeds_m_s: Sequence[float],
         a.setflags(write=False)
     return Envelope(speeds, payloads, mu, margin, tip, lin, bound, flag, fr, tuple(bands),
                     float(config.drive.screw_lead), int(config.drive.pole_pairs), harms,
-                    float(margin_cap))
+                    float(margin_cap), tuple(primary))

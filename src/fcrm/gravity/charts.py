@@ -170,3 +170,34 @@ def equilibrium_chart(config: Config, frequencies_hz: Sequence[float],
     return EquilibriumChart(f, a, chart.max_multiplier, tip, chart.critical_a0,
                             sm.natural_frequencies_hz, 1e3 * sm.static_tip_m,
                             tuple(chart.regions), tuple(primary_bands(sm)))
+
+
+def primary_speed_bands(model: SagModel, config: Config, speeds_m_s: np.ndarray,
+                        payload_kg: float) -> list[dict]:
+    """Traverse-speed bands [m/s] where an axial drive harmonic m f_rot / D falls in the
+    half-power band of a sag-driven primary resonance (fcrm.envelope's grid and labels):
+    dicts (payload_kg, speed_min_m_s, speed_max_m_s, speed_resonance_m_s, mode, harmonic,
+    kind "primary", label, tip_at_resonance_mm [mm], the linear resonant tip response)."""
+    from fcrm.envelope._spectrum import drive_spectrum, harmonic_label, harmonic_multiples
+
+    den, mult = harmonic_multiples(config)
+    lead = config.drive.screw_lead
+    v = np.asarray(speeds_m_s, float)
+    out = []
+    for band in primary_bands(model):
+        for i, h in enumerate(config.drive.harmonics):
+            if h.direction != "axial":
+                continue
+            per_hz = lead * den / mult[i]  # speed [m/s] per Hz of this harmonic
+            lo, hi = band["frequency_min_hz"] * per_hz, band["frequency_max_hz"] * per_hz
+            if hi < v.min() or lo > v.max():
+                continue
+            vr = band["resonance_hz"] * per_hz
+            amp = drive_spectrum(config, vr)[i].amplitude_m_s2
+            out.append({"payload_kg": payload_kg, "speed_min_m_s": float(lo),
+                        "speed_max_m_s": float(hi), "speed_resonance_m_s": float(vr),
+                        "mode": [band["mode"]], "harmonic": [i + 1], "kind": "primary",
+                        "resonance_hz": band["resonance_hz"],
+                        "label": f"{band['label']} by {harmonic_label(config, i + 1)}",
+                        "tip_at_resonance_mm": 1e3 * amp * band["tip_per_ripple_m_s2"]})
+    return out

@@ -4,7 +4,7 @@ STAMP := $(VENV)/.installed
 # the newest versions pyproject.toml allows, no constraints: catches a breaking release early
 VENV_LATEST := .venv-latest
 
-.PHONY: run test test-latest lock lint bench clean
+.PHONY: run test test-latest lock lint bench docs clean
 
 # installs the pinned versions of constraints.txt (make lock regenerates it)
 $(STAMP): pyproject.toml constraints.txt
@@ -33,6 +33,13 @@ test-latest:
 # constraints.txt from a fresh venv with every extra installed (scripts/lock.sh)
 lock:
 	bash scripts/lock.sh
+
+# the documentation site (offline, warnings are errors) with the quick report: docs/_build/html
+docs: $(STAMP)
+	$(PY) -m pip install -q -c constraints.txt -e '.[docs]'
+	rm -rf docs/_build docs/auto_examples
+	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
+	$(VENV)/bin/fcrm reproduce --quick --out docs/_build/html/report
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests bench

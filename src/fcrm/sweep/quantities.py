@@ -142,7 +142,7 @@ def register_quantity(name: str, func: Callable[..., Any],
     dims: extra dimensions {name: coordinates or callable(base, params)}; a bare sequence
     of names gets coordinates 1..n from a parameter of the same name.
     min/max_chunk_points bound the default chunk size of a point quantity.
-    block: optional batched form, block(config, grid, **params) -> Block | None (a
+    block: optional batched form, ``block(config, grid, **params) -> Block | None`` (a
     module-level function or 'module:function'), vectorising over `vector_keys`; axes not in
     vector_keys are looped over outside it. cost(base, params) -> (seconds per model build,
     seconds per point) of one worker core sets the default chunk shape of a block quantity.

@@ -152,3 +152,15 @@ def test_frequencies_in_json_are_finite(capsys):
     code, out, _ = _run(capsys, ["shaper", "--types", "zv", "--json"])
     d = json.loads(out)
     assert np.all(np.isfinite(d["modes"][0]["frequencies_hz"]))
+
+
+def test_forbidden_traverse_speeds(capsys):
+    # an axial impact harmonic of order 1 drives mode 1's principal parametric resonance at
+    # motor rotation 2 f1: v* = 2 f1 lead = 2 x 4.1897 Hz x 0.01 m = 0.0838 m/s
+    code, out, _ = _run(capsys, ["shaper", "--set", "payload.mass=0.05", "--types", "zv",
+                                 "--speeds", "0.07", "0.1", "13", "--set",
+                                 "drive.harmonics=[{order=1, acceleration=40.0}]", "--json"])
+    assert code == 0
+    bands = json.loads(out)["forbidden_speeds"]
+    assert len(bands) == 1
+    assert bands[0]["speed_min_m_s"] < 2 * 4.18971 * 0.01 < bands[0]["speed_max_m_s"]

@@ -38,6 +38,9 @@ GROUPS: tuple[tuple[str, str, str, str], ...] = (
      "<p>The arm's parametric vibration saturates only at large deflection; the cubic model is "
      "compared with the geometrically exact one (<code>fcrm.exact</code>).</p>",
      "figures_exact"),
+    ("shaping", "Vibration control: input shapers for the arm's moves",
+     "<p>Input shaping of the commanded acceleration (<code>fcrm.shaping</code>, "
+     "<code>fcrm shaper</code>), verified on the nonlinear models.</p>", "figures_shaping"),
 )
 
 

@@ -1,12 +1,13 @@
 """Specified-insensitivity (SI) shapers by linear programming (scipy.optimize.linprog).
 
 For pulses on a fixed time grid t_i = T i / (n - 1), the residual vibration is the modulus of
-a complex number linear in the amplitudes a_i >= 0. |z| <= V_tol is imposed through K
-half-planes Re(z e^{-i theta}) <= V_tol / (1 + 1e-4) tangent to the circle, added as cutting
-planes at the violating phase until |z| <= V_tol at every frequency of a grid over each band,
-and z = 0 at each mode's nominal frequency. The least duration T with a feasible programme is
-found by a scan and bisection; the solution is then checked on a 12x denser frequency grid, and
-any frequency there that exceeds the tolerance joins the design grid for a further search.
+a complex number linear in the amplitudes a_i >= 0. |z| <= V_tol is imposed through
+half-planes Re(z e^{-i theta}) <= b tangent to the circle |z| = b, b = 0.999 V_tol / (1 + 1e-4),
+added as cutting planes at the violating phase until |z| <= 0.999 V_tol at every frequency of a
+grid over each band; z = 0 at each mode's nominal frequency. The least duration T with a
+feasible programme is found by a scan and bisection; the solution is then checked on a 12x
+denser frequency grid, and any frequency there that exceeds the tolerance joins the design grid
+for a further search.
 """
 
 from __future__ import annotations
@@ -113,7 +114,9 @@ def si_shaper(bands: Sequence[tuple[float, float, float]], tolerance: float = 0.
                               for lo, hi, _ in bands] or [np.zeros(0)])
     dense_z = np.concatenate([np.full(12 * points_per_band if hi > lo else 1, z)
                               for lo, hi, z in bands] or [np.zeros(0)])
-    bound = tol / (1.0 + 1e-4)
+    # designed 0.1 % inside the tolerance, so that frequencies between the checked ones
+    # (a payload's own frequency, say) stay within it too
+    bound = tol * (1.0 - 1e-3) / (1.0 + 1e-4)
     # positive pulses within a phase arc w T < pi leave V >= cos(w T / 2) (undamped), so no
     # train shorter than 2 arccos(tol) / w meets the tolerance at the lowest frequency
     t_lo = 0.9 * 2.0 * math.acos(tol) / (2.0 * math.pi * float(np.min(f_all)))

@@ -175,3 +175,39 @@ def test_bad_si_tolerance():
     for tol in (0.0, 1.0, float("nan")):
         with pytest.raises(FcrmInputError, match="tolerance"):
             si_shaper([(5.0, 6.0, 0.0)], tol)
+
+
+def _klipper_closed_form_ei(kind, f, z, v=0.05):
+    # the undamped EI-family closed forms with the damping factor K that Klipper used when
+    # its documentation's example was made (Singhose's shapers, K-scaled amplitudes)
+    df = math.sqrt(1 - z * z)
+    k = math.exp(-z * math.pi / df)
+    td = 1 / (f * df)
+    if kind == "ei":
+        a1 = 0.25 * (1 + v)
+        return [a1, 0.5 * (1 - v) * k, a1 * k * k], [0, 0.5 * td, td]
+    if kind == "2hump_ei":
+        x = (v * v * (math.sqrt(1 - v * v) + 1)) ** (1 / 3)
+        a1 = (3 * x * x + 2 * x + 3 * v * v) / (16 * x)
+        a2 = (0.5 - a1) * k
+        return [a1, a2, a2 * k, a1 * k**3], [0, 0.5 * td, td, 1.5 * td]
+    a1 = 0.0625 * (1 + 3 * v + 2 * math.sqrt(2 * (v + 1) * v))
+    a2 = 0.25 * (1 - v) * k
+    a3 = (0.5 * (1 + v) - 2 * a1) * k * k
+    return [a1, a2, a3, a2 * k * k, a1 * k**4], [0, 0.5 * td, td, 1.5 * td, 2 * td]
+
+
+@pytest.mark.parametrize("kind,f,smoothing,max_accel", [
+    ("zv", 34.4, 0.132, 4500), ("mzv", 34.6, 0.170, 3500), ("ei", 41.4, 0.188, 3200),
+    ("2hump_ei", 51.8, 0.201, 3000), ("3hump_ei", 61.8, 0.215, 2800)])
+def test_smoothing_and_max_accel_match_klipper_documentation(kind, f, smoothing, max_accel):
+    # Klipper's docs/Measuring_Resonances.md example output ("Fitted shaper 'zv' frequency =
+    # 34.4 Hz (..., smoothing ~= 0.132) ... suggested max_accel <= 4500 mm/sec^2"), damping
+    # 0.1, printed as %.3f and rounded to 100 mm/s^2
+    if kind in ("zv", "mzv"):
+        s = standard_shaper(kind, f, 0.1)
+    else:
+        a, t = _klipper_closed_form_ei(kind, f, 0.1)
+        s = Shaper(kind, t, a, (f,), (0.1,))
+    assert round(s.smoothing(), 3) == pytest.approx(smoothing, abs=1e-9)
+    assert round(s.max_accel() / 100) * 100 == max_accel

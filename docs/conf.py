@@ -39,7 +39,7 @@ extensions = [
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
 default_role = "literal"  # `x` in docstrings is code, as their authors meant
-exclude_patterns = ["_build", "**/sg_execution_times.rst", "auto_examples/*.ipynb"]
+exclude_patterns = ["_build", "sg_execution_times.rst", "auto_examples/*.ipynb"]
 templates_path: list[str] = []
 
 # --- autodoc / numpydoc -------------------------------------------------------------------

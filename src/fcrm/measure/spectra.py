@@ -101,7 +101,7 @@ def welch_psd(record: Record, *, axis: str | None = None, klipper: bool = False,
         two >= 0.5 s of samples, 50 % overlap, rate N / (t_last - t_first) as Klipper computes
         it; ``window``, ``segment_s`` and ``overlap`` are then ignored.
     window : str
-        scipy.signal window name (``"hann"``, ``"kaiser:6"`` for a Kaiser beta).
+        Name of a scipy.signal window (``"hann"``, ``"kaiser:6"`` for a Kaiser beta).
     segment_s : float, optional
         Segment length [s]. Default: the Klipper length (0.5 s rounded up to 2^k samples).
     overlap : float

@@ -18,7 +18,7 @@ PARTICIPATION_THRESHOLD = 0.01  # a mode matters when its tip participation exce
 class ModeSet:
     """Modes 1..N at one payload: frequencies_hz (N,) [Hz], damping (N,) [-], participation
     (N,) [-] (share of the quasi-static tip deflection under a lateral base acceleration,
-    |phi_k(L) f_k| / omega_k^2 normalised to sum 1), frequency_sd_hz (N,) [Hz] (0 for the
+    ``|phi_k(L) f_k| / omega_k^2`` normalised to sum 1), frequency_sd_hz (N,) [Hz] (0 for the
     model), payload_kg [kg] or None, source ("model", "record", "record+model")."""
 
     frequencies_hz: np.ndarray

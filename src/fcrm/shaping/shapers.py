@@ -174,7 +174,9 @@ class Shaper:
 
 def residual_vibration(t_s, a, frequency_hz, damping=0.0) -> np.ndarray:
     """Percentage vibration V of the pulse train (t_s [s], a) in a mode of frequency_hz [Hz]
-    and damping ratio `damping` (Singer & Seering 1990):
+    and damping ratio `damping` (Singer & Seering 1990).
+
+    ::
 
         V = exp(-zeta w t_n) |sum_i a_i exp(zeta w t_i) exp(i w_d t_i)| / sum_i a_i,
 

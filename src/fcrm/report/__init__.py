@@ -41,6 +41,10 @@ GROUPS: tuple[tuple[str, str, str, str], ...] = (
     ("shaping", "Vibration control: input shapers for the arm's moves",
      "<p>Input shaping of the commanded acceleration (<code>fcrm.shaping</code>, "
      "<code>fcrm shaper</code>), verified on the nonlinear models.</p>", "figures_shaping"),
+    ("gravity", "Gravity: hanging, standing and horizontal arms",
+     "<p>The paper leaves gravity out. Gravity is a constant base acceleration "
+     "(<code>[gravity]</code>, <code>fcrm.gravity</code>): prestress, sag, buckling, and the "
+     "analyses about the static equilibrium.</p>", "figures_gravity"),
 )
 
 

@@ -211,3 +211,28 @@ def test_smoothing_and_max_accel_match_klipper_documentation(kind, f, smoothing,
         s = Shaper(kind, t, a, (f,), (0.1,))
     assert round(s.smoothing(), 3) == pytest.approx(smoothing, abs=1e-9)
     assert round(s.max_accel() / 100) * 100 == max_accel
+
+
+def test_design_result_api(tmp_path):
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import fcrm
+    from fcrm.shaping import design_shapers, model_modes
+
+    cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    d = design_shapers([model_modes(cfg)], types=("zv", "zvd", "si"))
+    out = json.loads(json.dumps(d.to_dict()))  # JSON-ready
+    assert out["recommended"]["type"] == "zv" and out["modes_that_matter"] == [1]
+    ds = d.to_xarray()
+    assert ds["vibration"].dims == ("candidate", "frequency_hz")
+    assert ds["frequency_hz"].attrs["units"] == "Hz" and ds.sizes["candidate"] == 3
+    assert np.all(np.isfinite(ds["vibration"].values))
+    ax = d.plot()
+    assert ax.get_xlabel() == "mode frequency [Hz]"
+    # the least duration wins; SI (zero at mode 1, 5 % elsewhere) ties with ZV within 0.5 %
+    # and the standard type is preferred
+    durations = {c.shaper.type: c.shaper.duration_s for c in d.candidates}
+    assert durations["si"] == pytest.approx(durations["zv"], rel=5e-3)

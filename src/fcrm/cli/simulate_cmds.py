@@ -117,7 +117,7 @@ def simulate_cmd(
         amp = 0.5 * float(np.ptp(tail)) if res.bounded and tail.size else None
         steady = {"bounded": res.bounded, "tip_amplitude_mm": amp, "period_s": None,
                   "converged": False, "warning": res.warning}
-    extra = {}
+    extra = {"residual_tip_mm": None, "shaper": None}
     if move is not None:
         from fcrm.shaping.verify import residual_from_history, residual_window
 
@@ -156,9 +156,12 @@ def simulate_cmd(
         emit_json(summary)
     else:
         a = steady.get("tip_amplitude_mm")
+        r = summary["residual_tip_mm"]
         typer.echo(f"{'bounded' if res.bounded else 'UNBOUNDED'}; max |w_tip| = "
                    f"{summary['max_tip_mm']:.4g} mm; steady amplitude = "
-                   f"{'-' if a is None else f'{a:.4g}'} mm")
+                   f"{'-' if a is None else f'{a:.4g}'} mm"
+                   + ("" if move is None else "; residual after the move = "
+                      + ("-" if r is None else f"{r:.4g}") + " mm"))
 
 
 @app.command("sweep-frequency")

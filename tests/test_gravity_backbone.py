@@ -54,3 +54,33 @@ def test_backbone_about_the_sag_matches_the_shooting_nnm():
     shift = 2 * math.pi / x[-1] / bb.omega_rad_s - 1
     # O((w/L)^4) remainder: 1e-3 of the shift at w/L = 0.01 (0.6 % at 0.04)
     assert shift == pytest.approx(bb.backbone_coefficient * wl**2, rel=1e-2)
+
+
+@pytest.mark.parametrize("orientation", ["hanging", "standing"])
+def test_axial_gravity_backbone_needs_the_quartic_foreshortening(orientation):
+    """Vertical arm: the backbone coefficient with the axial load's quartic foreshortening
+    term (-1/2 g H[q,q,q]) against the free periodic orbit of the geometrically exact model
+    (shooting, w/L = 0.01): 1 %; the ROM without that term is off by far more."""
+    from fcrm.exact import build_exact_model
+    from fcrm.gravity.sag import expand_about_equilibrium
+
+    c = _cfg(orientation)
+    sm = sag_model(c)
+    bb = effective_backbone(sm, 1)
+    plain = effective_backbone(expand_about_equilibrium(build_rom(c), sm.axial_m_s2, 0.0), 1)
+    exact = build_exact_model(c)
+    _, vecs = eigh(0.5 * (sm.stiffness + sm.stiffness.T), 0.5 * (sm.mass + sm.mass.T))
+    v = vecs[:, 0]
+    perp = null_space((sm.mass @ v)[None])
+    wl = 0.01
+    amp = wl * c.beam.length / float(v @ sm.rom.tip_shape)
+
+    def half(x):
+        res, _ = simulate_about_equilibrium(exact, c, x[-1] / 2, q0=amp * v + perp @ x[:-1],
+                                            rtol=1e-12, atol=1e-15, dt_s=x[-1] / 2)
+        return 1e3 * res.qd[-1]
+
+    x = fsolve(half, [0.0, 0.0, 2 * math.pi / bb.omega_rad_s], xtol=1e-13)
+    kappa_exact = (2 * math.pi / x[-1] / bb.omega_rad_s - 1) / wl**2
+    assert bb.backbone_coefficient == pytest.approx(kappa_exact, rel=1e-2)
+    assert abs(plain.backbone_coefficient / kappa_exact - 1) > 0.3

@@ -14,7 +14,10 @@ and kappa the effective backbone coefficient. Without gravity (q0 = 0) N2 vanish
 is fcrm.rom.mode_summary's. For the paper's arm, horizontal with 0.05 kg, the quadratic
 terms soften mode 1 (kappa 0.0213 -> 0.0188; straight arm 0.0229). The harmonic projections
 are done by sampling tau (exact for these trigonometric polynomials). Checked against the
-free periodic orbit of the full ROM by shooting (tests/test_gravity_backbone.py).
+free periodic orbit of the full ROM by shooting (tests/test_gravity_backbone.py). For vertical
+arms the axial load's quartic foreshortening (fcrm.gravity.statics.gravity_rom) dominates:
+kappa_1 = 0.0185 hanging, 0.0277 standing (exact-model NNM: 0.0185, 0.0277), where the ROM
+without it gives 0.0058 and 0.0417.
 """
 
 from __future__ import annotations

@@ -188,7 +188,9 @@ def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int
                                 base_lateral_m_s2=base_lateral_m_s2)
         model = build_model(config.with_overrides({"model.kinematics": kin}), n)
         if kin == "cubic":
-            m, k = galerkin_linearisation(model, eq.q, ax)
+            from fcrm.gravity.statics import gravity_rom
+
+            m, k = galerkin_linearisation(gravity_rom(model, config, ax), eq.q, ax)
         else:
             m, k = _exact_linearisation(model, eq.q, ax, ay)
         omega, vec = _eig(k, m, c)

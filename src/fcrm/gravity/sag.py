@@ -30,17 +30,18 @@ import numpy as np
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.gravity.loads import check_buckling, static_acceleration
-from fcrm.gravity.statics import cubic_equilibrium, cubic_jacobian
+from fcrm.gravity.statics import cubic_equilibrium, cubic_jacobian, gravity_rom
 from fcrm.rom_types import ReducedOrderModel
 
 
 @dataclass(frozen=True, eq=False)
 class SagModel:
     """The cubic ROM about its static equilibrium (module doc). rom: the model about the
-    straight arm; q0 [m kg^1/2] and static_tip_m [m]; axial_m_s2, lateral_m_s2: the constant
-    base acceleration incl. gravity [m/s^2]; mass M1, stiffness Kt (N, N); quadratic Q and
-    mass_gradient (N, N, N) with Md[r]_ml = mass_gradient_mlk r_k; direct_axial = G q0 (N,)
-    [kg^1/2]: the force per unit axial ripple acceleration."""
+    straight arm (its cubic tensor with the constant axial load's quartic foreshortening,
+    fcrm.gravity.statics.gravity_rom); q0 [m kg^1/2] and static_tip_m [m]; axial_m_s2,
+    lateral_m_s2: the constant base acceleration incl. gravity [m/s^2]; mass M1, stiffness
+    Kt (N, N); quadratic Q and mass_gradient (N, N, N) with Md[r]_ml = mass_gradient_mlk r_k;
+    direct_axial = G q0 (N,) [kg^1/2]: the force per unit axial ripple acceleration."""
 
     rom: ReducedOrderModel
     q0: np.ndarray
@@ -117,7 +118,9 @@ class SagModel:
 def expand_about_equilibrium(rom: ReducedOrderModel, axial_m_s2: float, lateral_m_s2: float
                              ) -> SagModel:
     """The cubic ROM expanded about its equilibrium under the constant base acceleration
-    (axial_m_s2, lateral_m_s2) [m/s^2] (gravity included, fcrm.gravity.static_acceleration)."""
+    (axial_m_s2, lateral_m_s2) [m/s^2] (gravity included, fcrm.gravity.static_acceleration).
+    rom should carry the axial load's quartic term (fcrm.gravity.statics.gravity_rom;
+    sag_model does this)."""
     q0, _, _ = cubic_equilibrium(rom, axial_m_s2, lateral_m_s2)
     k3, e = rom.cubic, rom.inertia
     quad = (np.einsum("mjkl,j->mkl", k3, q0) + np.einsum("mkjl,j->mkl", k3, q0)
@@ -139,7 +142,7 @@ def sag_model(config: Config, modes: int | None = None, base_axial_m_s2: float =
 
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
-    return expand_about_equilibrium(build_rom(config, modes), ax, ay)
+    return expand_about_equilibrium(gravity_rom(build_rom(config, modes), config, ax), ax, ay)
 
 
 @dataclass(frozen=True, eq=False)
@@ -226,6 +229,8 @@ def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0
 
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
+    if not is_exact(model):
+        model = gravity_rom(model, config, ax)
     solve = exact_equilibrium if is_exact(model) else cubic_equilibrium
     q0 = solve(model, ax, ay)[0]
     kwargs.setdefault("q0", q0)
@@ -252,6 +257,8 @@ def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     exact = is_exact(model)
+    if not exact:
+        model = gravity_rom(model, config, ax)
     q0 = (exact_equilibrium if exact else cubic_equilibrium)(model, ax, ay)[0]
     tip0 = float(model.tip(q0)[0]) if exact else float(model.tip_shape @ q0)
     static = static_motion((ax, ay))

@@ -24,6 +24,43 @@ from fcrm.gravity.loads import check_buckling, static_acceleration
 _TOL = 1e-12
 
 
+def axial_quartic(config: Config, modes: int) -> np.ndarray:
+    """H_ijkl = int_0^L (rho A (L - x) + m_t) phi_i' phi_j' phi_k' phi_l' dx (N, N, N, N)
+    [kg^-1 m^-2] (unit-modal-mass modes): the quartic foreshortening of an axial load.
+
+    The inextensible arm's axial position is x(s) = int_0^s sqrt(1 - w'^2) = s - 1/2 int w'^2
+    - 1/8 int w'^4 - ...; the base potential Rx'' int mu x then holds -1/2 Rx'' q^T G q (the
+    ROM's parametric term) and -1/8 Rx'' H[q,q,q,q]. The ROM drops the second because the
+    ripple is small; a constant axial load (gravity, ~10 m/s^2) keeps it: its cubic force
+    -1/2 Rx''_s H[q,q,q] is of the order rho A g L^3 / EI (0.15 for the paper's arm) of the
+    curvature term K3.
+    """
+    from fcrm.modal import modal_analysis
+    from fcrm.quadrature import composite_gauss
+
+    modal = modal_analysis(config, modes)
+    b = config.beam
+    x, w = composite_gauss(b.length, max(8, 3 * modes), 16)
+    p1 = modal.shapes(x, 1)
+    n_x = b.mass_per_length * (b.length - x) + config.payload.mass
+    return np.einsum("iq,jq,kq,lq,q->ijkl", p1, p1, p1, p1, n_x * w)
+
+
+def gravity_rom(rom: Any, config: Config, axial_m_s2: float) -> Any:
+    """The cubic ROM with the constant axial load's quartic foreshortening term in its cubic
+    tensor: K3 - 1/2 Rx''_s H (see axial_quartic); unchanged for Rx''_s = 0 or if already
+    added. Mass-normalised ROMs only (fcrm.rom.build_rom's default)."""
+    import dataclasses
+
+    if axial_m_s2 == 0.0 or "gravity_axial_m_s2" in rom.meta:
+        return rom
+    if rom.meta.get("normalization", "mass") != "mass":
+        raise FcrmInputError("normalization: gravity needs the mass-normalised ROM")
+    h = axial_quartic(config, rom.modes)
+    return dataclasses.replace(rom, cubic=rom.cubic - 0.5 * axial_m_s2 * h,
+                               meta=dict(rom.meta) | {"gravity_axial_m_s2": axial_m_s2})
+
+
 def cubic_jacobian(cubic: np.ndarray, q: np.ndarray) -> np.ndarray:
     """d/dq of K3[q,q,q] (N, N); K3 need not be symmetric (formulation "ju2017")."""
     return (np.einsum("mnkl,k,l->mn", cubic, q, q) + np.einsum("mjnl,j,l->mn", cubic, q, q)
@@ -167,6 +204,7 @@ def static_equilibrium(config: Config, modes: int | None = None, kinematics: str
     model = build_model(cfg, modes)
     x = np.linspace(0.0, config.beam.length, 81)
     if kin == "cubic":
+        model = gravity_rom(model, config, ax)
         q, it, res = cubic_equilibrium(model, ax, ay)
         w = modal_analysis(config, model.modes).shapes(x).T @ q
         xs = x

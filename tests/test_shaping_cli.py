@@ -164,3 +164,18 @@ def test_forbidden_traverse_speeds(capsys):
     bands = json.loads(out)["forbidden_speeds"]
     assert len(bands) == 1
     assert bands[0]["speed_min_m_s"] < 2 * 4.18971 * 0.01 < bands[0]["speed_max_m_s"]
+
+
+def test_shaper_si_for_a_given_band(capsys):
+    code, out, _ = _run(capsys, ["shaper", "--set", "payload.mass=0.05", "--band", "3.5", "4.9",
+                                 "--json"])
+    assert code == 0
+    rec = json.loads(out)["recommended"]
+    assert rec["type"] == "si" and json.loads(out)["klipper_config"] is None
+    from fcrm.shaping import residual_vibration
+
+    f = np.linspace(3.5, 4.9, 1401)
+    v = residual_vibration(rec["pulses"]["t_s"], rec["pulses"]["a"], f, 0.01)
+    assert np.max(v) <= 0.05 * (1 + 1e-4)
+    code, _, err = _run(capsys, ["shaper", "--band", "3", "-1"])
+    assert code == 2 and "--band" in err

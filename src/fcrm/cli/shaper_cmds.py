@@ -122,7 +122,10 @@ def shaper_cmd(
     frequency: Annotated[float | None, typer.Option(
         "--frequency", help="Design frequency of --type [Hz].")] = None,
     damping: Annotated[float | None, typer.Option(
-        "--damping", help="Design damping ratio of --type (default: mode 1's).")] = None,
+        "--damping", help="Design damping ratio of --type / --band (default: mode 1's).")
+    ] = None,
+    band: Annotated[tuple[float, float] | None, typer.Option(
+        "--band", help="Design one SI shaper for V <= tolerance over F1..F2 [Hz].")] = None,
     tolerance: Annotated[float, typer.Option(
         "--vibration-tolerance", help="Largest residual vibration V allowed (0..1).")] = 0.05,
     scv: Annotated[float, typer.Option(
@@ -143,7 +146,13 @@ def shaper_cmd(
     """Input shapers for the arm: candidates, residual vibration per mode, the recommended
     shaper (every mode that matters at V <= tolerance, least duration), robust over a payload
     range and a payload schedule, Klipper's smoothing, max_accel and config."""
-    from fcrm.shaping import ALL_TYPES, design_shapers, klipper_config, standard_shaper
+    from fcrm.shaping import (
+        ALL_TYPES,
+        design_shapers,
+        klipper_config,
+        si_shaper,
+        standard_shaper,
+    )
     from fcrm.shaping.shapers import (
         TARGET_SMOOTHING_MM,
         check_damping,
@@ -161,7 +170,14 @@ def shaper_cmd(
     for t in kinds:
         check_type("--types", t, ALL_TYPES)
     fixed = None
-    if type_ is not None or frequency is not None or damping is not None:
+    if band is not None:
+        require(type_ is None and frequency is None, "--band: not together with --type")
+        check_frequency("--band", band[0])
+        check_frequency("--band", band[1])
+        require(band[1] > band[0], f"--band: F2 must exceed F1 (got {band[0]} .. {band[1]})")
+        if damping is not None:
+            check_damping("--damping", damping)
+    elif type_ is not None or frequency is not None or damping is not None:
         require(type_ is not None and frequency is not None,
                 "--type: needs --frequency (and optionally --damping)")
         check_type("--type", type_, tuple(t for t in ALL_TYPES if t != "si"))
@@ -174,9 +190,11 @@ def shaper_cmd(
     cfg = get_config(config, set_)
     use_model = record is None or bool(config or set_ or payloads)
     sets, ident = _mode_sets(cfg, record, payloads, use_model)
+    z = float(sets[0].damping[0]) if damping is None else damping
     if type_ is not None:
-        z = float(sets[0].damping[0]) if damping is None else damping
         fixed = standard_shaper(type_, frequency, z)
+    elif band is not None:
+        fixed = si_shaper([(band[0], band[1], z)], tol)
     design = design_shapers(sets, kinds, tol, scv, ms, fixed=fixed)
     out = design.to_dict()
     out["klipper_config"] = klipper_config(design.recommended.shaper)

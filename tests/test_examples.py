@@ -263,3 +263,46 @@ def test_lateral_resonance(tmp_path, monkeypatch):
     assert ns["peak_mm"] == pytest.approx(linear_mm, rel=5e-3)
     f1 = frequencies_hz(1, L0, EI0, RHOA0, 0.05)[0]
     assert ns["peak_hz"] == pytest.approx(f1, rel=1e-3)
+
+
+API_MODULES = ("fcrm.config", "fcrm.modal", "fcrm.fem", "fcrm.rom", "fcrm.models",
+               "fcrm.identify", "fcrm.perturbation", "fcrm.simulate", "fcrm.floquet",
+               "fcrm.continuation", "fcrm.exact", "fcrm.envelope", "fcrm.sweep", "fcrm.report",
+               "fcrm.measure", "fcrm.shaping", "fcrm.gravity")
+
+
+def docstring_examples():
+    """(name, object) of every public API object whose docstring has an Examples block."""
+    import importlib
+    import inspect
+
+    found = {}
+    for modname in API_MODULES:
+        try:
+            mod = importlib.import_module(modname)
+        except ImportError:  # a subpackage another issue has not landed yet
+            continue
+        names = getattr(mod, "__all__", None) or [n for n in vars(mod) if not n.startswith("_")]
+        for n in names:
+            obj = getattr(mod, n, None)
+            if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue
+            if obj.__module__.startswith("fcrm") and ">>>" in (obj.__doc__ or ""):
+                found.setdefault(f"{obj.__module__}.{obj.__qualname__}", obj)
+    return sorted(found.items())
+
+
+def test_docstring_examples_run(tmp_path, monkeypatch):
+    """The Examples sections of the API docstrings run (they show no output to compare)."""
+    import doctest
+
+    monkeypatch.chdir(tmp_path)
+    examples = docstring_examples()
+    assert len(examples) >= 8
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    finder = doctest.DocTestFinder(recurse=False)
+    for name, obj in examples:
+        for test in finder.find(obj, name, globs={}):
+            runner.run(test)
+    failed, attempted = runner.summarize(verbose=False)
+    assert attempted > 0 and failed == 0

@@ -340,7 +340,30 @@ def load_config(
 ) -> Config:
     """Load and validate a TOML config (or the paper defaults), then apply dotted overrides.
 
-    Raises ConfigError with one line naming the key and the constraint.
+    Parameters
+    ----------
+    path : str or Path, optional
+        TOML file with the sections of `Config` (all SI: m, kg, Pa, Hz, m/s^2). None: the
+        arm of Ju et al. (2017).
+    overrides : dict, optional
+        Dotted keys and values applied after the file, e.g. ``{"payload.mass": 0.05}`` [kg];
+        the same validation as the file and as the CLI's ``--set``.
+
+    Returns
+    -------
+    Config
+        The validated, immutable configuration.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key and the constraint (unknown key, wrong type, out of range).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05, "damping.ratio": 0.02})
+    >>> heavier = cfg.with_overrides({"payload.mass": 0.1})
     """
     data: dict[str, Any] = {}
     if path is not None:

@@ -260,9 +260,31 @@ class FemModes:
 
 
 def fem_modes(config: Any, elements: int = 40, modes: int | None = None) -> FemModes:
-    """First `modes` FE modes (default: all 2 * elements; only the low ones are accurate) of
-    the arm with tip payload. Solves K phi = omega^2 M phi with scipy.linalg.eigh
-    (as M phi = omega^-2 K phi)."""
+    """First `modes` FE modes of the arm with tip payload (cubic Hermite beam elements).
+
+    Solves K phi = omega^2 M phi with scipy.linalg.eigh (as M phi = omega^-2 K phi).
+
+    Parameters
+    ----------
+    config : Config
+        The arm and its tip payload.
+    elements : int
+        Number of equal elements (>= 1); frequency errors fall as h^4.
+    modes : int, optional
+        Number of modes returned (default: all 2 * elements; only the low ones are accurate).
+
+    Returns
+    -------
+    FemModes
+        ``frequencies_hz`` [Hz], ``beta_l`` [-], nodal shapes ``w`` [m kg^-1/2] and ``slope``.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.fem import fem_modes
+    >>> fe = fem_modes(fcrm.load_config(), elements=40, modes=3)
+    >>> f_hz = fe.frequencies_hz
+    """
     model = assemble(config, elements)
     ndof = 2 * model.elements
     if modes is None:

@@ -176,7 +176,28 @@ class ModalResult:
 
 
 def modal_analysis(config: Config, modes: int | None = None) -> ModalResult:
-    """Natural frequencies and mass-normalised mode shapes of the configured arm."""
+    """Natural frequencies and mass-normalised mode shapes of the configured arm.
+
+    Parameters
+    ----------
+    config : Config
+        The arm: beam [m, kg/m^3, Pa], tip payload mass [kg] and rotary inertia [kg m^2].
+    modes : int, optional
+        Number of modes (default ``config.model.modes``), >= 1.
+
+    Returns
+    -------
+    ModalResult
+        ``frequencies_hz`` [Hz], ``beta_l`` [-], ``mode_shape(k, x)`` [kg^-1/2] at x [m],
+        ``nodes_m(k)`` [m].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> modes = fcrm.modal_analysis(fcrm.load_config(overrides={"payload.mass": 0.05}), 3)
+    >>> f1_hz = modes.frequencies_hz[0]
+    >>> tip = modes.mode_shape(1, 0.4)
+    """
     from fcrm.quadrature import composite_gauss
 
     n = config.model.modes if modes is None else int(modes)

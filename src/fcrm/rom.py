@@ -99,8 +99,29 @@ def build_rom(config: Config, modes: int | None = None, normalization: str = "ma
               ) -> ReducedOrderModel:
     """N-mode reduced-order model of the configured arm, physical units (SI).
 
-    normalization "mass" (unit modal mass) or "paper" (Eq. 26 shapes, cos coefficient 1); every
-    physical output is independent of this choice. Modal damping C = 2 zeta_p omega_p M0_pp.
+    Modal damping C = 2 zeta_p omega_p M0_pp.
+
+    Parameters
+    ----------
+    config : Config
+        The arm, its damping and ``model.formulation`` ("consistent" or "ju2017").
+    modes : int, optional
+        Number of Galerkin modes N (default ``config.model.modes``).
+    normalization : {"mass", "paper"}
+        Unit modal mass, or the paper's Eq. 26 shapes (cos coefficient 1); every physical
+        output is independent of this choice.
+
+    Returns
+    -------
+    ReducedOrderModel
+        Mass, damping, stiffness, parametric matrices (N, N), forcing and tip shape (N,),
+        cubic and inertia tensors (N, N, N, N); time in s, modal coordinates in m kg^0.5.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=3)
+    >>> f_hz = rom.natural_frequencies_hz
     """
     n = config.model.modes if modes is None else int(modes)
     modal = modal_analysis(config, n)

@@ -358,10 +358,42 @@ def operating_envelope(config: Config, speeds_m_s: Sequence[float],
                        payloads_kg: Sequence[float], *, modes: int | None = None,
                        margin_cap: float = 1e3, refine_bands: bool = True,
                        nonlinear: bool = True, rom_builder=None) -> Envelope:
-    """Envelope of `config`'s arm and drive over traverse speeds [m/s] (strictly increasing,
-    > 0) and payload masses [kg] (strictly increasing, >= 0), with `modes` modes (default
-    config.model.modes). rom_builder(config) -> ReducedOrderModel replaces fcrm.rom.build_rom
-    (used for hand-built models); it receives the config with payload.mass set."""
+    """Operating envelope of `config`'s arm and drive over traverse speed and payload.
+
+    Parameters
+    ----------
+    config : Config
+        The arm and its drive (``drive.screw_lead`` [m/rev], ``drive.pole_pairs``,
+        ``drive.harmonics``: the ripple spectrum).
+    speeds_m_s : sequence of float
+        Traverse speeds [m/s], strictly increasing, > 0.
+    payloads_kg : sequence of float
+        Payload masses [kg], strictly increasing, >= 0.
+    modes : int, optional
+        Number of modes (default ``config.model.modes``).
+    margin_cap : float
+        Ripple margins above this factor [-] are reported as inf.
+    refine_bands : bool
+        Refine the edges of the forbidden speed bands (regula falsi in v).
+    nonlinear : bool
+        Near a lateral resonance, use the multiple-scales primary resonance for the tip.
+    rom_builder : callable, optional
+        ``rom_builder(config) -> ReducedOrderModel`` replaces fcrm.rom.build_rom (used for
+        hand-built models); it receives the config with payload.mass set.
+
+    Returns
+    -------
+    Envelope
+        ``max_multiplier``, ``margin``, ``tip_amplitude_mm`` [mm] on the (speed, payload)
+        grid and the labelled ``forbidden_bands``.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import operating_envelope
+    >>> env = operating_envelope(fcrm.load_config(), [0.05, 0.1, 0.15], [0.0, 0.05])
+    >>> bands = env.forbidden_bands
+    """
     speeds = _grid("--speeds", speeds_m_s, True, 1)
     payloads = _grid("--payloads", payloads_kg, False, 1)
     if not (math.isfinite(margin_cap) and margin_cap > 1):

@@ -175,9 +175,40 @@ def stability_chart(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
                     step_factor: float = 1.0) -> StabilityChart:
     """Floquet chart of the linearised model for Rx'' = a0 cos(2 pi f t).
 
-    frequencies_hz [Hz] (> 0, increasing), a0_m_s2 [m/s^2] (>= 0, increasing). critical_a0 is
-    bracketed by the grid (last stable / first unstable a0 per frequency; 0 when the first grid
-    value is already unstable) and refined to critical_rtol (relative), not the grid spacing.
+    critical_a0 is bracketed by the grid (last stable / first unstable a0 per frequency; 0
+    when the first grid value is already unstable) and refined to critical_rtol (relative),
+    not the grid spacing.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    frequencies_hz : sequence of float
+        Excitation frequencies f [Hz], > 0 and increasing.
+    a0_m_s2 : sequence of float
+        Axial base acceleration amplitudes [m/s^2], >= 0 and increasing.
+    refine : bool
+        Refine each frequency's critical amplitude between its grid bracket.
+    critical_rtol : float
+        Relative tolerance of the refined critical amplitude [-].
+    order : int
+        Taylor order of the monodromy integration.
+    step_factor : float
+        Multiplies the number of Taylor steps per period (> 1: smaller steps).
+
+    Returns
+    -------
+    StabilityChart
+        ``max_multiplier`` (NF, NA) [-], ``critical_a0`` (NF,) [m/s^2], labelled ``regions``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 11), [0.0, 10.0, 20.0])
+    >>> labels = [region.label for region in chart.regions]
     """
     f = np.asarray(frequencies_hz, float)
     a = np.asarray(a0_m_s2, float)

@@ -132,7 +132,27 @@ def _stability(c: ModeCoefficients, uv: np.ndarray, f_hz: np.ndarray, a0: np.nda
 def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
     """Minimum axial acceleration amplitude a0 [m/s^2] (at Omega = 2 omega_p) above which the
     trivial state of `mode` is unstable: ``a0_c = 4 zeta omega^2 M0_pp / |G_pp|``; inf if
-    G_pp = 0."""
+    G_pp = 0.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number p, 1-based.
+
+    Returns
+    -------
+    float
+        First-order multiple-scales threshold [m/s^2].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> a0c = perturbation.critical_a0(rom, mode=1)
+    """
     c = mode_coefficients(rom, mode)
     if c.parametric_gain == 0.0:
         return math.inf

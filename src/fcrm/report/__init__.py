@@ -113,8 +113,26 @@ def reproduce(out_dir: str | Path, quick: bool = False, progress: bool = True,
     """Recompute every figure and table of Ju et al. (2017), corrected, plus the checks beyond
     the paper, and write out_dir/report.html with PNG/SVG/CSV files beside it.
 
-    quick: coarser grids (for CI). progress: one line per step on stderr. config: the arm
-    (default: the paper's arm, fcrm.config.load_config()).
+    Parameters
+    ----------
+    out_dir : str or Path
+        Output folder (created if missing).
+    quick : bool
+        Coarser grids (for CI and the documentation site).
+    progress : bool
+        One line per step on stderr.
+    config : Config, optional
+        The arm (default: the paper's arm, ``fcrm.config.load_config()``).
+
+    Returns
+    -------
+    ReportResult
+        ``html_path``, the files written, and the items missing or failed.
+
+    Examples
+    --------
+    >>> from fcrm.report import reproduce
+    >>> result = reproduce("out/", quick=True)  # doctest: +SKIP
     """
     from fcrm.config import load_config
     from fcrm.report._docs import ASSUMPTIONS_MD, ERRATA_MD

@@ -27,6 +27,31 @@ ERRATA_MD = (
     "| 11 | Table 1 (ANSYS) for m_t = 0.05 and 0.1 kg | Euler–Bernoulli with the stated payload gives 4.190 / 34.28 / 104.49 Hz and 3.256 / 32.89 / 102.74 Hz | The table's first frequencies are 17–20 % lower than the stated payload allows. `fcrm identify` fits the table rows with m_t = 0.0843 kg and 0.1688 kg (residuals ≤ 0.22 %): the ANSYS model carried ~1.69× the stated payload (or an equivalent extra tip inertia). The m_t = 0 row agrees to 0.09/0.08/0.24 %. | See docs/validation.md. |\n"
     "| 12 | Sect. 4, Figs. 4–5 at a0 = 1.5 m/s² show nontrivial parametric responses | For ζ = 0.01 the first-order threshold of mode 1 is 20.2 m/s² (m_t = 0), 8.38 (0.05 kg), 5.26 (0.1 kg); mode 2: 144, 61.5, 39.9 m/s² | a0 = 1.5 m/s² is below every threshold: the trivial solution is the only steady state. The paper's curves exist only through the ε-scaled detuning/damping. | The report draws the corrected figures at the same a0 *relative to the threshold* and says so. |\n"
     "| 13 | Eqs. (2), (6): the arclength stretch ω_u = ω_x + ½∫w'² is used as the axial *displacement* in the position vector | axial displacement u = −½∫w'² (inextensible) | Foreshortening pulls the tip *back* towards the base. Taken literally Eq. (6) pushes it out, which flips the sign of the parametric term; the printed Eq. (15) nevertheless has the sign of foreshortening, −R̈x G q. fcrm's sign is fixed by the FE geometric stiffness route and by Euler buckling (a base accelerating towards the tip compresses the arm). | None for harmonic R̈x (a0 → −a0 is a half-period shift); it matters for the steady acceleration phases of a move. |\n"
+    '\n'
+    '## Neglecting gravity\n'
+    '\n'
+    "The paper leaves gravity out, and fcrm's default does too (so every number above is the\n"
+    'paper\'s case). With `[gravity]` (docs/model.md, "Gravity") the paper\'s conclusions change as\n'
+    'follows, for its arm with m_t = 0.05 kg and ζ = 0.01 (figures in the report\'s "Gravity"\n'
+    'section):\n'
+    '\n'
+    '- **Frequencies and tongue positions.** Along the arm gravity prestresses it: f1 = 4.1897 Hz\n'
+    '  becomes 4.2866 Hz hanging (+2.31 %) and 4.0904 Hz standing (−2.37 %); the principal tongue\n'
+    '  of mode 1 moves from 2 f1 = 8.379 Hz to 8.574 / 8.181 Hz. The shift, 0.19 Hz, exceeds the\n'
+    "  tongue's half-width at a0 = 15 m/s² (0.12 Hz; 0.23 Hz wide on the report's grid): a tongue\n"
+    '  computed without gravity is in the wrong place. The first-order threshold scales with ω1²:\n'
+    '  8.38 → 8.57 (hanging) / 8.18 m/s² (standing).\n'
+    '- **Buckling.** A standing arm buckles under a payload of 1.736 kg (FE geometric stiffness; the\n'
+    '  tip-load column alone would allow 1.769 kg): fcrm refuses heavier payloads for standing arms.\n'
+    '- **Backbone.** κ1 = +0.0229 without gravity becomes +0.0185 hanging, +0.0277 standing (the\n'
+    "  axial load's quartic foreshortening, which the cubic model must keep under gravity) and\n"
+    '  +0.0188 horizontal (the quadratic terms about the sag); mode 1 stays hardening.\n'
+    "- **A resonance the paper's model cannot show.** A horizontal arm sags 16.9 mm (4.2 % of L);\n"
+    '  about the sag the axial ripple is no longer purely parametric but forces the arm directly,\n'
+    "  at Ω = ω1: 4.0 mm of tip amplitude per m/s² of ripple. The paper's a0 = 1.5 m/s², below every\n"
+    '  parametric threshold (erratum 12), then drives about 6 mm at f1 = 4.195 Hz, where the\n'
+    '  gravity-free model predicts rest. `fcrm.gravity.charts` and the envelope list these\n'
+    '  primary-resonance bands beside the parametric ones.\n'
 )
 
 ASSUMPTIONS_MD = (
@@ -37,9 +62,9 @@ ASSUMPTIONS_MD = (
     '- Planar motion in the base frame; the base translates (no rotation) with acceleration\n'
     '  R̈x(t) along the undeformed arm and R̈y(t) across it.\n'
     '- Tip payload: point mass m_t at x = L with rotary inertia J_t about the tip.\n'
-    '- Gravity is not modelled (the paper does not model it either; for a horizontal arm it adds a\n'
-    '  static deflection and, for a vertical arm, a constant axial load that enters exactly like a\n'
-    '  constant R̈x).\n'
+    "- Gravity: none by default (the paper's case). With `[gravity]` it is a constant base\n"
+    '  acceleration (R̈x_s = −g_axial, R̈y_s = −g_lateral); every analysis of `fcrm.gravity` runs\n'
+    '  about the static equilibrium it causes (section "Gravity" below).\n'
     '- Linear modal damping, ζ_p per mode.\n'
     '- Nonlinear terms kept to cubic order in the equations (quartic in the Lagrangian). Past\n'
     '  ~0.2 L tip deflection this truncation is no longer a small correction (see issue on the\n'

@@ -59,10 +59,17 @@ def n_unstable(mu: np.ndarray) -> int:
 
 
 def critical_multiplier(mu_a: np.ndarray, mu_b: np.ndarray) -> complex:
-    """The multiplier that crossed the unit circle between two neighbouring orbits: the one of
-    either set closest to the circle."""
-    both = np.concatenate([mu_a, mu_b])
-    return complex(both[np.argmin(np.abs(np.abs(both) - 1))])
+    """The multiplier that crossed the unit circle between two neighbouring orbits: on the
+    side with more unstable multipliers, the unstable one closest to the circle. (Not the one
+    of either set closest to the circle: at a fold of a one-mode oscillator the stable side's
+    complex pair, at |mu| = exp(-zeta w T), can be nearer than the real mu > 1 that crossed,
+    and the fold was reported as a Neimark-Sacker point.)"""
+    side = mu_b if n_unstable(mu_b) > n_unstable(mu_a) else mu_a
+    out = side[np.abs(side) > 1 + UNIT_TOL]
+    if out.size == 0:  # no unstable multiplier on either side: the nearest to the circle
+        both = np.concatenate([mu_a, mu_b])
+        return complex(both[np.argmin(np.abs(np.abs(both) - 1))])
+    return complex(out[np.argmin(np.abs(out))])
 
 
 def crossing_type(mu: complex, real_tol: float = 0.02) -> str:

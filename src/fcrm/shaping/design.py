@@ -236,10 +236,34 @@ def design_shapers(sets: Sequence[ModeSet], types: Sequence[str] = ALL_TYPES,
                    fixed: Shaper | None = None) -> ShaperDesign:
     """Candidates, recommendation, robust shaper and schedule for the arm's modes.
 
-    sets: one ModeSet (one payload or a record) or several (a payload range, increasing);
-    types: shaper types to try (see ALL_TYPES); tolerance in (0, 1); scv_mm_s [mm/s] and
-    max_smoothing_mm [mm] for the smoothing figures; threshold: tip participation above which
-    a mode matters; fixed: one given shaper, which becomes the recommendation."""
+    Parameters
+    ----------
+    sets : sequence of ModeSet
+        One (one payload, or a record) or several (a payload range, increasing payload).
+    types : sequence of str
+        Shaper types to try (see ALL_TYPES).
+    tolerance : float
+        Largest residual vibration V [-] allowed on a mode that matters, in (0, 1).
+    scv_mm_s, max_smoothing_mm : float
+        Square-corner velocity [mm/s] and smoothing limit [mm] of the smoothing figures.
+    threshold : float
+        Tip participation [-] above which a mode matters.
+    fixed : Shaper, optional
+        One given shaper, evaluated and made the recommendation.
+
+    Returns
+    -------
+    ShaperDesign
+        recommended, candidates, robust and payload_schedule (several sets only).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.shaping import model_modes
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    >>> design_shapers([model_modes(cfg)], types=("zv", "zvd")).recommended.shaper.label()
+    'zv @ 4.19 Hz'
+    """
     tol = check_tolerance("tolerance", tolerance)
     if not sets:
         raise FcrmInputError("sets: need at least one set of modes")

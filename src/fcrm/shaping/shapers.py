@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from fcrm.errors import FcrmInputError
 
@@ -172,16 +173,30 @@ class Shaper:
                 "duration_s": self.duration_s}
 
 
-def residual_vibration(t_s, a, frequency_hz, damping=0.0) -> np.ndarray:
-    """Percentage vibration V of the pulse train (t_s [s], a) in a mode of frequency_hz [Hz]
-    and damping ratio `damping` (Singer & Seering 1990).
+def residual_vibration(t_s: ArrayLike, a: ArrayLike, frequency_hz: ArrayLike,
+                       damping: ArrayLike = 0.0) -> np.ndarray:
+    """Percentage vibration V of a pulse train (Singer & Seering 1990).
 
     ::
 
         V = exp(-zeta w t_n) |sum_i a_i exp(zeta w t_i) exp(i w_d t_i)| / sum_i a_i,
 
-    w = 2 pi f, w_d = w sqrt(1 - zeta^2), t_n the last pulse. Broadcasts frequency_hz with
-    damping; returns an array of their broadcast shape."""
+    w = 2 pi f, w_d = w sqrt(1 - zeta^2), t_n the last pulse.
+
+    Parameters
+    ----------
+    t_s, a : array_like
+        Pulse times [s] and amplitudes [-].
+    frequency_hz : array_like
+        Mode frequencies [Hz].
+    damping : array_like
+        Mode damping ratios [-], broadcast with frequency_hz.
+
+    Returns
+    -------
+    numpy.ndarray
+        V [-] (1: unshaped, 0: no residual vibration), of the broadcast shape.
+    """
     t = np.asarray(t_s, float)
     a = np.asarray(a, float)
     f, z = np.broadcast_arrays(np.asarray(frequency_hz, float), np.asarray(damping, float))
@@ -243,10 +258,29 @@ def _poly(rows, z: float) -> np.ndarray:
 
 
 def standard_shaper(shaper_type: str, frequency_hz: float, damping: float = 0.0) -> Shaper:
-    """One standard shaper designed for frequency_hz [Hz] and damping ratio `damping`.
+    """One standard input shaper.
 
-    shaper_type: "zv", "mzv", "zvd", "ei", "2hump_ei" or "3hump_ei" (EI family at 5 %
-    tolerable vibration, damping-dependent fits)."""
+    Parameters
+    ----------
+    shaper_type : {"zv", "mzv", "zvd", "ei", "2hump_ei", "3hump_ei"}
+        ZV / MZV / ZVD in closed form; the EI family from the damping-dependent fits at 5 %
+        tolerable vibration (Singhose, Seering & Singer 1997; Klipper's shaper_defs.py).
+    frequency_hz : float
+        Design frequency [Hz], > 0.
+    damping : float
+        Design damping ratio [-], in [0, 1).
+
+    Returns
+    -------
+    Shaper
+        Amplitudes normalised to sum 1, times [s] from 0.
+
+    Examples
+    --------
+    >>> s = standard_shaper("zv", 10.0)
+    >>> s.t_s.tolist(), s.a.tolist()
+    ([0.0, 0.05], [0.5, 0.5])
+    """
     check_type("type", shaper_type, STANDARD_TYPES)
     f = check_frequency("frequency", frequency_hz)
     z = check_damping("damping", damping)

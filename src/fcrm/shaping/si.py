@@ -83,10 +83,32 @@ def si_shaper(bands: Sequence[tuple[float, float, float]], tolerance: float = 0.
               points_per_band: int = 40, rel_tol: float = 2e-3) -> Shaper:
     """Shortest positive shaper with residual vibration <= tolerance over every band.
 
-    bands: (f_lo [Hz], f_hi [Hz], damping ratio) per mode (f_lo == f_hi: one frequency);
-    nominal: (frequency [Hz], damping) where the vibration is forced to zero (may be empty);
-    tolerance in (0, 1). pulses: time-grid size of the programme; the duration is found to
-    rel_tol relative. Returns Shaper(type="si") with the band centres as frequencies_hz."""
+    Parameters
+    ----------
+    bands : sequence of (f_lo, f_hi, damping)
+        Frequency band [Hz] and damping ratio [-] per mode (f_lo == f_hi: one frequency).
+    tolerance : float
+        Largest residual vibration V [-] allowed, in (0, 1).
+    nominal : sequence of (frequency, damping)
+        Frequencies [Hz] (with damping ratios) where V is forced to zero; may be empty.
+    pulses : int
+        Size of the programme's uniform time grid.
+    points_per_band : int
+        Design frequencies per band (the result is checked on 12x as many).
+    rel_tol : float
+        Relative accuracy of the least duration.
+
+    Returns
+    -------
+    Shaper
+        type "si", frequencies_hz the band centres (or the nominal frequencies).
+
+    Examples
+    --------
+    >>> s = si_shaper([(9.0, 11.0, 0.0)], 0.05, nominal=[(10.0, 0.0)])
+    >>> bool(s.vibration(10.0, 0.0) < 1e-8), round(s.duration_s, 3)
+    (True, 0.094)
+    """
     tol = check_tolerance("tolerance", tolerance)
     if not bands and not nominal:
         raise FcrmInputError("bands: need at least one frequency band or nominal frequency")

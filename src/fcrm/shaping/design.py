@@ -259,7 +259,7 @@ def design_shapers(sets: Sequence[ModeSet], types: Sequence[str] = ALL_TYPES,
     Examples
     --------
     >>> import fcrm
-    >>> from fcrm.shaping import model_modes
+    >>> from fcrm.shaping import design_shapers, model_modes
     >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
     >>> design_shapers([model_modes(cfg)], types=("zv", "zvd")).recommended.shaper.label()
     'zv @ 4.19 Hz'

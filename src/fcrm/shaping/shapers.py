@@ -277,6 +277,7 @@ def standard_shaper(shaper_type: str, frequency_hz: float, damping: float = 0.0)
 
     Examples
     --------
+    >>> from fcrm.shaping import standard_shaper
     >>> s = standard_shaper("zv", 10.0)
     >>> s.t_s.tolist(), s.a.tolist()
     ([0.0, 0.05], [0.5, 0.5])

@@ -105,6 +105,7 @@ def si_shaper(bands: Sequence[tuple[float, float, float]], tolerance: float = 0.
 
     Examples
     --------
+    >>> from fcrm.shaping import si_shaper
     >>> s = si_shaper([(9.0, 11.0, 0.0)], 0.05, nominal=[(10.0, 0.0)])
     >>> bool(s.vibration(10.0, 0.0) < 1e-8), round(s.duration_s, 3)
     (True, 0.094)

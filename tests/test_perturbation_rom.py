@@ -109,7 +109,14 @@ def test_cli_stability_json(capsys):
     d = json.loads(out)
     assert d["mode"] == 1
     assert set(d["critical"]) == {"frequency_hz", "a0_m_s2"}
-    assert d["critical"]["a0_m_s2"] == pytest.approx(20.19, rel=0.01)
+    # the first-order threshold from the raw ROM matrices, 4 zeta w^2 M0_11 / |G_11|, at 2 f1
+    rom = build_rom(load_config(), modes=3)
+    w2 = rom.stiffness[0, 0] / rom.mass[0, 0]
+    expect = 4 * rom.damping_ratios[0] * w2 * rom.mass[0, 0] / abs(rom.parametric[0, 0])
+    assert d["critical"]["a0_m_s2"] == pytest.approx(expect, rel=1e-9)
+    assert d["critical"]["frequency_hz"] == pytest.approx(2 * rom.natural_frequencies_hz[0],
+                                                          rel=1e-9)
+    assert 20.0 < expect < 20.4  # docs: 20.19 m/s^2
     assert len(d["curve"]) == 22 and set(d["curve"][0]) == {"frequency_hz", "a0_m_s2"}
 
 
@@ -171,21 +178,36 @@ def test_critical_frequency_is_twice_natural(roms):
 
 @pytest.mark.parametrize("mode", [1, 2])
 def test_transition_curve_against_floquet(mode):
-    """Tongue edges of the 2-mode ROM from Floquet multipliers (fcrm.floquet) lie within 2 %
-    of the multiple-scales half-width at a0 = 1.5 a0_c."""
+    """Tongue edges of the 2-mode ROM at a0 = 1.5 a0_c from Floquet multipliers
+    (fcrm.floquet) against the first-order multiple-scales edges, as a convergence study:
+    the edge error relative to the half-width is O(eps) (it halves with zeta, measured ratio
+    2.005), so its Richardson extrapolation 2 d(zeta/2) - d(zeta) must vanish (measured
+    2e-5; an error of 1 % in the multiple-scales half-width leaves 1e-2). The Floquet
+    critical a0 at 2 f_p equals the first-order threshold to O(zeta^2) (measured 2e-5)."""
     from scipy.optimize import brentq
 
     from fcrm.floquet import max_multiplier
 
-    rom = build_rom(load_config(), modes=2)
-    a0 = 1.5 * critical_a0(rom, mode)
-    tc = transition_curve(rom, mode, [a0])
-    lo, hi = tc.frequency_lower_hz[0], tc.frequency_upper_hz[0]
-    centre, half = tc.critical[0], (hi - lo) / 2
-    h = lambda f: max_multiplier(rom, f, a0) - 1.0  # noqa: E731
-    up = brentq(h, centre, centre + 3 * half, xtol=1e-9)
-    dn = brentq(h, centre - 3 * half, centre, xtol=1e-9)
-    assert abs(up - hi) < 0.02 * half and abs(dn - lo) < 0.02 * half
+    d = {}
+    for z in (0.01, 0.005):
+        rom = build_rom(load_config(overrides={"damping.ratio": z}), modes=2)
+        a_c = critical_a0(rom, mode)
+        a0 = 1.5 * a_c
+        tc = transition_curve(rom, mode, [a0])
+        lo, hi = tc.frequency_lower_hz[0], tc.frequency_upper_hz[0]
+        centre, half = tc.critical[0], (hi - lo) / 2
+        h = lambda f, rom=rom, a0=a0: max_multiplier(rom, f, a0) - 1.0  # noqa: E731
+        up = brentq(h, centre, centre + 3 * half, xtol=1e-12)
+        dn = brentq(h, centre - 3 * half, centre, xtol=1e-12)
+        d[z] = np.array([(up - hi) / half, (dn - lo) / half])
+        assert np.all(np.abs(d[z]) < 0.02)  # first order: within 2 % at zeta = 0.01
+        f2 = 2 * rom.natural_frequencies_hz[mode - 1]
+        g = lambda a, rom=rom, f2=f2: max_multiplier(rom, f2, a) - 1.0  # noqa: E731
+        a_floquet = brentq(g, 0.5 * a_c, 1.5 * a_c, xtol=1e-12)
+        assert a_floquet == pytest.approx(a_c, rel=1e-3)
+    ratio = d[0.01] / d[0.005]
+    assert np.all((ratio > 1.9) & (ratio < 2.1))  # O(eps) convergence to the first order
+    assert np.all(np.abs(2 * d[0.005] - d[0.01]) < 1e-3)
 
 
 def test_steady_amplitude_against_direct_simulation():

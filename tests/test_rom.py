@@ -1,12 +1,12 @@
 """Galerkin coefficients against classic values and independent routes."""
 
-import time
-
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from fcrm import load_config
 from fcrm.fem import assemble, fem_modes
+from fcrm.modal import modal_analysis
 from fcrm.rom import build_rom, dimensionless_form, mode_summary, quadrature_convergence
 
 UNIT = {"beam.length": 1.0, "beam.area": 1.0, "beam.density": 1.0, "beam.second_moment": 1.0,
@@ -77,13 +77,10 @@ def test_invariance_under_normalisation_and_epsilon():
             np.testing.assert_array_equal(getattr(c, key), getattr(a, key))
 
 
-def test_quadrature_converged_and_fast():
+def test_quadrature_converged():
+    # (its speed is bench material, not a test: no wall-clock assertion here)
     cfg = load_config(overrides={"payload.mass": 0.1})
     assert quadrature_convergence(cfg, 10) < 1e-12
-    build_rom(cfg, modes=10)
-    t0 = time.perf_counter()
-    build_rom(cfg, modes=10)
-    assert time.perf_counter() - t0 < 0.5
 
 
 def test_dimensionless_form_frequencies():
@@ -95,6 +92,46 @@ def test_dimensionless_form_frequencies():
     assert d.damping_ratios == pytest.approx(rom.damping_ratios)
 
 
+def test_dimensionless_form_is_the_same_motion_term_by_term():
+    """tau = t/T, y = q/Q with Q = L sqrt(rho A L), base accelerations as Rx'' T^2 / L: each
+    term of M q'' + C q' + K q - Rx'' G q + Ry'' f + K3[q,q,q] + E[q,q',q'] = 0, times
+    T^2/Q, must be the dimensionless model's term at (y, y' = q' T/Q, Rx'' T^2/L), so every
+    scaling (cubic Q^2 T^2, inertia Q^2, forcing 1/sqrt(rho A L), parametric L, damping T,
+    stiffness T^2) is checked on its own, at full size."""
+    cfg = load_config(overrides={"payload.mass": 0.05, "payload.rotary_inertia": 1e-5})
+    rom = build_rom(cfg, modes=3)
+    d = dimensionless_form(rom, cfg)
+    L, T = cfg.beam.length, cfg.beam.time_scale
+    Q = L * np.sqrt(cfg.beam.mass_per_length * L)
+    q = np.array([0.2, -0.03, 0.01]) * L / rom.tip_shape[0]
+    qd = rom.natural_frequencies[0] * np.array([0.1, 0.3, -0.2]) * L / rom.tip_shape[0]
+    y, yd = q / Q, qd * T / Q
+    ax, ay = 30.0, 4.0
+    k = T**2 / Q
+    zero = np.zeros(3)
+    terms = [
+        ("damping", rom.damping @ qd, d.damping @ yd),
+        ("stiffness", rom.stiffness @ q, d.stiffness @ y),
+        ("parametric", ax * (rom.parametric @ q), ax * T**2 / L * (d.parametric @ y)),
+        ("forcing", ay * rom.forcing, ay * T**2 / L * d.forcing),
+        ("cubic", rom.nonlinear_force(q, zero), d.nonlinear_force(y, zero)),
+        ("inertia", rom.nonlinear_force(q, qd) - rom.nonlinear_force(q, zero),
+         d.nonlinear_force(y, yd) - d.nonlinear_force(y, zero)),
+        # M(q) times an acceleration a (here numerically qd): y'' = a T^2 / Q
+        ("mass", rom.mass_matrix(q) @ qd, d.mass_matrix(y) @ (qd * T**2 / Q)),
+    ]
+    for name, phys, dim in terms:
+        assert np.abs(phys).max() > 0, name
+        np.testing.assert_allclose(k * phys, dim, rtol=1e-10, atol=1e-13 * np.abs(dim).max(),
+                                   err_msg=name)
+    # and the whole motion: q'' = (Q / T^2) y''
+    np.testing.assert_allclose(rom.acceleration(q, qd, ax, ay),
+                               Q / T**2 * d.acceleration(y, yd, ax * T**2 / L, ay * T**2 / L),
+                               rtol=1e-10)
+    # the dimensionless tip deflection is w(L)/L
+    assert d.tip_shape @ y == pytest.approx(rom.tip_shape @ q / L, rel=1e-12)
+
+
 def test_paper_formulation_differs_where_errata_say():
     cfg = load_config(overrides={"payload.mass": 0.05})
     ours = build_rom(cfg, modes=2)
@@ -104,3 +141,30 @@ def test_paper_formulation_differs_where_errata_say():
     rho_a_part = ours.forcing - 0.05 * ours.tip_shape
     np.testing.assert_allclose(paper.forcing, rho_a_part + 0.025 * ours.tip_shape)
     assert not np.allclose(paper.cubic, ours.cubic)
+
+
+def test_ju2017_halves_the_tip_mass_in_the_parametric_term():
+    """G_ij = int_0^L (rho A (L - x) + c m_t) phi_i' phi_j' dx with c = 1 (consistent) and
+    c = 1/2 (the paper's Eq. 15 as printed), the integrals by scipy quad on the modes."""
+    mt = 0.05
+    cfg = load_config(overrides={"payload.mass": mt})
+    modes = modal_analysis(cfg, 2)
+    ours = build_rom(cfg, modes=2)
+    paper = build_rom(cfg.with_overrides({"model.formulation": "ju2017"}), modes=2)
+    L, rho_a = cfg.beam.length, cfg.beam.mass_per_length
+
+    def integral(i, j, weight):
+        return quad(lambda x: weight(x) * modes.shapes(np.array([x]), 1)[i, 0]
+                    * modes.shapes(np.array([x]), 1)[j, 0], 0.0, L, epsabs=0, epsrel=1e-12,
+                    limit=200)[0]
+
+    for i in range(2):
+        for j in range(2):
+            beam = integral(i, j, lambda x: rho_a * (L - x))
+            beta = integral(i, j, lambda x: 1.0)
+            scale = abs(ours.parametric).max()
+            assert ours.parametric[i, j] == pytest.approx(beam + mt * beta, abs=1e-9 * scale)
+            assert paper.parametric[i, j] == pytest.approx(beam + 0.5 * mt * beta,
+                                                           abs=1e-9 * scale)
+            # and the tip part is a large share here, so the halving is no rounding matter
+            assert mt * beta > 0.2 * abs(beam) if i == j else True

@@ -1,6 +1,7 @@
 """`fcrm continue`: JSON keys as in issue 7, the plot and netCDF outputs, bad input -> exit 2."""
 
 import json
+import math
 
 import pytest
 import xarray as xr
@@ -37,6 +38,32 @@ def test_json_keys_trivial_branch_and_files(capsys, tmp_path):
     for s in d["special_points"]:
         assert {"type", "parameter", "tip_amplitude_mm"} <= set(s)
         assert 8.2 < s["parameter"] < 8.6
+    # values: the trivial branch's branch points are the tongue edges at a0 = 12.5 m/s^2,
+    # checked against Floquet multipliers (fcrm.floquet, brentq) to 1e-3 of the half-width
+    # and the first-order closed form 2 f1 -+ (f1 / 2) sqrt(eps^2 - 16 zeta^2),
+    # eps = a0 g / (L w^2), to 2 % of it (its O(eps) error is 1 % here)
+    from scipy.optimize import brentq
+
+    from fcrm import load_config
+    from fcrm.floquet import max_multiplier
+    from fcrm.rom import build_rom, mode_summary
+
+    rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    m1 = mode_summary(rom)[0]
+    w, z = m1["omega_rad_s"], rom.damping_ratios[0]
+    eps = 12.5 * m1["parametric_gain"] / (rom.length * w * w)
+    f1 = w / (2 * math.pi)
+    half = 0.5 * f1 * math.sqrt(eps**2 - 16 * z * z)
+    bps = sorted(s["parameter"] for s in d["special_points"] if s["branch"] == 0)
+    assert len(bps) == 2
+    h = lambda f: max_multiplier(rom, f, 12.5) - 1.0  # noqa: E731
+    floquet = [brentq(h, 8.2, 2 * f1, xtol=1e-12), brentq(h, 2 * f1, 8.6, xtol=1e-12)]
+    for bp, fl, ms in zip(bps, floquet, (2 * f1 - half, 2 * f1 + half), strict=True):
+        assert abs(bp - fl) < 1e-3 * half
+        assert abs(bp - ms) < 2e-2 * half
+    # the nontrivial branches grow from zero at their branch points
+    for b in d["branches"][1:]:
+        assert b["tip_amplitude_mm"][0] < 1e-3 * max(b["tip_amplitude_mm"])
     assert png.stat().st_size > 1000
     ds = xr.open_dataset(nc)
     assert set(ds["branch"].values) == {0, 1, 2} and "tip_amplitude_mm" in ds

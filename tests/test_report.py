@@ -200,3 +200,155 @@ def test_threshold_statement_is_computed_at_run_time(tmp_path):
     assert a0 == pytest.approx(2 * 20.19, rel=2e-3)  # docs/validation.md: 20.19 at zeta = 0.01
     assert fmt(a0, 4) in note.html
     assert "below every" in note.html
+
+
+# --- each figure's data checked at a few points against an independent value ---------------
+
+L_ARM, RHO_A, EI = 0.4, 2030 * 1.35e-4, 25e9 * 4.5e-11  # the paper arm (README)
+
+
+def _csv(out, name):
+    import csv
+
+    with open(out / name, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _cantilever(n):
+    """Bare cantilever by closed form: (beta L roots by brentq, Eq. 28 shape function)."""
+    import math
+
+    from scipy.optimize import brentq
+
+    h = lambda b: 1 + math.cos(b) * math.cosh(b)  # noqa: E731
+    roots = [brentq(h, (k - 0.5) * math.pi - 0.6, (k - 0.5) * math.pi + 0.6, xtol=1e-15)
+             for k in range(1, n + 1)]
+
+    def shape(b, x, d=0):
+        import numpy as np
+
+        k = b / L_ARM
+        s = (math.sinh(b) - math.sin(b)) / (math.cos(b) + math.cosh(b))
+        t = k * np.asarray(x, dtype=float)
+        if d == 0:
+            return (np.cos(t) - np.cosh(t)) - s * (np.sin(t) - np.sinh(t))
+        return k * ((-np.sin(t) - np.sinh(t)) - s * (np.cos(t) - np.cosh(t)))
+
+    return roots, shape
+
+
+def test_fig02_mode_shapes_are_the_closed_form(report):
+    """Bare arm: phi sqrt(rho A L) of Eq. (28), mass-normalised by scipy quad, at 5 points."""
+    import numpy as np
+    from scipy.integrate import quad
+
+    out, _, _ = report
+    rows = [r for r in _csv(out, "fig02_mode_shapes.csv") if float(r["payload_kg"]) == 0.0]
+    roots, shape = _cantilever(3)
+    for mode, b in enumerate(roots, start=1):
+        pts = [r for r in rows if int(r["mode"]) == mode]
+        norm = np.sqrt(quad(lambda x, b=b: shape(b, x) ** 2, 0, L_ARM, epsabs=0,
+                            epsrel=1e-13)[0] / L_ARM)
+        for r in pts[:: max(1, len(pts) // 5)]:
+            x = float(r["x_mm"]) * 1e-3
+            got, ref = float(r["phi_sqrt_rhoAL"]), shape(b, x) / norm
+            assert abs(abs(got) - abs(ref)) < 1e-8, (mode, x)  # sign: a convention
+
+
+def test_fig03_fem_beside_analytic_shapes(report):
+    import numpy as np
+
+    out, _, _ = report
+    rows = _csv(out, "fig03_mode_shapes_fem.csv")
+    fem = np.array([float(r["fem"]) for r in rows])
+    ana = np.array([float(r["analytic"]) for r in rows])
+    assert np.abs(np.abs(fem) - np.abs(ana)).max() < 2e-3 * np.abs(ana).max()
+
+
+def test_fig04_and_fig07_against_the_first_order_closed_form(report):
+    """Bare arm, mode 1: tongue edges f = 2 f1 -+ (f1/2) sqrt(eps^2 - 16 zeta^2) with
+    eps = a0 g / (L w^2), g = L int (L - x) phi'^2 / int phi^2 (scipy quad on Eq. 28), and
+    the nontrivial branches on f = 2 f1 (1 + kappa (A/L)^2) -+ the same half-width."""
+    import math
+
+    import numpy as np
+    from scipy.integrate import quad
+
+    out, _, _ = report
+    roots, shape = _cantilever(1)
+    b = roots[0]
+    w = b**2 / L_ARM**2 * math.sqrt(EI / RHO_A)
+    f1 = w / (2 * math.pi)
+    num = quad(lambda x: (L_ARM - x) * shape(b, x, 1) ** 2, 0, L_ARM, epsrel=1e-13)[0]
+    den = quad(lambda x: shape(b, x) ** 2, 0, L_ARM, epsrel=1e-13)[0]
+    g, zeta = L_ARM * num / den, 0.01
+
+    def half(a0):
+        eps = a0 * g / (L_ARM * w * w)
+        return 0.5 * f1 * math.sqrt(eps * eps - 16 * zeta * zeta)
+
+    thr = _csv(out, "table_thresholds.csv")
+    row = next(r for r in thr if r["mode"] == "1" and float(r["payload_kg"]) == 0.0)
+    assert float(row["a0_crit_consistent_m_s2"]) == pytest.approx(
+        4 * zeta * w * w * L_ARM / g, rel=1e-9)
+    edges = [r for r in _csv(out, "fig07_boundary_mode1.csv")
+             if r["formulation"] == "consistent" and float(r["payload_kg"]) == 0.0
+             and r["frequency_lower_hz"] != "nan"]
+    assert len(edges) > 5
+    for r in edges[::max(1, len(edges) // 5)]:
+        a0 = float(r["a0_m_s2"])
+        assert float(r["two_f_p_hz"]) == pytest.approx(2 * f1, rel=1e-9)
+        assert float(r["frequency_lower_hz"]) == pytest.approx(2 * f1 - half(a0), rel=1e-9)
+        assert float(r["frequency_upper_hz"]) == pytest.approx(2 * f1 + half(a0), rel=1e-9)
+    kappa = next(float(r["backbone_coefficient"]) for r in _csv(out, "table_mode_summary.csv")
+                 if r["mode"] == "1" and float(r["payload_kg"]) == 0.0
+                 and r["formulation"] == "consistent")
+    frc = [r for r in _csv(out, "fig04_parametric_mode1.csv")
+           if r["panel"] == "a" and float(r["payload_kg"]) == 0.0]
+    a0 = float(frc[0]["a0_m_s2"])
+    # hardening: at one f the larger amplitude ("upper") lies on the branch born at the lower
+    # edge (f = 2 f1 (1 + kappa (A/L)^2) - half-width), the smaller one on the other
+    for branch, sign in (("lower", 1), ("upper", -1)):
+        pts = [r for r in frc if r["branch"] == branch]
+        amp = np.array([float(r["tip_amplitude_mm"]) for r in pts]) * 1e-3
+        f = np.array([float(r["frequency_hz"]) for r in pts])
+        pred = 2 * f1 * (1 + kappa * (amp / L_ARM) ** 2) + sign * half(a0)
+        np.testing.assert_allclose(f, pred, rtol=1e-7)
+
+
+def test_fig09_floquet_chart_against_scipy_monodromy(report):
+    """Three chart points (m_t = 0.05 kg, 3 modes) against DOP853 on the variational
+    equations of the same ROM."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from fcrm.config import load_config
+    from fcrm.rom import build_rom
+
+    out, _, _ = report
+    rows = [r for r in _csv(out, "fig09_floquet_chart.csv") if r["series"] == "floquet"]
+    rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=3)
+    n = rom.modes
+    mi = np.linalg.inv(rom.mass)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-mi @ rom.stiffness, -mi @ rom.damping]])
+    B = np.zeros_like(A)
+    B[n:, :n] = mi @ rom.parametric
+    picks = [rows[len(rows) // 7], rows[len(rows) // 2 + 3], rows[-5]]
+    for r in picks:
+        f, a0 = float(r["frequency_hz"]), float(r["a0_m_s2"])
+        s = solve_ivp(lambda t, y, f=f, a0=a0: ((A + a0 * np.cos(2 * np.pi * f * t) * B)
+                                                @ y.reshape(2 * n, 2 * n)).ravel(),
+                      (0, 1 / f), np.eye(2 * n).ravel(), method="DOP853", rtol=1e-11,
+                      atol=1e-14)
+        ref = np.abs(np.linalg.eigvals(s.y[:, -1].reshape(2 * n, 2 * n))).max()
+        assert float(r["max_multiplier"]) == pytest.approx(ref, rel=1e-6), (f, a0)
+
+
+def test_table1_and_gravity_data_agree_with_second_methods(report):
+    """Table 1's FE column within 0.05 % of the analytic one; the gravity sag resonance's
+    harmonic balance and time simulation within 0.5 %."""
+    out, _, _ = report
+    for r in _csv(out, "table1_frequencies.csv"):
+        assert float(r["fem_hz"]) == pytest.approx(float(r["analytic_hz"]), rel=5e-4)
+    for r in _csv(out, "grav3_sag_resonance.csv"):
+        assert float(r["hb_tip_mm"]) == pytest.approx(float(r["simulated_tip_mm"]), rel=5e-3)

@@ -154,7 +154,41 @@ def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float
                                ) -> ContinuationResult:
     """Principal parametric resonance of `mode` (1-based) under Rx'' = a0 cos(2 pi f t):
     the trivial branch, its branch points (the transition curve at a0 [m/s^2]) and the
-    nontrivial branches started from them, over range_hz (default 2 f_mode (1 +- 5 %))."""
+    nontrivial branches started from them.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number, 1-based.
+    a0_m_s2 : float
+        Axial base acceleration amplitude [m/s^2].
+    range_hz : tuple of float, optional
+        Excitation frequency range [Hz] (default 2 f_mode (1 +- 5 %)).
+    method : HarmonicBalance or Shooting
+        Discretisation of the periodic solutions.
+    options : PalcOptions, optional
+        Pseudo-arclength continuation settings.
+    max_tip_mm : float, optional
+        Stop a branch above this tip amplitude [mm] (default L/2).
+    n_scan : int
+        Points of the scan of the trivial branch for its branch points.
+
+    Returns
+    -------
+    ContinuationResult
+        The branches (the trivial one first) and their special points.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.continuation import HarmonicBalance, trace_parametric_resonance
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> res = trace_parametric_resonance(rom, 1, 12.6, (8.2, 8.6), n_scan=41,
+    ...                                  method=HarmonicBalance(harmonics=3), max_tip_mm=20.0)
+    >>> kinds = [p.type for p in res.special_points]
+    """
     if not isinstance(mode, int | np.integer) or not 1 <= mode <= rom.modes:
         raise FcrmInputError(f"--mode: must be an integer in 1..{rom.modes} (got {mode!r})")
     if range_hz is None:

@@ -391,7 +391,7 @@ def operating_envelope(config: Config, speeds_m_s: Sequence[float],
     --------
     >>> import fcrm
     >>> from fcrm.envelope import operating_envelope
-    >>> env = operating_envelope(fcrm.load_config(), [0.05, 0.1, 0.15], [0.0, 0.05])
+    >>> env = operating_envelope(fcrm.load_config(), [0.1, 0.15], [0.05])
     >>> bands = env.forbidden_bands
     """
     speeds = _grid("--speeds", speeds_m_s, True, 1)

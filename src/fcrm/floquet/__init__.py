@@ -83,7 +83,29 @@ def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: fl
 
 
 def max_multiplier(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) -> float:
-    """Largest Floquet multiplier modulus [-] (inf if the solution overflows in one period)."""
+    """Largest Floquet multiplier modulus [-] (inf if the solution overflows in one period).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    frequency_hz : float
+        Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
+    a0_m_s2 : float
+        Axial base acceleration amplitude [m/s^2], >= 0.
+
+    Returns
+    -------
+    float
+        The largest ``|mu|`` over one period 1/f: > 1 means the straight arm is unstable.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> mu = floquet.max_multiplier(rom, 8.38, 20.0)
+    """
     f = _check_pos("frequency_hz", frequency_hz)
     a = _check_nonneg("a0_m_s2", a0_m_s2)
     res, _ = evaluate(prepare(rom), np.array([1.0 / f]), [_harm_cos(f)], np.array([[a]]),

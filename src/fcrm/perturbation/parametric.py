@@ -299,7 +299,33 @@ def _branch_over_x(x: np.ndarray, r2: np.ndarray, x_end: list[float], r2_end: li
 def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
                        frequencies_hz=None) -> FrequencyResponse:
     """All steady states of the averaged parametric system of `mode` over excitation
-    frequencies [Hz] at axial amplitude a0 [m/s^2], stability from the Jacobian eigenvalues."""
+    frequencies [Hz] at axial amplitude a0 [m/s^2], stability from the Jacobian eigenvalues.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number p, 1-based.
+    a0_m_s2 : float
+        Axial base acceleration amplitude [m/s^2], >= 0.
+    frequencies_hz : array_like, optional
+        Excitation frequencies [Hz] (default: `default_frequency_range`, around 2 f_p).
+
+    Returns
+    -------
+    FrequencyResponse
+        Trivial and nontrivial branches (tip amplitude [mm], stability), backbone,
+        bifurcations of the trivial state and the jumps of slow sweeps.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+    >>> names = [branch.name for branch in frc.branches]
+    """
     c = mode_coefficients(rom, mode)
     a0 = _scalar("a0", a0_m_s2, nonneg=True)
     if frequencies_hz is None:

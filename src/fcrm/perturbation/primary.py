@@ -122,8 +122,33 @@ def default_primary_range(c: ModeCoefficients, lateral_m_s2: float) -> tuple[flo
 def primary_resonance(rom: ReducedOrderModel, mode: int, lateral_amplitude_m_s2: float,
                       frequencies_hz=None) -> PrimaryResponse:
     """Steady states of the averaged primary-resonance system of `mode` over excitation
-    frequencies [Hz] (default: `default_primary_range`, 401 points) at lateral base
-    acceleration amplitude [m/s^2]; stability from the Jacobian eigenvalues."""
+    frequencies [Hz] at a lateral base acceleration amplitude [m/s^2]; stability from the
+    Jacobian eigenvalues.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number p, 1-based.
+    lateral_amplitude_m_s2 : float
+        Lateral base acceleration amplitude [m/s^2], > 0.
+    frequencies_hz : array_like, optional
+        Excitation frequencies [Hz] (default: `default_primary_range`, 401 points).
+
+    Returns
+    -------
+    PrimaryResponse
+        Branches (tip amplitude [mm], stability), backbone, saddle nodes and the peak
+        (frequency [Hz], tip amplitude [mm]).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> peak_hz, peak_mm = perturbation.primary_resonance(rom, 1, 0.2).peak
+    """
     c = mode_coefficients(rom, mode)
     ay = _scalar("lateral", lateral_amplitude_m_s2, positive=True)
     if c.mu <= 0:

@@ -254,7 +254,7 @@ def design_shapers(sets: Sequence[ModeSet], types: Sequence[str] = ALL_TYPES,
     Returns
     -------
     ShaperDesign
-        recommended, candidates, robust and payload_schedule (several sets only).
+        Fields recommended, candidates, robust and payload_schedule (several sets only).
 
     Examples
     --------

@@ -101,7 +101,7 @@ def si_shaper(bands: Sequence[tuple[float, float, float]], tolerance: float = 0.
     Returns
     -------
     Shaper
-        type "si", frequencies_hz the band centres (or the nominal frequencies).
+        Of type "si", frequencies_hz the band centres (or the nominal frequencies).
 
     Examples
     --------

@@ -67,7 +67,8 @@ def test_axial_gravity_backbone_needs_the_quartic_foreshortening(orientation):
     c = _cfg(orientation)
     sm = sag_model(c)
     bb = effective_backbone(sm, 1)
-    plain = effective_backbone(expand_about_equilibrium(build_rom(c), sm.axial_m_s2, 0.0), 1)
+    straight = build_rom(c.with_overrides({"gravity.orientation": "none"}))  # no H term
+    plain = effective_backbone(expand_about_equilibrium(straight, sm.axial_m_s2, 0.0), 1)
     exact = build_exact_model(c)
     _, vecs = eigh(0.5 * (sm.stiffness + sm.stiffness.T), 0.5 * (sm.mass + sm.mass.T))
     v = vecs[:, 0]

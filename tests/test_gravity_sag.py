@@ -78,7 +78,8 @@ def test_simulation_starts_and_stays_at_the_equilibrium(horizontal):
     c, sm, rom = horizontal
     res, tip0 = simulate_about_equilibrium(rom, c, 1.0)
     assert tip0 == pytest.approx(sm.static_tip_m, rel=1e-12)
-    assert np.max(np.abs(res.tip_deflection_m - tip0)) < 1e-9 * abs(tip0)
+    assert res.static_tip_m == tip0
+    assert np.max(np.abs(res.tip_deflection_m)) < 1e-9 * abs(tip0)
 
 
 def test_equilibrium_chart_tongues_move_and_primary_band_appears():

@@ -139,7 +139,7 @@ def build_rom(config: Config, modes: int | None = None, normalization: str = "ma
         # the paper's damping term is eps * 2 xi y'; its physical size depends on eps
         zeta = zeta * config.model.epsilon
     damp = np.diag(2 * zeta * modal.omega_rad_s * np.diag(c["mass"]))
-    return ReducedOrderModel(
+    rom = ReducedOrderModel(
         mass=c["mass"], damping=damp, stiffness=c["stiffness"], parametric=c["parametric"],
         forcing=c["forcing"], cubic=c["cubic"], inertia=c["inertia"], tip_shape=c["tip_shape"],
         tip_slope=c["tip_slope"], length=config.beam.length,
@@ -148,6 +148,13 @@ def build_rom(config: Config, modes: int | None = None, normalization: str = "ma
         meta={"payload_mass_kg": config.payload.mass, "beta_l": modal.beta_l.tolist(),
               "normalization": normalization, "epsilon": config.model.epsilon},
     )
+    if config.gravity.active:
+        # under gravity the model carries its static load and equilibrium (fcrm.gravity):
+        # simulate, steady_state and the Floquet analyses then run about the equilibrium
+        from fcrm.gravity.statics import with_equilibrium
+
+        rom = with_equilibrium(rom, config)
+    return rom
 
 
 def _rescale(c: dict[str, np.ndarray], s: np.ndarray) -> dict[str, np.ndarray]:
@@ -185,15 +192,28 @@ def dimensionless_form(rom: ReducedOrderModel, config: Config) -> ReducedOrderMo
 def mode_summary(rom: ReducedOrderModel) -> list[dict]:
     """Per-mode, normalisation-independent summary: omega [rad/s], parametric gain g_p
     (q'' + 2 zeta w q' + w^2 q - (Rx''/L) g_p q = 0), backbone coefficient kappa_p
-    (w_NL = w_p (1 + kappa_p (w_tip/L)^2)) and hardening/softening character."""
+    (w_NL = w_p (1 + kappa_p (w_tip/L)^2)) and hardening/softening character. A model built
+    under gravity is summarised about its static equilibrium (fcrm.gravity.backbone)."""
     out = []
     L = rom.length
+    sag = None
+    if "static_acceleration_m_s2" in rom.meta:
+        # built under gravity: about the static equilibrium, quadratic terms condensed
+        from fcrm.gravity.backbone import effective_backbone
+        from fcrm.gravity.sag import expand_about_equilibrium
+        from fcrm.gravity.statics import static_state
+
+        (ax, ay), _ = static_state(rom)
+        sag = expand_about_equilibrium(rom, ax, ay)
+        freqs = sag.natural_frequencies
     for p in range(rom.modes):
-        m = rom.mass[p, p]
-        w = rom.natural_frequencies[p]
+        m = rom.mass[p, p] if sag is None else sag.mass[p, p]
+        w = rom.natural_frequencies[p] if sag is None else freqs[p]
         gain = L * rom.parametric[p, p] / m
         alpha, e = rom.cubic[p, p, p, p] / m, rom.inertia[p, p, p, p] / m
         kappa = (3 * alpha / (8 * w**2) - e / 4) * L**2 / rom.tip_shape[p] ** 2
+        if sag is not None:
+            kappa = effective_backbone(sag, p + 1).backbone_coefficient
         out.append({"index": p + 1, "omega_rad_s": w, "frequency_hz": w / (2 * np.pi),
                     "damping_ratio": float(rom.damping_ratios[p]), "parametric_gain": gain,
                     "backbone_coefficient": kappa,

@@ -194,7 +194,7 @@ def build_exact_model(config: Config, modes: int | None = None, panels: int | No
     K = ei * (d2 * wf) @ d2.T
     K = 0.5 * (K + K.T)
     C = np.diag(2.0 * zeta * omega)
-    return ExactModel(
+    model = ExactModel(
         length=L, rho_a=config.beam.mass_per_length, bending_stiffness=ei,
         tip_mass=config.payload.mass, tip_inertia=config.payload.rotary_inertia,
         nodes=x, weights=w, panels=p, order=order, local_running=0.5 * h * Sref,
@@ -203,6 +203,21 @@ def build_exact_model(config: Config, modes: int | None = None, panels: int | No
         stiffness=K, damping=C, natural_frequencies=omega, damping_ratios=zeta,
         label=f"exact, m_t = {config.payload.mass:g} kg",
         meta={"payload_mass_kg": config.payload.mass, "beta_l": modal.beta_l.tolist()})
+    if config.gravity.active:
+        # the static load and equilibrium ride along (fcrm.gravity): fcrm.simulate then
+        # runs about the equilibrium
+        import dataclasses
+
+        from fcrm.gravity.loads import check_buckling, static_acceleration
+        from fcrm.gravity.statics import EQUILIBRIUM_KEY, STATIC_KEY, exact_equilibrium
+
+        check_buckling(config)
+        ax, ay = static_acceleration(config)
+        q0 = exact_equilibrium(model, ax, ay)[0]
+        model = dataclasses.replace(model, meta=dict(model.meta) | {
+            STATIC_KEY: (ax, ay), EQUILIBRIUM_KEY: q0.tolist(),
+            "static_tip_m": float(model.tip(q0)[0])})
+    return model
 
 
 # --- compiled kernels -------------------------------------------------------------------

@@ -56,6 +56,13 @@ def prepare(rom: ReducedOrderModel) -> Prepared:
     except (KeyError, TypeError):
         pass
     m0, k, c, g = rom.mass, rom.stiffness, rom.damping, rom.parametric
+    if "static_acceleration_m_s2" in (getattr(rom, "meta", None) or {}):
+        # built under gravity: the variational equation of its static equilibrium
+        from fcrm.gravity.modes import galerkin_linearisation
+        from fcrm.gravity.statics import static_state
+
+        (ax, _), q0 = static_state(rom)
+        m0, k = galerkin_linearisation(rom, q0, ax)
     for name, a in (("mass", m0), ("stiffness", k), ("damping", c), ("parametric", g)):
         if not np.all(np.isfinite(a)):
             raise FcrmInputError(f"rom.{name}: entries must be finite")

@@ -21,6 +21,7 @@ check of the time simulation about the equilibrium).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -30,7 +31,14 @@ import numpy as np
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.gravity.loads import check_buckling, static_acceleration
-from fcrm.gravity.statics import cubic_equilibrium, cubic_jacobian, gravity_rom
+from fcrm.gravity.statics import (
+    EQUILIBRIUM_KEY,
+    STATIC_KEY,
+    cubic_equilibrium,
+    cubic_jacobian,
+    gravity_rom,
+    static_state,
+)
 from fcrm.rom_types import ReducedOrderModel
 
 
@@ -95,7 +103,10 @@ class SagModel:
             length=self.rom.length, natural_frequencies=w, damping_ratios=zeta,
             time_scale=self.rom.time_scale, formulation=self.rom.formulation,
             label=self.rom.label + " about the static equilibrium",
-            meta=dict(self.rom.meta) | {"static_tip_m": self.static_tip_m})
+            # already about the equilibrium: drop the static load so nothing re-applies it
+            meta={k: v for k, v in self.rom.meta.items() if k not in (STATIC_KEY,
+                                                                      EQUILIBRIUM_KEY)}
+            | {"static_tip_m": self.static_tip_m})
 
     def nonlinear_force(self, r: np.ndarray, rd: np.ndarray, rdd: np.ndarray) -> np.ndarray:
         """Every nonlinear term of the r-equation (N,): Q[r,r] + K3[r,r,r] + Md[r] r''
@@ -247,8 +258,8 @@ def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
                                **kwargs: Any) -> tuple[Any, float]:
     """fcrm.simulate.simulate of `model` under gravity plus the constant base acceleration
     (and the excitation in kwargs: axial, lateral, motion), started at rest at the static
-    equilibrium. Returns (result, static tip deflection [m]); result.tip_deflection_m minus
-    the static tip is the motion about the equilibrium."""
+    equilibrium. Returns (result, static tip deflection [m]); result.tip_deflection_m is the
+    motion about the equilibrium (as fcrm.simulate does for a model built under gravity)."""
     from fcrm.gravity.statics import exact_equilibrium
     from fcrm.models import is_exact
     from fcrm.simulate import simulate
@@ -257,6 +268,15 @@ def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     exact = is_exact(model)
+    own = static_state(model)
+    if own is not None and np.allclose(own[0], (ax, ay), rtol=1e-12, atol=0.0):
+        # built under this gravity: fcrm.simulate applies it and measures about q0
+        kwargs.setdefault("qd0", np.zeros(model.modes))
+        kwargs.setdefault("q0", own[1])
+        res = simulate(model, duration_s, **kwargs)
+        return res, res.static_tip_m
+    if own is not None:
+        raise FcrmInputError("gravity: the model was built under another static load")
     if not exact:
         model = gravity_rom(model, config, ax)
     q0 = (exact_equilibrium if exact else cubic_equilibrium)(model, ax, ay)[0]
@@ -267,4 +287,5 @@ def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
     kwargs.setdefault("qd0", np.zeros(model.modes))
     res = simulate(model, duration_s, motion=static if motion is None else static + motion,
                    **kwargs)
-    return res, tip0
+    return dataclasses.replace(res, tip_deflection_m=res.tip_deflection_m - tip0,
+                               static_tip_m=tip0), tip0

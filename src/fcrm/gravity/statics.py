@@ -61,6 +61,36 @@ def gravity_rom(rom: Any, config: Config, axial_m_s2: float) -> Any:
                                meta=dict(rom.meta) | {"gravity_axial_m_s2": axial_m_s2})
 
 
+STATIC_KEY = "static_acceleration_m_s2"  # meta keys of a ROM built under gravity
+EQUILIBRIUM_KEY = "static_q"
+
+
+def with_equilibrium(rom: Any, config: Config, base_axial_m_s2: float = 0.0,
+                     base_lateral_m_s2: float = 0.0) -> Any:
+    """The cubic ROM under the configured gravity (plus a constant base acceleration
+    [m/s^2]): the axial load's quartic term in K3 (gravity_rom) and, in meta, the constant
+    base acceleration (STATIC_KEY) and the static equilibrium q0 (EQUILIBRIUM_KEY) that
+    fcrm.simulate and fcrm.floquet use. Raises ConfigError if the arm buckles."""
+    import dataclasses
+
+    check_buckling(config, base_axial_m_s2)
+    ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
+    rom = gravity_rom(rom, config, ax)
+    q0 = cubic_equilibrium(rom, ax, ay)[0]
+    return dataclasses.replace(rom, meta=dict(rom.meta) | {
+        STATIC_KEY: (ax, ay), EQUILIBRIUM_KEY: q0.tolist(),
+        "static_tip_m": float(rom.tip_shape @ q0)})
+
+
+def static_state(model: Any) -> tuple[tuple[float, float], np.ndarray] | None:
+    """((Rx''_s, Ry''_s) [m/s^2], q0) of a model built under gravity, else None."""
+    meta = getattr(model, "meta", None) or {}
+    if STATIC_KEY not in meta:
+        return None
+    ax, ay = meta[STATIC_KEY]
+    return (float(ax), float(ay)), np.asarray(meta[EQUILIBRIUM_KEY], float)
+
+
 def cubic_jacobian(cubic: np.ndarray, q: np.ndarray) -> np.ndarray:
     """d/dq of K3[q,q,q] (N, N); K3 need not be symmetric (formulation "ju2017")."""
     return (np.einsum("mnkl,k,l->mn", cubic, q, q) + np.einsum("mjnl,j,l->mn", cubic, q, q)

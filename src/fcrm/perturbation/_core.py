@@ -115,10 +115,24 @@ def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
 
     Uses the diagonal terms only; `coupling` reports the largest relative off-diagonal entry of
     M0 and K in row p (0 for exact modes), i.e. how good that single-mode reduction is.
+    A model built under gravity is taken about its static equilibrium (M(q0), Kt) and its
+    nonlinear_coefficient is the effective one with the sag's quadratic terms.
     """
     i = check_mode(rom, mode)
-    m = float(rom.mass[i, i])
-    k = float(rom.stiffness[i, i])
+    mass, stiffness, kappa_eff = rom.mass, rom.stiffness, None
+    if "static_acceleration_m_s2" in (getattr(rom, "meta", None) or {}):
+        # built under gravity: about its static equilibrium, with the quadratic terms of
+        # the sag condensed into an effective backbone coefficient (fcrm.gravity.backbone)
+        from fcrm.gravity.backbone import effective_backbone
+        from fcrm.gravity.sag import expand_about_equilibrium
+        from fcrm.gravity.statics import static_state
+
+        (ax, ay), _ = static_state(rom)
+        sag = expand_about_equilibrium(rom, ax, ay)
+        mass, stiffness = sag.mass, sag.stiffness
+        kappa_eff = effective_backbone(sag, int(mode)).backbone_coefficient
+    m = float(mass[i, i])
+    k = float(stiffness[i, i])
     if not (m > 0 and k > 0):
         raise FcrmInputError(f"mode {mode}: M0_pp and K_pp must be positive")
     omega = math.sqrt(k / m)
@@ -130,11 +144,13 @@ def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
     phi = abs(float(rom.tip_shape[i]))
     if phi == 0.0:
         raise FcrmInputError(f"mode {mode}: tip_shape is zero, tip amplitude undefined")
+    if kappa_eff is not None:
+        lam_big = kappa_eff * 8.0 * omega**2 * phi**2 / L**2
     kappa = lam_big * L**2 / (8.0 * omega**2 * phi**2)
     tol = 1e-12 * (abs(3.0 * cubic) + abs(2.0 * omega**2 * inertia))
     character = "hardening" if lam_big > tol else "softening" if lam_big < -tol else "linear"
-    off_m = np.delete(np.abs(rom.mass[i]), i)
-    off_k = np.delete(np.abs(rom.stiffness[i]), i)
+    off_m = np.delete(np.abs(mass[i]), i)
+    off_k = np.delete(np.abs(stiffness[i]), i)
     coupling = float(max(off_m.max(initial=0.0) / m, off_k.max(initial=0.0) / k))
     return ModeCoefficients(
         mode=int(mode), omega=omega, frequency_hz=omega / TWO_PI, zeta=zeta, mass=m,

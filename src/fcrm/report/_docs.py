@@ -39,8 +39,8 @@ ERRATA_MD = (
     '  becomes 4.2866 Hz hanging (+2.31 %) and 4.0904 Hz standing (−2.37 %); the principal tongue\n'
     '  of mode 1 moves from 2 f1 = 8.379 Hz to 8.574 / 8.181 Hz. The shift, 0.19 Hz, exceeds the\n'
     "  tongue's half-width at a0 = 15 m/s² (0.12 Hz; 0.23 Hz wide on the report's grid): a tongue\n"
-    '  computed without gravity is in the wrong place. The first-order threshold scales with ω1²:\n'
-    '  8.38 → 8.57 (hanging) / 8.18 m/s² (standing).\n'
+    '  computed without gravity is in the wrong place. The first-order threshold 4ζω²M/G, with the damping\n'
+    '  matrix fixed, scales with ω1: 8.38 → 8.57 (hanging) / 8.18 m/s² (standing).\n'
     '- **Buckling.** A standing arm buckles under a payload of 1.736 kg (FE geometric stiffness; the\n'
     '  tip-load column alone would allow 1.769 kg): fcrm refuses heavier payloads for standing arms.\n'
     '- **Backbone.** κ1 = +0.0229 without gravity becomes +0.0185 hanging, +0.0277 standing (the\n'

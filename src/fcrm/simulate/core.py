@@ -21,7 +21,10 @@ class SimulationResult:
     """Time history: t [s]; q [m kg^0.5] and qd (nt, N); tip deflection [m] and tip
     acceleration relative to the base [m/s^2] (nt,); base accelerations Rx'', Ry'' [m/s^2],
     base position [m] and speed [m/s] of a move (nt,). bounded is False when the run was
-    stopped (``|w_tip| > tip_limit_m`` or non-finite state); the arrays then end there."""
+    stopped (``|w_tip| > tip_limit_m`` or non-finite state); the arrays then end there.
+    Under gravity (a model built with [gravity], fcrm.gravity) q is absolute, the tip
+    deflection is measured about the static equilibrium (static_tip_m [m] is the sag), and
+    the base accelerations are the excitation only (gravity's constant part left out)."""
 
     t: np.ndarray
     q: np.ndarray
@@ -37,6 +40,7 @@ class SimulationResult:
     method: str
     tip_limit_m: float
     warning: str | None = None
+    static_tip_m: float = 0.0
 
     @property
     def tip_deflection_mm(self) -> np.ndarray:
@@ -81,15 +85,28 @@ def as_motion(spec, direction: str) -> BaseMotion:
     return make(*vals)
 
 
+def static_of(model) -> tuple | None:
+    """((Rx''_s, Ry''_s) [m/s^2], q0) of a model built under gravity (fcrm.gravity), else
+    None."""
+    meta = getattr(model, "meta", None) or {}
+    if "static_acceleration_m_s2" not in meta:
+        return None
+    from fcrm.gravity.statics import static_state
+
+    return static_state(model)
+
+
 def initial_state(rom, q0, qd0, initial_tip_m: float) -> np.ndarray:
-    """y0 = [q0, qd0]; default q0 puts initial_tip_m [m] at the tip in mode 1's shape."""
+    """y0 = [q0, qd0]; default q0 puts initial_tip_m [m] at the tip in mode 1's shape (about
+    the static equilibrium under gravity)."""
     n = rom.modes
     if not math.isfinite(initial_tip_m):
         raise FcrmInputError(f"initial_tip: must be finite (got {initial_tip_m})")
     if q0 is None:
-        q0 = np.zeros(n)
+        st = static_of(rom)
+        q0 = np.zeros(n) if st is None else np.array(st[1], dtype=float)
         if initial_tip_m != 0.0:
-            q0[0] = initial_tip_m / rom.tip_shape[0]
+            q0[0] += initial_tip_m / rom.tip_shape[0]
     qd0 = np.zeros(n) if qd0 is None else qd0
     y0 = np.concatenate([np.asarray(q0, float).ravel(), np.asarray(qd0, float).ravel()])
     if y0.shape != (2 * n,) or not np.all(np.isfinite(y0)):
@@ -177,6 +194,11 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
     if not (math.isfinite(lim) and lim > 0):
         raise FcrmInputError(f"tip_limit: must be > 0 m (got {tip_limit_m})")
     mot = combined_motion(axial, lateral, motion)
+    st = static_of(rom)
+    if st is not None:
+        from fcrm.simulate.steady import static_motion
+
+        mot = mot + static_motion(st[0])
     y0 = initial_state(rom, q0, qd0, initial_tip_m)
     t = output_times(rom, mot, duration_s, dt_s, samples_per_period)
     nstep = t.size - 1
@@ -188,9 +210,10 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
         qs = 1e-3 / np.max(np.abs(rom.tip_shape))
         at = rtol * qs if atol is None else float(atol)
         step = dop853 if method == "dop853" else dopri5
-        st, nrow, _, _ = step(mdl, exc, y0, 0.0, t, rtol, at, -1.0, np.inf, lim, max_steps, Y)
+        code, nrow, _, _ = step(mdl, exc, y0, 0.0, t, rtol, at, -1.0, np.inf, lim, max_steps,
+                                Y)
     else:
-        st, nrow = rk4(mdl, exc, y0, 0.0, dt, nstep, 1, lim, Y)
+        code, nrow = rk4(mdl, exc, y0, 0.0, dt, nstep, 1, lim, Y)
     t, Y = t[:nrow], Y[:nrow]
     n = rom.modes
     qdd = np.zeros((nrow, n))
@@ -198,6 +221,11 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
     _post(mdl, exc, t, Y, qdd, ab)
     base = mot.evaluate(t) if mot.move is not None else None
     w = Y[:, :n] @ rom.tip_shape
+    tip0 = 0.0
+    if st is not None:
+        tip0 = float(rom.tip_shape @ st[1])
+        w = w - tip0
+        ab -= np.asarray(st[0])[None, :]
     warn = None
     if nrow and np.max(np.abs(w)) > LARGE_AMPLITUDE_FRACTION * rom.length:
         warn = (f"tip deflection reached {np.max(np.abs(w)) / rom.length:.2f} L: the cubic "
@@ -210,4 +238,5 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
         base_lateral_acceleration_m_s2=ab[:, 1].copy(),
         base_position_m=zeros if base is None else base["position_m"],
         base_speed_m_s=zeros if base is None else base["speed_m_s"],
-        bounded=st == OK, status=STATUS_TEXT[st], method=method, tip_limit_m=lim, warning=warn)
+        bounded=code == OK, status=STATUS_TEXT[code], method=method, tip_limit_m=lim,
+        warning=warn, static_tip_m=tip0)

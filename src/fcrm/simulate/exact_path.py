@@ -38,6 +38,7 @@ from fcrm.simulate.core import (
     check_run_arguments,
     combined_motion,
     output_times,
+    static_of,
 )
 from fcrm.simulate.rhs import base_acceleration
 from fcrm.simulate.steady import (
@@ -212,8 +213,13 @@ def initial_state_exact(model: ExactModel, q0, qd0, initial_tip_m: float,
     if not math.isfinite(initial_tip_m):
         raise FcrmInputError(f"initial_tip: must be finite (got {initial_tip_m})")
     if q0 is None:
+        st = static_of(model)
         q0 = np.zeros(n)
-        if initial_tip_m != 0.0:
+        if st is not None:
+            # under gravity: about the static equilibrium (linear tip value of the offset)
+            q0 = np.array(st[1], dtype=float)
+            q0[mode - 1] += initial_tip_m / model.tip_shape[mode - 1]
+        elif initial_tip_m != 0.0:
             q0[mode - 1] = _solve_tip(model, mode - 1, initial_tip_m)
     qd0 = np.zeros(n) if qd0 is None else qd0
     y0 = np.concatenate([np.asarray(q0, float).ravel(), np.asarray(qd0, float).ravel()])
@@ -262,6 +268,9 @@ def simulate_exact_model(model: ExactModel, duration_s: float, axial=None, later
     method = "dopri5" if method == "dop853" else method
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
     mot = combined_motion(axial, lateral, motion)
+    static = static_of(model)
+    if static is not None:
+        mot = mot + static_motion(static[0])
     y0 = initial_state_exact(model, q0, qd0, initial_tip_m)
     t = output_times(model, mot, duration_s, dt_s, samples_per_period)
     nstep = t.size - 1
@@ -286,6 +295,11 @@ def simulate_exact_model(model: ExactModel, duration_s: float, axial=None, later
         t, Y, tips, tacc, ab = t[:nrow], Y[:nrow], tips[:nrow], tacc[:nrow], ab[:nrow]
     base = mot.evaluate(t) if mot.move is not None else None
     zeros = np.zeros(nrow)
+    tip0 = 0.0
+    if static is not None:  # measured about the equilibrium; excitation without gravity
+        tip0 = float(tip_state(np.asarray(static[1], float), mdl)[0])
+        tips[:, 0] -= tip0
+        ab -= np.asarray(static[0])[None, :]
     return SimulationResult(
         t=t, q=Y[:, :n].copy(), qd=Y[:, n:].copy(), tip_deflection_m=tips[:, 0].copy(),
         tip_acceleration_m_s2=tacc, base_axial_acceleration_m_s2=ab[:, 0].copy(),
@@ -293,7 +307,7 @@ def simulate_exact_model(model: ExactModel, duration_s: float, axial=None, later
         base_position_m=zeros if base is None else base["position_m"],
         base_speed_m_s=zeros if base is None else base["speed_m_s"],
         bounded=st == OK, status=STATUS_TEXT[st], method=method, tip_limit_m=lim,
-        warning=None if st == OK else f"unbounded: {STATUS_TEXT[st]}")
+        warning=None if st == OK else f"unbounded: {STATUS_TEXT[st]}", static_tip_m=tip0)
 
 
 # --- steady state -------------------------------------------------------------------------
@@ -382,7 +396,7 @@ def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: fl
                              lateral_frequency_hz: float | None = None, q0=None, qd0=None,
                              initial_tip_m: float = 1e-3, method: str = "dopri5",
                              samples_per_period: int = 50, rtol: float = 1e-9,
-                             atol: float | None = None, tol: float = 1e-6,
+                             atol: float | None = None, tol: float | None = None,
                              atol_tip_m: float = 1e-9, min_periods: int = 20,
                              max_periods: int = 5000, max_multiple: int = 8,
                              tip_limit_m: float | None = None,
@@ -393,8 +407,13 @@ def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: fl
     check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
                                  lateral_frequency_hz)
+    own = static_of(model)
+    if static_acceleration_m_s2 is None and own is not None:
+        static_acceleration_m_s2 = own[0]
     static = static_motion(static_acceleration_m_s2)
     mot = mot + static
+    if tol is None:
+        tol = 1e-9 if static.harmonics else 1e-6
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
     y = initial_state_exact(model, q0, qd0, initial_tip_m)
     tmax = float(np.max(np.abs(model.tip_shape)))
@@ -420,6 +439,9 @@ def frequency_sweep_exact_model(model: ExactModel, frequencies_hz, a0_m_s2,
                                 theta_limit_rad: float = math.pi) -> FrequencySweep:
     """`fcrm.simulate.frequency_sweep` for the exact model (same arguments and re-seeding
     rules; `threads` is accepted and ignored: the chains run one after the other)."""
+    if static_of(model) is not None:
+        raise FcrmInputError("gravity: frequency_sweep does not run about the static "
+                             "equilibrium yet; use steady_state per frequency")
     f, a0 = check_sweep_arguments(model.modes, frequencies_hz, a0_m_s2, direction, method, mode,
                                   lateral_amplitude_m_s2, samples_per_period, min_periods,
                                   max_periods)

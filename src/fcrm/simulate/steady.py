@@ -277,9 +277,9 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
                  lateral_frequency_hz: float | None = None, q0: np.ndarray | None = None,
                  qd0: np.ndarray | None = None, initial_tip_m: float = 1e-3,
                  method: str = "dopri5", samples_per_period: int = 50, rtol: float = 1e-9,
-                 atol: float | None = None, tol: float = 1e-6, atol_tip_m: float = 1e-9,
-                 min_periods: int = 20, max_periods: int = 5000, max_multiple: int = 8,
-                 tip_limit_m: float | None = None,
+                 atol: float | None = None, tol: float | None = None,
+                 atol_tip_m: float = 1e-9, min_periods: int = 20, max_periods: int = 5000,
+                 max_multiple: int = 8, tip_limit_m: float | None = None,
                  static_acceleration_m_s2: tuple[float, float] | None = None) -> SteadyState:
     """Steady response to Rx'' = a0 cos(2 pi f t) [m/s^2, Hz] plus optional lateral
     Ry'' = a_l cos(2 pi f_l t) (f_l defaults to f) from the given / default initial state
@@ -289,14 +289,24 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     (samples_per_period fixed steps per period). Convergence: Poincare points repeat to
     tol (relative) + atol_tip_m [m] (tip-equivalent absolute floor).
     static_acceleration_m_s2: a constant base acceleration (Rx''_s, Ry''_s) [m/s^2] added to
-    the excitation (gravity: fcrm.gravity.static_acceleration; start from its equilibrium).
-    The amplitude is half the peak-to-peak tip deflection, i.e. about the mean.
+    the excitation (gravity: fcrm.gravity.static_acceleration; start from its equilibrium);
+    default: the model's own under gravity (a model built with [gravity]: it then starts at
+    its static equilibrium, plus initial_tip_m in mode 1). The amplitude is half the
+    peak-to-peak tip deflection, i.e. about the mean. tol defaults to 1e-6, or 1e-9 under a
+    static load (the test is relative to |q|, which then includes the sag).
     """
     check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
                                  lateral_frequency_hz)
+    from fcrm.simulate.core import static_of
+
+    own = static_of(rom)
+    if static_acceleration_m_s2 is None and own is not None:
+        static_acceleration_m_s2 = own[0]
     static = static_motion(static_acceleration_m_s2)
     mot = mot + static
+    if tol is None:
+        tol = 1e-9 if static.harmonics else 1e-6
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)
     y = initial_state(rom, q0, qd0, initial_tip_m)
     qs = 1e-3 / np.max(np.abs(rom.tip_shape))

@@ -334,6 +334,11 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
     parametric instability can grow. method "rk4" (samples_per_period steps per period) or
     "dopri5" (rtol / atol).
     """
+    from fcrm.simulate.core import static_of
+
+    if static_of(rom) is not None:
+        raise FcrmInputError("gravity: frequency_sweep does not run about the static "
+                             "equilibrium yet; use steady_state per frequency")
     f, a0 = check_sweep_arguments(rom.modes, frequencies_hz, a0_m_s2, direction, method, mode,
                                   lateral_amplitude_m_s2, samples_per_period, min_periods,
                                   max_periods)

@@ -18,8 +18,11 @@ def esprit_poles(x: np.ndarray, rate_hz: float, rows: int, max_order: int = 60) 
     clear (x 4) of the noise floor (their median over the lower half)."""
     rows = int(min(rows, x.size // 3))
     h = sliding_window_view(x, rows)  # (K, rows): row-shifted copies of x
-    step = max(1, h.shape[0] // 20000)  # the column space needs no more columns than that
-    gram = h[::step].T @ h[::step]
+    # every column early on (short-lived high modes live there), every 4th later
+    dense = min(h.shape[0], 4000)
+    cols = np.concatenate([np.arange(dense), np.arange(dense, h.shape[0], 4)])
+    hs = h[cols]
+    gram = hs.T @ hs
     val, vec = np.linalg.eigh(gram)
     val, vec = val[::-1], vec[:, ::-1]
     sv = np.sqrt(np.maximum(val, 0.0))
@@ -113,23 +116,37 @@ def decay_end(x: np.ndarray, rate_hz: float, noise_rms: float) -> int:
 
 
 def identify_decay(x: np.ndarray, rate_hz: float, start: int, f_range: tuple[float, float],
-                   noise_rms: float) -> tuple[list[dict], np.ndarray]:
+                   noise_rms: float) -> tuple[list[dict], np.ndarray, int]:
     """Modes of a free decay x[start:]: ESPRIT, least-squares refinement, significance.
 
     Returns one dict per significant mode in f_range [Hz] (frequency_hz, frequency_sd_hz,
-    damping_ratio, damping_sd, amplitude [units of x]), ascending in frequency, and the
-    fitted decay (all poles) on x[start:start + len(fit)].
+    damping_ratio, damping_sd, amplitude [units of x]), ascending in frequency, the
+    fitted decay (all poles) and the sample it starts at (after any misfit trimmed).
     """
     seg = x[start:]
     seg = seg[:decay_end(seg, rate_hz, noise_rms)]
-    # rows spanning ~2 periods of the lowest mode sought, within cost limits
+    # rows spanning ~2 periods of 40 Hz: ESPRIT only seeds the least-squares fit, which
+    # converges from these estimates for the low modes too (and eigh stays small)
     rows = int(np.clip(2.0 * rate_hz / max(f_range[0], 1e-3), 64, 400))
-    poles = esprit_poles(seg, rate_hz, rows)
-    keep = (-poles.real / np.abs(poles) > 0) & (-poles.real / np.abs(poles) < MAX_ZETA)
-    poles = poles[keep & (poles.imag > 2 * np.pi * 0.2) & (poles.imag < np.pi * rate_hz * 0.95)]
-    if poles.size == 0:
-        return [], np.zeros(0)
-    s, covs, amp, amp_sd, fitted = fit_decay(seg, rate_hz, poles)
+    w = max(8, int(0.005 * rate_hz))
+    for _ in range(3):
+        poles = esprit_poles(seg, rate_hz, rows)
+        zeta = -poles.real / np.abs(poles)
+        poles = poles[(zeta > 0) & (zeta < MAX_ZETA) & (poles.imag > 2 * np.pi * 0.2)
+                      & (poles.imag < np.pi * rate_hz * 0.95)]
+        if poles.size == 0:
+            return [], np.zeros(0), start
+        s, covs, amp, amp_sd, fitted = fit_decay(seg, rate_hz, poles)
+        # high modes ESPRIT missed live a few ms after the tap: where the misfit exceeds the
+        # noise (5 ms windows, 2x noise rms) only early on, drop that start and refit
+        r = seg - fitted
+        n = r.size // w
+        rr = np.sqrt(np.mean(r[:n * w].reshape(n, w) ** 2, axis=1))
+        bad = np.flatnonzero(rr > 2.0 * noise_rms)
+        if bad.size == 0 or (bad[-1] + 1) * w > 0.25 * seg.size:
+            break
+        cut = (bad[-1] + 1) * w
+        seg, start = seg[cut:], start + cut
     out = []
     for i in np.argsort(np.abs(s)):
         f, fsd, z, zsd = pole_to_modal(s[i], covs[i])
@@ -138,4 +155,4 @@ def identify_decay(x: np.ndarray, rate_hz: float, start: int, f_range: tuple[flo
             continue
         out.append({"frequency_hz": f, "frequency_sd_hz": fsd, "damping_ratio": z,
                     "damping_sd": zsd, "amplitude": float(amp[i])})
-    return out, fitted
+    return out, fitted, start

@@ -155,9 +155,9 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
     if use == "decay":
         from fcrm.measure.decay import identify_decay
 
-        found, fitted = identify_decay(x, fs, det.start, (lo, hi),
-                                       _noise_rms(x, det.start, fs))
-        details = {"time_s": record.time_s, "signal": x, "start": det.start, "model": fitted,
+        found, fitted, start = identify_decay(x, fs, det.start, (lo, hi),
+                                              _noise_rms(x, det.start, fs))
+        details = {"time_s": record.time_s, "signal": x, "start": start, "model": fitted,
                    "onset_ratio": det.onset_ratio, "decay_ratio": det.decay_ratio,
                    "found": found}
     else:

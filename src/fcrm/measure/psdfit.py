@@ -41,8 +41,11 @@ def find_modal_peaks(f: np.ndarray, p: np.ndarray, f_range: tuple[float, float],
     lg = 10 * np.log10(np.maximum(ps, 1e-300))
     lg[~band] = lg[band].min() if band.any() else 0.0
     idx, _ = find_peaks(lg, prominence=prominence_db)
+    cliffs = excitation_edges(f, ps)
     out = []
     for i in idx:
+        if any(abs(f[i] / c - 1) < 0.03 for c in cliffs):
+            continue  # the end of the excitation band, not a resonance
         # half-power width on the unsmoothed periodogram's local maximum
         lo, hi = max(0, i - 50), min(f.size, i + 51)
         j = lo + int(np.argmax(p[lo:hi]))
@@ -56,6 +59,26 @@ def find_modal_peaks(f: np.ndarray, p: np.ndarray, f_range: tuple[float, float],
         zeta0 = float(np.clip((f[b] - f[a]) / (2 * f[i]), 0.002, 0.2))
         out.append((float(f[j]), zeta0))
     return out
+
+
+CLIFF_DB = 20.0  # a drop this deep within 2 % of frequency: no resonance falls that fast
+
+
+def excitation_edges(f: np.ndarray, ps: np.ndarray) -> list[float]:
+    """Frequencies [Hz] where the smoothed PSD ps falls (or rises) by more than CLIFF_DB
+    within 2 % of frequency: the ends of a band-limited excitation such as a chirp. A modal
+    peak smoothed over 1 % falls ~6-12 dB over 2 % for zeta >= 0.002."""
+    lg = 10 * np.log10(np.maximum(ps, 1e-300))
+    j = np.searchsorted(f, 1.02 * f)
+    ok = j < f.size
+    i = np.flatnonzero(ok & (f > 0))
+    drop = lg[i] - lg[j[i]]
+    hits = i[np.abs(drop) > CLIFF_DB]
+    if hits.size == 0:
+        return []
+    # one frequency per run of hits
+    runs = np.split(hits, np.flatnonzero(np.diff(hits) > 1) + 1)
+    return [float(f[r[len(r) // 2]]) for r in runs]
 
 
 def _parts(theta: np.ndarray, f: np.ndarray):
@@ -118,7 +141,8 @@ def fit_peak(f: np.ndarray, p: np.ndarray, f0: float, zeta0: float, lo: float, h
     m = fb.size - th.size
     s2 = 2 * best.cost / m
     # pinv: the noise-floor term has no gradient where the signal dominates the band
-    cov = s2 * np.linalg.pinv(best.jac.T @ best.jac) * correlation_inflation(best.fun)
+    infl = correlation_inflation(best.fun)
+    cov = s2 * np.linalg.pinv(best.jac.T @ best.jac) * infl
     fk, zeta = th[0], float(np.exp(th[1]))
     fsd = float(np.sqrt(max(cov[0, 0], 0.0)))
     zsd = zeta * float(np.sqrt(max(cov[1, 1], 0.0)))
@@ -127,9 +151,10 @@ def fit_peak(f: np.ndarray, p: np.ndarray, f0: float, zeta0: float, lo: float, h
         return None
     return {"frequency_hz": float(fk), "frequency_sd_hz": fsd, "damping_ratio": zeta,
             "damping_sd": zsd, "band_hz": (float(lo), float(hi)),
-            "residual_rms": float(np.sqrt(s2)), "theta": th, "scale": scale}
+            "residual_rms": float(np.sqrt(s2)), "inflation": infl, "theta": th, "scale": scale}
 
 
+MAX_INFLATION = 10.0
 BANDS = (6.0, 10.0, 15.0)  # fit half-widths in units of zeta f (~ half-power half-widths)
 
 
@@ -162,9 +187,13 @@ def identify_spectrum(f: np.ndarray, p: np.ndarray, f_range: tuple[float, float]
         for key, sd in (("frequency_hz", "frequency_sd_hz"), ("damping_ratio", "damping_sd")):
             vals = [r[key] for r in ok]
             res[sd] = float(np.hypot(res[sd], 0.5 * (max(vals) - min(vals))))
-        # a resolved mode: damping known to better than +-50 %, frequency to 1 %
-        if res["damping_sd"] < 0.5 * res["damping_ratio"] \
-                and res["frequency_sd_hz"] < 0.01 * res["frequency_hz"]:
+        # a resolved mode: damping known to better than +-50 %, frequency to 1 %, a
+        # half-power width of at least one bin (narrower: a line, e.g. a fan or a sinusoid),
+        # and a model that describes the peak (misfit correlated over > MAX_INFLATION bins:
+        # not a resonance, e.g. the end of a chirp's band)
+        if res["damping_sd"] < 0.5 * res["damping_ratio"] and res["inflation"] < MAX_INFLATION \
+                and res["frequency_sd_hz"] < 0.01 * res["frequency_hz"] \
+                and 2 * res["damping_ratio"] * res["frequency_hz"] >= df:
             out.append(res)
     return out
 

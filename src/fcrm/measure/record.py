@@ -349,3 +349,23 @@ def _read_generic(p, text, first, columns, units, axis, tol) -> Record:
     ax, why = _pick_axis(p, acc, axis, psd=False)
     return Record(str(p), "generic", acc, ax, why, rate, float(t[0]), res, jit,
                   notes=tuple(notes))
+
+
+def record_from_arrays(time_s: np.ndarray, channels: dict[str, np.ndarray], *,
+                       axis: str | None = None, name: str = "<arrays>",
+                       jitter_tolerance: float = JITTER_TOLERANCE) -> Record:
+    """A Record from in-memory samples: time [s] and accelerations [m/s^2] per channel, with
+    the checks `read_record` applies (finite, >= 2 s, increasing time, jitter)."""
+    p = Path(name)
+    t = np.asarray(time_s, dtype=float)
+    acc = {k: np.asarray(v, dtype=float) for k, v in channels.items()}
+    if not acc:
+        raise RecordError(f"{name}: no acceleration channel", "channels")
+    for k, v in {"time": t, **acc}.items():
+        if v.shape != t.shape:
+            raise RecordError(f"{name}: column {k}: {v.shape} samples, time has {t.shape}")
+        _finite(p, k, v, 0)
+    acc, rate, res, jit, notes = _uniform(p, "time", t, acc, jitter_tolerance)
+    ax, why = _pick_axis(p, acc, axis, psd=False)
+    return Record(name, "generic", acc, ax, why, rate, float(t[0]), res, jit,
+                  notes=tuple(notes))

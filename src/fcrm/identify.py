@@ -52,6 +52,31 @@ def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia
     With it (one SD [Hz] per frequency) they are weighted, (model - measured) / sd, and the
     parameters' SDs follow from the fit's Jacobian, (J^T J)^-1, scaled by chi^2 / dof when
     the misfit exceeds the SDs (dof = frequencies - unknowns > 0).
+
+    Parameters
+    ----------
+    config : Config
+        The arm whose payload (and optionally rotary inertia, bending stiffness) is fitted.
+    frequencies_hz : list of float
+        Measured natural frequencies of modes 1, 2, ... [Hz], strictly increasing.
+    rotary_inertia : bool
+        Fit the payload's rotary inertia J_t [kg m^2] too.
+    stiffness : bool
+        Fit the bending stiffness EI [N m^2] too.
+    frequency_sd_hz : list of float, optional
+        One standard deviation [Hz] per frequency (weighted fit with parameter SDs).
+
+    Returns
+    -------
+    Identification
+        The fitted mass [kg] (rotary inertia, EI), per-mode residuals and SDs.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.identify import identify_payload
+    >>> fit = identify_payload(fcrm.load_config(), [3.479, 33.199, 103.314])
+    >>> payload_kg = fit.mass
     """
     f = np.asarray(frequencies_hz, dtype=float)
     if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):

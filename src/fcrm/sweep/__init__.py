@@ -112,13 +112,39 @@ def run_sweep(spec: SweepSpec | str | Path, out: str | Path,
               on_chunk: Callable[[ChunkResult, int, int], None] | None = None) -> SweepResult:
     """Evaluate the spec's quantity on its grid into the zarr store `out`.
 
-    executor: 'serial', 'processes' (all cores), 'dask' (LocalCluster on all cores) or an
-    executor instance (e.g. DaskExecutor(address="tcp://HOST:PORT")).
-    resume: require `out` to exist already. Without it a missing store is created; an existing
-    store of the same spec is continued either way (only chunks not marked done run), one of
-    another spec raises FcrmInputError before anything is written.
-    progress: rich progress bar on stderr (points, rate, ETA).
-    on_chunk(result, chunks_done, chunks_total): called after each chunk is stored.
+    Parameters
+    ----------
+    spec : SweepSpec or str or Path
+        The sweep (`parse_spec`, `load_spec`) or the path of its TOML file.
+    out : str or Path
+        The zarr store (a directory).
+    executor : str or executor
+        'serial', 'processes' (all cores), 'dask' (LocalCluster on all cores) or an executor
+        instance (e.g. DaskExecutor(address="tcp://HOST:PORT")).
+    resume : bool
+        Require `out` to exist already. Without it a missing store is created; an existing
+        store of the same spec is continued either way (only chunks not marked done run), one
+        of another spec raises FcrmInputError before anything is written.
+    progress : bool
+        Rich progress bar on stderr (points, rate, ETA).
+    on_chunk : callable, optional
+        ``on_chunk(result, chunks_done, chunks_total)``, called after each chunk is stored.
+
+    Returns
+    -------
+    SweepResult
+        Counts of the chunks computed and skipped, errors, timing; ``open()`` gives the
+        stored xarray Dataset (coordinates named by the config keys, units as attributes).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from fcrm.sweep import parse_spec, run_sweep
+    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.05, 0.1]},
+    ...                    "quantity": {"name": "natural_frequencies", "modes": 2}})
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     res = run_sweep(spec, tmp + "/f.zarr", executor="serial", progress=False)
+    ...     ds = res.open().load()
     """
     from fcrm.sweep.store import StoreWriter, check_store, consolidate, create_store, read_done
 

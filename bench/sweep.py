@@ -1,102 +1,194 @@
-"""Sweep throughput: points per second on a Dask LocalCluster with 1 and 2 worker processes.
+"""Sweep engine vs the batched kernels: wall times and ratios measured in one run.
 
-    .venv/bin/python bench/sweep.py [--quantity steady_amplitude|max_multiplier] [--points N]
+    .venv/bin/python bench/sweep.py [--cases chart,steady,atlas] [--repeat 2]
 
-Default: steady_amplitude on lateral frequency (12) x amplitude (2) of the paper's arm, 24
-points of ~0.35 s (compute-bound); max_multiplier (240 points of ~4 ms) shows the per-chunk
-overhead regime. Each cluster is started and warmed (imports, compiled kernels loaded) before
-timing; the timed part is run_sweep itself: scheduling, evaluation, transfers and the
-chunk-by-chunk zarr writes in the client.
+chart:  the issue-18 grid, 20 payloads (0-0.2 kg) x 400 axial frequencies (1-80 Hz) x 50
+        amplitudes (1-300 m/s^2, log), 4 modes, zeta = 0.01, `max_multiplier`:
+        `fcrm sweep` (a subprocess: interpreter start, worker start, store) with the default
+        process pool and with --dask-workers 2, against the in-process batched chart
+        (build_rom + stability_chart(rom, F, A, refine=False), one call per payload).
+        Targets: pool <= 2 x chart + 10 s, Dask <= 2.5 x chart + 15 s.
+steady: 200 `steady_amplitude` points (lateral forcing 0.1 and 0.3 m/s^2 x 100 frequencies
+        2-12 Hz) through run_sweep (process pool) against fcrm.simulate.frequency_sweep on
+        the same points with the quantity's integrator settings (dopri5, rtol 1e-9, tol 1e-6,
+        atol 1e-9 m, <= 5000 periods, period multiple <= 8). Target: >= 0.8 x its points/s.
+atlas:  10^7 points, payload (20) x frequency (400) x amplitude (50) x damping (25),
+        `max_multiplier`, N = 3, through `fcrm sweep` on all cores: time and points/s.
+
+The machine may be shared: the load average (os.getloadavg) is printed with every timing, and
+each case is run `--repeat` times (all values printed, the best is used for the ratio).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-GRIDS = {
-    # lateral forcing sweep through mode 1 (~45 ms per point since the compiled DOP853)
-    "steady_amplitude": lambda n: {
-        "base": {"excitation.axial_amplitude": 0.0},
-        "axes": {"excitation.lateral_frequency": {"start": 2.0, "stop": 12.0, "num": n},
-                 "excitation.lateral_amplitude": [0.1, 0.3]}},
-    # stability chart around the principal tongue (~4 ms per point: overhead-bound)
-    "max_multiplier": lambda n: {
-        "axes": {"excitation.axial_frequency": {"start": 4.0, "stop": 18.0, "num": n},
-                 "excitation.axial_amplitude": {"start": 2.0, "stop": 40.0, "num": 10}}},
-}
+CLI = [sys.executable, "-c", "from fcrm.cli import main; main()"]
+
+CHART_SPEC = """
+[base]
+"model.modes" = 4
+"damping.ratio" = 0.01
+[axes]
+"payload.mass" = { start = 0.0, stop = 0.2, num = 20 }
+"excitation.axial_frequency" = { start = 1.0, stop = 80.0, num = 400 }
+"excitation.axial_amplitude" = { start = 1.0, stop = 300.0, num = 50, log = true }
+[quantity]
+name = "max_multiplier"
+"""
+
+ATLAS_SPEC = """
+[base]
+"model.modes" = 3
+[axes]
+"payload.mass" = { start = 0.0, stop = 0.2, num = 20 }
+"excitation.axial_frequency" = { start = 1.0, stop = 80.0, num = 400 }
+"excitation.axial_amplitude" = { start = 1.0, stop = 300.0, num = 50, log = true }
+"damping.ratio" = { start = 0.005, stop = 0.05, num = 25, log = true }
+[quantity]
+name = "max_multiplier"
+"""
+
+STEADY_FREQS = (2.0, 12.0, 100)
+STEADY_LAT = (0.1, 0.3)
 
 
-def spec(quantity: str, n: int, chunk_points: int | None):
-    from fcrm.sweep import parse_spec
-
-    d = {**GRIDS[quantity](n), "quantity": {"name": quantity}}
-    if chunk_points is not None:
-        d["chunk_points"] = chunk_points
-    return parse_spec(d)
+def load() -> str:
+    return "load %.2f %.2f %.2f" % os.getloadavg()
 
 
-def timed(n_workers: int, s, tmp: Path, repeat: int) -> dict:
-    import distributed
+def cli_sweep(spec: Path, out: Path, *extra: str) -> tuple[float, dict]:
+    t0 = time.perf_counter()
+    r = subprocess.run([*CLI, "sweep", str(spec), "--out", str(out), "--quiet", "--json",
+                        *extra], capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise SystemExit(f"fcrm sweep failed: {r.stderr.strip()}")
+    return wall, json.loads(r.stdout)
 
-    from fcrm.sweep import DaskExecutor, run_sweep
 
-    cluster = distributed.LocalCluster(n_workers=n_workers, processes=True,
-                                       threads_per_worker=1, dashboard_address=":0")
-    client = distributed.Client(cluster)
-    try:
-        ex = DaskExecutor(client=client)
-        run_sweep(spec(s.quantity, 2 * n_workers, 1), tmp / f"warm{n_workers}.zarr",
-                  executor=ex, progress=False)  # every worker imports and loads kernels
-        wall = math.inf
-        for k in range(repeat):  # best of `repeat`: the machine may be shared
-            t0 = time.perf_counter()
-            res = run_sweep(s, tmp / f"w{n_workers}-{k}.zarr", executor=ex, progress=False)
-            wall = min(wall, time.perf_counter() - t0)
-    finally:
-        client.close()
-        cluster.close()
-    assert res.chunks_computed == s.n_chunks
-    return {"workers": n_workers, "points": res.points_computed, "wall_s": wall,
-            "points_per_s": res.points_computed / wall, "errors": res.n_errors}
+def chart_in_process() -> float:
+    import numpy as np
+
+    import fcrm
+    from fcrm.floquet import stability_chart
+
+    cfg = fcrm.load_config(overrides={"model.modes": 4, "damping.ratio": 0.01})
+    f, a = np.linspace(1.0, 80.0, 400), np.geomspace(1.0, 300.0, 50)
+    stability_chart(fcrm.build_rom(cfg), f[:4], a, refine=False)  # kernels loaded
+    t0 = time.perf_counter()
+    for m in np.linspace(0.0, 0.2, 20):
+        rom = fcrm.build_rom(cfg.with_overrides({"payload.mass": float(m)}))
+        stability_chart(rom, f, a, refine=False)
+    return time.perf_counter() - t0
+
+
+def case_chart(tmp: Path, repeat: int) -> dict:
+    spec = tmp / "chart.toml"
+    spec.write_text(CHART_SPEC)
+    rows = {"chart": [], "pool": [], "dask": []}
+    for k in range(repeat):
+        print(f"  [{load()}] in-process chart ...", flush=True)
+        rows["chart"].append(chart_in_process())
+        print(f"    {rows['chart'][-1]:.2f} s", flush=True)
+        w, s = cli_sweep(spec, tmp / f"pool{k}.zarr")
+        rows["pool"].append(w)
+        print(f"  [{load()}] fcrm sweep (processes): {w:.2f} s, {s['n_chunks']} chunks, "
+              f"{s['n_errors']} errors", flush=True)
+        w, s = cli_sweep(spec, tmp / f"dask{k}.zarr", "--dask-workers", "2")
+        rows["dask"].append(w)
+        print(f"  [{load()}] fcrm sweep --dask-workers 2: {w:.2f} s", flush=True)
+    c, p, d = (min(rows[k]) for k in ("chart", "pool", "dask"))
+    files = sum(1 for q in (tmp / "pool0.zarr").rglob("*") if q.is_file())
+    out = {"chart_s": rows["chart"], "pool_s": rows["pool"], "dask_s": rows["dask"],
+           "pool_ratio": p / c, "dask_ratio": d / c, "store_files": files,
+           "pool_target_s": 2 * c + 10, "dask_target_s": 2.5 * c + 15}
+    print(f"chart: in-process {c:.2f} s ({400_000 / c:.0f} points/s); fcrm sweep {p:.2f} s "
+          f"= {p / c:.2f} x chart (target <= 2 x + 10 s = {2 * c + 10:.1f} s: "
+          f"{'met' if p <= 2 * c + 10 else 'NOT met'}); --dask-workers 2 {d:.2f} s = "
+          f"{d / c:.2f} x (target <= 2.5 x + 15 s = {2.5 * c + 15:.1f} s: "
+          f"{'met' if d <= 2.5 * c + 15 else 'NOT met'}); store files {files}")
+    return out
+
+
+def case_steady(tmp: Path, repeat: int) -> dict:
+    import numpy as np
+
+    import fcrm
+    from fcrm.simulate import frequency_sweep
+    from fcrm.sweep import ProcessExecutor, parse_spec, run_sweep
+
+    lo, hi, n = STEADY_FREQS
+    spec = parse_spec({"base": {"excitation.axial_amplitude": 0.0},
+                       "axes": {"excitation.lateral_amplitude": list(STEADY_LAT),
+                                "excitation.lateral_frequency": {"start": lo, "stop": hi,
+                                                                 "num": n}},
+                       "quantity": {"name": "steady_amplitude"}})
+    rom = fcrm.build_rom(fcrm.load_config())
+    freqs = np.linspace(lo, hi, n)
+    kw = {"direction": "up", "method": "dopri5", "rtol": 1e-9, "tol": 1e-6,
+          "atol_tip_m": 1e-9, "max_periods": 5000, "max_multiple": 8,
+          "samples_per_period": 50}
+    frequency_sweep(rom, freqs[:4], [0.0], lateral_amplitude_m_s2=0.1, **kw)  # compiled
+    ts, tf = [], []
+    for k in range(repeat):
+        t0 = time.perf_counter()
+        for lat in STEADY_LAT:
+            frequency_sweep(rom, freqs, [0.0], lateral_amplitude_m_s2=lat, **kw)
+        tf.append(time.perf_counter() - t0)
+        print(f"  [{load()}] frequency_sweep: {tf[-1]:.2f} s", flush=True)
+        res = run_sweep(spec, tmp / f"steady{k}.zarr", executor=ProcessExecutor(),
+                        progress=False)
+        ts.append(res.elapsed_s)
+        print(f"  [{load()}] run_sweep (processes, incl. worker start): {ts[-1]:.2f} s, "
+              f"{spec.n_chunks} chunks of {spec.chunk_shape}, {res.n_errors} flagged",
+              flush=True)
+    ratio = min(tf) / min(ts)
+    print(f"steady: sweep {spec.n_points / min(ts):.1f} points/s, frequency_sweep "
+          f"{spec.n_points / min(tf):.1f} points/s: ratio {ratio:.2f} (target >= 0.8: "
+          f"{'met' if ratio >= 0.8 else 'NOT met'})")
+    return {"sweep_s": ts, "frequency_sweep_s": tf, "ratio": ratio}
+
+
+def case_atlas(tmp: Path) -> dict:
+    spec = tmp / "atlas.toml"
+    spec.write_text(ATLAS_SPEC)
+    print(f"  [{load()}] atlas ...", flush=True)
+    w, s = cli_sweep(spec, tmp / "atlas.zarr")
+    files = sum(1 for q in (tmp / "atlas.zarr").rglob("*") if q.is_file())
+    print(f"  [{load()}] done")
+    print(f"atlas: {s['n_points']} points in {w:.1f} s = {s['n_points'] / w:.0f} points/s "
+          f"({s['n_chunks']} chunks, {files} files, {s['n_errors']} errors)")
+    return {"wall_s": w, "points_per_s": s["n_points"] / w, "n_chunks": s["n_chunks"],
+            "files": files, "errors": s["n_errors"]}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quantity", default="steady_amplitude", choices=sorted(GRIDS))
-    ap.add_argument("--points", type=int, default=60, help="values on the first axis")
-    ap.add_argument("--chunk-points", type=int, default=4, help="points per chunk")
-    ap.add_argument("--repeat", type=int, default=1, help="timed runs per case (best counts)")
+    ap.add_argument("--cases", default="chart,steady,atlas")
+    ap.add_argument("--repeat", type=int, default=2, help="runs per case (best counts)")
     a = ap.parse_args()
-    s = spec(a.quantity, a.points, a.chunk_points)
+    out = {"cpu_count": os.cpu_count()}
+    print(f"sweep bench on {os.cpu_count()} CPU cores [{load()}]")
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
-        from fcrm.sweep import run_sweep
-
-        run_sweep(spec(a.quantity, 2, 1), tmp / "warm0.zarr", executor="serial",
-                  progress=False)
-        t0 = time.perf_counter()
-        ser = run_sweep(s, tmp / "serial.zarr", executor="serial", progress=False)
-        serial = {"workers": 0, "points": ser.points_computed,
-                  "wall_s": time.perf_counter() - t0}
-        serial["points_per_s"] = serial["points"] / serial["wall_s"]
-        r1, r2 = timed(1, s, tmp, a.repeat), timed(2, s, tmp, a.repeat)
-    ratio = r2["points_per_s"] / r1["points_per_s"]
-    print(f"sweep bench: {a.quantity} on {s.n_points} points, {s.n_chunks} chunks of "
-          f"{s.chunk_shape}, {os.cpu_count()} CPU cores")
-    print(f"  serial (in-process)  {serial['points_per_s']:8.1f} points/s")
-    print(f"  dask, 1 worker       {r1['points_per_s']:8.1f} points/s  ({r1['wall_s']:.2f} s)")
-    print(f"  dask, 2 workers      {r2['points_per_s']:8.1f} points/s  ({r2['wall_s']:.2f} s)")
-    print(f"  scaling 2 / 1 workers: {ratio:.2f}x (ideal 2.00x)")
-    json.dump({"quantity": a.quantity, "n_points": s.n_points, "n_chunks": s.n_chunks,
-               "serial": serial, "dask_1": r1, "dask_2": r2, "scaling_ratio": ratio},
-              sys.stdout)
+        for case in a.cases.split(","):
+            if case == "chart":
+                out["chart"] = case_chart(tmp, a.repeat)
+            elif case == "steady":
+                out["steady"] = case_steady(tmp, a.repeat)
+            elif case == "atlas":
+                out["atlas"] = case_atlas(tmp)
+            else:
+                raise SystemExit(f"--cases: unknown case {case!r} (chart, steady, atlas)")
+    json.dump(out, sys.stdout)
     sys.stdout.write("\n")
 
 

@@ -39,6 +39,12 @@ register_quantity("pt_steady_amplitude", q.steady_amplitude,
                   params={"initial_tip_m": 1e-3, "max_periods": 5000})
 register_quantity("pt_envelope_tip_amplitude", q.envelope_tip_amplitude)
 
+@pytest.fixture(autouse=True)
+def strict_blocks(monkeypatch):
+    """A block that raises fails the test instead of falling back to points silently."""
+    monkeypatch.setenv("FCRM_SWEEP_STRICT_BLOCKS", "1")
+
+
 SETTINGS = settings(max_examples=6, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
                                            HealthCheck.too_slow])
@@ -240,7 +246,8 @@ def test_statuses_inside_blocks_over_random_subgrids(tmp_path_factory, data):
 
 
 @pytest.mark.parametrize("bad", ["shape", "raise"])
-def test_a_broken_block_falls_back_to_points(tmp_path, bad):
+def test_a_broken_block_falls_back_to_points(tmp_path, bad, monkeypatch):
+    monkeypatch.delenv("FCRM_SWEEP_STRICT_BLOCKS")
     def broken(config, grid):
         if bad == "raise":
             raise RuntimeError("block bug")
@@ -256,3 +263,24 @@ def test_a_broken_block_falls_back_to_points(tmp_path, bad):
     p, _ = run(tmp_path, "pt_engine", axes, ch)
     assert b["engine_" + bad].values.tobytes() == p["pt_engine"].values.tobytes()
     assert_same_status(b, p)
+
+
+def test_builtin_blocks_run_and_do_not_decline():
+    """The comparisons above are only worth something if the blocks really ran."""
+    from fcrm import load_config
+    from fcrm.sweep import blocks
+
+    cfg = load_config(overrides={"excitation.axial_amplitude": 0.0})
+    f, a = np.array([14.17, 9.0]), np.array([1.0, 30.0, 5.0])
+    calls = [
+        blocks.max_multiplier_block(cfg, {"excitation.axial_amplitude": a,
+                                          "excitation.axial_frequency": f}),
+        blocks.critical_a0_block(cfg, {"excitation.axial_frequency": f}, mode=1),
+        blocks.natural_frequencies_block(cfg, {"drive.traverse_speed": f}, modes=2),
+        blocks.steady_block(cfg, {"excitation.lateral_amplitude": np.array([0.01])},
+                            max_periods=300),
+        blocks.envelope_margin_block(cfg, {"drive.traverse_speed": np.array([0.3, 0.1])}),
+    ]
+    shapes = [(3, 2), (2,), (2, 2), (1,), (2,)]
+    for out, shape in zip(calls, shapes, strict=True):
+        assert isinstance(out, Block) and out.values.shape == shape

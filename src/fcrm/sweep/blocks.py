@@ -8,7 +8,7 @@ calls the batched solver once across them:
 * max_multiplier_block: `fcrm.floquet.max_multiplier_grid` on frequency x amplitude, the
   batched Floquet evaluation of `stability_chart(refine=False)`;
 * steady_block: the compiled steady-state kernel of `fcrm.simulate.steady_state`, one lane per
-  point from the same start state, run on threads without the GIL;
+  point from the same start state, on threads without the GIL (no config or model per point);
 * envelope_block: one `fcrm.envelope.operating_envelope` call over the chunk's speeds and
   payloads.
 
@@ -116,21 +116,12 @@ def max_multiplier_block(config: Config, grid: dict[str, np.ndarray]) -> Block |
 
 # -- steady amplitude ------------------------------------------------------------------------
 
-@numba.njit(cache=True, nogil=True)
-def _steady_lane(mdl: tuple, exc: tuple, y: np.ndarray, period: float, spp: int, rtol: float,
-                 atol: float, tip_limit: float, min_periods: int, max_periods: int, tol: float,
-                 atol_q: float, nmax: int, res: np.ndarray) -> None:
-    """steady_kernel (dopri5) of one point without the GIL, so lanes run on threads."""
-    from fcrm.simulate.steady import steady_kernel
-
-    steady_kernel(mdl, exc, y, period, False, spp, rtol, atol, tip_limit, min_periods,
-                  max_periods, tol, atol_q, nmax, -1.0, res)
-
-
 def steady_block(config: Config, grid: dict[str, np.ndarray], initial_tip_m: float = 1e-3,
                  max_periods: int = 5000) -> Block | None:
-    """Steady tip amplitude of every point of the sub-grid: the lanes of the compiled
-    steady-state kernel with fcrm.simulate.steady_state's defaults, on numba's thread count."""
+    """Steady tip amplitude of every point of the sub-grid: one model and its compiled tuple
+    for the block, then the compiled steady-state kernel of fcrm.simulate.steady_state (with
+    its defaults), one GIL-free lane per point from the same start state as the point
+    function, on numba's thread count."""
     if config.model.kinematics != "cubic":
         return None
     grav = getattr(config, "gravity", None)
@@ -140,12 +131,13 @@ def steady_block(config: Config, grid: dict[str, np.ndarray], initial_tip_m: flo
     from fcrm.simulate.core import initial_state
     from fcrm.simulate.rhs import model_tuple
     from fcrm.simulate.steady import NRES, _result, excitation_motion
+    from fcrm.sweep._steady_lanes import steady_lane
 
     rom = _rom(config)
     mdl = model_tuple(rom)
     tipmax = float(np.max(np.abs(rom.tip_shape)))
     rtol, spp = 1e-9, 50  # steady_state's defaults
-    atol = rtol * 1e-3 / tipmax
+    atol = rtol * (1e-3 / tipmax)  # as steady_state rounds it
     atol_q = 1e-9 / tipmax
     ex = config.excitation
     shape = _shape(grid)
@@ -164,18 +156,19 @@ def steady_block(config: Config, grid: dict[str, np.ndarray], initial_tip_m: flo
             return None  # rare: the point function gives the message
         y = initial_state(rom, None, None, initial_tip_m)
         lanes.append((flat, idx, mot.pack(), per, y, np.zeros(NRES), a0 > 0 and lat == 0))
+    # lanes on numba's thread count (GIL-free; each lane alone, so the values do not depend
+    # on the number of threads); interleaved parts balance neighbouring points
     nthreads = max(1, min(int(numba.get_num_threads()), len(lanes)))
     failed: list[BaseException] = []
 
     def run(part: list) -> None:
         try:
             for ln in part:
-                _steady_lane(mdl, ln[2], ln[4], ln[3], spp, rtol, atol, rom.length, 20,
-                             int(max_periods), 1e-6, atol_q, 8, ln[5])
+                steady_lane(mdl, ln[2], ln[4], ln[3], spp, rtol, atol, rom.length, 20,
+                            int(max_periods), 1e-6, atol_q, 8, ln[5])
         except BaseException as exc:  # noqa: BLE001 - re-raised in the caller
             failed.append(exc)
 
-    # most expensive first is unknown a priori; interleaved parts balance similar lanes
     parts = [lanes[i::nthreads] for i in range(nthreads)]
     if nthreads == 1:
         run(parts[0])

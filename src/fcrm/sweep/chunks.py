@@ -7,12 +7,15 @@ block cannot vectorise). For every combination of outer values the config is bui
 validated once and the block is called on the whole sub-grid of vector values. A block that
 declines (returns None) or raises is replaced by point evaluation of its sub-grid, so a block
 can lose speed but never give other values or statuses than the point function would.
+With the environment variable FCRM_SWEEP_STRICT_BLOCKS set, a raising block is an error
+instead (the tests use it, so a broken block cannot hide behind its fallback).
 """
 
 from __future__ import annotations
 
 import importlib
 import itertools
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -171,6 +174,8 @@ def compute_chunk(task: ChunkTask) -> ChunkResult:
                 if out is not None:
                     _check_block(out, tuple(shape[a] for a in vec), task.extra_shape)
             except Exception:  # noqa: BLE001 - the points tell what is wrong, one by one
+                if os.environ.get("FCRM_SWEEP_STRICT_BLOCKS"):  # tests: a block bug fails
+                    raise
                 out = None
             if out is None:  # the block declined: point evaluation, same values by definition
                 _points(task, values, status, msgs, combo, outer, vec)

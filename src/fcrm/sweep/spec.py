@@ -286,9 +286,9 @@ def _fill_order(keys: tuple[str, ...], vector_keys: tuple[str, ...]) -> list[int
 def default_chunks(axes: tuple[Axis, ...], quantity, base: Config, params: dict,
                    fixed: dict[int, int] | None = None, extra: int = 1) -> tuple[int, ...]:
     """Default chunk extents of a block quantity from its cost model (model_s per model
-    build, point_s per point, one core): about 1-4 s of work and >= 64 KiB of values per
-    chunk, at least ~8 chunks where the sweep takes longer than 8 such chunks; the vector
-    axes are filled first, in equal pieces."""
+    build, point_s per point, one core): about 2 s of work (total / 8 for short sweeps, so
+    there are ~8 chunks to share out), grown up to 4 s while a chunk holds less than 64 KiB
+    of values; the vector axes are filled first, in equal pieces."""
     shape = tuple(len(a) for a in axes)
     keys = tuple(a.key for a in axes)
     model_s, point_s = quantity.cost(base, params)
@@ -316,7 +316,7 @@ def default_chunks(axes: tuple[Axis, ...], quantity, base: Config, params: dict,
             trial = cs.copy()
             trial[i] = e
             t = cost(trial)
-            if t <= target or (nbytes(cs) < MIN_CHUNK_BYTES and t <= 4.0):
+            if t <= target or (nbytes(cs) < MIN_CHUNK_BYTES and t <= min(4.0, total / 8)):
                 cs[i] = e
                 break
         if cs[i] < n:

@@ -97,7 +97,8 @@ def modes_cmd(
                                [f"m_t = {m:g} kg" for m in ms], modes=min(3, n), fem=fem)
         save_figure(fig, plot)
     if json_:
-        out = {"method": method, "payload_kg": cfg.payload.mass, "modes": rows,
+        out = {"method": ginfo["method"] if gravity else method,
+               "payload_kg": cfg.payload.mass, "modes": rows,
                "static_tip_mm": ginfo.pop("static_tip_mm")}
         emit_json(out | ({"gravity": ginfo} if gravity else {}))
         return

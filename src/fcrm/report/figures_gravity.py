@@ -26,42 +26,73 @@ def _grav1(ctx: Context) -> FigureItem:
     from fcrm.plots.style import new_figure
 
     crit = buckling(_cfg(ctx, "standing", 0.0)).critical_payload_kg
-    masses = np.linspace(0.0, 0.98 * crit, ctx.n(12, 4))
-    rows, curves = [], {}
+    masses = np.linspace(0.0, 0.98 * crit, ctx.n(12, 3))
+    from fcrm.perturbation import critical_a0
+    from fcrm.rom import build_rom
+
+    rows, curves, thresholds = [], {}, {}
     for o in ORIENTATIONS:
-        method = "galerkin" if o == "horizontal" else "fem"
-        f = np.array([modes_about_equilibrium(_cfg(ctx, o, m), method, count=1, modes=4)
-                      .frequencies_hz[0] for m in masses])
-        curves[o] = f
-        rows += [[o, m, v] for m, v in zip(masses, f, strict=True)]
-    fig, ax = new_figure(width=6.4, height=4.0)
+        # the horizontal arm sags up to 0.55 L here: the exact model (corotational FE 1e-5)
+        method = "exact" if o == "horizontal" else "fem"
+        gm = [modes_about_equilibrium(_cfg(ctx, o, m), method, count=1, modes=4)
+              for m in masses]
+        f = np.array([g.frequencies_hz[0] for g in gm])
+        if o == "horizontal":
+            sag_max = max(abs(g.static_tip_m) for g in gm) / ctx.config.beam.length
+            cubic_last = modes_about_equilibrium(_cfg(ctx, o, masses[-1]), "galerkin", count=1,
+                                                 modes=4).frequencies_hz[0]
+            cubic_dev = abs(cubic_last / f[-1] - 1)
+        # principal tongue of mode 1 about the equilibrium: centre 2 f1, threshold a0*
+        # (cubic ROM: shown while the sag stays below 0.2 L, its range of validity)
+        roms = [build_rom(_cfg(ctx, o, m), modes=3) for m in masses]
+        a = np.array([critical_a0(r, 1) if abs(r.meta.get("static_tip_m", 0.0))
+                      <= 0.2 * r.length else np.nan for r in roms])
+        curves[o], thresholds[o] = f, a
+        rows += [[o, m, v, 2 * v, x] for m, v, x in zip(masses, f, a, strict=True)]
+    fig, axes = new_figure(1, 2, width=9.6, height=4.0)
+    ax, ax2 = axes[0]
     for o in ORIENTATIONS:
+        style = "o-" if o != "none" else "k:"
         ax.plot(masses, curves[o] / curves["none"] - 1 if o != "none" else 0 * masses,
-                "o-" if o != "none" else "k:", ms=3, label=o)
-    ax.axvline(crit, color="tab:red", lw=0.8, ls="--")
+                style, ms=3, label=o)
+        ax2.plot(masses, thresholds[o], style, ms=3, label=o)
+    for a_ in (ax, ax2):
+        a_.axvline(crit, color="tab:red", lw=0.8, ls="--")
+        a_.set_xlabel("payload mass [kg]")
     ax.text(crit, 0.0, " standing arm\n buckles", color="tab:red", fontsize=8, ha="right")
-    ax.set_xlabel("payload mass [kg]")
     ax.set_ylabel("f1 / f1 (no gravity) - 1 [-]")
-    ax.set_title("First frequency about the static equilibrium (g = 9.80665 m/s²)", fontsize=9)
+    ax.set_title("First frequency about the static equilibrium", fontsize=9)
+    ax2.set_yscale("log")
+    ax2.set_ylabel("threshold a0* of the 2 f1 tongue [m/s²]")
+    ax2.set_title("Principal tongue of mode 1 (multiple scales)", fontsize=9)
     ax.legend(fontsize=8)
     files = save(ctx, fig, "grav1_frequency_payload")
     csv = write_csv(ctx, "grav1_frequency_payload.csv",
-                    ["orientation", "payload_kg", "f1_hz"], rows)
+                    ["orientation", "payload_kg", "f1_hz", "tongue_centre_hz",
+                     "threshold_a0_m_s2"], rows)
     m05 = [modes_about_equilibrium(_cfg(ctx, o, PAYLOAD), "fem" if o != "horizontal"
-                                   else "galerkin", count=1, modes=4).frequencies_hz[0]
+                                   else "exact", count=1, modes=4).frequencies_hz[0]
            for o in ORIENTATIONS]
     b = ctx.config.beam
     euler = np.pi**2 * b.bending_stiffness / (4 * b.length**2) / 9.80665
     cap = (f"<b>Paper:</b> no gravity. <b>fcrm:</b> gravity is a constant base acceleration; "
            f"the axial part prestresses the arm (N(x) = (ρA(L − x) + m_t) g, FE geometric "
-           f"stiffness, Galerkin agrees to 1e-7), the lateral part sags it. With "
+           f"stiffness; the Galerkin model agrees with it to 1e-4 or better, "
+           f"tests/test_gravity.py), the lateral part sags it. With "
            f"m_t = {PAYLOAD:g} kg: f1 = {fmt(m05[0], 5)} Hz without gravity, hanging "
            f"{pct(m05[1] / m05[0] - 1)}, standing {pct(m05[2] / m05[0] - 1)}, horizontal "
            f"(about the sag) {pct(m05[3] / m05[0] - 1)}. The standing arm buckles at a payload "
            f"of {fmt(crit, 4)} kg (FE; Euler's tip-load column π²EI/(4L²)g⁻¹ alone would give "
            f"{fmt(euler, 4)} kg; "
            f"self-weight takes the rest); <code>fcrm modes</code> reports the margin and a "
-           f"heavier payload is refused with one error line.")
+           f"heavier payload is refused with one error line. Right: the threshold of the "
+           f"principal tongue (centre 2 f1) about the equilibrium; near the critical payload "
+           f"the standing arm's threshold falls to {fmt(thresholds['standing'][-1], 3)} m/s² "
+           f"(hanging {fmt(thresholds['hanging'][-1], 3)} m/s²) at "
+           f"{fmt(masses[-1], 3)} kg. The horizontal arm's frequency is that of the "
+           f"geometrically exact model about its sag (up to {fmt(sag_max, 2)} L at the "
+           f"largest payload; the cubic model is {fmt(100 * cubic_dev, 2)} % off there), its "
+           f"threshold is drawn while the sag stays below 0.2 L.")
     return FigureItem("grav1", PLANNED[0][1], cap, files + (csv,))
 
 

@@ -20,14 +20,17 @@ FLAGS = {"columns": "--columns", "units": "--units", "axis": "--axis", "n_modes"
          "max_frequency_hz": "--max-frequency"}
 
 
-def _flagged(exc: FcrmInputError) -> FcrmInputError:
-    """The same one-line error with the library's parameter names replaced by CLI flags."""
+def _flagged(exc: FcrmInputError, path: Path) -> FcrmInputError:
+    """The same one-line error with the library's parameter names replaced by CLI flags
+    (after the file name the message starts with, which is left as it is)."""
     msg = str(exc)
-    param = getattr(exc, "param", None)
-    if param:
-        for name in sorted(FLAGS, key=len, reverse=True):
-            msg = re.sub(rf"(?<![\w-]){name}(?![\w])", FLAGS[name], msg)
-    return FcrmInputError(msg)
+    if not getattr(exc, "param", None):
+        return exc
+    head = f"{path}: " if msg.startswith(f"{path}: ") else ""
+    rest = msg[len(head):]
+    for name in sorted(FLAGS, key=len, reverse=True):
+        rest = re.sub(rf"(?<![\w-]){name}(?![\w])", FLAGS[name], rest)
+    return FcrmInputError(head + rest)
 
 
 def _toml_value(v) -> str:
@@ -80,7 +83,7 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
         ident = identify_modes(rec, n_modes=n_modes, method=method,
                                min_frequency_hz=min_frequency, max_frequency_hz=max_frequency)
     except FcrmInputError as exc:
-        raise _flagged(exc) from None
+        raise _flagged(exc, record) from None
     require(len(ident.modes) > 0, f"--record {record}: no mode identified "
                                   f"({ident.method} method)")
     f = [m.frequency_hz for m in ident.modes]

@@ -129,16 +129,17 @@ def identify_decay(x: np.ndarray, rate_hz: float, start: int, f_range: tuple[flo
     # converges from these estimates for the low modes too (and eigh stays small)
     rows = int(np.clip(2.0 * rate_hz / max(f_range[0], 1e-3), 64, 400))
     w = max(8, int(0.005 * rate_hz))
+    poles = esprit_poles(seg, rate_hz, rows)
+    zeta = -poles.real / np.abs(poles)
+    poles = poles[(zeta > 0) & (zeta < MAX_ZETA) & (poles.imag > 2 * np.pi * 0.2)
+                  & (poles.imag < np.pi * rate_hz * 0.95)]
+    if poles.size == 0:
+        return [], np.zeros(0), start
     for _ in range(3):
-        poles = esprit_poles(seg, rate_hz, rows)
-        zeta = -poles.real / np.abs(poles)
-        poles = poles[(zeta > 0) & (zeta < MAX_ZETA) & (poles.imag > 2 * np.pi * 0.2)
-                      & (poles.imag < np.pi * rate_hz * 0.95)]
-        if poles.size == 0:
-            return [], np.zeros(0), start
         s, covs, amp, amp_sd, fitted = fit_decay(seg, rate_hz, poles)
         # high modes ESPRIT missed live a few ms after the tap: where the misfit exceeds the
-        # noise (5 ms windows, 2x noise rms) only early on, drop that start and refit
+        # noise (5 ms windows, 2x noise rms) only early on, drop that start and refit with
+        # the poles still above the noise there
         r = seg - fitted
         n = r.size // w
         rr = np.sqrt(np.mean(r[:n * w].reshape(n, w) ** 2, axis=1))
@@ -147,6 +148,10 @@ def identify_decay(x: np.ndarray, rate_hz: float, start: int, f_range: tuple[flo
             break
         cut = (bad[-1] + 1) * w
         seg, start = seg[cut:], start + cut
+        alive = amp * np.exp(s.real * cut / rate_hz) > noise_rms
+        if not alive.any():
+            return [], np.zeros(0), start
+        poles = s[alive]
     out = []
     for i in np.argsort(np.abs(s)):
         f, fsd, z, zsd = pole_to_modal(s[i], covs[i])

@@ -208,13 +208,14 @@ def _uniform(path: Path, tname: str, t: np.ndarray, acc: dict[str, np.ndarray],
                           f" samples) at data row {gap + 2}; split the record")
     from scipy.interpolate import CubicSpline
 
-    m = int(np.floor(duration / h_med)) + 1
-    tu = t[0] + h_med * np.arange(m)
+    # the least-squares interval h, not the median: jitter biases the median of differences
+    m = int(np.floor(duration / h)) + 1
+    tu = t[0] + h * np.arange(m)
     out = {k: CubicSpline(t, v)(tu) for k, v in acc.items()}
     note = (f"non-uniform sampling (time stamps deviate up to {jitter:.2f} intervals from a "
             f"uniform grid, tolerance {tolerance:g}): resampled by cubic spline at "
-            f"{1 / h_med:.6g} Hz")
-    return out, 1.0 / h_med, True, jitter, [note]
+            f"{1 / h:.6g} Hz")
+    return out, 1.0 / h, True, jitter, [note]
 
 
 def _pick_axis(path: Path, channels: dict[str, np.ndarray], axis: str | None, psd: bool

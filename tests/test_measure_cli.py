@@ -1,0 +1,188 @@
+"""fcrm.measure spectra against scipy.signal.welch, sampling checks, and
+`fcrm identify --record` (JSON, --plot, --write-config, bad input)."""
+
+import json
+
+import numpy as np
+import pytest
+from scipy import signal as sps
+
+import fcrm
+import fcrm.cli
+from fcrm.measure import read_record, welch_psd
+from fcrm.measure.record import RecordError, record_from_arrays
+from fcrm.measure.synthetic import tap_record
+
+
+def run(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        fcrm.cli.main(args)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+@pytest.fixture(scope="module")
+def tap_file(tmp_path_factory):
+    cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    syn = tap_record(cfg, damping=[0.01, 0.015, 0.02], seed=11, duration_s=4.0)
+    return syn, syn.write_klipper(tmp_path_factory.mktemp("cli") / "raw_data_x.csv")
+
+
+def _random_record(seconds=3.0, fs=3200.0, offset=4321.0):
+    rng = np.random.default_rng(7)
+    n = int(seconds * fs)
+    t = offset + np.arange(n) / fs
+    ch = {a: rng.standard_normal(n) + (9.81 if a == "z" else 0.0) for a in "xyz"}
+    return record_from_arrays(t, ch), t, ch
+
+
+def test_klipper_psd_equals_scipy_welch():
+    """Klipper's settings (Kaiser beta 6, symmetric; next 2^k >= 0.5 s of samples; 50 %
+    overlap; mean removed; one-sided density; rate N / (t_last - t_first)) against an
+    independent scipy.signal.welch call, per axis and summed for xyz: 1e-10."""
+    rec, t, ch = _random_record()
+    fs = t.size / (t[-1] - t[0])
+    m = 2048  # next power of two >= 0.5 s x 3200 Hz
+    ref = {}
+    for a in "xyz":
+        f, ref[a] = sps.welch(ch[a], fs=fs, window=sps.windows.kaiser(m, 6.0, sym=True),
+                              nperseg=m, noverlap=m // 2, detrend="constant",
+                              scaling="density", return_onesided=True)
+        got = welch_psd(rec, klipper=True, axis=a)
+        assert got.settings["segment_samples"] == m
+        np.testing.assert_allclose(got.frequency_hz, f, rtol=1e-12)
+        np.testing.assert_allclose(got.psd, ref[a], rtol=1e-10, atol=0)
+    xyz = welch_psd(rec, klipper=True, axis="xyz")
+    np.testing.assert_allclose(xyz.psd, ref["x"] + ref["y"] + ref["z"], rtol=1e-10, atol=0)
+
+
+def test_welch_options_equal_scipy():
+    rec, t, ch = _random_record()
+    got = welch_psd(rec, axis="y", window="hann", segment_s=0.25, overlap=0.75)
+    f, p = sps.welch(ch["y"], fs=rec.rate_hz, window="hann", nperseg=800, noverlap=600)
+    np.testing.assert_allclose(got.psd, p, rtol=1e-10, atol=0)
+    np.testing.assert_allclose(got.frequency_hz, f, rtol=1e-12)
+    assert got.to_xarray().dims == ("frequency_hz",) and "units" in got.to_xarray().attrs
+
+
+def test_non_uniform_sampling_resampled_or_rejected():
+    cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    syn = tap_record(cfg, damping=0.01, seed=12, duration_s=3.0)
+    h = 1 / 3200.0
+    rng = np.random.default_rng(1)
+    t = syn.time_s + rng.uniform(-0.4, 0.4, syn.time_s.size) * h  # stamps off by 0.4 samples
+    rec = record_from_arrays(t, {"x": syn.x})
+    assert rec.resampled and rec.max_jitter > 0.25 and "resampled" in rec.notes[0]
+    assert rec.rate_hz == pytest.approx(3200.0, rel=1e-3)
+    jitter_free = record_from_arrays(syn.time_s, {"x": syn.x})
+    assert not jitter_free.resampled and jitter_free.max_jitter < 0.01
+    gap = np.concatenate([syn.time_s[:5000], syn.time_s[5100:]])
+    with pytest.raises(RecordError, match="gap"):
+        record_from_arrays(gap, {"x": np.concatenate([syn.x[:5000], syn.x[5100:]])})
+
+
+def test_identify_record_json_plot_and_config(tap_file, tmp_path, capsys):
+    syn, path = tap_file
+    png, toml = tmp_path / "fit.png", tmp_path / "arm.toml"
+    code, out, err = run(["identify", "--record", str(path), "--modes", "3", "--json",
+                          "--plot", str(png), "--write-config", str(toml)], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert set(d["record"]) >= {"format", "samples", "rate_hz", "duration_s", "axis"}
+    assert d["record"]["format"] == "klipper-raw" and d["record"]["axis"] == "x"
+    assert [m["index"] for m in d["modes"]] == [1, 2, 3]
+    assert set(d["modes"][0]) == {"index", "frequency_hz", "frequency_sd_hz", "damping_ratio",
+                                  "damping_sd"}
+    assert set(d["payload"]) >= {"mass", "mass_sd", "rotary_inertia"}
+    assert {"model_hz", "residuals", "measured_hz", "fitted"} <= set(d)
+    assert abs(d["payload"]["mass"] - 0.05) < 3 * d["payload"]["mass_sd"]
+    assert png.stat().st_size > 10_000
+    cfg = fcrm.load_config(toml)
+    assert cfg.payload.mass == pytest.approx(d["payload"]["mass"], rel=1e-12)
+    assert cfg.damping.ratio == pytest.approx([m["damping_ratio"] for m in d["modes"]])
+    # the written arm is the measured one: its modes are the measured frequencies
+    code, out, _ = run(["modes", "--json", "--config", str(toml)], capsys)
+    f_model = [m["frequency_hz"] for m in json.loads(out)["modes"]]
+    assert f_model == pytest.approx(syn.frequencies_hz[:3], rel=1e-3)
+
+
+def test_identify_record_table_and_flags(tap_file, capsys):
+    _, path = tap_file
+    code, out, _ = run(["identify", "--record", str(path), "--modes", "2"], capsys)
+    assert code == 0 and "payload mass" in out and "decay" in out
+    code, _, err = run(["identify"], capsys)
+    assert code == 2 and "--frequencies or --record" in err
+    code, _, err = run(["identify", "--frequencies", "4", "--units", "g"], capsys)
+    assert code == 2 and "--units" in err
+
+
+def _lines(n, t0=100.0, fs=3200.0, bad=None):
+    t = t0 + np.arange(n) / fs
+    rows = [f"{ti:.6f},{1.0 * np.sin(40 * ti):.6f},0.5,9806.6" for ti in t]
+    if bad:
+        bad(rows)
+    return "#time,accel_x,accel_y,accel_z\n" + "\n".join(rows) + "\n"
+
+
+def _nan(rows):
+    rows[100] = rows[100].replace(",0.5,", ",nan,")
+
+
+def _inf(rows):
+    rows[200] = rows[200].replace(",9806.6", ",inf")
+
+
+def _swap(rows):
+    rows[300], rows[301] = rows[301], rows[300]
+
+
+BAD = {
+    "not_a_record.csv": ("this is not\nan accelerometer record\n", None, "not a numeric"),
+    "empty.csv": ("", None, "empty file"),
+    "blank.csv": ("\n\n  \n", None, "empty file"),
+    "nan.csv": (_lines(8000, bad=_nan), None, "accel_y"),
+    "inf.csv": (_lines(8000, bad=_inf), None, "accel_z"),
+    "short.csv": (_lines(3200), None, "at least 2 s"),
+    "nonmono.csv": (_lines(8000, bad=_swap), None, "not strictly increasing"),
+    "generic.csv": ("t,acc\n" + "".join(f"{k / 800:.6f},{np.sin(k):.4f}\n"
+                                        for k in range(2000)), ["--columns", "t,foo"], "'foo'"),
+    "units.csv": (_lines(8000), ["--units", "furlong"], "--units"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_records_exit_2_one_line_nothing_written(name, tmp_path, capsys):
+    text, extra, needle = BAD[name]
+    path = tmp_path / name
+    path.write_text(text)
+    png, toml = tmp_path / "out.png", tmp_path / "out.toml"
+    code, out, err = run(["identify", "--record", str(path), "--plot", str(png),
+                          "--write-config", str(toml), *(extra or [])], capsys)
+    assert code == 2, (out, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert name in lines[0] and needle in lines[0], lines[0]
+    assert not png.exists() and not toml.exists()
+
+
+def test_missing_file_and_binary(tmp_path, capsys):
+    code, _, err = run(["identify", "--record", str(tmp_path / "nope.csv")], capsys)
+    assert code == 2 and "nope.csv" in err and "not found" in err
+    b = tmp_path / "image.png"
+    b.write_bytes(bytes(range(256)) * 4)
+    code, _, err = run(["identify", "--record", str(b)], capsys)
+    assert code == 2 and "image.png" in err and len(err.strip().splitlines()) == 1
+
+
+def test_read_record_api_errors_name_parameters(tmp_path):
+    p = tmp_path / "r.csv"
+    p.write_text(_lines(8000))
+    with pytest.raises(RecordError) as exc:
+        read_record(p, units="furlong")
+    assert exc.value.param == "units" and "units" in str(exc.value)
+    with pytest.raises(RecordError) as exc:
+        read_record(p, axis="w")
+    assert exc.value.param == "axis"
+    rec = read_record(p)
+    assert rec.time_offset_s == pytest.approx(100.0) and rec.axis == "x"
+    assert rec.channels["z"][0] == pytest.approx(9.8066)  # mm/s^2 -> m/s^2

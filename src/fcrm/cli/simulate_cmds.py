@@ -109,7 +109,7 @@ def simulate_cmd(
                           ex.lateral_frequency, ex.axial_amplitude,
                           lateral_amplitude_m_s2=ex.lateral_amplitude,
                           lateral_frequency_hz=ex.lateral_frequency,
-                          initial_tip_m=1e-3 * initial_tip, method="rk4")
+                          initial_tip_m=1e-3 * initial_tip, method="dopri5")
         steady = st.to_dict()
     else:
         # after a move (or with no excitation): the residual vibration over the last 10 %

@@ -298,6 +298,16 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
                                  lateral_frequency_hz)
+    if method == "rk4":
+        # RK4 is unstable for w h > 2 sqrt(2): the highest mode would blow up and be
+        # reported as an unbounded response, a numerical artefact, so refuse instead
+        w_max = float(np.max(rom.natural_frequencies))
+        if w_max * per / samples_per_period > 2.5:
+            need = math.ceil(w_max * per / 2.0)
+            raise FcrmInputError(
+                f"samples_per_period: {samples_per_period} rk4 steps per excitation period "
+                f"({per:.4g} s) are unstable for the highest mode ({w_max / (2 * math.pi):.4g}"
+                f" Hz); use >= {need} or method='dopri5'")
     from fcrm.simulate.core import static_of
 
     own = static_of(rom)

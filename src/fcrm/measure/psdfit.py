@@ -110,12 +110,13 @@ def _jac(theta: np.ndarray, f: np.ndarray) -> np.ndarray:
     return np.column_stack(cols)
 
 
-def fit_peak(f: np.ndarray, p: np.ndarray, f0: float, zeta0: float, lo: float, hi: float
-             ) -> dict | None:
+def fit_peak(f: np.ndarray, p: np.ndarray, f0: float, zeta0: float, lo: float, hi: float,
+             start: dict | None = None) -> dict | None:
     """Fit the modal PSD model to p on [lo, hi] [Hz] around a peak near f0 [Hz].
 
     Returns frequency_hz, frequency_sd_hz, damping_ratio, damping_sd and the fitted band and
-    model, or None when the fit does not converge to a mode inside the band.
+    model, or None when the fit does not converge to a mode inside the band. `start`: a
+    previous fit (another band) to start from as well as the two generic starts.
     """
     sel = (f >= lo) & (f <= hi) & (p > 0)
     fb, pb = f[sel], p[sel]
@@ -126,15 +127,23 @@ def fit_peak(f: np.ndarray, p: np.ndarray, f0: float, zeta0: float, lo: float, h
     pk = float(np.max(pb) / scale)
     edge = float(np.sqrt(np.median(np.sort(pb / scale)[: max(3, fb.size // 5)])))
     best = None
-    for sign in (1.0, -1.0):
-        theta0 = np.array([f0, np.log(zeta0), sign * edge, 0.0, 2 * zeta0 * np.sqrt(pk), 0.0,
-                           np.log(1e-3 * edge**2 + 1e-12)])
+    starts = [np.array([f0, np.log(zeta0), sign * edge, 0.0, 2 * zeta0 * np.sqrt(pk), 0.0,
+                        np.log(1e-3 * edge**2 + 1e-12)]) for sign in (1.0, -1.0)]
+    if start is not None:
+        th = start["theta"].copy()
+        k = np.sqrt(start["scale"] / scale)  # amplitudes are relative to sqrt(median PSD)
+        th[2:6] *= [k, k, k, 1.0]
+        th[6] += 2 * np.log(k)
+        starts = [th] + starts
+    for theta0 in starts:
         with np.errstate(all="ignore"):
             sol = least_squares(lambda th: np.log(_model(th, fb, 1.0)) - lp, theta0,
-                                jac=lambda th: _jac(th, fb), method="lm", xtol=1e-10,
-                                ftol=1e-10, max_nfev=400)
+                                jac=lambda th: _jac(th, fb), method="lm", x_scale="jac",
+                                xtol=1e-10, ftol=1e-10, max_nfev=400)
         if np.isfinite(sol.cost) and (best is None or sol.cost < best.cost):
             best = sol
+        if sol.status == 0 and start is None:
+            break  # no convergence from the first generic start: no resonance here
     if best is None or best.status <= 0:
         return None
     th = best.x
@@ -171,16 +180,19 @@ def identify_spectrum(f: np.ndarray, p: np.ndarray, f_range: tuple[float, float]
     out = []
     df = f[1] - f[0]
     for i, (f0, z0) in enumerate(peaks):
-        fits = []
-        for k in BANDS:
+        fits: list[dict | None] = []
+        for k in (BANDS[1], BANDS[0], BANDS[2]):  # the +-10 fit seeds the other two
             w = max(k * z0 * f0, 15 * df)
             lo, hi = f0 - w, f0 + w
             if i > 0:
                 lo = max(lo, 0.5 * (f0 + peaks[i - 1][0]))
             if i + 1 < len(peaks):
                 hi = min(hi, 0.5 * (f0 + peaks[i + 1][0]))
-            fits.append(fit_peak(f, p, f0, z0, max(lo, f[1]), hi))
-        res = fits[1]
+            fits.append(fit_peak(f, p, f0, z0, max(lo, f[1]), hi, start=fits[0] if fits
+                                 else None))
+            if fits[0] is None:
+                break  # no mode in the +-10 band: not a resonance
+        res = fits[0]
         if res is None:
             continue
         ok = [r for r in fits if r is not None]

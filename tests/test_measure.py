@@ -43,21 +43,20 @@ def check_payload(cfg_true, ident, n):
 
 
 @pytest.fixture(scope="module")
-def paper_chirp(tmp_path_factory):
+def paper_chirp():
     cfg = fcrm.load_config(overrides=ARMS["paper"])
     syn = chirp_record(cfg, damping=ZETA, seed=1)
-    path = syn.write_klipper(tmp_path_factory.mktemp("rec") / "raw_data_x.csv")
-    return cfg, syn, path
+    return cfg, syn, record_from_arrays(syn.time_s, {"x": syn.x, "y": syn.y, "z": syn.z})
 
 
-def test_chirp_klipper_file_paper_arm(paper_chirp):
-    """Klipper raw CSV: time offset, mm/s^2, gravity on z, 5 mg noise; three modes in the
-    1-150 Hz chirp; the first lies below 5 Hz (Klipper's own fit starts near 20 Hz)."""
-    cfg, syn, path = paper_chirp
-    rec = read_record(path)
-    assert rec.format == "klipper-raw" and rec.axis == "x" and "most dynamic" in rec.axis_reason
+def test_chirp_paper_arm(paper_chirp):
+    """Klipper's test: time offset, gravity on z, 5 mg noise; three modes in the 1-150 Hz
+    chirp; the first lies below 5 Hz (Klipper's own fit starts near 20 Hz). (The Klipper
+    CSV path is tested on tap files: same reader, a 150 s file only costs parsing time.)"""
+    cfg, syn, rec = paper_chirp
+    assert rec.axis == "x" and "most dynamic" in rec.axis_reason
     assert rec.time_offset_s == pytest.approx(1234.5678)
-    assert rec.rate_hz == pytest.approx(3200.0, rel=1e-6) and not rec.resampled
+    assert rec.rate_hz == pytest.approx(3200.0, rel=1e-9) and not rec.resampled
     assert rec.channels["z"].mean() == pytest.approx(9.80665, rel=1e-3)
     ident = identify_modes(rec, max_frequency_hz=150.0)
     assert ident.method == "spectrum" and len(ident.modes) == 3
@@ -79,9 +78,14 @@ def test_chirp_stiffer_arm():
 
 @pytest.mark.parametrize("arm", sorted(ARMS))
 def test_tap_records(arm, tmp_path):
+    """Klipper raw CSV (time offset, mm/s^2, gravity on z, 5 mg noise) of a tip tap."""
     cfg = fcrm.load_config(overrides=ARMS[arm])
     syn = tap_record(cfg, damping=ZETA, seed=3)
-    rec = read_record(syn.write_klipper(tmp_path / "tap.csv"))
+    rec = read_record(syn.write_klipper(tmp_path / "raw_data_x.csv"))
+    assert rec.format == "klipper-raw" and rec.axis == "x" and not rec.resampled
+    assert rec.time_offset_s == pytest.approx(1234.5678)
+    assert rec.rate_hz == pytest.approx(3200.0, rel=1e-6)
+    assert rec.channels["z"].mean() == pytest.approx(9.80665, rel=1e-3)
     ident = identify_modes(rec)
     assert ident.method == "decay"
     check_modes(ident, syn, 3, 0.005, 0.10)
@@ -93,7 +97,7 @@ def test_low_first_mode_heavy_payload():
     start, where the chirp's own spectral (Fresnel) ripple distorts the narrow peak: the
     frequency is still within 0.5 %, the damping within 30 % and within 3 SDs."""
     cfg = fcrm.load_config(overrides={"payload.mass": 0.15})
-    syn = chirp_record(cfg, damping=0.01, seed=4, f_stop_hz=60.0)
+    syn = chirp_record(cfg, damping=0.01, seed=4, f_stop_hz=20.0)
     assert syn.frequencies_hz[0] < 3.0
     rec = record_from_arrays(syn.time_s, {"x": syn.x})
     ident = identify_modes(rec, n_modes=1)
@@ -118,8 +122,7 @@ def test_klipper_psd_file(paper_chirp, tmp_path):
     bins resolve are found within their (bin-limited) SDs."""
     from fcrm.measure import welch_psd
 
-    _, syn, path = paper_chirp
-    rec = read_record(path)
+    _, syn, rec = paper_chirp
     psd = {a: welch_psd(rec, klipper=True, axis=a) for a in "xyz"}
     f = psd["x"].frequency_hz
     keep = f <= 200

@@ -24,7 +24,7 @@ def run(args, capsys):
 @pytest.fixture(scope="module")
 def tap_file(tmp_path_factory):
     cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
-    syn = tap_record(cfg, damping=[0.01, 0.015, 0.02], seed=11, duration_s=4.0)
+    syn = tap_record(cfg, damping=[0.01, 0.015, 0.02], seed=11, duration_s=3.0)
     return syn, syn.write_klipper(tmp_path_factory.mktemp("cli") / "raw_data_x.csv")
 
 

@@ -123,6 +123,14 @@ def test_quasi_periodic_and_not_converged_classification():
                          max_periods=60)
     assert short.bounded and not short.converged and not short.quasi_periodic
     assert "still transient" in short.warning
+    # a sweep stores both with status NOT_CONVERGED (value kept, message the reason)
+    from fcrm.sweep import NOT_CONVERGED
+    from fcrm.sweep.quantities import Flagged, steady_value
+
+    for res, why in ((st, "quasi-periodic"), (short, "still transient")):
+        v = steady_value(res)
+        assert isinstance(v, Flagged) and v.code == NOT_CONVERGED and why in v.message
+        assert v.value == res.tip_amplitude_mm
     Y = _response(2e4, 900)
     P = Y[::20]
     tip = P[:, 0] + P[:, 1]

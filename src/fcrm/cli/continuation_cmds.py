@@ -31,27 +31,9 @@ def _default_range(rom, parameter: str, mode: int) -> tuple[float, float]:
 
 
 def _plot(res, path: Path) -> None:
-    from fcrm.plots.style import COLORS, new_figure, save_figure
+    from fcrm.plots import save_figure
 
-    fig, ax = new_figure()
-    for i, b in enumerate(res.branches):
-        c = COLORS[i % len(COLORS)]
-        p, a, s = b.parameter, b.tip_amplitude_mm, b.stable
-        for j in range(len(b) - 1):
-            ax.plot(p[j:j + 2], a[j:j + 2], color=c, ls="-" if s[j] and s[j + 1] else "--",
-                    lw=1.6 if s[j] and s[j + 1] else 1.0)
-    marks = {"fold": "o", "branch_point": "s", "period_doubling": "^", "neimark_sacker": "D"}
-    for t, m in marks.items():
-        pts = [sp for sp in res.special_points if sp.type == t]
-        if pts:
-            ax.plot([sp.parameter for sp in pts], [sp.tip_amplitude_mm for sp in pts], m,
-                    color="k", mfc="none", label=t.replace("_", " "))
-    ax.set_xlabel(f"{res.parameter_name} [{_UNITS[res.parameter_name]}]")
-    ax.set_ylabel("tip amplitude (half peak-to-peak) [mm]")
-    ax.set_title("continuation: solid stable, dashed unstable")
-    if res.special_points:
-        ax.legend()
-    save_figure(fig, path)
+    save_figure(res.plot().figure, path)
 
 
 @app.command("continue")
@@ -109,7 +91,7 @@ def continue_cmd(
         out.parent.mkdir(parents=True, exist_ok=True)
         res.to_xarray().to_netcdf(out)
     if json_:
-        d = res.to_json_dict()
+        d = res.to_dict()
         d["meta"].update({"mode": mode, "payload_kg": cfg.payload.mass,
                           "kinematics": cfg.model.kinematics})
         emit_json(d)

@@ -50,11 +50,11 @@ def floquet_cmd(
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         chart.to_xarray().to_netcdf(out, engine="scipy")
     if plot is not None:
-        from fcrm.floquet._plot import plot_chart
+        from fcrm.plots import save_figure
 
-        plot_chart(chart, rom, plot)
+        save_figure(chart.plot(rom=rom).figure, plot)
     if json_:
-        emit_json(chart.to_json_dict())
+        emit_json(chart.to_dict())
     else:
         typer.echo(f"modes: {rom.modes}, natural frequencies [Hz]: "
                    + ", ".join(f"{v:.3f}" for v in rom.natural_frequencies_hz))

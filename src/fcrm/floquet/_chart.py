@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.ndimage
@@ -68,7 +70,8 @@ class StabilityChart:
     def resonance_labels(self) -> list[str]:
         return [r.label for r in self.regions]
 
-    def to_xarray(self):
+    def to_xarray(self) -> Any:
+        """xarray.Dataset over (frequency_hz, a0_m_s2); units in the attrs."""
         import xarray as xr
 
         return xr.Dataset(
@@ -83,7 +86,24 @@ class StabilityChart:
                    "critical_rtol": self.critical_rtol,
                    "regions": json.dumps([r.to_dict() for r in self.regions])})
 
+    def plot(self, ax: Any = None, rom: ReducedOrderModel | None = None) -> Any:
+        """log10 max|mu| over (frequency [Hz], a0 [m/s^2]), the mu = 1 contour, critical a0
+        and tongue labels; with rom, the multiple-scales tongue boundaries too. Returns the
+        matplotlib Axes."""
+        from fcrm.floquet._boundaries import tongue_boundaries
+        from fcrm.plots.chart import draw_stability_chart
+
+        return draw_stability_chart(self, ax, () if rom is None else
+                                    tongue_boundaries(self, rom))
+
     def to_json_dict(self) -> dict:
+        """Deprecated alias of to_dict()."""
+        warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
+                      stacklevel=2)
+        return self.to_dict()
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (non-finite values as None)."""
         crit = [None if not np.isfinite(c) else float(c) for c in self.critical_a0]
         mm = [[None if not np.isfinite(v) else float(v) for v in row]
               for row in self.max_multiplier]

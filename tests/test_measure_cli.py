@@ -186,3 +186,23 @@ def test_read_record_api_errors_name_parameters(tmp_path):
     rec = read_record(p)
     assert rec.time_offset_s == pytest.approx(100.0) and rec.axis == "x"
     assert rec.channels["z"][0] == pytest.approx(9.8066)  # mm/s^2 -> m/s^2
+
+
+def test_psd_command_klipper_csv_round_trip(tap_file, tmp_path, capsys):
+    _, path = tap_file
+    out = tmp_path / "calibration_data_x.csv"
+    code, stdout, err = run(["psd", "--record", str(path), "--klipper", "--json",
+                             "--out", str(out)], capsys)
+    assert code == 0, err
+    d = json.loads(stdout)
+    rec = read_record(path)
+    ref = welch_psd(rec, klipper=True)
+    n = len(d["frequency_hz"])
+    np.testing.assert_allclose(d["psd_m2_s4_hz"], ref.psd[:n], rtol=1e-12)
+    assert d["settings"]["segment_samples"] == 2048 and d["frequency_hz"][-1] <= 200
+    back = read_record(out)
+    assert back.format == "klipper-psd" and back.samples == n
+    # Klipper prints 4 significant digits in (mm/s^2)^2/Hz
+    np.testing.assert_allclose(back.channels["x"], ref.psd[:n], rtol=6e-4)
+    code, _, err = run(["psd", "--record", str(path), "--segment", "0.001"], capsys)
+    assert code == 2 and "--segment" in err and len(err.strip().splitlines()) == 1

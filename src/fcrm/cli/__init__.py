@@ -10,6 +10,7 @@ from fcrm.cli import (
     envelope_cmds,  # noqa: F401,E402
     explore_cmds,  # noqa: F401,E402
     floquet_cmds,  # noqa: F401,E402
+    measure_cmds,  # noqa: F401,E402
     modal_cmds,  # noqa: F401,E402
     perturbation_cmds,  # noqa: F401,E402
     report_cmds,  # noqa: F401,E402

@@ -1,23 +1,28 @@
-"""`fcrm identify --record FILE`: accelerometer record -> modes -> payload (docs/measure.md)."""
+"""`fcrm identify --record FILE` (record -> modes -> payload) and `fcrm psd` (Welch PSD of a
+record, Klipper's preset) (docs/measure.md)."""
 
 from __future__ import annotations
 
 import math
 import re
 from pathlib import Path
+from typing import Annotated
 
+import typer
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from fcrm.cli.common import emit_json, require
+from fcrm.cli.app import app
+from fcrm.cli.common import JsonOpt, PlotOpt, emit_json, require
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 
 # library parameter -> CLI flag, for error messages
 FLAGS = {"columns": "--columns", "units": "--units", "axis": "--axis", "n_modes": "--modes",
          "method": "--method", "min_frequency_hz": "--min-frequency",
-         "max_frequency_hz": "--max-frequency"}
+         "max_frequency_hz": "--max-frequency", "segment_s": "--segment", "overlap": "--overlap",
+         "window": "--window"}
 
 
 def _flagged(exc: FcrmInputError, path: Path) -> FcrmInputError:
@@ -133,5 +138,86 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
                       f"{100 * res:+.3f}")
     con.print(table)
     for path in (plot, write_config):
+        if path is not None:
+            Console(stderr=True).print(f"wrote {escape(str(path))}")
+
+
+@app.command("psd")
+def psd_cmd(
+    record: Annotated[Path, typer.Option("--record", help="Accelerometer record (CSV).")],
+    klipper: Annotated[bool, typer.Option(
+        "--klipper", help="Klipper's settings: Kaiser beta 6, 2^k >= 0.5 s segments, 50 % "
+        "overlap (--window/--segment/--overlap ignored).")] = False,
+    window: Annotated[str, typer.Option(
+        "--window", help="scipy.signal window (kaiser:BETA for a Kaiser window).")] = "hann",
+    segment: Annotated[float | None, typer.Option(
+        "--segment", help="Segment length [s] (default: 0.5 s rounded up to 2^k samples).")
+    ] = None,
+    overlap: Annotated[float, typer.Option("--overlap", help="Overlap fraction [0, 1).")] = 0.5,
+    axis: Annotated[str | None, typer.Option(
+        "--axis", help="x, y, z or xyz (sum of the axes); default: the most dynamic.")] = None,
+    columns: Annotated[str | None, typer.Option(
+        "--columns", help="Generic CSV: TIME,ACC[,ACC...].")] = None,
+    units: Annotated[str | None, typer.Option(
+        "--units", help="Acceleration unit in the record: m/s2, mm/s2 or g.")] = None,
+    out: Annotated[Path | None, typer.Option(
+        "--out", help="Write the PSD as Klipper's CSV (freq,psd_x,psd_y,psd_z,psd_xyz; "
+        "(mm/s^2)^2/Hz) for a Klipper or xyz record, else freq,psd.")] = None,
+    max_frequency: Annotated[float, typer.Option(
+        "--max-frequency", help="Highest frequency written / drawn [Hz].")] = 200.0,
+    json_: JsonOpt = False,
+    plot: PlotOpt = None,
+) -> None:
+    """Welch PSD of an accelerometer record (SI units; Klipper's preset with --klipper)."""
+    from fcrm.measure import read_record, welch_psd
+
+    for name, path in (("--plot", plot), ("--out", out)):
+        if path is not None:
+            require(path.parent.is_dir(), f"{name} {path}: directory does not exist")
+    require(math.isfinite(max_frequency) and max_frequency > 0,
+            f"--max-frequency: must be > 0 (got {max_frequency})")
+    try:
+        rec = read_record(record, columns=columns, units=units, axis=axis)
+        require(not rec.is_psd, f"--record {record}: already a PSD file")
+        kw = {"klipper": klipper, "window": window, "segment_s": segment, "overlap": overlap}
+        spec = welch_psd(rec, axis=rec.axis, **kw)
+        per_axis = {a: welch_psd(rec, axis=a, **kw) for a in rec.channels} \
+            if len(rec.channels) > 1 else {}
+    except FcrmInputError as exc:
+        raise _flagged(exc, record) from None
+    keep = spec.frequency_hz <= max_frequency
+    if out is not None:
+        f = spec.frequency_hz[keep]
+        if set(per_axis) == {"x", "y", "z"}:
+            cols = [1e6 * per_axis[a].psd[keep] for a in "xyz"]
+            rows = zip(f, *cols, sum(cols), strict=True)
+            head = "freq,psd_x,psd_y,psd_z,psd_xyz"
+        else:
+            rows = zip(f, 1e6 * spec.psd[keep], strict=True)
+            head = "freq,psd"
+        out.write_text(head + "\n" + "".join(
+            f"{r[0]:.1f}," + ",".join(f"{v:.3e}" for v in r[1:]) + "\n" for r in rows))
+    if plot is not None:
+        from fcrm.plots.style import new_figure, save_figure
+
+        fig, ax = new_figure()
+        for a, sp in (per_axis or {rec.axis: spec}).items():
+            ax.semilogy(sp.frequency_hz[keep], sp.psd[keep], lw=1.0, label=f"PSD {a}")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("PSD [(m/s²)²/Hz]")
+        ax.legend()
+        save_figure(fig, plot)
+    if json_:
+        emit_json({"record": rec.summary(), "settings": spec.settings, "axis": spec.axis,
+                   "frequency_hz": spec.frequency_hz[keep], "psd_m2_s4_hz": spec.psd[keep]})
+        return
+    con = Console()
+    peak = int(spec.frequency_hz[keep].size and (spec.psd[keep]).argmax())
+    con.print(f"{escape(str(record))}: {rec.format}, axis {spec.axis}, "
+              f"{spec.settings['segments']} segments of {spec.settings['segment_samples']} "
+              f"samples ({spec.resolution_hz:.4g} Hz bins), window {spec.settings['window']}")
+    con.print(f"largest PSD {spec.psd[keep][peak]:.4g} (m/s^2)^2/Hz at "
+              f"{spec.frequency_hz[keep][peak]:.4g} Hz")
+    for path in (out, plot):
         if path is not None:
             Console(stderr=True).print(f"wrote {escape(str(path))}")

@@ -1,0 +1,144 @@
+"""Gravity as a constant base acceleration, the axial force it causes, and buckling.
+
+Gravity g (components g_a along the arm, towards the tip, and g_l along +w) is a uniform body
+force mu g on every mass element; a base acceleration R'' is the body force -mu R'' in the
+base frame. Gravity is therefore exactly a constant base acceleration
+
+    Rx''_s = a_x - g_a,     Ry''_s = a_y - g_l
+
+(a_x, a_y: any constant acceleration of the base itself), and every model of fcrm takes it
+through the same terms as the ripple: -Rx'' G q (axial prestress) and Ry'' f (sag). The axial
+force of the straight arm (compression positive) is N(x) = Rx''_s (rho A (L - x) + m_t).
+
+Buckling (standing arms, Rx''_s > 0): the smallest load factor lambda with
+det(K - lambda Rx''_s Kg) = 0 (FE geometric stiffness, fcrm.fem); the critical payload m_c
+solves det(K - Rx''_s (Kg_self + m_c Kg_tip)) = 0, Kg_self for N = rho A (L - x), Kg_tip for
+N = 1 (both linear in the load, so each is one generalised eigenproblem).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.linalg import eigh
+
+from fcrm.config import Config, ConfigError
+from fcrm.errors import FcrmInputError
+from fcrm.fem import assemble, geometric_stiffness
+
+BUCKLING_ELEMENTS = 40  # Hermite elements: buckling loads converged to ~1e-7 (tests)
+
+
+def static_acceleration(config: Config, base_axial_m_s2: float = 0.0,
+                        base_lateral_m_s2: float = 0.0) -> tuple[float, float]:
+    """Constant base acceleration (Rx''_s, Ry''_s) [m/s^2] equivalent to the configured
+    gravity plus a constant base acceleration (base_axial_m_s2, base_lateral_m_s2) [m/s^2]."""
+    for name, v in (("base_axial_m_s2", base_axial_m_s2),
+                    ("base_lateral_m_s2", base_lateral_m_s2)):
+        if not math.isfinite(float(v)):
+            raise FcrmInputError(f"{name}: must be finite (got {v})")
+    g = config.gravity
+    return float(base_axial_m_s2) - g.axial_m_s2, float(base_lateral_m_s2) - g.lateral_m_s2
+
+
+def axial_force(config: Config, axial_m_s2: float):
+    """N(x) [N] (compression positive) of the straight arm under the constant axial base
+    acceleration Rx''_s = axial_m_s2 [m/s^2]: Rx''_s (rho A (L - x) + m_t)."""
+    b = config.beam
+    rho_a, length, m_t = b.mass_per_length, b.length, config.payload.mass
+    return lambda x: axial_m_s2 * (rho_a * (length - np.asarray(x, dtype=float)) + m_t)
+
+
+def fem_buckling_factor(config: Config, force: Any, elements: int = BUCKLING_ELEMENTS
+                        ) -> float:
+    """Smallest positive lambda [-] with det(K - lambda Kg[N]) = 0 for the axial force
+    N(x) [N] (callable, compression positive); inf if N never buckles the arm (tension)."""
+    fe = assemble(config, elements)
+    kg = geometric_stiffness(config, elements, force)
+    # K v = lambda Kg v  <=>  Kg v = mu K v with mu = 1/lambda; the largest mu > 0 is critical
+    mu = eigh(kg, fe.K, eigvals_only=True)
+    top = float(mu[-1])
+    return math.inf if top <= 1e-14 * float(np.abs(mu).max() + 1e-300) else 1.0 / top
+
+
+@dataclass(frozen=True, eq=False)
+class Buckling:
+    """Buckling of the arm under its constant axial load. axial_m_s2: Rx''_s [m/s^2]
+    (compression positive); load_factor [-]: the multiple of the present load that buckles
+    the arm (inf in tension); critical_payload_kg: the tip mass at which the arm buckles
+    under this acceleration (0 when its own weight alone buckles it; inf in tension);
+    buckled: load_factor <= 1."""
+
+    axial_m_s2: float
+    load_factor: float
+    critical_payload_kg: float
+    payload_kg: float
+
+    @property
+    def buckled(self) -> bool:
+        """True when the present load reaches the buckling load."""
+        return self.load_factor <= 1.0
+
+    @property
+    def margin(self) -> float:
+        """load_factor - 1 [-]: the fraction by which the axial load may still grow."""
+        return self.load_factor - 1.0
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (inf becomes null in the CLI)."""
+        return {"axial_m_s2": self.axial_m_s2, "load_factor": self.load_factor,
+                "margin": self.margin, "critical_payload_kg": self.critical_payload_kg,
+                "payload_kg": self.payload_kg, "buckled": self.buckled}
+
+    def to_xarray(self) -> Any:
+        """The summary as a 0-d xarray.Dataset (units in attrs)."""
+        import xarray as xr
+
+        return xr.Dataset({
+            "load_factor": ((), self.load_factor, {"units": "1"}),
+            "critical_payload": ((), self.critical_payload_kg, {"units": "kg"})},
+            attrs={"axial_m_s2": self.axial_m_s2, "payload_kg": self.payload_kg})
+
+    def plot(self, ax: Any = None) -> Any:
+        """Bar of the present payload against the critical one; returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        ax = ax or plt.figure().add_subplot()
+        crit = self.critical_payload_kg if math.isfinite(self.critical_payload_kg) else 0.0
+        ax.bar(["payload", "critical payload"], [self.payload_kg, crit])
+        ax.set_ylabel("tip mass [kg]")
+        return ax
+
+
+def buckling(config: Config, base_axial_m_s2: float = 0.0,
+             elements: int = BUCKLING_ELEMENTS) -> Buckling:
+    """Buckling load factor and critical payload of the arm under gravity plus a constant
+    axial base acceleration base_axial_m_s2 [m/s^2] (FE with `elements` Hermite elements)."""
+    ax, _ = static_acceleration(config, base_axial_m_s2)
+    m_t = config.payload.mass
+    if ax <= 0.0:
+        return Buckling(ax, math.inf, math.inf, m_t)
+    factor = fem_buckling_factor(config, axial_force(config, ax), elements)
+    b = config.beam
+    fe = assemble(config, elements)
+    self_weight = geometric_stiffness(
+        config, elements, lambda x: ax * b.mass_per_length * (b.length - np.asarray(x)))
+    tip = geometric_stiffness(config, elements, lambda x: ax * np.ones_like(np.asarray(x)))
+    a = fe.K - self_weight
+    if np.linalg.eigvalsh(a)[0] <= 0.0:
+        crit = 0.0  # the arm's own weight alone exceeds its buckling load
+    else:
+        crit = 1.0 / float(eigh(tip, a, eigvals_only=True)[-1])
+    return Buckling(ax, factor, crit, m_t)
+
+
+def check_buckling(config: Config, base_axial_m_s2: float = 0.0) -> Buckling:
+    """buckling(), raising ConfigError (one line naming gravity) if the arm buckles."""
+    res = buckling(config, base_axial_m_s2)
+    if res.buckled:
+        raise ConfigError("gravity: the arm buckles under its own weight and payload "
+                          f"(critical payload {res.critical_payload_kg:.4g} kg)")
+    return res

@@ -241,7 +241,7 @@ def test_paper_arm_band_labels_and_outputs():
         assert (b["kind"], b["mode"], b["harmonic"]) == ("principal", [1], [1])
         assert b["speed_min_m_s"] < 2 * f1 * 0.01 < b["speed_max_m_s"]
     inside = env.max_multiplier > 1
-    assert np.all(np.isinf(env.tip_amplitude_mm[inside]))
+    assert np.all(np.isnan(env.tip_amplitude_mm[inside])) and not env.bounded[inside].any()
     assert np.all(env.margin[inside] < 1) and np.all(env.margin[~inside] > 1)
     d = env.to_json_dict()
     assert set(d) >= {"speed_m_s", "payload_kg", "max_multiplier", "tip_amplitude_mm",

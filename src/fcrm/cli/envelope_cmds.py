@@ -61,11 +61,11 @@ def envelope_cmd(
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         env.to_xarray().to_netcdf(out, engine="scipy")
     if plot is not None:
-        from fcrm.envelope._plot import plot_envelope
+        from fcrm.plots import save_figure
 
-        plot_envelope(env, plot)
+        save_figure(env.plot(panel="all").figure, plot)
     if json_:
-        emit_json(env.to_json_dict())
+        emit_json(env.to_dict())
         return
     typer.echo(f"speeds {v[0]:g}..{v[-1]:g} m/s ({v.size}), payloads {m[0]:g}..{m[-1]:g} kg "
                f"({m.size}); lead {cfg.drive.screw_lead:g} m/rev, {cfg.drive.pole_pairs} pole "

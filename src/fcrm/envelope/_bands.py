@@ -20,6 +20,11 @@ import itertools
 
 import numpy as np
 
+from fcrm.envelope._margin import max_multipliers
+from fcrm.envelope._result import UNSTABLE
+from fcrm.envelope._roots import _illinois, _log_mu
+from fcrm.envelope._spectrum import axial_specs
+
 _KIND_RANK = {"principal": 0, "combination": 1, "difference": 2}
 MAX_ORDER = 4
 
@@ -96,3 +101,54 @@ def describe(label: dict, harmonic_names: list[str]) -> str:
         parts.append(("- " if h < 0 else "+ ") + harmonic_names[abs(h) - 1])
     hs = " ".join(parts).removeprefix("+ ")
     return f"{label['kind']} {cond} by {hs}"
+
+
+def bands_for(rom, config, speeds, mu, payload, cands, names, refine: bool) -> list[dict]:
+    """Forbidden speed bands of one payload: runs of grid speeds with max multiplier > 1,
+    interior edges refined by regula falsi in v (rtol 1e-7), each labelled (dicts)."""
+    unstable = mu > UNSTABLE
+    out = []
+    if not unstable.any():
+        return out
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], unstable.astype(int), [0]])))
+    runs = list(zip(edges[::2], edges[1::2] - 1, strict=True))
+    lead = config.drive.screw_lead
+    # refine each interior edge between a stable and an unstable grid speed
+    pairs = []
+    for i0, i1 in runs:
+        if i0 > 0:
+            pairs.append((i0 - 1, i0))
+        if i1 < speeds.size - 1:
+            pairs.append((i1 + 1, i1))
+    edge_v = {}
+    if refine and pairs:
+        ia = np.array([p[0] for p in pairs])
+        ib = np.array([p[1] for p in pairs])
+
+        def fun(v, idx):
+            per, sp = axial_specs(config, v)
+            return _log_mu(max_multipliers(rom, per, sp))
+
+        root = _illinois(fun, speeds[ia], speeds[ib], _log_mu(mu[ia]), _log_mu(mu[ib]),
+                         rtol=1e-7)
+        edge_v = {p: r for p, r in zip(pairs, root, strict=True)}
+    for i0, i1 in runs:
+        lo = edge_v.get((i0 - 1, i0), speeds[i0] if i0 == 0 else 0.5 * (speeds[i0 - 1]
+                                                                           + speeds[i0]))
+        hi = edge_v.get((i1 + 1, i1), speeds[i1] if i1 == speeds.size - 1
+                        else 0.5 * (speeds[i1] + speeds[i1 + 1]))
+        step = float(np.max(np.diff(speeds[max(i0 - 1, 0):i1 + 2]), initial=0.0))
+        lab = label_band(float(lo), float(hi), step, cands)
+        band = {"payload_kg": float(payload), "speed_min_m_s": float(lo),
+                "speed_max_m_s": float(hi), "mode": lab["mode"], "harmonic": lab["harmonic"],
+                "kind": lab["kind"], "order": lab["order"], "tone": lab["tone"],
+                "label": describe(lab, names),
+                "resonance_hz": lab["resonance_hz"],
+                "speed_resonance_m_s": lab["speed_resonance_m_s"],
+                "excitation_multiple": lab["multiple"],
+                "rotation_hz_min": float(lo) / lead, "rotation_hz_max": float(hi) / lead,
+                "max_multiplier": float(np.max(mu[i0:i1 + 1])),
+                "open_low": bool(i0 == 0), "open_high": bool(i1 == speeds.size - 1)}
+        out.append(band)
+    return out
+

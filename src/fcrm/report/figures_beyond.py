@@ -11,6 +11,7 @@ import importlib
 
 import numpy as np
 
+from fcrm.plots.branches import draw_branch, panel, validity_line
 from fcrm.report._common import (
     Context,
     FigureItem,
@@ -20,7 +21,6 @@ from fcrm.report._common import (
     save,
     write_csv,
 )
-from fcrm.report._plot import draw_branch, panel, validity_line
 
 PLANNED = [("fig09", "Floquet stability chart with combination tongues"),
            ("fig10", "Brute-force sweeps and continuation over the multiple-scales response"),
@@ -320,12 +320,11 @@ def _fig11(ctx: Context) -> FigureItem:
 
 def _fig12(ctx: Context) -> FigureItem:
     from fcrm.envelope import operating_envelope
-    from fcrm.envelope._plot import plot_envelope
 
     speeds = np.linspace(0.02, 0.3, ctx.n(57, 15))
     payloads = np.linspace(0.0, 0.1, ctx.n(5, 3))
     env = operating_envelope(ctx.config, speeds, payloads)
-    fig = plot_envelope(env, None, title="Operating envelope of the paper's arm, default drive")
+    fig = env.plot(panel="all", title="Operating envelope of the paper's arm, default drive").figure
     files = save(ctx, fig, "fig12_envelope")
     rows = [[v, m, env.max_multiplier[i, j], env.margin[i, j], env.tip_amplitude_mm[i, j]]
             for i, v in enumerate(speeds) for j, m in enumerate(payloads)]

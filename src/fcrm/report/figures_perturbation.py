@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fcrm.plots.branches import draw_branch, panel, style_legend, validity_line
 from fcrm.report._common import (
     CONSISTENT,
     JU2017,
@@ -22,7 +23,6 @@ from fcrm.report._common import (
     save,
     write_csv,
 )
-from fcrm.report._plot import draw_branch, panel, style_legend, validity_line
 
 PLANNED = [("table_thresholds", "Thresholds of the principal parametric resonances"),
            ("fig04", "Fig. 4: parametric resonance of mode 1"),

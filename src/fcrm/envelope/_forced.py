@@ -1,0 +1,89 @@
+"""Forced tip response to the drive's lateral ripple (linear, with the nonlinear primary
+resonance near a mode)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fcrm.config import Config
+from fcrm.envelope._spectrum import drive_spectrum, harmonic_multiples
+from fcrm.rom_types import ReducedOrderModel
+
+NL_WINDOW = 10.0  # nonlinear primary resonance within this many half-power bandwidths
+
+
+def _half_peak_to_peak(w: np.ndarray, mult: np.ndarray) -> np.ndarray:
+    """Half peak-to-peak over one period of s(theta) = Re sum_j w[..., j] exp(i m_j theta):
+    sampled extrema (64 samples per period of the highest harmonic) polished by Newton steps on
+    s'(theta) = 0 with the analytic derivatives (converged to round-off)."""
+    if w.shape[-1] == 1:
+        return np.abs(w[..., 0])
+    m = mult.astype(float)
+    ns = int(64 * max(int(mult.max()), 1))
+    th = 2 * np.pi * np.arange(ns) / ns
+    sig = np.real(w @ np.exp(1j * np.outer(m, th)))  # (..., ns)
+
+    def extreme(sign):
+        t = th[np.argmax(sign * sig, axis=-1)]
+        for _ in range(6):
+            e = np.exp(1j * t[..., None] * m)
+            d1 = np.real(np.sum(1j * m * w * e, axis=-1))
+            d2 = np.real(np.sum(-(m**2) * w * e, axis=-1))
+            t = t - np.where(d2 != 0, d1 / np.where(d2 == 0, 1.0, d2), 0.0)
+        return sign * np.real(np.sum(w * np.exp(1j * t[..., None] * m), axis=-1))
+
+    return 0.5 * (extreme(1.0) + extreme(-1.0))
+
+
+def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.ndarray,
+                         nonlinear: bool = True, direct_axial: np.ndarray | None = None
+                         ) -> tuple[np.ndarray, ...]:
+    """(linear half-p-p [mm], bound [mm], best estimate [mm], nonlinear flag) per speed [m/s]
+    for the lateral drive harmonics of `config` acting on `rom`; with direct_axial (the sag's
+    G q0 [kg^1/2], fcrm.gravity.sag) the axial harmonics' direct force a G q0 as well."""
+    den, mult = harmonic_multiples(config)
+    speeds = np.asarray(speeds_m_s, float)
+    lat = [i for i, h in enumerate(config.drive.harmonics) if h.direction == "lateral"
+           or direct_axial is not None]
+    nv = speeds.size
+    zero = np.zeros(nv)
+    if not lat:
+        return zero, zero.copy(), zero.copy(), np.zeros(nv, bool)
+    spec = [drive_spectrum(config, v) for v in speeds]
+    f = np.array([[spec[k][i].frequency_hz for i in lat] for k in range(nv)])
+    b = np.array([[spec[k][i].amplitude_m_s2 * np.exp(1j * spec[k][i].phase) for i in lat]
+                  for k in range(nv)])
+    w = 2 * np.pi * f
+    dyn = (rom.stiffness[None, None] - (w**2)[..., None, None] * rom.mass[None, None]
+           + 1j * w[..., None, None] * rom.damping[None, None])
+    force = np.array([-rom.forcing if config.drive.harmonics[i].direction == "lateral"
+                      else np.asarray(direct_axial) for i in lat], dtype=complex)  # (H, N)
+    rhs = np.broadcast_to(force[None, :, :, None], dyn.shape[:-1] + (1,))
+    q = np.linalg.solve(dyn, rhs)[..., 0]
+    wtip = 1e3 * (q @ rom.tip_shape) * b  # complex tip amplitude [mm]
+    linear = _half_peak_to_peak(wtip, mult[lat])
+    bound = np.abs(wtip).sum(axis=-1)
+    best = linear.copy()
+    flag = np.zeros(nv, bool)
+    if nonlinear:
+        from fcrm.perturbation import mode_coefficients, primary_resonance
+
+        for p in range(rom.modes):
+            c = mode_coefficients(rom, p + 1)
+            if c.mu <= 0 or c.forcing_gain == 0:
+                continue
+            near = (np.abs(w - c.omega) <= NL_WINDOW * c.mu) & (np.abs(b) > 0)
+            near &= np.array([config.drive.harmonics[i].direction == "lateral"
+                              for i in lat])[None, :]
+            for k, j in zip(*np.nonzero(near), strict=True):
+                ay = float(abs(b[k, j]))
+                pr = primary_resonance(rom, p + 1, ay, [float(f[k, j])])
+                a_nl = max(float(np.max(br.tip_amplitude_mm)) for br in pr.branches)
+                F = abs(c.forcing_gain * ay) / (2 * c.omega)
+                a_lin = float(c.tip_mm(F / math.hypot(w[k, j] - c.omega, c.mu)))
+                best[k] += a_nl - a_lin
+                flag[k] = True
+    return linear, bound, best, flag
+

@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -61,20 +62,27 @@ STEADY_LAT = (0.1, 0.3)
 
 
 def load() -> str:
-    return "load %.2f %.2f %.2f" % os.getloadavg()
+    return "load {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+
+
+def _children_cpu() -> float:
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def cli_sweep(spec: Path, out: Path, *extra: str) -> tuple[float, dict]:
-    t0 = time.perf_counter()
+    """Wall time of `fcrm sweep` as a subprocess; the summary gets its CPU time (the CLI and
+    every worker it started and reaped) as cpu_s."""
+    c0, t0 = _children_cpu(), time.perf_counter()
     r = subprocess.run([*CLI, "sweep", str(spec), "--out", str(out), "--quiet", "--json",
                         *extra], capture_output=True, text=True)
     wall = time.perf_counter() - t0
     if r.returncode != 0:
         raise SystemExit(f"fcrm sweep failed: {r.stderr.strip()}")
-    return wall, json.loads(r.stdout)
+    return wall, {**json.loads(r.stdout), "cpu_s": _children_cpu() - c0}
 
 
-def chart_in_process() -> float:
+def chart_in_process() -> tuple[float, float]:
     import numpy as np
 
     import fcrm
@@ -83,38 +91,42 @@ def chart_in_process() -> float:
     cfg = fcrm.load_config(overrides={"model.modes": 4, "damping.ratio": 0.01})
     f, a = np.linspace(1.0, 80.0, 400), np.geomspace(1.0, 300.0, 50)
     stability_chart(fcrm.build_rom(cfg), f[:4], a, refine=False)  # kernels loaded
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     for m in np.linspace(0.0, 0.2, 20):
         rom = fcrm.build_rom(cfg.with_overrides({"payload.mass": float(m)}))
         stability_chart(rom, f, a, refine=False)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def case_chart(tmp: Path, repeat: int) -> dict:
+    """Pairs run back to back (chart, pool sweep, chart, Dask sweep), so each ratio compares
+    runs under about the same load; the median ratio over the repeats is reported."""
+    import statistics
+
     spec = tmp / "chart.toml"
     spec.write_text(CHART_SPEC)
-    rows = {"chart": [], "pool": [], "dask": []}
+    rows: dict[str, list] = {"pool": [], "dask": []}
     for k in range(repeat):
-        print(f"  [{load()}] in-process chart ...", flush=True)
-        rows["chart"].append(chart_in_process())
-        print(f"    {rows['chart'][-1]:.2f} s", flush=True)
-        w, s = cli_sweep(spec, tmp / f"pool{k}.zarr")
-        rows["pool"].append(w)
-        print(f"  [{load()}] fcrm sweep (processes): {w:.2f} s, {s['n_chunks']} chunks, "
-              f"{s['n_errors']} errors", flush=True)
-        w, s = cli_sweep(spec, tmp / f"dask{k}.zarr", "--dask-workers", "2")
-        rows["dask"].append(w)
-        print(f"  [{load()}] fcrm sweep --dask-workers 2: {w:.2f} s", flush=True)
-    c, p, d = (min(rows[k]) for k in ("chart", "pool", "dask"))
-    files = sum(1 for q in (tmp / "pool0.zarr").rglob("*") if q.is_file())
-    out = {"chart_s": rows["chart"], "pool_s": rows["pool"], "dask_s": rows["dask"],
-           "pool_ratio": p / c, "dask_ratio": d / c, "store_files": files,
-           "pool_target_s": 2 * c + 10, "dask_target_s": 2.5 * c + 15}
-    print(f"chart: in-process {c:.2f} s ({400_000 / c:.0f} points/s); fcrm sweep {p:.2f} s "
-          f"= {p / c:.2f} x chart (target <= 2 x + 10 s = {2 * c + 10:.1f} s: "
-          f"{'met' if p <= 2 * c + 10 else 'NOT met'}); --dask-workers 2 {d:.2f} s = "
-          f"{d / c:.2f} x (target <= 2.5 x + 15 s = {2.5 * c + 15:.1f} s: "
-          f"{'met' if d <= 2.5 * c + 15 else 'NOT met'}); store files {files}")
+        for kind, extra in (("pool", ()), ("dask", ("--dask-workers", "2"))):
+            c, ccpu = chart_in_process()
+            lc = load()
+            w, s = cli_sweep(spec, tmp / f"{kind}{k}.zarr", *extra)
+            rows[kind].append({"chart_s": c, "chart_cpu_s": ccpu, "sweep_s": w,
+                               "sweep_cpu_s": s["cpu_s"], "ratio": w / c,
+                               "cpu_ratio": s["cpu_s"] / ccpu})
+            print(f"  [{lc} / {load()}] chart {c:.2f} s (cpu {ccpu:.1f} s), fcrm sweep "
+                  f"{kind} {w:.2f} s (cpu {s['cpu_s']:.1f} s, {s['n_chunks']} chunks): "
+                  f"{w / c:.2f} x", flush=True)
+    out: dict = {"store_files": sum(1 for q in (tmp / "pool0.zarr").rglob("*") if q.is_file())}
+    for kind, (fac, add) in (("pool", (2.0, 10.0)), ("dask", (2.5, 15.0))):
+        r = rows[kind]
+        ratio = statistics.median(x["ratio"] for x in r)
+        met = [x["sweep_s"] <= fac * x["chart_s"] + add for x in r]
+        out[kind] = {"runs": r, "median_ratio": ratio, "met": met}
+        print(f"chart vs fcrm sweep ({kind}): median {ratio:.2f} x the in-process chart "
+              f"(cpu {statistics.median(x['cpu_ratio'] for x in r):.2f} x); target <= "
+              f"{fac:g} x + {add:g} s met in {sum(met)} of {len(met)} pairs")
+    print(f"store files: {out['store_files']}")
     return out
 
 

@@ -18,6 +18,9 @@ def plot_identification(ident, ax=None):
         ax.plot(t, x, lw=0.6, color="0.55", label="record")
         ax.plot(t[i0:i0 + fit.size], fit, lw=0.9, color="#d62728", label="fitted modal decay")
         ax.axvline(t[i0], color="k", lw=0.8, ls=":", label="decay start")
+        if fit.size:  # the tap's own spike would flatten the decay: scale to the decay
+            top = 1.3 * float(np.max(np.abs(x[i0:i0 + fit.size])))
+            ax.set_ylim(-top, top)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("acceleration [m/s²]")
         text = "\n".join(f"mode {m.index}: {m.frequency_hz:.3f} ± {m.frequency_sd_hz:.2g} Hz, "

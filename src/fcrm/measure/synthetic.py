@@ -1,5 +1,6 @@
 """Synthetic accelerometer records of a configured arm, for tests, docs and trying the
-identification: a lateral base chirp (Klipper's resonance test) or a tip tap.
+identification: a lateral base chirp (Klipper's resonance test), white-noise (ambient) base
+excitation, or a tip tap.
 
 The response is a linear superposition of the arm's modes (fcrm.modal: frequencies, tip
 value phi_k(L) and participation Gamma_k = int rho A phi_k dx + m_t phi_k(L)), computed
@@ -125,19 +126,43 @@ def chirp_record(config: Config, *, damping=0.01, f_start_hz: float = 1.0,
     inst = np.where(t < t_sweep, f_start_hz + sweep_hz_per_s * t, 0.0)
     phase = 2 * np.pi * (f_start_hz * t + 0.5 * sweep_hz_per_s * t**2)
     base = np.where(t < t_sweep, accel_per_hz * inst * np.sin(phase), 0.0)
-    c = tip * gamma
+    y = base_response(f, tip * gamma, zeta, base, dt)
+    rng = np.random.default_rng(seed)
+    n = _sensor(rng, t.size, noise_g, "z")
+    return SyntheticRecord(t + time_offset_s, y + n["x"], n["y"], n["z"], f, zeta)
+
+
+def base_response(f: np.ndarray, c: np.ndarray, zeta: np.ndarray, base: np.ndarray,
+                  dt: float) -> np.ndarray:
+    """Absolute tip acceleration [m/s^2] for a sampled lateral base acceleration [m/s^2]:
+    modes of frequencies f [Hz], tip participations c_k = phi_k(L) Gamma_k, ratios zeta."""
     # absolute tip acceleration / base acceleration = 1 - sum c_k
     #   + sum c_k (2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)
     y = (1.0 - c.sum()) * base
-    for k in range(modes):
+    for k in range(f.size):
         w = 2 * np.pi * f[k]
         num = [c[k] * 2 * zeta[k] * w, c[k] * w**2]
         den = [1.0, 2 * zeta[k] * w, w**2]
         b, a, _ = sps.cont2discrete((num, den), dt, method="foh")
         y += sps.lfilter(np.ravel(b), a, base)
+    return y
+
+
+def ambient_record(config: Config, *, damping=0.01, rms_m_s2: float = 1.0,
+                   duration_s: float = 120.0, rate_hz: float = 3200.0, noise_g: float = 0.005,
+                   time_offset_s: float = 1234.5678, modes: int = 8,
+                   seed: int = 0) -> SyntheticRecord:
+    """Tip acceleration under a white-noise lateral base acceleration of rms `rms_m_s2`
+    [m/s^2] (ambient / operational excitation). Other parameters as `chirp_record`."""
+    f, tip, gamma = arm_modes(config, modes)
+    zeta = _ratios(damping, modes)
     rng = np.random.default_rng(seed)
-    n = _sensor(rng, t.size, noise_g, "z")
-    return SyntheticRecord(t + time_offset_s, y + n["x"], n["y"], n["z"], f, zeta)
+    n_s = int(round(duration_s * rate_hz))
+    base = rms_m_s2 * rng.standard_normal(n_s)
+    y = base_response(f, tip * gamma, zeta, base, 1.0 / rate_hz)
+    n = _sensor(rng, n_s, noise_g, "z")
+    t = np.arange(n_s) / rate_hz + time_offset_s
+    return SyntheticRecord(t, y + n["x"], n["y"], n["z"], f, zeta)
 
 
 def tap_record(config: Config, *, damping=0.01, impulse_n_s: float = 0.01,

@@ -106,10 +106,18 @@ def test_identify_record_json_plot_and_config(tap_file, tmp_path, capsys):
     assert f_model == pytest.approx(syn.frequencies_hz[:3], rel=1e-3)
 
 
-def test_identify_record_table_and_flags(tap_file, capsys):
-    _, path = tap_file
-    code, out, _ = run(["identify", "--record", str(path), "--modes", "2"], capsys)
-    assert code == 0 and "payload mass" in out and "decay" in out
+def test_identify_record_table_and_flags(tap_file, tmp_path, capsys):
+    syn, path = tap_file
+    code, out, _ = run(["identify", "--record", str(path), "--modes", "2", "--axis", "xyz"],
+                       capsys)
+    assert code == 0 and "payload mass" in out and "decay" in out and "axis xyz" in out
+    # a record without a tap: --method decay is refused, naming the flag
+    rng = np.random.default_rng(3)
+    noise = tmp_path / "noise.csv"
+    noise.write_text("t,a\n" + "".join(f"{k / 500:.4f},{v:.5f}\n"
+                                        for k, v in enumerate(rng.standard_normal(1500))))
+    code, _, err = run(["identify", "--record", str(noise), "--method", "decay"], capsys)
+    assert code == 2 and "--method 'decay'" in err and "noise.csv" in err
     code, _, err = run(["identify"], capsys)
     assert code == 2 and "--frequencies or --record" in err
     code, _, err = run(["identify", "--frequencies", "4", "--units", "g"], capsys)

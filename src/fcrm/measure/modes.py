@@ -151,6 +151,10 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
                           f"half the sampling rate {0.5 * fs:g}", "max_frequency_hz")
     det = detect_decay(x, fs)
     use = method if method != "auto" else ("decay" if det.is_decay else "spectrum")
+    if use == "decay" and not det.is_decay:
+        raise RecordError(f"{record.path}: method 'decay': no tap followed by a free decay "
+                          f"found (rms after/before the largest peak {det.onset_ratio:.3g}, "
+                          f"end/after {det.decay_ratio:.3g}; need >= 5 and <= 1/3)", "method")
     summary = dict(record.summary(), axis=record.axis if axis is None else axis)
     if use == "decay":
         from fcrm.measure.decay import identify_decay

@@ -236,15 +236,15 @@ def test_results_export_and_input_errors():
                                                                      "tip_amplitude_mm",
                                                                      "stable"}
     assert b.coefficients.shape == (len(b), 7, 1)
-    with pytest.raises(FcrmInputError, match="--range"):
+    with pytest.raises(FcrmInputError, match="^range: "):
         continue_branch(rom, HarmonicBalance(3), "excitation.lateral_frequency", (1.0, 0.9),
                         amplitude_m_s2=0.05)
-    with pytest.raises(FcrmInputError, match="--range"):
+    with pytest.raises(FcrmInputError, match="^range: "):
         continue_branch(rom, HarmonicBalance(3), "excitation.lateral_frequency",
                         (float("nan"), 0.9), amplitude_m_s2=0.05)
-    with pytest.raises(FcrmInputError, match="--parameter"):
+    with pytest.raises(FcrmInputError, match="^parameter: "):
         continue_branch(rom, HarmonicBalance(3), "beam.length", (0.1, 0.2))
-    with pytest.raises(FcrmInputError, match="--harmonics"):
+    with pytest.raises(FcrmInputError, match="^harmonics: "):
         HarmonicBalance(0)
     with pytest.raises(FcrmInputError, match="amplitude"):
         continue_branch(rom, HarmonicBalance(3), "excitation.lateral_frequency", (0.9, 1.0),

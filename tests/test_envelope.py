@@ -86,7 +86,7 @@ def test_rational_orders_common_period_and_irrational_rejected():
     with pytest.raises(FcrmInputError, match="order"):
         harmonic_multiples(drive(Harmonic(order=math.pi, acceleration=1.0)))
     for bad in (0.0, -1.0, float("nan")):
-        with pytest.raises(FcrmInputError, match="--speeds"):
+        with pytest.raises(FcrmInputError, match="^speed_m_s: "):
             drive_spectrum(cfg, bad)
 
 
@@ -256,7 +256,7 @@ def test_paper_arm_band_labels_and_outputs():
 def test_bad_grids_raise():
     cfg = load_config()
     for speeds in ([0.0, 0.1], [0.1, float("nan")], [0.2, 0.1], []):
-        with pytest.raises(FcrmInputError, match="--speeds"):
+        with pytest.raises(FcrmInputError, match="^speeds_m_s: "):
             operating_envelope(cfg, speeds, [0.0])
-    with pytest.raises(FcrmInputError, match="--payloads"):
+    with pytest.raises(FcrmInputError, match="^payloads_kg: "):
         operating_envelope(cfg, [0.1, 0.2], [-0.1])

@@ -281,7 +281,7 @@ def parse_assignments(items: list[str] | None) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for item in items or []:
         if "=" not in item:
-            raise ConfigError(f"--set {item!r}: expected key=value")
+            raise ConfigError(f"overrides {item!r}: expected key=value")
         k, v = item.split("=", 1)
         out[k.strip()] = parse_value(v.strip())
     return out
@@ -369,11 +369,11 @@ def load_config(
     if path is not None:
         p = Path(path)
         if not p.is_file():
-            raise ConfigError(f"--config {p}: file not found")
+            raise ConfigError(f"path {p}: file not found")
         try:
             data = tomllib.loads(p.read_text())
         except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"--config {p}: invalid TOML ({exc})") from None
+            raise ConfigError(f"path {p}: invalid TOML ({exc})") from None
         for section, body in data.items():
             if section not in Config.model_fields:
                 raise ConfigError(f"{section}: unknown key")

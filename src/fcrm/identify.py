@@ -80,13 +80,13 @@ def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia
     """
     f = np.asarray(frequencies_hz, dtype=float)
     if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise FcrmInputError("--frequencies: need positive finite values [Hz]")
+        raise FcrmInputError("frequencies_hz: need positive finite values [Hz]")
     if np.any(np.diff(f) <= 0):
-        raise FcrmInputError("--frequencies: must be strictly increasing (modes 1, 2, ...)")
+        raise FcrmInputError("frequencies_hz: must be strictly increasing (modes 1, 2, ...)")
     names = ["mass"] + (["rotary_inertia"] if rotary_inertia else []) \
         + (["bending_stiffness"] if stiffness else [])
     if len(names) > f.size:
-        raise FcrmInputError(f"--frequencies: {len(names)} unknowns need at least "
+        raise FcrmInputError(f"frequencies_hz: {len(names)} unknowns need at least "
                              f"{len(names)} frequencies")
     b = config.beam
     ml, ei0 = b.mass_per_length * b.length, b.bending_stiffness

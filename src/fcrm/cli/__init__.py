@@ -20,7 +20,7 @@ from fcrm.cli import (
     sweep_cmds,  # noqa: F401,E402
 )
 from fcrm.cli.app import app
-from fcrm.cli.common import ABORT, EXIT, NO_ARGS_HELP, USAGE, one_line
+from fcrm.cli.common import ABORT, EXIT, NO_ARGS_HELP, USAGE, cli_message, one_line
 from fcrm.errors import FcrmInputError
 
 
@@ -29,7 +29,7 @@ def main(argv: list[str] | None = None) -> None:
     try:
         rv = app(args=argv, prog_name="fcrm", standalone_mode=False)
     except FcrmInputError as exc:
-        sys.stderr.write(f"error: {one_line(str(exc))}\n")
+        sys.stderr.write(f"error: {one_line(cli_message(str(exc)))}\n")
         sys.exit(2)
     except NO_ARGS_HELP as exc:
         # bare `fcrm` / `fcrm sweep`: the help text is what the user asked for, not an error

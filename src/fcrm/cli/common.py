@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 import json
 import math
+import re
 import sys
 from pathlib import Path
 from typing import Annotated, Any
@@ -84,6 +85,30 @@ EXIT = _classes("typer.exceptions.Exit", "typer._click.exceptions.Exit",
                 "click.exceptions.Exit")
 ABORT = _classes("typer.exceptions.Abort", "typer._click.exceptions.Abort",
                  "click.exceptions.Abort")
+
+
+# Library errors name API parameters; the CLI speaks of its flags. The one mapping, applied by
+# fcrm.cli.main where an FcrmInputError is printed: a leading "name:" / "name value:" and any
+# "name='value'" hint in the message become the flag.
+PARAMETER_FLAGS = {
+    "range": "--range", "parameter": "--parameter", "method": "--method", "mode": "--mode",
+    "harmonics": "--harmonics", "speeds_m_s": "--speeds", "speed_m_s": "--speeds",
+    "payloads_kg": "--payloads", "frequencies_hz": "--frequencies", "overrides": "--set",
+    "path": "--config",
+}
+
+
+def cli_message(message: str) -> str:
+    """A library error message with its API parameter names as the CLI's flags."""
+    m = re.match(r"([a-z_][a-z0-9_]*)(?=[ :])", message)
+    if m and m.group(1) in PARAMETER_FLAGS:
+        message = PARAMETER_FLAGS[m.group(1)] + message[m.end():]
+
+    def hint(k: re.Match) -> str:
+        flag = PARAMETER_FLAGS.get(k.group(1))
+        return f"{flag} {k.group(2)}" if flag else k.group(0)
+
+    return re.sub(r"\b([a-z_][a-z0-9_]*)='([^']*)'", hint, message)
 
 
 def one_line(message: str) -> str:

@@ -92,7 +92,7 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
         return d.from_state(d.sys.initial_guess_linear(lam0), lam0, 1, direction)[0]
     _, _, starts = d.trivial(n_scan)
     if not starts:
-        raise FcrmInputError(f"--range: no branch point of the trivial solution in "
+        raise FcrmInputError(f"range: no branch point of the trivial solution in "
                              f"{d.lo:g} .. {d.hi:g} (q = 0 is the only branch found)")
     lam, v = starts[0] if direction > 0 else starts[-1]
     return d.from_branch_point(lam, v, 1)[0]
@@ -190,7 +190,7 @@ def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float
     >>> kinds = [p.type for p in res.special_points]
     """
     if not isinstance(mode, int | np.integer) or not 1 <= mode <= rom.modes:
-        raise FcrmInputError(f"--mode: must be an integer in 1..{rom.modes} (got {mode!r})")
+        raise FcrmInputError(f"mode: must be an integer in 1..{rom.modes} (got {mode!r})")
     if range_hz is None:
         f2 = 2 * rom.natural_frequencies_hz[mode - 1]
         range_hz = (0.95 * f2, 1.05 * f2)

@@ -24,8 +24,8 @@ from fcrm.errors import FcrmInputError
 from fcrm.rom_types import ReducedOrderModel
 
 Method = HarmonicBalance | Shooting
-EXACT_NEEDS_SHOOTING = ("--method: harmonic balance needs the cubic model; with "
-                        "model.kinematics = exact use --method shooting")
+EXACT_NEEDS_SHOOTING = ("method: harmonic balance needs the cubic model; with "
+                        "model.kinematics = exact use method='shooting'")
 
 
 def _finite(name: str, v: Any, positive: bool = False) -> float:
@@ -45,7 +45,7 @@ def make_problem(rom: ReducedOrderModel, parameter: str, *, config: Any = None,
     """The periodic problem for `parameter` with the fixed excitation values taken from the
     arguments, else from `config.excitation` (amplitude [m/s^2], frequency [Hz])."""
     if parameter not in PARAMETERS:
-        raise FcrmInputError(f"--parameter: must be one of {', '.join(PARAMETERS)} "
+        raise FcrmInputError(f"parameter: must be one of {', '.join(PARAMETERS)} "
                              f"(got {parameter!r})")
     if direction is None:
         if parameter.startswith("excitation.axial"):
@@ -91,15 +91,15 @@ def _check_range(parameter: str, rng: Any) -> tuple[float, float]:
     try:
         lo, hi = (float(v) for v in rng)
     except (TypeError, ValueError):
-        raise FcrmInputError(f"--range: expected two numbers (got {rng!r})") from None
+        raise FcrmInputError(f"range: expected two numbers (got {rng!r})") from None
     if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise FcrmInputError(f"--range: values must be finite (got {lo} .. {hi})")
+        raise FcrmInputError(f"range: values must be finite (got {lo} .. {hi})")
     strict = parameter.endswith("_frequency")
     if lo < 0 or (strict and lo == 0):
-        raise FcrmInputError(f"--range: start must be {'> 0' if strict else '>= 0'} for "
+        raise FcrmInputError(f"range: start must be {'> 0' if strict else '>= 0'} for "
                              f"{parameter} (got {lo})")
     if hi <= lo:
-        raise FcrmInputError(f"--range: stop must exceed start (got {lo} .. {hi})")
+        raise FcrmInputError(f"range: stop must exceed start (got {lo} .. {hi})")
     return lo, hi
 
 

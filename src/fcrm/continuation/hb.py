@@ -39,7 +39,7 @@ class HarmonicBalance:
     def __post_init__(self) -> None:
         h = self.harmonics
         if not isinstance(h, int | np.integer) or isinstance(h, bool) or not 1 <= h <= 200:
-            raise FcrmInputError(f"--harmonics: must be an integer in 1..200 (got {h!r})")
+            raise FcrmInputError(f"harmonics: must be an integer in 1..200 (got {h!r})")
         if self.time_points is not None and not (isinstance(self.time_points, int | np.integer)
                                                  and self.time_points >= 2 * h + 1):
             raise FcrmInputError(f"time_points: must be an integer >= 2H+1 = {2 * h + 1} "

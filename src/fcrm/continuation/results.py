@@ -127,6 +127,7 @@ class Branch:
                    "method": self.method, "stop": self.stop})
         ds["tip_amplitude_mm"].attrs["units"] = "mm"
         ds["period_s"].attrs["units"] = "s"
+        ds["multiplier_real"].attrs["units"] = ds["multiplier_imag"].attrs["units"] = "1"
         return ds
 
 

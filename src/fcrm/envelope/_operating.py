@@ -73,8 +73,8 @@ def operating_envelope(config: Config, speeds_m_s: Sequence[float],
     >>> env = operating_envelope(fcrm.load_config(), [0.1, 0.15], [0.05])
     >>> bands = env.forbidden_bands
     """
-    speeds = _grid("--speeds", speeds_m_s, True, 1)
-    payloads = _grid("--payloads", payloads_kg, False, 1)
+    speeds = _grid("speeds_m_s", speeds_m_s, True, 1)
+    payloads = _grid("payloads_kg", payloads_kg, False, 1)
     if not (math.isfinite(margin_cap) and margin_cap > 1):
         raise FcrmInputError(f"margin_cap: must be finite and > 1 (got {margin_cap})")
     gravity = rom_builder is None and config.gravity.active

@@ -65,7 +65,7 @@ def harmonic_multiples(config: Config | Drive) -> tuple[int, np.ndarray]:
 def _check_speed(speed_m_s: float) -> float:
     v = float(speed_m_s)
     if not math.isfinite(v) or v <= 0:
-        raise FcrmInputError(f"--speeds: traverse speed must be finite and > 0 m/s (got {v})")
+        raise FcrmInputError(f"speed_m_s: traverse speed must be finite and > 0 m/s (got {v})")
     return v
 
 

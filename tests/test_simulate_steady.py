@@ -106,7 +106,8 @@ def test_sweep_hysteresis_and_divergence():
     lin = mathieu_duffing(W, ZETA, 1.0, 0.0, 0.0, tip=TIP)
     sl = frequency_sweep(lin, fr[[0, 2, 6]], a0, direction="up", max_periods=3000)
     assert list(sl.bounded[0, 0]) == [True, False, True]
-    assert np.isinf(sl.tip_amplitude_mm[0, 0, 1]) and not np.any(np.isnan(sl.tip_amplitude_mm))
+    # unbounded: NaN with bounded False, never inf (README convention)
+    assert np.isnan(sl.tip_amplitude_mm[0, 0, 1]) and not np.any(np.isinf(sl.tip_amplitude_mm))
     assert sl.tip_amplitude_mm[0, 0, 2] < 1e-2
     ds = sw.to_xarray()
     assert ds["tip_amplitude_mm"].shape == (2, 1, fr.size)

@@ -36,7 +36,7 @@ def _sequential(rom, fr, initial_tip=1e-3, floor_tip=1e-6):
             y = y0 * (floor_tip / TIP) / np.hypot(y0[0], y0[1] / om)
         st = steady_state(rom, f, A0, q0=y[:1], qd0=y[1:], tol=1e-5, atol_tip_m=1e-8,
                           max_multiple=4, **KW)
-        amp.append(st.tip_amplitude_mm if st.bounded else np.inf)
+        amp.append(st.tip_amplitude_mm if st.bounded else np.nan)
         y = st.final_state if st.bounded else y0.copy()
     return np.array(amp)
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -28,6 +30,42 @@ class Identification:
     chi2: float | None = None  # sum ((model - measured) / sd)^2
 
     def to_json_dict(self) -> dict:
+        """Deprecated alias of to_dict()."""
+        warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
+                      stacklevel=2)
+        return self.to_dict()
+
+    def to_xarray(self) -> Any:
+        """xarray.Dataset over ``mode``: measured and model frequencies [Hz], relative
+        residuals; the fitted parameters [SI] in the attrs."""
+        import xarray as xr
+
+        mode = np.arange(1, len(self.measured_hz) + 1)
+        return xr.Dataset(
+            {"measured_hz": ("mode", np.asarray(self.measured_hz, float), {"units": "Hz"}),
+             "model_hz": ("mode", np.asarray(self.model_hz, float), {"units": "Hz"}),
+             "residual": ("mode", np.asarray(self.residuals, float), {"units": "1"})},
+            coords={"mode": mode},
+            attrs={"mass_kg": self.mass, "rotary_inertia_kg_m2": self.rotary_inertia,
+                   "bending_stiffness_n_m2": self.bending_stiffness,
+                   "fitted": list(self.fitted)})
+
+    def plot(self, ax: Any = None) -> Any:
+        """Measured vs fitted natural frequency [Hz] per mode; returns the matplotlib Axes."""
+        from fcrm.plots._axes import axes
+
+        ax = axes(ax)
+        mode = np.arange(1, len(self.measured_hz) + 1)
+        ax.plot(mode, self.measured_hz, "o", mfc="none", label="measured")
+        ax.plot(mode, self.model_hz, "x", label=f"model, m_t = {self.mass:.4g} kg")
+        ax.set_yscale("log")
+        ax.set_xlabel("mode")
+        ax.set_ylabel("natural frequency [Hz]")
+        ax.legend(fontsize=8)
+        return ax
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (the keys of `fcrm identify --json`)."""
         payload = {"mass": self.mass, "rotary_inertia": self.rotary_inertia}
         out: dict = {}
         if self.sd is not None:

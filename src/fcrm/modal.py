@@ -19,6 +19,7 @@ which for j_bar = 0 is the paper's Eq. (25).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
@@ -146,6 +147,40 @@ class ModalResult:
             out.append(brentq(lambda s: float(self.mode_shape(k, np.array([s]))[0]),
                               x[i], x[i + 1], xtol=1e-13))
         return np.array(out)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict: beam data [SI], beta_l [-], frequencies [rad/s, Hz], mode-shape
+        coefficients (n, 4) in the bounded basis and the paper's mu per mode."""
+        return {"length_m": self.length, "mass_per_length_kg_m": self.mass_per_length,
+                "bending_stiffness_n_m2": self.bending_stiffness, "tip_mass_kg": self.tip_mass,
+                "tip_rotary_inertia_kg_m2": self.tip_rotary_inertia,
+                "beta_l": self.beta_l.tolist(), "omega_rad_s": self.omega_rad_s.tolist(),
+                "frequencies_hz": self.frequencies_hz.tolist(),
+                "coefficients": np.asarray(self.coefficients).tolist(),
+                "paper_mu": [self.paper_mu(k) for k in range(1, self.modes + 1)]}
+
+    def to_xarray(self, points: int = 101) -> Any:
+        """xarray.Dataset over ``mode`` (1-based) and ``x_m`` (points stations on [0, L]):
+        frequencies [Hz, rad/s], beta_l [-], mass-normalised shapes [kg^-1/2]."""
+        import xarray as xr
+
+        x = np.linspace(0.0, self.length, points)
+        mode = np.arange(1, self.modes + 1)
+        return xr.Dataset(
+            {"frequency_hz": ("mode", self.frequencies_hz, {"units": "Hz"}),
+             "omega_rad_s": ("mode", self.omega_rad_s, {"units": "rad/s"}),
+             "beta_l": ("mode", self.beta_l, {"units": "1"}),
+             "shape": (("mode", "x_m"), self.shapes(x), {"units": "kg^-0.5"})},
+            coords={"mode": mode, "x_m": ("x_m", x, {"units": "m"})},
+            attrs={"length_m": self.length, "tip_mass_kg": self.tip_mass,
+                   "mass_ratio": self.mass_ratio})
+
+    def plot(self, ax: Any = None, points: int = 201) -> Any:
+        """Mass-normalised mode shapes over x [mm]; returns the matplotlib Axes."""
+        from fcrm.plots.series import draw_mode_shapes
+
+        x = np.linspace(0.0, self.length, points)
+        return draw_mode_shapes(x, self.shapes(x), self.frequencies_hz, ax)
 
     def boundary_residuals(self) -> np.ndarray:
         """Relative residuals of the four boundary conditions per mode: (n, 4)."""

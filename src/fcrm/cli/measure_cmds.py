@@ -96,7 +96,7 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
     fit = identify_payload(cfg, f, rotary_inertia=rotary_inertia, stiffness=stiffness,
                            frequency_sd_hz=sd)
     out = {"record": ident.record, "method": ident.method,
-           "modes": [m.to_dict() for m in ident.modes], **fit.to_json_dict()}
+           "modes": [m.to_dict() for m in ident.modes], **fit.to_dict()}
     zetas = [m.damping_ratio for m in ident.modes]
     if plot is not None:
         from fcrm.plots.style import save_figure

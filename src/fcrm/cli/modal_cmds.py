@@ -176,7 +176,7 @@ def identify_cmd(
         require(v is None, f"{flag}: needs --record")
     res = identify_payload(cfg, freqs, rotary_inertia=rotary_inertia, stiffness=stiffness)
     if json_:
-        emit_json(res.to_json_dict())
+        emit_json(res.to_dict())
         return
     con = Console()
     con.print(f"payload mass      {res.mass:.6g} kg")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -35,20 +36,34 @@ class ExactSimulation:
         """Transverse tip deflection y(L) [mm]."""
         return 1e3 * self.tip_deflection_m
 
-    def to_xarray(self):
-        """xarray.Dataset with dims (time, mode); units in attrs."""
+    def to_xarray(self) -> Any:
+        """xarray.Dataset with dims (time_s, mode); units in attrs."""
         import xarray as xr
 
         mode = np.arange(1, self.q.shape[1] + 1)
         return xr.Dataset(
-            {"q": (("time", "mode"), self.q, {"units": "m kg^0.5"}),
-             "qd": (("time", "mode"), self.qd, {"units": "m kg^0.5 / s"}),
-             "tip_deflection_mm": ("time", self.tip_deflection_mm, {"units": "mm"}),
-             "pullback_mm": ("time", 1e3 * self.pullback_m, {"units": "mm"}),
-             "tip_rotation": ("time", self.tip_rotation_rad, {"units": "rad"})},
-            coords={"time": ("time", self.t, {"units": "s"}), "mode": mode},
+            {"q": (("time_s", "mode"), self.q, {"units": "m kg^0.5"}),
+             "qd": (("time_s", "mode"), self.qd, {"units": "m kg^0.5 / s"}),
+             "tip_deflection_mm": ("time_s", self.tip_deflection_mm, {"units": "mm"}),
+             "pullback_mm": ("time_s", 1e3 * self.pullback_m, {"units": "mm"}),
+             "tip_rotation": ("time_s", self.tip_rotation_rad, {"units": "rad"})},
+            coords={"time_s": ("time_s", self.t, {"units": "s"}), "mode": mode},
             attrs={"bounded": int(self.bounded), "status": self.status,
                    "kinematics": "exact"})
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists)."""
+        return {"t_s": self.t, "q": self.q, "qd": self.qd,
+                "tip_deflection_mm": self.tip_deflection_mm,
+                "pullback_mm": 1e3 * self.pullback_m, "tip_rotation_rad": self.tip_rotation_rad,
+                "bounded": self.bounded, "status": self.status, "steps": self.steps,
+                "theta_limit_rad": self.theta_limit_rad}
+
+    def plot(self, ax: Any = None) -> Any:
+        """Transverse tip deflection [mm] over time [s]; returns the matplotlib Axes."""
+        from fcrm.plots.series import draw_time_series
+
+        return draw_time_series(self, ax, "tip")
 
 
 def _initial(model: ExactModel, q0, qd0) -> np.ndarray:
@@ -105,15 +120,47 @@ def simulate_exact(model: ExactModel, duration_s: float, axial: tuple | None = N
 class ExactSteadyState:
     """Periodic response of the exact model: bounded; tip_amplitude_mm (half peak-to-peak of
     y(L)); pullback_mm (max of L - x(L)); period_s (response period); orbit residual
-    ``|y(T) - y(0)| / |y|`` [-] (shooting converged when small); state y0 = [q, q'] at t0_s."""
+    ``|y(T) - y(0)| / |y|`` [-] (shooting converged when small); state y0 = [q, q'] at t0_s.
+    Unbounded (bounded False): tip_amplitude_mm, pullback_mm and residual are None."""
 
     bounded: bool
-    tip_amplitude_mm: float
-    pullback_mm: float
+    tip_amplitude_mm: float | None
+    pullback_mm: float | None
     period_s: float
-    residual: float
+    residual: float | None
     state: np.ndarray
     t0_s: float
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (None where unbounded)."""
+        return {"bounded": self.bounded, "tip_amplitude_mm": self.tip_amplitude_mm,
+                "pullback_mm": self.pullback_mm, "period_s": self.period_s,
+                "residual": self.residual, "state": self.state, "t0_s": self.t0_s}
+
+    def to_xarray(self) -> Any:
+        """xarray.Dataset of the scalars (NaN where unbounded) and the orbit's initial state
+        over ``state``; units in the attrs."""
+        import xarray as xr
+
+        def val(v):
+            return math.nan if v is None else v
+
+        return xr.Dataset(
+            {"tip_amplitude_mm": ((), val(self.tip_amplitude_mm), {"units": "mm"}),
+             "pullback_mm": ((), val(self.pullback_mm), {"units": "mm"}),
+             "period_s": ((), self.period_s, {"units": "s"}),
+             "residual": ((), val(self.residual), {"units": "1"}),
+             "state": ("state", np.asarray(self.state, float),
+                       {"units": "m kg^0.5 (q), m kg^0.5/s (q')"})},
+            attrs={"bounded": int(self.bounded), "t0_s": self.t0_s, "kinematics": "exact"})
+
+    def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
+        """The orbit as one point (response frequency 1/period_s [Hz], tip amplitude [mm]);
+        unbounded: a red cross on the axis. Returns the matplotlib Axes."""
+        from fcrm.plots.series import draw_steady_point
+
+        return draw_steady_point(1.0 / self.period_s, self.tip_amplitude_mm, self.bounded, ax,
+                                 color, label)
 
 
 def _period_map(model, harm, y0, t0, period, rtol, atol, samples=400):
@@ -147,14 +194,14 @@ def steady_exact(model: ExactModel, axial: tuple | None = None, lateral: tuple |
         sim = simulate_exact(model, t0, axial, lateral, y[:model.modes], y[model.modes:],
                              t_eval=np.array([0.0, t0]), rtol=rtol, atol=atol)
         if not sim.bounded:
-            return ExactSteadyState(False, math.nan, math.nan, period, math.inf, y, t0)
+            return ExactSteadyState(False, None, None, period, None, y, t0)
         y = np.concatenate([sim.q[-1], sim.qd[-1]])
     n2 = y.size
     res = math.inf
     for _ in range(shooting_iterations):
         st, Y = _period_map(model, harm, y, t0, period, rtol, atol)
         if st != OK:
-            return ExactSteadyState(False, math.nan, math.nan, period, math.inf, y, t0)
+            return ExactSteadyState(False, None, None, period, None, y, t0)
         r = Y[-1] - y
         scale = np.abs(y).max() + 1e-300
         res = float(np.abs(r).max() / scale)
@@ -170,7 +217,7 @@ def steady_exact(model: ExactModel, axial: tuple | None = None, lateral: tuple |
         y = y - np.linalg.solve(J, r)
     st, Y = _period_map(model, harm, y, t0, period, rtol, atol)
     if st != OK:
-        return ExactSteadyState(False, math.nan, math.nan, period, math.inf, y, t0)
+        return ExactSteadyState(False, None, None, period, None, y, t0)
     mdl = model.as_tuple()
     n = model.modes
     tips = np.array([tip_state(Y[k, :n], mdl) for k in range(Y.shape[0])])

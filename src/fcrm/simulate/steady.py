@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -224,6 +225,36 @@ class SteadyState:
             "bounded", "tip_amplitude_mm", "period_s", "excitation_period_s", "period_multiple",
             "converged", "period_doubling", "quasi_periodic", "transient_s",
             "periods_simulated", "status", "warning")}
+
+    def to_xarray(self) -> Any:
+        """xarray.Dataset of the scalars (tip_amplitude_mm NaN when unbounded) and the final
+        state over ``state`` (q then q'); units in the attrs."""
+        import xarray as xr
+
+        nan = float("nan")
+        amp = nan if self.tip_amplitude_mm is None else self.tip_amplitude_mm
+        per = nan if self.period_s is None else self.period_s
+        return xr.Dataset(
+            {"tip_amplitude_mm": ((), amp, {"units": "mm"}),
+             "period_s": ((), per, {"units": "s"}),
+             "excitation_period_s": ((), self.excitation_period_s, {"units": "s"}),
+             "transient_s": ((), self.transient_s, {"units": "s"}),
+             "final_state": ("state", np.asarray(self.final_state, float),
+                             {"units": "m kg^0.5 (q), m kg^0.5/s (q')"})},
+            attrs={"bounded": int(self.bounded), "converged": int(self.converged),
+                   "period_multiple": self.period_multiple,
+                   "period_doubling": int(self.period_doubling),
+                   "quasi_periodic": int(self.quasi_periodic),
+                   "periods_simulated": self.periods_simulated, "status": self.status,
+                   "warning": self.warning or ""})
+
+    def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
+        """The steady state as one point (excitation frequency [Hz], tip amplitude [mm]);
+        unbounded: a red cross on the axis. Returns the matplotlib Axes."""
+        from fcrm.plots.series import draw_steady_point
+
+        return draw_steady_point(1.0 / self.excitation_period_s, self.tip_amplitude_mm,
+                                 self.bounded, ax, color, label)
 
 
 def check_steady_arguments(method: str, samples_per_period: int, min_periods: int,

@@ -19,6 +19,7 @@ import math
 import threading
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -251,7 +252,7 @@ class FrequencySweep:
 
     frequencies_hz (NF,) in increasing order for every direction; a0_m_s2 (NA,);
     directions ("up"/"down"); tip_amplitude_mm (ND, NA, NF): half peak-to-peak tip deflection
-    [mm], +inf where the run diverged (bounded False); converged, period_multiple,
+    [mm], NaN where the run diverged (bounded False); converged, period_multiple,
     quasi_periodic likewise; warning set when amplitudes pass 0.2 L.
     """
 
@@ -273,19 +274,34 @@ class FrequencySweep:
             raise FcrmInputError(f"direction: {direction!r} not swept")
         return self.tip_amplitude_mm[self.directions.index(direction), ia]
 
-    def to_xarray(self):
-        """xarray.Dataset over (direction, a0, frequency)."""
+    def to_dict(self) -> dict:
+        """JSON-ready dict (arrays (ND, NA, NF); unbounded amplitudes NaN, null in JSON)."""
+        return {"frequency_hz": self.frequencies_hz, "a0_m_s2": self.a0_m_s2,
+                "directions": list(self.directions), "tip_amplitude_mm": self.tip_amplitude_mm,
+                "bounded": self.bounded, "converged": self.converged,
+                "period_multiple": self.period_multiple, "quasi_periodic": self.quasi_periodic,
+                "method": self.method, "elapsed_s": self.elapsed_s, "warning": self.warning}
+
+    def plot(self, ax: Any = None, ia: int = 0) -> Any:
+        """Tip amplitude [mm] vs frequency [Hz] at a0_m_s2[ia], one marker per direction,
+        unbounded points as red crosses; returns the matplotlib Axes."""
+        from fcrm.plots.series import draw_sweep
+
+        return draw_sweep(self, ax, ia)
+
+    def to_xarray(self) -> Any:
+        """xarray.Dataset over (direction, a0_m_s2, frequency_hz); units in the attrs."""
         import xarray as xr
 
-        dims = ("direction", "a0", "frequency")
+        dims = ("direction", "a0_m_s2", "frequency_hz")
         return xr.Dataset(
             {"tip_amplitude_mm": (dims, self.tip_amplitude_mm, {"units": "mm"}),
              "bounded": (dims, self.bounded), "converged": (dims, self.converged),
              "period_multiple": (dims, self.period_multiple),
              "quasi_periodic": (dims, self.quasi_periodic)},
             coords={"direction": list(self.directions),
-                    "a0": ("a0", self.a0_m_s2, {"units": "m/s^2"}),
-                    "frequency": ("frequency", self.frequencies_hz, {"units": "Hz"})},
+                    "a0_m_s2": ("a0_m_s2", self.a0_m_s2, {"units": "m/s^2"}),
+                    "frequency_hz": ("frequency_hz", self.frequencies_hz, {"units": "Hz"})},
             attrs={"method": self.method, "warning": self.warning or ""})
 
 
@@ -381,7 +397,7 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
     last_sweep_stats.clear()
     last_sweep_stats.update(stats, threads=nthreads, elapsed_s=elapsed)
     shape = (len(dirs), a0.size, f.size)
-    amp = np.full(shape, np.inf)
+    amp = np.full(shape, np.nan)  # unbounded: NaN with bounded False (README convention)
     bounded = np.zeros(shape, bool)
     conv = np.zeros(shape, bool)
     mult = np.zeros(shape, int)
@@ -392,7 +408,7 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
         di = dirs.index(d)
         ok = r[:, R_STATUS] == OK
         bounded[di, ia] = ok
-        amp[di, ia] = np.where(ok, 1e3 * r[:, R_AMP], np.inf)
+        amp[di, ia] = np.where(ok, 1e3 * r[:, R_AMP], np.nan)
         conv[di, ia] = ok & (r[:, R_CONV] == 1.0)
         mult[di, ia] = np.where(conv[di, ia], r[:, R_MULT], 0).astype(int)
         quasi[di, ia] = ok & (r[:, R_QUASI] == 1.0)

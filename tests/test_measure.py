@@ -97,7 +97,7 @@ def test_low_first_mode_heavy_payload():
     start, where the chirp's own spectral (Fresnel) ripple distorts the narrow peak: the
     frequency is still within 0.5 %, the damping within 30 % and within 3 SDs."""
     cfg = fcrm.load_config(overrides={"payload.mass": 0.15})
-    syn = chirp_record(cfg, damping=0.01, seed=4, f_stop_hz=20.0)
+    syn = chirp_record(cfg, damping=0.01, seed=4, f_stop_hz=60.0)  # 60 s: 3 bins per width
     assert syn.frequencies_hz[0] < 3.0
     rec = record_from_arrays(syn.time_s, {"x": syn.x})
     ident = identify_modes(rec, n_modes=1)
@@ -118,8 +118,8 @@ def test_generic_csv_in_g_and_axis_choice(tmp_path):
 
 
 def test_klipper_psd_file(paper_chirp, tmp_path):
-    """Klipper's PSD CSV (its 1.56 Hz Welch bins, its %.1f / %.3e printing): the modes the
-    bins resolve are found within their (bin-limited) SDs."""
+    """Klipper's PSD CSV (its 1.56 Hz Welch bins, its %.1f / %.3e printing): the three modes
+    below the chirp's end are found within their (bin-limited) SDs."""
     from fcrm.measure import welch_psd
 
     _, syn, rec = paper_chirp
@@ -133,12 +133,10 @@ def test_klipper_psd_file(paper_chirp, tmp_path):
         f"{r[0]:.1f}," + ",".join(f"{v:.3e}" for v in r[1:]) + "\n" for r in rows))
     prec = read_record(out)
     assert prec.format == "klipper-psd" and prec.axis == "x" and prec.is_psd
-    ident = identify_modes(prec)
-    assert ident.method == "psd" and len(ident.modes) >= 2
-    for m in ident.modes:
-        k = int(np.argmin(np.abs(syn.frequencies_hz - m.frequency_hz)))
-        f_true = syn.frequencies_hz[k]
+    ident = identify_modes(prec, max_frequency_hz=150.0)
+    assert ident.method == "psd" and len(ident.modes) == 3
+    for m in ident.modes:  # numbered right: the 4.19 Hz mode, under 3 bins, is found
+        f_true = syn.frequencies_hz[m.index - 1]
         assert abs(m.frequency_hz / f_true - 1) < 0.02
         assert abs(m.frequency_hz - f_true) < 3 * m.frequency_sd_hz
-    assert {int(np.argmin(np.abs(syn.frequencies_hz - m.frequency_hz))) for m in
-            ident.modes} >= {1, 2}
+        assert m.damping_sd >= m.damping_ratio  # a PSD file does not resolve damping

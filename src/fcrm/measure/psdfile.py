@@ -67,6 +67,18 @@ def _fit_smeared(fb: np.ndarray, pb: np.ndarray, df: float, f0: float, zeta0: fl
             "band_hz": (float(fb[0]), float(fb[-1])), "theta": best.x, "scale": scale}
 
 
+def _band_end(f: np.ndarray, p: np.ndarray, f0: float, df: float) -> bool:
+    """True if the peak at f0 is the end of the excitation band rather than a resonance: the
+    PSD falls by more than 20 dB within 4 bins on one side and by less than a third of that
+    on the other (a resonance, smeared by the kernel, falls on both sides)."""
+    i = int(np.argmin(np.abs(f - f0)))
+    lg = 10 * np.log10(np.maximum(p, 1e-300))
+    left = lg[i] - lg[max(0, i - 4)]
+    right = lg[i] - lg[min(p.size - 1, i + 4)]
+    big, small = max(left, right), min(left, right)
+    return bool(big > 20.0 and small < big / 3)
+
+
 def identify_psd_record(record, *, n_modes: int | None = None, axis: str | None = None,
                         min_frequency_hz: float | None = None,
                         max_frequency_hz: float | None = None):
@@ -79,13 +91,16 @@ def identify_psd_record(record, *, n_modes: int | None = None, axis: str | None 
         raise RecordError(f"{record.path}: axis {ax!r} not in the record", "axis")
     f, p = record.frequency_hz, record.channels[ax]
     df = float((f[-1] - f[0]) / (f.size - 1))  # Klipper prints the bins rounded to 0.1 Hz
-    lo = 2.0 * df if min_frequency_hz is None else min_frequency_hz
+    lo = 1.5 * df if min_frequency_hz is None else min_frequency_hz
     hi = f[-1] - 3 * df if max_frequency_hz is None else max_frequency_hz
     _, kernel = welch_kernel()
     found: list[dict] = []
-    for f0, z0 in find_modal_peaks(f, p, (lo, hi)):
+    # Welch bins are already wider than a mode: no smoothing before peak picking
+    for f0, z0 in find_modal_peaks(f, p, (lo, hi), min_half=0):
         if found and f0 - found[-1]["frequency_hz"] < 3 * df:
             continue  # one kernel main lobe holds one peak
+        if _band_end(f, p, f0, df):
+            continue
         sel = (f >= f0 - 6 * df) & (f <= f0 + 6 * df) & (f > 0.5 * df)
         res = _fit_smeared(f[sel], p[sel], df, f0, max(z0, 0.5 * df / f0), kernel)
         if res is None or res["frequency_sd_hz"] > 0.05 * res["frequency_hz"]:

@@ -22,21 +22,25 @@ from scipy.signal import find_peaks
 from fcrm.measure._stats import correlation_inflation
 
 
-def _smooth_relative(f: np.ndarray, p: np.ndarray, rel: float) -> np.ndarray:
-    """Moving average of p over a window of relative width rel (at least 3 bins)."""
+def _smooth_relative(f: np.ndarray, p: np.ndarray, rel: float, min_half: int = 1
+                     ) -> np.ndarray:
+    """Moving average of p over a window of relative width rel (at least 2 min_half + 1
+    bins)."""
     df = f[1] - f[0]
     c = np.concatenate([[0.0], np.cumsum(p)])
-    half = np.maximum(1, np.round(0.5 * rel * f / df)).astype(int)
+    half = np.maximum(min_half, np.round(0.5 * rel * f / df)).astype(int)
     i = np.arange(f.size)
     lo, hi = np.maximum(0, i - half), np.minimum(f.size, i + half + 1)
     return (c[hi] - c[lo]) / (hi - lo)
 
 
 def find_modal_peaks(f: np.ndarray, p: np.ndarray, f_range: tuple[float, float],
-                     prominence_db: float = 6.0) -> list[tuple[float, float]]:
-    """Peaks of the periodogram smoothed over 1 % bands (about a mode's half-power width):
-    (frequency [Hz], half-power-width damping estimate) per peak in f_range, ascending."""
-    ps = _smooth_relative(f, p, 0.01)
+                     prominence_db: float = 6.0, min_half: int = 1
+                     ) -> list[tuple[float, float]]:
+    """Peaks of the periodogram smoothed over 1 % bands (about a mode's half-power width;
+    at least 2 min_half + 1 bins): (frequency [Hz], half-power-width damping estimate) per
+    peak in f_range, ascending."""
+    ps = _smooth_relative(f, p, 0.01, min_half)
     band = (f >= f_range[0]) & (f <= f_range[1])
     lg = 10 * np.log10(np.maximum(ps, 1e-300))
     lg[~band] = lg[band].min() if band.any() else 0.0
@@ -44,10 +48,13 @@ def find_modal_peaks(f: np.ndarray, p: np.ndarray, f_range: tuple[float, float],
     cliffs = excitation_edges(f, ps)
     out = []
     for i in idx:
-        if any(abs(f[i] / c - 1) < 0.03 for c in cliffs):
-            continue  # the end of the excitation band, not a resonance
-        # half-power width on the unsmoothed periodogram's local maximum
-        lo, hi = max(0, i - 50), min(f.size, i + 51)
+        # the end of the excitation band, not a resonance: within 3 % or 1.5 Hz (a chirp's
+        # Fresnel zone is sqrt(sweep rate) wide, 1 Hz at Klipper's 1 Hz/s)
+        if any(abs(f[i] - c) < max(0.03 * c, 1.5) for c in cliffs):
+            continue
+        # the unsmoothed periodogram's maximum within the smoothing window
+        h = max(1, int(round(0.005 * f[i] / (f[1] - f[0]))))
+        lo, hi = max(0, i - h), min(f.size, i + h + 1)
         j = lo + int(np.argmax(p[lo:hi]))
         half = 0.5 * ps[i]
         a = i
@@ -164,6 +171,7 @@ def fit_peak(f: np.ndarray, p: np.ndarray, f0: float, zeta0: float, lo: float, h
 
 
 MAX_INFLATION = 10.0
+MIN_WIDTH_BINS = 3.0  # half-power width in bins: narrower peaks are lines or unresolved
 BANDS = (6.0, 10.0, 15.0)  # fit half-widths in units of zeta f (~ half-power half-widths)
 
 
@@ -200,12 +208,12 @@ def identify_spectrum(f: np.ndarray, p: np.ndarray, f_range: tuple[float, float]
             vals = [r[key] for r in ok]
             res[sd] = float(np.hypot(res[sd], 0.5 * (max(vals) - min(vals))))
         # a resolved mode: damping known to better than +-50 %, frequency to 1 %, a
-        # half-power width of at least one bin (narrower: a line, e.g. a fan or a sinusoid),
+        # half-power width of at least 3 bins (narrower: a line, e.g. a fan, or unresolved),
         # and a model that describes the peak (misfit correlated over > MAX_INFLATION bins:
         # not a resonance, e.g. the end of a chirp's band)
         if res["damping_sd"] < 0.5 * res["damping_ratio"] and res["inflation"] < MAX_INFLATION \
                 and res["frequency_sd_hz"] < 0.01 * res["frequency_hz"] \
-                and 2 * res["damping_ratio"] * res["frequency_hz"] >= df:
+                and 2 * res["damping_ratio"] * res["frequency_hz"] >= MIN_WIDTH_BINS * df:
             out.append(res)
     return out
 

@@ -23,7 +23,27 @@ KINEMATICS = ("cubic", "exact")
 def build_model(config: Config, modes: int | None = None) -> Any:
     """The N-mode model of the configured arm (N = modes or config.model.modes):
     the cubic `ReducedOrderModel` or the geometrically exact `ExactModel`, by
-    config.model.kinematics."""
+    config.model.kinematics.
+
+    Parameters
+    ----------
+    config : Config
+        The arm; ``model.kinematics`` is "cubic" or "exact".
+    modes : int, optional
+        Number of modes N (default ``config.model.modes``).
+
+    Returns
+    -------
+    ReducedOrderModel or ExactModel
+        Accepted alike by `fcrm.simulate.simulate`, `steady_state` and shooting continuation.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.models import build_model
+    >>> cfg = fcrm.load_config(overrides={"model.kinematics": "exact", "payload.mass": 0.05})
+    >>> model = build_model(cfg, modes=3)
+    """
     kin = config.model.kinematics
     if kin == "exact":
         from fcrm.exact.model import build_exact_model

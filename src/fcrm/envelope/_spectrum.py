@@ -81,7 +81,28 @@ def common_period_s(config: Config | Drive, speed_m_s: float) -> float:
 
 
 def drive_spectrum(config: Config | Drive, speed_m_s: float) -> tuple[DriveHarmonic, ...]:
-    """The drive's base-acceleration harmonics at traverse speed v [m/s], in config order."""
+    """The drive's base-acceleration harmonics at traverse speed v [m/s], in config order.
+
+    Parameters
+    ----------
+    config : Config or Drive
+        The drive: screw lead [m/rev], pole pairs and ripple harmonics.
+    speed_m_s : float
+        Traverse speed v [m/s], > 0 (the motor turns at v / lead).
+
+    Returns
+    -------
+    tuple of DriveHarmonic
+        Frequency [Hz], amplitude [m/s^2], direction, phase [rad], order and reference of
+        each harmonic.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import drive_spectrum
+    >>> harmonics = drive_spectrum(fcrm.load_config(), 0.5)
+    >>> frequencies_hz = [h.frequency_hz for h in harmonics]
+    """
     drive = _drive(config)
     v = _check_speed(speed_m_s)
     f_rot = v / drive.screw_lead

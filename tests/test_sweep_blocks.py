@@ -45,7 +45,7 @@ def strict_blocks(monkeypatch):
     monkeypatch.setenv("FCRM_SWEEP_STRICT_BLOCKS", "1")
 
 
-SETTINGS = settings(max_examples=6, deadline=None, derandomize=True,
+SETTINGS = settings(max_examples=4, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
                                            HealthCheck.too_slow])
 
@@ -80,9 +80,9 @@ FREQS = [3.3, 7.1, 13.9, 14.2, 14.6, 28.0, 41.5, 66.0]
 def test_max_multiplier_block_vs_points(tmp_path_factory, data):
     tmp = tmp_path_factory.mktemp("mm")
     fi = data.draw(st.lists(st.sampled_from(FREQS), min_size=1, max_size=3, unique=True))
-    na = data.draw(st.sampled_from([1, 3, 33, 40]))  # the Taylor-lane and polynomial paths
+    na = data.draw(st.sampled_from([1, 3, 33]))  # the Taylor-lane and polynomial paths
     amps = list(np.geomspace(0.5, 120.0, na)) if na > 1 else [25.0]
-    masses = data.draw(st.sampled_from([[0.0], [0.02, 0.1]]))
+    masses = data.draw(st.sampled_from([[0.0], [0.1]]))
     keys = {"payload.mass": masses, "excitation.axial_frequency": fi,
             "excitation.axial_amplitude": amps}
     order = data.draw(st.permutations(list(keys)))

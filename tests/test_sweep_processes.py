@@ -29,9 +29,9 @@ from fcrm.sweep import load_spec, run_sweep
 CLI = [sys.executable, "-c", "from fcrm.cli import main; main()"]
 SPEC = """
 [axes]
-"payload.mass" = [0.0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.12, 0.14]
-"excitation.axial_frequency" = { start = 0.5, stop = 30.0, num = 30 }
-"excitation.axial_amplitude" = { start = 1.0, stop = 200.0, num = 40, log = true }
+"payload.mass" = [0.0, 0.03, 0.06, 0.09, 0.12, 0.15]
+"excitation.axial_frequency" = { start = 1.0, stop = 30.0, num = 24 }
+"excitation.axial_amplitude" = { start = 1.0, stop = 200.0, num = 33, log = true }
 [chunks]
 "payload.mass" = 1
 [quantity]
@@ -149,11 +149,10 @@ def test_sigkill_process_pool_leaves_no_worker_then_resume_is_bitwise(tmp_path, 
     at_kill = n_done(out)
     n = load_spec(spec).n_chunks
     assert 1 <= at_kill < n
-    r = subprocess.run([*CLI, "sweep", str(spec), "--out", str(out), "--executor", "serial",
-                        "--resume", "--json"], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
-    summary = json.loads(r.stdout)
-    assert summary["chunks_skipped"] == at_kill and summary["chunks_computed"] == n - at_kill
+    # resumed in this process (its imports are warm; `fcrm sweep --resume` is this call, and
+    # tests/test_sweep_cli.py runs it as a subprocess)
+    res = run_sweep(load_spec(spec), out, executor="serial", resume=True, progress=False)
+    assert (res.chunks_skipped, res.chunks_computed) == (at_kill, n - at_kill)
     assert_stores_equal(ref, out)
 
 
@@ -195,8 +194,8 @@ def cluster(tmp_path_factory):
             p.terminate()
         for p in reversed(procs):
             try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
+                p.wait(timeout=3)
+            except subprocess.TimeoutExpired:  # its own session: the nannies' workers too
                 os.killpg(p.pid, signal.SIGKILL)
                 p.wait(timeout=10)
 

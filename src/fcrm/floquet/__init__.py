@@ -74,7 +74,31 @@ def monodromy(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float, *,
 
 def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float,
                         **kw) -> np.ndarray:
-    """Floquet multipliers (2N, complex, dimensionless), sorted by decreasing modulus."""
+    """Floquet multipliers (2N, complex, dimensionless), sorted by decreasing modulus.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    frequency_hz : float
+        Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
+    a0_m_s2 : float
+        Axial base acceleration amplitude [m/s^2], >= 0.
+    **kw
+        ``order`` and ``step_factor`` of `monodromy`.
+
+    Returns
+    -------
+    numpy.ndarray
+        The 2N complex multipliers over one period 1/f [-].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> mu = floquet.floquet_multipliers(rom, 8.38, 25.0)
+    """
     mono = monodromy(rom, frequency_hz, a0_m_s2, **kw)
     if not np.all(np.isfinite(mono)):
         raise FcrmInputError("a0_m_s2: solution overflows within one period (unbounded)")
@@ -114,7 +138,29 @@ def max_multiplier(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) 
 
 
 def max_exponent(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) -> float:
-    """Largest characteristic (Floquet) exponent Re(lambda) = f ln max|mu| [1/s]."""
+    """Largest characteristic (Floquet) exponent Re(lambda) = f ln max|mu| [1/s].
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    frequency_hz : float
+        Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
+    a0_m_s2 : float
+        Axial base acceleration amplitude [m/s^2], >= 0.
+
+    Returns
+    -------
+    float
+        The growth rate [1/s] of the fastest-growing solution (< 0: it decays).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> rate = floquet.max_exponent(rom, 8.38, 25.0)
+    """
     return float(frequency_hz) * math.log(max_multiplier(rom, frequency_hz, a0_m_s2))
 
 

@@ -24,7 +24,9 @@ def run(args, capsys):
 @pytest.fixture(scope="module")
 def tap_file(tmp_path_factory):
     cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
-    syn = tap_record(cfg, damping=[0.01, 0.015, 0.02], seed=11, duration_s=3.0)
+    # 1 kHz and the 4 modes below 250 Hz (no aliasing): a small file for the CLI paths
+    syn = tap_record(cfg, damping=[0.01, 0.015, 0.02], seed=11, duration_s=3.0,
+                     rate_hz=1000.0, modes=4)
     return syn, syn.write_klipper(tmp_path_factory.mktemp("cli") / "raw_data_x.csv")
 
 
@@ -207,7 +209,7 @@ def test_psd_command_klipper_csv_round_trip(tap_file, tmp_path, capsys):
     ref = welch_psd(rec, klipper=True)
     n = len(d["frequency_hz"])
     np.testing.assert_allclose(d["psd_m2_s4_hz"], ref.psd[:n], rtol=1e-12)
-    assert d["settings"]["segment_samples"] == 2048 and d["frequency_hz"][-1] <= 200
+    assert d["settings"]["segment_samples"] == 512 and d["frequency_hz"][-1] <= 200
     back = read_record(out)
     assert back.format == "klipper-psd" and back.samples == n
     # Klipper prints 4 significant digits in (mm/s^2)^2/Hz

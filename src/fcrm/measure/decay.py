@@ -127,7 +127,7 @@ def identify_decay(x: np.ndarray, rate_hz: float, start: int, f_range: tuple[flo
     seg = seg[:decay_end(seg, rate_hz, noise_rms)]
     # rows spanning ~2 periods of 40 Hz: ESPRIT only seeds the least-squares fit, which
     # converges from these estimates for the low modes too (and eigh stays small)
-    rows = int(np.clip(2.0 * rate_hz / max(f_range[0], 1e-3), 64, 400))
+    rows = int(np.clip(2.0 * rate_hz / max(f_range[0], 1e-3), 64, 256))
     w = max(8, int(0.005 * rate_hz))
     poles = esprit_poles(seg, rate_hz, rows)
     zeta = -poles.real / np.abs(poles)

@@ -24,6 +24,12 @@ from fcrm.config import Config
 from fcrm.modal import ModalResult, modal_analysis
 from fcrm.quadrature import composite_gauss, running_integral
 from fcrm.rom_types import ReducedOrderModel
+from fcrm.statics import (
+    effective_backbone,
+    expand_about_equilibrium,
+    static_state,
+    with_equilibrium,
+)
 
 __all__ = ["ReducedOrderModel", "build_rom", "dimensionless_form", "mode_summary",
            "quadrature_convergence"]
@@ -149,10 +155,8 @@ def build_rom(config: Config, modes: int | None = None, normalization: str = "ma
               "normalization": normalization, "epsilon": config.model.epsilon},
     )
     if config.gravity.active:
-        # under gravity the model carries its static load and equilibrium (fcrm.gravity):
+        # under gravity the model carries its static load and equilibrium (fcrm.statics):
         # simulate, steady_state and the Floquet analyses then run about the equilibrium
-        from fcrm.gravity.statics import with_equilibrium
-
         rom = with_equilibrium(rom, config)
     return rom
 
@@ -193,16 +197,12 @@ def mode_summary(rom: ReducedOrderModel) -> list[dict]:
     """Per-mode, normalisation-independent summary: omega [rad/s], parametric gain g_p
     (q'' + 2 zeta w q' + w^2 q - (Rx''/L) g_p q = 0), backbone coefficient kappa_p
     (w_NL = w_p (1 + kappa_p (w_tip/L)^2)) and hardening/softening character. A model built
-    under gravity is summarised about its static equilibrium (fcrm.gravity.backbone)."""
+    under gravity is summarised about its static equilibrium (fcrm.statics.backbone)."""
     out = []
     L = rom.length
     sag = None
-    if "static_acceleration_m_s2" in rom.meta:
+    if static_state(rom) is not None:
         # built under gravity: about the static equilibrium, quadratic terms condensed
-        from fcrm.gravity.backbone import effective_backbone
-        from fcrm.gravity.sag import expand_about_equilibrium
-        from fcrm.gravity.statics import static_state
-
         (ax, ay), _ = static_state(rom)
         sag = expand_about_equilibrium(rom, ax, ay)
         freqs = sag.natural_frequencies

@@ -70,6 +70,10 @@ def continue_cmd(
     from fcrm.models import build_model
 
     cfg = get_config(config, set_)
+    # HB and shooting here are about the straight arm: refuse rather than drop the static load
+    require(not cfg.gravity.active, "gravity: fcrm continue leaves the static load out (sag "
+            "and prestress); set gravity.orientation=none, or use fcrm floquet / fcrm "
+            "simulate, which run about the static equilibrium")
     require(parameter in PARAMETERS, f"--parameter: must be one of {', '.join(PARAMETERS)} "
             f"(got {parameter!r})")
     require(method in ("hb", "shooting"), f"--method: must be hb or shooting (got {method!r})")

@@ -21,6 +21,7 @@ import numpy as np
 
 from fcrm.errors import FcrmInputError
 from fcrm.rom_types import ReducedOrderModel
+from fcrm.statics import static_state
 
 PARAMETERS = ("excitation.axial_frequency", "excitation.axial_amplitude", "payload.mass",
               "excitation.lateral_frequency", "excitation.lateral_amplitude")
@@ -57,6 +58,26 @@ def _rebuild(config: Any, mass: float, modes: int) -> ReducedOrderModel:
     return build_rom(config.with_overrides({"payload.mass": float(mass)}), modes=modes)
 
 
+GRAVITY_ADVICE = ("continuation's harmonic balance and shooting equations leave the static "
+                  "load out; build the model without gravity.*, or use fcrm.floquet / "
+                  "fcrm.gravity.steady_about_equilibrium, which run about the equilibrium")
+
+
+def check_no_gravity(rom: Any, config: Any = None) -> None:
+    """Refuse a model built under gravity (its meta carries the static load,
+    fcrm.statics.static_state) or a config with gravity: the equations here are those about
+    the straight arm, so the branches would silently ignore sag and prestress."""
+    static = static_state(rom)
+    if static is not None:
+        (ax, ay), _ = static
+        raise FcrmInputError(f"rom: built under gravity (static load Rx''_s = {ax:.6g}, "
+                             f"Ry''_s = {ay:.6g} m/s^2); {GRAVITY_ADVICE}")
+    grav = getattr(config, "gravity", None)
+    if grav is not None and grav.active:
+        raise FcrmInputError(f"config: gravity is set (axial {grav.axial_m_s2:.6g}, lateral "
+                             f"{grav.lateral_m_s2:.6g} m/s^2); {GRAVITY_ADVICE}")
+
+
 @dataclass(frozen=True, eq=False)
 class Problem:
     """The model plus the excitation, with one scalar continuation parameter."""
@@ -72,6 +93,7 @@ class Problem:
                                  f"(got {self.parameter!r})")
         if self.parameter == "payload.mass" and self.config is None:
             raise FcrmInputError("payload.mass: continuation needs the config (config=...)")
+        check_no_gravity(self.rom, self.config)
         object.__setattr__(self, "_cache", {})
 
     @property

@@ -40,8 +40,10 @@ from numba.extending import overload
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
+from fcrm.exact.equilibrium import exact_equilibrium
 from fcrm.modal import modal_analysis
 from fcrm.quadrature import _reference, composite_gauss
+from fcrm.statics import EQUILIBRIUM_KEY, STATIC_KEY, check_buckling, static_acceleration
 
 
 def _frozen(a) -> np.ndarray:
@@ -204,12 +206,9 @@ def build_exact_model(config: Config, modes: int | None = None, panels: int | No
         label=f"exact, m_t = {config.payload.mass:g} kg",
         meta={"payload_mass_kg": config.payload.mass, "beta_l": modal.beta_l.tolist()})
     if config.gravity.active:
-        # the static load and equilibrium ride along (fcrm.gravity): fcrm.simulate then
+        # the static load and equilibrium ride along (fcrm.statics): fcrm.simulate then
         # runs about the equilibrium
         import dataclasses
-
-        from fcrm.gravity.loads import check_buckling, static_acceleration
-        from fcrm.gravity.statics import EQUILIBRIUM_KEY, STATIC_KEY, exact_equilibrium
 
         check_buckling(config)
         ax, ay = static_acceleration(config)

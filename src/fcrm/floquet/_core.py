@@ -12,6 +12,7 @@ import scipy.linalg
 from fcrm.errors import FcrmInputError
 from fcrm.floquet import _kernels
 from fcrm.rom_types import ReducedOrderModel
+from fcrm.statics import galerkin_linearisation, static_state
 
 DEFAULT_ORDER = 32
 # per-step truncation target of the Taylor series (relative); 1e-16 keeps the monodromy at the
@@ -56,12 +57,10 @@ def prepare(rom: ReducedOrderModel) -> Prepared:
     except (KeyError, TypeError):
         pass
     m0, k, c, g = rom.mass, rom.stiffness, rom.damping, rom.parametric
-    if "static_acceleration_m_s2" in (getattr(rom, "meta", None) or {}):
+    static = static_state(rom)
+    if static is not None:
         # built under gravity: the variational equation of its static equilibrium
-        from fcrm.gravity.modes import galerkin_linearisation
-        from fcrm.gravity.statics import static_state
-
-        (ax, _), q0 = static_state(rom)
+        (ax, _), q0 = static
         m0, k = galerkin_linearisation(rom, q0, ax)
     for name, a in (("mass", m0), ("stiffness", k), ("damping", c), ("parametric", g)):
         if not np.all(np.isfinite(a)):

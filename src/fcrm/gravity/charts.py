@@ -11,7 +11,9 @@ For Rx'' = Rx''_s + a0 cos(2 pi f t) about the equilibrium q0 (fcrm.gravity.sag)
 * primary_bands: the frequency intervals |f - f_p| <= zeta_p f_p (half-power bands about the
   frequencies about the equilibrium) of the primary resonances Omega = omega_p that the
   sag drives, with their tip response per unit ripple at resonance; none without a lateral
-  component (q0 = 0: no direct forcing), beside the parametric ones (2 f_p / n).
+  component (q0 = 0: no direct forcing), beside the parametric ones (2 f_p / n). In drive
+  terms (traverse-speed bands of the screw's harmonics) they are fcrm.envelope's
+  (fcrm.envelope._primary.primary_speed_bands), which builds on this module.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from typing import Any
 import numpy as np
 
 from fcrm.config import Config
-from fcrm.gravity.sag import SagModel, sag_model
+from fcrm.gravity.sag import sag_model
+from fcrm.statics.expansion import SagModel
 
 UNSTABLE = 1.0 + 1e-9  # as fcrm.floquet
 
@@ -156,7 +159,7 @@ def equilibrium_chart(config: Config, frequencies_hz: Sequence[float],
     """Floquet and sag-driven response chart of the configured arm's static equilibrium
     (gravity plus constant base acceleration [m/s^2]) over frequencies_hz [Hz] x
     a0_m_s2 [m/s^2] (both increasing; frequencies > 0, a0 >= 0)."""
-    from fcrm.floquet import stability_chart
+    from fcrm.floquet import stability_chart  # compiled kernels: loaded on use
 
     sm = sag_model(config, modes, base_axial_m_s2, base_lateral_m_s2)
     chart = stability_chart(sm.linear_rom(), frequencies_hz, a0_m_s2)
@@ -170,34 +173,3 @@ def equilibrium_chart(config: Config, frequencies_hz: Sequence[float],
     return EquilibriumChart(f, a, chart.max_multiplier, tip, chart.critical_a0,
                             sm.natural_frequencies_hz, 1e3 * sm.static_tip_m,
                             tuple(chart.regions), tuple(primary_bands(sm)))
-
-
-def primary_speed_bands(model: SagModel, config: Config, speeds_m_s: np.ndarray,
-                        payload_kg: float) -> list[dict]:
-    """Traverse-speed bands [m/s] where an axial drive harmonic m f_rot / D falls in the
-    half-power band of a sag-driven primary resonance (fcrm.envelope's grid and labels):
-    dicts (payload_kg, speed_min_m_s, speed_max_m_s, speed_resonance_m_s, mode, harmonic,
-    kind "primary", label, tip_at_resonance_mm [mm], the linear resonant tip response)."""
-    from fcrm.envelope._spectrum import drive_spectrum, harmonic_label, harmonic_multiples
-
-    den, mult = harmonic_multiples(config)
-    lead = config.drive.screw_lead
-    v = np.asarray(speeds_m_s, float)
-    out = []
-    for band in primary_bands(model):
-        for i, h in enumerate(config.drive.harmonics):
-            if h.direction != "axial":
-                continue
-            per_hz = lead * den / mult[i]  # speed [m/s] per Hz of this harmonic
-            lo, hi = band["frequency_min_hz"] * per_hz, band["frequency_max_hz"] * per_hz
-            if hi < v.min() or lo > v.max():
-                continue
-            vr = band["resonance_hz"] * per_hz
-            amp = drive_spectrum(config, vr)[i].amplitude_m_s2
-            out.append({"payload_kg": payload_kg, "speed_min_m_s": float(lo),
-                        "speed_max_m_s": float(hi), "speed_resonance_m_s": float(vr),
-                        "mode": [band["mode"]], "harmonic": [i + 1], "kind": "primary",
-                        "resonance_hz": band["resonance_hz"],
-                        "label": f"{band['label']} by {harmonic_label(config, i + 1)}",
-                        "tip_at_resonance_mm": 1e3 * amp * band["tip_per_ripple_m_s2"]})
-    return out

@@ -25,10 +25,15 @@ from scipy.linalg import eigh
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
-from fcrm.gravity.loads import buckling, check_buckling, static_acceleration
-from fcrm.gravity.statics import cubic_jacobian, static_equilibrium
+from fcrm.fem import assemble
+from fcrm.gravity.statics import corotational_static_state, static_equilibrium
+from fcrm.modal import modal_analysis
+from fcrm.models import build_model
+from fcrm.statics.equilibrium import galerkin_linearisation, gravity_rom
+from fcrm.statics.loads import axial_force, buckling, check_buckling, static_acceleration
 
 METHODS = ("galerkin", "exact", "fem")
+__all__ = ["METHODS", "GravityModes", "galerkin_linearisation", "modes_about_equilibrium"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,8 +99,6 @@ def _nodes(config: Config, vectors: np.ndarray) -> tuple:
     """Interior zeros [m] of each Galerkin mode sum_i v_i phi_i(x)."""
     from scipy.optimize import brentq
 
-    from fcrm.modal import modal_analysis
-
     modal = modal_analysis(config, vectors.shape[0])
     L = config.beam.length
     x = np.linspace(0.0, L, 400 * vectors.shape[1] + 400)[1:]
@@ -106,14 +109,6 @@ def _nodes(config: Config, vectors: np.ndarray) -> tuple:
                      xtol=1e-13) for i in np.nonzero(f[:-1] * f[1:] < 0)[0]]
         out.append(tuple(zs))
     return tuple(out)
-
-
-def galerkin_linearisation(rom: Any, q0: np.ndarray, axial_m_s2: float
-                           ) -> tuple[np.ndarray, np.ndarray]:
-    """(M(q0), K - Rx''_s G + dK3(q0)): mass and tangent stiffness of the cubic ROM about
-    its equilibrium q0 [m kg^1/2]."""
-    kt = rom.stiffness - axial_m_s2 * rom.parametric + cubic_jacobian(rom.cubic, q0)
-    return rom.mass_matrix(q0), kt
 
 
 def _exact_linearisation(model: Any, q0: np.ndarray, ax: float, ay: float
@@ -133,8 +128,7 @@ def _exact_linearisation(model: Any, q0: np.ndarray, ax: float, ay: float
 
 def _corotational_frequencies(config: Config, elements: int, ax: float, ay: float,
                               count: int) -> tuple[np.ndarray, float]:
-    from fcrm.exact.corotational import assemble as co_assemble
-    from fcrm.gravity.statics import corotational_static_state
+    from fcrm.exact.corotational import assemble as co_assemble  # compiled: on use
 
     beam, u = corotational_static_state(config, elements, ax, ay)
     n = beam.dofs
@@ -172,24 +166,17 @@ def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int
     nodes = None
     if method == "fem":
         if ay == 0.0:
-            from fcrm.fem import assemble
-            from fcrm.gravity.loads import axial_force
-
             fe = assemble(config, elements, axial_force=axial_force(config, ax))
             omega, tip = _eig(fe.K - fe.Kg, fe.M, c)[0], 0.0
         else:
             omega, tip = _corotational_frequencies(config, elements, ax, ay, c)
     else:
-        from fcrm.models import build_model
-
         kin = "cubic" if method == "galerkin" else "exact"
         eq = static_equilibrium(config, modes=n, kinematics=kin,
                                 base_axial_m_s2=base_axial_m_s2,
                                 base_lateral_m_s2=base_lateral_m_s2)
         model = build_model(config.with_overrides({"model.kinematics": kin}), n)
         if kin == "cubic":
-            from fcrm.gravity.statics import gravity_rom
-
             m, k = galerkin_linearisation(gravity_rom(model, config, ax), eq.q, ax)
         else:
             m, k = _exact_linearisation(model, eq.q, ax, ay)

@@ -1,6 +1,8 @@
-"""The cubic ROM expanded about its static equilibrium: quadratic terms and direct forcing.
+"""The configured arm about its static equilibrium: sag model, periodic response, motion.
 
-With q = q0 + r (q0: the equilibrium of fcrm.gravity.statics under Rx''_s, Ry''_s) and the
+The expansion itself (SagModel, expand_about_equilibrium) is fcrm.statics.expansion, below
+fcrm.rom, re-exported here. With q = q0 + r (q0: the equilibrium of fcrm.statics under
+Rx''_s, Ry''_s) and the
 base excitation Rx'' = Rx''_s + a_x(t), Ry'' = Ry''_s + a_y(t), the equations of
 fcrm.rom_types become, exactly (nothing dropped),
 
@@ -30,127 +32,21 @@ import numpy as np
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
-from fcrm.gravity.loads import check_buckling, static_acceleration
-from fcrm.gravity.statics import (
-    EQUILIBRIUM_KEY,
-    STATIC_KEY,
-    cubic_equilibrium,
-    cubic_jacobian,
-    gravity_rom,
-    static_state,
-)
-from fcrm.rom_types import ReducedOrderModel
+from fcrm.models import is_exact
+from fcrm.rom import build_rom
+from fcrm.statics.equilibrium import cubic_equilibrium, gravity_rom, static_state
+from fcrm.statics.expansion import SagModel, expand_about_equilibrium
+from fcrm.statics.loads import check_buckling, static_acceleration
 
-
-@dataclass(frozen=True, eq=False)
-class SagModel:
-    """The cubic ROM about its static equilibrium (module doc). rom: the model about the
-    straight arm (its cubic tensor with the constant axial load's quartic foreshortening,
-    fcrm.gravity.statics.gravity_rom); q0 [m kg^1/2] and static_tip_m [m]; axial_m_s2,
-    lateral_m_s2: the constant base acceleration incl. gravity [m/s^2]; mass M1, stiffness
-    Kt (N, N); quadratic Q and mass_gradient (N, N, N) with Md[r]_ml = mass_gradient_mlk r_k;
-    direct_axial = G q0 (N,) [kg^1/2]: the force per unit axial ripple acceleration."""
-
-    rom: ReducedOrderModel
-    q0: np.ndarray
-    static_tip_m: float
-    axial_m_s2: float
-    lateral_m_s2: float
-    mass: np.ndarray
-    stiffness: np.ndarray
-    quadratic: np.ndarray
-    mass_gradient: np.ndarray
-    direct_axial: np.ndarray
-
-    @property
-    def modes(self) -> int:
-        """Number of modes N."""
-        return self.rom.modes
-
-    @property
-    def natural_frequencies(self) -> np.ndarray:
-        """Frequencies of the linearisation about the equilibrium [rad/s]."""
-        w2 = np.linalg.eigvals(np.linalg.solve(self.mass, self.stiffness)).real
-        return np.sqrt(np.sort(w2))
-
-    @property
-    def natural_frequencies_hz(self) -> np.ndarray:
-        """Frequencies about the equilibrium [Hz]."""
-        return self.natural_frequencies / (2 * math.pi)
-
-    def direct_gains(self) -> np.ndarray:
-        """Modal direct-forcing gains d_p [m per m/s^2 of ripple, at the tip]: the static tip
-        deflection of mode p per unit axial acceleration, phi_p(L) (v_p . G q0) / omega_p^2
-        with v_p the mass-normalised modes of (M1, Kt)."""
-        from scipy.linalg import eigh
-
-        w2, v = eigh(0.5 * (self.stiffness + self.stiffness.T),
-                     0.5 * (self.mass + self.mass.T))
-        return (v.T @ self.direct_axial) * (v.T @ self.rom.tip_shape) / w2
-
-    def linear_rom(self) -> ReducedOrderModel:
-        """(M1, C, Kt, G, f) without nonlinear terms: the variational equation of the
-        equilibrium, for Floquet charts (fcrm.floquet) and the multiple-scales thresholds."""
-        n = self.modes
-        zeta = self.rom.damping_ratios
-        w = self.natural_frequencies
-        damp = self.rom.damping
-        return ReducedOrderModel(
-            mass=self.mass, damping=damp, stiffness=self.stiffness,
-            parametric=self.rom.parametric, forcing=self.rom.forcing,
-            cubic=np.zeros((n,) * 4), inertia=np.zeros((n,) * 4),
-            tip_shape=self.rom.tip_shape, tip_slope=self.rom.tip_slope,
-            length=self.rom.length, natural_frequencies=w, damping_ratios=zeta,
-            time_scale=self.rom.time_scale, formulation=self.rom.formulation,
-            label=self.rom.label + " about the static equilibrium",
-            # already about the equilibrium: drop the static load so nothing re-applies it
-            meta={k: v for k, v in self.rom.meta.items() if k not in (STATIC_KEY,
-                                                                      EQUILIBRIUM_KEY)}
-            | {"static_tip_m": self.static_tip_m})
-
-    def nonlinear_force(self, r: np.ndarray, rd: np.ndarray, rdd: np.ndarray) -> np.ndarray:
-        """Every nonlinear term of the r-equation (N,): Q[r,r] + K3[r,r,r] + Md[r] r''
-        + E[r, r, r''] + E[q0 + r, r', r']."""
-        e = self.rom.inertia
-        return (np.einsum("mkl,k,l->m", self.quadratic, r, r)
-                + np.einsum("mjkl,j,k,l->m", self.rom.cubic, r, r, r)
-                + np.einsum("mlk,k,l->m", self.mass_gradient, r, rdd)
-                + np.einsum("mikl,i,k,l->m", e, r, r, rdd)
-                + np.einsum("mikl,i,k,l->m", e, self.q0 + r, rd, rd))
-
-    def to_dict(self) -> dict:
-        """JSON-ready summary."""
-        return {"static_tip_mm": 1e3 * self.static_tip_m, "axial_m_s2": self.axial_m_s2,
-                "lateral_m_s2": self.lateral_m_s2,
-                "frequencies_hz": self.natural_frequencies_hz.tolist(),
-                "direct_gain_m_per_m_s2": self.direct_gains().tolist()}
-
-
-def expand_about_equilibrium(rom: ReducedOrderModel, axial_m_s2: float, lateral_m_s2: float
-                             ) -> SagModel:
-    """The cubic ROM expanded about its equilibrium under the constant base acceleration
-    (axial_m_s2, lateral_m_s2) [m/s^2] (gravity included, fcrm.gravity.static_acceleration).
-    rom should carry the axial load's quartic term (fcrm.gravity.statics.gravity_rom;
-    sag_model does this)."""
-    q0, _, _ = cubic_equilibrium(rom, axial_m_s2, lateral_m_s2)
-    k3, e = rom.cubic, rom.inertia
-    quad = (np.einsum("mjkl,j->mkl", k3, q0) + np.einsum("mkjl,j->mkl", k3, q0)
-            + np.einsum("mklj,j->mkl", k3, q0))
-    # Md[r]_ml = E_mikl (q0_i r_k + r_i q0_k), stored as [m, l, k]
-    grad = np.einsum("mikl,i->mlk", e, q0) + np.einsum("mkil,i->mlk", e, q0)
-    kt = rom.stiffness - axial_m_s2 * rom.parametric + cubic_jacobian(k3, q0)
-    return SagModel(rom=rom, q0=q0, static_tip_m=float(rom.tip_shape @ q0),
-                    axial_m_s2=float(axial_m_s2), lateral_m_s2=float(lateral_m_s2),
-                    mass=rom.mass_matrix(q0), stiffness=kt, quadratic=quad,
-                    mass_gradient=grad, direct_axial=rom.parametric @ q0)
+__all__ = ["LinearPeriodicResponse", "SagModel", "expand_about_equilibrium",
+           "linear_periodic_response", "sag_model", "simulate_about_equilibrium",
+           "steady_about_equilibrium"]
 
 
 def sag_model(config: Config, modes: int | None = None, base_axial_m_s2: float = 0.0,
               base_lateral_m_s2: float = 0.0) -> SagModel:
     """SagModel of the configured arm under its gravity plus a constant base acceleration
     [m/s^2]. Raises ConfigError (naming gravity) if the arm buckles."""
-    from fcrm.rom import build_rom
-
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     return expand_about_equilibrium(gravity_rom(build_rom(config, modes), config, ax), ax, ay)
@@ -227,6 +123,15 @@ def linear_periodic_response(model: SagModel, frequency_hz: float, a0_m_s2: floa
                                   0.5 * float(w.max() - w.min()), trunc)
 
 
+def _equilibrium(model: Any, ax: float, ay: float) -> np.ndarray:
+    """q0 of the cubic ROM or the exact model (which then is loaded) at rest [m kg^1/2]."""
+    if is_exact(model):
+        from fcrm.exact.equilibrium import exact_equilibrium
+
+        return exact_equilibrium(model, ax, ay)[0]
+    return cubic_equilibrium(model, ax, ay)[0]
+
+
 def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0_m_s2: float,
                              base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0,
                              **kwargs: Any) -> Any:
@@ -234,16 +139,13 @@ def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0
     ripple a0 cos(2 pi f t) [m/s^2, Hz] plus gravity and the constant base acceleration,
     started at rest at the model's static equilibrium (the amplitude is about the mean,
     i.e. about the equilibrium). Further keywords go to steady_state."""
-    from fcrm.gravity.statics import exact_equilibrium
-    from fcrm.models import is_exact
-    from fcrm.simulate import steady_state
+    from fcrm.simulate import steady_state  # compiled kernels: loaded on use
 
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     if not is_exact(model):
         model = gravity_rom(model, config, ax)
-    solve = exact_equilibrium if is_exact(model) else cubic_equilibrium
-    q0 = solve(model, ax, ay)[0]
+    q0 = _equilibrium(model, ax, ay)
     kwargs.setdefault("q0", q0)
     kwargs.setdefault("qd0", np.zeros(model.modes))
     # the Poincare test is relative to |q|, which here includes the sag q0: at the default
@@ -260,9 +162,7 @@ def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
     (and the excitation in kwargs: axial, lateral, motion), started at rest at the static
     equilibrium. Returns (result, static tip deflection [m]); result.tip_deflection_m is the
     motion about the equilibrium (as fcrm.simulate does for a model built under gravity)."""
-    from fcrm.gravity.statics import exact_equilibrium
-    from fcrm.models import is_exact
-    from fcrm.simulate import simulate
+    from fcrm.simulate import simulate  # compiled kernels: loaded on use
     from fcrm.simulate.steady import static_motion
 
     check_buckling(config, base_axial_m_s2)
@@ -279,7 +179,7 @@ def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
         raise FcrmInputError("gravity: the model was built under another static load")
     if not exact:
         model = gravity_rom(model, config, ax)
-    q0 = (exact_equilibrium if exact else cubic_equilibrium)(model, ax, ay)[0]
+    q0 = _equilibrium(model, ax, ay)
     tip0 = float(model.tip(q0)[0]) if exact else float(model.tip_shape @ q0)
     static = static_motion((ax, ay))
     motion = kwargs.pop("motion", None)

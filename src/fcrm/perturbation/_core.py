@@ -28,6 +28,7 @@ import numpy as np
 
 from fcrm.errors import FcrmInputError
 from fcrm.rom_types import ReducedOrderModel
+from fcrm.statics import effective_backbone, expand_about_equilibrium, static_state
 
 TWO_PI = 2.0 * math.pi
 
@@ -120,14 +121,11 @@ def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
     """
     i = check_mode(rom, mode)
     mass, stiffness, kappa_eff = rom.mass, rom.stiffness, None
-    if "static_acceleration_m_s2" in (getattr(rom, "meta", None) or {}):
+    static = static_state(rom)
+    if static is not None:
         # built under gravity: about its static equilibrium, with the quadratic terms of
-        # the sag condensed into an effective backbone coefficient (fcrm.gravity.backbone)
-        from fcrm.gravity.backbone import effective_backbone
-        from fcrm.gravity.sag import expand_about_equilibrium
-        from fcrm.gravity.statics import static_state
-
-        (ax, ay), _ = static_state(rom)
+        # the sag condensed into an effective backbone coefficient (fcrm.statics.backbone)
+        (ax, ay), _ = static
         sag = expand_about_equilibrium(rom, ax, ay)
         mass, stiffness = sag.mass, sag.stiffness
         kappa_eff = effective_backbone(sag, int(mode)).backbone_coefficient

@@ -12,6 +12,7 @@ from fcrm.errors import FcrmInputError
 from fcrm.simulate.base_motion import BaseMotion, harmonic_axial, harmonic_lateral
 from fcrm.simulate.integrators import OK, STATUS_TEXT, dop853, dopri5, rk4
 from fcrm.simulate.rhs import accel_into, base_acceleration, model_tuple
+from fcrm.statics import static_state
 
 LARGE_AMPLITUDE_FRACTION = 0.2  # |w_tip| / L beyond which the cubic model is not trusted
 
@@ -86,13 +87,8 @@ def as_motion(spec, direction: str) -> BaseMotion:
 
 
 def static_of(model) -> tuple | None:
-    """((Rx''_s, Ry''_s) [m/s^2], q0) of a model built under gravity (fcrm.gravity), else
+    """((Rx''_s, Ry''_s) [m/s^2], q0) of a model built under gravity (fcrm.statics), else
     None."""
-    meta = getattr(model, "meta", None) or {}
-    if "static_acceleration_m_s2" not in meta:
-        return None
-    from fcrm.gravity.statics import static_state
-
     return static_state(model)
 
 

@@ -3,11 +3,20 @@ the identified peaks."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
-def plot_identification(ident, ax=None):
-    """Draw `ident` (a ModeIdentification) on ax (a new figure if None); returns the Axes."""
+    from fcrm.measure.modes import ModeIdentification
+
+
+def plot_identification(ident: ModeIdentification, ax: Axes | None = None) -> Axes:
+    """Draw `ident` (a ModeIdentification) on ax (a new figure if None); returns the Axes.
+    Decay: acceleration [m/s^2] against time [s]; spectrum: PSD [(m/s^2)^2/Hz] against
+    frequency [Hz]."""
     if ax is None:
         from fcrm.plots.style import new_figure
 

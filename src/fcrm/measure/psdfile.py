@@ -11,11 +11,17 @@ damping: their periodogram has a 1 / duration resolution.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from scipy.optimize import least_squares
 
 from fcrm.measure._stats import correlation_inflation
 from fcrm.measure.psdfit import _model, find_modal_peaks
+
+if TYPE_CHECKING:
+    from fcrm.measure.modes import ModeIdentification
+    from fcrm.measure.record import Record
 
 _SUB = 32  # kernel grid points per bin
 _NOMINAL_SEGMENT = 2048  # the kernel in bin units barely depends on the segment length
@@ -79,10 +85,11 @@ def _band_end(f: np.ndarray, p: np.ndarray, f0: float, df: float) -> bool:
     return bool(big > 20.0 and small < big / 3)
 
 
-def identify_psd_record(record, *, n_modes: int | None = None, axis: str | None = None,
-                        min_frequency_hz: float | None = None,
-                        max_frequency_hz: float | None = None):
-    """identify_modes for a PSD record (see fcrm.measure.modes.identify_modes)."""
+def identify_psd_record(record: Record, *, n_modes: int | None = None,
+                        axis: str | None = None, min_frequency_hz: float | None = None,
+                        max_frequency_hz: float | None = None) -> ModeIdentification:
+    """identify_modes for a PSD record (see fcrm.measure.modes.identify_modes); frequencies
+    [Hz] with SDs, damping ratios with SDs at least their value (unresolved)."""
     from fcrm.measure.modes import Mode, ModeIdentification
     from fcrm.measure.record import RecordError
 

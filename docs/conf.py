@@ -72,7 +72,10 @@ def _foreign_names() -> set[str]:
     for info in pkgutil.walk_packages(fcrm.__path__, "fcrm."):
         if info.name.startswith(("fcrm.cli", "fcrm.explore")):
             continue
-        mod = importlib.import_module(info.name)
+        try:
+            mod = importlib.import_module(info.name)
+        except Exception:  # noqa: BLE001 - autodoc reports a documented module that fails
+            continue
         for name, obj in vars(mod).items():
             owner = getattr(obj, "__module__", None)
             if callable(obj) and isinstance(owner, str) and not owner.startswith("fcrm"):

@@ -270,7 +270,7 @@ def test_store_of_other_spec_is_refused_untouched(tmp_path):
     with pytest.raises(FcrmInputError, match="not an fcrm sweep store"):
         run_sweep(probe_spec([0.0], [0.3]), tmp_path / "junk", executor="serial",
                   progress=False)
-    with pytest.raises(FcrmInputError, match="--resume: no sweep store"):
+    with pytest.raises(FcrmInputError, match="^resume: no sweep store"):
         run_sweep(probe_spec([0.0], [0.3]), tmp_path / "none.zarr", executor="serial",
                   resume=True, progress=False)
     assert not (tmp_path / "none.zarr").exists()

@@ -137,9 +137,10 @@ def test_flag_errors(tmp_path, capsys):
     spec = write_spec(tmp_path)
     out = str(tmp_path / "x.zarr")
     for args, msg in [(["--scheduler", "tcp://a:1", "--dask-workers", "2"], "exclusive"),
-                      (["--scheduler", "localhost:8786"], "tcp://HOST:PORT"),
-                      (["--executor", "threads"], "unknown executor"),
-                      (["--dask-workers", "0"], "--dask-workers"),
+                      (["--scheduler", "localhost:8786"], "--scheduler: expected an address"),
+                      (["--executor", "threads"], "--executor: unknown executor"),
+                      (["--dask-workers", "0"], "--dask-workers: must be >= 1"),
+                      (["--workers", "0"], "--workers: must be >= 1"),
                       (["--resume"], "--resume: no sweep store")]:
         code, _, err = cli(capsys, "sweep", str(spec), "--out", out, *args)
         assert code == 2 and msg in err, (args, err)

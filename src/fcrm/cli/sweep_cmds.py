@@ -12,6 +12,19 @@ from fcrm.cli.app import app
 from fcrm.cli.common import emit_json, require
 from fcrm.errors import FcrmInputError
 
+# fcrm.sweep's error messages name its API parameters; the flags they come from
+_FLAGS = {"out": "--out", "resume": "--resume", "address": "--scheduler",
+          "n_workers": "--dask-workers", "workers": "--workers", "executor": "--executor"}
+
+
+def _flag_message(exc: FcrmInputError) -> FcrmInputError:
+    """The error with its leading API parameter name replaced by the CLI flag."""
+    text = str(exc)
+    head = text.split(":", 1)[0].split(" ", 1)[0]
+    if head in _FLAGS:
+        text = _FLAGS[head] + text[len(head):]
+    return FcrmInputError(text)
+
 
 @app.command("sweep")
 def sweep_cmd(
@@ -40,16 +53,19 @@ def sweep_cmd(
     from fcrm.sweep.executors import DaskExecutor, make_executor
 
     require(not (scheduler and dask_workers), "--scheduler: exclusive with --dask-workers")
-    if scheduler is not None or dask_workers is not None:
-        require(executor in (None, "dask"),
-                f"--executor: {executor} conflicts with --scheduler/--dask-workers")
-        ex = DaskExecutor(address=scheduler, n_workers=dask_workers)
-    else:
-        require(workers is None or executor in (None, "processes"),
-                "--workers: only for --executor processes")
-        ex = make_executor(executor or "processes", workers=workers)
-    sweep = load_spec(spec)
-    res = run_sweep(sweep, out, executor=ex, resume=resume, progress=not quiet)
+    try:
+        if scheduler is not None or dask_workers is not None:
+            require(executor in (None, "dask"),
+                    f"--executor: {executor} conflicts with --scheduler/--dask-workers")
+            ex = DaskExecutor(address=scheduler, n_workers=dask_workers)
+        else:
+            require(workers is None or executor in (None, "processes"),
+                    "--workers: only for --executor processes")
+            ex = make_executor(executor or "processes", workers=workers)
+        sweep = load_spec(spec)
+        res = run_sweep(sweep, out, executor=ex, resume=resume, progress=not quiet)
+    except FcrmInputError as exc:
+        raise _flag_message(exc) from None
     if json_:
         emit_json(res.to_dict())
     elif not quiet:

@@ -154,7 +154,7 @@ def run_sweep(spec: SweepSpec | str | Path, out: str | Path,
     quantity = get_quantity(spec.quantity)
     exists = check_store(out, spec)
     if resume and not exists:
-        raise FcrmInputError(f"--resume: no sweep store at {out}")
+        raise FcrmInputError(f"resume: no sweep store at {out}")
     ex = make_executor(executor)
     if not exists:
         create_store(out, spec, quantity)

@@ -47,7 +47,7 @@ class ProcessExecutor:
 
     def __init__(self, workers: int | None = None, retries: int = 2) -> None:
         if workers is not None and workers < 1:
-            raise FcrmInputError(f"--workers: must be >= 1 (got {workers})")
+            raise FcrmInputError(f"workers: must be >= 1 (got {workers})")
         self.n_workers = workers or os.cpu_count() or 1
         self.retries = retries
         self._pool: ProcessPoolExecutor | None = None
@@ -150,10 +150,10 @@ class DaskExecutor:
     def __init__(self, address: str | None = None, n_workers: int | None = None,
                  client: Any = None, retries: int = 2) -> None:
         if n_workers is not None and n_workers < 1:
-            raise FcrmInputError(f"--dask-workers: must be >= 1 (got {n_workers})")
+            raise FcrmInputError(f"n_workers: must be >= 1 (got {n_workers})")
         if address is not None and not address.startswith(("tcp://", "tls://", "inproc://",
                                                             "ws://", "wss://", "ucx://")):
-            raise FcrmInputError(f"--scheduler: expected an address like tcp://HOST:PORT "
+            raise FcrmInputError(f"address: expected an address like tcp://HOST:PORT "
                                  f"(got {address!r})")
         self.address, self._n, self.retries = address, n_workers, retries
         self.client, self._own_client, self._cluster = client, client is None, None
@@ -170,7 +170,7 @@ class DaskExecutor:
                 try:
                     self.client = Client(self.address, timeout="10s")
                 except OSError as exc:
-                    raise FcrmInputError(f"--scheduler: cannot connect to {self.address} "
+                    raise FcrmInputError(f"address: cannot connect to {self.address} "
                                          f"({exc})") from None
             else:
                 n = self._n or os.cpu_count() or 1
@@ -241,5 +241,5 @@ def make_executor(kind: str | Any = "processes", **kw: Any) -> Any:
         return ProcessExecutor(kw.get("workers"))
     if kind == "dask":
         return DaskExecutor(address=kw.get("address"), n_workers=kw.get("workers"))
-    raise FcrmInputError(f"--executor: unknown executor {kind!r} "
+    raise FcrmInputError(f"executor: unknown executor {kind!r} "
                          "(choose from serial, processes, dask)")

@@ -113,14 +113,14 @@ def check_store(out: Path, spec: SweepSpec) -> bool:
         g = zarr.open_group(str(out), mode="r")
         attrs = dict(g.attrs)
     except Exception:  # noqa: BLE001 - anything unreadable is "not a sweep store"
-        raise FcrmInputError(f"--out {out}: exists and is not an fcrm sweep store") from None
+        raise FcrmInputError(f"out {out}: exists and is not an fcrm sweep store") from None
     if str(attrs.get("format", "")).startswith("fcrm-sweep/") and attrs["format"] != FORMAT:
-        raise FcrmInputError(f"--out {out}: store of another store format ({attrs['format']}, "
+        raise FcrmInputError(f"out {out}: store of another store format ({attrs['format']}, "
                              f"this fcrm writes {FORMAT}); use a new --out")
     if attrs.get("format") != FORMAT or "spec_sha256" not in attrs:
-        raise FcrmInputError(f"--out {out}: exists and is not an fcrm sweep store")
+        raise FcrmInputError(f"out {out}: exists and is not an fcrm sweep store")
     if attrs["spec_sha256"] != spec.sha256:
-        raise FcrmInputError(f"--out {out}: store was written by a different spec "
+        raise FcrmInputError(f"out {out}: store was written by a different spec "
                              f"(hash {attrs['spec_sha256'][:12]} != {spec.sha256[:12]}); "
                              "use a new --out")
     return True
@@ -143,7 +143,7 @@ def create_store(out: Path, spec: SweepSpec, quantity: Quantity) -> None:
         os.rename(tmp, out)
     except OSError:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise FcrmInputError(f"--out {out}: appeared while the store was being created") from None
+        raise FcrmInputError(f"out {out}: appeared while the store was being created") from None
 
 
 def consolidate(out: Path) -> None:

@@ -47,6 +47,9 @@ def _toml_value(v) -> str:
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(v, list | tuple):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()
+                               if x is not None) + "}"
     raise TypeError(f"no TOML form for {v!r}")
 
 
@@ -55,6 +58,8 @@ def config_toml(cfg: Config, header: str = "") -> str:
     data = cfg.model_dump(exclude_none=True)
     lines = [f"# {ln}" for ln in header.splitlines()]
     for section, body in data.items():
+        if not body:
+            continue
         tables = {k: v for k, v in body.items()
                   if isinstance(v, list | tuple) and v and isinstance(v[0], dict)}
         lines.append(f"\n[{section}]")

@@ -68,11 +68,12 @@ def _grid(flag: str, window: tuple[float, float] | None, points: int,
 
 def _emit(results: list, labels: list[str], mode: int, json_: bool, plot, plotter,
           describe) -> None:
-    """Figure (plotter(results, labels, path)), then JSON or one text line per payload."""
+    """Figure (plotter(results, labels, path): each result's plot() on one Axes), then
+    JSON or one text line per payload."""
     if plot is not None:
         plotter(results, labels, plot)
     if json_:
-        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
+        out = [dict(r.to_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
         emit_json(out[0] if len(out) == 1 else {"mode": mode, "results": out})
     else:
         for r, lab in zip(results, labels, strict=True):
@@ -119,9 +120,9 @@ def frc_cmd(
                              "trivial state exists\n")
         results.append(res)
         labels.append(label)
-    from fcrm.perturbation.plotting import plot_frequency_responses
+    from fcrm.plots import overlay
 
-    _emit(results, labels, mode, json_, plot, plot_frequency_responses, lambda r: (
+    _emit(results, labels, mode, json_, plot, overlay, lambda r: (
         f" ({r.coefficients.frequency_hz:.4f} Hz, {r.coefficients.character}, "
         f"kappa = {r.coefficients.kappa:.4g}), a0 = {r.a0_m_s2:g} m/s^2, critical a0 = "
         f"{r.critical_a0_m_s2:.4g} m/s^2, "
@@ -156,7 +157,7 @@ def response_cmd(
         require(math.isfinite(fz) and fz > 0, f"--frequency: must be > 0 (got {fz})")
         results.append(excitation_response(rom, mode, fz, a))
         labels.append(label)
-    from fcrm.perturbation.plotting import plot_excitation_responses
+    from fcrm.plots import overlay
 
     def describe(r) -> str:
         sn = "none" if r.saddle_node is None else \
@@ -164,7 +165,7 @@ def response_cmd(
         return (f" at {r.frequency_hz:g} Hz: {r.character}, trivial unstable above "
                 f"a0 = {r.bifurcation_a0_m_s2:.4g} m/s^2, saddle node {sn}")
 
-    _emit(results, labels, mode, json_, plot, plot_excitation_responses, describe)
+    _emit(results, labels, mode, json_, plot, overlay, describe)
 
 
 @app.command("stability", context_settings=_CTX)
@@ -203,10 +204,10 @@ def stability_cmd(
                 f"{label}: mode {mode}: critical a0 = {a0c:.4g} m/s^2 at {tc.critical[0]:.4f} Hz;"
                 f" width at a0 = {amp:g} m/s^2: {tc_w:.4g} Hz\n")
     if plot is not None:
-        from fcrm.perturbation.plotting import plot_transition_curves
-        plot_transition_curves(results, labels, plot)
+        from fcrm.plots import overlay
+        overlay(results, labels, plot)
     if json_:
-        out = [dict(r.to_json_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
+        out = [dict(r.to_dict(), label=lab) for r, lab in zip(results, labels, strict=True)]
         if len(out) == 1:
             emit_json(out[0])
         else:
@@ -243,8 +244,8 @@ def primary_cmd(
                 "--lateral or excitation.lateral_amplitude)")
         results.append(primary_resonance(rom, mode, ay, f))
         labels.append(label)
-    from fcrm.perturbation.plotting import plot_frequency_responses
+    from fcrm.plots import overlay
 
-    _emit(results, labels, mode, json_, plot, plot_frequency_responses, lambda r: (
+    _emit(results, labels, mode, json_, plot, overlay, lambda r: (
         f": peak {r.peak[1]:.4g} mm at {r.peak[0]:.5g} Hz; saddle nodes "
         f"{[(round(fx, 4), round(ax, 4)) for fx, ax in r.saddle_nodes]}"))

@@ -28,15 +28,6 @@ MethodOpt = Annotated[str, typer.Option(
     "--method", help="dopri5 or dop853 (adaptive; exact kinematics: dopri5) or rk4 (fixed).")]
 
 
-def _figure():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _rom(cfg, modes: int | None = None):
     """The model of cfg.model.kinematics (cubic ReducedOrderModel or ExactModel)."""
     from fcrm.models import build_model
@@ -131,19 +122,13 @@ def simulate_cmd(
     if out is not None:
         res.to_xarray().to_netcdf(out, engine="scipy")
     if plot is not None:
-        plt = _figure()
-        fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8, 5))
-        a1.plot(res.t, res.tip_deflection_mm, lw=0.8)
-        a1.set_ylabel("tip deflection [mm]")
-        a2.plot(res.t, res.base_axial_acceleration_m_s2, lw=0.8, label="axial Rx''")
-        a2.plot(res.t, res.base_lateral_acceleration_m_s2, lw=0.8, label="lateral Ry''")
-        a2.set_ylabel("base acceleration [m/s$^2$]")
-        a2.set_xlabel("time [s]")
-        a2.legend(loc="upper right")
-        a1.set_title("bounded" if res.bounded else f"unbounded: {res.status}")
-        fig.tight_layout()
-        fig.savefig(plot, dpi=120)
-        plt.close(fig)
+        from fcrm.plots import new_figure, save_figure
+
+        fig, axs = new_figure(2, 1, width=8.0, height=5.0, sharex=True)
+        res.plot(axs[0, 0], "tip")
+        axs[0, 0].set_xlabel("")
+        res.plot(axs[1, 0], "base")
+        save_figure(fig, plot)
     summary = {
         "duration_s": float(res.t[-1]) if len(res.t) else 0.0, "samples": len(res.t),
         "bounded": res.bounded, "status": res.status, "method": res.method,
@@ -209,28 +194,17 @@ def sweep_frequency_cmd(
         ms = None
     if plot is not None:
         ms_tag = "" if cfg.model.kinematics == "cubic" else ", cubic model"
-        plt = _figure()
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        for d, mk in zip(sw.directions, ("^", "v"), strict=False):
-            y = sw.branch(d)
-            ok = np.isfinite(y)
-            ax.plot(freqs[ok], y[ok], mk, ms=4, label=f"simulation, sweep {d}")
-            if np.any(~ok):
-                ax.plot(freqs[~ok], np.zeros(np.sum(~ok)), "rx", label=f"unbounded ({d})")
+        from fcrm.plots import new_figure, save_figure, style_legend
+
+        fig, ax = new_figure(width=7.0, height=4.5)
         if ms is not None:
-            for b in ms.branches:
-                for st, ls in ((True, "-"), (False, "--")):
-                    yy = np.where(b.stable == st, b.tip_amplitude_mm, np.nan)
-                    ax.plot(b.x, yy, "k" + ls, lw=1,
-                            label=f"multiple scales{ms_tag} ({'stable' if st else 'unstable'})"
-                            if b.kind == "nontrivial" and b.name == "upper" else None)
+            ms.plot(ax, color="k", label=f"multiple scales{ms_tag}")
+        sw.plot(ax)
         ax.set_xlabel("axial excitation frequency [Hz]")
-        ax.set_ylabel("tip amplitude [mm]")
+        ax.set_ylim(bottom=0)
         ax.set_title(f"mode {mode}, a0 = {amp:g} m/s$^2$, {cfg.model.kinematics} kinematics")
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(plot, dpi=120)
-        plt.close(fig)
+        style_legend(ax, fontsize=8)
+        save_figure(fig, plot)
     result = {"mode": mode, "a0_m_s2": amp, "frequencies_hz": freqs,
               "directions": list(sw.directions), "elapsed_s": sw.elapsed_s,
               "warning": sw.warning, "kinematics": cfg.model.kinematics}

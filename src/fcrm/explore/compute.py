@@ -136,7 +136,7 @@ def frc_panel(rom, mode: int, a0: float) -> dict:
     from fcrm.perturbation import critical_a0, frequency_response, transition_curve
 
     fr = frequency_response(rom, mode, a0)
-    out = fr.to_json_dict()
+    out = fr.to_dict()
     out["critical_a0_m_s2"] = critical_a0(rom, mode)
     out["transition_width_hz"] = float(transition_curve(rom, mode, [a0]).width_hz(a0))
     return out
@@ -191,7 +191,7 @@ def envelope_panel(cfg: Config, cancel: threading.Event,
         return None
     env = operating_envelope(cfg, speeds, [cfg.payload.mass])
     progress(1.0)
-    d = env.to_json_dict()
+    d = env.to_dict()
     return {"speed_m_s": d["speed_m_s"], "max_multiplier": [r[0] for r in d["max_multiplier"]],
             "tip_amplitude_mm": [r[0] for r in d["tip_amplitude_mm"]],
             "forbidden_bands": d["forbidden_bands"]}
@@ -212,4 +212,4 @@ def branch_panel(cfg: Config, mode: int, range_hz: tuple[float, float],
     return {"branches": [{"kind": b.kind, "frequency_hz": np.asarray(b.parameter).tolist(),
                           "tip_amplitude_mm": np.asarray(b.tip_amplitude_mm).tolist(),
                           "stable": np.asarray(b.stable).tolist()} for b in res.branches],
-            "special_points": [sp.to_json_dict() for sp in res.special_points]}
+            "special_points": [sp.to_dict() for sp in res.special_points]}

@@ -22,7 +22,9 @@ No bookkeeping parameter appears: every coefficient is a physical rate [1/s] or 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -95,19 +97,49 @@ class ModeCoefficients:
         """Excitation frequency [Hz] of parametric detuning nu [rad/s]."""
         return 2.0 * (self.omega + np.asarray(nu, float)) / TWO_PI
 
-    def to_json_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict form for JSON output."""
         d = asdict(self)
         d["mu_1_s"] = self.mu
         return d
 
+    def to_json_dict(self) -> dict:
+        """Deprecated alias of to_dict()."""
+        warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
+                      stacklevel=2)
+        return self.to_dict()
+
+    def to_xarray(self) -> Any:
+        """xarray.Dataset of the coefficients (scalars, units in each variable's attrs)."""
+        import xarray as xr
+
+        units = {"omega": "rad/s", "frequency_hz": "Hz", "zeta": "1", "mass": "1",
+                 "parametric_gain": "1", "forcing_gain": "kg^-0.5", "cubic": "1/(s^2 q^2)",
+                 "inertia": "1/q^2", "nonlinear_coefficient": "1/(s^2 q^2)", "kappa": "1",
+                 "tip_shape": "m/q", "length": "m", "coupling": "1"}
+        return xr.Dataset({k: ((), getattr(self, k), {"units": u}) for k, u in units.items()},
+                          attrs={"mode": self.mode, "character": self.character})
+
+    def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
+        """Backbone f_NL = f_p (1 + kappa (w_tip/L)^2) [Hz] vs tip amplitude [mm] up to the
+        cubic model's 0.2 L; returns the matplotlib Axes."""
+        from fcrm.plots._axes import axes
+
+        ax = axes(ax)
+        w = np.linspace(0.0, 0.2 * self.length, 101)
+        ax.plot(self.frequency_hz * (1.0 + self.kappa * (w / self.length) ** 2), 1e3 * w,
+                color=color, ls="-.", label=label or f"mode {self.mode} backbone")
+        ax.set_xlabel("free-vibration frequency f_NL [Hz]")
+        ax.set_ylabel("tip amplitude [mm]")
+        return ax
+
 
 def check_mode(rom: ReducedOrderModel, mode: int) -> int:
     """Zero-based index of the 1-based `mode`, or FcrmInputError."""
     if isinstance(mode, bool) or not isinstance(mode, int | np.integer):
-        raise FcrmInputError(f"--mode: must be an integer (got {mode!r})")
+        raise FcrmInputError(f"mode: must be an integer (got {mode!r})")
     if not 1 <= int(mode) <= rom.modes:
-        raise FcrmInputError(f"--mode: must be between 1 and {rom.modes} (got {mode})")
+        raise FcrmInputError(f"mode: must be between 1 and {rom.modes} (got {mode})")
     return int(mode) - 1
 
 

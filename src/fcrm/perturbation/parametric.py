@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -22,6 +23,7 @@ from fcrm.perturbation._core import (
     is_stable,
     mode_coefficients,
 )
+from fcrm.perturbation._export import JsonAlias, branches_dataset
 from fcrm.rom_types import ReducedOrderModel
 
 
@@ -57,7 +59,7 @@ def _tolist(x: np.ndarray) -> list:
 
 
 @dataclass(frozen=True)
-class Branch:
+class Branch(JsonAlias):
     """One steady-state branch: the swept variable `x` (frequency_hz [Hz] for a frequency
     response, a0_m_s2 [m/s^2] for an excitation response), tip_amplitude_mm [mm], stable,
     kind "trivial" | "nontrivial", name ("trivial", "upper", "lower", ...)."""
@@ -83,10 +85,21 @@ class Branch:
             raise AttributeError("this branch is swept over frequency_hz")
         return self.x
 
-    def to_json_dict(self) -> dict:
+    def to_dict(self) -> dict:
+        """JSON-ready dict (the swept variable under its own name)."""
         return {"kind": self.kind, "name": self.name, self.x_name: _tolist(self.x),
                 "tip_amplitude_mm": _tolist(self.tip_amplitude_mm),
                 "stable": [bool(s) for s in self.stable]}
+
+    def to_xarray(self) -> Any:
+        """xarray.Dataset over ``point`` with the swept variable as coordinate."""
+        return branches_dataset([self], {"kind": self.kind, "name": self.name})
+
+    def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
+        """Stable solid / unstable dashed over the swept variable; returns the Axes."""
+        from fcrm.plots.perturbation import draw_perturbation_branch
+
+        return draw_perturbation_branch(self, ax, color, label)
 
 
 # --- states at one (nu, p) ------------------------------------------------------------------
@@ -160,7 +173,7 @@ def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
 
 
 @dataclass(frozen=True)
-class TransitionCurve:
+class TransitionCurve(JsonAlias):
     """Boundary of the instability tongue of the trivial state in the (Omega, a0) plane.
 
     a0_m_s2 [m/s^2] with the lower/upper boundary excitation frequencies [Hz] (NaN below the
@@ -187,9 +200,9 @@ class TransitionCurve:
         import xarray as xr
 
         return xr.Dataset(
-            {"frequency_lower_hz": ("a0_m_s2", self.frequency_lower_hz),
-             "frequency_upper_hz": ("a0_m_s2", self.frequency_upper_hz)},
-            coords={"a0_m_s2": self.a0_m_s2},
+            {"frequency_lower_hz": ("a0_m_s2", self.frequency_lower_hz, {"units": "Hz"}),
+             "frequency_upper_hz": ("a0_m_s2", self.frequency_upper_hz, {"units": "Hz"})},
+            coords={"a0_m_s2": ("a0_m_s2", self.a0_m_s2, {"units": "m/s^2"})},
             attrs={"mode": self.mode, "critical_frequency_hz": self.critical[0],
                    "critical_a0_m_s2": self.critical[1]})
 
@@ -202,14 +215,21 @@ class TransitionCurve:
         pts += [{"frequency_hz": float(up[k]), "a0_m_s2": float(a[k])} for k in order]
         return pts
 
-    def to_json_dict(self) -> dict:
+    def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
+        """The tongue in the (frequency [Hz], a0 [m/s^2]) plane; returns the Axes."""
+        from fcrm.plots.perturbation import draw_transition_curve
+
+        return draw_transition_curve(self, ax, color, label)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (closed curve, boundaries, coefficients)."""
         return {"mode": self.mode, "frequency_hz_p": self.coefficients.frequency_hz,
                 "critical": {"frequency_hz": self.critical[0], "a0_m_s2": self.critical[1]},
                 "curve": self.curve_points(),
                 "a0_m_s2": _tolist(self.a0_m_s2),
                 "frequency_lower_hz": _tolist(self.frequency_lower_hz),
                 "frequency_upper_hz": _tolist(self.frequency_upper_hz),
-                "coefficients": self.coefficients.to_json_dict()}
+                "coefficients": self.coefficients.to_dict()}
 
 
 def transition_curve(rom: ReducedOrderModel, mode: int, a0_m_s2=None) -> TransitionCurve:
@@ -236,7 +256,7 @@ def transition_curve(rom: ReducedOrderModel, mode: int, a0_m_s2=None) -> Transit
 # --- frequency response at fixed a0 ----------------------------------------------------------
 
 @dataclass(frozen=True)
-class FrequencyResponse:
+class FrequencyResponse(JsonAlias):
     """Parametric frequency response of `mode` at axial amplitude a0_m_s2 [m/s^2].
 
     branches: trivial + nontrivial ("upper", "lower"), each over excitation frequency [Hz] with
@@ -262,12 +282,27 @@ class FrequencyResponse:
     def above_threshold(self) -> bool:
         return self.a0_m_s2 > self.critical_a0_m_s2
 
-    def to_json_dict(self) -> dict:
+    def to_xarray(self) -> Any:
+        """Branches along ``point`` (coordinate frequency_hz [Hz]) and the backbone."""
+        return branches_dataset(
+            self.branches, {"mode": self.mode, "a0_m_s2": self.a0_m_s2,
+                            "critical_a0_m_s2": self.critical_a0_m_s2},
+            (self.backbone_frequency_hz, self.backbone_tip_amplitude_mm))
+
+    def plot(self, ax: Any = None, color: str | None = None, label: str | None = None,
+             ymax_mm: float | None = None) -> Any:
+        """Branches (stable solid, unstable dashed), backbone, jumps; returns the Axes."""
+        from fcrm.plots.perturbation import draw_frequency_response
+
+        return draw_frequency_response(self, ax, color, label, ymax_mm)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (branches, backbone, bifurcations, jumps)."""
         return {"mode": self.mode, "a0_m_s2": self.a0_m_s2,
                 "critical_a0_m_s2": self.critical_a0_m_s2,
                 "above_threshold": self.above_threshold,
                 "character": self.coefficients.character, "kappa": self.coefficients.kappa,
-                "branches": [b.to_json_dict() for b in self.branches],
+                "branches": [b.to_dict() for b in self.branches],
                 "backbone": {"frequency_hz": _tolist(self.backbone_frequency_hz),
                              "tip_amplitude_mm": _tolist(self.backbone_tip_amplitude_mm)},
                 "saddle_nodes": [{"frequency_hz": f, "tip_amplitude_mm": a}
@@ -383,7 +418,7 @@ def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
 # --- excitation response at fixed Omega ------------------------------------------------------
 
 @dataclass(frozen=True)
-class ExcitationResponse:
+class ExcitationResponse(JsonAlias):
     """Parametric response of `mode` against axial amplitude a0 [m/s^2] at excitation frequency
     frequency_hz [Hz]. saddle_node: (a0_m_s2, tip_amplitude_mm) of the fold where the upper and
     lower branches meet (at a0 = critical a0, lam r^2 = nu), or None; bifurcation_a0_m_s2: where
@@ -398,11 +433,25 @@ class ExcitationResponse:
     bifurcation_a0_m_s2: float
     character: str
 
-    def to_json_dict(self) -> dict:
+    def to_xarray(self) -> Any:
+        """Branches along ``point`` (coordinate a0_m_s2 [m/s^2])."""
+        return branches_dataset(
+            self.branches, {"mode": self.mode, "frequency_hz": self.frequency_hz,
+                            "bifurcation_a0_m_s2": self.bifurcation_a0_m_s2,
+                            "character": self.character})
+
+    def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
+        """Tip amplitude vs a0 (stable solid, unstable dashed); returns the Axes."""
+        from fcrm.plots.perturbation import draw_excitation_response
+
+        return draw_excitation_response(self, ax, color, label)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (branches, saddle node, bifurcation)."""
         sn = None if self.saddle_node is None else {
             "a0_m_s2": self.saddle_node[0], "tip_amplitude_mm": self.saddle_node[1]}
         return {"mode": self.mode, "frequency_hz": self.frequency_hz,
-                "branches": [b.to_json_dict() for b in self.branches], "saddle_node": sn,
+                "branches": [b.to_dict() for b in self.branches], "saddle_node": sn,
                 "bifurcation_a0_m_s2": self.bifurcation_a0_m_s2, "character": self.character}
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.polynomial import Polynomial as Poly
@@ -25,6 +26,7 @@ from fcrm.perturbation._core import (
     mode_coefficients,
     primary_jacobian,
 )
+from fcrm.perturbation._export import JsonAlias, branches_dataset
 from fcrm.perturbation.parametric import Branch, _finite_array, _scalar, _tolist
 from fcrm.rom_types import ReducedOrderModel
 
@@ -84,7 +86,7 @@ def _uv(c: ModeCoefficients, x: np.ndarray, sig: np.ndarray, F: float) -> np.nda
 
 
 @dataclass(frozen=True)
-class PrimaryResponse:
+class PrimaryResponse(JsonAlias):
     """Duffing-type response of `mode` to lateral base acceleration lateral_m_s2 [m/s^2] over
     excitation frequency [Hz]. branches: nontrivial segments between folds ("upper", "middle",
     "lower", or "response" without folds); backbone frequency [Hz] f_NL vs tip amplitude [mm];
@@ -99,10 +101,24 @@ class PrimaryResponse:
     saddle_nodes: tuple[tuple[float, float], ...]
     peak: tuple[float, float]
 
-    def to_json_dict(self) -> dict:
+    def to_xarray(self) -> Any:
+        """Branches along ``point`` (coordinate frequency_hz [Hz]) and the backbone."""
+        return branches_dataset(
+            self.branches, {"mode": self.mode, "lateral_m_s2": self.lateral_m_s2},
+            (self.backbone_frequency_hz, self.backbone_tip_amplitude_mm))
+
+    def plot(self, ax: Any = None, color: str | None = None, label: str | None = None,
+             ymax_mm: float | None = None) -> Any:
+        """Branches (stable solid, unstable dashed), backbone, folds; returns the Axes."""
+        from fcrm.plots.perturbation import draw_frequency_response
+
+        return draw_frequency_response(self, ax, color, label, ymax_mm)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (branches, backbone, saddle nodes, peak)."""
         return {"mode": self.mode, "lateral_m_s2": self.lateral_m_s2,
                 "character": self.coefficients.character, "kappa": self.coefficients.kappa,
-                "branches": [b.to_json_dict() for b in self.branches],
+                "branches": [b.to_dict() for b in self.branches],
                 "backbone": {"frequency_hz": _tolist(self.backbone_frequency_hz),
                              "tip_amplitude_mm": _tolist(self.backbone_tip_amplitude_mm)},
                 "saddle_nodes": [{"frequency_hz": f, "tip_amplitude_mm": a}

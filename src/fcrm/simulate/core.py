@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -48,23 +49,45 @@ class SimulationResult:
         """Tip deflection [mm]."""
         return 1e3 * self.tip_deflection_m
 
-    def to_xarray(self):
-        """xarray.Dataset with dims (time, mode); SI units in the attrs."""
+    def to_dict(self) -> dict:
+        """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists)."""
+        return {"t_s": self.t, "q": self.q, "qd": self.qd,
+                "tip_deflection_mm": self.tip_deflection_mm,
+                "tip_acceleration_m_s2": self.tip_acceleration_m_s2,
+                "base_axial_acceleration_m_s2": self.base_axial_acceleration_m_s2,
+                "base_lateral_acceleration_m_s2": self.base_lateral_acceleration_m_s2,
+                "base_position_m": self.base_position_m, "base_speed_m_s": self.base_speed_m_s,
+                "bounded": self.bounded, "status": self.status, "method": self.method,
+                "tip_limit_m": self.tip_limit_m, "warning": self.warning,
+                "static_tip_m": self.static_tip_m}
+
+    def plot(self, ax: Any = None, quantity: str = "tip") -> Any:
+        """Time history over t [s]: quantity "tip" (tip deflection [mm]) or "base" (base
+        accelerations [m/s^2]); returns the matplotlib Axes."""
+        from fcrm.plots.series import draw_time_series
+
+        if quantity not in ("tip", "base"):
+            raise FcrmInputError(f"quantity: must be 'tip' or 'base' (got {quantity!r})")
+        return draw_time_series(self, ax, quantity)
+
+    def to_xarray(self) -> Any:
+        """xarray.Dataset with dims (time_s, mode); SI units in the attrs."""
         import xarray as xr
 
         mode = np.arange(1, self.q.shape[1] + 1)
+        t = "time_s"
         ds = xr.Dataset(
-            {"q": (("time", "mode"), self.q, {"units": "m kg^0.5"}),
-             "qd": (("time", "mode"), self.qd, {"units": "m kg^0.5 / s"}),
-             "tip_deflection_mm": ("time", self.tip_deflection_mm, {"units": "mm"}),
-             "tip_acceleration": ("time", self.tip_acceleration_m_s2, {"units": "m/s^2"}),
-             "base_axial_acceleration": ("time", self.base_axial_acceleration_m_s2,
+            {"q": ((t, "mode"), self.q, {"units": "m kg^0.5"}),
+             "qd": ((t, "mode"), self.qd, {"units": "m kg^0.5 / s"}),
+             "tip_deflection_mm": (t, self.tip_deflection_mm, {"units": "mm"}),
+             "tip_acceleration": (t, self.tip_acceleration_m_s2, {"units": "m/s^2"}),
+             "base_axial_acceleration": (t, self.base_axial_acceleration_m_s2,
                                          {"units": "m/s^2"}),
-             "base_lateral_acceleration": ("time", self.base_lateral_acceleration_m_s2,
+             "base_lateral_acceleration": (t, self.base_lateral_acceleration_m_s2,
                                            {"units": "m/s^2"}),
-             "base_position": ("time", self.base_position_m, {"units": "m"}),
-             "base_speed": ("time", self.base_speed_m_s, {"units": "m/s"})},
-            coords={"time": ("time", self.t, {"units": "s"}), "mode": mode},
+             "base_position": (t, self.base_position_m, {"units": "m"}),
+             "base_speed": (t, self.base_speed_m_s, {"units": "m/s"})},
+            coords={t: (t, self.t, {"units": "s"}), "mode": mode},
             attrs={"bounded": int(self.bounded), "status": self.status, "method": self.method,
                    "tip_limit_m": self.tip_limit_m, "warning": self.warning or ""})
         return ds

@@ -97,7 +97,7 @@ def load_stepped_newton(residual, jacobian, n: int, scale: float, steps: int, na
             ) -> tuple[np.ndarray, int, float]:
     """Load-stepped Newton for residual(q, s) = 0 at s = 1 (s: load fraction in [0, 1]):
     the load is raised in `steps` equal steps from zero, each solution predicting the next,
-    to |residual| <= 1e-12 scale. Returns (q, Newton iterations, relative residual); raises
+    to ``|residual| <= 1e-12 scale``. Returns (q, Newton iterations, relative residual); raises
     FcrmInputError naming `name` if a step does not converge or the residual is not finite."""
     q = np.zeros(n)
     total = 0

@@ -1,0 +1,177 @@
+"""The continuation entry points: continue_branch, continuation_diagram and
+trace_parametric_resonance (see fcrm.continuation for methods and parameters)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from fcrm.continuation.analysis import (
+    EXACT_NEEDS_SHOOTING,
+    Method,
+    _check_range,
+    _Driver,
+    make_problem,
+)
+from fcrm.continuation.hb import HarmonicBalance
+from fcrm.continuation.palc import PalcOptions
+from fcrm.continuation.results import Branch, ContinuationResult, SpecialPoint
+from fcrm.continuation.shooting import Shooting
+from fcrm.errors import FcrmInputError
+from fcrm.rom_types import ReducedOrderModel
+
+
+def _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2, frequency_hz,
+            options, max_tip_mm) -> _Driver:
+    from fcrm.models import is_exact
+
+    if is_exact(rom):
+        if not isinstance(method, Shooting):  # no tensor form of the exact model for HB
+            raise FcrmInputError(EXACT_NEEDS_SHOOTING)
+    elif not isinstance(rom, ReducedOrderModel):
+        raise FcrmInputError("rom: must be a ReducedOrderModel or an exact model "
+                             "(fcrm.models.build_model)")
+    rng = _check_range(parameter, range)
+    pb = make_problem(rom, parameter, config=config, direction=excitation,
+                      amplitude_m_s2=amplitude_m_s2, frequency_hz=frequency_hz)
+    return _Driver(pb, method, rng, options, max_tip_mm)
+
+
+def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),
+                    parameter: str = "excitation.axial_frequency",
+                    range: tuple[float, float] = (1.0, 2.0), *, config: Any = None,
+                    excitation: str | None = None, amplitude_m_s2: float | None = None,
+                    frequency_hz: float | None = None, start: np.ndarray | None = None,
+                    start_parameter: float | None = None, direction: int = 1,
+                    options: PalcOptions | None = None, max_tip_mm: float | None = None,
+                    n_scan: int = 201) -> Branch:
+    """Continue one branch of periodic solutions in `parameter` over `range`.
+
+    The fixed excitation is `excitation` ("axial" | "lateral", default from the parameter)
+    with amplitude [m/s^2] and frequency [Hz] from the arguments or config.excitation.
+    Start: `start` (HB coefficients (2H+1, N) [m kg^0.5] or shooting state (2N,)) at
+    `start_parameter`; else under lateral forcing the linear response at the range end
+    (direction +1: lo, -1: hi); else the first branch point of the trivial solution q = 0 in
+    the range. Stops at the range boundary, at max_tip_mm (default L/2), or on return to q = 0.
+    """
+    d = _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2,
+                frequency_hz, options, max_tip_mm)
+    if direction not in (1, -1):
+        raise FcrmInputError(f"direction: must be +1 or -1 (got {direction!r})")
+    if start is not None:
+        lam0 = d.lo if start_parameter is None else float(start_parameter)
+        if not d.lo <= lam0 <= d.hi:
+            raise FcrmInputError(f"start_parameter: must lie in the range (got {lam0})")
+        x0 = d.sys.pack(np.asarray(start, dtype=float))
+        return d.from_state(x0, lam0, 1, direction)[0]
+    if d.problem.excitation.direction == "lateral":
+        lam0 = d.lo if direction > 0 else d.hi
+        return d.from_state(d.sys.initial_guess_linear(lam0), lam0, 1, direction)[0]
+    _, _, starts = d.trivial(n_scan)
+    if not starts:
+        raise FcrmInputError(f"range: no branch point of the trivial solution in "
+                             f"{d.lo:g} .. {d.hi:g} (q = 0 is the only branch found)")
+    lam, v = starts[0] if direction > 0 else starts[-1]
+    return d.from_branch_point(lam, v, 1)[0]
+
+
+def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),
+                         parameter: str = "excitation.axial_frequency",
+                         range: tuple[float, float] = (1.0, 2.0), *, config: Any = None,
+                         excitation: str | None = None, amplitude_m_s2: float | None = None,
+                         frequency_hz: float | None = None, options: PalcOptions | None = None,
+                         max_tip_mm: float | None = None, n_scan: int = 201
+                         ) -> ContinuationResult:
+    """Every branch over `range`: under axial excitation the trivial branch q = 0 (with its
+    Floquet stability on n_scan points and its branch points) and each nontrivial branch
+    started from a branch point (a branch that ends on q = 0 at a later branch point uses
+    that one up); under lateral forcing the branch from the linear response at the range
+    start. Branch 0 is the trivial branch where there is one."""
+    d = _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2,
+                frequency_hz, options, max_tip_mm)
+    branches: list[Branch] = []
+    specials: list[SpecialPoint] = []
+    if d.problem.excitation.direction == "lateral":
+        b, sp, _ = d.from_state(d.sys.initial_guess_linear(d.lo), d.lo, 0)
+        branches.append(b)
+        specials += sp
+    else:
+        tb, sp, starts = d.trivial(n_scan)
+        branches.append(tb)
+        specials += sp
+        used = [False] * len(starts)
+        for i, (lam, v) in enumerate(starts):
+            if used[i]:
+                continue
+            used[i] = True
+            b, sp, why = d.from_branch_point(lam, v, len(branches))
+            branches.append(b)
+            specials += sp
+            if why == "trivial_solution":
+                end = b.parameter[-1]
+                j = int(np.argmin([abs(s[0] - end) if not used[k] else np.inf
+                                   for k, s in enumerate(starts)])) if not all(used) else -1
+                if j >= 0:
+                    used[j] = True
+    ex = d.problem.excitation
+    meta = {"method": d.method_name, "excitation": ex.direction,
+            "amplitude_m_s2": ex.amplitude_m_s2, "modes": rom.modes,
+            "harmonics": getattr(method, "harmonics", None),
+            "range": [d.lo, d.hi], "max_tip_mm": d.max_tip}
+    if not d.problem.parameter.endswith("_frequency"):
+        meta["frequency_hz"] = ex.frequency_hz
+    return ContinuationResult(d.problem.parameter, tuple(branches), tuple(specials), meta)
+
+
+def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
+                               range_hz: tuple[float, float] | None = None, *,
+                               method: Method = HarmonicBalance(harmonics=5),
+                               options: PalcOptions | None = None,
+                               max_tip_mm: float | None = None, n_scan: int = 201
+                               ) -> ContinuationResult:
+    """Principal parametric resonance of `mode` (1-based) under Rx'' = a0 cos(2 pi f t):
+    the trivial branch, its branch points (the transition curve at a0 [m/s^2]) and the
+    nontrivial branches started from them.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number, 1-based.
+    a0_m_s2 : float
+        Axial base acceleration amplitude [m/s^2].
+    range_hz : tuple of float, optional
+        Excitation frequency range [Hz] (default 2 f_mode (1 +- 5 %)).
+    method : HarmonicBalance or Shooting
+        Discretisation of the periodic solutions.
+    options : PalcOptions, optional
+        Pseudo-arclength continuation settings.
+    max_tip_mm : float, optional
+        Stop a branch above this tip amplitude [mm] (default L/2).
+    n_scan : int
+        Points of the scan of the trivial branch for its branch points.
+
+    Returns
+    -------
+    ContinuationResult
+        The branches (the trivial one first) and their special points.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.continuation import HarmonicBalance, trace_parametric_resonance
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> res = trace_parametric_resonance(rom, 1, 12.6, (8.2, 8.6), n_scan=41,
+    ...                                  method=HarmonicBalance(harmonics=3), max_tip_mm=20.0)
+    >>> kinds = [p.type for p in res.special_points]
+    """
+    if not isinstance(mode, int | np.integer) or not 1 <= mode <= rom.modes:
+        raise FcrmInputError(f"mode: must be an integer in 1..{rom.modes} (got {mode!r})")
+    if range_hz is None:
+        f2 = 2 * rom.natural_frequencies_hz[mode - 1]
+        range_hz = (0.95 * f2, 1.05 * f2)
+    return continuation_diagram(rom, method, "excitation.axial_frequency", range_hz,
+                                excitation="axial", amplitude_m_s2=a0_m_s2, options=options,
+                                max_tip_mm=max_tip_mm, n_scan=n_scan)

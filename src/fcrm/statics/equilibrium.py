@@ -14,6 +14,7 @@ fcrm.statics.loads (fem).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -93,8 +94,10 @@ def cubic_jacobian(cubic: np.ndarray, q: np.ndarray) -> np.ndarray:
             + np.einsum("mjkn,j,k->mn", cubic, q, q))
 
 
-def load_stepped_newton(residual, jacobian, n: int, scale: float, steps: int, name: str
-            ) -> tuple[np.ndarray, int, float]:
+def load_stepped_newton(residual: Callable[[np.ndarray, float], np.ndarray],
+                        jacobian: Callable[[np.ndarray, float], np.ndarray], n: int,
+                        scale: float, steps: int, name: str
+                        ) -> tuple[np.ndarray, int, float]:
     """Load-stepped Newton for residual(q, s) = 0 at s = 1 (s: load fraction in [0, 1]):
     the load is raised in `steps` equal steps from zero, each solution predicting the next,
     to ``|residual| <= 1e-12 scale``. Returns (q, Newton iterations, relative residual); raises

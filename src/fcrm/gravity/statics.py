@@ -67,11 +67,11 @@ class Equilibrium:
                 "relative_residual": self.residual}
 
     def to_xarray(self) -> Any:
-        """Centreline w(x) as an xarray.Dataset (units as attrs)."""
+        """Centreline w(x) as an xarray.Dataset over x_m [m] (units as attrs)."""
         import xarray as xr
 
-        return xr.Dataset({"w": (("x",), self.w_m, {"units": "m"})},
-                          coords={"x": ("x", self.x_m, {"units": "m"})},
+        return xr.Dataset({"w": (("x_m",), self.w_m, {"units": "m"})},
+                          coords={"x_m": ("x_m", self.x_m, {"units": "m"})},
                           attrs={"static_tip_m": self.tip_m, "kinematics": self.kinematics,
                                  "axial_m_s2": self.axial_m_s2,
                                  "lateral_m_s2": self.lateral_m_s2})

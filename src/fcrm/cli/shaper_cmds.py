@@ -218,7 +218,7 @@ def _plot(design, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from fcrm.shaping._plot import plot_payload
+    from fcrm.plots.shaping import plot_payload
 
     two = len(design.modes) > 1
     fig, axes = plt.subplots(1, 2 if two else 1, figsize=(13 if two else 7.5, 4.5))

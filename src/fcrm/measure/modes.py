@@ -90,7 +90,7 @@ class ModeIdentification:
 
     def plot(self, ax=None):
         """PSD (or decay) with the fitted modal model and the identified peaks; the Axes."""
-        from fcrm.measure.plot import plot_identification
+        from fcrm.plots.measure import plot_identification
 
         return plot_identification(self, ax)
 

@@ -224,7 +224,7 @@ class ShaperDesign:
     def plot(self, ax=None):
         """Residual vibration against frequency for the candidates, the modes marked (their
         payload range shaded); returns the Axes."""
-        from fcrm.shaping._plot import plot_design
+        from fcrm.plots.shaping import plot_design
 
         return plot_design(self, ax)
 

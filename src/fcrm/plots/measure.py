@@ -1,19 +1,17 @@
-"""Figure of a mode identification: the PSD (or the decay) with the fitted modal model and
-the identified peaks."""
+"""Figure of a mode identification (duck-typed on fcrm.measure.ModeIdentification): the PSD
+(or the decay) with the fitted modal model and the identified peaks."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from fcrm.measure.modes import ModeIdentification
 
-
-def plot_identification(ident: ModeIdentification, ax: Axes | None = None) -> Axes:
+def plot_identification(ident: Any, ax: Axes | None = None) -> Axes:
     """Draw `ident` (a ModeIdentification) on ax (a new figure if None); returns the Axes.
     Decay: acceleration [m/s^2] against time [s]; spectrum: PSD [(m/s^2)^2/Hz] against
     frequency [Hz]."""

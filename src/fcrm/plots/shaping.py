@@ -1,4 +1,5 @@
-"""Figures of fcrm.shaping: residual vibration against frequency and against payload."""
+"""Figures of fcrm.shaping (duck-typed on ShaperDesign): residual vibration against frequency
+and against payload."""
 
 from __future__ import annotations
 
@@ -6,11 +7,9 @@ import numpy as np
 
 
 def _axes(ax):
-    if ax is None:
-        import matplotlib.pyplot as plt
+    from fcrm.plots._axes import axes
 
-        _, ax = plt.subplots(figsize=(7.5, 4.5))
-    return ax
+    return axes(ax, width=7.5, height=4.5)
 
 
 def plot_design(design, ax=None):

@@ -14,14 +14,20 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from fcrm.config import load_config
 from fcrm.exact import build_exact_model
-from fcrm.exact.compare import threshold
 from fcrm.rom import build_rom
 from fcrm.simulate import simulate
+
+# the validation script lives outside the library (validation/), loaded by file path
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+from load import load  # noqa: E402
+
+threshold = load("exact_compare").threshold
 
 
 def main() -> None:

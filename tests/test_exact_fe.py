@@ -1,6 +1,8 @@
 """The corotational FE (independent check) and a small exact-vs-FE validation."""
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,9 +10,16 @@ import pytest
 from fcrm.config import load_config
 from fcrm.errors import FcrmInputError
 from fcrm.exact import build_exact_model
-from fcrm.exact.compare import backbone_exact, exact_to_fe, fe_free, richardson
 from fcrm.exact.corotational import build_corotational, linear_frequencies, simulate_fe
 from fcrm.modal import modal_analysis
+
+# the validation script lives outside the library (validation/), loaded by file path
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+from load import load  # noqa: E402
+
+_compare = load("exact_compare")
+backbone_exact, exact_to_fe = _compare.backbone_exact, _compare.exact_to_fe
+fe_free, richardson = _compare.fe_free, _compare.richardson
 
 CFG = load_config(overrides={"payload.mass": 0.05, "damping.ratio": 0.0})
 
@@ -85,7 +94,8 @@ def test_steady_parametric_amplitude_exact_vs_fe_small():
     """Principal parametric resonance, zeta = 0.01, a0 = 1.5 x threshold (tip ~ 0.6 L): the
     2-mode exact model's shooting orbit and the FE (10/20 elements, 100/200 steps per period,
     Richardson) started from it and settled over 4 relaxation times agree within 1 %."""
-    from fcrm.exact.compare import ParametricCase, steady_exact_case, steady_fe_case
+    ParametricCase = _compare.ParametricCase
+    steady_exact_case, steady_fe_case = _compare.steady_exact_case, _compare.steady_fe_case
 
     cfg = load_config(overrides={"payload.mass": 0.05})
     case = ParametricCase(0.01, 1.5)

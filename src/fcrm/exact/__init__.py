@@ -2,7 +2,8 @@
 
 Public API: `ExactModel`, `build_exact_model`, `exact_rhs` / `exact_accel` (compiled kernels),
 `dopri5_exact` (compiled integrator), `simulate_exact`, `steady_exact`; the independent
-corotational beam FE is in `fcrm.exact.corotational`, the validation in `fcrm.exact.compare`.
+corotational beam FE is in `fcrm.exact.corotational`; the validation script is
+validation/exact_compare.py (outside the library).
 """
 
 from fcrm.exact.integrate import dopri5_exact, harmonic_rows

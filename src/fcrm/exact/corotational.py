@@ -32,6 +32,7 @@ import numpy as np
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
+from fcrm.excitation.kernel import harmonic_acceleration
 
 
 @dataclass(frozen=True, eq=False)
@@ -222,14 +223,7 @@ def band_ldl_solve(A: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> bool:
 
 @numba.njit(cache=True)
 def _external(t: float, harm: np.ndarray, node_mass: np.ndarray, fx: np.ndarray) -> None:
-    ax = 0.0
-    ay = 0.0
-    for h in range(harm.shape[0]):
-        val = harm[h, 1] * math.cos(harm[h, 2] * t + harm[h, 3])
-        if harm[h, 0] == 0.0:
-            ax += val
-        else:
-            ay += val
+    ax, ay = harmonic_acceleration(t, harm)
     for k in range(node_mass.shape[0]):
         fx[3 * k] = -node_mass[k] * ax
         fx[3 * k + 1] = -node_mass[k] * ay

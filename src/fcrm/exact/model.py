@@ -35,12 +35,11 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
-from numba import types
-from numba.extending import overload
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.exact.equilibrium import exact_equilibrium
+from fcrm.excitation.kernel import base_accel, harmonic_acceleration  # noqa: F401 (re-export)
 from fcrm.modal import modal_analysis
 from fcrm.quadrature import _reference, composite_gauss
 from fcrm.statics import EQUILIBRIUM_KEY, STATIC_KEY, check_buckling, static_acceleration
@@ -341,54 +340,12 @@ def exact_accel(q: np.ndarray, qd: np.ndarray, ax: float, ay: float, mdl: tuple,
 
 
 @numba.njit(cache=True)
-def harmonic_acceleration(t: float, harm: np.ndarray) -> tuple[float, float]:
-    """(Rx'', Ry'') [m/s^2] of harmonic rows (direction 0 axial / 1 lateral, amplitude [m/s^2],
-    omega [rad/s], phase [rad]) giving amplitude cos(omega t + phase) (fcrm.simulate's layout)."""
-    ax = 0.0
-    ay = 0.0
-    for h in range(harm.shape[0]):
-        v = harm[h, 1] * math.cos(harm[h, 2] * t + harm[h, 3])
-        if harm[h, 0] == 0.0:
-            ax += v
-        else:
-            ay += v
-    return ax, ay
-
-
-def base_accel(t: float, exc) -> tuple[float, float]:
-    """(Rx'', Ry'') [m/s^2] at time t [s] of either excitation form: harmonic rows (nh, 4)
-    (see harmonic_acceleration), or fcrm.simulate's packed base motion (harm, seg, rip, mv)
-    (harmonics plus a point-to-point move with servo ripple, fcrm.simulate.rhs)."""
-    from fcrm.simulate.rhs import base_acceleration
-
-    if isinstance(exc, tuple):
-        return base_acceleration(t, *exc)
-    return harmonic_acceleration(t, exc)
-
-
-@overload(base_accel, jit_options={"cache": True})
-def _base_accel_nb(t, exc):
-    # resolved at compile time on the type of exc; fcrm.simulate is imported only here so
-    # that fcrm.exact and fcrm.simulate can import each other's modules in either order
-    if isinstance(exc, types.BaseTuple):
-        from fcrm.simulate.rhs import base_acceleration
-
-        def impl(t, exc):
-            return base_acceleration(t, exc[0], exc[1], exc[2], exc[3])
-        return impl
-
-    def impl_h(t, exc):
-        return harmonic_acceleration(t, exc)
-    return impl_h
-
-
-@numba.njit(cache=True)
 def exact_rhs(t: float, y: np.ndarray, mdl: tuple, harm, ws: tuple,
               out: np.ndarray) -> bool:
     """dy/dt of the state y = [q, q'] (2N) at time t [s] into out. The excitation harm is
-    either harmonic rows (nh, 4) (see harmonic_acceleration) or fcrm.simulate's packed base
-    motion (harm, seg, rip, mv) with moves and servo ripple (`BaseMotion.pack()`), see
-    base_accel. False on a singular / non-finite state."""
+    either harmonic rows (nh, 4) or the packed base motion (harm, seg, rip, mv) with moves
+    and servo ripple (`fcrm.excitation.BaseMotion.pack()`), see fcrm.excitation.kernel.
+    False on a singular / non-finite state."""
     n = y.shape[0] // 2
     ax, ay = base_accel(t, harm)
     for i in range(n):

@@ -29,7 +29,7 @@ def _fig13(ctx: Context) -> FigureItem:
     for r in ratios:
         c = steady_state(rom, f, r * ac)
         cubic.append(c.tip_amplitude_mm if c.bounded and c.tip_amplitude_mm else np.nan)
-        # a moderate initial rotation field (as in fcrm.exact.compare)
+        # a moderate initial rotation field (as in validation/exact_compare.py)
         q0 = np.zeros(MODES)
         q0[0] = 0.1
         e = steady_exact(exact, axial=(r * ac, f), q0=q0, settle_periods=400)

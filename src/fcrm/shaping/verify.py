@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 from fcrm.errors import FcrmInputError
+from fcrm.excitation import BaseMotion, shaped_move
 from fcrm.shaping.shapers import Shaper
-from fcrm.simulate.base_motion import BaseMotion, shaped_move
 
 RESIDUAL_PERIODS = 5
 

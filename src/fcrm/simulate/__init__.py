@@ -15,16 +15,16 @@ from __future__ import annotations
 import functools
 import sys
 
-from fcrm.simulate import core as _core
-from fcrm.simulate import steady as _steady
-from fcrm.simulate import sweep as _sweep
-from fcrm.simulate.base_motion import (
+from fcrm.excitation.motion import (
     BaseMotion,
     harmonic,
     harmonic_axial,
     harmonic_lateral,
     point_to_point,
 )
+from fcrm.simulate import core as _core
+from fcrm.simulate import steady as _steady
+from fcrm.simulate import sweep as _sweep
 from fcrm.simulate.core import SimulationResult
 from fcrm.simulate.integrators import dop853, dopri5, rk4, rk4_batch
 from fcrm.simulate.steady import SteadyState

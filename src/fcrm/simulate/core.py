@@ -10,9 +10,10 @@ import numba
 import numpy as np
 
 from fcrm.errors import FcrmInputError
-from fcrm.simulate.base_motion import BaseMotion, harmonic_axial, harmonic_lateral
+from fcrm.excitation.kernel import base_acceleration
+from fcrm.excitation.motion import BaseMotion, as_motion
 from fcrm.simulate.integrators import OK, STATUS_TEXT, dop853, dopri5, rk4
-from fcrm.simulate.rhs import accel_into, base_acceleration, model_tuple
+from fcrm.simulate.rhs import accel_into, model_tuple
 from fcrm.statics import static_state
 
 LARGE_AMPLITUDE_FRACTION = 0.2  # |w_tip| / L beyond which the cubic model is not trusted
@@ -91,22 +92,6 @@ class SimulationResult:
             attrs={"bounded": int(self.bounded), "status": self.status, "method": self.method,
                    "tip_limit_m": self.tip_limit_m, "warning": self.warning or ""})
         return ds
-
-
-def as_motion(spec, direction: str) -> BaseMotion:
-    """None, a BaseMotion, or (amplitude [m/s^2], frequency [Hz][, phase]) -> BaseMotion."""
-    if spec is None:
-        return BaseMotion()
-    if isinstance(spec, BaseMotion):
-        return spec
-    try:
-        vals = tuple(float(v) for v in spec)
-    except TypeError:
-        raise FcrmInputError(f"{direction}: expected (amplitude_m_s2, frequency_hz)") from None
-    if len(vals) not in (2, 3):
-        raise FcrmInputError(f"{direction}: expected (amplitude_m_s2, frequency_hz)")
-    make = harmonic_axial if direction == "axial" else harmonic_lateral
-    return make(*vals)
 
 
 def static_of(model) -> tuple | None:

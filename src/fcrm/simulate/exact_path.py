@@ -32,7 +32,8 @@ from fcrm.errors import FcrmInputError
 from fcrm.exact.integrate import NONFINITE, OK, _status, dopri5_exact
 from fcrm.exact.integrate import STATUS_TEXT as _EXACT_TEXT
 from fcrm.exact.model import ExactModel, exact_accel, exact_rhs, tip_state
-from fcrm.simulate.base_motion import BaseMotion
+from fcrm.excitation import BaseMotion
+from fcrm.excitation.kernel import base_acceleration
 from fcrm.simulate.core import (
     SimulationResult,
     check_run_arguments,
@@ -40,7 +41,6 @@ from fcrm.simulate.core import (
     output_times,
     static_of,
 )
-from fcrm.simulate.rhs import base_acceleration
 from fcrm.simulate.steady import (
     NRES,
     R_AMP,

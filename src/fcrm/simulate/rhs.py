@@ -19,17 +19,7 @@ delete the __pycache__/*.nbi / *.nbc files of the modules that use it.
 The model travels through numba as the tuple built by `model_tuple`, ``mdl = (M0, C, K, G, f,
 K3, E, tip, Em, Ev, K3c, sym, dims)`` (Em, Ev, K3c: the tensors folded over symmetric index
 sets; sym, dims: dummy arrays whose ndim carries static flags); the base excitation as
-``exc = (harm, seg, rip, mv)``:
-
-* harm (nh, 4): rows (direction 0=axial / 1=lateral, amplitude [m/s^2], omega [rad/s], phase)
-  giving a cos(omega t + phase).
-* seg (ns, 5): piecewise-cubic base position of a point-to-point move, rows
-  (t_start [s], x [m], v [m/s], a [m/s^2], jerk [m/s^3]); the last row holds the rest state.
-* rip (nr, 5): servo ripple rows (order n of the motor rotation, value, phase, kind, direction):
-  kind 0: value is a speed-ripple fraction r, dv = r v sin(n theta + phase);
-  kind 1: value is an acceleration amplitude [m/s^2], A sin(n theta + phase) while moving;
-  theta = 2 pi x / lead is the motor angle; direction 0 = axial, 1 = lateral.
-* mv (3,): (active 0/1, direction 0=axial / 1=lateral, screw lead [m/rev]).
+``exc = (harm, seg, rip, mv)`` (layout: fcrm.excitation.kernel).
 """
 
 from __future__ import annotations
@@ -40,78 +30,14 @@ import math
 import numba
 import numpy as np
 
-TWO_PI = 2.0 * math.pi
-
-
-@numba.njit(cache=True, _nrt=False, inline="always")
-def move_state(t: float, seg: np.ndarray) -> tuple[float, float, float]:
-    """Base position [m], speed [m/s] and acceleration [m/s^2] of the move at time t [s]."""
-    ns = seg.shape[0]
-    if ns == 0:
-        return 0.0, 0.0, 0.0
-    k = 0
-    if t <= seg[0, 0]:
-        return seg[0, 1], 0.0, 0.0
-    while k + 1 < ns and t >= seg[k + 1, 0]:
-        k += 1
-    tau = t - seg[k, 0]
-    x0, v0, a0, j = seg[k, 1], seg[k, 2], seg[k, 3], seg[k, 4]
-    a = a0 + j * tau
-    v = v0 + tau * (a0 + 0.5 * j * tau)
-    x = x0 + tau * (v0 + tau * (0.5 * a0 + j * tau / 6.0))
-    return x, v, a
-
-
-@numba.njit(cache=True)
-def _move_acceleration(t: float, seg: np.ndarray, rip: np.ndarray,
-                       mv: np.ndarray) -> tuple[float, float]:
-    """(Rx'', Ry'') [m/s^2] of the point-to-point move with its servo ripple at t [s].
-
-    Kept out of line: inlined, this branch made LLVM compile the whole right-hand side
-    about 4x slower even for runs without a move."""
-    ax = 0.0
-    ay = 0.0
-    x, v, a = move_state(t, seg)
-    if mv[1] == 0.0:
-        ax += a
-    else:
-        ay += a
-    # ripple at multiples of the motor angle theta = 2 pi x / lead:
-    # dv = r v sin(n theta + phi)  ->  d(dv)/dt = r a sin(.) + r v n theta' cos(.)
-    thd = TWO_PI * v / mv[2]
-    th = TWO_PI * x / mv[2]
-    for r in range(rip.shape[0]):
-        arg = rip[r, 0] * th + rip[r, 2]
-        if rip[r, 3] == 0.0:
-            acc = rip[r, 1] * (a * math.sin(arg) + v * rip[r, 0] * thd * math.cos(arg))
-        elif v != 0.0:
-            acc = rip[r, 1] * math.sin(arg)
-        else:
-            acc = 0.0
-        if rip[r, 4] == 0.0:
-            ax += acc
-        else:
-            ay += acc
-    return ax, ay
-
-
-@numba.njit(cache=True, _nrt=False)
-def base_acceleration(t: float, harm: np.ndarray, seg: np.ndarray, rip: np.ndarray,
-                      mv: np.ndarray) -> tuple[float, float]:
-    """(Rx'', Ry'') [m/s^2] at time t [s]: harmonics plus the move with its servo ripple."""
-    ax = 0.0
-    ay = 0.0
-    for h in range(harm.shape[0]):
-        val = harm[h, 1] * math.cos(harm[h, 2] * t + harm[h, 3])
-        if harm[h, 0] == 0.0:
-            ax += val
-        else:
-            ay += val
-    if mv[0] != 0.0:
-        bx, by = _move_acceleration(t, seg, rip, mv)
-        ax += bx
-        ay += by
-    return ax, ay
+# the base excitation is fcrm.excitation's; re-exported for existing callers
+from fcrm.excitation.kernel import (  # noqa: F401
+    TWO_PI,
+    base_acceleration,
+    harmonic_acceleration,
+    move_acceleration,
+    move_state,
+)
 
 
 @numba.njit(cache=True, _nrt=False)
@@ -244,16 +170,9 @@ def state_derivative(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.nda
     needs no pivoting. A non-symmetric M(q) goes to pivoted elimination (out of line).
     """
     harm, seg, rip, mv = exc
-    ax = 0.0
-    ay = 0.0
-    for r in range(harm.shape[0]):
-        val = harm[r, 1] * math.cos(harm[r, 2] * t + harm[r, 3])
-        if harm[r, 0] == 0.0:
-            ax += val
-        else:
-            ay += val
+    ax, ay = harmonic_acceleration(t, harm)
     if mv[0] != 0.0:
-        bx, by = _move_acceleration(t, seg, rip, mv)
+        bx, by = move_acceleration(t, seg, rip, mv)
         ax += bx
         ay += by
     n = mdl[12].ndim

@@ -11,7 +11,7 @@ import numba
 import numpy as np
 
 from fcrm.errors import FcrmInputError
-from fcrm.simulate.base_motion import BaseMotion, harmonic_axial, harmonic_lateral
+from fcrm.excitation.motion import BaseMotion, harmonic_axial, harmonic_lateral
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION, initial_state
 from fcrm.simulate.integrators import OK, STATUS_TEXT, dopri5, rk4_step
 from fcrm.simulate.rhs import model_tuple, tip_value

@@ -1,6 +1,8 @@
 """Validation of the exact and cubic models against the corotational FE (docs/exact.md).
 
-Run `python -m fcrm.exact.compare [--quick]`; it prints the markdown tables. Cases:
+A validation script beside the tests, not part of the library (issue 17). Run
+`.venv/bin/python validation/exact_compare.py [--quick]`; it prints the markdown tables.
+tests/test_exact_fe.py and bench/exact.py load it by file path (validation/load.py). Cases:
 
 * free-vibration backbone of mode 1 (undamped): nonlinear normal modes of the exact and cubic
   models by shooting (start at rest, half period tau with q'(tau) = 0, tip amplitude fixed);

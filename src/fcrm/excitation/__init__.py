@@ -1,0 +1,30 @@
+"""The base excitation, below the models and the analyses: one frozen description of the
+base motion (`BaseMotion`: harmonic axial / lateral components, a point-to-point move,
+optionally input shaped, with drive ripple, and sums of these) and one compiled
+base-acceleration kernel (`fcrm.excitation.kernel`) used by every model.
+
+Keyword helpers cover the common case: ``axial(a0_m_s2=25.0, frequency_hz=14.1)``,
+``lateral(amplitude_m_s2=..., frequency_hz=...)``; ``+`` superposes two motions.
+"""
+
+from __future__ import annotations
+
+from fcrm.excitation.kernel import base_accel, base_acceleration, harmonic_acceleration
+from fcrm.excitation.motion import (
+    BaseMotion,
+    Move,
+    as_motion,
+    axial,
+    drive_ripple,
+    harmonic,
+    harmonic_axial,
+    harmonic_lateral,
+    lateral,
+    point_to_point,
+    shaped_move,
+    with_ripple,
+)
+
+__all__ = ["BaseMotion", "Move", "as_motion", "axial", "base_accel", "base_acceleration",
+           "drive_ripple", "harmonic", "harmonic_acceleration", "harmonic_axial",
+           "harmonic_lateral", "lateral", "point_to_point", "shaped_move", "with_ripple"]

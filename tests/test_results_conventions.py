@@ -202,6 +202,12 @@ def test_unbounded_convention():
     se = exact.steady_exact(ex, axial=(1.0, 8.0), qd0=[400.0], settle_periods=2)
     assert not se.bounded and se.tip_amplitude_mm is None and se.residual is None
     json.dumps(to_jsonable(se.to_dict()), allow_nan=False)
+    # a multiplier that overflows within one period: inf (not an amplitude), no exception
+    from fcrm import floquet
+
+    f1 = float(rom().natural_frequencies_hz[0])
+    assert floquet.max_multiplier(rom(), 2 * f1, 1e8) == np.inf
+    assert np.all(np.abs(floquet.floquet_multipliers(rom(), 2 * f1, 1e8)) == np.inf)
 
 
 def test_readme_python_example_runs():

@@ -90,7 +90,8 @@ def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: fl
     Returns
     -------
     numpy.ndarray
-        The 2N complex multipliers over one period 1/f [-].
+        The 2N complex multipliers over one period 1/f [-]; all inf when the solution
+        overflows within the period (unbounded, as `max_multiplier`).
 
     Examples
     --------
@@ -101,7 +102,9 @@ def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: fl
     """
     mono = monodromy(rom, frequency_hz, a0_m_s2, **kw)
     if not np.all(np.isfinite(mono)):
-        raise FcrmInputError("a0_m_s2: solution overflows within one period (unbounded)")
+        # overflow within one period: unbounded, reported as |mu| = inf as by max_multiplier
+        # (README: an unbounded result is never an exception)
+        return np.full(mono.shape[0], complex(np.inf, 0.0))
     mu = np.linalg.eigvals(mono)
     return mu[np.argsort(-np.abs(mu), kind="stable")]
 

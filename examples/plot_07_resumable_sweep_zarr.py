@@ -4,7 +4,7 @@ A resumable sweep into zarr, and a map with xarray
 
 `fcrm.sweep` evaluates one quantity on a grid of configurations and writes each finished
 chunk of the grid into a zarr store. Here: the first two natural frequencies over the arm
-length and the payload. We interrupt the first run after three chunks (as a killed job would
+length and the payload. We interrupt the first run after two chunks (as a killed job would
 be), rerun the same spec into the same store, which computes only the missing chunks, and
 open the result as a labelled xarray Dataset (coordinates named by the config keys, units as
 attributes).
@@ -21,10 +21,10 @@ import matplotlib.pyplot as plt
 from fcrm.sweep import parse_spec, run_sweep
 
 spec = parse_spec({
-    "chunk_points": 8,
+    "chunk_points": 4,
     "axes": {
-        "beam.length": {"start": 0.3, "stop": 0.5, "num": 9},  # m
-        "payload.mass": {"start": 0.0, "stop": 0.1, "num": 8},  # kg
+        "beam.length": {"start": 0.3, "stop": 0.5, "num": 5},  # m
+        "payload.mass": {"start": 0.0, "stop": 0.1, "num": 4},  # kg
     },
     "quantity": {"name": "natural_frequencies", "modes": 2},
 })
@@ -34,17 +34,17 @@ class Interrupted(Exception):
     """Stands for a killed job."""
 
 
-def stop_after_three(result, done, total):
-    if done == 3:
+def stop_after_two(result, done, total):
+    if done == 2:
         raise Interrupted
 
 
 with tempfile.TemporaryDirectory() as tmp:
     store = Path(tmp) / "frequencies.zarr"
     try:
-        run_sweep(spec, store, executor="serial", progress=False, on_chunk=stop_after_three)
+        run_sweep(spec, store, executor="serial", progress=False, on_chunk=stop_after_two)
     except Interrupted:
-        print("first run interrupted after 3 chunks")
+        print("first run interrupted after 2 chunks")
     again = run_sweep(spec, store, executor="serial", progress=False)
     print(f"second run: {again.chunks_computed} chunks computed, {again.chunks_skipped} "
           f"skipped (of {again.n_chunks}), {again.n_errors} errors")

@@ -191,10 +191,10 @@ def test_large_deflection(tmp_path, monkeypatch):
 @covers("plot_07_resumable_sweep_zarr.py")
 def test_resumable_sweep(tmp_path, monkeypatch):
     ns = run_example("plot_07_resumable_sweep_zarr.py", tmp_path, monkeypatch)
-    assert ns["chunks_skipped"] == 3
+    assert ns["chunks_skipped"] == 2
     assert ns["chunks_computed"] + ns["chunks_skipped"] == ns["again"].n_chunks
     f = ns["f"]
-    assert f.sizes == {"beam.length": 9, "payload.mass": 8, "mode": 2}
+    assert f.sizes == {"beam.length": 5, "payload.mass": 4, "mode": 2}
     assert np.all(np.isfinite(f.values))
     lam1 = 1.8751040687119611  # first root of 1 + cos x cosh x = 0
     ref = lam1**2 / (2 * math.pi * ns["lengths_m"] ** 2) * math.sqrt(EI0 / RHOA0)
@@ -306,3 +306,94 @@ def test_docstring_examples_run(tmp_path, monkeypatch):
             runner.run(test)
     failed, attempted = runner.summarize(verbose=False)
     assert attempted > 0 and failed == 0
+
+
+@covers("plot_13_identify_from_klipper_record.py")
+def test_identify_from_record(tmp_path, monkeypatch):
+    ns = run_example("plot_13_identify_from_klipper_record.py", tmp_path, monkeypatch)
+    m_true = ns["TRUE_PAYLOAD_KG"]
+    truth = frequencies_hz(3, L0, EI0, RHOA0, m_true)
+    np.testing.assert_allclose(ns["frequencies_hz"], truth, rtol=2e-4)
+    np.testing.assert_allclose(ns["damping_ratios"], 0.01, atol=5e-4)
+    assert ns["fitted_payload_kg"] == pytest.approx(m_true, rel=1e-3)
+    # the stated SDs cover the actual errors
+    err = np.abs(np.array(ns["frequencies_hz"]) - truth)
+    assert np.all(err < 5 * np.array(ns["frequency_sd_hz"]) + 1e-9 * truth)
+
+
+def percentage_vibration(t, a, f_hz, zeta):
+    """Singer & Seering's residual vibration of a pulse train (t [s], a), written out here."""
+    t, a = np.asarray(t, float), np.asarray(a, float)
+    w = 2 * np.pi * np.asarray(f_hz, float)[..., None]
+    wd = w * math.sqrt(1 - zeta**2)
+    s = np.sum(a * np.exp(zeta * w * t) * np.exp(1j * wd * t), axis=-1)
+    return np.exp(-zeta * w[..., 0] * t[-1]) * np.abs(s) / a.sum()
+
+
+@covers("plot_14_input_shaper_payload_range.py")
+def test_input_shaper(tmp_path, monkeypatch):
+    ns = run_example("plot_14_input_shaper_payload_range.py", tmp_path, monkeypatch)
+    z = 0.01
+    dense = np.linspace(0.0, 0.1, 21)
+    f = np.array([frequencies_hz(2, L0, EI0, RHOA0, m) for m in dense])  # (21, 2)
+    robust = ns["robust"]
+    for k in range(2):  # modes 1 and 2 matter over the range
+        v = percentage_vibration(robust.t_s, robust.a, f[:, k], z)
+        assert np.max(v) <= 0.05 + 1e-3
+    # the ZV shaper is Singer & Seering's closed form at 0.05 kg
+    f1 = frequencies_hz(1, L0, EI0, RHOA0, 0.05)[0]
+    kk = math.exp(-z * math.pi / math.sqrt(1 - z * z))
+    zv = ns["zv"]
+    np.testing.assert_allclose(zv.a, [1 / (1 + kk), kk / (1 + kk)], rtol=1e-12)
+    np.testing.assert_allclose(zv.t_s, [0.0, 1 / (2 * f1 * math.sqrt(1 - z * z))], rtol=1e-9)
+    worst = np.max(percentage_vibration(zv.t_s, zv.a, f[:, 0], z))
+    assert ns["zv_worst"] == pytest.approx(worst, rel=1e-6) and worst > 0.5
+    # the nonlinear arm's residual is cut by V of mode 1 at 0.05 kg (mode 1 carries 99.7 %)
+    ratio = ns["residual_mm"]["shaped"] / ns["residual_mm"]["unshaped"]
+    assert ratio == pytest.approx(percentage_vibration(robust.t_s, robust.a, f1, z), rel=0.15)
+
+
+def buckling_multiplier(length, ei, rho_a, m_t, g) -> float:
+    """Factor on the load g (rho A (L - x) + m_t) that buckles a standing cantilever: shooting
+    on EI theta'' + N(x) theta = 0, theta(0) = 0, theta'(L) = 0 (dead vertical loads)."""
+    from scipy.integrate import solve_ivp
+
+    def end_moment(lam):
+        def rhs(x, y):
+            return [y[1], -lam * g * (rho_a * (length - x) + m_t) * y[0] / ei]
+
+        sol = solve_ivp(rhs, (0.0, length), [0.0, 1.0], method="DOP853", rtol=1e-11,
+                        atol=1e-13)
+        return sol.y[1, -1]
+
+    # Dunkerley's lower bound from Euler (tip load) and Greenhill (own weight) brackets it
+    est = 1.0 / (g * m_t / (math.pi**2 * ei / (4 * length**2))
+                 + g * rho_a * length**3 / (7.837 * ei))
+    lo, hi = 0.9 * est, 1.3 * est
+    assert end_moment(lo) > 0 > end_moment(hi)
+    return brentq(end_moment, lo, hi, xtol=1e-12, rtol=1e-12)
+
+
+@covers("plot_15_hanging_vs_standing_arm.py")
+def test_hanging_vs_standing(tmp_path, monkeypatch):
+    ns = run_example("plot_15_hanging_vs_standing_arm.py", tmp_path, monkeypatch)
+    g, m_t = 9.80665, ns["PAYLOAD_KG"]
+    # buckling by shooting (this file) against the FE buckling of fcrm.gravity
+    assert ns["load_factor"] == pytest.approx(buckling_multiplier(L0, EI0, RHOA0, m_t, g),
+                                              rel=1e-3)
+    crit = brentq(lambda m: buckling_multiplier(L0, EI0, RHOA0, m, g) - 1.0, 1.0, 3.0,
+                  xtol=1e-8)
+    assert ns["critical_payload_kg"] == pytest.approx(crit, rel=1e-3)
+    # Greenhill: the bare standing arm buckles under its own weight at q L^3 / EI = 7.837
+    assert buckling_multiplier(L0, EI0, RHOA0, 0.0, g) * g * RHOA0 * L0**3 / EI0 \
+        == pytest.approx(7.837, rel=1e-3)
+    # two methods, and the first-order symmetry of the shift
+    for o in ("none", "hanging", "standing"):
+        np.testing.assert_allclose(ns["galerkin_hz"][o], ns["fem_hz"][o], rtol=2e-6)
+    np.testing.assert_allclose(ns["galerkin_hz"]["none"], frequencies_hz(3, L0, EI0, RHOA0, m_t),
+                               rtol=1e-9)
+    f2 = {o: ns["galerkin_hz"][o] ** 2 for o in ns["galerkin_hz"]}
+    np.testing.assert_allclose(f2["hanging"] - f2["none"], f2["none"] - f2["standing"],
+                               rtol=0.02)
+    assert 1 - f2["standing"][0] / f2["none"][0] == pytest.approx(1 / ns["load_factor"], rel=0.05)
+    assert np.all(np.diff(ns["f1_standing"]) < 0)

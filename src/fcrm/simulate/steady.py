@@ -324,7 +324,7 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     default: the model's own under gravity (a model built with [gravity]: it then starts at
     its static equilibrium, plus initial_tip_m in mode 1). The amplitude is half the
     peak-to-peak tip deflection, i.e. about the mean. tol defaults to 1e-6, or 1e-9 under a
-    static load (the test is relative to |q|, which then includes the sag).
+    static load (the test is relative to ``|q|``, which then includes the sag).
     """
     check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,

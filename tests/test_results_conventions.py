@@ -218,3 +218,16 @@ def test_readme_python_example_runs():
     for code in blocks:
         exec(compile(code, "README.md", "exec"), {"__name__": "readme"})
     plt.close("all")
+
+
+def test_plots_is_the_bottom_layer():
+    """fcrm.plots draws results duck-typed: it imports nothing of fcrm but itself and errors."""
+    import ast
+
+    for path in (Path(__file__).parents[1] / "src" / "fcrm" / "plots").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            for n in names:
+                if n == "fcrm" or n.startswith("fcrm."):
+                    assert n.startswith(("fcrm.plots", "fcrm.errors")), (path.name, n)

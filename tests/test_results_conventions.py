@@ -231,3 +231,22 @@ def test_plots_is_the_bottom_layer():
             for n in names:
                 if n == "fcrm" or n.startswith("fcrm."):
                     assert n.startswith(("fcrm.plots", "fcrm.errors")), (path.name, n)
+
+
+def test_library_errors_name_parameters_and_the_cli_its_flags(capsys):
+    """The library names API parameters; fcrm.cli.main maps them to the flags."""
+    from fcrm.cli import main
+    from fcrm.cli.common import cli_message
+    from fcrm.envelope import operating_envelope
+    from fcrm.errors import FcrmInputError
+
+    with pytest.raises(FcrmInputError, match="^speeds_m_s: ") as exc:
+        operating_envelope(fcrm.load_config(), [0.2, 0.1], [0.0])
+    assert cli_message(str(exc.value)).startswith("--speeds: ")
+    assert cli_message("method: use method='shooting'") == "--method: use --method shooting"
+    assert cli_message("a0_m_s2: must be >= 0") == "a0_m_s2: must be >= 0"  # not a flag
+    with pytest.raises(SystemExit) as code:
+        main(["identify", "--frequencies", "5", "3"])
+    err = capsys.readouterr().err
+    assert code.value.code == 2 and err.startswith("error: --frequencies: ")
+    assert len(err.strip().splitlines()) == 1

@@ -50,8 +50,34 @@ GROUPS: tuple[tuple[str, str, str, str], ...] = (
 
 @dataclass(frozen=True)
 class ReportResult:
-    """What `reproduce` wrote: html_path, every figure / table / data file (paths), the items
-    that are missing (module not available) or failed (analysis raised), elapsed time [s]."""
+    """What `reproduce` wrote: the report's path, its files and the items missing or failed.
+
+    Parameters
+    ----------
+    html_path : Path
+        The report, ``out_dir/report.html``.
+    files : tuple of Path
+        Every figure (PNG + SVG), table and data file (CSV) written.
+    figures : tuple of str
+        Keys of the figures drawn.
+    tables : tuple of str
+        Keys of the tables written.
+    missing : tuple of MissingItem
+        Planned items whose analysis module is not available (with the reason).
+    failed : tuple of MissingItem
+        Items whose analysis raised (with the error).
+    elapsed_s : float
+        Wall-clock time of the whole report [s].
+    timings_s : dict
+        Wall-clock time per figure group [s].
+
+    Examples
+    --------
+    >>> from fcrm.report import reproduce
+    >>> result = reproduce("out/", quick=True)  # doctest: +SKIP
+    >>> result.html_path, len(result.failed)  # doctest: +SKIP
+    (PosixPath('out/report.html'), 0)
+    """
 
     html_path: Path
     files: tuple[Path, ...]
@@ -110,8 +136,10 @@ def _meta(ctx: Context, elapsed: float, quick: bool) -> str:
 
 def reproduce(out_dir: str | Path, quick: bool = False, progress: bool = True,
               config=None) -> ReportResult:
-    """Recompute every figure and table of Ju et al. (2017), corrected, plus the checks beyond
-    the paper, and write out_dir/report.html with PNG/SVG/CSV files beside it.
+    """Recompute the figures and tables of Ju et al. (2017) as an offline HTML report.
+
+    Every figure and table of the paper, corrected, plus the checks beyond the paper, go to
+    ``out_dir/report.html`` with PNG/SVG/CSV files beside it.
 
     Parameters
     ----------

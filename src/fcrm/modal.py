@@ -28,7 +28,28 @@ from fcrm.config import Config
 
 
 def boundary_matrix(lam: float, m_bar: float, j_bar: float) -> np.ndarray:
-    """4 x 4 boundary-condition matrix in the bounded basis, rows scaled to O(1) [-]."""
+    """Build the 4 x 4 boundary-condition matrix in the bounded basis, rows scaled to O(1).
+
+    Parameters
+    ----------
+    lam : float
+        Dimensionless wavenumber lambda = beta L [-].
+    m_bar : float
+        Tip mass ratio m_t / (rho A L) [-].
+    j_bar : float
+        Tip rotary-inertia ratio J_t / (rho A L^3) [-].
+
+    Returns
+    -------
+    numpy.ndarray
+        (4, 4) matrix [-]; rows: phi(0), phi'(0), the moment and the shear condition at the tip.
+
+    Examples
+    --------
+    >>> from fcrm.modal import boundary_matrix
+    >>> boundary_matrix(1.8751, 0.0, 0.0).shape
+    (4, 4)
+    """
     c, s, e = np.cos(lam), np.sin(lam), np.exp(-lam)
     jl3, ml = j_bar * lam**3, m_bar * lam
     return np.array([
@@ -40,12 +61,56 @@ def boundary_matrix(lam: float, m_bar: float, j_bar: float) -> np.ndarray:
 
 
 def frequency_determinant(lam: float, m_bar: float, j_bar: float = 0.0) -> float:
-    """Scaled frequency determinant; its positive roots are the dimensionless beta L."""
+    """Evaluate the scaled frequency determinant; its positive roots are beta L.
+
+    Parameters
+    ----------
+    lam : float
+        Dimensionless wavenumber lambda = beta L [-].
+    m_bar : float
+        Tip mass ratio m_t / (rho A L) [-].
+    j_bar : float, default 0.0
+        Tip rotary-inertia ratio J_t / (rho A L^3) [-].
+
+    Returns
+    -------
+    float
+        Determinant of `boundary_matrix` [-], O(1) for any lambda.
+
+    Examples
+    --------
+    >>> from fcrm.modal import frequency_determinant
+    >>> abs(frequency_determinant(1.8751040687, 0.0)) < 1e-9
+    True
+    """
     return float(np.linalg.det(boundary_matrix(lam, m_bar, j_bar)))
 
 
 def frequency_equation(lam: float, m_bar: float, j_bar: float = 0.0) -> float:
-    """Closed-form frequency equation (overflows past lambda ~ 700; for checks only)."""
+    """Evaluate the closed-form frequency equation (for checks only).
+
+    It overflows past lambda ~ 700; `frequency_determinant` is the bounded form.
+
+    Parameters
+    ----------
+    lam : float
+        Dimensionless wavenumber lambda = beta L [-].
+    m_bar : float
+        Tip mass ratio m_t / (rho A L) [-].
+    j_bar : float, default 0.0
+        Tip rotary-inertia ratio J_t / (rho A L^3) [-].
+
+    Returns
+    -------
+    float
+        Left-hand side of the frequency equation [-]; zero at a root.
+
+    Examples
+    --------
+    >>> from fcrm.modal import frequency_equation
+    >>> bool(abs(frequency_equation(1.8751040687, 0.0)) < 1e-8)
+    True
+    """
     c, s, ch, sh = np.cos(lam), np.sin(lam), np.cosh(lam), np.sinh(lam)
     return (1 + c * ch + m_bar * lam * (c * sh - s * ch) - j_bar * lam**3 * (ch * s + sh * c)
             + m_bar * j_bar * lam**4 * (1 - c * ch))
@@ -55,10 +120,31 @@ _GRID_STEP = 0.02  # roots are > 1 apart; a sign change per root is guaranteed o
 
 
 def beta_l_roots(n: int, m_bar: float, j_bar: float = 0.0) -> np.ndarray:
-    """First n roots lambda_k = beta_k L of the frequency equation, bracketed and refined.
+    """Find the first n roots lambda_k = beta_k L of the frequency equation.
 
     Adding tip inertia lowers every root (Rayleigh), so all n roots lie below the bare
     cantilever's lambda_n < (n - 1/2) pi + 0.31; the scan covers that range and must find n.
+    Each root is bracketed on a grid and refined with Brent's method (xtol 1e-14).
+
+    Parameters
+    ----------
+    n : int
+        Number of roots, >= 1.
+    m_bar : float
+        Tip mass ratio m_t / (rho A L) [-].
+    j_bar : float, default 0.0
+        Tip rotary-inertia ratio J_t / (rho A L^3) [-].
+
+    Returns
+    -------
+    numpy.ndarray
+        (n,) roots beta_k L [-], ascending.
+
+    Examples
+    --------
+    >>> from fcrm.modal import beta_l_roots
+    >>> print(f"{beta_l_roots(2, 0.0)[0]:.6f}")
+    1.875104
     """
     hi = (n - 0.5) * np.pi + 0.5
     grid = np.concatenate([np.geomspace(1e-4, 0.5, 400, endpoint=False),
@@ -89,9 +175,49 @@ def _basis(lam: float, xi: np.ndarray, derivative: int) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class ModalResult:
-    """Modes of the arm. Frequencies in rad/s and Hz, beta_l dimensionless, shapes callable on
-    x in metres and mass-normalised (int rho A phi^2 dx + m_t phi(L)^2 + J_t phi'(L)^2 = 1 kg^0)
-    so phi has units kg^-1/2; phi(L) > 0."""
+    """Modes of the arm, as returned by `modal_analysis`.
+
+    Frequencies in rad/s and Hz, beta_l dimensionless, shapes callable on x in metres and
+    mass-normalised (int rho A phi^2 dx + m_t phi(L)^2 + J_t phi'(L)^2 = 1 kg^0) so phi has
+    units kg^-1/2; phi(L) > 0.
+
+    Parameters
+    ----------
+    length : float
+        Arm length L [m].
+    mass_per_length : float
+        rho A [kg/m].
+    bending_stiffness : float
+        EI [N m^2].
+    tip_mass : float
+        Payload mass m_t [kg].
+    tip_rotary_inertia : float
+        Payload rotary inertia J_t about the tip [kg m^2].
+    beta_l : numpy.ndarray
+        (n,) dimensionless roots beta_k L [-].
+    omega_rad_s : numpy.ndarray
+        (n,) natural frequencies [rad/s].
+    coefficients : numpy.ndarray
+        (n, 4) mass-normalised shape coefficients in the bounded basis [kg^-1/2].
+    paper_scale : numpy.ndarray
+        (n,) factors with phi_paper = phi * paper_scale (cos coefficient = 1) [kg^1/2].
+
+    Attributes
+    ----------
+    modes : int
+        Number of modes n.
+    frequencies_hz : numpy.ndarray
+        (n,) natural frequencies [Hz].
+    mass_ratio : float
+        m_t / (rho A L) [-].
+
+    Examples
+    --------
+    >>> from fcrm import load_config, modal_analysis
+    >>> modes = modal_analysis(load_config(overrides={"payload.mass": 0.05}), 2)
+    >>> print(f"f1 = {modes.frequencies_hz[0]:.3f} Hz")
+    f1 = 4.190 Hz
+    """
 
     length: float
     mass_per_length: float
@@ -105,21 +231,61 @@ class ModalResult:
 
     @property
     def modes(self) -> int:
-        """Number of modes n."""
+        """Number of modes n.
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> modal_analysis(load_config(), 2).modes
+        2
+        """
         return len(self.beta_l)
 
     @property
     def frequencies_hz(self) -> np.ndarray:
-        """Natural frequencies [Hz]."""
+        """Natural frequencies [Hz].
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> print(f"{modal_analysis(load_config(), 1).frequencies_hz[0]:.3f} Hz")
+        7.086 Hz
+        """
         return self.omega_rad_s / (2 * np.pi)
 
     @property
     def mass_ratio(self) -> float:
-        """m_bar = m_t / (rho A L) [-]."""
+        """Tip mass ratio m_bar = m_t / (rho A L) [-].
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> modal_analysis(load_config(), 1).mass_ratio
+        0.0
+        """
         return self.tip_mass / (self.mass_per_length * self.length)
 
     def shapes(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
-        """All mode shapes (or their x-derivatives) at x [m]: (n, len(x)), units kg^-1/2 m^-d."""
+        """Evaluate all mode shapes (or their x-derivatives) at x.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            Stations along the arm [m], 0 <= x <= L (a scalar is taken as one station).
+        derivative : int, default 0
+            Order d of the x-derivative, >= 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n, len(x)) mass-normalised shapes [kg^-1/2 m^-d].
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> modal_analysis(load_config(), 2).shapes([0.0, 0.2, 0.4]).shape
+        (2, 3)
+        """
         xi = np.atleast_1d(np.asarray(x, dtype=float)) / self.length
         out = np.empty((self.modes, xi.size))
         for k, lam in enumerate(self.beta_l):
@@ -129,17 +295,76 @@ class ModalResult:
 
     def mode_shape(self, k: int, x: np.ndarray, derivative: int = 0,
                    normalization: str = "mass") -> np.ndarray:
-        """Mode k (1-based) at x [m]; normalization "mass" or "paper" (Eq. 26 form)."""
+        """Evaluate mode k (1-based) at x.
+
+        Parameters
+        ----------
+        k : int
+            Mode number, 1-based.
+        x : numpy.ndarray
+            Stations along the arm [m].
+        derivative : int, default 0
+            Order d of the x-derivative, >= 0.
+        normalization : {"mass", "paper"}
+            "mass": mass-normalised [kg^-1/2 m^-d]; "paper": the paper's Eq. (26) form, cos
+            coefficient 1 [m^-d].
+
+        Returns
+        -------
+        numpy.ndarray
+            (len(x),) shape values.
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> tip = modal_analysis(load_config(), 1).mode_shape(1, 0.4)
+        >>> bool(tip[0] > 0)
+        True
+        """
         phi = self.shapes(x, derivative)[k - 1]
         return phi * self.paper_scale[k - 1] if normalization == "paper" else phi
 
     def paper_mu(self, k: int) -> float:
-        """The paper's mu of Eq. (26): phi = (cos - cosh) + mu (sin - sinh)."""
+        """Return the paper's mu of Eq. (26): phi = (cos - cosh) + mu (sin - sinh).
+
+        Parameters
+        ----------
+        k : int
+            Mode number, 1-based.
+
+        Returns
+        -------
+        float
+            mu_k [-].
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> print(f"{modal_analysis(load_config(), 1).paper_mu(1):.4f}")
+        -0.7341
+        """
         a, b = self.coefficients[k - 1][:2]
         return float(b / a)
 
     def nodes_m(self, k: int) -> np.ndarray:
-        """Interior zeros of mode k (1-based) on (0, L) [m], ascending."""
+        """Find the interior zeros (nodes) of mode k on (0, L).
+
+        Parameters
+        ----------
+        k : int
+            Mode number, 1-based; mode k has k - 1 nodes.
+
+        Returns
+        -------
+        numpy.ndarray
+            (k - 1,) node positions [m], ascending, refined to 1e-13 m.
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> print(f"{modal_analysis(load_config(), 2).nodes_m(2)[0]:.4f} m")
+        0.3134 m
+        """
         x = np.linspace(0.0, self.length, 400 * k + 400)[1:]
         f = self.mode_shape(k, x)
         out = []
@@ -149,8 +374,21 @@ class ModalResult:
         return np.array(out)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict: beam data [SI], beta_l [-], frequencies [rad/s, Hz], mode-shape
-        coefficients (n, 4) in the bounded basis and the paper's mu per mode."""
+        """Return the modes as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            Beam data [SI], beta_l [-], frequencies [rad/s, Hz], mode-shape coefficients
+            (n, 4) in the bounded basis and the paper's mu per mode.
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> d = modal_analysis(load_config(), 1).to_dict()
+        >>> d["length_m"]
+        0.4
+        """
         return {"length_m": self.length, "mass_per_length_kg_m": self.mass_per_length,
                 "bending_stiffness_n_m2": self.bending_stiffness, "tip_mass_kg": self.tip_mass,
                 "tip_rotary_inertia_kg_m2": self.tip_rotary_inertia,
@@ -160,8 +398,26 @@ class ModalResult:
                 "paper_mu": [self.paper_mu(k) for k in range(1, self.modes + 1)]}
 
     def to_xarray(self, points: int = 101) -> Any:
-        """xarray.Dataset over ``mode`` (1-based) and ``x_m`` (points stations on [0, L]):
-        frequencies [Hz, rad/s], beta_l [-], mass-normalised shapes [kg^-1/2]."""
+        """Return the modes as an xarray Dataset.
+
+        Parameters
+        ----------
+        points : int, default 101
+            Number of stations ``x_m`` on [0, L].
+
+        Returns
+        -------
+        xarray.Dataset
+            Over ``mode`` (1-based) and ``x_m`` [m]: frequencies [Hz, rad/s], beta_l [-],
+            mass-normalised shapes [kg^-1/2]; units in attrs.
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> ds = modal_analysis(load_config(), 2).to_xarray(points=11)
+        >>> ds["shape"].shape
+        (2, 11)
+        """
         import xarray as xr
 
         x = np.linspace(0.0, self.length, points)
@@ -176,14 +432,46 @@ class ModalResult:
                    "mass_ratio": self.mass_ratio})
 
     def plot(self, ax: Any = None, points: int = 201) -> Any:
-        """Mass-normalised mode shapes over x [mm]; returns the matplotlib Axes."""
+        """Plot the mass-normalised mode shapes over x [mm].
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+        points : int, default 201
+            Number of stations on [0, L].
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> from fcrm import load_config, modal_analysis
+        >>> ax = modal_analysis(load_config(), 2).plot(points=21)
+        """
         from fcrm.plots.series import draw_mode_shapes
 
         x = np.linspace(0.0, self.length, points)
         return draw_mode_shapes(x, self.shapes(x), self.frequencies_hz, ax)
 
     def boundary_residuals(self) -> np.ndarray:
-        """Relative residuals of the four boundary conditions per mode: (n, 4)."""
+        """Compute the relative residuals of the four boundary conditions per mode.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n, 4) residuals [-] of w(0), w'(0), the tip moment and the tip shear conditions.
+
+        Examples
+        --------
+        >>> from fcrm import load_config, modal_analysis
+        >>> bool(modal_analysis(load_config(), 2).boundary_residuals().max() < 1e-9)
+        True
+        """
         L, ei = self.length, self.bending_stiffness
         x0, x1 = np.array([0.0]), np.array([L])
         res = np.empty((self.modes, 4))
@@ -199,7 +487,26 @@ class ModalResult:
         return np.abs(res)
 
     def mass_matrix(self, points_per_mode: int = 64) -> np.ndarray:
-        """Modal mass matrix with tip mass and rotary inertia (identity for exact modes)."""
+        """Integrate the modal mass matrix with tip mass and rotary inertia.
+
+        Parameters
+        ----------
+        points_per_mode : int, default 64
+            Kept for compatibility; the quadrature is 16-point Gauss on max(8, 2 n) panels.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n, n) modal mass matrix [-] (kg times kg^-1); the identity for exact modes.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import load_config, modal_analysis
+        >>> m = modal_analysis(load_config(overrides={"payload.mass": 0.05}), 2).mass_matrix()
+        >>> bool(np.allclose(m, np.eye(2), atol=1e-9))
+        True
+        """
         from fcrm.quadrature import composite_gauss
 
         x, w = composite_gauss(self.length, panels=max(8, 2 * self.modes), order=16)
@@ -230,7 +537,8 @@ def modal_analysis(config: Config, modes: int | None = None) -> ModalResult:
     --------
     >>> import fcrm
     >>> modes = fcrm.modal_analysis(fcrm.load_config(overrides={"payload.mass": 0.05}), 3)
-    >>> f1_hz = modes.frequencies_hz[0]
+    >>> print(f"f1 = {modes.frequencies_hz[0]:.3f} Hz")
+    f1 = 4.190 Hz
     >>> tip = modes.mode_shape(1, 0.4)
     """
     from fcrm.quadrature import composite_gauss

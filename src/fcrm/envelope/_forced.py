@@ -40,9 +40,43 @@ def _half_peak_to_peak(w: np.ndarray, mult: np.ndarray) -> np.ndarray:
 def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.ndarray,
                          nonlinear: bool = True, direct_axial: np.ndarray | None = None
                          ) -> tuple[np.ndarray, ...]:
-    """(linear half-p-p [mm], bound [mm], best estimate [mm], nonlinear flag) per speed [m/s]
-    for the lateral drive harmonics of `config` acting on `rom`; with direct_axial (the sag's
-    G q0 [kg^1/2], fcrm.gravity.sag) the axial harmonics' direct force a G q0 as well."""
+    """Forced tip response [mm] to the drive's lateral ripple at each traverse speed.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The arm's reduced-order model.
+    config : Config
+        The drive (lead, pole pairs, ripple harmonics) whose lateral harmonics force the arm.
+    speeds_m_s : numpy.ndarray
+        Traverse speeds [m/s], > 0.
+    nonlinear : bool
+        Near a mode (within NL_WINDOW half-power bandwidths) correct the linear amplitude by
+        the multiple-scales primary resonance.
+    direct_axial : numpy.ndarray, optional
+        The sag's G q0 [kg^1/2] (fcrm.gravity.sag): the axial harmonics then force the arm
+        directly with a G q0 as well.
+
+    Returns
+    -------
+    linear : numpy.ndarray
+        Linear tip response, half peak-to-peak [mm], per speed.
+    bound : numpy.ndarray
+        Sum of the harmonic amplitudes [mm] (upper bound of `linear`).
+    best : numpy.ndarray
+        Best estimate [mm]: `linear` with the nonlinear correction near resonance.
+    nonlinear : numpy.ndarray of bool
+        Whether the nonlinear correction was used at that speed.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import lateral_tip_response
+    >>> cfg = fcrm.load_config()
+    >>> linear, bound, best, flag = lateral_tip_response(fcrm.build_rom(cfg), cfg, [0.5])
+    >>> print(f"{best[0]:.4f} mm")
+    0.0053 mm
+    """
     den, mult = harmonic_multiples(config)
     speeds = np.asarray(speeds_m_s, float)
     lat = [i for i, h in enumerate(config.drive.harmonics) if h.direction == "lateral"

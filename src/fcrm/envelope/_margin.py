@@ -13,8 +13,36 @@ from fcrm.rom_types import ReducedOrderModel
 
 def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray,
                     specs: Sequence[np.ndarray], scale: np.ndarray | float = 1.0) -> np.ndarray:
-    """Largest Floquet multiplier [-] for each (period [s], spec rows (m, a [m/s^2], phase))
-    with all amplitudes times `scale`; overflow within one period gives inf."""
+    """Largest Floquet multiplier [-] of the arm under each periodic axial ripple.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The arm's reduced-order model.
+    periods_s : numpy.ndarray
+        Common period T [s] of each ripple, shape (K,).
+    specs : sequence of numpy.ndarray
+        Per period, the axial harmonics as rows (multiple m [-], amplitude a [m/s^2],
+        phase [rad]) of the base acceleration sum a cos(2 pi m t / T + phase).
+    scale : numpy.ndarray or float
+        Factor [-] on all amplitudes (scalar or shape (K,)).
+
+    Returns
+    -------
+    numpy.ndarray
+        Largest multiplier modulus [-], shape (K,); overflow within one period gives inf.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.envelope import max_multipliers
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> f1 = rom.natural_frequencies_hz[0]
+    >>> mu = max_multipliers(rom, np.array([1 / (2 * f1)]), [np.array([[1.0, 0.5, 0.0]])])
+    >>> bool(mu[0] < 1)  # 0.5 m/s^2 at 2 f1 is below the threshold
+    True
+    """
     from fcrm.floquet import periodic_max_multiplier_batch
 
     periods_s = np.asarray(periods_s, float)
@@ -31,8 +59,41 @@ def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray,
 
 def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray, specs: Sequence[np.ndarray],
                   mu1: np.ndarray | None = None, cap: float = 1e3) -> np.ndarray:
-    """Factor [-] by which all axial amplitudes can be scaled before the largest multiplier
-    reaches 1 (first crossing on the ladder 2^j, refined); inf above `cap` or with no ripple."""
+    """Factor [-] by which all axial ripple amplitudes can grow before the arm goes unstable.
+
+    The first crossing of multiplier 1 on the ladder 2^j (stable points climb, unstable ones
+    descend), refined by regula falsi in log(scale) to rtol 1e-7.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The arm's reduced-order model.
+    periods_s : numpy.ndarray
+        Common period T [s] of each ripple, shape (K,).
+    specs : sequence of numpy.ndarray
+        Per period, axial harmonic rows (multiple m [-], amplitude [m/s^2], phase [rad]).
+    mu1 : numpy.ndarray, optional
+        Largest multipliers at scale 1 if already computed (`max_multipliers`).
+    cap : float
+        Margins above this factor [-] are reported as inf.
+
+    Returns
+    -------
+    numpy.ndarray
+        Margin [-], shape (K,): < 1 where the ripple already destabilises the arm; inf
+        above `cap` or with no axial ripple.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.envelope import ripple_margin
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> f1 = rom.natural_frequencies_hz[0]
+    >>> margin = ripple_margin(rom, np.array([1 / (2 * f1)]), [np.array([[1.0, 0.5, 0.0]])])
+    >>> bool(1 < margin[0] < np.inf)
+    True
+    """
     periods_s = np.asarray(periods_s, float)
     n = periods_s.size
     mu1 = max_multipliers(rom, periods_s, specs) if mu1 is None else np.asarray(mu1, float)

@@ -18,13 +18,49 @@ UNSTABLE = 1.0 + 1e-9  # as fcrm.floquet charts: round-off of neutral multiplier
 class Envelope:
     """Operating envelope on the grid speed_m_s (NV,) [m/s] x payload_kg (NM,) [kg].
 
-    max_multiplier (NV, NM) [-]; margin (NV, NM) [-], inf above margin_cap; tip_amplitude_mm
-    (NV, NM) [mm], NaN where unstable (``bounded`` False: no bounded forced response);
-    tip_linear_mm (NV, NM) [mm] linear forced response
-    (half peak-to-peak) everywhere; tip_bound_mm (NV, NM) [mm] sum of the harmonic amplitudes
-    (upper bound of the linear one); nonlinear (NV, NM) bool, near-resonance correction used;
-    natural_frequencies_hz (NM, N) [Hz]; forbidden_bands: dicts (payload_kg, speed_min_m_s,
-    speed_max_m_s, mode, harmonic, kind, order, label, ...)."""
+    Parameters
+    ----------
+    speed_m_s : numpy.ndarray
+        Traverse speeds (NV,) [m/s].
+    payload_kg : numpy.ndarray
+        Payload masses (NM,) [kg].
+    max_multiplier : numpy.ndarray
+        Largest Floquet multiplier (NV, NM) [-] under the axial ripple.
+    margin : numpy.ndarray
+        Ripple margin (NV, NM) [-], inf above margin_cap.
+    tip_amplitude_mm : numpy.ndarray
+        Tip amplitude (NV, NM) [mm], NaN where unstable (``bounded`` False: no bounded
+        forced response).
+    tip_linear_mm : numpy.ndarray
+        Linear forced response (half peak-to-peak) (NV, NM) [mm], everywhere.
+    tip_bound_mm : numpy.ndarray
+        Sum of the harmonic amplitudes (NV, NM) [mm] (upper bound of the linear one).
+    nonlinear : numpy.ndarray of bool
+        (NV, NM): the near-resonance nonlinear correction was used.
+    natural_frequencies_hz : numpy.ndarray
+        Natural frequencies (NM, N) [Hz] per payload.
+    forbidden_bands : tuple of dict
+        Forbidden speed bands: payload_kg, speed_min_m_s, speed_max_m_s, mode, harmonic,
+        kind, order, label, ...
+    screw_lead_m : float
+        Screw lead [m/rev].
+    pole_pairs : int
+        Motor pole pairs.
+    harmonics : tuple of dict
+        The drive harmonics as configured, with their multiple and common denominator.
+    margin_cap : float
+        Margins above this factor [-] are inf.
+    primary_bands : tuple of dict
+        Sag-driven primary resonances (gravity only).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import operating_envelope
+    >>> env = operating_envelope(fcrm.load_config(), [0.1, 0.15], [0.05])
+    >>> env.max_multiplier.shape
+    (2, 1)
+    """
 
     speed_m_s: np.ndarray
     payload_kg: np.ndarray
@@ -48,9 +84,23 @@ class Envelope:
         return ~(self.max_multiplier > UNSTABLE)
 
     def plot(self, ax: Any = None, panel: str = "stability", title: str | None = None) -> Any:
-        """Map over (speed [m/s], payload [kg]): panel "stability" (largest multiplier,
-        forbidden bands), "margin", "tip" [mm], or "all" (the three side by side on a new
-        figure, ax ignored). Returns the matplotlib Axes (the first one for "all")."""
+        """Map over (speed [m/s], payload [kg]) of one panel or of all three.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+        panel : str
+            ``"stability"`` (largest multiplier, forbidden bands), ``"margin"``, ``"tip"``
+            [mm], or ``"all"`` (the three side by side on a new figure, ax ignored).
+        title : str, optional
+            Title of the stability panel.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on (the first one for ``"all"``).
+        """
         from fcrm.plots import envelope as pe
 
         if panel == "all":
@@ -63,13 +113,25 @@ class Envelope:
         return draw[panel](ax)
 
     def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict()."""
+        """Deprecated alias of to_dict().
+
+        Returns
+        -------
+        dict
+            As `to_dict`.
+        """
         warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
                       stacklevel=2)
         return self.to_dict()
 
     def to_dict(self) -> dict:
-        """Plain dict for JSON (non-finite values become null through fcrm.jsonable)."""
+        """Plain dict for JSON (non-finite values become null through fcrm.jsonable).
+
+        Returns
+        -------
+        dict
+            The grids as nested lists, the bands and the drive; keys carry the SI units.
+        """
         return {
             "speed_m_s": self.speed_m_s.tolist(), "payload_kg": self.payload_kg.tolist(),
             "max_multiplier": self.max_multiplier.tolist(),
@@ -85,8 +147,13 @@ class Envelope:
         }
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset over (speed_m_s, payload_kg); units in the attrs, bands in attrs
-        (JSON string)."""
+        """Return the envelope as an xarray.Dataset over (speed_m_s, payload_kg).
+
+        Returns
+        -------
+        xarray.Dataset
+            Units in each variable's attrs; the forbidden bands in ``attrs`` (JSON string).
+        """
         import json
 
         import xarray as xr

@@ -23,9 +23,31 @@ MAX_DENOMINATOR = 48  # longer common periods are not a useful "periodic ripple"
 
 
 class DriveHarmonic(NamedTuple):
-    """One base-acceleration harmonic at a traverse speed: frequency [Hz], amplitude [m/s^2],
-    direction ("axial"|"lateral"), phase [rad], order [-] and reference
-    ("mechanical"|"electrical") as configured."""
+    """One base-acceleration harmonic of the drive at a traverse speed.
+
+    Parameters
+    ----------
+    frequency_hz : float
+        Frequency f = order x f_ref [Hz].
+    amplitude_m_s2 : float
+        Base-acceleration amplitude [m/s^2].
+    direction : str
+        ``"axial"`` or ``"lateral"``.
+    phase : float
+        Phase [rad].
+    order : float
+        Order [-] relative to the reference frequency, as configured.
+    reference : str
+        ``"mechanical"`` (motor rotation) or ``"electrical"`` (pole_pairs x rotation).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import drive_spectrum
+    >>> first = drive_spectrum(fcrm.load_config(), 0.5)[0]
+    >>> print(f"{first.frequency_hz:.1f} Hz, {first.amplitude_m_s2:.3f} m/s^2")
+    50.0 Hz, 1.571 m/s^2
+    """
 
     frequency_hz: float
     amplitude_m_s2: float
@@ -40,11 +62,36 @@ def _drive(config: Config | Drive) -> Drive:
 
 
 def harmonic_multiples(config: Config | Drive) -> tuple[int, np.ndarray]:
-    """(D, m): the denominator D with common period D / f_rot, and the integer multiple m_i of
-    the fundamental f_rot / D of every drive harmonic (in config order).
+    """Common denominator D and integer multiples m of the drive harmonics.
 
-    Raises FcrmInputError for an order that is not a ratio of integers with denominator
-    <= MAX_DENOMINATOR (no common period of useful length)."""
+    The common period of the ripple is D / f_rot [s]; harmonic i has frequency m_i f_rot / D.
+
+    Parameters
+    ----------
+    config : Config or Drive
+        The drive and its ripple harmonics.
+
+    Returns
+    -------
+    D : int
+        Least common denominator of the (effective, mechanical) orders.
+    m : numpy.ndarray of int64
+        Multiple of the fundamental f_rot / D of every harmonic, in config order.
+
+    Raises
+    ------
+    FcrmInputError
+        For an order that is not a ratio of integers with denominator <= MAX_DENOMINATOR
+        (no common period of useful length).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import harmonic_multiples
+    >>> den, m = harmonic_multiples(fcrm.load_config())
+    >>> den, m.tolist()
+    (1, [1, 8, 1])
+    """
     drive = _drive(config)
     fracs = []
     for i, h in enumerate(drive.harmonics):
@@ -70,12 +117,52 @@ def _check_speed(speed_m_s: float) -> float:
 
 
 def rotation_frequency_hz(config: Config | Drive, speed_m_s: float) -> float:
-    """Motor rotation frequency f_rot = v / screw_lead [Hz] at traverse speed v [m/s]."""
+    """Motor rotation frequency f_rot = v / screw_lead [Hz] at traverse speed v [m/s].
+
+    Parameters
+    ----------
+    config : Config or Drive
+        The drive (``screw_lead`` [m/rev]).
+    speed_m_s : float
+        Traverse speed v [m/s], > 0.
+
+    Returns
+    -------
+    float
+        Rotation frequency [Hz].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import rotation_frequency_hz
+    >>> print(f"{rotation_frequency_hz(fcrm.load_config(), 0.5):.1f} Hz")
+    50.0 Hz
+    """
     return _check_speed(speed_m_s) / _drive(config).screw_lead
 
 
 def common_period_s(config: Config | Drive, speed_m_s: float) -> float:
-    """Common period T [s] of all drive harmonics at traverse speed v [m/s]."""
+    """Common period T [s] of all drive harmonics at traverse speed v [m/s].
+
+    Parameters
+    ----------
+    config : Config or Drive
+        The drive: screw lead [m/rev], pole pairs and ripple harmonics.
+    speed_m_s : float
+        Traverse speed v [m/s], > 0.
+
+    Returns
+    -------
+    float
+        T = D / f_rot [s] (see `harmonic_multiples`).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import common_period_s
+    >>> print(f"{common_period_s(fcrm.load_config(), 0.5):.3f} s")
+    0.020 s
+    """
     den, _ = harmonic_multiples(config)
     return den / rotation_frequency_hz(config, speed_m_s)
 

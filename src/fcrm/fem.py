@@ -98,11 +98,36 @@ def _beam(config: Any) -> tuple[float, float, float, float, float]:
 
 
 def geometric_stiffness(config: Any, elements: int, axial_force: AxialForce) -> np.ndarray:
-    """Clamped geometric stiffness Kg [m^-1 per N] for axial force N(x) [N] (compression
-    positive): Kg_ij = int_0^L N(x) N_i'(x) N_j'(x) dx, 5-point Gauss per element.
+    """Assemble the clamped geometric stiffness Kg for an axial force N(x).
 
-    axial_force: callable taking an array of x [m] and returning N(x) [N] (same shape, or a
-    scalar). Raises FcrmInputError if it is not callable or returns non-finite values.
+    Kg_ij = int_0^L N(x) N_i'(x) N_j'(x) dx with N [N] compression positive, integrated with
+    5-point Gauss-Legendre quadrature per element; entries in N/m, N and N m like K.
+
+    Parameters
+    ----------
+    config : Config
+        The arm (beam length [m] is used).
+    elements : int
+        Number of equal Hermite elements, in [1, 2000].
+    axial_force : callable
+        N(x): takes an array of x [m] and returns N(x) [N] (same shape, or a scalar).
+
+    Returns
+    -------
+    numpy.ndarray
+        (2 elements, 2 elements) geometric stiffness on the free DOFs (w_1, w'_1, ...).
+
+    Raises
+    ------
+    FcrmInputError
+        If `axial_force` is not callable or returns non-finite values, or `elements` is bad.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.fem import geometric_stiffness
+    >>> geometric_stiffness(load_config(), 4, lambda x: 1.0).shape
+    (8, 8)
     """
     n = _check_elements(elements)
     if not callable(axial_force):
@@ -122,17 +147,76 @@ def geometric_stiffness(config: Any, elements: int, axial_force: AxialForce) -> 
 
 
 def unit_axial_force(config: Any) -> Callable[[np.ndarray], np.ndarray]:
-    """N(x) = rho A (L - x) + m_t [N per m/s^2]: axial force from unit axial base acceleration,
-    the load behind the ROM's parametric matrix G."""
+    """Return N(x) = rho A (L - x) + m_t, the axial force per unit axial base acceleration.
+
+    This is the load behind the ROM's parametric matrix G.
+
+    Parameters
+    ----------
+    config : Config
+        The arm: rho A [kg/m], L [m], tip mass m_t [kg].
+
+    Returns
+    -------
+    callable
+        N(x) [N per m/s^2, i.e. kg] for x [m].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.fem import unit_axial_force
+    >>> n = unit_axial_force(load_config(overrides={"payload.mass": 0.05}))
+    >>> print(f"N(0) = {float(n(0.0)):.4f} kg")
+    N(0) = 0.1596 kg
+    """
     _, rho_a, length, m_t, _ = _beam(config)
     return lambda x: rho_a * (length - np.asarray(x, dtype=float)) + m_t
 
 
 @dataclass(frozen=True, eq=False)
 class FemModel:
-    """Assembled clamped FE model: K [N/m, N, N m], M [kg, kg m, kg m^2] (tip m_t, J_t on the
-    last node), Kg for unit axial base acceleration (N(x) = rho A (L - x) + m_t),
-    node positions x [m] (0..L, n+1 nodes; x[0] = 0 is clamped and carries no DOF)."""
+    """Assembled clamped FE model, as returned by `assemble`.
+
+    K [N/m, N, N m], M [kg, kg m, kg m^2] (tip m_t, J_t on the last node), Kg for unit axial
+    base acceleration (N(x) = rho A (L - x) + m_t), node positions x [m] (0..L, n+1 nodes;
+    x[0] = 0 is clamped and carries no DOF).
+
+    Parameters
+    ----------
+    stiffness : numpy.ndarray
+        (2n, 2n) global stiffness after clamping [N/m, N, N m].
+    mass : numpy.ndarray
+        (2n, 2n) consistent mass with tip m_t and J_t [kg, kg m, kg m^2].
+    geometric : numpy.ndarray
+        (2n, 2n) geometric stiffness for the chosen axial force.
+    x : numpy.ndarray
+        (n + 1,) node positions [m].
+    elements : int
+        Number of elements n.
+    length : float
+        Arm length L [m].
+    bending_stiffness : float
+        EI [N m^2].
+    mass_per_length : float
+        rho A [kg/m].
+    tip_mass : float
+        Payload mass m_t [kg].
+    tip_rotary_inertia : float
+        Payload rotary inertia J_t [kg m^2].
+
+    Attributes
+    ----------
+    K, M, Kg : numpy.ndarray
+        Aliases of `stiffness`, `mass` and `geometric`.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.fem import assemble
+    >>> model = assemble(load_config(), elements=4)
+    >>> model.K.shape
+    (8, 8)
+    """
 
     stiffness: np.ndarray
     mass: np.ndarray
@@ -151,24 +235,72 @@ class FemModel:
 
     @property
     def K(self) -> np.ndarray:
-        """Global stiffness after clamping, (2n, 2n)."""
+        """Global stiffness after clamping, (2n, 2n) [N/m, N, N m].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.fem import assemble
+        >>> assemble(load_config(), elements=2).K.shape
+        (4, 4)
+        """
         return self.stiffness
 
     @property
     def M(self) -> np.ndarray:
-        """Global consistent mass incl. tip mass and rotary inertia, (2n, 2n)."""
+        """Global consistent mass incl. tip mass and rotary inertia, (2n, 2n) [kg, kg m, kg m^2].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.fem import assemble
+        >>> assemble(load_config(), elements=2).M.shape
+        (4, 4)
+        """
         return self.mass
 
     @property
     def Kg(self) -> np.ndarray:
-        """Geometric stiffness for unit axial base acceleration, (2n, 2n)."""
+        """Geometric stiffness for unit axial base acceleration, (2n, 2n).
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.fem import assemble
+        >>> assemble(load_config(), elements=2).Kg.shape
+        (4, 4)
+        """
         return self.geometric
 
 
 def assemble(config: Any, elements: int = 40,
              axial_force: AxialForce | None = None) -> FemModel:
-    """Assemble K, M (and Kg for axial_force N(x) [N], default unit axial base acceleration
-    N(x) = rho A (L - x) + m_t) for `elements` equal Hermite elements."""
+    """Assemble K, M and Kg for `elements` equal Hermite elements.
+
+    Parameters
+    ----------
+    config : Config
+        The arm: beam [m, kg/m^3, Pa], tip payload [kg, kg m^2].
+    elements : int, default 40
+        Number of equal elements, in [1, 2000].
+    axial_force : callable, optional
+        N(x) [N] for x [m] behind Kg; default `unit_axial_force` (unit axial base
+        acceleration, N(x) = rho A (L - x) + m_t).
+
+    Returns
+    -------
+    FemModel
+        The clamped matrices K, M, Kg and the node positions [m].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.fem import assemble
+    >>> model = assemble(load_config(overrides={"payload.mass": 0.05}), elements=10)
+    >>> element_part = 156 / 420 * model.mass_per_length * 0.04  # consistent mass, h = 0.04 m
+    >>> print(f"tip mass on the last w DOF: {model.M[-2, -2] - element_part:.3f} kg")
+    tip mass on the last w DOF: 0.050 kg
+    """
     n = _check_elements(elements)
     ei, rho_a, length, m_t, j_t = _beam(config)
     h = length / n
@@ -185,10 +317,41 @@ def assemble(config: Any, elements: int = 40,
 
 @dataclass(frozen=True, eq=False)
 class FemModes:
-    """FE modes of the arm. omega_rad_s [rad/s], frequencies_hz [Hz], beta_l [-]
-    (= (omega^2 rho A L^4 / EI)^(1/4)); x [m] the n+1 nodes; w [m kg^-1/2] and slope
-    [kg^-1/2] (n+1, modes) nodal values incl. the clamped root; vectors (2n, modes) the free-DOF
-    eigenvectors with vectors^T M vectors = I (tip m_t and J_t included) and w(L) > 0."""
+    """FE modes of the arm, as returned by `fem_modes`.
+
+    Parameters
+    ----------
+    omega_rad_s : numpy.ndarray
+        (modes,) natural frequencies [rad/s].
+    frequencies_hz : numpy.ndarray
+        (modes,) natural frequencies [Hz].
+    beta_l : numpy.ndarray
+        (modes,) (omega^2 rho A L^4 / EI)^(1/4) [-].
+    x : numpy.ndarray
+        (n + 1,) node positions [m].
+    w : numpy.ndarray
+        (n + 1, modes) nodal deflections incl. the clamped root [m kg^-1/2].
+    slope : numpy.ndarray
+        (n + 1, modes) nodal slopes [kg^-1/2].
+    vectors : numpy.ndarray
+        (2n, modes) free-DOF eigenvectors with vectors^T M vectors = I (tip m_t and J_t
+        included) and w(L) > 0.
+    length : float
+        Arm length L [m].
+
+    Attributes
+    ----------
+    modes : int
+        Number of modes held.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.fem import fem_modes
+    >>> fe = fem_modes(load_config(), elements=20, modes=2)
+    >>> print(f"f1 = {fe.frequencies_hz[0]:.4f} Hz")
+    f1 = 7.0862 Hz
+    """
 
     omega_rad_s: np.ndarray
     frequencies_hz: np.ndarray
@@ -205,13 +368,46 @@ class FemModes:
 
     @property
     def modes(self) -> int:
-        """Number of modes held."""
+        """Number of modes held.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.fem import fem_modes
+        >>> fem_modes(load_config(), elements=4, modes=2).modes
+        2
+        """
         return len(self.omega_rad_s)
 
     def shape(self, x: Any, mode: int | None = None, derivative: int = 0) -> np.ndarray:
-        """Hermite interpolant of the mode shapes (or their 1st/2nd x-derivative) at x [m] in
-        [0, L]. Returns x.shape + (modes,), or x.shape for a single 1-based `mode` (as in
-        fcrm.modal)."""
+        """Interpolate the mode shapes (or their 1st/2nd x-derivative) with the Hermite cubics.
+
+        Parameters
+        ----------
+        x : array_like
+            Stations [m] in [0, L].
+        mode : int, optional
+            A single 1-based mode (as in fcrm.modal); all modes when None.
+        derivative : int, default 0
+            Order of the x-derivative: 0, 1 or 2.
+
+        Returns
+        -------
+        numpy.ndarray
+            x.shape + (modes,), or x.shape for a single `mode` [m^(1-d) kg^-1/2].
+
+        Raises
+        ------
+        FcrmInputError
+            If x lies outside [0, L] or `mode` is not in [1, modes].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.fem import fem_modes
+        >>> fem_modes(load_config(), elements=8, modes=2).shape([0.1, 0.4]).shape
+        (2, 2)
+        """
         xa = np.asarray(x, dtype=float)
         tol = 1e-12 * self.length
         if not np.all(np.isfinite(xa)) or np.any(xa < -tol) or np.any(xa > self.length + tol):
@@ -229,8 +425,25 @@ class FemModes:
         return out[..., 0] if mode is not None else out
 
     def nodes_m(self, k: int) -> np.ndarray:
-        """Interior zeros (0 < x < L) of mode k (1-based, as fcrm.modal) [m], ascending; mode k
-        of a cantilever has k - 1."""
+        """Find the interior zeros (0 < x < L) of mode k; mode k of a cantilever has k - 1.
+
+        Parameters
+        ----------
+        k : int
+            Mode number, 1-based (as fcrm.modal).
+
+        Returns
+        -------
+        numpy.ndarray
+            Node positions [m], ascending.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.fem import fem_modes
+        >>> print(f"{fem_modes(load_config(), elements=20, modes=2).nodes_m(2)[0]:.4f} m")
+        0.3134 m
+        """
         k = self._mode_index(k) + 1
         n = len(self.x) - 1
         h = self.length / n
@@ -250,7 +463,21 @@ class FemModes:
         return int(k) - 1
 
     def to_xarray(self) -> Any:
-        """Nodal mode shapes as an xarray.Dataset over (x [m], mode)."""
+        """Return the nodal mode shapes as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            ``w`` [m kg^-1/2] and ``slope`` [kg^-1/2] over (x [m], mode), ``frequency_hz``
+            [Hz] over mode.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.fem import fem_modes
+        >>> fem_modes(load_config(), elements=4, modes=2).to_xarray()["w"].shape
+        (5, 2)
+        """
         import xarray as xr
 
         coords = {"x": self.x, "mode": np.arange(1, self.modes + 1)}
@@ -283,7 +510,8 @@ def fem_modes(config: Any, elements: int = 40, modes: int | None = None) -> FemM
     >>> import fcrm
     >>> from fcrm.fem import fem_modes
     >>> fe = fem_modes(fcrm.load_config(), elements=40, modes=3)
-    >>> f_hz = fe.frequencies_hz
+    >>> print(f"f1 = {fe.frequencies_hz[0]:.4f} Hz")
+    f1 = 7.0862 Hz
     """
     model = assemble(config, elements)
     ndof = 2 * model.elements

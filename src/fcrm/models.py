@@ -21,9 +21,10 @@ KINEMATICS = ("cubic", "exact")
 
 
 def build_model(config: Config, modes: int | None = None) -> Any:
-    """The N-mode model of the configured arm (N = modes or config.model.modes):
-    the cubic `ReducedOrderModel` or the geometrically exact `ExactModel`, by
-    config.model.kinematics.
+    """Build the N-mode model of the configured arm, by ``config.model.kinematics``.
+
+    The cubic `ReducedOrderModel` or the geometrically exact `ExactModel`, with N = modes or
+    ``config.model.modes``.
 
     Parameters
     ----------
@@ -58,12 +59,48 @@ def build_model(config: Config, modes: int | None = None) -> Any:
 
 
 def is_exact(model: Any) -> bool:
-    """True for the geometrically exact model (fcrm.exact.ExactModel)."""
+    """Tell whether a model is the geometrically exact one.
+
+    Parameters
+    ----------
+    model : ReducedOrderModel or ExactModel
+        A model from `build_model`.
+
+    Returns
+    -------
+    bool
+        True for fcrm.exact.ExactModel.
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> from fcrm.models import is_exact
+    >>> is_exact(build_rom(load_config(), modes=1))
+    False
+    """
     from fcrm.exact.model import ExactModel
 
     return isinstance(model, ExactModel)
 
 
 def kinematics_of(model: Any) -> str:
-    """"exact" or "cubic"."""
+    """Name the kinematics of a model.
+
+    Parameters
+    ----------
+    model : ReducedOrderModel or ExactModel
+        A model from `build_model`.
+
+    Returns
+    -------
+    str
+        "exact" or "cubic".
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> from fcrm.models import kinematics_of
+    >>> kinematics_of(build_rom(load_config(), modes=1))
+    'cubic'
+    """
     return "exact" if is_exact(model) else "cubic"

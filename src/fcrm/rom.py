@@ -92,7 +92,28 @@ def _coefficients(modal: ModalResult, config: Config, panels: int, order: int,
 
 
 def quadrature_convergence(config: Config, modes: int | None = None) -> float:
-    """Largest relative change of any coefficient tensor when the quadrature is doubled."""
+    """Measure the quadrature error of the Galerkin coefficients.
+
+    Parameters
+    ----------
+    config : Config
+        The arm and ``model.formulation``.
+    modes : int, optional
+        Number of Galerkin modes N (default ``config.model.modes``).
+
+    Returns
+    -------
+    float
+        Largest relative change [-] of any coefficient tensor when the number of 16-point
+        Gauss panels is doubled.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.rom import quadrature_convergence
+    >>> bool(quadrature_convergence(load_config(), modes=2) < 1e-12)
+    True
+    """
     n = config.model.modes if modes is None else modes
     modal = modal_analysis(config, n)
     form = config.model.formulation
@@ -127,7 +148,8 @@ def build_rom(config: Config, modes: int | None = None, normalization: str = "ma
     --------
     >>> import fcrm
     >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=3)
-    >>> f_hz = rom.natural_frequencies_hz
+    >>> print(f"f1 = {rom.natural_frequencies_hz[0]:.3f} Hz")
+    f1 = 4.190 Hz
     """
     n = config.model.modes if modes is None else int(modes)
     modal = modal_analysis(config, n)
@@ -175,9 +197,30 @@ def _rescale(c: dict[str, np.ndarray], s: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def dimensionless_form(rom: ReducedOrderModel, config: Config) -> ReducedOrderModel:
-    """The model in tau = t/T, eta = x/L, mass unit rho A L: q = L sqrt(rho A L) y.
+    """Rewrite the model in tau = t/T, eta = x/L, mass unit rho A L: q = L sqrt(rho A L) y.
 
     Base accelerations enter as Rx'' T^2 / L; the returned model has length 1, time_scale 1.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The model in SI units (from `build_rom`).
+    config : Config
+        The arm it was built from (gives L [m], rho A [kg/m] and T [s]).
+
+    Returns
+    -------
+    ReducedOrderModel
+        The dimensionless model; natural frequencies are omega T [-].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.rom import build_rom, dimensionless_form
+    >>> cfg = load_config(overrides={"payload.mass": 0.05})
+    >>> d = dimensionless_form(build_rom(cfg, modes=2), cfg)
+    >>> print(f"omega_1 T = {d.natural_frequencies[0]:.4f}")
+    omega_1 T = 2.0788
     """
     L, T = config.beam.length, config.beam.time_scale
     mL = config.beam.mass_per_length * L
@@ -194,10 +237,32 @@ def dimensionless_form(rom: ReducedOrderModel, config: Config) -> ReducedOrderMo
 
 
 def mode_summary(rom: ReducedOrderModel) -> list[dict]:
-    """Per-mode, normalisation-independent summary: omega [rad/s], parametric gain g_p
-    (q'' + 2 zeta w q' + w^2 q - (Rx''/L) g_p q = 0), backbone coefficient kappa_p
-    (w_NL = w_p (1 + kappa_p (w_tip/L)^2)) and hardening/softening character. A model built
-    under gravity is summarised about its static equilibrium (fcrm.statics.backbone)."""
+    """Summarise each mode, independently of the mode normalisation.
+
+    A model built under gravity is summarised about its static equilibrium
+    (fcrm.statics.backbone).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The model (from `build_rom`).
+
+    Returns
+    -------
+    list of dict
+        Per mode: ``index`` (1-based), ``omega_rad_s`` [rad/s], ``frequency_hz`` [Hz],
+        ``damping_ratio`` [-], ``parametric_gain`` g_p [-] (q'' + 2 zeta w q' + w^2 q -
+        (Rx''/L) g_p q = 0), ``backbone_coefficient`` kappa_p [-] (w_NL = w_p (1 + kappa_p
+        (w_tip/L)^2)) and ``character`` ("hardening" or "softening").
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.rom import build_rom, mode_summary
+    >>> first = mode_summary(build_rom(load_config(overrides={"payload.mass": 0.05}), 2))[0]
+    >>> print(f"{first['frequency_hz']:.3f} Hz, {first['character']}")
+    4.190 Hz, hardening
+    """
     out = []
     L = rom.length
     sag = None

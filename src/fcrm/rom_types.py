@@ -28,8 +28,57 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 class ReducedOrderModel:
     """N-mode Galerkin model of the arm, physical units (SI, time in s).
 
-    mass, damping, stiffness, parametric: (N, N); forcing, tip_shape, tip_slope: (N,);
-    cubic, inertia: (N, N, N, N). natural_frequencies in rad/s, length in m.
+    Modal coordinates q are in m kg^0.5 for unit-modal-mass modes; the equations of motion
+    are those of the module docstring.
+
+    Parameters
+    ----------
+    mass : numpy.ndarray
+        (N, N) constant mass matrix M0 [-] (kg x shape^2).
+    damping : numpy.ndarray
+        (N, N) damping matrix C [1/s], modal: 2 zeta_p omega_p M0_pp.
+    stiffness : numpy.ndarray
+        (N, N) stiffness K [1/s^2].
+    parametric : numpy.ndarray
+        (N, N) parametric matrix G [1/m] multiplying the axial base acceleration Rx'' [m/s^2].
+    forcing : numpy.ndarray
+        (N,) lateral forcing vector f [kg^0.5] multiplying Ry'' [m/s^2].
+    cubic : numpy.ndarray
+        (N, N, N, N) cubic stiffness tensor K3 [1/(s^2 m^2 kg)].
+    inertia : numpy.ndarray
+        (N, N, N, N) nonlinear inertia tensor E [1/(m^2 kg)].
+    tip_shape : numpy.ndarray
+        (N,) phi_i(L) [kg^-0.5]: tip deflection w(L) = tip_shape @ q [m].
+    length : float
+        Arm length L [m].
+    tip_slope : numpy.ndarray, optional
+        (N,) phi_i'(L) [kg^-0.5 m^-1].
+    natural_frequencies : numpy.ndarray, optional
+        (N,) linear natural frequencies [rad/s]; from K and M0 when None.
+    damping_ratios : numpy.ndarray, optional
+        (N,) modal damping ratios [-]; from the diagonals when None.
+    time_scale : float, default 1.0
+        T [s] of the dimensionless form (1 for a model already dimensionless).
+    formulation : str, default "consistent"
+        "consistent" or "ju2017" (the paper's printed coefficients).
+    label : str, default ""
+        Legend text, e.g. the payload.
+    meta : dict, optional
+        Provenance: payload mass [kg], beta_l [-], normalisation, epsilon.
+
+    Attributes
+    ----------
+    modes : int
+        Number of retained modes N.
+    natural_frequencies_hz : numpy.ndarray
+        (N,) natural frequencies [Hz].
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> rom.parametric.shape
+    (2, 2)
     """
 
     mass: np.ndarray
@@ -73,35 +122,161 @@ class ReducedOrderModel:
 
     @property
     def modes(self) -> int:
-        """Number of retained modes N."""
+        """Number of retained modes N.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import build_rom, load_config
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> rom.modes
+        2
+        """
         return len(self.tip_shape)
 
     @property
     def natural_frequencies_hz(self) -> np.ndarray:
-        """Natural frequencies [Hz]."""
+        """Natural frequencies [Hz].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import build_rom, load_config
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> print(f"{rom.natural_frequencies_hz[0]:.3f} Hz")
+        4.190 Hz
+        """
         return self.natural_frequencies / (2 * np.pi)
 
     def tip_deflection(self, q: np.ndarray) -> np.ndarray:
-        """Tip deflection [m] for modal coordinates q (..., N)."""
+        """Compute the tip deflection w(L) = tip_shape @ q.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            (..., N) modal coordinates [m kg^0.5].
+
+        Returns
+        -------
+        numpy.ndarray
+            (...) tip deflection [m].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import build_rom, load_config
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> print(f"{1e3 * rom.tip_deflection(np.array([0.01, 0.0])):.2f} mm")
+        36.19 mm
+        """
         return np.asarray(q) @ self.tip_shape
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """State-dependent mass matrix M(q) (N, N)."""
+        """Evaluate the state-dependent mass matrix M(q) = M0 + E[., q, q].
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            (N,) modal coordinates [m kg^0.5].
+
+        Returns
+        -------
+        numpy.ndarray
+            (N, N) mass matrix [-].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import build_rom, load_config
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> bool(np.allclose(rom.mass_matrix(np.zeros(2)), rom.mass))
+        True
+        """
         return self.mass + np.einsum("mikl,i,k->ml", self.inertia, q, q)
 
     def nonlinear_force(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """K3[q,q,q] + E[q,q',q'] (N,): the cubic curvature and velocity-inertia terms."""
+        """Evaluate K3[q,q,q] + E[q,q',q'], the cubic curvature and velocity-inertia terms.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            (N,) modal coordinates [m kg^0.5].
+        qd : numpy.ndarray
+            (N,) modal velocities [m kg^0.5 / s].
+
+        Returns
+        -------
+        numpy.ndarray
+            (N,) generalised force per unit modal mass [m kg^0.5 / s^2].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import build_rom, load_config
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> rom.nonlinear_force(np.zeros(2), np.zeros(2)).tolist()
+        [0.0, 0.0]
+        """
         return (np.einsum("mjkl,j,k,l->m", self.cubic, q, q, q)
                 + np.einsum("mikl,i,k,l->m", self.inertia, q, qd, qd))
 
     def acceleration(self, q: np.ndarray, qd: np.ndarray, ax: float, ay: float) -> np.ndarray:
-        """q'' from the equations of motion at base accelerations ax = Rx'', ay = Ry'' [m/s^2]."""
+        """Solve the equations of motion for q''.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            (N,) modal coordinates [m kg^0.5].
+        qd : numpy.ndarray
+            (N,) modal velocities [m kg^0.5 / s].
+        ax : float
+            Axial base acceleration Rx'' [m/s^2].
+        ay : float
+            Lateral base acceleration Ry'' [m/s^2].
+
+        Returns
+        -------
+        numpy.ndarray
+            (N,) modal accelerations q'' [m kg^0.5 / s^2].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import build_rom, load_config
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> qdd = rom.acceleration(np.zeros(2), np.zeros(2), 0.0, 1.0)
+        >>> bool(np.allclose(qdd, -np.linalg.solve(rom.mass, rom.forcing)))
+        True
+        """
         rhs = -(self.damping @ qd + self.stiffness @ q - ax * (self.parametric @ q)
                 + ay * self.forcing + self.nonlinear_force(q, qd))
         return np.linalg.solve(self.mass_matrix(q), rhs)
 
     def energy(self, q: np.ndarray, qd: np.ndarray) -> float:
-        """Total mechanical energy of the unforced model [J] (kinetic incl. quartic inertia)."""
+        """Compute the total mechanical energy of the unforced model.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            (N,) modal coordinates [m kg^0.5].
+        qd : numpy.ndarray
+            (N,) modal velocities [m kg^0.5 / s].
+
+        Returns
+        -------
+        float
+            Kinetic (incl. the quartic inertia term) plus potential energy [J].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import build_rom, load_config
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> e = rom.energy(np.array([0.01, 0.0]), np.zeros(2))
+        >>> w1 = rom.natural_frequencies[0]
+        >>> bool(abs(e / (0.5 * w1**2 * 0.01**2) - 1) < 0.01)  # small amplitude: linear
+        True
+        """
         t = 0.5 * qd @ self.mass_matrix(q) @ qd
         v = 0.5 * q @ self.stiffness @ q + 0.25 * np.einsum("mjkl,m,j,k,l->", self.cubic,
                                                             q, q, q, q)

@@ -38,10 +38,36 @@ __all__ = ["METHODS", "GravityModes", "galerkin_linearisation", "modes_about_equ
 
 @dataclass(frozen=True, eq=False)
 class GravityModes:
-    """Frequencies about the static equilibrium. omega_rad_s [rad/s], frequencies_hz [Hz]
-    (modes,); static_tip_m [m]; method; axial_m_s2 / lateral_m_s2 the constant base
-    acceleration [m/s^2]; buckling_load_factor [-] and critical_payload_kg [kg] (inf when
-    the arm is in tension)."""
+    """Natural frequencies of the linearisation about the static equilibrium under gravity.
+
+    Parameters
+    ----------
+    omega_rad_s : numpy.ndarray
+        Angular natural frequencies (modes,) [rad/s]; ``frequencies_hz`` in [Hz].
+    static_tip_m : float
+        Static transverse tip deflection [m].
+    method : str
+        ``"galerkin"``, ``"exact"`` or ``"fem"``.
+    axial_m_s2 : float
+        Constant axial base acceleration, gravity included [m/s^2].
+    lateral_m_s2 : float
+        Constant lateral base acceleration, gravity included [m/s^2].
+    buckling_load_factor : float
+        Factor [-] on the axial load that buckles the arm (inf when in tension).
+    critical_payload_kg : float
+        Payload [kg] that buckles the arm (inf when in tension).
+    nodes_m : tuple, optional
+        Per mode, the interior zeros of the mode shape [m] (galerkin only).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import modes_about_equilibrium
+    >>> print(f"{modes_about_equilibrium(cfg).frequencies_hz[0]:.3f} Hz")
+    7.088 Hz
+    """
 
     omega_rad_s: np.ndarray
     static_tip_m: float
@@ -58,7 +84,13 @@ class GravityModes:
         return self.omega_rad_s / (2 * math.pi)
 
     def to_dict(self) -> dict:
-        """JSON-ready summary."""
+        """JSON-ready summary.
+
+        Returns
+        -------
+        dict
+            Method, frequencies [Hz], static tip [mm], base acceleration [m/s^2], buckling.
+        """
         return {"method": self.method, "frequencies_hz": self.frequencies_hz.tolist(),
                 "static_tip_mm": 1e3 * self.static_tip_m, "axial_m_s2": self.axial_m_s2,
                 "lateral_m_s2": self.lateral_m_s2,
@@ -66,7 +98,13 @@ class GravityModes:
                 "critical_payload_kg": self.critical_payload_kg}
 
     def to_xarray(self) -> Any:
-        """Frequencies over dim mode (units as attrs)."""
+        """Return the frequencies as an xarray.Dataset over dim mode (units as attrs).
+
+        Returns
+        -------
+        xarray.Dataset
+            Variable ``frequency`` [Hz] over ``mode``; static tip [m] and method in attrs.
+        """
         import xarray as xr
 
         return xr.Dataset(
@@ -75,7 +113,18 @@ class GravityModes:
             attrs={"static_tip_m": self.static_tip_m, "method": self.method})
 
     def plot(self, ax: Any = None) -> Any:
-        """Frequencies per mode; returns the Axes."""
+        """Plot the frequencies [Hz] per mode.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.figure().add_subplot()
@@ -147,12 +196,50 @@ def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int
                             count: int | None = None, elements: int = 40,
                             base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0
                             ) -> GravityModes:
-    """Frequencies of the first `count` modes (default config.model.modes) about the static
-    equilibrium under gravity plus a constant base acceleration [m/s^2].
+    """Compute the natural frequencies about the static equilibrium under gravity.
 
-    method "galerkin" (cubic ROM with `modes` modes, default config.model.modes), "exact"
-    (exact model) or "fem" (`elements` Hermite elements; corotational FE with a lateral
-    component). Raises ConfigError (naming gravity) if the arm buckles.
+    Gravity (``config.gravity``) plus a constant base acceleration [m/s^2] loads the arm;
+    the frequencies are those of the linearisation about its static equilibrium.
+
+    Parameters
+    ----------
+    config : Config
+        The arm, with ``[gravity]``.
+    method : str
+        ``"galerkin"`` (cubic ROM with `modes` modes), ``"exact"`` (exact model) or
+        ``"fem"`` (`elements` Hermite elements; corotational FE with a lateral component).
+    modes : int, optional
+        Modes of the Galerkin / exact model (default ``config.model.modes``).
+    count : int, optional
+        Number of frequencies returned (default: `modes`).
+    elements : int
+        Finite elements of the ``"fem"`` method.
+    base_axial_m_s2 : float
+        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
+        tip).
+    base_lateral_m_s2 : float
+        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+
+    Returns
+    -------
+    GravityModes
+        Frequencies [rad/s, Hz], static tip [m] and the buckling load factor.
+
+    Raises
+    ------
+    ConfigError
+        Naming gravity, if the arm buckles.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import modes_about_equilibrium
+    >>> standing = cfg.with_overrides({"gravity.orientation": "standing"})
+    >>> gm = modes_about_equilibrium(standing, method="fem", count=2)
+    >>> print(f"{gm.frequencies_hz[0]:.3f} Hz, buckles at {gm.buckling_load_factor:.1f} g")
+    7.017 Hz, buckles at 51.3 g
     """
     if method not in METHODS:
         raise FcrmInputError(f"method: must be one of {', '.join(METHODS)} (got {method!r})")

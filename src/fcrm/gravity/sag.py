@@ -45,8 +45,39 @@ __all__ = ["LinearPeriodicResponse", "SagModel", "expand_about_equilibrium",
 
 def sag_model(config: Config, modes: int | None = None, base_axial_m_s2: float = 0.0,
               base_lateral_m_s2: float = 0.0) -> SagModel:
-    """SagModel of the configured arm under its gravity plus a constant base acceleration
-    [m/s^2]. Raises ConfigError (naming gravity) if the arm buckles."""
+    """Build the SagModel: the cubic ROM expanded about its static equilibrium under gravity.
+
+    Parameters
+    ----------
+    config : Config
+        The arm, with ``[gravity]``.
+    modes : int, optional
+        Modes of the ROM (default ``config.model.modes``).
+    base_axial_m_s2 : float
+        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
+        tip).
+    base_lateral_m_s2 : float
+        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+
+    Returns
+    -------
+    SagModel
+        Equilibrium q0 [m kg^1/2], tangent stiffness, quadratic and direct terms about it.
+
+    Raises
+    ------
+    ConfigError
+        Naming gravity, if the arm buckles.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import sag_model
+    >>> print(f"{1e3 * sag_model(cfg).static_tip_m:.3f} mm")
+    -7.635 mm
+    """
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     return expand_about_equilibrium(gravity_rom(build_rom(config, modes), config, ax), ax, ay)
@@ -82,11 +113,44 @@ class LinearPeriodicResponse:
 
 def linear_periodic_response(model: SagModel, frequency_hz: float, a0_m_s2: float,
                              harmonics: int = 12) -> LinearPeriodicResponse:
-    """Steady periodic solution of M1 r'' + C r' + (Kt - a0 cos(W t) G) r = a0 cos(W t) G q0
-    (W = 2 pi frequency_hz) by harmonic balance with `harmonics` harmonics: one complex linear
-    solve. Raises FcrmInputError when the truncation indicator exceeds 1e-8 (raise
-    `harmonics`) or the system is singular (inside a parametric tongue the periodic solution
-    is not the attracting one: check with fcrm.floquet on model.linear_rom())."""
+    """Solve the linear periodic response about the equilibrium by harmonic balance.
+
+    The steady periodic solution of M1 r'' + C r' + (Kt - a0 cos(W t) G) r = a0 cos(W t) G q0
+    (W = 2 pi frequency_hz) with `harmonics` harmonics: one complex linear solve.
+
+    Parameters
+    ----------
+    model : SagModel
+        The arm about its static equilibrium (`sag_model`).
+    frequency_hz : float
+        Frequency of the axial ripple [Hz], > 0.
+    a0_m_s2 : float
+        Amplitude of the axial ripple [m/s^2], >= 0.
+    harmonics : int
+        Harmonics H of the balance.
+
+    Returns
+    -------
+    LinearPeriodicResponse
+        Fourier coefficients, tip amplitude (half peak-to-peak) [m] and truncation [-].
+
+    Raises
+    ------
+    FcrmInputError
+        When the truncation indicator exceeds 1e-8 (raise `harmonics`) or the system is
+        singular (inside a parametric tongue the periodic solution is not the attracting one:
+        check with fcrm.floquet on ``model.linear_rom()``).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import linear_periodic_response, sag_model
+    >>> r = linear_periodic_response(sag_model(cfg), 10.0, 1.0)
+    >>> print(f"{1e3 * r.tip_amplitude_m:.4f} mm")
+    0.0153 mm
+    """
     f, a = float(frequency_hz), float(a0_m_s2)
     if not (math.isfinite(f) and f > 0):
         raise FcrmInputError(f"frequency_hz: must be > 0 (got {frequency_hz})")
@@ -135,10 +199,45 @@ def _equilibrium(model: Any, ax: float, ay: float) -> np.ndarray:
 def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0_m_s2: float,
                              base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0,
                              **kwargs: Any) -> Any:
-    """fcrm.simulate.steady_state of `model` (cubic ROM or exact model) under the axial
-    ripple a0 cos(2 pi f t) [m/s^2, Hz] plus gravity and the constant base acceleration,
-    started at rest at the model's static equilibrium (the amplitude is about the mean,
-    i.e. about the equilibrium). Further keywords go to steady_state."""
+    """Run fcrm.simulate.steady_state about the static equilibrium under gravity.
+
+    The axial ripple a0 cos(2 pi f t) [m/s^2, Hz] acts with gravity and the constant base
+    acceleration; the run starts at rest at the model's static equilibrium (the amplitude is
+    about the mean, i.e. about the equilibrium).
+
+    Parameters
+    ----------
+    model : ReducedOrderModel or ExactModel
+        Cubic ROM or exact model, built without gravity.
+    config : Config
+        The arm, with ``[gravity]``.
+    frequency_hz : float
+        Ripple frequency f [Hz].
+    a0_m_s2 : float
+        Ripple amplitude a0 [m/s^2].
+    base_axial_m_s2 : float
+        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
+        tip).
+    base_lateral_m_s2 : float
+        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+    **kwargs : Any
+        Further keywords of fcrm.simulate.steady_state (``q0``, ``qd0``, ``tol``, ...).
+
+    Returns
+    -------
+    SteadyState
+        Tip amplitude about the equilibrium [mm], status, period.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import steady_about_equilibrium
+    >>> st = steady_about_equilibrium(fcrm.build_rom(cfg), cfg, 10.0, 1.0)
+    >>> print(f"{st.tip_amplitude_mm:.4f} mm ({st.status})")
+    0.0153 mm (ok)
+    """
     from fcrm.simulate import steady_state  # compiled kernels: loaded on use
 
     check_buckling(config, base_axial_m_s2)
@@ -158,10 +257,46 @@ def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0
 def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
                                base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0,
                                **kwargs: Any) -> tuple[Any, float]:
-    """fcrm.simulate.simulate of `model` under gravity plus the constant base acceleration
-    (and the excitation in kwargs: axial, lateral, motion), started at rest at the static
-    equilibrium. Returns (result, static tip deflection [m]); result.tip_deflection_m is the
-    motion about the equilibrium (as fcrm.simulate does for a model built under gravity)."""
+    """Run fcrm.simulate.simulate from rest at the static equilibrium under gravity.
+
+    Gravity plus the constant base acceleration load the arm, with the excitation in kwargs
+    (axial, lateral, motion).
+
+    Parameters
+    ----------
+    model : ReducedOrderModel or ExactModel
+        Cubic ROM or exact model (built without gravity, or under this same gravity).
+    config : Config
+        The arm, with ``[gravity]``.
+    duration_s : float
+        Simulated time [s].
+    base_axial_m_s2 : float
+        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
+        tip).
+    base_lateral_m_s2 : float
+        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+    **kwargs : Any
+        Further keywords of fcrm.simulate.simulate (``axial``, ``lateral``, ``motion``, ...).
+
+    Returns
+    -------
+    result : SimulationResult
+        ``tip_deflection_m`` is the motion about the equilibrium [m] (as fcrm.simulate does
+        for a model built under gravity).
+    static_tip_m : float
+        Static tip deflection [m].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import simulate_about_equilibrium
+    >>> res, tip0 = simulate_about_equilibrium(fcrm.build_rom(cfg), cfg, 0.2)
+    >>> print(f"static tip {1e3 * tip0:.3f} mm, motion about it < 1e-9 m:",
+    ...       bool(abs(res.tip_deflection_m).max() < 1e-9))
+    static tip -7.635 mm, motion about it < 1e-9 m: True
+    """
     from fcrm.simulate import simulate  # compiled kernels: loaded on use
     from fcrm.simulate.steady import static_motion
 

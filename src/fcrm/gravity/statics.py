@@ -39,10 +39,38 @@ from fcrm.statics.loads import check_buckling, static_acceleration
 
 @dataclass(frozen=True, eq=False)
 class Equilibrium:
-    """Static equilibrium of the arm. q: modal coordinates [m kg^1/2]; tip_m: transverse tip
-    deflection [m]; axial_m_s2, lateral_m_s2: the constant base acceleration (gravity
-    included) [m/s^2]; kinematics "cubic" | "exact"; x_m, w_m: centreline samples (axial
-    position and transverse deflection [m]); iterations, residual: Newton's record."""
+    """Static equilibrium of the arm under gravity and a constant base acceleration.
+
+    Parameters
+    ----------
+    q : numpy.ndarray
+        Modal coordinates [m kg^1/2].
+    tip_m : float
+        Transverse tip deflection [m] (``tip_mm`` in [mm]).
+    axial_m_s2 : float
+        Constant axial base acceleration, gravity included [m/s^2].
+    lateral_m_s2 : float
+        Constant lateral base acceleration, gravity included [m/s^2].
+    kinematics : str
+        ``"cubic"`` or ``"exact"``.
+    x_m : numpy.ndarray
+        Centreline samples: axial position [m].
+    w_m : numpy.ndarray
+        Centreline samples: transverse deflection [m].
+    iterations : int
+        Newton iterations.
+    residual : float
+        Final relative residual [-].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import static_equilibrium
+    >>> print(f"{static_equilibrium(cfg).tip_mm:.3f} mm")
+    -7.635 mm
+    """
 
     q: np.ndarray
     tip_m: float
@@ -60,14 +88,26 @@ class Equilibrium:
         return 1e3 * self.tip_m
 
     def to_dict(self) -> dict:
-        """JSON-ready summary."""
+        """JSON-ready summary.
+
+        Returns
+        -------
+        dict
+            Kinematics, static tip [mm], base acceleration [m/s^2], q and Newton's record.
+        """
         return {"kinematics": self.kinematics, "static_tip_mm": self.tip_mm,
                 "axial_m_s2": self.axial_m_s2, "lateral_m_s2": self.lateral_m_s2,
                 "q": self.q.tolist(), "newton_iterations": self.iterations,
                 "relative_residual": self.residual}
 
     def to_xarray(self) -> Any:
-        """Centreline w(x) as an xarray.Dataset over x_m [m] (units as attrs)."""
+        """Centreline w(x) as an xarray.Dataset over x_m [m] (units as attrs).
+
+        Returns
+        -------
+        xarray.Dataset
+            Variable ``w`` [m] over ``x_m`` [m]; tip [m] and loads [m/s^2] in attrs.
+        """
         import xarray as xr
 
         return xr.Dataset({"w": (("x_m",), self.w_m, {"units": "m"})},
@@ -77,7 +117,18 @@ class Equilibrium:
                                  "lateral_m_s2": self.lateral_m_s2})
 
     def plot(self, ax: Any = None) -> Any:
-        """The sagged centreline [mm]; returns the Axes."""
+        """Plot the sagged centreline [mm].
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.figure().add_subplot()
@@ -90,11 +141,44 @@ class Equilibrium:
 def static_equilibrium(config: Config, modes: int | None = None, kinematics: str | None = None,
                        base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0
                        ) -> Equilibrium:
-    """Static equilibrium of the configured arm under its gravity plus the constant base
-    acceleration (base_axial_m_s2, base_lateral_m_s2) [m/s^2], for the cubic model or the
-    geometrically exact one (kinematics, default config.model.kinematics).
+    """Solve the static equilibrium of the configured arm under gravity.
 
-    Raises ConfigError (one line naming gravity) if the arm buckles under the axial load.
+    The load is gravity plus the constant base acceleration (base_axial_m_s2,
+    base_lateral_m_s2) [m/s^2], for the cubic model or the geometrically exact one.
+
+    Parameters
+    ----------
+    config : Config
+        The arm, with ``[gravity]``.
+    modes : int, optional
+        Modes of the model (default ``config.model.modes``).
+    kinematics : str, optional
+        ``"cubic"`` or ``"exact"`` (default ``config.model.kinematics``).
+    base_axial_m_s2 : float
+        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
+        tip).
+    base_lateral_m_s2 : float
+        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+
+    Returns
+    -------
+    Equilibrium
+        Modal coordinates, tip deflection [m] and centreline [m].
+
+    Raises
+    ------
+    ConfigError
+        One line naming gravity, if the arm buckles under the axial load.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import static_equilibrium
+    >>> eq = static_equilibrium(cfg, base_lateral_m_s2=9.80665)  # base accelerating by 1 g
+    >>> print(f"{eq.tip_mm:.3f} mm")
+    -15.257 mm
     """
     kin = config.model.kinematics if kinematics is None else kinematics
     if kin not in ("cubic", "exact"):
@@ -125,8 +209,36 @@ def static_equilibrium(config: Config, modes: int | None = None, kinematics: str
 
 def fem_static_tip(config: Config, elements: int = 40, base_axial_m_s2: float = 0.0,
                    base_lateral_m_s2: float = 0.0) -> float:
-    """Linear FE tip deflection [m] under the static load: (K - Rx''_s Kg) u = F with the
-    consistent load of the body force -mu Ry''_s (an independent small-sag reference)."""
+    """Linear FE tip deflection [m] under the static load (a small-sag reference).
+
+    Solves (K - Rx''_s Kg) u = F with the consistent load of the body force -mu Ry''_s.
+
+    Parameters
+    ----------
+    config : Config
+        The arm, with ``[gravity]``.
+    elements : int
+        Hermite beam elements.
+    base_axial_m_s2 : float
+        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
+        tip).
+    base_lateral_m_s2 : float
+        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+
+    Returns
+    -------
+    float
+        Transverse tip deflection [m].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+    ...                                   "model.modes": 2})
+    >>> from fcrm.gravity import fem_static_tip
+    >>> print(f"{1e3 * fem_static_tip(cfg):.3f} mm")
+    -7.644 mm
+    """
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     fe = assemble(config, elements)
     n = fe.elements

@@ -25,7 +25,17 @@ from fcrm.errors import FcrmInputError
 
 
 class ConfigError(FcrmInputError):
-    """Bad configuration input; the message is one line naming the key and the constraint."""
+    """Bad configuration input; the message is one line naming the key and the constraint.
+
+    Examples
+    --------
+    >>> from fcrm.config import ConfigError, load_config
+    >>> try:
+    ...     load_config(overrides={"payload.mass": -1.0})
+    ... except ConfigError as exc:
+    ...     print(str(exc).split(":")[0])
+    payload.mass
+    """
 
 
 def _number(v: Any) -> float:
@@ -56,7 +66,48 @@ class _Frozen(BaseModel):
 
 
 class Beam(_Frozen):
-    """Uniform Euler-Bernoulli arm: length [m], density [kg/m^3], area [m^2], E [Pa], I [m^4]."""
+    """Uniform Euler-Bernoulli arm: length [m], density [kg/m^3], area [m^2], E [Pa], I [m^4].
+
+    The section is given either as `area` and `second_moment` or as a rectangle `width` x
+    `thickness`, not both; with neither, the paper's A = 1.35e-4 m^2 and I = 4.5e-11 m^4.
+
+    Parameters
+    ----------
+    length : float, default 0.4
+        Arm length L [m], > 0.
+    density : float, default 2030.0
+        Material density rho [kg/m^3], > 0.
+    youngs_modulus : float, default 25e9
+        Young's modulus E [Pa], > 0.
+    area : float, optional
+        Cross-section area A [m^2], > 0.
+    second_moment : float, optional
+        Second moment of area I about the bending axis [m^4], > 0.
+    width : float, optional
+        Rectangular section width b [m], > 0 (with `thickness`).
+    thickness : float, optional
+        Rectangular section thickness h [m] in the bending direction, > 0 (with `width`).
+
+    Attributes
+    ----------
+    section_area : float
+        A [m^2].
+    section_second_moment : float
+        I [m^4].
+    bending_stiffness : float
+        EI [N m^2].
+    mass_per_length : float
+        rho A [kg/m].
+    time_scale : float
+        T = sqrt(rho A L^4 / EI) [s].
+
+    Examples
+    --------
+    >>> from fcrm.config import Beam
+    >>> beam = Beam(width=0.0675, thickness=0.002)
+    >>> print(f"EI = {beam.bending_stiffness:.4f} N m^2")
+    EI = 1.1250 N m^2
+    """
 
     length: Positive = 0.4
     density: Positive = 2030.0
@@ -78,43 +129,107 @@ class Beam(_Frozen):
 
     @property
     def section_area(self) -> float:
-        """Cross-section area [m^2]."""
+        """Cross-section area [m^2].
+
+        Examples
+        --------
+        >>> from fcrm.config import Beam
+        >>> print(f"{Beam().section_area:.3e} m^2")
+        1.350e-04 m^2
+        """
         if self.width is not None:
             return self.width * self.thickness
         return 1.35e-4 if self.area is None else self.area
 
     @property
     def section_second_moment(self) -> float:
-        """Second moment of area about the bending axis [m^4]."""
+        """Second moment of area about the bending axis [m^4].
+
+        Examples
+        --------
+        >>> from fcrm.config import Beam
+        >>> print(f"{Beam().section_second_moment:.2e} m^4")
+        4.50e-11 m^4
+        """
         if self.width is not None:
             return self.width * self.thickness**3 / 12.0
         return 4.5e-11 if self.second_moment is None else self.second_moment
 
     @property
     def bending_stiffness(self) -> float:
-        """EI [N m^2]."""
+        """Bending stiffness EI [N m^2].
+
+        Examples
+        --------
+        >>> from fcrm.config import Beam
+        >>> print(f"{Beam().bending_stiffness:.4f} N m^2")
+        1.1250 N m^2
+        """
         return self.youngs_modulus * self.section_second_moment
 
     @property
     def mass_per_length(self) -> float:
-        """rho A [kg/m]."""
+        """Mass per unit length rho A [kg/m].
+
+        Examples
+        --------
+        >>> from fcrm.config import Beam
+        >>> print(f"{Beam().mass_per_length:.5f} kg/m")
+        0.27405 kg/m
+        """
         return self.density * self.section_area
 
     @property
     def time_scale(self) -> float:
-        """T = sqrt(rho A L^4 / EI) [s], the paper's time unit."""
+        """Time unit T = sqrt(rho A L^4 / EI) [s] of the paper.
+
+        Examples
+        --------
+        >>> from fcrm.config import Beam
+        >>> print(f"T = {Beam().time_scale:.5f} s")
+        T = 0.07897 s
+        """
         return math.sqrt(self.mass_per_length * self.length**4 / self.bending_stiffness)
 
 
 class Payload(_Frozen):
-    """Tip payload: mass [kg] and rotary inertia about the tip [kg m^2]."""
+    """Tip payload: mass [kg] and rotary inertia about the tip [kg m^2].
+
+    Parameters
+    ----------
+    mass : float, default 0.0
+        Payload mass m_t [kg], >= 0.
+    rotary_inertia : float, default 0.0
+        Rotary inertia J_t about the tip [kg m^2], >= 0.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> load_config(overrides={"payload.mass": 0.05}).payload.mass
+    0.05
+    """
 
     mass: NonNegative = 0.0
     rotary_inertia: NonNegative = 0.0
 
 
 class Damping(_Frozen):
-    """Modal damping: `ratio` zeta (number or one per mode) or the paper's dimensionless xi."""
+    """Modal damping: `ratio` zeta (number or one per mode) or the paper's dimensionless xi.
+
+    Parameters
+    ----------
+    ratio : float or tuple of float, optional
+        Modal damping ratio zeta [-], >= 0; a list gives one per mode (the last repeats).
+        Default 0.01 when neither is given.
+    dimensionless : float, optional
+        The paper's xi [-], >= 0: zeta_p = xi / omega_hat_p; exclusive with `ratio`.
+
+    Examples
+    --------
+    >>> from fcrm.config import Damping
+    >>> Damping(ratio=(0.01, 0.02)).ratios([3.0, 19.0, 53.0])
+    [0.01, 0.02, 0.02]
+    """
 
     ratio: NonNegative | tuple[NonNegative, ...] | None = None
     dimensionless: NonNegative | None = None
@@ -128,7 +243,24 @@ class Damping(_Frozen):
         return self
 
     def ratios(self, dimensionless_omegas: list[float] | Any) -> list[float]:
-        """Modal damping ratios zeta_p for modes with dimensionless frequencies omega_hat_p."""
+        """Return the modal damping ratios zeta_p of the modes.
+
+        Parameters
+        ----------
+        dimensionless_omegas : list of float
+            Dimensionless natural frequencies omega_hat_p = omega_p T [-], one per mode.
+
+        Returns
+        -------
+        list of float
+            zeta_p [-], one per mode.
+
+        Examples
+        --------
+        >>> from fcrm.config import Damping
+        >>> Damping(dimensionless=0.1).ratios([2.0, 10.0])
+        [0.05, 0.01]
+        """
         n = len(dimensionless_omegas)
         if self.dimensionless is not None:
             return [self.dimensionless / w for w in dimensionless_omegas]
@@ -139,7 +271,25 @@ class Damping(_Frozen):
 
 
 class Excitation(_Frozen):
-    """Harmonic base acceleration: amplitudes [m/s^2], frequencies [Hz]."""
+    """Harmonic base acceleration: amplitudes [m/s^2], frequencies [Hz].
+
+    Parameters
+    ----------
+    axial_amplitude : float, default 1.5
+        Axial base acceleration amplitude A0 [m/s^2], >= 0.
+    axial_frequency : float, default 14.0
+        Axial excitation frequency [Hz], >= 0.
+    lateral_amplitude : float, default 0.0
+        Lateral base acceleration amplitude [m/s^2], >= 0.
+    lateral_frequency : float, default 7.0
+        Lateral excitation frequency [Hz], >= 0.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> load_config(overrides={"excitation.axial_amplitude": 25}).excitation.axial_amplitude
+    25.0
+    """
 
     axial_amplitude: NonNegative = 1.5
     axial_frequency: NonNegative = 14.0
@@ -148,7 +298,25 @@ class Excitation(_Frozen):
 
 
 class Model(_Frozen):
-    """Reduced-order model options."""
+    """Reduced-order model options.
+
+    Parameters
+    ----------
+    modes : int, default 3
+        Number of Galerkin modes N, in [1, 40].
+    formulation : {"consistent", "ju2017"}
+        Re-derived coefficients, or the paper's printed ones (docs/errata.md).
+    epsilon : float, default 1.0
+        The paper's bookkeeping parameter [-], in (0, 1].
+    kinematics : {"cubic", "exact"}
+        Cubic reduced-order model, or the geometrically exact arm for large deflection.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> load_config(overrides={"model.modes": 2}).model.modes
+    2
+    """
 
     modes: Annotated[int, BeforeValidator(_integer), Field(ge=1, le=40)] = 3
     formulation: Literal["consistent", "ju2017"] = "consistent"
@@ -157,8 +325,32 @@ class Model(_Frozen):
 
 
 class Harmonic(_Frozen):
-    """One ripple harmonic of the drive: order relative to the motor rotation (or electrical)
-    frequency, direction, and amplitude as acceleration [m/s^2] or speed-ripple fraction [-]."""
+    """One ripple harmonic of the drive.
+
+    Its order is relative to the motor rotation (or electrical) frequency; the amplitude is an
+    acceleration [m/s^2] or a speed-ripple fraction [-], exactly one of them.
+
+    Parameters
+    ----------
+    order : float
+        Harmonic order [-], > 0.
+    reference : {"mechanical", "electrical"}
+        Frequency the order multiplies: screw rotation v / lead, or pole_pairs times it.
+    direction : {"axial", "lateral"}
+        Direction of the base acceleration.
+    acceleration : float, optional
+        Acceleration amplitude [m/s^2], >= 0.
+    speed_ripple : float, optional
+        Speed-ripple fraction [-], >= 0: amplitude 2 pi f r v.
+    phase : float, default 0.0
+        Phase [rad].
+
+    Examples
+    --------
+    >>> from fcrm.config import Harmonic
+    >>> Harmonic(order=1, speed_ripple=0.01).direction
+    'axial'
+    """
 
     order: Positive
     reference: Literal["mechanical", "electrical"] = "mechanical"
@@ -175,9 +367,28 @@ class Harmonic(_Frozen):
 
 
 class Drive(_Frozen):
-    """Screw drive: lead [m/rev], motor pole pairs, ripple spectrum, and the traverse speed
-    [m/s] of one operating point (the axis of envelope sweeps). Defaults are assumptions for
-    the paper's disturbance sources (docs/envelope.md)."""
+    """Screw drive: lead, pole pairs, ripple spectrum and the traverse speed.
+
+    Defaults are assumptions for the paper's disturbance sources (docs/envelope.md).
+
+    Parameters
+    ----------
+    screw_lead : float, default 0.01
+        Screw lead [m/rev], > 0.
+    traverse_speed : float, default 0.5
+        Traverse speed of one operating point [m/s], > 0 (the axis of envelope sweeps).
+    pole_pairs : int, default 4
+        Motor pole pairs, >= 1.
+    harmonics : tuple of Harmonic
+        Ripple spectrum of the drive.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> drive = load_config().drive
+    >>> print(f"screw rotation at 0.5 m/s: {drive.traverse_speed / drive.screw_lead:.0f} Hz")
+    screw rotation at 0.5 m/s: 50 Hz
+    """
 
     screw_lead: Positive = 0.01
     traverse_speed: Positive = 0.5
@@ -201,6 +412,30 @@ class Gravity(_Frozen):
     the tip hangs below the clamp, the arm is in tension) and `lateral` across the arm in its
     plane of vibration (positive along +w), or `orientation` ("none", "hanging", "standing",
     "horizontal": gravity along -w) with the magnitude `g` (default 9.80665), not both.
+
+    Parameters
+    ----------
+    axial : float, optional
+        Axial component [m/s^2], positive from the clamp towards the tip.
+    lateral : float, optional
+        Lateral component [m/s^2], positive along +w.
+    orientation : {"none", "hanging", "standing", "horizontal"}, optional
+        Named orientation of the arm.
+    g : float, optional
+        Magnitude [m/s^2] with `orientation`, >= 0 (default 9.80665).
+
+    Attributes
+    ----------
+    axial_m_s2, lateral_m_s2 : float
+        The components [m/s^2].
+    active : bool
+        True when any component is non-zero.
+
+    Examples
+    --------
+    >>> from fcrm.config import Gravity
+    >>> Gravity(orientation="standing").axial_m_s2
+    -9.80665
     """
 
     axial: Num | None = None
@@ -220,7 +455,14 @@ class Gravity(_Frozen):
 
     @property
     def axial_m_s2(self) -> float:
-        """Axial component [m/s^2] (positive towards the tip: tension)."""
+        """Axial component [m/s^2] (positive towards the tip: tension).
+
+        Examples
+        --------
+        >>> from fcrm.config import Gravity
+        >>> Gravity(orientation="hanging").axial_m_s2
+        9.80665
+        """
         if self.orientation is not None:
             g = STANDARD_GRAVITY if self.g is None else self.g
             return _ORIENTATIONS[self.orientation][0] * g
@@ -228,7 +470,14 @@ class Gravity(_Frozen):
 
     @property
     def lateral_m_s2(self) -> float:
-        """Lateral component [m/s^2] (positive along +w)."""
+        """Lateral component [m/s^2] (positive along +w).
+
+        Examples
+        --------
+        >>> from fcrm.config import Gravity
+        >>> Gravity(orientation="horizontal").lateral_m_s2
+        -9.80665
+        """
         if self.orientation is not None:
             g = STANDARD_GRAVITY if self.g is None else self.g
             return _ORIENTATIONS[self.orientation][1] * g
@@ -236,12 +485,51 @@ class Gravity(_Frozen):
 
     @property
     def active(self) -> bool:
-        """True when any component is non-zero."""
+        """True when any component is non-zero.
+
+        Examples
+        --------
+        >>> from fcrm.config import Gravity
+        >>> Gravity().active
+        False
+        """
         return self.axial_m_s2 != 0.0 or self.lateral_m_s2 != 0.0
 
 
 class Config(_Frozen):
-    """One arm: beam, payload, damping, base excitation, model options, drive, gravity."""
+    """One arm: beam, payload, damping, base excitation, model options, drive, gravity.
+
+    Parameters
+    ----------
+    beam : Beam
+        The arm's geometry and material [SI].
+    payload : Payload
+        Tip payload [kg, kg m^2].
+    damping : Damping
+        Modal damping [-].
+    excitation : Excitation
+        Harmonic base acceleration [m/s^2, Hz].
+    model : Model
+        Reduced-order model options.
+    drive : Drive
+        Screw drive [m/rev, m/s].
+    gravity : Gravity
+        Gravity in the arm's frame [m/s^2].
+
+    Attributes
+    ----------
+    mass_ratio : float
+        m_t / (rho A L) [-].
+    inertia_ratio : float
+        J_t / (rho A L^3) [-].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> cfg = load_config(overrides={"payload.mass": 0.05})
+    >>> print(f"m_bar = {cfg.mass_ratio:.4f}")
+    m_bar = 0.4561
+    """
 
     beam: Beam = Beam()
     payload: Payload = Payload()
@@ -253,23 +541,76 @@ class Config(_Frozen):
 
     @property
     def mass_ratio(self) -> float:
-        """m_bar = m_t / (rho A L), the paper's payload ratio [-]."""
+        """Payload ratio m_bar = m_t / (rho A L) of the paper [-].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> print(f"{load_config(overrides={'payload.mass': 0.1}).mass_ratio:.4f}")
+        0.9122
+        """
         return self.payload.mass / (self.beam.mass_per_length * self.beam.length)
 
     @property
     def inertia_ratio(self) -> float:
-        """j_bar = J_t / (rho A L^3) [-]."""
+        """Rotary-inertia ratio j_bar = J_t / (rho A L^3) [-].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> load_config().inertia_ratio
+        0.0
+        """
         return self.payload.rotary_inertia / (self.beam.mass_per_length * self.beam.length**3)
 
     def with_overrides(self, overrides: dict[str, Any]) -> Config:
-        """A new validated config with dotted-key overrides applied."""
+        """Return a new validated config with dotted-key overrides applied.
+
+        Parameters
+        ----------
+        overrides : dict
+            Dotted keys and values, e.g. ``{"payload.mass": 0.1}`` [kg] (SI throughout).
+
+        Returns
+        -------
+        Config
+            The new configuration; this one is unchanged.
+
+        Raises
+        ------
+        ConfigError
+            One line naming the key and the constraint.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> load_config().with_overrides({"beam.length": 0.5}).beam.length
+        0.5
+        """
         data = self.model_dump(exclude_none=True)
         _apply(data, overrides)
         return _validate(data)
 
 
 def parse_value(text: str) -> Any:
-    """Parse a `--set key=value` right-hand side as a TOML value; bare words stay strings."""
+    """Parse a `--set key=value` right-hand side as a TOML value; bare words stay strings.
+
+    Parameters
+    ----------
+    text : str
+        The value text.
+
+    Returns
+    -------
+    object
+        The TOML value (int, float, bool, list, ...) or `text` itself.
+
+    Examples
+    --------
+    >>> from fcrm.config import parse_value
+    >>> parse_value("0.05"), parse_value("[0.01, 0.02]"), parse_value("exact")
+    (0.05, [0.01, 0.02], 'exact')
+    """
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
@@ -277,7 +618,29 @@ def parse_value(text: str) -> Any:
 
 
 def parse_assignments(items: list[str] | None) -> dict[str, Any]:
-    """Turn ["a.b=1", ...] into {"a.b": 1, ...}; raise ConfigError on a malformed item."""
+    """Turn ["a.b=1", ...] into {"a.b": 1, ...}.
+
+    Parameters
+    ----------
+    items : list of str, optional
+        ``key=value`` strings; None is no overrides.
+
+    Returns
+    -------
+    dict
+        Dotted keys to values parsed with `parse_value`.
+
+    Raises
+    ------
+    ConfigError
+        On an item without "=".
+
+    Examples
+    --------
+    >>> from fcrm.config import parse_assignments
+    >>> parse_assignments(["payload.mass=0.05", "model.kinematics=exact"])
+    {'payload.mass': 0.05, 'model.kinematics': 'exact'}
+    """
     out: dict[str, Any] = {}
     for item in items or []:
         if "=" not in item:
@@ -364,6 +727,8 @@ def load_config(
     >>> import fcrm
     >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05, "damping.ratio": 0.02})
     >>> heavier = cfg.with_overrides({"payload.mass": 0.1})
+    >>> print(f"{heavier.payload.mass} kg, zeta = {heavier.damping.ratio}")
+    0.1 kg, zeta = 0.02
     """
     data: dict[str, Any] = {}
     if path is not None:

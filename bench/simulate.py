@@ -9,11 +9,14 @@ with a Python right-hand side, both rtol 1e-8. Then the cost of one right-hand-s
 and a 200-frequency up + down sweep on 1 and on 2 threads: parallel efficiency = T1 / (2 T2)
 (with the load average and the CPU seconds the process got, since the cores are shared, and
 the ceiling the hardware allows: the same per-thread work on 1 and on 2 threads).
+
+`--quick`: the compiled right-hand side and integrators only (before / after comparisons).
 """
 
 from __future__ import annotations
 
 import os
+import sys
 import threading
 import time
 
@@ -101,6 +104,48 @@ def parallel_ceiling(rom) -> float:
     return t1 / t2
 
 
+def integrator_times(rom, y0: np.ndarray, rel, repeat: int = 3) -> dict:
+    """Best-of-repeat wall time [s] and relative amplitude error of the compiled dop853,
+    dopri5 (rtol 1e-8) and rk4 (400 steps/period) over PERIODS periods (JIT warmed up)."""
+    n = rom.modes
+    T = PERIODS / F
+    kw = dict(axial=(A0, F), q0=y0[:n], dt_s=1 / (F * SPP))
+    for m in ("dop853", "dopri5"):
+        simulate(rom, 0.1, method=m, rtol=1e-8, atol=1e-11, **kw)
+    simulate(rom, 0.1, method="rk4", axial=(A0, F), q0=y0[:n], dt_s=1 / (F * SPP * 8))
+    res = {}
+    for m in ("dop853", "dopri5", "rk4"):
+        best = np.inf
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            if m == "rk4":
+                r = simulate(rom, T, axial=(A0, F), q0=y0[:n], method="rk4",
+                             dt_s=1 / (F * SPP * 8))
+                a = amplitude(r.tip_deflection_m[::8])
+            else:
+                r = simulate(rom, T, method=m, rtol=1e-8, atol=1e-11, **kw)
+                a = amplitude(r.tip_deflection_m)
+            best = min(best, time.perf_counter() - t0)
+        res[m] = (best, rel(a))
+    return res
+
+
+def quick() -> None:
+    """`--quick`: only the compiled right-hand side and integrators (no solve_ivp reference,
+    no sweep), for before / after comparisons on a loaded machine (compare minima)."""
+    rom = build_rom(load_config(), modes=3)
+    n = rom.modes
+    y0 = np.zeros(2 * n)
+    y0[0] = 1e-3 / rom.tip_shape[0]
+    exc = harmonic_axial(A0, F).pack()
+    res = integrator_times(rom, y0, lambda a: a, repeat=5)
+    for m in ("dop853", "dopri5", "rk4"):
+        print(f"compiled {m}: {res[m][0]:7.3f} s, amplitude {1e3 * res[m][1]:.12f} mm")
+    for nm in (3, 5):
+        bare, inner = rhs_cost(rom if nm == 3 else build_rom(load_config(), modes=nm), exc)
+        print(f"RHS call, N = {nm}: {bare:.1f} ns bare, {inner:.1f} ns inside rk4")
+
+
 def main() -> None:
     print(f"load average {os.getloadavg()}, cores {sorted(os.sched_getaffinity(0))}, "
           f"numba threads {numba.config.NUMBA_NUM_THREADS}")
@@ -129,24 +174,7 @@ def main() -> None:
     rel = lambda a: abs(a / a_ref - 1)  # noqa: E731
 
     # compiled paths (JIT warmed up first), best of 3
-    kw = dict(axial=(A0, F), q0=y0[:n], dt_s=1 / (F * SPP))
-    for m in ("dop853", "dopri5"):
-        simulate(rom, 0.1, method=m, rtol=1e-8, atol=1e-11, **kw)
-    simulate(rom, 0.1, method="rk4", axial=(A0, F), q0=y0[:n], dt_s=1 / (F * SPP * 8))
-    res = {}
-    for m in ("dop853", "dopri5", "rk4"):
-        best = np.inf
-        for _ in range(3):
-            t0 = time.perf_counter()
-            if m == "rk4":
-                r = simulate(rom, T, axial=(A0, F), q0=y0[:n], method="rk4",
-                             dt_s=1 / (F * SPP * 8))
-                a = amplitude(r.tip_deflection_m[::8])
-            else:
-                r = simulate(rom, T, method=m, rtol=1e-8, atol=1e-11, **kw)
-                a = amplitude(r.tip_deflection_m)
-            best = min(best, time.perf_counter() - t0)
-        res[m] = (best, rel(a))
+    res = integrator_times(rom, y0, rel)
 
     # solve_ivp loop with a Python right-hand side (same method and tolerances)
     def slow(tt, y):
@@ -200,4 +228,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    quick() if "--quick" in sys.argv[1:] else main()

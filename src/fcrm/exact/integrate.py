@@ -16,29 +16,21 @@ import numba
 import numpy as np
 
 from fcrm.exact.model import exact_rhs
+from fcrm.runge_kutta import DP5_A, DP5_C, DP5_E, DP5_EXPONENT, DP5_P, accept_factor, reject_factor
 
 OK, DIVERGED, NONFINITE, STEP_FAIL = 0, 1, 2, 3
 STATUS_TEXT = {OK: "ok", DIVERGED: "tip rotation exceeded the limit angle",
                NONFINITE: "state became non-finite",
                STEP_FAIL: "step size underflow or step budget exhausted"}
 
-_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
-_A = np.zeros((7, 6))
-_A[1, :1] = [1 / 5]
-_A[2, :2] = [3 / 40, 9 / 40]
-_A[3, :3] = [44 / 45, -56 / 15, 32 / 9]
-_A[4, :4] = [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729]
-_A[5, :5] = [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]
-_A[6, :6] = [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]
-# error coefficients b5 - b4
-_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
-# dense output (Shampine's 4th-order interpolant): y(t + th h) = y + h sum_s K_s b_s(th)
-_D = np.array([
-    -12715105075 / 11282082432, 0.0, 87487479700 / 32700410799,
-    -10690763975 / 1880347072, 701980252875 / 199316789632, -1453857185 / 822651844,
-    69997945 / 29380423])
+# the tableau and the step-size control are fcrm.runge_kutta's (one home for every model);
+# the error row's sign is immaterial (squared in the norm); the dense-output weights r4 are
+# the last column of DP5_P
+_C, _A, _E = DP5_C, DP5_A, DP5_E
+_D = np.ascontiguousarray(DP5_P[:, 3])
 
 
+# same shape as fcrm.simulate.rhs.tip_value: fcrm.exact may not import fcrm.simulate
 @numba.njit(cache=True)
 def _tip_angle(y: np.ndarray, ptip: np.ndarray) -> float:
     a = 0.0
@@ -120,6 +112,9 @@ def dopri5_exact(mdl: tuple, harm: np.ndarray, y0: np.ndarray, t0: float,
         h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h = min(h, hmax, t_end - t)
     nacc = 0
+    # the step loop mirrors fcrm.simulate.integrators._adaptive (same tableau and controller
+    # from fcrm.runge_kutta) around a different right-hand side and stage arithmetic, kept so
+    # that the exact model's numbers stay as they were
     while t < t_end:
         if nacc >= max_steps:
             return STEP_FAIL, io, h, nacc
@@ -154,7 +149,7 @@ def dopri5_exact(mdl: tuple, harm: np.ndarray, y0: np.ndarray, t0: float,
             h *= 0.25
             continue
         if err > 1.0:
-            h *= max(0.2, 0.9 * err ** -0.2)
+            h *= reject_factor(err, DP5_EXPONENT)
             continue
         tn = t_end if last else t + h
         while io < nt and t_eval[io] <= tn:
@@ -169,7 +164,8 @@ def dopri5_exact(mdl: tuple, harm: np.ndarray, y0: np.ndarray, t0: float,
         if st != OK:
             return st, io, h, nacc
         if not last:
-            h *= 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.2)
+            # (no cap after a rejection here, unlike fcrm.simulate's: numbers kept as they were)
+            h *= accept_factor(err, DP5_EXPONENT)
     return OK, io, h, nacc
 
 

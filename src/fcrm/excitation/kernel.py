@@ -85,7 +85,7 @@ def move_acceleration(t: float, seg: np.ndarray, rip: np.ndarray,
     return ax, ay
 
 
-@numba.njit(cache=True, _nrt=False, inline="always")
+@numba.njit(cache=True, _nrt=False)
 def harmonic_acceleration(t: float, harm: np.ndarray) -> tuple[float, float]:
     """(Rx'', Ry'') [m/s^2] at time t [s] of the harmonic rows harm (nh, 4) (direction,
     amplitude [m/s^2], omega [rad/s], phase [rad]): sum of a cos(omega t + phase)."""

@@ -26,8 +26,26 @@ import math
 import numba
 import numpy as np
 from numba import prange
-from scipy.integrate._ivp import dop853_coefficients as _d853
 
+from fcrm.runge_kutta import (
+    DOP853_A,
+    DOP853_C,
+    DOP853_D,
+    DOP853_E3,
+    DOP853_E5,
+    DOP853_EXPONENT,
+    DOP853_STAGES,
+    DP5_A,
+    DP5_B,
+    DP5_C,
+    DP5_E,
+    DP5_EXPONENT,
+    DP5_P,
+    RK4_C,
+    RK4_W,
+    accept_factor,
+    reject_factor,
+)
 from fcrm.simulate.rhs import state_derivative, tip_value
 
 OK, DIVERGED, NONFINITE, STEP_FAIL = 0, 1, 2, 3
@@ -35,40 +53,11 @@ STATUS_TEXT = {OK: "ok", DIVERGED: "tip deflection exceeded the limit",
                NONFINITE: "state became non-finite", STEP_FAIL: "step size underflow or "
                "step budget exhausted"}
 
-# Dormand-Prince 5(4) tableau
-_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
-_A = np.zeros((7, 6))
-_A[1, :1] = [1 / 5]
-_A[2, :2] = [3 / 40, 9 / 40]
-_A[3, :3] = [44 / 45, -56 / 15, 32 / 9]
-_A[4, :4] = [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729]
-_A[5, :5] = [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]
-_A[6, :6] = [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]
-_B = _A[6].copy()
-_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
-# dense output: y(t + th h) = y + h * sum_s K_s * sum_j P[s, j] th^(j+1)
-_P = np.array([
-    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-    [0.0, 0.0, 0.0, 0.0],
-    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933,
-     87487479700 / 32700410799],
-    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
-     701980252875 / 199316789632],
-    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423]])
-
-# Dormand-Prince 8(5,3): 12 stages, the 13th is f(t + h, y_new) (FSAL), 3 more for dense
-# output; A8 (16, 16) rows 1..11 stages, row 12 = weights, rows 13..15 extra stages
-_NS8 = _d853.N_STAGES
-_A8 = np.ascontiguousarray(_d853.A, dtype=np.float64)
-_C8 = np.ascontiguousarray(_d853.C, dtype=np.float64)
-_E3_8 = np.ascontiguousarray(_d853.E3, dtype=np.float64)
-_E5_8 = np.ascontiguousarray(_d853.E5, dtype=np.float64)
-_D8 = np.ascontiguousarray(_d853.D, dtype=np.float64)
-assert _NS8 == 12 and _A8.shape == (16, 16) and _D8.shape == (4, 16)
-
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+# the tableaux and the step-size control live in fcrm.runge_kutta (one home for every model)
+_C, _A, _B, _E, _P = DP5_C, DP5_A, DP5_B, DP5_E, DP5_P
+_NS8, _A8, _C8, _E3_8, _E5_8, _D8 = (DOP853_STAGES, DOP853_A, DOP853_C, DOP853_E3, DOP853_E5,
+                                     DOP853_D)
+_RK4_C, _RK4_W = RK4_C, RK4_W
 # stage ranges for _stages: DP5 1..6, DOP853 1..12 and its dense-output stages 13..15 (read
 # from an array: integer constants would be typed as literals, one compilation per value)
 _RANGES = np.array([[1, 7], [1, _NS8 + 1], [_NS8 + 1, 16]], dtype=np.int64)
@@ -259,7 +248,7 @@ def _adaptive(mdl: tuple, exc: tuple, y: np.ndarray, t0: float,
     if nt == 0:
         return OK, 0, h0, 0
     fsal = _NS8 if eight else 6
-    expo = -1.0 / 8.0 if eight else -1.0 / 5.0
+    expo = DOP853_EXPONENT if eight else DP5_EXPONENT
     t_end = t_eval[nt - 1]
     io = 0
     while io < nt and t_eval[io] <= t0:
@@ -296,7 +285,7 @@ def _adaptive(mdl: tuple, exc: tuple, y: np.ndarray, t0: float,
             rejected = True
             continue
         if err > 1.0:
-            h *= max(MIN_FACTOR, SAFETY * err ** expo)
+            h *= reject_factor(err, expo)
             rejected = True
             continue
         # accepted: dense output for the output times inside (t, t + h]
@@ -321,7 +310,7 @@ def _adaptive(mdl: tuple, exc: tuple, y: np.ndarray, t0: float,
         st = _check(y, tip, tip_limit)
         if st != OK:
             return st, io, h, nacc
-        fac = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** expo)
+        fac = accept_factor(err, expo)
         if rejected:
             fac = min(1.0, fac)
         rejected = False
@@ -358,10 +347,6 @@ def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
     return _adaptive(mdl, exc, y0.copy(), t0, t_eval, rtol, atol, h0, hmax, tip_limit,
                      max_steps, Y, np.zeros((16, n2)), np.empty(n2), np.empty(n2),
                      np.empty((7, n2)), np.empty((n2 // 2, n2 // 2 + 1)))
-
-
-_RK4_C = np.array([0.0, 0.5, 0.5, 1.0, 0.0])
-_RK4_W = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 
 
 @numba.njit(cache=True, _nrt=False)

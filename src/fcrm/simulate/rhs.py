@@ -170,7 +170,16 @@ def state_derivative(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.nda
     needs no pivoting. A non-symmetric M(q) goes to pivoted elimination (out of line).
     """
     harm, seg, rip, mv = exc
-    ax, ay = harmonic_acceleration(t, harm)
+    # fcrm.excitation.kernel.harmonic_acceleration written out flat on purpose: called here
+    # (inlined or not) it cost 5-20 % per call at N = 3 (bench/simulate.py --quick, issue 17)
+    ax = 0.0
+    ay = 0.0
+    for r in range(harm.shape[0]):
+        val = harm[r, 1] * math.cos(harm[r, 2] * t + harm[r, 3])
+        if harm[r, 0] == 0.0:
+            ax += val
+        else:
+            ay += val
     if mv[0] != 0.0:
         bx, by = move_acceleration(t, seg, rip, mv)
         ax += bx

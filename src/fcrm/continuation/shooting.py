@@ -17,6 +17,8 @@ import numpy as np
 
 from fcrm.continuation.model import Problem, half_peak_to_peak, tip_scale
 from fcrm.errors import FcrmInputError
+from fcrm.excitation.kernel import harmonic_acceleration
+from fcrm.simulate.rhs import _assemble, model_tuple
 
 
 @dataclass(frozen=True)
@@ -43,23 +45,15 @@ class Shooting:
 
 
 @numba.njit(cache=True)
-def _rhs(t, z, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var):
+def _rhs(t, z, n, harm, mdl, mw, var):
+    # the equations of motion are fcrm.simulate.rhs's (assembled M(q) and right-hand side);
+    # only the variational equations are this module's
     q, v = z[:n], z[n:2 * n]
-    c = amp * math.cos(idx * w * t)
-    ax = c if axial else 0.0
-    ay = 0.0 if axial else c
-    M = M0.copy()
-    rest = np.zeros(n)
-    for m in range(n):
-        s = ay * f[m]
-        for l in range(n):
-            s += C[m, l] * v[l] + (K[m, l] - ax * G[m, l]) * q[l]
-            for i in range(n):
-                for k in range(n):
-                    M[m, l] += E[m, i, k, l] * q[i] * q[k]
-                    s += K3[m, i, k, l] * q[i] * q[k] * q[l] + E[m, i, k, l] * q[i] * v[k] * v[l]
-        rest[m] = s
-    a = np.linalg.solve(M, -rest)
+    ax, ay = harmonic_acceleration(t, harm)
+    _, C, K, G, _, K3, E = mdl[:7]
+    _assemble(z, ax, ay, mdl, mw)
+    M = np.ascontiguousarray(mw[:, :n])
+    a = np.linalg.solve(M, np.ascontiguousarray(mw[:, n]))
     dz = np.zeros(z.size)
     dz[:n] = v
     dz[n:2 * n] = a
@@ -91,19 +85,18 @@ def _rhs(t, z, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var):
 
 
 @numba.njit(cache=True)
-def _period_map(z0, nsteps, T, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var, tip):
+def _period_map(z0, nsteps, T, n, harm, mdl, var, tip):
     """RK4 over one period; returns (z(T), tip deflection after each step)."""
     h = T / nsteps
     z = z0.copy()
     wt = np.empty(nsteps)
+    mw = np.empty((n, n + 1))
     t = 0.0
     for s in range(nsteps):
-        k1 = _rhs(t, z, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var)
-        k2 = _rhs(t + 0.5 * h, z + 0.5 * h * k1, n, w, amp, idx, axial, M0, C, K, G, f, K3, E,
-                  var)
-        k3 = _rhs(t + 0.5 * h, z + 0.5 * h * k2, n, w, amp, idx, axial, M0, C, K, G, f, K3, E,
-                  var)
-        k4 = _rhs(t + h, z + h * k3, n, w, amp, idx, axial, M0, C, K, G, f, K3, E, var)
+        k1 = _rhs(t, z, n, harm, mdl, mw, var)
+        k2 = _rhs(t + 0.5 * h, z + 0.5 * h * k1, n, harm, mdl, mw, var)
+        k3 = _rhs(t + 0.5 * h, z + 0.5 * h * k2, n, harm, mdl, mw, var)
+        k4 = _rhs(t + h, z + h * k3, n, harm, mdl, mw, var)
         z = z + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         t += h
         y = 0.0
@@ -141,10 +134,17 @@ class ShootingSystem:
         rom, exc = self.problem.at(lam)
         z0 = np.concatenate([y0, np.eye(self.n).ravel()]) if var else np.array(y0, float)
         ns = self.method.steps_for(exc.period_s, float(rom.natural_frequencies.max()))
-        return _period_map(z0, ns, exc.period_s, self.N, exc.base_omega, exc.amplitude_m_s2,
-                           float(exc.index), exc.direction == "axial", rom.mass, rom.damping,
-                           rom.stiffness, rom.parametric, rom.forcing, rom.cubic, rom.inertia,
-                           var, rom.tip_shape)
+        # one harmonic row of fcrm.excitation's kernel: amplitude cos(index omega t)
+        harm = np.array([[0.0 if exc.direction == "axial" else 1.0, exc.amplitude_m_s2,
+                          float(exc.index) * exc.base_omega, 0.0]])
+        return _period_map(z0, ns, exc.period_s, self.N, harm, self._model(rom), var,
+                           rom.tip_shape)
+
+    def _model(self, rom) -> tuple:
+        # fcrm.simulate.rhs's model tuple, rebuilt only when the continued ROM changes
+        if getattr(self, "_mdl_rom", None) is not rom:
+            self._mdl_rom, self._mdl = rom, model_tuple(rom)
+        return self._mdl
 
     def evaluate(self, x: np.ndarray, lam: float, jac: bool = True):
         y0 = self.coefficients(x)

@@ -66,3 +66,43 @@ def test_corotational_fe_uses_the_same_kernel():
     ay = 1.5 * math.cos(2 * math.pi * 3.0 * t + 0.2)
     np.testing.assert_allclose(fx, [-0.1 * ax, -0.1 * ay, 0.0, -0.2 * ax, -0.2 * ay, 0.0],
                                rtol=1e-14)
+
+
+def test_steady_state_takes_the_one_excitation_form():
+    from fcrm.config import load_config
+    from fcrm.excitation import harmonic_parts
+    from fcrm.rom import build_rom
+    from fcrm.simulate import steady_state
+
+    rom = build_rom(load_config(), modes=1)
+    kw = dict(max_periods=40, samples_per_period=20)
+    old = steady_state(rom, 9.0, 2.0, 0.5, **kw)
+    new = steady_state(rom, axial(a0_m_s2=2.0, frequency_hz=9.0) + lateral(0.5, 9.0), **kw)
+    same = steady_state(rom, excitation=axial(2.0, 9.0) + lateral(0.5, 9.0), **kw)
+    assert new.tip_amplitude_mm == old.tip_amplitude_mm == same.tip_amplitude_mm
+    assert np.array_equal(new.final_state, old.final_state)
+    assert harmonic_parts(lateral(1.0, 4.0)) == (4.0, 0.0, 1.0, 4.0)
+    with pytest.raises(FcrmInputError, match="excitation"):
+        harmonic_parts(axial(1.0, 4.0) + axial(1.0, 8.0))
+    with pytest.raises(FcrmInputError, match="excitation"):
+        harmonic_parts(point_to_point(0.1, 0.5, 5.0))
+
+
+def test_exact_steady_state_shooting_is_a_method_of_steady_state():
+    # one public path: Newton shooting (method="shooting") and the Poincare-section search
+    # (method="dopri5") are two independent methods for the same forced orbit of the exact
+    # model; the deprecated fcrm.exact.steady_exact is the same shooting code
+    import fcrm
+    from fcrm.exact import build_exact_model, steady_exact
+    from fcrm.simulate import steady_state
+
+    ex = build_exact_model(fcrm.load_config(), modes=1)
+    shoot = steady_state(ex, lateral(0.5, 5.0), method="shooting", response_periods=1,
+                         settle_periods=20)
+    poinc = steady_state(ex, 5.0, 0.0, 0.5, rtol=1e-10, max_periods=3000)
+    assert shoot.bounded and poinc.bounded
+    assert shoot.tip_amplitude_mm == pytest.approx(poinc.tip_amplitude_mm, rel=1e-4)
+    with pytest.warns(DeprecationWarning, match="method='shooting'"):
+        old = steady_exact(ex, lateral=(0.5, 5.0), response_periods=1, settle_periods=20,
+                           rtol=1e-9)
+    assert old.tip_amplitude_mm == shoot.tip_amplitude_mm

@@ -30,7 +30,7 @@ from fcrm.config import Config, load_config
 from fcrm.exact.corotational import build_corotational, linear_frequencies, simulate_fe
 from fcrm.exact.integrate import harmonic_rows
 from fcrm.exact.model import ExactModel, build_exact_model
-from fcrm.exact.simulate import simulate_exact, steady_exact
+from fcrm.exact.simulate import _simulate, steady_shooting
 from fcrm.modal import modal_analysis
 from fcrm.quadrature import composite_gauss
 from fcrm.rom import build_rom, mode_summary
@@ -105,8 +105,9 @@ def backbone_exact(model: ExactModel, amps_over_l: list[float]) -> list[tuple]:
     w1 = model.natural_frequencies[0]
 
     def flow(q0, tau):
-        s = simulate_exact(model, tau, q0=q0, t_eval=np.array([0.0, tau]), rtol=1e-12,
-                           atol=1e-15)
+        # the integrator behind the deprecated fcrm.exact.simulate_exact (same numbers)
+        s = _simulate(model, tau, None, None, q0, None, np.array([0.0, tau]), None, 1e-12,
+                      1e-15, math.pi, 50_000_000)
         return s.qd[-1]
 
     out = []
@@ -197,7 +198,7 @@ def steady_exact_case(config: Config, case: ParametricCase, modes: int):
     f = 2 * model.natural_frequencies_hz[0]
     q0 = np.eye(modes)[0] * guess_amplitude(config, case) / model.tip_shape[0]
     settle = int(8.0 / (case.zeta * 2 * math.pi * f / 2) * f)
-    return steady_exact(model, axial=(a0, f), q0=q0, settle_periods=settle), model, a0, f
+    return steady_shooting(model, axial=(a0, f), q0=q0, settle_periods=settle), model, a0, f
 
 
 def steady_cubic_case(config: Config, case: ParametricCase, modes: int) -> float:

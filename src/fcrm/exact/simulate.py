@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -78,16 +79,29 @@ def _initial(model: ExactModel, q0, qd0) -> np.ndarray:
     return y0
 
 
+def _deprecated(old: str, new: str) -> None:
+    warnings.warn(f"fcrm.exact.{old} is deprecated (issue 17: one public simulation path "
+                  f"per model): use {new}", DeprecationWarning, stacklevel=3)
+
+
 def simulate_exact(model: ExactModel, duration_s: float, axial: tuple | None = None,
                    lateral: tuple | None = None, q0=None, qd0=None,
                    t_eval: np.ndarray | None = None, samples_per_s: float | None = None,
                    rtol: float = 1e-9, atol: float = 1e-12, theta_limit_rad: float = math.pi,
                    max_steps: int = 50_000_000) -> ExactSimulation:
-    """Integrate the exact model for duration_s [s] under harmonic base accelerations
+    """Deprecated: use fcrm.simulate.simulate(model, ...) (the one public path for both
+    models). Integrates the exact model for duration_s [s] under harmonic base accelerations
     axial = (Rx'' amplitude [m/s^2], frequency [Hz][, phase rad]) and lateral likewise (cos).
 
     Output at t_eval [s] or on a uniform grid (default 40 samples per period of the highest
     linear mode or excitation). Tolerances are DOPRI5's mixed ones on y = [q, q']."""
+    _deprecated("simulate_exact", "fcrm.simulate.simulate(model, duration_s, ...)")
+    return _simulate(model, duration_s, axial, lateral, q0, qd0, t_eval, samples_per_s, rtol,
+                     atol, theta_limit_rad, max_steps)
+
+
+def _simulate(model: ExactModel, duration_s: float, axial, lateral, q0, qd0, t_eval,
+              samples_per_s, rtol, atol, theta_limit_rad, max_steps) -> ExactSimulation:
     if not (math.isfinite(duration_s) and duration_s > 0):
         raise FcrmInputError(f"duration_s: must be finite and > 0 (got {duration_s})")
     if not (rtol > 0 and atol > 0):
@@ -176,10 +190,23 @@ def steady_exact(model: ExactModel, axial: tuple | None = None, lateral: tuple |
                  response_periods: int = 2, q0=None, qd0=None, settle_periods: int = 200,
                  shooting_iterations: int = 8, rtol: float = 1e-10, atol: float = 1e-13
                  ) -> ExactSteadyState:
-    """Steady periodic response: a transient of settle_periods excitation periods from
-    (q0, qd0), then Newton shooting on the response period (response_periods excitation
-    periods: 2 for the principal parametric resonance, 1 for forced response) with a
-    finite-difference monodromy matrix."""
+    """Deprecated: use fcrm.simulate.steady_state(model, frequency_hz, a0_m_s2,
+    method="shooting", ...) (the one public path for both models); see steady_shooting."""
+    _deprecated("steady_exact", "fcrm.simulate.steady_state(model, ..., method='shooting')")
+    return steady_shooting(model, axial, lateral, response_periods, q0, qd0, settle_periods,
+                           shooting_iterations, rtol, atol)
+
+
+def steady_shooting(model: ExactModel, axial: tuple | None = None,
+                    lateral: tuple | None = None, response_periods: int = 2, q0=None,
+                    qd0=None, settle_periods: int = 200, shooting_iterations: int = 8,
+                    rtol: float = 1e-10, atol: float = 1e-13) -> ExactSteadyState:
+    """Steady periodic response (the `method="shooting"` of fcrm.simulate.steady_state for
+    the exact model): a transient of settle_periods excitation periods from (q0, qd0)
+    (modal coordinates of the rotation field and their rates [1/s]), then Newton shooting on the
+    response period (response_periods excitation periods: 2 for the principal parametric
+    resonance, 1 for forced response) with a finite-difference monodromy matrix; axial /
+    lateral: (amplitude [m/s^2], frequency [Hz][, phase rad]); rtol / atol: DOPRI5's."""
     harm = harmonic_rows(axial, lateral)
     if harm.shape[0] == 0:
         raise FcrmInputError("axial/lateral: give at least one excitation")
@@ -191,8 +218,8 @@ def steady_exact(model: ExactModel, axial: tuple | None = None, lateral: tuple |
     y = _initial(model, q0, qd0)
     t0 = settle_periods / fexc
     if settle_periods > 0:
-        sim = simulate_exact(model, t0, axial, lateral, y[:model.modes], y[model.modes:],
-                             t_eval=np.array([0.0, t0]), rtol=rtol, atol=atol)
+        sim = _simulate(model, t0, axial, lateral, y[:model.modes], y[model.modes:],
+                        np.array([0.0, t0]), None, rtol, atol, math.pi, 50_000_000)
         if not sim.bounded:
             return ExactSteadyState(False, None, None, period, None, y, t0)
         y = np.concatenate([sim.q[-1], sim.qd[-1]])

@@ -19,6 +19,7 @@ from fcrm.excitation.motion import (
     harmonic,
     harmonic_axial,
     harmonic_lateral,
+    harmonic_parts,
     lateral,
     point_to_point,
     shaped_move,
@@ -27,4 +28,5 @@ from fcrm.excitation.motion import (
 
 __all__ = ["BaseMotion", "Move", "as_motion", "axial", "base_accel", "base_acceleration",
            "drive_ripple", "harmonic", "harmonic_acceleration", "harmonic_axial",
-           "harmonic_lateral", "lateral", "point_to_point", "shaped_move", "with_ripple"]
+           "harmonic_lateral", "harmonic_parts", "lateral", "point_to_point", "shaped_move",
+           "with_ripple"]

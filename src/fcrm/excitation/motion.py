@@ -132,33 +132,13 @@ def harmonic_lateral(amplitude_m_s2: float, frequency_hz: float,
 
 
 def axial(a0_m_s2: float, frequency_hz: float, phase_rad: float = 0.0) -> BaseMotion:
-    """Axial (parametric) base acceleration Rx'' = a0 cos(2 pi f t + phase).
-
-    Parameters
-    ----------
-    a0_m_s2 : float
-        Amplitude a0 [m/s^2], >= 0.
-    frequency_hz : float
-        Excitation frequency f [Hz], >= 0.
-    phase_rad : float
-        Phase [rad].
-    """
+    """The keyword helper ``axial(a0_m_s2=..., frequency_hz=...)``: Rx'' = a0 cos(2 pi f t +
+    phase_rad) with a0 [m/s^2] >= 0, f [Hz] >= 0, phase [rad]."""
     return harmonic("axial", a0_m_s2, frequency_hz, phase_rad)
 
 
-def lateral(amplitude_m_s2: float, frequency_hz: float, phase_rad: float = 0.0) -> BaseMotion:
-    """Lateral (forcing) base acceleration Ry'' = a cos(2 pi f t + phase).
-
-    Parameters
-    ----------
-    amplitude_m_s2 : float
-        Amplitude a [m/s^2], >= 0.
-    frequency_hz : float
-        Excitation frequency f [Hz], >= 0.
-    phase_rad : float
-        Phase [rad].
-    """
-    return harmonic("lateral", amplitude_m_s2, frequency_hz, phase_rad)
+# the keyword helper lateral(amplitude_m_s2=..., frequency_hz=..., phase_rad=0.0)
+lateral = harmonic_lateral
 
 
 def as_motion(spec, direction: str) -> BaseMotion:
@@ -175,6 +155,24 @@ def as_motion(spec, direction: str) -> BaseMotion:
     if len(vals) not in (2, 3):
         raise FcrmInputError(f"{direction}: expected (amplitude_m_s2, frequency_hz)")
     return harmonic(direction, *vals)
+
+
+def harmonic_parts(motion: BaseMotion) -> tuple[float, float, float, float | None]:
+    """(frequency_hz [Hz], a0_m_s2 [m/s^2], lateral_amplitude_m_s2 [m/s^2],
+    lateral_frequency_hz [Hz] or None) of a motion made of at most one axial and one lateral
+    zero-phase harmonic: the positional form of the analyses that take one excitation
+    frequency (steady_state). Raises FcrmInputError naming `excitation` otherwise."""
+    ax = [h for h in motion.harmonics if h[0] == "axial"]
+    la = [h for h in motion.harmonics if h[0] == "lateral"]
+    if (motion.move is not None or len(ax) > 1 or len(la) > 1 or not motion.harmonics
+            or any(h[3] != 0.0 for h in motion.harmonics)):
+        raise FcrmInputError("excitation: this analysis takes one axial and / or one lateral "
+                             "harmonic with zero phase (no move)")
+    if ax:
+        f, a0 = ax[0][2], ax[0][1]
+    else:
+        f, a0 = la[0][2], 0.0
+    return f, a0, (la[0][1] if la else 0.0), (la[0][2] if la else None)
 
 
 def _accel_time(v: float, a: float, j: float | None) -> float:

@@ -15,7 +15,7 @@ MODES = 2
 
 
 def _fig13(ctx: Context) -> FigureItem:
-    from fcrm.exact import build_exact_model, steady_exact
+    from fcrm.exact import build_exact_model
     from fcrm.perturbation import critical_a0
     from fcrm.simulate import steady_state
 
@@ -32,7 +32,9 @@ def _fig13(ctx: Context) -> FigureItem:
         # a moderate initial rotation field (as in validation/exact_compare.py)
         q0 = np.zeros(MODES)
         q0[0] = 0.1
-        e = steady_exact(exact, axial=(r * ac, f), q0=q0, settle_periods=400)
+        # Newton shooting, the method of steady_state for the exact model (rtol as before)
+        e = steady_state(exact, f, r * ac, q0=q0, method="shooting", settle_periods=400,
+                         rtol=1e-10)
         ex.append(e.tip_amplitude_mm if e.bounded and e.residual < 1e-6 else np.nan)
     cubic, ex = np.array(cubic), np.array(ex)
     dev = cubic / ex - 1.0

@@ -20,6 +20,7 @@ from fcrm.excitation.motion import (
     harmonic,
     harmonic_axial,
     harmonic_lateral,
+    harmonic_parts,
     point_to_point,
 )
 from fcrm.simulate import core as _core
@@ -36,6 +37,13 @@ _EXACT_NOTE = """
     theta_limit_rad [rad], default pi, stops a run whose tip rotation exceeds it)."""
 
 
+_EXCITATION_NOTE = """
+    Excitation: instead of (frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
+    lateral_frequency_hz), a fcrm.excitation.BaseMotion of at most one axial and one lateral
+    harmonic, e.g. ``steady_state(rom, fcrm.excitation.axial(a0_m_s2=25.0,
+    frequency_hz=14.1))`` (or excitation=...)."""
+
+
 def _is_exact(model) -> bool:
     # an ExactModel can only exist once fcrm.exact.model is loaded: cubic callers never
     # import it
@@ -46,16 +54,32 @@ def _is_exact(model) -> bool:
     return is_exact(model)
 
 
+def _excitation_args(args: tuple, kwargs: dict) -> tuple[tuple, dict]:
+    # steady_state also takes the one excitation form (a fcrm.excitation.BaseMotion, second
+    # argument or excitation=) in place of (frequency_hz, a0_m_s2, lateral_...)
+    exc = kwargs.pop("excitation", None)
+    if exc is None and args and isinstance(args[0], BaseMotion):
+        exc, args = args[0], args[1:]
+    if exc is None:
+        return args, kwargs
+    f, a0, al, fl = harmonic_parts(exc)
+    kwargs.update(lateral_amplitude_m_s2=al, lateral_frequency_hz=fl)
+    return (f, a0, *args), kwargs
+
+
 def _dispatch(cubic, exact_name: str):
     @functools.wraps(cubic)
     def run(model, *args, **kwargs):
+        if exact_name == "steady_state_exact_model":
+            args, kwargs = _excitation_args(args, kwargs)
         if _is_exact(model):
             from fcrm.simulate import exact_path
 
             return getattr(exact_path, exact_name)(model, *args, **kwargs)
         return cubic(model, *args, **kwargs)
 
-    run.__doc__ = (cubic.__doc__ or "") + _EXACT_NOTE
+    run.__doc__ = (cubic.__doc__ or "") + _EXACT_NOTE + (
+        _EXCITATION_NOTE if exact_name == "steady_state_exact_model" else "")
     run.__module__ = __name__
     return run
 

@@ -1,17 +1,4 @@
 """Moved to `fcrm.excitation` (issue 17); re-exported here for existing scripts."""
 
-from fcrm.excitation.motion import (  # noqa: F401
-    _DIRS,
-    BaseMotion,
-    Move,
-    as_motion,
-    axial,
-    drive_ripple,
-    harmonic,
-    harmonic_axial,
-    harmonic_lateral,
-    lateral,
-    point_to_point,
-    shaped_move,
-    with_ripple,
-)
+from fcrm.excitation import *  # noqa: F403
+from fcrm.excitation import __all__  # noqa: F401

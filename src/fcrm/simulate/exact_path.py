@@ -401,9 +401,26 @@ def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: fl
                              max_periods: int = 5000, max_multiple: int = 8,
                              tip_limit_m: float | None = None,
                              theta_limit_rad: float = math.pi,
-                             static_acceleration_m_s2: tuple[float, float] | None = None
-                             ) -> SteadyState:
-    """`fcrm.simulate.steady_state` for the exact model (same arguments and criteria)."""
+                             static_acceleration_m_s2: tuple[float, float] | None = None,
+                             response_periods: int = 2, settle_periods: int = 200,
+                             shooting_iterations: int = 8):
+    """`fcrm.simulate.steady_state` for the exact model (same arguments and criteria).
+
+    method="shooting" (exact model only): a transient of settle_periods excitation periods,
+    then Newton shooting on response_periods periods (fcrm.exact.simulate.steady_shooting,
+    DOPRI5 at rtol / atol, atol default 1e-13); returns an fcrm.exact.ExactSteadyState
+    (bounded False when the orbit diverges)."""
+    if method == "shooting":
+        from fcrm.exact.simulate import steady_shooting
+
+        if static_acceleration_m_s2 is not None or static_of(model) is not None:
+            raise FcrmInputError("method: 'shooting' does not run about a static (gravity) "
+                                 "load")
+        lat = ((lateral_amplitude_m_s2, frequency_hz if lateral_frequency_hz is None
+                else lateral_frequency_hz) if lateral_amplitude_m_s2 > 0 else None)
+        return steady_shooting(model, (a0_m_s2, frequency_hz) if a0_m_s2 > 0 else None, lat,
+                               response_periods, q0, qd0, settle_periods, shooting_iterations,
+                               rtol, 1e-13 if atol is None else atol)
     check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
                                  lateral_frequency_hz)

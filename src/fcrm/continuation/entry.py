@@ -45,7 +45,7 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
                     frequency_hz: float | None = None, start: np.ndarray | None = None,
                     start_parameter: float | None = None, direction: int = 1,
                     options: PalcOptions | None = None, max_tip_mm: float | None = None,
-                    n_scan: int = 201) -> Branch:
+                    n_scan: int = 201, settle_periods: int = 0) -> Branch:
     """Continue one branch of periodic solutions in `parameter` over `range`.
 
     The fixed excitation is `excitation` ("axial" | "lateral", default from the parameter)
@@ -54,6 +54,12 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
     `start_parameter`; else under lateral forcing the linear response at the range end
     (direction +1: lo, -1: hi); else the first branch point of the trivial solution q = 0 in
     the range. Stops at the range boundary, at max_tip_mm (default L/2), or on return to q = 0.
+
+    A given start is any orbit the user knows, e.g. an asymmetric one of a symmetric system
+    (which the default starts never reach): with Shooting, `start` may be any initial state
+    (q, q') [m kg^0.5, m kg^0.5/s] in the orbit's basin and `settle_periods` > 0 first
+    integrates it over that many response periods (the period map, so a stable orbit is
+    approached) before Newton converges it. A start whose Newton fails raises FcrmInputError.
     """
     d = _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2,
                 frequency_hz, options, max_tip_mm)
@@ -63,8 +69,18 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
         lam0 = d.lo if start_parameter is None else float(start_parameter)
         if not d.lo <= lam0 <= d.hi:
             raise FcrmInputError(f"start_parameter: must lie in the range (got {lam0})")
-        x0 = d.sys.pack(np.asarray(start, dtype=float))
-        return d.from_state(x0, lam0, 1, direction)[0]
+        y0 = _check_start(d, start, settle_periods)
+        if settle_periods:
+            k = 0  # (`range` is an argument here)
+            while k < settle_periods and np.all(np.isfinite(y0)):  # a stable orbit attracts
+                y0, k = d.sys.integrate(y0, lam0, var=False)[0], k + 1
+            if not np.all(np.isfinite(y0)):
+                raise FcrmInputError(f"start: the response diverged within settle_periods = "
+                                     f"{settle_periods} (unbounded at {d.problem.parameter} "
+                                     f"= {lam0:g})")
+        return d.from_state(d.sys.pack(y0), lam0, 1, direction)[0]
+    if settle_periods:
+        raise FcrmInputError("settle_periods: needs a start state (start=...)")
     if d.problem.excitation.direction == "lateral":
         lam0 = d.lo if direction > 0 else d.hi
         return d.from_state(d.sys.initial_guess_linear(lam0), lam0, 1, direction)[0]
@@ -74,6 +90,30 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
                              f"{d.lo:g} .. {d.hi:g} (q = 0 is the only branch found)")
     lam, v = starts[0] if direction > 0 else starts[-1]
     return d.from_branch_point(lam, v, 1)[0]
+
+
+def _check_start(d: _Driver, start: Any, settle_periods: Any) -> np.ndarray:
+    """The user's start as a float array of the method's layout, validated."""
+    if not isinstance(settle_periods, int | np.integer) or isinstance(settle_periods, bool) \
+            or settle_periods < 0:
+        raise FcrmInputError(f"settle_periods: must be an integer >= 0 (got {settle_periods!r})")
+    shooting = isinstance(d.method, Shooting)
+    if settle_periods and not shooting:
+        raise FcrmInputError("settle_periods: needs method=Shooting(...) (harmonic balance "
+                             "starts from coefficients)")
+    N = d.problem.rom.modes
+    shape = (2 * N,) if shooting else (d.sys.K, N)
+    what = "state (q, q')" if shooting else "harmonic coefficients [a0, a1, b1, ...] x modes"
+    try:
+        y0 = np.array(start, dtype=float)
+    except (TypeError, ValueError):
+        raise FcrmInputError(f"start: must be an array of numbers (got {start!r})") from None
+    if y0.shape != shape:
+        raise FcrmInputError(f"start: must be the {what} of shape {shape} (got shape "
+                             f"{y0.shape})")
+    if not np.all(np.isfinite(y0)):
+        raise FcrmInputError("start: must be finite")
+    return y0
 
 
 def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),

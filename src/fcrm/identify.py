@@ -16,7 +16,40 @@ from fcrm.modal import modal_analysis
 
 @dataclass(frozen=True)
 class Identification:
-    """Fitted payload mass [kg], rotary inertia [kg m^2], EI [N m^2]; per-mode residuals."""
+    """Fitted payload mass [kg], rotary inertia [kg m^2], EI [N m^2]; per-mode residuals.
+
+    Returned by `identify_payload`.
+
+    Parameters
+    ----------
+    mass : float
+        Fitted (or fixed) payload mass m_t [kg].
+    rotary_inertia : float
+        Payload rotary inertia J_t [kg m^2] (the config's value unless fitted).
+    bending_stiffness : float
+        EI [N m^2] (the config's value unless fitted).
+    measured_hz : tuple of float
+        Measured natural frequencies of modes 1, 2, ... [Hz].
+    model_hz : tuple of float
+        The fitted model's natural frequencies [Hz].
+    residuals : tuple of float
+        Relative residuals (model - measured) / measured [-].
+    fitted : tuple of str
+        Names of the fitted parameters ("mass", "rotary_inertia", "bending_stiffness").
+    sd : dict, optional
+        Standard deviations [kg, kg m^2, N m^2] propagated from the frequency SDs (None: no
+        SDs given).
+    chi2 : float, optional
+        sum ((model - measured) / sd)^2 [-] (None: no SDs given).
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.identify import identify_payload
+    >>> fit = identify_payload(load_config(), [3.479])
+    >>> print(f"m_t = {fit.mass:.4f} kg")
+    m_t = 0.0843 kg
+    """
 
     mass: float
     rotary_inertia: float
@@ -30,14 +63,47 @@ class Identification:
     chi2: float | None = None  # sum ((model - measured) / sd)^2
 
     def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict()."""
+        """Return `to_dict` (deprecated alias).
+
+        Returns
+        -------
+        dict
+            As `to_dict`.
+
+        Examples
+        --------
+        >>> import warnings
+        >>> from fcrm.identify import Identification
+        >>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,
+        ...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),
+        ...                      fitted=("mass",))
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore", DeprecationWarning)
+        ...     fit.to_json_dict() == fit.to_dict()
+        True
+        """
         warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
                       stacklevel=2)
         return self.to_dict()
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset over ``mode``: measured and model frequencies [Hz], relative
-        residuals; the fitted parameters [SI] in the attrs."""
+        """Return the fit as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Over ``mode``: measured and model frequencies [Hz], relative residuals [-]; the
+            fitted parameters [SI] in the attrs.
+
+        Examples
+        --------
+        >>> from fcrm.identify import Identification
+        >>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,
+        ...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),
+        ...                      fitted=("mass",))
+        >>> fit.to_xarray().attrs["mass_kg"]
+        0.0843
+        """
         import xarray as xr
 
         mode = np.arange(1, len(self.measured_hz) + 1)
@@ -51,7 +117,28 @@ class Identification:
                    "fitted": list(self.fitted)})
 
     def plot(self, ax: Any = None) -> Any:
-        """Measured vs fitted natural frequency [Hz] per mode; returns the matplotlib Axes."""
+        """Plot measured vs fitted natural frequency [Hz] per mode.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> from fcrm.identify import Identification
+        >>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,
+        ...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),
+        ...                      fitted=("mass",))
+        >>> ax = fit.plot()
+        """
         from fcrm.plots._axes import axes
 
         ax = axes(ax)
@@ -65,7 +152,23 @@ class Identification:
         return ax
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (the keys of `fcrm identify --json`)."""
+        """Return the fit as a JSON-ready dict (the keys of `fcrm identify --json`).
+
+        Returns
+        -------
+        dict
+            ``payload`` (mass [kg], rotary_inertia [kg m^2], SDs), ``bending_stiffness_n_m2``,
+            ``fitted``, ``measured_hz``, ``model_hz``, ``residuals``, ``rms_relative_residual``.
+
+        Examples
+        --------
+        >>> from fcrm.identify import Identification
+        >>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,
+        ...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),
+        ...                      fitted=("mass",))
+        >>> fit.to_dict()["payload"]
+        {'mass': 0.0843, 'rotary_inertia': 0.0}
+        """
         payload = {"mass": self.mass, "rotary_inertia": self.rotary_inertia}
         out: dict = {}
         if self.sd is not None:
@@ -83,8 +186,10 @@ class Identification:
 def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia: bool = False,
                      stiffness: bool = False, frequency_sd_hz: list[float] | None = None
                      ) -> Identification:
-    """Least-squares fit of the payload mass [kg] (and optionally J_t [kg m^2] and/or EI
-    [N m^2]) to the first len(frequencies_hz) natural frequencies [Hz].
+    """Fit the payload mass (optionally J_t and/or EI) to measured natural frequencies.
+
+    A least-squares fit of m_t [kg] (J_t [kg m^2], EI [N m^2]) to the first
+    len(frequencies_hz) natural frequencies [Hz].
 
     Without `frequency_sd_hz` the residuals are relative, (model - measured) / measured.
     With it (one SD [Hz] per frequency) they are weighted, (model - measured) / sd, and the
@@ -114,7 +219,8 @@ def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia
     >>> import fcrm
     >>> from fcrm.identify import identify_payload
     >>> fit = identify_payload(fcrm.load_config(), [3.479, 33.199, 103.314])
-    >>> payload_kg = fit.mass
+    >>> print(f"m_t = {fit.mass:.4f} kg")
+    m_t = 0.0843 kg
     """
     f = np.asarray(frequencies_hz, dtype=float)
     if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):

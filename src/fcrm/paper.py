@@ -21,7 +21,34 @@ DIMENSIONLESS_DAMPING = 0.1  # "the linear viscous damping ... is defined as 0.1
 
 @dataclass(frozen=True)
 class Table1Row:
-    """One payload: analytic, FE and paper frequencies [Hz], deviations [-], fitted payload."""
+    """One payload: analytic, FE and paper frequencies [Hz], deviations [-], fitted payload.
+
+    Returned by `table1_comparison`.
+
+    Parameters
+    ----------
+    payload_kg : float
+        The paper's payload m_t [kg].
+    analytic_hz : tuple of float
+        fcrm.modal frequencies of modes 1-3 [Hz].
+    fem_hz : tuple of float
+        fcrm.fem frequencies of modes 1-3 [Hz].
+    paper_hz : tuple of float
+        The paper's Table 1 (ANSYS) frequencies [Hz].
+    deviation : tuple of float
+        analytic / paper - 1 [-].
+    identified_payload_kg : float
+        The payload [kg] that `identify_payload` fits to the paper's row.
+    identified_residuals : tuple of float
+        Relative residuals of that fit [-].
+
+    Examples
+    --------
+    >>> from fcrm.paper import Table1Row
+    >>> row = Table1Row(0.0, (7.086,), (7.086,), (7.080,), (0.0009,), 0.0, (0.0009,))
+    >>> row.paper_hz
+    (7.08,)
+    """
 
     payload_kg: float
     analytic_hz: tuple[float, ...]
@@ -33,8 +60,30 @@ class Table1Row:
 
 
 def table1_comparison(config: Config | None = None, elements: int = 40) -> list[Table1Row]:
-    """Table 1 recomputed: analytic and FE frequencies beside the paper's, and the payload
-    that `identify` fits to each of the paper's rows."""
+    """Recompute Table 1: analytic and FE frequencies beside the paper's.
+
+    Also fits, with `identify_payload`, the payload to each of the paper's rows.
+
+    Parameters
+    ----------
+    config : Config, optional
+        The arm (default: the paper's); its payload is replaced by 0, 0.05 and 0.1 kg.
+    elements : int, default 40
+        Number of finite elements for the FE column.
+
+    Returns
+    -------
+    list of Table1Row
+        One row per payload 0, 0.05, 0.1 kg: frequencies [Hz], deviations [-], fitted
+        payload [kg].
+
+    Examples
+    --------
+    >>> from fcrm.paper import table1_comparison
+    >>> rows = table1_comparison(elements=4)  # about 3 s: three payload fits
+    >>> print(f"bare arm, mode 1: {rows[0].analytic_hz[0]:.3f} Hz (paper {rows[0].paper_hz[0]})")
+    bare arm, mode 1: 7.086 Hz (paper 7.08)
+    """
     from fcrm.fem import fem_modes
     from fcrm.identify import identify_payload
     from fcrm.modal import modal_analysis

@@ -37,10 +37,32 @@ _DENSE = 60  # frequencies per mode band when a shaper is checked over a payload
 
 @dataclass(frozen=True, eq=False)
 class Candidate:
-    """One shaper and how it does on the arm: residual (dicts mode, frequency_hz, vibration;
-    for a payload range the worst V over the mode's band and where it occurs), smoothing [mm]
-    and max_accel [mm/s^2] (Klipper's definitions), meets: V <= tolerance on every mode that
-    matters."""
+    """One shaper and how it does on the arm.
+
+    Parameters
+    ----------
+    shaper : Shaper
+        The pulse train.
+    residual : tuple of dict
+        Per mode: mode, frequency_hz [Hz], vibration V [-], matters; for a payload range the
+        worst V over the mode's band and where it occurs.
+    smoothing_mm : float
+        Klipper's smoothing [mm].
+    max_accel_mm_s2 : float
+        Klipper's maximum acceleration [mm/s^2].
+    meets : bool
+        V <= tolerance on every mode that matters.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.shaping import model_modes
+    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> from fcrm.shaping import evaluate, standard_shaper
+    >>> c = evaluate(standard_shaper("zv", 4.0), [ms], ms.mattering(), 0.05)
+    >>> print(f"worst V = {c.worst:.3f}, meets 5 %: {c.meets}")
+    worst V = 0.075, meets 5 %: False
+    """
 
     shaper: Shaper
     residual: tuple[dict, ...]
@@ -55,7 +77,13 @@ class Candidate:
         return max(v) if v else 0.0
 
     def to_dict(self) -> dict:
-        """JSON-ready (the keys of `fcrm shaper --json`)."""
+        """JSON-ready (the keys of `fcrm shaper --json`).
+
+        Returns
+        -------
+        dict
+            The shaper's `Shaper.to_dict` with residual, smoothing [mm], max_accel_mm_s2.
+        """
         d = self.shaper.to_dict()
         d["residual"] = [{"mode": r["mode"], "frequency_hz": r["frequency_hz"],
                           "vibration": r["vibration"], "matters": r["matters"]}
@@ -82,8 +110,40 @@ def _bands(sets: Sequence[ModeSet], k: int) -> tuple[np.ndarray, np.ndarray]:
 def evaluate(shaper: Shaper, sets: Sequence[ModeSet], matters: np.ndarray, tolerance: float,
              scv_mm_s: float = SCV_MM_S,
              max_smoothing_mm: float = TARGET_SMOOTHING_MM) -> Candidate:
-    """Residual vibration of `shaper` on every mode of `sets` (one ModeSet: at its
-    frequencies; several: worst over each mode's band), and its smoothing figures."""
+    """Residual vibration of `shaper` on every mode of `sets`, and its smoothing figures.
+
+    One ModeSet: V at its frequencies; several: the worst V over each mode's band.
+
+    Parameters
+    ----------
+    shaper : Shaper
+        The pulse train.
+    sets : sequence of ModeSet
+        One (one payload, or a record) or several (a payload range, increasing payload).
+    matters : numpy.ndarray of bool
+        (N,): the modes that matter (``ModeSet.mattering``).
+    tolerance : float
+        Largest residual vibration V [-] allowed on a mode that matters.
+    scv_mm_s : float
+        Square-corner velocity [mm/s] of the smoothing figures.
+    max_smoothing_mm : float
+        Smoothing limit [mm] of the maximum acceleration.
+
+    Returns
+    -------
+    Candidate
+        The residual per mode, smoothing [mm], max acceleration [mm/s^2], tolerance met.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.shaping import model_modes
+    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> from fcrm.shaping import evaluate, standard_shaper
+    >>> c = evaluate(standard_shaper("zv", 4.19), [ms], ms.mattering(), 0.05)
+    >>> print(f"V1 = {c.residual[0]['vibration']:.4f}")
+    V1 = 0.0155
+    """
     res = []
     for k in range(sets[0].modes):
         f, z = _bands(sets, k)
@@ -123,7 +183,37 @@ def _design_standard(kind: str, f: np.ndarray, z: np.ndarray) -> Shaper:
 def candidate(kind: str, sets: Sequence[ModeSet], matters: np.ndarray, tolerance: float,
               scv_mm_s: float = SCV_MM_S,
               max_smoothing_mm: float = TARGET_SMOOTHING_MM) -> Candidate:
-    """The shaper of type `kind` for the modes that matter (see the module rule)."""
+    """The shaper of type `kind` for the modes that matter (see the module rule).
+
+    Parameters
+    ----------
+    kind : str
+        Shaper type (see ALL_TYPES).
+    sets : sequence of ModeSet
+        One (one payload, or a record) or several (a payload range, increasing payload).
+    matters : numpy.ndarray of bool
+        (N,): the modes that matter (``ModeSet.mattering``).
+    tolerance : float
+        Largest residual vibration V [-] allowed on a mode that matters.
+    scv_mm_s : float
+        Square-corner velocity [mm/s] of the smoothing figures.
+    max_smoothing_mm : float
+        Smoothing limit [mm] of the maximum acceleration.
+
+    Returns
+    -------
+    Candidate
+        The designed shaper, evaluated on `sets`.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.shaping import model_modes
+    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> from fcrm.shaping import candidate
+    >>> print(candidate("zvd", [ms], ms.mattering(), 0.05).shaper.label())
+    zvd @ 4.19 Hz
+    """
     idx = [k for k in range(sets[0].modes) if matters[k]]
     if not idx:
         raise FcrmInputError("modes: no mode matters at the tip")
@@ -147,9 +237,31 @@ def candidate(kind: str, sets: Sequence[ModeSet], matters: np.ndarray, tolerance
 
 
 def choose(cands: Sequence[Candidate]) -> Candidate:
-    """Least duration among the candidates that meet the tolerance (within 0.5 %, the
-    earlier type of ALL_TYPES wins: the standard shapers before SI); if none meets it, the
-    one with the least worst residual."""
+    """The candidate of least duration among those that meet the tolerance.
+
+    Within 0.5 % of the least duration the earlier type of ALL_TYPES wins (the standard
+    shapers before SI); if none meets the tolerance, the one with the least worst residual.
+
+    Parameters
+    ----------
+    cands : sequence of Candidate
+        At least one candidate.
+
+    Returns
+    -------
+    Candidate
+        The chosen one.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.shaping import model_modes
+    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> from fcrm.shaping import candidate, choose
+    >>> cands = [candidate(t, [ms], ms.mattering(), 0.05) for t in ("zvd", "zv")]
+    >>> print(choose(cands).shaper.label())
+    zv @ 4.19 Hz
+    """
     ok = [c for c in cands if c.meets]
     if not ok:
         return min(cands, key=lambda c: (c.worst, c.shaper.duration_s))
@@ -165,10 +277,37 @@ def choose(cands: Sequence[Candidate]) -> Candidate:
 
 @dataclass(frozen=True, eq=False)
 class ShaperDesign:
-    """Result of `design_shapers`: recommended Candidate, candidates (every type asked for),
-    robust Candidate over the payload range (or None), payload_schedule ((payload_kg,
-    Candidate), ...), modes (ModeSet per payload), matters (N,) bool, tolerance [-],
-    warning (text or None)."""
+    """Result of `design_shapers`.
+
+    Parameters
+    ----------
+    recommended : Candidate
+        The recommended shaper.
+    candidates : tuple of Candidate
+        Every type asked for.
+    robust : Candidate or None
+        The robust shaper over the payload range (several sets only).
+    payload_schedule : tuple
+        ((payload_kg [kg], Candidate), ...): the best shaper per payload.
+    modes : tuple of ModeSet
+        The modes per payload.
+    matters : numpy.ndarray of bool
+        (N,): the modes that matter.
+    tolerance : float
+        Largest residual vibration V [-] allowed.
+    warning : str or None
+        Set when no candidate meets the tolerance.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.shaping import model_modes
+    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> from fcrm.shaping import design_shapers
+    >>> d = design_shapers([ms], types=("zv", "mzv"))
+    >>> print(d.recommended.shaper.label(), d.warning)
+    zv @ 4.19 Hz None
+    """
 
     recommended: Candidate
     candidates: tuple[Candidate, ...]
@@ -180,7 +319,13 @@ class ShaperDesign:
     warning: str | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready: recommended, candidates, robust, payload_schedule, klipper_config."""
+        """JSON-ready: recommended, candidates, robust, payload_schedule, klipper_config.
+
+        Returns
+        -------
+        dict
+            Also the tolerance, the modes (frequencies [Hz]) and the warning.
+        """
         sched = []
         for m, c in self.payload_schedule:
             d = {"payload_kg": m}
@@ -200,8 +345,20 @@ class ShaperDesign:
                 "warning": self.warning}
 
     def to_xarray(self, frequency_hz: np.ndarray | None = None):
-        """xarray.Dataset: vibration (candidate, frequency_hz) at mode 1's damping, the
-        modes' frequencies (payload_kg, mode) [Hz]."""
+        """Return the candidates' residual vibration curves as an xarray.Dataset.
+
+        Parameters
+        ----------
+        frequency_hz : numpy.ndarray, optional
+            Frequencies [Hz] of the curves (default 600 points up to 1.3 x the highest mode
+            that matters).
+
+        Returns
+        -------
+        xarray.Dataset
+            vibration (candidate, frequency_hz) [-] at mode 1's damping, the modes'
+            frequencies (payload_kg, mode) [Hz]; units in the attrs.
+        """
         import xarray as xr
 
         if frequency_hz is None:
@@ -222,8 +379,18 @@ class ShaperDesign:
             attrs={"tolerance": self.tolerance, "damping_ratio": z})
 
     def plot(self, ax=None):
-        """Residual vibration against frequency for the candidates, the modes marked (their
-        payload range shaded); returns the Axes."""
+        """Plot residual vibration against frequency for the candidates, the modes marked.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on (the modes' payload range shaded).
+        """
         from fcrm.plots.shaping import plot_design
 
         return plot_design(self, ax)

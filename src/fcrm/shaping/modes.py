@@ -16,10 +16,33 @@ PARTICIPATION_THRESHOLD = 0.01  # a mode matters when its tip participation exce
 
 @dataclass(frozen=True, eq=False)
 class ModeSet:
-    """Modes 1..N at one payload: frequencies_hz (N,) [Hz], damping (N,) [-], participation
-    (N,) [-] (share of the quasi-static tip deflection under a lateral base acceleration,
-    ``|phi_k(L) f_k| / omega_k^2`` normalised to sum 1), frequency_sd_hz (N,) [Hz] (0 for the
-    model), payload_kg [kg] or None, source ("model", "record", "record+model")."""
+    """Modes 1..N of the arm at one payload, as a shaper sees them.
+
+    Parameters
+    ----------
+    frequencies_hz : numpy.ndarray
+        Natural frequencies (N,) [Hz].
+    damping : numpy.ndarray
+        Damping ratios (N,) [-].
+    participation : numpy.ndarray
+        Tip participation (N,) [-]: share of the quasi-static tip deflection under a lateral
+        base acceleration, ``|phi_k(L) f_k| / omega_k^2`` normalised to sum 1.
+    frequency_sd_hz : numpy.ndarray
+        Standard deviation of each frequency (N,) [Hz] (0 for the model).
+    payload_kg : float or None
+        Payload [kg] (None for a record alone).
+    source : str
+        ``"model"``, ``"record"`` or ``"record+model"``.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    >>> from fcrm.shaping import model_modes
+    >>> ms = model_modes(cfg)
+    >>> print(f"f1 = {ms.frequencies_hz[0]:.3f} Hz, tip share {ms.participation[0]:.4f}")
+    f1 = 4.190 Hz, tip share 0.9965
+    """
 
     frequencies_hz: np.ndarray
     damping: np.ndarray
@@ -34,7 +57,18 @@ class ModeSet:
         return int(self.frequencies_hz.size)
 
     def mattering(self, threshold: float = PARTICIPATION_THRESHOLD) -> np.ndarray:
-        """Boolean mask (N,): tip participation above threshold."""
+        """Boolean mask (N,): tip participation above threshold.
+
+        Parameters
+        ----------
+        threshold : float
+            Tip participation [-] above which a mode matters.
+
+        Returns
+        -------
+        numpy.ndarray of bool
+            Shape (N,).
+        """
         return self.participation > threshold
 
 
@@ -47,9 +81,32 @@ def _participation(rom) -> np.ndarray:
 
 def model_modes(config: Config, payload_kg: float | None = None,
                 modes: int | None = None) -> ModeSet:
-    """Modes of the config's arm (payload_kg [kg] replaces payload.mass when given), from the
-    reduced-order model's linear part (fcrm.rom.build_rom: modal frequencies of fcrm.modal,
-    damping ratios of the config)."""
+    """Compute the modes of the config's arm from the reduced-order model's linear part.
+
+    Modal frequencies of fcrm.modal and the config's damping ratios (fcrm.rom.build_rom).
+
+    Parameters
+    ----------
+    config : Config
+        The arm.
+    payload_kg : float, optional
+        Payload [kg], >= 0, replacing ``payload.mass`` when given.
+    modes : int, optional
+        Number of modes (default ``config.model.modes``).
+
+    Returns
+    -------
+    ModeSet
+        Frequencies [Hz], damping ratios and tip participation, source ``"model"``.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    >>> from fcrm.shaping import model_modes
+    >>> print(model_modes(cfg, payload_kg=0.0).frequencies_hz.round(3).tolist())
+    [7.086, 44.408, 124.345]
+    """
     from fcrm.rom import build_rom
 
     cfg = config
@@ -67,10 +124,35 @@ def model_modes(config: Config, payload_kg: float | None = None,
 
 def axial_frequencies(config: Config, acceleration_m_s2: float, payload_kg: float | None = None,
                       modes: int | None = None) -> np.ndarray:
-    """Linear frequencies [Hz] of the arm under a constant axial base acceleration
-    Rx'' = acceleration_m_s2 [m/s^2]: eigenvalues of (K - Rx'' G, M0) of the model (the axial
-    inertia load softens the arm for Rx'' > 0 and stiffens it for Rx'' < 0). NaN for a mode
-    that buckles (negative stiffness)."""
+    """Linear frequencies [Hz] of the arm under a constant axial base acceleration.
+
+    Eigenvalues of (K - Rx'' G, M0) of the model with Rx'' = acceleration_m_s2: the axial
+    inertia load softens the arm for Rx'' > 0 and stiffens it for Rx'' < 0.
+
+    Parameters
+    ----------
+    config : Config
+        The arm.
+    acceleration_m_s2 : float
+        Constant axial base acceleration Rx'' [m/s^2], finite.
+    payload_kg : float, optional
+        Payload [kg] replacing ``payload.mass`` when given.
+    modes : int, optional
+        Number of modes (default ``config.model.modes``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Frequencies [Hz], ascending; NaN for a mode that buckles (negative stiffness).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    >>> from fcrm.shaping import axial_frequencies
+    >>> print(f"{axial_frequencies(cfg, 20.0)[0]:.3f} Hz")  # 4.190 Hz at rest
+    3.985 Hz
+    """
     from fcrm.rom import build_rom
 
     cfg = config if payload_kg is None else config.with_overrides(
@@ -85,8 +167,37 @@ def axial_frequencies(config: Config, acceleration_m_s2: float, payload_kg: floa
 
 
 def identify_record(record_path, **identify_kw):
-    """Read and identify a measured record (fcrm.measure.read_record, identify_modes);
-    returns the ModeIdentification (.modes, .details["band_hz"])."""
+    """Read and identify a measured record (fcrm.measure.read_record, identify_modes).
+
+    Parameters
+    ----------
+    record_path : str or Path
+        The record (Klipper CSV, ...; see fcrm.measure.read_record).
+    **identify_kw
+        Keywords of fcrm.measure.identify_modes (``n_modes``, ...).
+
+    Returns
+    -------
+    ModeIdentification
+        ``.modes`` (frequencies [Hz], damping ratios, standard deviations) and
+        ``.details["band_hz"]``.
+
+    Raises
+    ------
+    FcrmInputError
+        When no mode is identified.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    >>> from fcrm.measure.synthetic import tap_record
+    >>> from fcrm.shaping import identify_record
+    >>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test
+    >>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)
+    >>> print(f"{ident.modes[0].frequency_hz:.2f} Hz")
+    104.49 Hz
+    """
     from fcrm import measure
 
     rec = measure.read_record(record_path)
@@ -97,14 +208,62 @@ def identify_record(record_path, **identify_kw):
 
 
 def record_band_hz(ident) -> tuple[float, float]:
-    """The frequency band [Hz] the identification searched."""
+    """The frequency band [Hz] the identification searched.
+
+    Parameters
+    ----------
+    ident : ModeIdentification
+        The result of `identify_record`.
+
+    Returns
+    -------
+    tuple of float
+        (lowest, highest) frequency [Hz].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    >>> from fcrm.measure.synthetic import tap_record
+    >>> from fcrm.shaping import identify_record
+    >>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test
+    >>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)
+    >>> from fcrm.shaping import record_band_hz
+    >>> print("%.1f to %.0f Hz" % record_band_hz(ident))
+    2.5 to 160 Hz
+    """
     lo, hi = ident.details.get("band_hz", (0.0, math.inf))
     return float(lo), float(hi)
 
 
 def record_modes(ident) -> ModeSet:
-    """Modes of the record alone. With no model there is no participation to weigh them:
-    every identified mode counts as one that matters (equal shares)."""
+    """Return the modes of the record alone, as a ModeSet.
+
+    With no model there is no participation to weigh them: every identified mode counts as
+    one that matters (equal shares).
+
+    Parameters
+    ----------
+    ident : ModeIdentification
+        The result of `identify_record`.
+
+    Returns
+    -------
+    ModeSet
+        Identified frequencies [Hz], damping ratios and their SDs [Hz], source ``"record"``.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    >>> from fcrm.measure.synthetic import tap_record
+    >>> from fcrm.shaping import identify_record
+    >>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test
+    >>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)
+    >>> from fcrm.shaping import record_modes
+    >>> print(f"{record_modes(ident).frequencies_hz[0]:.2f} Hz")
+    104.49 Hz
+    """
     found = sorted(ident.modes, key=lambda m: m.index)
     f = np.array([m.frequency_hz for m in found], float)
     return ModeSet(f, np.array([m.damping_ratio for m in found], float),
@@ -114,12 +273,47 @@ def record_modes(ident) -> ModeSet:
 
 def calibrated_modes(config: Config, ident, payloads_kg=None,
                      modes: int | None = None) -> list[ModeSet]:
-    """The record calibrates, the model carries the payload dependence: each identified mode
-    is matched to the model mode nearest in log-frequency at the config's payload (the one
-    the record was taken with; within a factor 1.5), which gets the ratio f_record / f_model
-    applied at every payload, the record's damping and its relative standard deviation.
-    Model modes without a match keep the model's values. payloads_kg: masses [kg] (default:
-    the config's payload)."""
+    """Calibrate the model's modes by the record, keeping the model's payload dependence.
+
+    Each identified mode is matched to the model mode nearest in log-frequency at the
+    config's payload (the one the record was taken with; within a factor 1.5), which gets the
+    ratio f_record / f_model applied at every payload, the record's damping and its relative
+    standard deviation. Model modes without a match keep the model's values.
+
+    Parameters
+    ----------
+    config : Config
+        The arm, with the payload the record was taken with.
+    ident : ModeIdentification
+        The result of `identify_record`.
+    payloads_kg : sequence of float, optional
+        Payload masses [kg] (default: the config's payload).
+    modes : int, optional
+        Number of model modes (default ``config.model.modes``).
+
+    Returns
+    -------
+    list of ModeSet
+        One per payload, source ``"record+model"``.
+
+    Raises
+    ------
+    FcrmInputError
+        When no identified mode is within a factor 1.5 of a model mode.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
+    >>> from fcrm.measure.synthetic import tap_record
+    >>> from fcrm.shaping import identify_record
+    >>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test
+    >>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)
+    >>> from fcrm.shaping import calibrated_modes
+    >>> sets = calibrated_modes(cfg, ident, [0.0, 0.1])
+    >>> print([f"{s.frequencies_hz[0]:.3f} Hz" for s in sets])
+    ['7.086 Hz', '3.256 Hz']
+    """
     base = model_modes(config, None, modes)
     ratio = np.ones(base.modes)
     damping = base.damping.copy()

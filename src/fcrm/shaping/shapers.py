@@ -84,8 +84,27 @@ def check_tolerance(name: str, v: float) -> float:
 class Shaper:
     """A positive pulse train: amplitudes a (sum 1), times t_s [s] (t_s[0] = 0, increasing).
 
-    type: "zv", ..., "si" (or "custom"); frequencies_hz / damping: the design frequency [Hz]
-    and damping ratio of each factor (several for a multi-mode shaper made by convolution)."""
+    Parameters
+    ----------
+    type : str
+        ``"zv"``, ..., ``"si"`` (or ``"custom"``; ``"zv*mzv"`` for a convolution).
+    t_s : numpy.ndarray
+        Pulse times [s], increasing (shifted to start at 0).
+    a : numpy.ndarray
+        Pulse amplitudes [-] (normalised to sum 1).
+    frequencies_hz : tuple of float
+        Design frequency [Hz] of each factor (several for a multi-mode shaper made by
+        convolution).
+    damping : tuple of float
+        Design damping ratio [-] of each factor.
+
+    Examples
+    --------
+    >>> from fcrm.shaping import standard_shaper
+    >>> s = standard_shaper("mzv", 10.0)
+    >>> print(f"{s.label()}: {s.duration_s:.4f} s, {s.max_accel():.0f} mm/s^2")
+    mzv @ 10 Hz: 0.0750 s, 145 mm/s^2
+    """
 
     type: str
     t_s: np.ndarray
@@ -121,12 +140,35 @@ class Shaper:
         return self.type in STANDARD_TYPES and len(self.frequencies_hz) == 1
 
     def vibration(self, frequency_hz, damping: float | Sequence[float] = 0.0) -> np.ndarray:
-        """Residual vibration V [-] at frequency_hz [Hz] (array) and damping ratio (scalar or
-        array of the same shape); see `residual_vibration`."""
+        """Residual vibration V [-] of this pulse train; see `residual_vibration`.
+
+        Parameters
+        ----------
+        frequency_hz : array_like
+            Mode frequencies [Hz].
+        damping : float or sequence of float
+            Mode damping ratios [-] (scalar or of the shape of `frequency_hz`).
+
+        Returns
+        -------
+        numpy.ndarray
+            V [-] (1: unshaped, 0: none).
+        """
         return residual_vibration(self.t_s, self.a, frequency_hz, damping)
 
     def convolve(self, other: Shaper) -> Shaper:
-        """The multi-mode shaper self * other (pulse times add, amplitudes multiply)."""
+        """The multi-mode shaper self * other (pulse times add, amplitudes multiply).
+
+        Parameters
+        ----------
+        other : Shaper
+            The second factor.
+
+        Returns
+        -------
+        Shaper
+            The convolution (coincident pulses merged).
+        """
         t = (self.t_s[:, None] + other.t_s[None, :]).ravel()
         a = (self.a[:, None] * other.a[None, :]).ravel()
         order = np.argsort(t, kind="stable")
@@ -146,17 +188,48 @@ class Shaper:
 
     def smoothing(self, accel_mm_s2: float = SMOOTHING_ACCEL_MM_S2,
                   scv_mm_s: float = SCV_MM_S) -> float:
-        """Klipper's smoothing [mm] at accel_mm_s2 [mm/s^2] and square-corner velocity
-        scv_mm_s [mm/s]."""
+        """Compute Klipper's smoothing [mm] of this shaper; see `shaper_smoothing`.
+
+        Parameters
+        ----------
+        accel_mm_s2 : float
+            Acceleration [mm/s^2].
+        scv_mm_s : float
+            Square-corner velocity [mm/s].
+
+        Returns
+        -------
+        float
+            Smoothing [mm].
+        """
         return shaper_smoothing(self.t_s, self.a, accel_mm_s2, scv_mm_s)
 
     def max_accel(self, scv_mm_s: float = SCV_MM_S,
                   max_smoothing_mm: float = TARGET_SMOOTHING_MM) -> float:
-        """Largest acceleration [mm/s^2] whose smoothing stays <= max_smoothing_mm [mm]."""
+        """Largest acceleration [mm/s^2] whose smoothing stays <= max_smoothing_mm [mm].
+
+        Parameters
+        ----------
+        scv_mm_s : float
+            Square-corner velocity [mm/s].
+        max_smoothing_mm : float
+            Smoothing limit [mm], > 0.
+
+        Returns
+        -------
+        float
+            Acceleration [mm/s^2] (see `max_acceleration`).
+        """
         return max_acceleration(self.t_s, self.a, scv_mm_s, max_smoothing_mm)
 
     def label(self) -> str:
-        """Short text, e.g. 'mzv @ 4.19 Hz' or 'zv @ 4.19 Hz * zv @ 34.3 Hz'."""
+        """Short text, e.g. 'mzv @ 4.19 Hz' or 'zv @ 4.19 Hz * zv @ 34.3 Hz'.
+
+        Returns
+        -------
+        str
+            Type and design frequency [Hz] of each factor.
+        """
         if self.type == "si":
             return "si @ " + ", ".join(f"{f:.4g}" for f in self.frequencies_hz) + " Hz"
         parts = self.type.split("*")
@@ -166,7 +239,13 @@ class Shaper:
                                                                 strict=True))
 
     def to_dict(self) -> dict:
-        """JSON-ready: type, frequencies_hz, damping, pulses {t_s, a}, duration_s."""
+        """JSON-ready: type, frequencies_hz, damping, pulses {t_s, a}, duration_s.
+
+        Returns
+        -------
+        dict
+            The shaper, times in [s] and frequencies in [Hz].
+        """
         return {"type": self.type, "frequencies_hz": list(self.frequencies_hz),
                 "damping": list(self.damping),
                 "pulses": {"t_s": self.t_s.tolist(), "a": self.a.tolist()},
@@ -196,6 +275,13 @@ def residual_vibration(t_s: ArrayLike, a: ArrayLike, frequency_hz: ArrayLike,
     -------
     numpy.ndarray
         V [-] (1: unshaped, 0: no residual vibration), of the broadcast shape.
+
+    Examples
+    --------
+    >>> from fcrm.shaping import residual_vibration
+    >>> v = residual_vibration([0.0, 0.05], [0.5, 0.5], [10.0, 12.0])  # ZV at 10 Hz
+    >>> print(f"{v[0]:.1e} at 10 Hz, {v[1]:.3f} at 12 Hz")
+    6.1e-17 at 10 Hz, 0.309 at 12 Hz
     """
     t = np.asarray(t_s, float)
     a = np.asarray(a, float)
@@ -211,9 +297,35 @@ def residual_vibration(t_s: ArrayLike, a: ArrayLike, frequency_hz: ArrayLike,
 
 def shaper_smoothing(t_s, a, accel_mm_s2: float = SMOOTHING_ACCEL_MM_S2,
                      scv_mm_s: float = SCV_MM_S) -> float:
-    """Klipper's smoothing [mm]: max of the 180-degree offset sum a_i (A/2)(t_i - ts)^2 and
-    the 90-degree offset sqrt(2) sum_{t_i >= ts} a_i (scv + (A/2)(t_i - ts))(t_i - ts),
-    ts = sum a_i t_i the centre of time (amplitudes normalised to sum 1)."""
+    """Compute Klipper's smoothing [mm] of a pulse train.
+
+    The max of the 180-degree offset sum a_i (A/2)(t_i - ts)^2 and the 90-degree offset
+    sqrt(2) sum_{t_i >= ts} a_i (scv + (A/2)(t_i - ts))(t_i - ts), ts = sum a_i t_i the
+    centre of time (amplitudes normalised to sum 1).
+
+    Parameters
+    ----------
+    t_s : array_like
+        Pulse times [s].
+    a : array_like
+        Pulse amplitudes [-].
+    accel_mm_s2 : float
+        Acceleration A [mm/s^2].
+    scv_mm_s : float
+        Square-corner velocity scv [mm/s].
+
+    Returns
+    -------
+    float
+        Smoothing [mm].
+
+    Examples
+    --------
+    >>> from fcrm.shaping import shaper_smoothing, standard_shaper
+    >>> s = standard_shaper("mzv", 10.0)
+    >>> print(f"{shaper_smoothing(s.t_s, s.a):.4f} mm")
+    2.0594 mm
+    """
     t = np.asarray(t_s, float)
     w = np.asarray(a, float) / np.sum(a)
     dt = t - float(np.sum(w * t))
@@ -229,7 +341,31 @@ def max_acceleration(t_s, a, scv_mm_s: float = SCV_MM_S,
     """Largest acceleration A [mm/s^2] with shaper_smoothing(A, scv) <= max_smoothing_mm.
 
     Both offsets are affine in A, so A follows in closed form (Klipper bisects the same
-    function); 0 when the square-corner term alone exceeds the limit, inf for one pulse."""
+    function).
+
+    Parameters
+    ----------
+    t_s : array_like
+        Pulse times [s].
+    a : array_like
+        Pulse amplitudes [-].
+    scv_mm_s : float
+        Square-corner velocity [mm/s].
+    max_smoothing_mm : float
+        Smoothing limit [mm], > 0.
+
+    Returns
+    -------
+    float
+        A [mm/s^2]; 0 when the square-corner term alone exceeds the limit, inf for one pulse.
+
+    Examples
+    --------
+    >>> from fcrm.shaping import max_acceleration, standard_shaper
+    >>> s = standard_shaper("mzv", 10.0)
+    >>> print(f"{max_acceleration(s.t_s, s.a):.0f} mm/s^2")
+    145 mm/s^2
+    """
     if not (math.isfinite(max_smoothing_mm) and max_smoothing_mm > 0):
         raise FcrmInputError(f"max_smoothing: must be > 0 mm (got {max_smoothing_mm})")
     t = np.asarray(t_s, float)
@@ -312,7 +448,25 @@ def standard_shaper(shaper_type: str, frequency_hz: float, damping: float = 0.0)
 
 
 def convolve(shapers: Sequence[Shaper]) -> Shaper:
-    """Multi-mode shaper: the convolution of the given pulse trains (order irrelevant)."""
+    """Multi-mode shaper: the convolution of the given pulse trains (order irrelevant).
+
+    Parameters
+    ----------
+    shapers : sequence of Shaper
+        At least one shaper.
+
+    Returns
+    -------
+    Shaper
+        The convolution; its duration [s] is the sum of the factors'.
+
+    Examples
+    --------
+    >>> from fcrm.shaping import convolve, standard_shaper
+    >>> s = convolve([standard_shaper("zv", 4.0), standard_shaper("zv", 30.0)])
+    >>> print(f"{s.label()}: {s.duration_s:.4f} s")
+    zv @ 4 Hz * zv @ 30 Hz: 0.1417 s
+    """
     if not shapers:
         raise FcrmInputError("shapers: need at least one shaper")
     out = shapers[0]
@@ -322,7 +476,29 @@ def convolve(shapers: Sequence[Shaper]) -> Shaper:
 
 
 def klipper_config(shaper: Shaper, axis: str = "x") -> str | None:
-    """The [input_shaper] section for Klipper, or None unless one standard shaper."""
+    """The [input_shaper] section for Klipper, or None unless one standard shaper.
+
+    Parameters
+    ----------
+    shaper : Shaper
+        The shaper.
+    axis : str
+        Printer axis of the keys (``"x"``, ``"y"``).
+
+    Returns
+    -------
+    str or None
+        The config text (frequency in [Hz]), None for a multi-mode or SI shaper.
+
+    Examples
+    --------
+    >>> from fcrm.shaping import klipper_config, standard_shaper
+    >>> print(klipper_config(standard_shaper("mzv", 10.0)))
+    [input_shaper]
+    shaper_type_x: mzv
+    shaper_freq_x: 10.000
+    damping_ratio_x: 0
+    """
     if not shaper.is_standard:
         return None
     return (f"[input_shaper]\nshaper_type_{axis}: {shaper.type}\n"

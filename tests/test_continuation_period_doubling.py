@@ -172,3 +172,30 @@ def test_start_is_validated_for_harmonic_balance():
     with pytest.raises(FcrmInputError, match="settle_periods: needs method=Shooting"):
         continue_branch(duffing(), HarmonicBalance(3), PARAM, (0.625, F_ASYM),
                         start=np.zeros((7, 1)), settle_periods=3, **kw)
+
+
+@pytest.mark.parametrize("jump", [True, False], ids=["jump", "crossing"])
+def test_a_located_neimark_sacker_point_has_a_multiplier_on_the_circle(monkeypatch, jump):
+    """The locator only sees the count of unstable multipliers change. If the Hill
+    representatives jump (|mu| 0.08 -> 1.5 with nothing on the circle, as seen on a very
+    strongly nonlinear HB orbit), the change is rejected and recorded in the branch meta;
+    a genuine crossing |mu| = exp(lam - lam*) is still reported, at lam*, with |mu| = 1."""
+    from fcrm.continuation.hb import HBSystem
+
+    lam_star = 0.35
+
+    def fake(self, x, lam):
+        r = (0.08 if lam < lam_star else 1.5) if jump else math.exp(40 * (lam - lam_star))
+        return np.array([r * np.exp(1j), r * np.exp(-1j)])
+
+    monkeypatch.setattr(HBSystem, "multipliers", fake)
+    b = continue_branch(duffing(), HarmonicBalance(3), PARAM, (0.3, 0.4), amplitude_m_s2=A)
+    if jump:
+        assert b.special_points == ()
+        (rej,) = b.meta["rejected_crossings"]
+        assert rej["type"] == "neimark_sacker" and abs(rej["multiplier_abs"] - 1) > 0.4
+        assert abs(rej["parameter"] - lam_star) < 1e-6
+    else:
+        (p,) = b.special_points
+        assert p.type == "neimark_sacker" and abs(p.parameter - lam_star) < 1e-6
+        assert abs(abs(p.multiplier) - 1) < 1e-4 and "rejected_crossings" not in b.meta

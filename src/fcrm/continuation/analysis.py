@@ -24,6 +24,9 @@ from fcrm.errors import FcrmInputError
 from fcrm.rom_types import ReducedOrderModel
 
 Method = HarmonicBalance | Shooting
+# | |mu| - 1 | above which a located period doubling / Neimark-Sacker point is rejected
+# (located points measure <= 1e-6; see tests/test_continuation_period_doubling.py)
+LOCATED_MU_TOL = 1e-3
 EXACT_NEEDS_SHOOTING = ("method: harmonic balance needs the cubic model; with "
                         "model.kinematics = exact use method='shooting'")
 
@@ -119,6 +122,7 @@ class _Driver:
                                  options)
         self.method_name = "harmonic_balance" if isinstance(method, HarmonicBalance) \
             else "shooting"
+        self.rejected: list[dict] = []  # stability changes with no multiplier on the circle
 
     def with_mu(self, p: Point) -> None:
         if p.mu is None:
@@ -138,7 +142,11 @@ class _Driver:
             multipliers=np.array([p.mu for p in pts]), period_s=[self.period(p.lam) for p in pts],
             coefficients=np.array([self.sys.coefficients(p.x) for p in pts]),
             special_points=specials, kind=kind, method=self.method_name, stop=stop,
-            meta={"index": index})
+            meta=self._meta(index))
+
+    def _meta(self, index: int) -> dict:
+        rej = [r for r in self.rejected if r["branch"] == index]
+        return {"index": index, "rejected_crossings": rej} if rej else {"index": index}
 
     def special(self, kind: str, p: Point, index: int, mu: complex | None = None
                 ) -> SpecialPoint:
@@ -178,8 +186,18 @@ class _Driver:
                     return float(n_unstable(p.mu) - 0.5 * (na + nb)) * (1 if nb > na else -1)
 
                 p = c.locate(a, b, g)
-                if p is not None:
-                    out.append(self.special(typ, p, index))
+                if p is None:
+                    continue
+                sp = self.special(typ, p, index)
+                # a real crossing leaves a multiplier on the circle at the located point; a
+                # jump of the Hill representatives (strongly nonlinear orbits, many
+                # harmonics) can change n_unstable with none there: not a bifurcation
+                if abs(abs(sp.multiplier) - 1) > LOCATED_MU_TOL:
+                    self.rejected.append({"type": typ, "parameter": sp.parameter,
+                                          "multiplier_abs": abs(sp.multiplier),
+                                          "branch": index})
+                    continue
+                out.append(sp)
         return out
 
     # -- trivial branch ----------------------------------------------------------------------

@@ -40,6 +40,8 @@ from fcrm.excitation.kernel import (  # noqa: F401
 )
 
 
+# the same sums as state_derivative's inlined fast path, kept twice on purpose: that one is
+# written out flat for speed (module docstring), this one serves the general / 2nd callers
 @numba.njit(cache=True, _nrt=False)
 def _assemble(y: np.ndarray, ax: float, ay: float, mdl: tuple, mw: np.ndarray) -> None:
     """Full M(q) into mw[:, :N] and -(C q' + (K - ax G) q + ay f + K3[q,q,q] + E[q,q',q'])

@@ -55,10 +55,40 @@ def _harm_cos(frequency_hz: float) -> np.ndarray:
 
 def monodromy(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float, *,
               order: int = DEFAULT_ORDER, step_factor: float = 1.0) -> np.ndarray:
-    """Monodromy matrix (2N, 2N) over one period T = 1/frequency_hz [s] of the state
-    x = [q, q'] (q in m kg^0.5, q' in m kg^0.5 / s) for Rx'' = a0_m_s2 cos(2 pi f t) [m/s^2].
+    """Compute the monodromy matrix over one excitation period T = 1/frequency_hz [s].
 
-    step_factor > 1 shortens the steps (for convergence studies)."""
+    The state is x = [q, q'] (q in m kg^0.5, q' in m kg^0.5 / s) for
+    Rx'' = a0_m_s2 cos(2 pi f t) [m/s^2].
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    frequency_hz : float
+        Excitation frequency f [Hz], > 0.
+    a0_m_s2 : float
+        Axial base acceleration amplitude [m/s^2], >= 0.
+    order : int, default DEFAULT_ORDER
+        Taylor order of the fixed-step integration.
+    step_factor : float, default 1.0
+        > 1 shortens the steps (for convergence studies).
+
+    Returns
+    -------
+    numpy.ndarray
+        (2N, 2N) monodromy matrix [-] mapping x(0) to x(T); non-finite on overflow.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> phi = floquet.monodromy(rom, 8.38, 0.0)  # unexcited: det = exp(-2 zeta w T)
+    >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
+    >>> bool(np.isclose(np.linalg.det(phi), np.exp(-2 * z * w / 8.38)))
+    True
+    """
     f = _check_pos("frequency_hz", frequency_hz)
     a = _check_nonneg("a0_m_s2", a0_m_s2)
     p = prepare(rom)
@@ -99,6 +129,8 @@ def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: fl
     >>> from fcrm import floquet
     >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
     >>> mu = floquet.floquet_multipliers(rom, 8.38, 25.0)
+    >>> print(f"max |mu| = {abs(mu[0]):.4f}")
+    max |mu| = 1.0642
     """
     mono = monodromy(rom, frequency_hz, a0_m_s2, **kw)
     if not np.all(np.isfinite(mono)):
@@ -132,6 +164,8 @@ def max_multiplier(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) 
     >>> from fcrm import floquet
     >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
     >>> mu = floquet.max_multiplier(rom, 8.38, 20.0)
+    >>> bool(mu > 1)  # inside the 2 f1 tongue: unstable
+    True
     """
     f = _check_pos("frequency_hz", frequency_hz)
     a = _check_nonneg("a0_m_s2", a0_m_s2)
@@ -163,6 +197,8 @@ def max_exponent(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) ->
     >>> from fcrm import floquet
     >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
     >>> rate = floquet.max_exponent(rom, 8.38, 25.0)
+    >>> print(f"growth rate {rate:.3f} 1/s")
+    growth rate 0.522 1/s
     """
     return float(frequency_hz) * math.log(max_multiplier(rom, frequency_hz, a0_m_s2))
 
@@ -170,7 +206,37 @@ def max_exponent(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) ->
 def max_multiplier_grid(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
                         a0_m_s2: Sequence[float], *, order: int = DEFAULT_ORDER,
                         step_factor: float = 1.0) -> np.ndarray:
-    """Largest ``|multiplier|`` on the grid (NF, NA) of frequencies [Hz] x amplitudes [m/s^2]."""
+    """Compute the largest ``|multiplier|`` on a grid of frequencies x amplitudes.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    frequencies_hz : sequence of float
+        Excitation frequencies f [Hz], > 0.
+    a0_m_s2 : sequence of float
+        Axial base acceleration amplitudes [m/s^2], >= 0.
+    order : int, default DEFAULT_ORDER
+        Taylor order of the fixed-step integration.
+    step_factor : float, default 1.0
+        > 1 shortens the steps (for convergence studies).
+
+    Returns
+    -------
+    numpy.ndarray
+        (NF, NA) largest ``|mu|`` [-]; > 1 is unstable, inf unbounded within one period.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> mu = floquet.max_multiplier_grid(rom, [8.0, 8.38], [0.0, 25.0])
+    >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
+    >>> bool(np.isclose(mu[0, 0], np.exp(-z * w / 8.0)))  # a0 = 0: free decay over 1/f
+    True
+    """
     f = np.asarray(frequencies_hz, float).ravel()
     a = np.asarray(a0_m_s2, float).ravel()
     for v in f:
@@ -198,18 +264,65 @@ def _harmonics(period: float, axial_harmonics) -> np.ndarray:
 
 def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float,
                             axial_harmonics: Sequence[tuple[float, float, float]]) -> float:
-    """Largest ``|multiplier|`` for Rx''(t) = sum_k a_k cos(2 pi k t / period_s + phase_k).
+    """Compute the largest ``|multiplier|`` for a periodic axial base acceleration.
 
-    axial_harmonics: (k, a_k [m/s^2], phase_k [rad]) with integer k >= 1; period_s [s] is the
-    common period. One Floquet computation over that period."""
+    Rx''(t) = sum_k a_k cos(2 pi k t / period_s + phase_k); one Floquet computation over the
+    common period.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    period_s : float
+        Common period [s], > 0.
+    axial_harmonics : sequence of (float, float, float)
+        (k, a_k [m/s^2], phase_k [rad]) with integer k >= 1.
+
+    Returns
+    -------
+    float
+        Largest ``|mu|`` over one period [-]; > 1 is unstable.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> mu = floquet.periodic_max_multiplier(rom, 1 / 8.38, [(1, 25.0, 0.0)])
+    >>> bool(abs(mu - floquet.max_multiplier(rom, 8.38, 25.0)) < 1e-9)  # one harmonic: same
+    True
+    """
     return float(periodic_max_multiplier_batch(rom, [period_s], [axial_harmonics])[0])
 
 
 def periodic_max_multiplier_batch(rom: ReducedOrderModel, periods_s: Sequence[float],
                                   axial_harmonics) -> np.ndarray:
-    """periodic_max_multiplier for many periods [s] at once (parallel over cores).
+    """Compute `periodic_max_multiplier` for many periods at once (parallel over cores).
 
-    axial_harmonics: one (H, 3) spec shared by all periods, or a list of one spec per period."""
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    periods_s : sequence of float
+        Periods [s], > 0.
+    axial_harmonics : sequence
+        One (H, 3) spec of (k, a_k [m/s^2], phase_k [rad]) shared by all periods, or a list
+        of one spec per period.
+
+    Returns
+    -------
+    numpy.ndarray
+        (len(periods_s),) largest ``|mu|`` [-].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> mu = floquet.periodic_max_multiplier_batch(rom, [1 / 8.38, 1 / 8.0], [(1, 25.0, 0.0)])
+    >>> (mu > 1).tolist()
+    [True, False]
+    """
     per = np.asarray(periods_s, float).ravel()
     for v in per:
         _check_pos("period_s", v)

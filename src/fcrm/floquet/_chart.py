@@ -24,8 +24,35 @@ UNSTABLE = 1.0 + 1e-9
 class UnstableRegion:
     """One connected unstable region of a chart and the resonance it is closest to.
 
-    label: e.g. "2f1" (principal), "2f2/2" (k-th order), "f1+f2" (sum), "f2-f1" (difference).
-    frequency_hz: region centre at its lowest unstable grid a0; resonance_hz: the named value.
+    Parameters
+    ----------
+    label : str
+        E.g. "2f1" (principal), "2f2/2" (k-th order), "f1+f2" (sum), "f2-f1" (difference).
+    kind : str
+        "principal", "parametric order k", "combination sum" or "combination difference".
+    modes : tuple of int
+        The 1-based modes of the resonance.
+    order : int
+        k of 2 f_p / k (1 for combination resonances).
+    frequency_hz : float
+        Region centre at its lowest unstable grid a0 [Hz].
+    resonance_hz : float
+        The named resonance frequency [Hz].
+    a0_min_m_s2 : float
+        Lowest unstable grid amplitude of the region [m/s^2].
+    cells : int
+        Number of unstable grid cells.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+    >>> region = chart.regions[0]
+    >>> print(f"{region.label} at {region.resonance_hz:.3f} Hz")
+    2f1 at 8.379 Hz
     """
 
     label: str
@@ -48,8 +75,42 @@ class UnstableRegion:
 class StabilityChart:
     """Largest Floquet multiplier ``|mu|`` (NF, NA) on frequencies [Hz] x a0 [m/s^2].
 
-    critical_a0: (NF,) lowest unstable a0 [m/s^2] per frequency, refined to `critical_rtol`
-    (NaN where the range holds no instability). regions: labelled unstable regions.
+    Returned by `stability_chart`.
+
+    Parameters
+    ----------
+    frequency_hz : numpy.ndarray
+        (NF,) excitation frequencies [Hz].
+    a0_m_s2 : numpy.ndarray
+        (NA,) axial base acceleration amplitudes [m/s^2].
+    max_multiplier : numpy.ndarray
+        (NF, NA) largest ``|mu|`` [-].
+    critical_a0 : numpy.ndarray
+        (NF,) lowest unstable a0 [m/s^2] per frequency, refined to `critical_rtol` (NaN where
+        the range holds no instability).
+    regions : tuple of UnstableRegion
+        Labelled unstable regions.
+    natural_frequencies_hz : numpy.ndarray
+        (N,) the model's natural frequencies [Hz].
+    critical_rtol : float
+        Relative tolerance of `critical_a0` [-].
+    steps_per_period : numpy.ndarray
+        (NF,) Taylor steps per period used.
+
+    Attributes
+    ----------
+    stable : numpy.ndarray
+        (NF, NA) bool: trivial solution asymptotically stable.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm import floquet
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+    >>> print(f"lowest critical a0: {np.nanmin(chart.critical_a0):.2f} m/s^2")
+    lowest critical a0: 8.64 m/s^2
     """
 
     frequency_hz: np.ndarray
@@ -63,7 +124,18 @@ class StabilityChart:
 
     @property
     def stable(self) -> np.ndarray:
-        """Boolean (NF, NA): trivial solution asymptotically stable."""
+        """Boolean (NF, NA): trivial solution asymptotically stable.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm import floquet
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        >>> bool(chart.stable[:, 0].all())  # no excitation: stable everywhere
+        True
+        """
         return self.max_multiplier <= UNSTABLE
 
     @property
@@ -71,7 +143,24 @@ class StabilityChart:
         return [r.label for r in self.regions]
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset over (frequency_hz, a0_m_s2); units in the attrs."""
+        """Return the chart as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            ``max_multiplier`` [-] over (frequency_hz [Hz], a0_m_s2 [m/s^2]) and
+            ``critical_a0`` [m/s^2] over frequency_hz; units in the attrs.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm import floquet
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        >>> chart.to_xarray()["max_multiplier"].dims
+        ('frequency_hz', 'a0_m_s2')
+        """
         import xarray as xr
 
         return xr.Dataset(
@@ -87,9 +176,34 @@ class StabilityChart:
                    "regions": json.dumps([r.to_dict() for r in self.regions])})
 
     def plot(self, ax: Any = None, rom: ReducedOrderModel | None = None) -> Any:
-        """log10 max|mu| over (frequency [Hz], a0 [m/s^2]), the mu = 1 contour, critical a0
-        and tongue labels; with rom, the multiple-scales tongue boundaries too. Returns the
-        matplotlib Axes."""
+        """Plot log10 max|mu| over (frequency [Hz], a0 [m/s^2]).
+
+        Draws the mu = 1 contour, critical a0 and tongue labels; with `rom`, the
+        multiple-scales tongue boundaries too.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+        rom : ReducedOrderModel, optional
+            The model of the chart, for the tongue boundaries.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm import floquet
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        >>> ax = chart.plot()
+        """
         from fcrm.floquet._boundaries import tongue_boundaries
         from fcrm.plots.chart import draw_stability_chart
 
@@ -97,13 +211,49 @@ class StabilityChart:
                                     tongue_boundaries(self, rom))
 
     def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict()."""
+        """Return `to_dict` (deprecated alias).
+
+        Returns
+        -------
+        dict
+            As `to_dict`.
+
+        Examples
+        --------
+        >>> import warnings
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm import floquet
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore", DeprecationWarning)
+        ...     chart.to_json_dict() == chart.to_dict()
+        True
+        """
         warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
                       stacklevel=2)
         return self.to_dict()
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (non-finite values as None)."""
+        """Return the chart as a JSON-ready dict (non-finite values as None).
+
+        Returns
+        -------
+        dict
+            ``frequency_hz`` [Hz], ``a0_m_s2`` [m/s^2], ``max_multiplier`` [-],
+            ``critical_a0_m_s2``, ``natural_frequencies_hz`` and ``regions``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm import floquet
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        >>> chart.to_dict()["regions"][0]["label"]
+        '2f1'
+        """
         crit = [None if not np.isfinite(c) else float(c) for c in self.critical_a0]
         mm = [[None if not np.isfinite(v) else float(v) for v in row]
               for row in self.max_multiplier]
@@ -173,8 +323,36 @@ def _candidates(fn: np.ndarray) -> list[tuple[str, str, tuple[int, ...], int, fl
 
 def label_regions(frequency_hz: np.ndarray, a0_m_s2: np.ndarray, max_multiplier: np.ndarray,
                   natural_frequencies_hz: np.ndarray) -> tuple[UnstableRegion, ...]:
-    """Connected unstable regions, each named by the closest of 2 f_p / k (k = 1..6),
-    ``f_i + f_j`` and ``|f_i - f_j|`` (i != j) to its centre frequency at its lowest a0."""
+    """Find the connected unstable regions of a chart and name them.
+
+    Each is named by the closest of 2 f_p / k (k = 1..6), ``f_i + f_j`` and ``|f_i - f_j|``
+    (i != j) to its centre frequency at its lowest a0.
+
+    Parameters
+    ----------
+    frequency_hz : numpy.ndarray
+        (NF,) excitation frequencies [Hz].
+    a0_m_s2 : numpy.ndarray
+        (NA,) amplitudes [m/s^2].
+    max_multiplier : numpy.ndarray
+        (NF, NA) largest ``|mu|`` [-].
+    natural_frequencies_hz : numpy.ndarray
+        (N,) natural frequencies [Hz].
+
+    Returns
+    -------
+    tuple of UnstableRegion
+        Sorted by centre frequency.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.floquet import label_regions
+    >>> mu = np.array([[0.9, 0.9], [0.9, 1.2], [0.9, 0.9]])
+    >>> [r.label for r in label_regions(np.array([9.0, 10.0, 11.0]), np.array([0.0, 5.0]),
+    ...                                  mu, np.array([5.0, 30.0]))]
+    ['2f1']
+    """
     mask = ~(max_multiplier <= UNSTABLE)
     lab, nreg = scipy.ndimage.label(mask)
     cands = _candidates(np.asarray(natural_frequencies_hz, float))
@@ -228,7 +406,8 @@ def stability_chart(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
     >>> from fcrm import floquet
     >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
     >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 11), [0.0, 10.0, 20.0])
-    >>> labels = [region.label for region in chart.regions]
+    >>> [region.label for region in chart.regions]
+    ['2f1']
     """
     f = np.asarray(frequencies_hz, float)
     a = np.asarray(a0_m_s2, float)

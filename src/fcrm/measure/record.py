@@ -27,7 +27,24 @@ KLIPPER_PSD = ("freq", "psd_x", "psd_y", "psd_z", "psd_xyz")
 
 
 class RecordError(FcrmInputError):
-    """Bad record input. `param` is the API parameter at fault (None: the file itself)."""
+    """Bad record input. `param` is the API parameter at fault (None: the file itself).
+
+    Parameters
+    ----------
+    message : str
+        One line naming the file or parameter and the constraint.
+    param : str, optional
+        The API parameter at fault (the CLI maps it to its flag).
+
+    Examples
+    --------
+    >>> from fcrm.measure import RecordError, read_record
+    >>> try:
+    ...     read_record("no-such-file.csv")
+    ... except RecordError as exc:
+    ...     print(exc)
+    no-such-file.csv: file not found
+    """
 
     def __init__(self, message: str, param: str | None = None):
         super().__init__(message)
@@ -59,6 +76,29 @@ class Record:
         Whether non-uniform time stamps were interpolated onto a uniform grid.
     max_jitter : float
         Largest deviation of the file's time stamps from the uniform grid [sample intervals].
+    frequency_hz : ndarray or None
+        PSD records: the bin frequencies [Hz]; None for time records.
+    notes : tuple of str
+        What reading the file changed or assumed.
+
+    Parameters
+    ----------
+    path, format, channels, axis, axis_reason, rate_hz
+        As the attributes.
+    time_offset_s, resampled, max_jitter, frequency_hz, notes
+        As the attributes; records come from `read_record` or `record_from_arrays`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure.record import record_from_arrays
+    >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+    >>> w, z = 2 * np.pi * 20.0, 0.01
+    >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+    >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+    >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+    >>> print(f"{rec.duration_s:.1f} s at {rec.rate_hz:.0f} Hz, axis {rec.axis}")
+    3.0 s at 1000 Hz, axis x
     """
 
     path: str
@@ -75,27 +115,107 @@ class Record:
 
     @property
     def is_psd(self) -> bool:
-        """True for a PSD record (no time history)."""
+        """True for a PSD record (no time history).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+        >>> w, z = 2 * np.pi * 20.0, 0.01
+        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        >>> rec.is_psd
+        False
+        """
         return self.format == "klipper-psd"
 
     @property
     def samples(self) -> int:
-        """Samples per channel (PSD records: frequency bins)."""
+        """Samples per channel (PSD records: frequency bins).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+        >>> w, z = 2 * np.pi * 20.0, 0.01
+        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        >>> rec.samples
+        3000
+        """
         return int(next(iter(self.channels.values())).size)
 
     @property
     def duration_s(self) -> float:
-        """Record length N / rate [s] (NaN for a PSD record)."""
+        """Record length N / rate [s] (NaN for a PSD record).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+        >>> w, z = 2 * np.pi * 20.0, 0.01
+        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        >>> print(f"{rec.duration_s:.3f} s")
+        3.000 s
+        """
         return float("nan") if self.is_psd else self.samples / self.rate_hz
 
     @property
     def time_s(self) -> np.ndarray:
-        """Uniform sample times from 0 [s]."""
+        """Uniform sample times from 0 [s].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+        >>> w, z = 2 * np.pi * 20.0, 0.01
+        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        >>> print(f"{rec.time_s[1]:.4f} s")
+        0.0010 s
+        """
         return np.arange(self.samples) / self.rate_hz
 
     def signal(self, axis: str | None = None) -> np.ndarray:
-        """Acceleration of one channel, mean removed [m/s^2]; ``"xyz"``: the projection on
-        the principal direction of the dynamic motion (the axis the arm vibrates along)."""
+        """Return the acceleration of one channel, mean removed [m/s^2].
+
+        Parameters
+        ----------
+        axis : str, optional
+            Channel name; ``"xyz"``: the projection on the principal direction of the dynamic
+            motion (the axis the arm vibrates along). Default: ``self.axis``.
+
+        Returns
+        -------
+        numpy.ndarray
+            (samples,) acceleration [m/s^2].
+
+        Raises
+        ------
+        RecordError
+            For a PSD record or an unknown channel.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+        >>> w, z = 2 * np.pi * 20.0, 0.01
+        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        >>> bool(abs(rec.signal().mean()) < 1e-9)
+        True
+        """
         axis = self.axis if axis is None else axis
         if self.is_psd:
             raise RecordError(f"{self.path}: a PSD record has no time history")
@@ -108,7 +228,26 @@ class Record:
         return v - v.mean()
 
     def summary(self) -> dict:
-        """JSON-ready description: format, samples, rate_hz, duration_s, axis and notes."""
+        """Describe the record as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            format, samples, rate_hz [Hz], duration_s [s], axis, axis_reason, time_offset_s
+            [s], resampled, max_jitter_samples and notes.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+        >>> w, z = 2 * np.pi * 20.0, 0.01
+        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        >>> rec.summary()["format"]
+        'generic'
+        """
         return {"format": self.format, "samples": self.samples, "rate_hz": self.rate_hz,
                 "duration_s": self.duration_s, "axis": self.axis,
                 "axis_reason": self.axis_reason, "time_offset_s": self.time_offset_s,
@@ -262,6 +401,21 @@ def read_record(path: str | Path, *, columns: str | list[str] | None = None,
     -------
     Record
         Channels in m/s^2 (or (m/s^2)^2/Hz) on a uniform time (or frequency) grid.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from fcrm.measure import read_record
+    >>> t = np.arange(0.0, 2.0, 1e-3)
+    >>> rows = "\\n".join(f"{s:.4f},{1e3 * np.sin(2 * np.pi * 20 * s):.3f},0,0" for s in t)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     path = Path(d) / "raw_data_x.csv"
+    ...     _ = path.write_text("#time,accel_x,accel_y,accel_z\\n" + rows + "\\n")
+    ...     rec = read_record(path)
+    >>> print(f"{rec.format}, axis {rec.axis}, peak {np.abs(rec.signal()).max():.2f} m/s^2")
+    klipper-raw, axis x, peak 1.00 m/s^2
     """
     p = Path(path)
     if not p.is_file():

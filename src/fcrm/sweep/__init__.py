@@ -47,7 +47,42 @@ __all__ = ["Axis", "SweepSpec", "SweepResult", "load_spec", "parse_spec", "run_s
 
 @dataclass(frozen=True)
 class SweepResult:
-    """Summary of one run_sweep call; `open()` gives the stored Dataset."""
+    """Summary of one run_sweep call; `open()` gives the stored Dataset.
+
+    Parameters
+    ----------
+    path : Path
+        The zarr store.
+    quantity : str
+        The quantity evaluated.
+    n_points : int
+        Grid points of the sweep.
+    n_chunks : int
+        Chunks of the sweep.
+    chunks_computed : int
+        Chunks computed in this call.
+    chunks_skipped : int
+        Chunks already done (resumed), not recomputed.
+    points_computed : int
+        Points computed in this call.
+    n_errors : int
+        Points with a non-zero status among those computed in this call.
+    elapsed_s : float
+        Wall time of the call [s].
+    executor : str
+        ``"serial"``, ``"processes"`` or ``"dask"``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from fcrm.sweep import parse_spec, run_sweep
+    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
+    ...                    "quantity": {"name": "natural_frequencies", "modes": 1}})
+    >>> tmp = tempfile.mkdtemp()
+    >>> res = run_sweep(spec, tmp + "/f.zarr", executor="serial", progress=False)
+    >>> res.n_points, res.chunks_computed, res.n_errors
+    (2, 2, 0)
+    """
 
     path: Path
     quantity: str
@@ -66,7 +101,13 @@ class SweepResult:
         return self.points_computed / self.elapsed_s if self.elapsed_s > 0 else float("nan")
 
     def open(self):
-        """The store as an xarray Dataset."""
+        """Open the store as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Lazy; coordinates named by the config keys, units as attributes.
+        """
         return open_results(self.path)
 
     def to_dict(self) -> dict[str, Any]:
@@ -78,15 +119,64 @@ class SweepResult:
 
 
 def open_results(out: str | Path):
-    """Open a sweep store as an xarray Dataset (lazy)."""
+    """Open a sweep store as an xarray Dataset (lazy).
+
+    Parameters
+    ----------
+    out : str or Path
+        The zarr store written by `run_sweep`.
+
+    Returns
+    -------
+    xarray.Dataset
+        The quantity over the axes (coordinates named by the config keys, units as
+        attributes), its ``status`` codes and ``error`` flags.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from fcrm.sweep import parse_spec, run_sweep
+    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
+    ...                    "quantity": {"name": "natural_frequencies", "modes": 1}})
+    >>> tmp = tempfile.mkdtemp()
+    >>> res = run_sweep(spec, tmp + "/f.zarr", executor="serial", progress=False)
+    >>> from fcrm.sweep import open_results
+    >>> ds = open_results(tmp + "/f.zarr")
+    >>> print(f"{float(ds['natural_frequencies'].sel(mode=1)[0]):.3f} Hz")
+    7.086 Hz
+    """
     from fcrm.sweep.store import open_results as _open
 
     return _open(out)
 
 
 def error_messages(ds) -> dict[tuple[int, ...], str]:
-    """{grid index: message} of the points with a non-zero `error` in a sweep Dataset (the
-    store keeps them sparsely, per chunk)."""
+    """Collect the messages of the points with a non-zero `error` in a sweep Dataset.
+
+    The store keeps them sparsely, per chunk.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A Dataset from `open_results` / `SweepResult.open`.
+
+    Returns
+    -------
+    dict
+        {grid index (tuple of int): message}.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from fcrm.sweep import parse_spec, run_sweep
+    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
+    ...                    "quantity": {"name": "natural_frequencies", "modes": 1}})
+    >>> tmp = tempfile.mkdtemp()
+    >>> res = run_sweep(spec, tmp + "/f.zarr", executor="serial", progress=False)
+    >>> from fcrm.sweep import error_messages
+    >>> error_messages(res.open())
+    {}
+    """
     from fcrm.sweep.store import error_messages as _msgs
 
     return _msgs(ds)

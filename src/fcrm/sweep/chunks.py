@@ -62,8 +62,33 @@ class ChunkTask:
 
 @dataclass(frozen=True)
 class ChunkResult:
-    """Values (chunk shape + extra shape), status codes (chunk shape) and the messages of the
-    points with a non-zero status ({flat index in the chunk (C order): text})."""
+    """One computed chunk: its values, status codes and messages.
+
+    Parameters
+    ----------
+    index : tuple of int
+        Position in the chunk grid.
+    values : numpy.ndarray
+        Chunk shape + extra shape, in the quantity's units.
+    status : numpy.ndarray
+        Status codes (chunk shape).
+    messages : dict
+        {flat index in the chunk (C order): text} of the points with a non-zero status.
+    elapsed_s : float
+        Compute time of the chunk [s].
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from fcrm.sweep import parse_spec, run_sweep
+    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
+    ...                    "quantity": {"name": "natural_frequencies", "modes": 1}})
+    >>> done = []
+    >>> res = run_sweep(spec, tempfile.mkdtemp() + "/f.zarr", executor="serial",
+    ...                 progress=False, on_chunk=lambda c, i, n: done.append(c))
+    >>> done[0].status.tolist()
+    [0]
+    """
 
     index: tuple[int, ...]
     values: np.ndarray

@@ -19,7 +19,13 @@ from fcrm.sweep.chunks import failed_chunk
 
 
 class SerialExecutor:
-    """Evaluate chunks one after another in this process (debugging, tiny sweeps)."""
+    """Evaluate chunks one after another in this process (debugging, tiny sweeps).
+
+    Examples
+    --------
+    >>> from fcrm.sweep import SerialExecutor, run_sweep
+    >>> res = run_sweep("spec.toml", "out.zarr", executor=SerialExecutor())  # doctest: +SKIP
+    """
 
     name = "serial"
     n_workers = 1
@@ -41,6 +47,19 @@ class ProcessExecutor:
     A worker that dies (killed, out of memory) breaks the pool; the pool is then rebuilt and
     the chunks that were in flight are rerun one at a time. A chunk that kills its worker when
     running alone more than `retries` times is recorded as FAILED and the sweep goes on.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Worker processes, >= 1 (default: all cores).
+    retries : int
+        Runs alone of a chunk that killed its worker before it is recorded as FAILED.
+
+    Examples
+    --------
+    >>> from fcrm.sweep import ProcessExecutor, run_sweep
+    >>> ex = ProcessExecutor(workers=2)
+    >>> res = run_sweep("spec.toml", "out.zarr", executor=ex)  # doctest: +SKIP
     """
 
     name = "processes"
@@ -143,6 +162,23 @@ class DaskExecutor:
 
     Tasks are submitted with `retries`; a task whose worker dies is rescheduled by the
     scheduler on another worker.
+
+    Parameters
+    ----------
+    address : str, optional
+        Scheduler address, ``tcp://HOST:PORT`` (default: start a LocalCluster).
+    n_workers : int, optional
+        Workers of the LocalCluster, >= 1 (default: all cores).
+    client : distributed.Client, optional
+        An existing client to use.
+    retries : int
+        Dask retries of a task whose worker died.
+
+    Examples
+    --------
+    >>> from fcrm.sweep import DaskExecutor, run_sweep
+    >>> ex = DaskExecutor(address="tcp://127.0.0.1:8786")
+    >>> res = run_sweep("spec.toml", "out.zarr", executor=ex)  # doctest: +SKIP
     """
 
     name = "dask"

@@ -36,13 +36,36 @@ MESSAGE_CHARS = 200
 
 
 class Unbounded(Exception):  # noqa: N818 - it is a result, not a bug
-    """Raised by a quantity that is unbounded at this point: a diverging response, an
-    infinite threshold, a multiplier that overflows (stored as NaN, code 1)."""
+    """Raised by a quantity that is unbounded at this point (stored as NaN, code 1).
+
+    A diverging response, an infinite threshold, a multiplier that overflows.
+
+    Examples
+    --------
+    >>> from fcrm.sweep import Unbounded
+    >>> def tip_amplitude_mm(config):
+    ...     raise Unbounded("the response diverges")
+    """
 
 
 @dataclass(frozen=True)
 class Flagged:
-    """A value that is stored together with a non-zero status code and a message."""
+    """A value that is stored together with a non-zero status code and a message.
+
+    Parameters
+    ----------
+    value : Any
+        The value stored (in the quantity's units).
+    code : int
+        Status code (see NOT_CONVERGED, CAPPED, ...).
+    message : str
+        Why the value is flagged.
+
+    Examples
+    --------
+    >>> from fcrm.sweep import NOT_CONVERGED, Flagged
+    >>> f = Flagged(1.5, NOT_CONVERGED, "steady state not reached in 200 periods")
+    """
 
     value: Any
     code: int
@@ -53,8 +76,20 @@ class Flagged:
 class Block:
     """Result of a block function on a sub-grid of shape S (the vector axes, in chunk order).
 
-    values: S + extra shape, float (NaN where there is no value); status: S, int8 codes as the
-    point function's; messages: {flat index in S (C order): text} for the non-zero statuses.
+    Parameters
+    ----------
+    values : numpy.ndarray
+        S + extra shape, float (NaN where there is no value), in the quantity's units.
+    status : numpy.ndarray
+        S, int8 codes as the point function's.
+    messages : dict
+        {flat index in S (C order): text} for the non-zero statuses.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.sweep import Block
+    >>> b = Block(np.array([1.0, np.nan]), np.array([0, 1], np.int8), {1: "unbounded"})
     """
 
     values: np.ndarray
@@ -138,14 +173,53 @@ def register_quantity(name: str, func: Callable[..., Any],
                       ) -> Quantity:
     """Register a point function under `name` (replaces an existing one of that name).
 
-    func must be a module-level function (it is pickled by reference to worker processes).
-    dims: extra dimensions {name: coordinates or callable(base, params)}; a bare sequence
-    of names gets coordinates 1..n from a parameter of the same name.
-    min/max_chunk_points bound the default chunk size of a point quantity.
-    block: optional batched form, ``block(config, grid, **params) -> Block | None`` (a
-    module-level function or 'module:function'), vectorising over `vector_keys`; axes not in
-    vector_keys are looped over outside it. cost(base, params) -> (seconds per model build,
-    seconds per point) of one worker core sets the default chunk shape of a block quantity.
+    Parameters
+    ----------
+    name : str
+        The quantity's name in specs (``[quantity] name = ...``).
+    func : callable
+        ``func(config, **params)`` returning the value at one point (raise `Unbounded` or
+        return `Flagged` for flagged points); a module-level function (it is pickled by
+        reference to worker processes).
+    dims : dict or sequence of str
+        Extra dimensions {name: coordinates or callable(base, params)}; a bare sequence of
+        names gets coordinates 1..n from a parameter of the same name.
+    units : str
+        Units of the value (stored as attribute), SI or derived (``"mm"``, ``"Hz"``).
+    description : str
+        One line for ``fcrm sweep --list``.
+    params : dict, optional
+        The parameters and their defaults.
+    defaults : callable, optional
+        ``defaults(base, params)`` filling parameters that depend on the base config.
+    check : callable, optional
+        ``check(base, params)`` validating the parameters (raise FcrmInputError).
+    max_chunk_points : int
+        Upper bound of the default chunk size of a point quantity.
+    min_chunk_points : int
+        Lower bound of the default chunk size of a point quantity.
+    block : callable or str, optional
+        Batched form, ``block(config, grid, **params) -> Block | None`` (a module-level
+        function or 'module:function'), vectorising over `vector_keys`; axes not in
+        vector_keys are looped over outside it.
+    vector_keys : sequence of str
+        The config keys the block function vectorises over.
+    cost : callable, optional
+        ``cost(base, params) -> (seconds per model build, seconds per point)`` of one worker
+        core; sets the default chunk shape of a block quantity.
+
+    Returns
+    -------
+    Quantity
+        The registered quantity.
+
+    Examples
+    --------
+    >>> from fcrm.sweep import register_quantity
+    >>> def static_tip_mm(config):  # a module-level function in real use
+    ...     from fcrm.gravity import static_equilibrium
+    ...     return static_equilibrium(config).tip_mm
+    >>> q = register_quantity("static_tip", static_tip_mm, units="mm")  # doctest: +SKIP
     """
     if not isinstance(dims, dict):
         dims = {d: (lambda b, p, _d=d: range(1, int(p[_d]) + 1)) for d in dims}

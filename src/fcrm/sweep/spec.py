@@ -68,7 +68,24 @@ _RANGE_KEYS = {"start", "stop", "num", "log"}
 
 @dataclass(frozen=True)
 class Axis:
-    """One grid dimension: a config key and its values (SI units of that key)."""
+    """One grid dimension: a config key and its values (SI units of that key).
+
+    Parameters
+    ----------
+    key : str
+        Dotted config key, e.g. ``"payload.mass"``.
+    values : tuple of float or int
+        The grid values, in the SI unit of the key (``units``).
+
+    Examples
+    --------
+    >>> from fcrm.sweep import parse_spec
+    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.05, 0.1], "beam.length": [0.3, 0.4]},
+    ...                    "quantity": {"name": "natural_frequencies", "modes": 2}})
+    >>> axis = spec.axes[0]
+    >>> print(axis.key, axis.values, axis.units)
+    payload.mass (0.0, 0.05, 0.1) kg
+    """
 
     key: str
     values: tuple[float | int, ...]
@@ -84,7 +101,29 @@ class Axis:
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """A validated sweep: base config, axes (in order), quantity and its parameters."""
+    """A validated sweep: base config, axes (in order), quantity and its parameters.
+
+    Parameters
+    ----------
+    base : Config
+        The config every grid point starts from.
+    axes : tuple of Axis
+        The grid dimensions, in order.
+    quantity : str
+        Name of the registered quantity evaluated at each point.
+    params : dict
+        The quantity's parameters.
+    chunks : tuple of int
+        Points per chunk along each axis (empty: one chunk).
+
+    Examples
+    --------
+    >>> from fcrm.sweep import parse_spec
+    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.05, 0.1], "beam.length": [0.3, 0.4]},
+    ...                    "quantity": {"name": "natural_frequencies", "modes": 2}})
+    >>> spec.shape, spec.n_points, spec.chunk_grid
+    ((3, 2), 6, (3, 2))
+    """
 
     base: Config
     axes: tuple[Axis, ...]
@@ -117,18 +156,41 @@ class SweepSpec:
         return math.prod(self.chunk_grid)
 
     def chunk_slices(self, index: tuple[int, ...]) -> tuple[slice, ...]:
-        """Grid region of the chunk at chunk-grid position `index`."""
+        """Grid region of the chunk at chunk-grid position `index`.
+
+        Parameters
+        ----------
+        index : tuple of int
+            Position in the chunk grid.
+
+        Returns
+        -------
+        tuple of slice
+            One slice per axis.
+        """
         return tuple(
             slice(i * c, min((i + 1) * c, n))
             for i, c, n in zip(index, self.chunk_shape, self.shape, strict=True)
         )
 
     def chunk_indices(self) -> list[tuple[int, ...]]:
-        """All chunk-grid positions in C order."""
+        """All chunk-grid positions in C order.
+
+        Returns
+        -------
+        list of tuple of int
+            The positions.
+        """
         return list(itertools.product(*(range(g) for g in self.chunk_grid)))
 
     def canonical(self) -> dict[str, Any]:
-        """JSON-able canonical form: resolved base config, axes, quantity, chunking."""
+        """JSON-able canonical form: resolved base config, axes, quantity, chunking.
+
+        Returns
+        -------
+        dict
+            Keys format, base, axes, quantity, chunks.
+        """
         return {
             "format": FORMAT,
             "base": self.base.model_dump(mode="json"),
@@ -138,7 +200,13 @@ class SweepSpec:
         }
 
     def canonical_json(self) -> str:
-        """Canonical JSON text (sorted keys, shortest round-trip floats)."""
+        """Canonical JSON text (sorted keys, shortest round-trip floats).
+
+        Returns
+        -------
+        str
+            The JSON of `canonical`.
+        """
         return json.dumps(self.canonical(), sort_keys=True, separators=(",", ":"))
 
     @property
@@ -147,7 +215,23 @@ class SweepSpec:
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()
 
     def point_config(self, index: tuple[int, ...]) -> Config:
-        """Validated config of the grid point at `index` (raises FcrmInputError)."""
+        """Validated config of the grid point at `index`.
+
+        Parameters
+        ----------
+        index : tuple of int
+            Grid index, one per axis.
+
+        Returns
+        -------
+        Config
+            The base config with the axes' values at `index`.
+
+        Raises
+        ------
+        FcrmInputError
+            When the point's config is invalid.
+        """
         return self.base.with_overrides(
             {a.key: a.values[i] for a, i in zip(self.axes, index, strict=True)}
         )
@@ -218,7 +302,34 @@ def _axis_values(key: str, raw: Any) -> tuple[float | int, ...]:
 
 
 def parse_spec(data: dict[str, Any], base_dir: str | Path | None = None) -> SweepSpec:
-    """Validate a spec given as a dict (the parsed TOML). Raises FcrmInputError (one line)."""
+    """Validate a spec given as a dict (the parsed TOML).
+
+    Parameters
+    ----------
+    data : dict
+        ``axes`` ({config key: values or {start, stop, num, log}}, SI units of each key),
+        ``quantity`` (name and parameters), optional ``base`` / ``config`` and ``chunks``.
+    base_dir : str or Path, optional
+        Folder that relative paths in the spec (the base config file) are taken from.
+
+    Returns
+    -------
+    SweepSpec
+        The validated sweep.
+
+    Raises
+    ------
+    FcrmInputError
+        One line naming the key and the constraint.
+
+    Examples
+    --------
+    >>> from fcrm.sweep import parse_spec
+    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.05, 0.1], "beam.length": [0.3, 0.4]},
+    ...                    "quantity": {"name": "natural_frequencies", "modes": 2}})
+    >>> spec.n_points
+    6
+    """
     from fcrm.sweep.quantities import get_quantity
 
     if not isinstance(data, dict):
@@ -393,7 +504,32 @@ def _flatten(d: dict[str, Any], prefix: str = "", leaf_tables: bool = False) -> 
 
 
 def load_spec(path: str | Path) -> SweepSpec:
-    """Read and validate a TOML sweep spec file. Raises FcrmInputError (one line)."""
+    """Read and validate a TOML sweep spec file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file (see `parse_spec` for its tables).
+
+    Returns
+    -------
+    SweepSpec
+        The validated sweep.
+
+    Raises
+    ------
+    FcrmInputError
+        One line naming the key and the constraint.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fcrm.sweep import load_spec
+    >>> _ = Path("spec.toml").write_text(
+    ...     '[axes]\\n"payload.mass" = [0.0, 0.1]\\n[quantity]\\nname = "natural_frequencies"\\n')
+    >>> load_spec("spec.toml").shape
+    (2,)
+    """
     p = Path(path)
     if not p.is_file():
         raise FcrmInputError(f"spec {p}: file not found")

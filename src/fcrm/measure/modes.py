@@ -16,8 +16,36 @@ METHODS = ("auto", "decay", "spectrum")
 
 @dataclass(frozen=True)
 class Mode:
-    """One identified mode: index (1-based, ascending frequency), undamped natural frequency
-    [Hz] and damping ratio [-], each with its standard deviation."""
+    """One identified mode, each value with its standard deviation.
+
+    Parameters
+    ----------
+    index : int
+        Mode number, 1-based, ascending in frequency.
+    frequency_hz : float
+        Undamped natural frequency [Hz].
+    frequency_sd_hz : float
+        Its standard deviation [Hz].
+    damping_ratio : float
+        Damping ratio zeta [-].
+    damping_sd : float
+        Its standard deviation [-].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure import identify_modes
+    >>> from fcrm.measure.record import record_from_arrays
+    >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+    >>> w, z = 2 * np.pi * 20.0, 0.01
+    >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+    >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+    >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+    >>> ident = identify_modes(rec, n_modes=1)
+    >>> mode = ident.modes[0]
+    >>> print(f"{mode.frequency_hz:.3f} Hz, zeta = {mode.damping_ratio:.4f}")
+    20.000 Hz, zeta = 0.0100
+    """
 
     index: int
     frequency_hz: float
@@ -26,7 +54,19 @@ class Mode:
     damping_sd: float
 
     def to_dict(self) -> dict:
-        """JSON-ready: index, frequency_hz, frequency_sd_hz, damping_ratio, damping_sd."""
+        """Return the mode as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            index, frequency_hz [Hz], frequency_sd_hz [Hz], damping_ratio [-], damping_sd [-].
+
+        Examples
+        --------
+        >>> from fcrm.measure import Mode
+        >>> Mode(1, 20.0, 1e-4, 0.01, 5e-6).to_dict()["frequency_hz"]
+        20.0
+        """
         return {"index": self.index, "frequency_hz": self.frequency_hz,
                 "frequency_sd_hz": self.frequency_sd_hz, "damping_ratio": self.damping_ratio,
                 "damping_sd": self.damping_sd}
@@ -48,6 +88,25 @@ class ModeIdentification:
     details : dict
         Method data for plots: spectrum (frequency_hz, psd, fits) or decay (time_s, signal,
         start index, fitted poles).
+
+    Parameters
+    ----------
+    modes, method, record, details
+        As the attributes; returned by `identify_modes`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure import identify_modes
+    >>> from fcrm.measure.record import record_from_arrays
+    >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+    >>> w, z = 2 * np.pi * 20.0, 0.01
+    >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+    >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+    >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+    >>> ident = identify_modes(rec, n_modes=1)
+    >>> ident.method
+    'decay'
     """
 
     modes: tuple[Mode, ...]
@@ -57,27 +116,81 @@ class ModeIdentification:
 
     @property
     def frequencies_hz(self) -> np.ndarray:
-        """Identified natural frequencies [Hz]."""
+        """Identified natural frequencies [Hz].
+
+        Examples
+        --------
+        >>> from fcrm.measure import Mode, ModeIdentification
+        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
+        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
+        >>> ident.frequencies_hz.tolist()
+        [20.0]
+        """
         return np.array([m.frequency_hz for m in self.modes])
 
     @property
     def frequency_sds_hz(self) -> np.ndarray:
-        """Their standard deviations [Hz]."""
+        """Their standard deviations [Hz].
+
+        Examples
+        --------
+        >>> from fcrm.measure import Mode, ModeIdentification
+        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
+        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
+        >>> ident.frequency_sds_hz.tolist()
+        [0.0001]
+        """
         return np.array([m.frequency_sd_hz for m in self.modes])
 
     @property
     def damping_ratios(self) -> np.ndarray:
-        """Identified damping ratios [-]."""
+        """Identified damping ratios [-].
+
+        Examples
+        --------
+        >>> from fcrm.measure import Mode, ModeIdentification
+        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
+        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
+        >>> ident.damping_ratios.tolist()
+        [0.01]
+        """
         return np.array([m.damping_ratio for m in self.modes])
 
     def to_dict(self) -> dict:
-        """JSON-ready: record, method, modes."""
+        """Return the identification as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``record`` (summary), ``method`` and ``modes`` (see `Mode.to_dict`).
+
+        Examples
+        --------
+        >>> from fcrm.measure import Mode, ModeIdentification
+        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
+        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
+        >>> ident.to_dict()["method"]
+        'decay'
+        """
         return {"record": dict(self.record), "method": self.method,
                 "modes": [m.to_dict() for m in self.modes]}
 
     def to_xarray(self):
-        """xarray.Dataset over dim mode: frequency_hz, frequency_sd_hz (Hz), damping_ratio,
-        damping_sd (-)."""
+        """Return the modes as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Over dim mode: frequency_hz, frequency_sd_hz [Hz], damping_ratio, damping_sd [-].
+
+        Examples
+        --------
+        >>> from fcrm.measure import Mode, ModeIdentification
+        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
+        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
+        >>> ident.to_xarray()["frequency_hz"].attrs["units"]
+        'Hz'
+        """
         import xarray as xr
 
         idx = [m.index for m in self.modes]
@@ -89,7 +202,33 @@ class ModeIdentification:
                                  "axis": self.record.get("axis", "")})
 
     def plot(self, ax=None):
-        """PSD (or decay) with the fitted modal model and the identified peaks; the Axes."""
+        """Plot the PSD (or decay) with the fitted modal model and the identified peaks.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import numpy as np
+        >>> from fcrm.measure import identify_modes
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+        >>> w, z = 2 * np.pi * 20.0, 0.01
+        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        >>> ident = identify_modes(rec, n_modes=1)
+        >>> ax = ident.plot()
+        """
         from fcrm.plots.measure import plot_identification
 
         return plot_identification(self, ax)
@@ -131,6 +270,20 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
     -------
     ModeIdentification
         ``.modes``: index, frequency_hz, frequency_sd_hz, damping_ratio, damping_sd.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure import identify_modes
+    >>> from fcrm.measure.record import record_from_arrays
+    >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
+    >>> w, z = 2 * np.pi * 20.0, 0.01
+    >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
+    >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
+    >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+    >>> ident = identify_modes(rec, n_modes=1)
+    >>> print(f"{ident.frequencies_hz[0]:.3f} Hz, zeta = {ident.damping_ratios[0]:.4f}")
+    20.000 Hz, zeta = 0.0100
     """
     if method not in METHODS:
         raise RecordError(f"method {method!r}: must be one of {', '.join(METHODS)}", "method")

@@ -25,6 +25,22 @@ class Spectrum:
         Channel (``"xyz"``: the sum over the axes, as Klipper).
     settings : dict
         Window, segment length [samples], overlap [samples], rate [Hz], segments averaged.
+
+    Parameters
+    ----------
+    frequency_hz, psd, axis, settings
+        As the attributes; returned by `welch_psd`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure import welch_psd
+    >>> from fcrm.measure.record import record_from_arrays
+    >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
+    >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
+    >>> spec = welch_psd(rec, segment_s=1.0)
+    >>> print(f"peak at {spec.frequency_hz[np.argmax(spec.psd)]:.1f} Hz")
+    peak at 20.0 Hz
     """
 
     frequency_hz: np.ndarray
@@ -34,16 +50,62 @@ class Spectrum:
 
     @property
     def resolution_hz(self) -> float:
-        """Bin spacing [Hz]."""
+        """Bin spacing [Hz].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure import welch_psd
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
+        >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
+        >>> spec = welch_psd(rec, segment_s=1.0)
+        >>> print(f"{spec.resolution_hz:.2f} Hz")
+        1.00 Hz
+        """
         return float(self.frequency_hz[1] - self.frequency_hz[0])
 
     def to_dict(self) -> dict:
-        """JSON-ready: frequency_hz, psd_m2_s4_hz, axis, settings."""
+        """Return the spectrum as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            frequency_hz [Hz], psd_m2_s4_hz [(m/s^2)^2/Hz], axis, settings.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure import welch_psd
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
+        >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
+        >>> spec = welch_psd(rec, segment_s=1.0)
+        >>> sorted(spec.to_dict())
+        ['axis', 'frequency_hz', 'psd_m2_s4_hz', 'settings']
+        """
         return {"frequency_hz": self.frequency_hz.tolist(), "psd_m2_s4_hz": self.psd.tolist(),
                 "axis": self.axis, "settings": dict(self.settings)}
 
     def to_xarray(self):
-        """xarray.DataArray over dim frequency_hz, units as attrs."""
+        """Return the PSD as an xarray DataArray over dim frequency_hz, units as attrs.
+
+        Returns
+        -------
+        xarray.DataArray
+            PSD [(m/s^2)^2/Hz] over frequency_hz [Hz].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm.measure import welch_psd
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
+        >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
+        >>> spec = welch_psd(rec, segment_s=1.0)
+        >>> spec.to_xarray().attrs["units"]
+        '(m/s^2)^2/Hz'
+        """
         import xarray as xr
 
         return xr.DataArray(self.psd, dims=["frequency_hz"],
@@ -53,7 +115,30 @@ class Spectrum:
                                                **{k: str(v) for k, v in self.settings.items()}})
 
     def plot(self, ax=None):
-        """Semilog PSD plot; returns the Axes."""
+        """Plot the PSD on a log scale over frequency [Hz].
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import numpy as np
+        >>> from fcrm.measure import welch_psd
+        >>> from fcrm.measure.record import record_from_arrays
+        >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
+        >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
+        >>> spec = welch_psd(rec, segment_s=1.0)
+        >>> ax = spec.plot()
+        """
         if ax is None:
             from fcrm.plots.style import new_figure
 
@@ -111,6 +196,18 @@ def welch_psd(record: Record, *, axis: str | None = None, klipper: bool = False,
     -------
     Spectrum
         PSD in (m/s^2)^2/Hz.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure import welch_psd
+    >>> from fcrm.measure.record import record_from_arrays
+    >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
+    >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
+    >>> spec = welch_psd(rec, segment_s=1.0)
+    >>> df = spec.resolution_hz  # Parseval: the PSD integrates to the variance, 0.5 (m/s^2)^2
+    >>> print(f"{spec.psd.sum() * df:.3f} (m/s^2)^2")
+    0.500 (m/s^2)^2
     """
     if record.is_psd:
         raise RecordError(f"{record.path}: already a PSD record")
@@ -155,8 +252,33 @@ def welch_psd(record: Record, *, axis: str | None = None, klipper: bool = False,
 
 
 def periodogram(x: np.ndarray, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
-    """One-sided periodogram of the whole mean-removed record, rectangular window: the
-    resolution is 1 / duration, not a Welch bin. Returns (frequency [Hz], PSD [u^2/Hz])."""
+    """Compute the one-sided periodogram of the whole mean-removed record.
+
+    Rectangular window: the resolution is 1 / duration, not a Welch bin.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Samples in a unit u (m/s^2 for accelerations).
+    rate_hz : float
+        Sampling rate [Hz].
+
+    Returns
+    -------
+    frequency : numpy.ndarray
+        Bin frequencies [Hz], 0 to rate_hz / 2.
+    psd : numpy.ndarray
+        One-sided PSD [u^2/Hz].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure import periodogram
+    >>> t = np.arange(0.0, 4.0, 1e-3)
+    >>> f, p = periodogram(np.sin(2 * np.pi * 20.0 * t), 1000.0)
+    >>> print(f"resolution {f[1]:.2f} Hz, peak at {f[np.argmax(p)]:.2f} Hz")
+    resolution 0.25 Hz, peak at 20.00 Hz
+    """
     x = x - x.mean()
     p = np.abs(np.fft.rfft(x)) ** 2 * (2.0 / (rate_hz * x.size))
     p[0] /= 2.0
@@ -174,9 +296,35 @@ class DecayDetection:
 
 
 def detect_decay(x: np.ndarray, rate_hz: float) -> DecayDetection:
-    """Detect a tap followed by a free decay: a sudden onset (window RMS after the largest
-    peak >= 5x the RMS before it, or no quiet part before it) and a decay (the last tenth of
-    the record below a third of the RMS right after the tap)."""
+    """Detect a tap followed by a free decay.
+
+    A tap is a sudden onset (window RMS after the largest peak >= 5x the RMS before it, or no
+    quiet part before it) and a decay (the last tenth of the record below a third of the RMS
+    right after the tap).
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Acceleration samples [m/s^2] (any unit: only ratios are used).
+    rate_hz : float
+        Sampling rate [Hz].
+
+    Returns
+    -------
+    DecayDetection
+        ``is_decay``, ``start`` (sample where the free decay starts), ``onset_ratio`` and
+        ``decay_ratio`` [-].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure import detect_decay
+    >>> t = np.arange(0.0, 3.0, 1e-3)
+    >>> tap = np.exp(-2.0 * (t - 0.5)) * np.sin(2 * np.pi * 20.0 * (t - 0.5))
+    >>> noise = 1e-3 * np.random.default_rng(0).standard_normal(t.size)
+    >>> detect_decay(np.where(t > 0.5, tap, 0.0) + noise, 1000.0).is_decay
+    True
+    """
     x = x - np.median(x)
     k = int(np.argmax(np.abs(x)))
     w = max(8, int(0.1 * rate_hz))

@@ -39,12 +39,56 @@ TWO_PI = 2.0 * math.pi
 class ModeCoefficients:
     """Averaged-equation coefficients of one mode (1-based index `mode`), SI units.
 
-    omega [rad/s], frequency_hz [Hz], zeta [-], mass M0_pp [kg-equivalent of the modal
-    normalisation], parametric_gain g_p = L G_pp/M0_pp [-] (q'' + ... - (Rx''/L) g_p q = 0),
-    forcing_gain f_p/M0_pp [kg^-0.5], cubic = K3_pppp/M0_pp [1/(s^2 q^2)], inertia =
-    E_pppp/M0_pp [1/q^2], nonlinear_coefficient Lambda = 3 cubic - 2 omega^2 inertia
-    [1/(s^2 q^2)], kappa [-]: omega_NL = omega (1 + kappa (w_tip/L)^2), tip_shape ``|phi_p(L)|``
-    [m/q], length L [m], character "hardening" | "softening" | "linear".
+    Returned by `mode_coefficients`; q denotes the modal amplitude unit [m kg^0.5].
+
+    Parameters
+    ----------
+    mode : int
+        Mode number, 1-based.
+    omega : float
+        Natural frequency [rad/s].
+    frequency_hz : float
+        Natural frequency [Hz].
+    zeta : float
+        Damping ratio [-].
+    mass : float
+        M0_pp [kg-equivalent of the modal normalisation].
+    parametric_gain : float
+        g_p = L G_pp/M0_pp [-] (q'' + ... - (Rx''/L) g_p q = 0).
+    forcing_gain : float
+        f_p/M0_pp [kg^-0.5].
+    cubic : float
+        K3_pppp/M0_pp [1/(s^2 q^2)].
+    inertia : float
+        E_pppp/M0_pp [1/q^2].
+    nonlinear_coefficient : float
+        Lambda = 3 cubic - 2 omega^2 inertia [1/(s^2 q^2)].
+    kappa : float
+        Backbone coefficient [-]: omega_NL = omega (1 + kappa (w_tip/L)^2).
+    tip_shape : float
+        ``|phi_p(L)|`` [m/q].
+    length : float
+        Arm length L [m].
+    character : str
+        "hardening", "softening" or "linear".
+    coupling : float
+        Largest relative off-diagonal entry of M0 and K in row p [-] (0 for exact modes).
+
+    Attributes
+    ----------
+    mu : float
+        Modal decay rate zeta omega [1/s].
+    lam : float
+        Lambda / (8 omega) [rad/s per q^2].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.perturbation import mode_coefficients
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> c = mode_coefficients(rom, 1)
+    >>> print(f"f = {c.frequency_hz:.3f} Hz, kappa = {c.kappa:.4f}, {c.character}")
+    f = 4.190 Hz, kappa = 0.0229, hardening
     """
 
     mode: int
@@ -65,52 +109,240 @@ class ModeCoefficients:
 
     @property
     def mu(self) -> float:
-        """Modal decay rate zeta omega [1/s]."""
+        """Modal decay rate zeta omega [1/s].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> print(f"{c.mu:.4f} 1/s")
+        0.2632 1/s
+        """
         return self.zeta * self.omega
 
     @property
     def lam(self) -> float:
-        """Frequency shift per squared modal amplitude Lambda/(8 omega) [rad/s per q^2]."""
+        """Frequency shift per squared modal amplitude Lambda/(8 omega) [rad/s per q^2].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> print(f"{c.lam:.2f} rad/s per (m^2 kg)")
+        49.30 rad/s per (m^2 kg)
+        """
         return self.nonlinear_coefficient / (8.0 * self.omega)
 
     def p_of_a0(self, a0_m_s2: float | np.ndarray) -> float | np.ndarray:
-        """Parametric rate p = g_p a0 / (4 L omega) [1/s] for axial amplitude a0 [m/s^2]."""
+        """Compute the parametric rate p = g_p a0 / (4 L omega).
+
+        Parameters
+        ----------
+        a0_m_s2 : float or numpy.ndarray
+            Axial base acceleration amplitude [m/s^2].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            p [1/s].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> print(f"{c.p_of_a0(25.0):.4f} 1/s")
+        0.7854 1/s
+        """
         return self.parametric_gain * np.asarray(a0_m_s2, float) / (4.0 * self.length * self.omega)
 
     def a0_of_p(self, p: float | np.ndarray) -> float | np.ndarray:
-        """Inverse of p_of_a0 (``|g_p|`` used: the sign of g_p only shifts the response phase)."""
+        """Invert `p_of_a0` (``|g_p|`` used: the sign of g_p only shifts the response phase).
+
+        Parameters
+        ----------
+        p : float or numpy.ndarray
+            Parametric rate [1/s].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Axial amplitude a0 [m/s^2].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> print(f"{c.a0_of_p(c.p_of_a0(25.0)):.6f} m/s^2")
+        25.000000 m/s^2
+        """
         return 4.0 * self.length * self.omega * np.asarray(p, float) / abs(self.parametric_gain)
 
     def tip_mm(self, r: float | np.ndarray) -> float | np.ndarray:
-        """Tip deflection amplitude [mm] of modal amplitude r [m kg^0.5]."""
+        """Convert a modal amplitude to the tip deflection amplitude.
+
+        Parameters
+        ----------
+        r : float or numpy.ndarray
+            Modal amplitude [m kg^0.5].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Tip deflection amplitude [mm].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> print(f"{c.tip_mm(0.01):.2f} mm")
+        36.19 mm
+        """
         return 1e3 * self.tip_shape * np.asarray(r, float)
 
     def modal_amplitude(self, tip_mm: float | np.ndarray) -> float | np.ndarray:
-        """Modal amplitude [m kg^0.5] of a tip amplitude [mm]."""
+        """Convert a tip amplitude to the modal amplitude (inverse of `tip_mm`).
+
+        Parameters
+        ----------
+        tip_mm : float or numpy.ndarray
+            Tip deflection amplitude [mm].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Modal amplitude [m kg^0.5].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> print(f"{c.modal_amplitude(c.tip_mm(0.01)):.4f} m kg^0.5")
+        0.0100 m kg^0.5
+        """
         return np.asarray(tip_mm, float) / (1e3 * self.tip_shape)
 
     def nu_of_hz(self, frequency_hz: float | np.ndarray) -> float | np.ndarray:
-        """Parametric detuning nu = Omega/2 - omega [rad/s] of excitation frequency [Hz]."""
+        """Compute the parametric detuning nu = Omega/2 - omega.
+
+        Parameters
+        ----------
+        frequency_hz : float or numpy.ndarray
+            Excitation frequency Omega / (2 pi) [Hz].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            nu [rad/s].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> print(f"{c.nu_of_hz(2 * c.frequency_hz + 1.0):.4f} rad/s")  # 1 Hz above 2 f1: pi
+        3.1416 rad/s
+        """
         return 0.5 * TWO_PI * np.asarray(frequency_hz, float) - self.omega
 
     def hz_of_nu(self, nu: float | np.ndarray) -> float | np.ndarray:
-        """Excitation frequency [Hz] of parametric detuning nu [rad/s]."""
+        """Convert a parametric detuning to the excitation frequency (inverse of `nu_of_hz`).
+
+        Parameters
+        ----------
+        nu : float or numpy.ndarray
+            Detuning [rad/s].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Excitation frequency [Hz].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> print(f"{c.hz_of_nu(0.0):.3f} Hz")  # twice the natural frequency
+        8.379 Hz
+        """
         return 2.0 * (self.omega + np.asarray(nu, float)) / TWO_PI
 
     def to_dict(self) -> dict:
-        """Plain-dict form for JSON output."""
+        """Return the coefficients as a JSON-ready dict (the fields plus ``mu_1_s``).
+
+        Returns
+        -------
+        dict
+            The fields in SI units and ``mu_1_s`` [1/s].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> c.to_dict()["character"]
+        'hardening'
+        """
         d = asdict(self)
         d["mu_1_s"] = self.mu
         return d
 
     def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict()."""
+        """Return `to_dict` (deprecated alias).
+
+        Returns
+        -------
+        dict
+            As `to_dict`.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> import warnings
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore", DeprecationWarning)
+        ...     c.to_json_dict() == c.to_dict()
+        True
+        """
         warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
                       stacklevel=2)
         return self.to_dict()
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset of the coefficients (scalars, units in each variable's attrs)."""
+        """Return the coefficients as an xarray Dataset of scalars.
+
+        Returns
+        -------
+        xarray.Dataset
+            One scalar variable per coefficient, units in each variable's attrs.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> c.to_xarray()["omega"].attrs["units"]
+        'rad/s'
+        """
         import xarray as xr
 
         units = {"omega": "rad/s", "frequency_hz": "Hz", "zeta": "1", "mass": "1",
@@ -121,8 +353,34 @@ class ModeCoefficients:
                           attrs={"mode": self.mode, "character": self.character})
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
-        """Backbone f_NL = f_p (1 + kappa (w_tip/L)^2) [Hz] vs tip amplitude [mm] up to the
-        cubic model's 0.2 L; returns the matplotlib Axes."""
+        """Plot the backbone f_NL = f_p (1 + kappa (w_tip/L)^2) [Hz] vs tip amplitude [mm].
+
+        Drawn up to the cubic model's 0.2 L.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+        color : str, optional
+            Line colour.
+        label : str, optional
+            Legend label (default "mode p backbone").
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.perturbation import mode_coefficients
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> c = mode_coefficients(rom, 1)
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> ax = c.plot()
+        """
         from fcrm.plots._axes import axes
 
         ax = axes(ax)
@@ -150,6 +408,27 @@ def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
     M0 and K in row p (0 for exact modes), i.e. how good that single-mode reduction is.
     A model built under gravity is taken about its static equilibrium (M(q0), Kt) and its
     nonlinear_coefficient is the effective one with the sag's quadratic terms.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number, 1-based, in [1, N].
+
+    Returns
+    -------
+    ModeCoefficients
+        omega [rad/s], zeta [-], gains, nonlinear coefficients, kappa [-], tip shape [m/q].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.perturbation import mode_coefficients
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> c = mode_coefficients(rom, 1)
+    >>> print(f"2 f1 = {2 * c.frequency_hz:.3f} Hz, p/a0 = {c.p_of_a0(1.0):.4f} 1/s per m/s^2")
+    2 f1 = 8.379 Hz, p/a0 = 0.0314 1/s per m/s^2
     """
     i = check_mode(rom, mode)
     mass, stiffness, kappa_eff = rom.mass, rom.stiffness, None
@@ -194,8 +473,36 @@ def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
 
 def averaged_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
                  a0_m_s2: float | np.ndarray) -> np.ndarray:
-    """Right side (u', v') [q/s] of the averaged parametric system, uv (..., 2) [m kg^0.5];
-    q(t) = u cos(Omega t/2) + v sin(Omega t/2), Rx'' = a0 cos(Omega t), Omega = 2 pi f."""
+    """Evaluate the right side (u', v') of the averaged parametric system.
+
+    q(t) = u cos(Omega t/2) + v sin(Omega t/2), Rx'' = a0 cos(Omega t), Omega = 2 pi f.
+
+    Parameters
+    ----------
+    c : ModeCoefficients
+        The mode (`mode_coefficients`).
+    uv : numpy.ndarray
+        (..., 2) slow amplitudes (u, v) [m kg^0.5].
+    frequency_hz : float or numpy.ndarray
+        Excitation frequency f [Hz].
+    a0_m_s2 : float or numpy.ndarray
+        Axial base acceleration amplitude [m/s^2].
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 2) rates (u', v') [m kg^0.5 / s].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.perturbation import mode_coefficients
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> c = mode_coefficients(rom, 1)
+    >>> from fcrm.perturbation import averaged_rhs
+    >>> averaged_rhs(c, [0.0, 0.0], 8.38, 25.0).tolist()  # the trivial solution
+    [0.0, 0.0]
+    """
     uv = np.asarray(uv, float)
     u, v = uv[..., 0], uv[..., 1]
     nu, p = c.nu_of_hz(frequency_hz), c.p_of_a0(a0_m_s2)
@@ -206,7 +513,37 @@ def averaged_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.n
 
 def averaged_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
                       a0_m_s2: float | np.ndarray) -> np.ndarray:
-    """Jacobian d(u', v')/d(u, v) [1/s] of `averaged_rhs`, shape (..., 2, 2)."""
+    """Evaluate the Jacobian d(u', v')/d(u, v) of `averaged_rhs`.
+
+    Parameters
+    ----------
+    c : ModeCoefficients
+        The mode (`mode_coefficients`).
+    uv : numpy.ndarray
+        (..., 2) slow amplitudes (u, v) [m kg^0.5].
+    frequency_hz : float or numpy.ndarray
+        Excitation frequency f [Hz].
+    a0_m_s2 : float or numpy.ndarray
+        Axial base acceleration amplitude [m/s^2].
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 2, 2) Jacobian [1/s].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.perturbation import mode_coefficients
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> c = mode_coefficients(rom, 1)
+    >>> from fcrm.perturbation import averaged_jacobian
+    >>> j = averaged_jacobian(c, [0.0, 0.0], 2 * c.frequency_hz, 25.0)
+    >>> growth = np.linalg.eigvals(j).real.max()  # -mu + p at exact resonance
+    >>> bool(np.isclose(growth, c.p_of_a0(25.0) - c.mu))
+    True
+    """
     uv = np.asarray(uv, float)
     u, v = uv[..., 0], uv[..., 1]
     nu, p = c.nu_of_hz(frequency_hz), c.p_of_a0(a0_m_s2)
@@ -222,8 +559,42 @@ def averaged_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float |
 def averaged_rhs_polar(c: ModeCoefficients, a: float | np.ndarray, gamma: float | np.ndarray,
                        frequency_hz: float | np.ndarray, a0_m_s2: float | np.ndarray
                        ) -> tuple[np.ndarray, np.ndarray]:
-    """Polar form (a', gamma') [q/s, rad/s] with q = a cos(Omega t/2 - gamma/2):
-    a' = -mu a + p a sin(gamma),  a gamma' = 2 nu a + 2 p a cos(gamma) - 2 lam a^3."""
+    """Evaluate the polar form (a', gamma') of the averaged parametric system.
+
+    With q = a cos(Omega t/2 - gamma/2): a' = -mu a + p a sin(gamma),
+    a gamma' = 2 nu a + 2 p a cos(gamma) - 2 lam a^3.
+
+    Parameters
+    ----------
+    c : ModeCoefficients
+        The mode (`mode_coefficients`).
+    a : float or numpy.ndarray
+        Amplitude [m kg^0.5].
+    gamma : float or numpy.ndarray
+        Phase [rad].
+    frequency_hz : float or numpy.ndarray
+        Excitation frequency f [Hz].
+    a0_m_s2 : float or numpy.ndarray
+        Axial base acceleration amplitude [m/s^2].
+
+    Returns
+    -------
+    da : numpy.ndarray
+        a' [m kg^0.5 / s].
+    dgamma : numpy.ndarray
+        gamma' [rad/s].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.perturbation import mode_coefficients
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> c = mode_coefficients(rom, 1)
+    >>> from fcrm.perturbation import averaged_rhs_polar
+    >>> da, dg = averaged_rhs_polar(c, 0.0, 0.0, 2 * c.frequency_hz, 25.0)
+    >>> print(f"{float(dg):.4f} rad/s")  # 2 p at a = 0, nu = 0
+    1.5707 rad/s
+    """
     a, gamma = np.asarray(a, float), np.asarray(gamma, float)
     nu, p = c.nu_of_hz(frequency_hz), c.p_of_a0(a0_m_s2)
     da = -c.mu * a + p * a * np.sin(gamma)
@@ -233,8 +604,37 @@ def averaged_rhs_polar(c: ModeCoefficients, a: float | np.ndarray, gamma: float 
 
 def primary_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
                 lateral_m_s2: float | np.ndarray) -> np.ndarray:
-    """Averaged primary-resonance system (u', v') [q/s]; q = u cos(Omega t) + v sin(Omega t),
-    Ry'' = ay cos(Omega t) [m/s^2], Omega = 2 pi f."""
+    """Evaluate the averaged primary-resonance system (u', v').
+
+    q = u cos(Omega t) + v sin(Omega t), Ry'' = ay cos(Omega t) [m/s^2], Omega = 2 pi f.
+
+    Parameters
+    ----------
+    c : ModeCoefficients
+        The mode (`mode_coefficients`).
+    uv : numpy.ndarray
+        (..., 2) slow amplitudes (u, v) [m kg^0.5].
+    frequency_hz : float or numpy.ndarray
+        Excitation frequency f [Hz].
+    lateral_m_s2 : float or numpy.ndarray
+        Lateral base acceleration amplitude ay [m/s^2].
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 2) rates (u', v') [m kg^0.5 / s].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.perturbation import mode_coefficients
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> c = mode_coefficients(rom, 1)
+    >>> from fcrm.perturbation import primary_rhs
+    >>> du, dv = primary_rhs(c, [0.0, 0.0], c.frequency_hz, 0.5)
+    >>> bool(dv == -c.forcing_gain * 0.5 / (2 * c.omega))  # at rest: pure forcing F
+    True
+    """
     uv = np.asarray(uv, float)
     u, v = uv[..., 0], uv[..., 1]
     sig = TWO_PI * np.asarray(frequency_hz, float) - c.omega
@@ -246,7 +646,33 @@ def primary_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.nd
 
 def primary_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray
                      ) -> np.ndarray:
-    """Jacobian [1/s] of `primary_rhs` (independent of the forcing), shape (..., 2, 2)."""
+    """Evaluate the Jacobian of `primary_rhs` (independent of the forcing).
+
+    Parameters
+    ----------
+    c : ModeCoefficients
+        The mode (`mode_coefficients`).
+    uv : numpy.ndarray
+        (..., 2) slow amplitudes (u, v) [m kg^0.5].
+    frequency_hz : float or numpy.ndarray
+        Excitation frequency f [Hz].
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 2, 2) Jacobian [1/s].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.perturbation import mode_coefficients
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> c = mode_coefficients(rom, 1)
+    >>> from fcrm.perturbation import primary_jacobian
+    >>> j = primary_jacobian(c, [0.0, 0.0], c.frequency_hz)
+    >>> bool(j[0, 0] == -c.mu)
+    True
+    """
     uv = np.asarray(uv, float)
     u, v = uv[..., 0], uv[..., 1]
     sig = TWO_PI * np.asarray(frequency_hz, float) - c.omega

@@ -61,21 +61,24 @@ def test_sigkill_mid_run_then_resume_is_bitwise_equal(tmp_path):
                              "serial", "--quiet"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE)
     n_chunks = load_spec(spec).n_chunks
-    done = 0
-    deadline = time.monotonic() + 60
+    # wait on a condition (a first chunk is on disk), then freeze the process (SIGSTOP) so the
+    # store read below is exactly the state the SIGKILL leaves: no race between count and kill
+    deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:
         try:
             done = int(np.count_nonzero(zarr.open_array(str(out / "done"), mode="r")[...]))
         except Exception:  # noqa: BLE001 - store not created yet
             done = 0
-        if done >= 4:
-            proc.send_signal(signal.SIGKILL)
+        if done >= 1:
+            proc.send_signal(signal.SIGSTOP)
             break
         time.sleep(0.01)
+    assert proc.poll() is None, "the sweep ended before it could be stopped mid-run"
+    at_kill = int(np.count_nonzero(zarr.open_array(str(out / "done"), mode="r")[...]))
+    proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     assert proc.returncode == -signal.SIGKILL, proc.stderr.read().decode()
-    at_kill = int(np.count_nonzero(zarr.open_array(str(out / "done"), mode="r")[...]))
-    assert 4 <= at_kill < n_chunks  # killed mid-run, finished chunks kept
+    assert 1 <= at_kill < n_chunks  # killed mid-run, finished chunks kept
 
     r = subprocess.run([*CLI, "sweep", str(spec), "--out", str(out), "--executor", "serial",
                         "--resume", "--json"], capture_output=True, text=True, timeout=60)

@@ -21,13 +21,55 @@ LARGE_AMPLITUDE_FRACTION = 0.2  # |w_tip| / L beyond which the cubic model is no
 
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
-    """Time history: t [s]; q [m kg^0.5] and qd (nt, N); tip deflection [m] and tip
-    acceleration relative to the base [m/s^2] (nt,); base accelerations Rx'', Ry'' [m/s^2],
-    base position [m] and speed [m/s] of a move (nt,). bounded is False when the run was
-    stopped (``|w_tip| > tip_limit_m`` or non-finite state); the arrays then end there.
+    """Time history of a simulation (`simulate`).
+
     Under gravity (a model built with [gravity], fcrm.gravity) q is absolute, the tip
     deflection is measured about the static equilibrium (static_tip_m [m] is the sag), and
-    the base accelerations are the excitation only (gravity's constant part left out)."""
+    the base accelerations are the excitation only (gravity's constant part left out).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times (nt,) [s].
+    q : numpy.ndarray
+        Modal coordinates (nt, N) [m kg^0.5].
+    qd : numpy.ndarray
+        Modal velocities (nt, N) [m kg^0.5 / s].
+    tip_deflection_m : numpy.ndarray
+        Tip deflection (nt,) [m] (``tip_deflection_mm`` in [mm]).
+    tip_acceleration_m_s2 : numpy.ndarray
+        Tip acceleration relative to the base (nt,) [m/s^2].
+    base_axial_acceleration_m_s2 : numpy.ndarray
+        Base acceleration Rx'' (nt,) [m/s^2].
+    base_lateral_acceleration_m_s2 : numpy.ndarray
+        Base acceleration Ry'' (nt,) [m/s^2].
+    base_position_m : numpy.ndarray
+        Base position of a move (nt,) [m].
+    base_speed_m_s : numpy.ndarray
+        Base speed of a move (nt,) [m/s].
+    bounded : bool
+        False when the run was stopped (``|w_tip| > tip_limit_m`` or non-finite state); the
+        arrays then end there.
+    status : str
+        Why the run ended.
+    method : str
+        The integrator.
+    tip_limit_m : float
+        Tip deflection [m] that stops a run.
+    warning : str, optional
+        Set when the run is not to be trusted as is.
+    static_tip_m : float
+        Static tip deflection (sag) [m] under gravity, else 0.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.simulate import simulate
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> res = simulate(rom, 1.0, axial=(25.0, 14.17))  # inside the 2 f1 tongue
+    >>> print(res.bounded, f"{res.tip_deflection_mm[0]:.1f} mm at t = 0")
+    True 1.0 mm at t = 0
+    """
 
     t: np.ndarray
     q: np.ndarray
@@ -51,7 +93,13 @@ class SimulationResult:
         return 1e3 * self.tip_deflection_m
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists)."""
+        """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists).
+
+        Returns
+        -------
+        dict
+            The time history; keys carry the SI units (t_s, tip_deflection_mm, ...).
+        """
         return {"t_s": self.t, "q": self.q, "qd": self.qd,
                 "tip_deflection_mm": self.tip_deflection_mm,
                 "tip_acceleration_m_s2": self.tip_acceleration_m_s2,
@@ -63,8 +111,20 @@ class SimulationResult:
                 "static_tip_m": self.static_tip_m}
 
     def plot(self, ax: Any = None, quantity: str = "tip") -> Any:
-        """Time history over t [s]: quantity "tip" (tip deflection [mm]) or "base" (base
-        accelerations [m/s^2]); returns the matplotlib Axes."""
+        """Plot the time history over t [s].
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+        quantity : str
+            ``"tip"`` (tip deflection [mm]) or ``"base"`` (base accelerations [m/s^2]).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         from fcrm.plots.series import draw_time_series
 
         if quantity not in ("tip", "base"):
@@ -72,7 +132,13 @@ class SimulationResult:
         return draw_time_series(self, ax, quantity)
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset with dims (time_s, mode); SI units in the attrs."""
+        """Return the time history as an xarray.Dataset with dims (time_s, mode).
+
+        Returns
+        -------
+        xarray.Dataset
+            SI units in the attrs.
+        """
         import xarray as xr
 
         mode = np.arange(1, self.q.shape[1] + 1)
@@ -179,19 +245,60 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
              max_steps: int = 50_000_000) -> SimulationResult:
     """Integrate the nonlinear N-mode model for duration_s [s].
 
-    axial / lateral: (amplitude [m/s^2], frequency [Hz]) harmonic base accelerations
-    Rx'' = a cos(2 pi f t), Ry'' likewise (or BaseMotion objects); motion: any further
-    BaseMotion (e.g. `point_to_point(...)`). The arm starts at rest with initial_tip_m [m]
-    at the tip in mode 1's shape unless q0 / qd0 are given.
+    DOP853 takes ~4x fewer steps than DP5 at rtol 1e-8 .. 1e-10; on a transient that grows
+    exponentially (inside an instability tongue) its global error at the same rtol can be
+    larger than DP5's, so tighten rtol by ~10x there. A run stops when
+    ``|w_tip| > tip_limit_m`` or the state is not finite; it is then reported with
+    bounded=False and its arrays end at the last good sample.
 
-    method "dop853" (default): adaptive Dormand-Prince 8(5,3), "dopri5": Dormand-Prince
-    5(4); tolerances rtol / atol (atol default rtol * 1e-3 m scaled to modal units), output
-    every dt_s [s] by dense output. DOP853 takes ~4x fewer steps at rtol 1e-8 .. 1e-10; on a
-    transient that grows exponentially (inside an instability tongue) its global error at
-    the same rtol can be larger than DP5's, so tighten rtol by ~10x there.
-    method "rk4": fixed step dt_s. dt_s defaults to `default_step`.
-    A run stops when ``|w_tip| > tip_limit_m`` (default rom.length) or the state is not finite;
-    it is then reported with bounded=False and its arrays end at the last good sample.
+    Parameters
+    ----------
+    rom : ReducedOrderModel or ExactModel
+        The arm model (see the note on the exact model below).
+    duration_s : float
+        Simulated time [s].
+    axial : tuple or BaseMotion, optional
+        (amplitude [m/s^2], frequency [Hz]) of the harmonic base acceleration
+        Rx'' = a cos(2 pi f t), or a BaseMotion.
+    lateral : tuple or BaseMotion, optional
+        Likewise for Ry''.
+    motion : BaseMotion, optional
+        Any further base motion (e.g. ``point_to_point(...)``).
+    q0 : numpy.ndarray, optional
+        Initial modal coordinates [m kg^0.5] (default: initial_tip_m in mode 1's shape).
+    qd0 : numpy.ndarray, optional
+        Initial modal velocities [m kg^0.5 / s] (default: at rest).
+    initial_tip_m : float
+        Initial tip deflection [m] in mode 1's shape, unless q0 is given.
+    method : str
+        ``"dop853"`` (adaptive Dormand-Prince 8(5,3)), ``"dopri5"`` (Dormand-Prince 5(4))
+        or ``"rk4"`` (fixed step dt_s).
+    rtol : float
+        Relative tolerance of the adaptive methods.
+    atol : float, optional
+        Absolute tolerance (default rtol * 1e-3 m scaled to modal units).
+    tip_limit_m : float, optional
+        Tip deflection [m] that stops the run (default rom.length).
+    dt_s : float, optional
+        Output interval [s] (dense output), the step of ``"rk4"``; default `default_step`.
+    samples_per_period : int
+        Output samples per excitation period when dt_s is not given.
+    max_steps : int
+        Largest number of integrator steps.
+
+    Returns
+    -------
+    SimulationResult
+        Time history [s] of the modal state, tip deflection [m] and base motion.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.simulate import simulate
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> res = simulate(rom, 1.0, axial=(25.0, 14.17))
+    >>> print(res.bounded, res.status, f"{res.t[-1]:.1f} s")
+    True ok 1.0 s
     """
     check_run_arguments(method, duration_s, rtol, samples_per_period)
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)

@@ -196,13 +196,46 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
 class SteadyState:
     """Steady response under harmonic base excitation.
 
-    tip_amplitude_mm: half the peak-to-peak tip deflection [mm] over one response period
-    (None if unbounded); period_s: response period [s] = period_multiple x excitation period;
-    transient_s: simulated time until the Poincare points repeated [s]; converged: a periodic
-    orbit was found; period_doubling: the orbit's period is at least twice the period expected
-    for that excitation (2T for purely parametric, T otherwise); quasi_periodic: not periodic
-    up to max_multiple periods but with a stationary envelope (quasi-periodic or chaotic);
-    final_state: [q, q'] at the last Poincare point.
+    Parameters
+    ----------
+    bounded : bool
+        False when the response diverged.
+    tip_amplitude_mm : float or None
+        Half the peak-to-peak tip deflection [mm] over one response period (None if
+        unbounded).
+    period_s : float or None
+        Response period [s] = period_multiple x excitation period.
+    excitation_period_s : float
+        Excitation period T [s].
+    period_multiple : int
+        Response period in excitation periods.
+    converged : bool
+        A periodic orbit was found.
+    period_doubling : bool
+        The orbit's period is at least twice the period expected for that excitation (2T for
+        purely parametric, T otherwise).
+    quasi_periodic : bool
+        Not periodic up to max_multiple periods but with a stationary envelope
+        (quasi-periodic or chaotic).
+    transient_s : float
+        Simulated time until the Poincare points repeated [s].
+    periods_simulated : int
+        Excitation periods simulated.
+    final_state : numpy.ndarray
+        [q, q'] at the last Poincare point [m kg^0.5, m kg^0.5 / s].
+    status : str
+        ``"ok"``, or why not.
+    warning : str, optional
+        Set when the result is not to be trusted as is.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.simulate import steady_state
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> st = steady_state(rom, 14.17, 25.0)  # inside the 2 f1 tongue
+    >>> print(f"{st.tip_amplitude_mm:.1f} mm, period {st.period_multiple} T")
+    201.4 mm, period 2 T
     """
 
     bounded: bool
@@ -220,15 +253,27 @@ class SteadyState:
     warning: str | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (no arrays)."""
+        """JSON-ready summary (no arrays).
+
+        Returns
+        -------
+        dict
+            The scalar fields (tip_amplitude_mm [mm], period_s [s], ...).
+        """
         return {k: getattr(self, k) for k in (
             "bounded", "tip_amplitude_mm", "period_s", "excitation_period_s", "period_multiple",
             "converged", "period_doubling", "quasi_periodic", "transient_s",
             "periods_simulated", "status", "warning")}
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset of the scalars (tip_amplitude_mm NaN when unbounded) and the final
-        state over ``state`` (q then q'); units in the attrs."""
+        """Return the scalars and the final state as an xarray.Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            tip_amplitude_mm [mm] (NaN when unbounded), periods [s], the final state over
+            ``state`` (q then q'); units in the attrs.
+        """
         import xarray as xr
 
         nan = float("nan")
@@ -249,8 +294,24 @@ class SteadyState:
                    "warning": self.warning or ""})
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
-        """The steady state as one point (excitation frequency [Hz], tip amplitude [mm]);
-        unbounded: a red cross on the axis. Returns the matplotlib Axes."""
+        """Plot the steady state as one point (excitation frequency [Hz], tip amplitude [mm]).
+
+        Unbounded: a red cross on the axis.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+        color : str, optional
+            Marker colour.
+        label : str, optional
+            Legend label.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         from fcrm.plots.series import draw_steady_point
 
         return draw_steady_point(1.0 / self.excitation_period_s, self.tip_amplitude_mm,
@@ -312,19 +373,71 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
                  atol_tip_m: float = 1e-9, min_periods: int = 20, max_periods: int = 5000,
                  max_multiple: int = 8, tip_limit_m: float | None = None,
                  static_acceleration_m_s2: tuple[float, float] | None = None) -> SteadyState:
-    """Steady response to Rx'' = a0 cos(2 pi f t) [m/s^2, Hz] plus optional lateral
-    Ry'' = a_l cos(2 pi f_l t) (f_l defaults to f) from the given / default initial state
-    (initial_tip_m [m] in mode 1's shape).
+    """Steady response to Rx'' = a0 cos(2 pi f t) [m/s^2, Hz] plus an optional lateral one.
 
-    method "dopri5" (rtol / atol, samples_per_period dense-output samples) or "rk4"
-    (samples_per_period fixed steps per period). Convergence: Poincare points repeat to
-    tol (relative) + atol_tip_m [m] (tip-equivalent absolute floor).
-    static_acceleration_m_s2: a constant base acceleration (Rx''_s, Ry''_s) [m/s^2] added to
-    the excitation (gravity: fcrm.gravity.static_acceleration; start from its equilibrium);
-    default: the model's own under gravity (a model built with [gravity]: it then starts at
-    its static equilibrium, plus initial_tip_m in mode 1). The amplitude is half the
-    peak-to-peak tip deflection, i.e. about the mean. tol defaults to 1e-6, or 1e-9 under a
-    static load (the test is relative to ``|q|``, which then includes the sag).
+    The lateral base acceleration is Ry'' = a_l cos(2 pi f_l t). Convergence: Poincare
+    points repeat to tol (relative) + atol_tip_m [m] (tip-equivalent absolute floor). The
+    amplitude is half the peak-to-peak tip deflection, i.e. about the mean.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel or ExactModel
+        The arm model (see the note on the exact model below).
+    frequency_hz : float
+        Axial excitation frequency f [Hz].
+    a0_m_s2 : float
+        Axial excitation amplitude a0 [m/s^2].
+    lateral_amplitude_m_s2 : float
+        Lateral amplitude a_l [m/s^2].
+    lateral_frequency_hz : float, optional
+        Lateral frequency f_l [Hz] (default f).
+    q0 : numpy.ndarray, optional
+        Initial modal coordinates [m kg^0.5] (default: initial_tip_m in mode 1's shape).
+    qd0 : numpy.ndarray, optional
+        Initial modal velocities [m kg^0.5 / s] (default: at rest).
+    initial_tip_m : float
+        Initial tip deflection [m] in mode 1's shape, unless q0 is given.
+    method : str
+        ``"dopri5"`` (rtol / atol, samples_per_period dense-output samples) or ``"rk4"``
+        (samples_per_period fixed steps per period).
+    samples_per_period : int
+        Samples (or steps) per excitation period.
+    rtol : float
+        Relative tolerance of ``"dopri5"``.
+    atol : float, optional
+        Absolute tolerance of ``"dopri5"`` (default from rtol, in modal units).
+    tol : float, optional
+        Relative tolerance of the Poincare test; default 1e-6, or 1e-9 under a static load
+        (the test is relative to ``|q|``, which then includes the sag).
+    atol_tip_m : float
+        Absolute floor of the Poincare test, tip-equivalent [m].
+    min_periods : int
+        Periods simulated before testing.
+    max_periods : int
+        Periods simulated at most.
+    max_multiple : int
+        Largest response period tested, in excitation periods.
+    tip_limit_m : float, optional
+        Tip deflection [m] reported as unbounded (default the arm's length).
+    static_acceleration_m_s2 : tuple of float, optional
+        A constant base acceleration (Rx''_s, Ry''_s) [m/s^2] added to the excitation
+        (gravity: fcrm.gravity.static_acceleration; start from its equilibrium); default:
+        the model's own under gravity (a model built with [gravity]: it then starts at its
+        static equilibrium, plus initial_tip_m in mode 1).
+
+    Returns
+    -------
+    SteadyState
+        Tip amplitude [mm], period [s], convergence and bifurcation flags.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.simulate import steady_state
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> st = steady_state(rom, 14.17, 25.0)  # inside the 2 f1 tongue
+    >>> print(st.status, f"{st.tip_amplitude_mm:.1f} mm")
+    ok 201.4 mm
     """
     check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
     mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,

@@ -250,10 +250,39 @@ def _run_chains(point, freqs: np.ndarray, y0: np.ndarray, floor_q: float,
 class FrequencySweep:
     """Sweep result on the grid (direction, a0, frequency).
 
-    frequencies_hz (NF,) in increasing order for every direction; a0_m_s2 (NA,);
-    directions ("up"/"down"); tip_amplitude_mm (ND, NA, NF): half peak-to-peak tip deflection
-    [mm], NaN where the run diverged (bounded False); converged, period_multiple,
-    quasi_periodic likewise; warning set when amplitudes pass 0.2 L.
+    Parameters
+    ----------
+    frequencies_hz : numpy.ndarray
+        Excitation frequencies (NF,) [Hz], in increasing order for every direction.
+    a0_m_s2 : numpy.ndarray
+        Excitation amplitudes (NA,) [m/s^2].
+    directions : tuple of str
+        ``"up"`` / ``"down"`` (ND,).
+    tip_amplitude_mm : numpy.ndarray
+        (ND, NA, NF): half peak-to-peak tip deflection [mm], NaN where the run diverged.
+    bounded : numpy.ndarray of bool
+        (ND, NA, NF): the run stayed bounded.
+    converged : numpy.ndarray of bool
+        (ND, NA, NF): a periodic orbit was found.
+    period_multiple : numpy.ndarray of int
+        (ND, NA, NF): response period in excitation periods.
+    quasi_periodic : numpy.ndarray of bool
+        (ND, NA, NF): stationary envelope but not periodic.
+    method : str
+        The integrator.
+    elapsed_s : float
+        Wall time of the sweep [s].
+    warning : str, optional
+        Set when amplitudes pass 0.2 L.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.simulate import frequency_sweep
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> fs = frequency_sweep(rom, [13.5, 14.17], 25.0, direction="up")
+    >>> fs.tip_amplitude_mm.shape
+    (1, 1, 2)
     """
 
     frequencies_hz: np.ndarray
@@ -269,13 +298,32 @@ class FrequencySweep:
     warning: str | None = None
 
     def branch(self, direction: str, ia: int = 0) -> np.ndarray:
-        """Amplitudes [mm] (NF,) of one direction at a0_m_s2[ia]."""
+        """Return the amplitudes [mm] (NF,) of one direction at a0_m_s2[ia].
+
+        Parameters
+        ----------
+        direction : str
+            ``"up"`` or ``"down"``.
+        ia : int
+            Index into a0_m_s2.
+
+        Returns
+        -------
+        numpy.ndarray
+            Tip amplitude [mm] per frequency, NaN where unbounded.
+        """
         if direction not in self.directions:
             raise FcrmInputError(f"direction: {direction!r} not swept")
         return self.tip_amplitude_mm[self.directions.index(direction), ia]
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (arrays (ND, NA, NF); unbounded amplitudes NaN, null in JSON)."""
+        """JSON-ready dict (arrays (ND, NA, NF); unbounded amplitudes NaN, null in JSON).
+
+        Returns
+        -------
+        dict
+            The grid and results; keys carry the SI units.
+        """
         return {"frequency_hz": self.frequencies_hz, "a0_m_s2": self.a0_m_s2,
                 "directions": list(self.directions), "tip_amplitude_mm": self.tip_amplitude_mm,
                 "bounded": self.bounded, "converged": self.converged,
@@ -283,14 +331,34 @@ class FrequencySweep:
                 "method": self.method, "elapsed_s": self.elapsed_s, "warning": self.warning}
 
     def plot(self, ax: Any = None, ia: int = 0) -> Any:
-        """Tip amplitude [mm] vs frequency [Hz] at a0_m_s2[ia], one marker per direction,
-        unbounded points as red crosses; returns the matplotlib Axes."""
+        """Plot tip amplitude [mm] vs frequency [Hz] at a0_m_s2[ia], one marker per direction.
+
+        Unbounded points are drawn as red crosses.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+        ia : int
+            Index into a0_m_s2.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         from fcrm.plots.series import draw_sweep
 
         return draw_sweep(self, ax, ia)
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset over (direction, a0_m_s2, frequency_hz); units in the attrs."""
+        """Return the sweep as an xarray.Dataset over (direction, a0_m_s2, frequency_hz).
+
+        Returns
+        -------
+        xarray.Dataset
+            Units in the attrs.
+        """
         import xarray as xr
 
         dims = ("direction", "a0_m_s2", "frequency_hz")
@@ -338,17 +406,67 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
                     min_periods: int = 20, max_periods: int = 1500, max_multiple: int = 4,
                     tip_limit_m: float | None = None, threads: int | None = None
                     ) -> FrequencySweep:
-    """Steady amplitude along a frequency sweep of Rx'' = a0 cos(2 pi f t) [m/s^2, Hz]
-    (plus Ry'' = lateral_amplitude_m_s2 cos(2 pi f t)), continuing the state.
+    """Steady amplitude along a frequency sweep of Rx'' = a0 cos(2 pi f t) [m/s^2, Hz].
 
-    direction "up", "down" or "both"; a0_m_s2 a number or a list (one chain per value and
-    direction); the chains and, speculatively, stretches of each chain run in parallel on
-    `threads` threads (default numba's thread count), with results identical to a
-    sequential sweep. The first frequency starts from
-    initial_tip_m [m] at the tip in mode `mode`'s shape; a state that decays below
-    floor_tip_m [m] is re-seeded in that shape (a stand-in for ambient noise) so that a
-    parametric instability can grow. method "rk4" (samples_per_period steps per period) or
-    "dopri5" (rtol / atol).
+    Plus Ry'' = lateral_amplitude_m_s2 cos(2 pi f t), continuing the state from one
+    frequency to the next. The chains (one per a0 and direction) and, speculatively,
+    stretches of each chain run in parallel, with results identical to a sequential sweep.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel or ExactModel
+        The arm model (see the note on the exact model below).
+    frequencies_hz : array_like
+        Excitation frequencies [Hz].
+    a0_m_s2 : float or array_like
+        Axial amplitude(s) a0 [m/s^2]: one chain per value and direction.
+    direction : str
+        ``"up"``, ``"down"`` or ``"both"``.
+    lateral_amplitude_m_s2 : float
+        Lateral amplitude [m/s^2] at the same frequency.
+    mode : int
+        Mode whose shape seeds the first frequency and re-seeds decayed states.
+    initial_tip_m : float
+        Tip deflection [m] of the first frequency's initial state.
+    floor_tip_m : float
+        A state that decays below this tip deflection [m] is re-seeded (a stand-in for
+        ambient noise) so that a parametric instability can grow.
+    method : str
+        ``"rk4"`` (samples_per_period steps per period) or ``"dopri5"`` (rtol / atol).
+    samples_per_period : int
+        Steps (or samples) per excitation period.
+    rtol : float
+        Relative tolerance of ``"dopri5"``.
+    atol : float, optional
+        Absolute tolerance of ``"dopri5"``.
+    tol : float
+        Relative tolerance of the Poincare test.
+    atol_tip_m : float
+        Absolute floor of the Poincare test, tip-equivalent [m].
+    min_periods : int
+        Periods simulated before testing, per frequency.
+    max_periods : int
+        Periods simulated at most, per frequency.
+    max_multiple : int
+        Largest response period tested, in excitation periods.
+    tip_limit_m : float, optional
+        Tip deflection [m] reported as unbounded (default the arm's length).
+    threads : int, optional
+        Threads (default numba's thread count).
+
+    Returns
+    -------
+    FrequencySweep
+        Tip amplitude [mm] over (direction, a0, frequency) and the flags.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.simulate import frequency_sweep
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> fs = frequency_sweep(rom, [13.5, 14.17], 25.0, direction="up")
+    >>> fs.directions, fs.frequencies_hz.tolist()
+    (('up',), [13.5, 14.17])
     """
     from fcrm.simulate.core import static_of
 

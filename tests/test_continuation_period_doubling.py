@@ -135,6 +135,34 @@ def test_period_doubling_on_the_asymmetric_branch(ref):
     assert abs(p.multiplier - (-1.0)) < 1e-6
 
 
+def _hb_coefficients(y0, f, H):
+    """[a0, a1, b1, ..., aH, bH] of scipy's orbit from y0 (DFT of 4H+4 samples)."""
+    n = 4 * H + 4
+    s = solve_ivp(_rhs, (0.0, 1 / f), y0, args=(f,), t_eval=np.arange(n) / (n * f), **RT)
+    c = np.fft.rfft(s.y[0]) / n
+    out = np.empty((2 * H + 1, 1))
+    out[0, 0], out[1::2, 0], out[2::2, 0] = c[0].real, 2 * c[1:H + 1].real, -2 * c[1:H + 1].imag
+    return out
+
+
+def test_period_doubling_with_harmonic_balance(ref):
+    """HB with all harmonics and the constant term holds the asymmetric orbit; Hill's method
+    must keep both real negative multipliers (before the fix in stability.py the two
+    members +-w/2 of one family were both taken and the period doubling was missed).
+    H = 12: f_pd to 1e-10 relative, multiplier -1 to 4e-8 (measured; H = 16 and 20 agree)."""
+    H = 12
+    b = continue_branch(duffing(), HarmonicBalance(H), PARAM, (0.625, F_ASYM),
+                        amplitude_m_s2=A, start=_hb_coefficients(ref["y_asym"], F_ASYM, H),
+                        start_parameter=F_ASYM, direction=-1)
+    assert [p.type for p in b.special_points] == ["period_doubling"]
+    p = b.special_points[0]
+    assert abs(p.parameter - ref["f_pd"]) < 1e-5 * ref["f_pd"]
+    assert abs(p.multiplier - (-1.0)) < 1e-6
+    # Liouville: the two multipliers multiply to exp(-2 zeta w T) on every orbit
+    np.testing.assert_allclose(np.prod(b.multipliers, axis=1).real,
+                               np.exp(-2 * ZETA * W * b.period_s), rtol=1e-6)
+
+
 def test_symmetric_branch_has_a_branch_point_not_a_period_doubling(ref):
     """The symmetric primary branch, continued down from scipy's orbit at 0.66 Hz through
     the symmetry breaking: a branch point at the scipy +1 crossing (measured 2.8e-5

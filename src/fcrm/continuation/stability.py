@@ -38,9 +38,28 @@ def hill_multipliers(A0: np.ndarray, A1: np.ndarray, A2: np.ndarray, w: float, N
     c0 = (np.abs(p[:, 0]) ** 2).sum(0)
     k = np.arange(1, K // 2 + 1)[:, None]
     centroid = np.abs((k * (cp - cm)).sum(0)) / (c0 + (cp + cm).sum(0) + 1e-300)
-    pick = np.argsort(centroid)[: 2 * N]
+    pick = _distinct_families(s, np.argsort(centroid), w, 2 * N)
     mu = np.exp(s[pick] * 2 * np.pi / w)
     return mu[np.argsort(-np.abs(mu))]
+
+
+def _distinct_families(s: np.ndarray, order: np.ndarray, w: float, m: int) -> list[int]:
+    """The first m exponents in `order`, skipping copies s + i k w (k != 0) of one taken: a
+    real negative multiplier's family has two members at +-i w/2 with the same centroid,
+    and both were taken (the multiplier twice, its partner lost, so a period doubling was
+    missed). Copies fill up only where too few distinct ones remain (a double multiplier)."""
+    def copy(a: complex, b: complex) -> bool:
+        k = (a - b).imag / w
+        return abs((a - b).real) < 1e-3 * w and round(k) != 0 and abs(k - round(k)) < 1e-3
+
+    out: list[int] = []
+    for j in order:
+        if len(out) < m and not any(copy(s[j], s[i]) for i in out):
+            out.append(int(j))
+    for j in order:
+        if len(out) < m and int(j) not in out:
+            out.append(int(j))
+    return out
 
 
 def monodromy_multipliers(monodromy: np.ndarray) -> np.ndarray:

@@ -60,9 +60,41 @@ def _tolist(x: np.ndarray) -> list:
 
 @dataclass(frozen=True)
 class Branch(JsonAlias):
-    """One steady-state branch: the swept variable `x` (frequency_hz [Hz] for a frequency
-    response, a0_m_s2 [m/s^2] for an excitation response), tip_amplitude_mm [mm], stable,
-    kind "trivial" | "nontrivial", name ("trivial", "upper", "lower", ...)."""
+    """One steady-state branch of a frequency or excitation response.
+
+    Parameters
+    ----------
+    kind : str
+        "trivial" or "nontrivial".
+    name : str
+        "trivial", "upper", "lower", ...
+    x_name : str
+        Name of the swept variable: "frequency_hz" or "a0_m_s2".
+    x : numpy.ndarray
+        The swept variable: excitation frequency [Hz] for a frequency response, axial
+        amplitude [m/s^2] for an excitation response.
+    tip_amplitude_mm : numpy.ndarray
+        Tip amplitude along the branch [mm].
+    stable : numpy.ndarray
+        bool, stability of each point (Jacobian eigenvalues).
+
+    Attributes
+    ----------
+    frequency_hz : numpy.ndarray
+        `x` of a frequency response [Hz].
+    a0_m_s2 : numpy.ndarray
+        `x` of an excitation response [m/s^2].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+    >>> upper = frc.branches[1]
+    >>> print(upper.name, upper.kind, upper.x_name)
+    upper nontrivial frequency_hz
+    """
 
     kind: str
     name: str
@@ -73,30 +105,105 @@ class Branch(JsonAlias):
 
     @property
     def frequency_hz(self) -> np.ndarray:
-        """Excitation frequency [Hz] (frequency responses)."""
+        """Excitation frequency [Hz] (frequency responses).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        >>> print(f"{frc.branches[0].frequency_hz[0]:.3f} Hz")
+        7.541 Hz
+        """
         if self.x_name != "frequency_hz":
             raise AttributeError("this branch is swept over a0_m_s2")
         return self.x
 
     @property
     def a0_m_s2(self) -> np.ndarray:
-        """Axial acceleration amplitude [m/s^2] (excitation responses)."""
+        """Axial acceleration amplitude [m/s^2] (excitation responses).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+        >>> print(f"{resp.branches[0].a0_m_s2[0]:.1f} m/s^2")
+        0.0 m/s^2
+        """
         if self.x_name != "a0_m_s2":
             raise AttributeError("this branch is swept over frequency_hz")
         return self.x
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (the swept variable under its own name)."""
+        """Return the branch as a JSON-ready dict (the swept variable under its own name).
+
+        Returns
+        -------
+        dict
+            kind, name, the swept variable, tip_amplitude_mm [mm], stable.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        >>> "frequency_hz" in frc.branches[1].to_dict()
+        True
+        """
         return {"kind": self.kind, "name": self.name, self.x_name: _tolist(self.x),
                 "tip_amplitude_mm": _tolist(self.tip_amplitude_mm),
                 "stable": [bool(s) for s in self.stable]}
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset over ``point`` with the swept variable as coordinate."""
+        """Return the branch as an xarray Dataset over ``point``.
+
+        Returns
+        -------
+        xarray.Dataset
+            tip_amplitude_mm [mm] and stable, the swept variable as coordinate.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        >>> frc.branches[1].to_xarray()["tip_amplitude_mm"].dims
+        ('point',)
+        """
         return branches_dataset([self], {"kind": self.kind, "name": self.name})
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
-        """Stable solid / unstable dashed over the swept variable; returns the Axes."""
+        """Plot the branch, stable solid and unstable dashed, over the swept variable.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+        color : str, optional
+            Line colour.
+        label : str, optional
+            Legend label.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        >>> ax = frc.branches[1].plot()
+        """
         from fcrm.plots.perturbation import draw_perturbation_branch
 
         return draw_perturbation_branch(self, ax, color, label)
@@ -143,8 +250,9 @@ def _stability(c: ModeCoefficients, uv: np.ndarray, f_hz: np.ndarray, a0: np.nda
 # --- critical excitation and transition curve ------------------------------------------------
 
 def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
-    """Minimum axial acceleration amplitude a0 [m/s^2] (at Omega = 2 omega_p) above which the
-    trivial state of `mode` is unstable: ``a0_c = 4 zeta omega^2 M0_pp / |G_pp|``; inf if
+    """Compute the threshold a0 above which the trivial state of `mode` is unstable.
+
+    The minimum axial acceleration amplitude a0 [m/s^2] (at Omega = 2 omega_p): ``a0_c = 4 zeta omega^2 M0_pp / |G_pp|``; inf if
     G_pp = 0.
 
     Parameters
@@ -164,7 +272,8 @@ def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
     >>> import fcrm
     >>> from fcrm import perturbation
     >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
-    >>> a0c = perturbation.critical_a0(rom, mode=1)
+    >>> print(f"a0_c = {perturbation.critical_a0(rom, mode=1):.3f} m/s^2")
+    a0_c = 8.380 m/s^2
     """
     c = mode_coefficients(rom, mode)
     if c.parametric_gain == 0.0:
@@ -176,8 +285,30 @@ def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
 class TransitionCurve(JsonAlias):
     """Boundary of the instability tongue of the trivial state in the (Omega, a0) plane.
 
-    a0_m_s2 [m/s^2] with the lower/upper boundary excitation frequencies [Hz] (NaN below the
-    critical a0); critical = (frequency_hz, a0_m_s2) of the tongue's tip.
+    Returned by `transition_curve`.
+
+    Parameters
+    ----------
+    mode : int
+        Mode number p, 1-based.
+    coefficients : ModeCoefficients
+        The mode's averaged-equation coefficients.
+    a0_m_s2 : numpy.ndarray
+        Axial amplitude grid [m/s^2].
+    frequency_lower_hz, frequency_upper_hz : numpy.ndarray
+        Lower/upper boundary excitation frequencies [Hz] (NaN below the critical a0).
+    critical : tuple of float
+        (frequency_hz [Hz], a0_m_s2 [m/s^2]) of the tongue's tip.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> tongue = perturbation.transition_curve(rom, 1)
+    >>> f_tip, a0_tip = tongue.critical
+    >>> print(f"tip at {f_tip:.3f} Hz, {a0_tip:.2f} m/s^2")
+    tip at 8.379 Hz, 8.38 m/s^2
     """
 
     mode: int
@@ -188,15 +319,49 @@ class TransitionCurve(JsonAlias):
     critical: tuple[float, float]
 
     def width_hz(self, a0_m_s2: float | np.ndarray) -> float | np.ndarray:
-        """Tongue width in excitation frequency [Hz] at a0 [m/s^2]: 4 sqrt(p^2 - mu^2)/(2 pi),
-        0 below the critical a0."""
+        """Compute the tongue width in excitation frequency, 4 sqrt(p^2 - mu^2)/(2 pi).
+
+        Parameters
+        ----------
+        a0_m_s2 : float or numpy.ndarray
+            Axial amplitude [m/s^2].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Width [Hz]; 0 below the critical a0.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> tongue = perturbation.transition_curve(rom, 1)
+        >>> print(f"{tongue.width_hz(20.0):.4f} Hz")
+        0.3632 Hz
+        """
         c = self.coefficients
         p = np.abs(c.p_of_a0(a0_m_s2))
         w = 4.0 * np.sqrt(np.maximum(p * p - c.mu**2, 0.0)) / (2 * math.pi)
         return float(w) if np.ndim(w) == 0 else w
 
     def to_xarray(self):
-        """Dataset of the boundary frequencies [Hz] over the a0 grid [m/s^2]."""
+        """Return the boundary frequencies as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Lower and upper boundary frequencies [Hz] over the a0 grid [m/s^2].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> tongue = perturbation.transition_curve(rom, 1)
+        >>> sorted(tongue.to_xarray().sizes)
+        ['a0_m_s2']
+        """
         import xarray as xr
 
         return xr.Dataset(
@@ -207,7 +372,24 @@ class TransitionCurve(JsonAlias):
                    "critical_a0_m_s2": self.critical[1]})
 
     def curve_points(self) -> list[dict]:
-        """Closed V: lower boundary from the largest a0 down to the tip, then the upper one."""
+        """Return the tongue as a closed V of points.
+
+        The lower boundary from the largest a0 down to the tip, then the upper one.
+
+        Returns
+        -------
+        list of dict
+            Points {frequency_hz [Hz], a0_m_s2 [m/s^2]}.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> tongue = perturbation.transition_curve(rom, 1)
+        >>> len(tongue.curve_points()) > 2
+        True
+        """
         ok = np.isfinite(self.frequency_lower_hz)
         a, lo, up = self.a0_m_s2[ok], self.frequency_lower_hz[ok], self.frequency_upper_hz[ok]
         order = np.argsort(a)
@@ -216,13 +398,53 @@ class TransitionCurve(JsonAlias):
         return pts
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
-        """The tongue in the (frequency [Hz], a0 [m/s^2]) plane; returns the Axes."""
+        """Plot the tongue in the (frequency [Hz], a0 [m/s^2]) plane.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+        color : str, optional
+            Line colour.
+        label : str, optional
+            Legend label.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> tongue = perturbation.transition_curve(rom, 1)
+        >>> ax = tongue.plot()
+        """
         from fcrm.plots.perturbation import draw_transition_curve
 
         return draw_transition_curve(self, ax, color, label)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (closed curve, boundaries, coefficients)."""
+        """Return the tongue as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            Closed curve, boundaries [Hz] over a0 [m/s^2], coefficients.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> tongue = perturbation.transition_curve(rom, 1)
+        >>> isinstance(tongue.to_dict(), dict)
+        True
+        """
         return {"mode": self.mode, "frequency_hz_p": self.coefficients.frequency_hz,
                 "critical": {"frequency_hz": self.critical[0], "a0_m_s2": self.critical[1]},
                 "curve": self.curve_points(),
@@ -235,7 +457,31 @@ class TransitionCurve(JsonAlias):
 def transition_curve(rom: ReducedOrderModel, mode: int, a0_m_s2=None) -> TransitionCurve:
     """Transition curve of `mode`: Omega/2 - omega = +-sqrt(p^2 - mu^2), p = g_p a0/(4 L omega).
 
-    Default a0 grid: a0_c sqrt(1 + s^2), s = 0..3 (61 points, uniform in tongue width).
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number p, 1-based.
+    a0_m_s2 : array_like, optional
+        Axial amplitudes [m/s^2]. Default: a0_c sqrt(1 + s^2), s = 0..3 (61 points, uniform
+        in tongue width).
+
+    Returns
+    -------
+    TransitionCurve
+        Boundary frequencies [Hz] over a0 [m/s^2] and the tongue's tip.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> tongue = perturbation.transition_curve(rom, 1)
+    >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
+    >>> a0c = 4 * z * w**2 * rom.mass[0, 0] / abs(rom.parametric[0, 0])  # closed form
+    >>> bool(abs(tongue.critical[1] / a0c - 1) < 1e-9)
+    True
     """
     c = mode_coefficients(rom, mode)
     a0c = critical_a0(rom, mode)
@@ -265,6 +511,36 @@ class FrequencyResponse(JsonAlias):
     parametric resonance: both nontrivial branches are monotone in Omega); bifurcations:
     (frequency_hz, "subcritical" | "supercritical") pitchforks of the trivial state; jumps:
     dicts {frequency_hz, from_mm, to_mm, sweep} where a slow sweep leaves the trivial state.
+
+    Parameters
+    ----------
+    mode : int
+        Mode number p, 1-based.
+    a0_m_s2 : float
+        Axial amplitude [m/s^2].
+    critical_a0_m_s2 : float
+        The mode's threshold a0_c [m/s^2].
+    coefficients : ModeCoefficients
+        The mode's averaged-equation coefficients.
+    branches : tuple of Branch
+        Trivial and nontrivial branches over excitation frequency [Hz].
+    backbone_frequency_hz, backbone_tip_amplitude_mm : numpy.ndarray
+        The backbone: excitation frequency [Hz] vs tip amplitude [mm].
+    saddle_nodes : tuple
+        Folds in frequency (frequency_hz, tip_amplitude_mm).
+    bifurcations : tuple
+        (frequency_hz, character) pitchforks of the trivial state.
+    jumps : tuple of dict
+        Where a slow sweep leaves the trivial state.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+    >>> [f"{f:.3f} Hz {kind}" for f, kind in frc.bifurcations]
+    ['8.294 Hz supercritical', '8.465 Hz subcritical']
     """
 
     mode: int
@@ -283,7 +559,21 @@ class FrequencyResponse(JsonAlias):
         return self.a0_m_s2 > self.critical_a0_m_s2
 
     def to_xarray(self) -> Any:
-        """Branches along ``point`` (coordinate frequency_hz [Hz]) and the backbone."""
+        """Return the branches and the backbone as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Branches along ``point`` (coordinate frequency_hz [Hz]) and the backbone.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        >>> ds = frc.to_xarray()
+        """
         return branches_dataset(
             self.branches, {"mode": self.mode, "a0_m_s2": self.a0_m_s2,
                             "critical_a0_m_s2": self.critical_a0_m_s2},
@@ -291,13 +581,55 @@ class FrequencyResponse(JsonAlias):
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None,
              ymax_mm: float | None = None) -> Any:
-        """Branches (stable solid, unstable dashed), backbone, jumps; returns the Axes."""
+        """Plot the branches (stable solid, unstable dashed), the backbone and the jumps.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+        color : str, optional
+            Line colour.
+        label : str, optional
+            Legend label.
+        ymax_mm : float, optional
+            Upper limit of the tip-amplitude axis [mm].
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        >>> ax = frc.plot()
+        """
         from fcrm.plots.perturbation import draw_frequency_response
 
         return draw_frequency_response(self, ax, color, label, ymax_mm)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (branches, backbone, bifurcations, jumps)."""
+        """Return the response as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            Branches, backbone, bifurcations, jumps (SI; tip amplitudes in mm).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        >>> isinstance(frc.to_dict(), dict)
+        True
+        """
         return {"mode": self.mode, "a0_m_s2": self.a0_m_s2,
                 "critical_a0_m_s2": self.critical_a0_m_s2,
                 "above_threshold": self.above_threshold,
@@ -313,8 +645,31 @@ class FrequencyResponse(JsonAlias):
 
 
 def default_frequency_range(c: ModeCoefficients, a0_m_s2: float) -> tuple[float, float]:
-    """Excitation-frequency window [Hz] around 2 f_p: three tongue half-widths at a0 (or
-    ten damping half-widths below threshold) on each side."""
+    """Choose the excitation-frequency window around 2 f_p.
+
+    Three tongue half-widths at a0 (or ten damping half-widths below threshold) on each side.
+
+    Parameters
+    ----------
+    c : ModeCoefficients
+        The mode (`mode_coefficients`).
+    a0_m_s2 : float
+        Axial amplitude [m/s^2].
+
+    Returns
+    -------
+    tuple of float
+        (lowest, highest) excitation frequency [Hz].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> lo, hi = perturbation.default_frequency_range(perturbation.mode_coefficients(rom, 1), 20.0)
+    >>> print(f"{lo:.3f} .. {hi:.3f} Hz")
+    7.541 .. 9.217 Hz
+    """
     p = abs(float(c.p_of_a0(a0_m_s2)))
     s = math.sqrt(max(p * p - c.mu**2, 0.0))
     half = max(3.0 * s, 10.0 * c.mu)  # in nu [rad/s]
@@ -333,8 +688,10 @@ def _branch_over_x(x: np.ndarray, r2: np.ndarray, x_end: list[float], r2_end: li
 
 def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
                        frequencies_hz=None) -> FrequencyResponse:
-    """All steady states of the averaged parametric system of `mode` over excitation
-    frequencies [Hz] at axial amplitude a0 [m/s^2], stability from the Jacobian eigenvalues.
+    """Compute all steady states of the averaged parametric system over frequency.
+
+    Excitation frequencies [Hz] at axial amplitude a0 [m/s^2]; stability from the Jacobian
+    eigenvalues.
 
     Parameters
     ----------
@@ -359,7 +716,8 @@ def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
     >>> from fcrm import perturbation
     >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
     >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
-    >>> names = [branch.name for branch in frc.branches]
+    >>> [branch.name for branch in frc.branches]
+    ['trivial', 'upper', 'lower']
     """
     c = mode_coefficients(rom, mode)
     a0 = _scalar("a0", a0_m_s2, nonneg=True)
@@ -419,11 +777,39 @@ def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
 
 @dataclass(frozen=True)
 class ExcitationResponse(JsonAlias):
-    """Parametric response of `mode` against axial amplitude a0 [m/s^2] at excitation frequency
-    frequency_hz [Hz]. saddle_node: (a0_m_s2, tip_amplitude_mm) of the fold where the upper and
+    """Parametric response of `mode` against axial amplitude a0 [m/s^2] at a fixed frequency.
+
+    The excitation frequency is frequency_hz [Hz]. saddle_node: (a0_m_s2, tip_amplitude_mm) of the fold where the upper and
     lower branches meet (at a0 = critical a0, lam r^2 = nu), or None; bifurcation_a0_m_s2: where
     the trivial state loses stability; character: "subcritical" (nu lam > 0, hysteresis) or
-    "supercritical"."""
+    "supercritical".
+
+    Parameters
+    ----------
+    mode : int
+        Mode number p, 1-based.
+    frequency_hz : float
+        Excitation frequency [Hz].
+    coefficients : ModeCoefficients
+        The mode's averaged-equation coefficients.
+    branches : tuple of Branch
+        Trivial and nontrivial branches over a0 [m/s^2].
+    saddle_node : tuple of float or None
+        (a0_m_s2, tip_amplitude_mm) of the fold.
+    bifurcation_a0_m_s2 : float
+        a0 [m/s^2] where the trivial state loses stability.
+    character : str
+        "subcritical" or "supercritical".
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+    >>> print(f"{resp.character} at {resp.bifurcation_a0_m_s2:.2f} m/s^2")
+    supercritical at 19.80 m/s^2
+    """
 
     mode: int
     frequency_hz: float
@@ -434,20 +820,74 @@ class ExcitationResponse(JsonAlias):
     character: str
 
     def to_xarray(self) -> Any:
-        """Branches along ``point`` (coordinate a0_m_s2 [m/s^2])."""
+        """Return the branches as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Branches along ``point`` (coordinate a0_m_s2 [m/s^2]).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+        >>> ds = resp.to_xarray()
+        """
         return branches_dataset(
             self.branches, {"mode": self.mode, "frequency_hz": self.frequency_hz,
                             "bifurcation_a0_m_s2": self.bifurcation_a0_m_s2,
                             "character": self.character})
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
-        """Tip amplitude vs a0 (stable solid, unstable dashed); returns the Axes."""
+        """Plot the tip amplitude [mm] vs a0 [m/s^2] (stable solid, unstable dashed).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+        color : str, optional
+            Line colour.
+        label : str, optional
+            Legend label.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+        >>> ax = resp.plot()
+        """
         from fcrm.plots.perturbation import draw_excitation_response
 
         return draw_excitation_response(self, ax, color, label)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (branches, saddle node, bifurcation)."""
+        """Return the response as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            Branches, saddle node, bifurcation (SI; tip amplitudes in mm).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+        >>> isinstance(resp.to_dict(), dict)
+        True
+        """
         sn = None if self.saddle_node is None else {
             "a0_m_s2": self.saddle_node[0], "tip_amplitude_mm": self.saddle_node[1]}
         return {"mode": self.mode, "frequency_hz": self.frequency_hz,
@@ -457,8 +897,33 @@ class ExcitationResponse(JsonAlias):
 
 def excitation_response(rom: ReducedOrderModel, mode: int, frequency_hz: float,
                         a0_m_s2=None) -> ExcitationResponse:
-    """Steady states of `mode` against a0 [m/s^2] at fixed excitation frequency [Hz]
-    (default a0 grid: 0 .. 3 x the bifurcation a0, 301 points)."""
+    """Compute the steady states of `mode` against a0 at a fixed excitation frequency.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number p, 1-based.
+    frequency_hz : float
+        Excitation frequency [Hz].
+    a0_m_s2 : array_like, optional
+        Axial amplitudes [m/s^2] (default: 0 .. 3 x the bifurcation a0, 301 points).
+
+    Returns
+    -------
+    ExcitationResponse
+        Branches (tip amplitude [mm], stability) over a0, the fold and the bifurcation a0.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+    >>> [branch.name for branch in resp.branches][:2]
+    ['trivial', 'upper']
+    """
     c = mode_coefficients(rom, mode)
     fz = _scalar("frequency", frequency_hz, positive=True)
     nu = float(c.nu_of_hz(fz))
@@ -501,11 +966,37 @@ def excitation_response(rom: ReducedOrderModel, mode: int, frequency_hz: float,
 
 def steady_amplitude(rom: ReducedOrderModel, mode: int, frequency_hz: float, a0_m_s2: float
                      ) -> float:
-    """Steady tip amplitude [mm] of `mode` at excitation frequency [Hz] and a0 [m/s^2]: the
-    largest *stable* steady state (the upper branch where it coexists with the stable trivial
+    """Compute the steady tip amplitude [mm] of `mode` at an excitation frequency and a0.
+
+    It is the largest *stable* steady state (the upper branch where it coexists with the stable trivial
     state, i.e. the state reached from a large initial deflection or a sweep that starts on the
     resonance); 0.0 where the trivial state is the only stable one; inf where no state is
-    stable (linear mode, Lambda = 0, inside the tongue: unbounded growth)."""
+    stable (linear mode, Lambda = 0, inside the tongue: unbounded growth).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    mode : int
+        Mode number p, 1-based.
+    frequency_hz : float
+        Excitation frequency [Hz].
+    a0_m_s2 : float
+        Axial amplitude [m/s^2].
+
+    Returns
+    -------
+    float
+        Tip amplitude [mm] (0.0, or inf when unbounded).
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> print(f"{perturbation.steady_amplitude(rom, 1, 8.5, 20.0):.1f} mm")
+    502.1 mm
+    """
     c = mode_coefficients(rom, mode)
     fz = _scalar("frequency", frequency_hz, positive=True)
     a0 = _scalar("a0", a0_m_s2, nonneg=True)

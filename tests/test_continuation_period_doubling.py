@@ -217,7 +217,7 @@ def test_a_located_neimark_sacker_point_has_a_multiplier_on_the_circle(monkeypat
         return np.array([r * np.exp(1j), r * np.exp(-1j)])
 
     monkeypatch.setattr(HBSystem, "multipliers", fake)
-    b = continue_branch(duffing(), HarmonicBalance(3), PARAM, (0.3, 0.4), amplitude_m_s2=A)
+    b = continue_branch(duffing(), HarmonicBalance(1), PARAM, (0.3, 0.4), amplitude_m_s2=A)
     if jump:
         assert b.special_points == ()
         (rej,) = b.meta["rejected_crossings"]

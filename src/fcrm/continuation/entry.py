@@ -59,7 +59,63 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
     (which the default starts never reach): with Shooting, `start` may be any initial state
     (q, q') [m kg^0.5, m kg^0.5/s] in the orbit's basin and `settle_periods` > 0 first
     integrates it over that many response periods (the period map, so a stable orbit is
-    approached) before Newton converges it. A start whose Newton fails raises FcrmInputError.
+    approached) before Newton converges it.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    method : HarmonicBalance or Shooting
+        Discretisation of the periodic solutions.
+    parameter : str
+        The continuation parameter: ``"excitation.axial_frequency"`` [Hz],
+        ``"excitation.axial_amplitude"`` [m/s^2], the lateral ones, or ``"payload.mass"``
+        [kg].
+    range : tuple of float
+        (lo, hi) of the parameter, in its unit.
+    config : Config, optional
+        Source of the fixed excitation and of the payload (default: the paper's arm).
+    excitation : str, optional
+        ``"axial"`` or ``"lateral"`` (default from the parameter).
+    amplitude_m_s2 : float, optional
+        Fixed excitation amplitude [m/s^2] (default from config.excitation).
+    frequency_hz : float, optional
+        Fixed excitation frequency [Hz] (default from config.excitation).
+    start : numpy.ndarray, optional
+        HB coefficients (2H+1, N) [m kg^0.5] or shooting state (2N,) of a known orbit.
+    start_parameter : float, optional
+        Parameter value of `start`.
+    direction : int
+        +1: from lo upwards, -1: from hi downwards.
+    options : PalcOptions, optional
+        Pseudo-arclength continuation settings.
+    max_tip_mm : float, optional
+        Stop a branch above this tip amplitude [mm] (default L/2).
+    n_scan : int
+        Points of the scan of the trivial branch for its branch points.
+    settle_periods : int
+        With Shooting, response periods `start` is integrated over before Newton.
+
+    Returns
+    -------
+    Branch
+        Parameter, tip amplitude [mm], Floquet multipliers and stability along the branch,
+        its special points and why it stopped.
+
+    Raises
+    ------
+    FcrmInputError
+        When a given start's Newton fails.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.continuation import HarmonicBalance, continue_branch
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> br = continue_branch(rom, HarmonicBalance(harmonics=3), "excitation.axial_frequency",
+    ...                      (8.2, 8.6), amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
+    >>> print(f"from {br.parameter[0]:.3f} Hz, stopped: {br.stop}")
+    from 8.284 Hz, stopped: max_tip_amplitude
     """
     d = _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2,
                 frequency_hz, options, max_tip_mm)
@@ -123,11 +179,57 @@ def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalanc
                          frequency_hz: float | None = None, options: PalcOptions | None = None,
                          max_tip_mm: float | None = None, n_scan: int = 201
                          ) -> ContinuationResult:
-    """Every branch over `range`: under axial excitation the trivial branch q = 0 (with its
+    """Continue every branch of periodic solutions over `range`.
+
+    Under axial excitation the trivial branch q = 0 (with its
     Floquet stability on n_scan points and its branch points) and each nontrivial branch
     started from a branch point (a branch that ends on q = 0 at a later branch point uses
     that one up); under lateral forcing the branch from the linear response at the range
-    start. Branch 0 is the trivial branch where there is one."""
+    start. Branch 0 is the trivial branch where there is one.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The N-mode model (`fcrm.rom.build_rom`).
+    method : HarmonicBalance or Shooting
+        Discretisation of the periodic solutions.
+    parameter : str
+        The continuation parameter: ``"excitation.axial_frequency"`` [Hz],
+        ``"excitation.axial_amplitude"`` [m/s^2], the lateral ones, or ``"payload.mass"``
+        [kg].
+    range : tuple of float
+        (lo, hi) of the parameter, in its unit.
+    config : Config, optional
+        Source of the fixed excitation and of the payload (default: the paper's arm).
+    excitation : str, optional
+        ``"axial"`` or ``"lateral"`` (default from the parameter).
+    amplitude_m_s2 : float, optional
+        Fixed excitation amplitude [m/s^2] (default from config.excitation).
+    frequency_hz : float, optional
+        Fixed excitation frequency [Hz] (default from config.excitation).
+    options : PalcOptions, optional
+        Pseudo-arclength continuation settings.
+    max_tip_mm : float, optional
+        Stop a branch above this tip amplitude [mm] (default L/2).
+    n_scan : int
+        Points of the scan of the trivial branch for its branch points.
+
+    Returns
+    -------
+    ContinuationResult
+        The branches (the trivial one first) and their special points.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.continuation import HarmonicBalance, continuation_diagram
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> res = continuation_diagram(rom, HarmonicBalance(harmonics=3),
+    ...                            "excitation.axial_frequency", (8.2, 8.6),
+    ...                            amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
+    >>> print([f"{p.type} at {p.parameter:.3f} Hz" for p in res.special_points])
+    ['branch_point at 8.284 Hz', 'branch_point at 8.473 Hz']
+    """
     d = _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2,
                 frequency_hz, options, max_tip_mm)
     branches: list[Branch] = []
@@ -170,8 +272,9 @@ def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float
                                options: PalcOptions | None = None,
                                max_tip_mm: float | None = None, n_scan: int = 201
                                ) -> ContinuationResult:
-    """Principal parametric resonance of `mode` (1-based) under Rx'' = a0 cos(2 pi f t):
-    the trivial branch, its branch points (the transition curve at a0 [m/s^2]) and the
+    """Trace the principal parametric resonance of `mode` under Rx'' = a0 cos(2 pi f t).
+
+    The trivial branch, its branch points (the transition curve at a0 [m/s^2]) and the
     nontrivial branches started from them.
 
     Parameters

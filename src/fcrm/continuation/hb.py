@@ -30,8 +30,21 @@ from fcrm.errors import FcrmInputError
 
 @dataclass(frozen=True)
 class HarmonicBalance:
-    """Harmonic balance method: `harmonics` H of the base frequency (H >= 1) and the number
-    of AFT time samples per period (default 4H + 4, >= 4H + 1 keeps the cubic terms exact)."""
+    """Harmonic balance method for `fcrm.continuation`.
+
+    Parameters
+    ----------
+    harmonics : int
+        Harmonics H of the base frequency, H >= 1.
+    time_points : int, optional
+        AFT time samples per period (default 4H + 4; >= 4H + 1 keeps the cubic terms
+        exact).
+
+    Examples
+    --------
+    >>> from fcrm.continuation import HarmonicBalance
+    >>> method = HarmonicBalance(harmonics=3)
+    """
 
     harmonics: int = 5
     time_points: int | None = None

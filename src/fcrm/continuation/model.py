@@ -29,9 +29,27 @@ PARAMETERS = ("excitation.axial_frequency", "excitation.axial_amplitude", "paylo
 
 @dataclass(frozen=True)
 class Excitation:
-    """One harmonic base acceleration: direction "axial" | "lateral", amplitude [m/s^2],
-    frequency [Hz]. The periodic response has base angular frequency `base_omega` [rad/s]:
-    Omega/2 for axial (half-harmonics of parametric resonance), Omega for lateral."""
+    """One harmonic base acceleration of a continuation problem.
+
+    The periodic response has base angular frequency `base_omega` [rad/s]: Omega/2 for
+    axial (half-harmonics of parametric resonance), Omega for lateral.
+
+    Parameters
+    ----------
+    direction : str
+        ``"axial"`` or ``"lateral"``.
+    amplitude_m_s2 : float
+        Amplitude [m/s^2].
+    frequency_hz : float
+        Frequency [Hz].
+
+    Examples
+    --------
+    >>> from fcrm.continuation import Excitation
+    >>> e = Excitation("axial", 12.6, 8.4)
+    >>> print(f"{e.base_omega:.3f} rad/s, {e.period_s:.4f} s")
+    26.389 rad/s, 0.2381 s
+    """
 
     direction: str
     amplitude_m_s2: float

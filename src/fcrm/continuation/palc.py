@@ -17,8 +17,32 @@ import numpy as np
 
 @dataclass(frozen=True)
 class PalcOptions:
-    """Step sizes in scaled arclength, Newton tolerance (scaled residual and update),
-    iteration limits, and the largest tangent turn accepted per step [deg]."""
+    """Settings of the pseudo-arclength continuation.
+
+    Parameters
+    ----------
+    ds0 : float
+        Initial step in scaled arclength [-].
+    ds_min : float
+        Smallest step [-].
+    ds_max : float
+        Largest step [-].
+    max_steps : int
+        Largest number of steps per branch.
+    tol : float
+        Newton tolerance (scaled residual and update) [-].
+    max_iter : int
+        Newton iterations per step at most.
+    opt_iter : int
+        Newton iterations aimed at (the step grows below, shrinks above).
+    max_turn_deg : float
+        Largest tangent turn accepted per step [deg].
+
+    Examples
+    --------
+    >>> from fcrm.continuation import PalcOptions
+    >>> options = PalcOptions(ds_max=0.1)
+    """
 
     ds0: float = 0.02
     ds_min: float = 1e-6

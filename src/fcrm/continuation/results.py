@@ -29,8 +29,33 @@ def _xlabel(name: str) -> str:
 
 @dataclass(frozen=True)
 class SpecialPoint:
-    """A located bifurcation: type (fold | branch_point | period_doubling | neimark_sacker),
-    parameter value (Hz, m/s^2 or kg), tip amplitude [mm], branch index, critical multiplier."""
+    """A located bifurcation on a branch.
+
+    Parameters
+    ----------
+    type : str
+        ``"fold"``, ``"branch_point"``, ``"period_doubling"`` or ``"neimark_sacker"``.
+    parameter : float
+        Parameter value (Hz, m/s^2 or kg, as the continuation parameter).
+    tip_amplitude_mm : float
+        Tip amplitude [mm] there.
+    branch : int
+        Index of the branch.
+    multiplier : complex, optional
+        The critical Floquet multiplier.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.continuation import HarmonicBalance, continuation_diagram
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> res = continuation_diagram(rom, HarmonicBalance(harmonics=3),
+    ...                            "excitation.axial_frequency", (8.2, 8.6),
+    ...                            amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
+    >>> p = res.special_points[0]
+    >>> print(p.type, f"{p.parameter:.3f} Hz, {p.tip_amplitude_mm:.1f} mm")
+    branch_point 8.284 Hz, 0.0 mm
+    """
 
     type: str
     parameter: float
@@ -39,11 +64,23 @@ class SpecialPoint:
     multiplier: complex | None = None
 
     def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict()."""
+        """Deprecated alias of to_dict().
+
+        Returns
+        -------
+        dict
+            As `to_dict`.
+        """
         return _alias(self)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (the multiplier as [real, imag])."""
+        """JSON-ready dict (the multiplier as [real, imag]).
+
+        Returns
+        -------
+        dict
+            type, parameter, tip_amplitude_mm [mm], branch (and multiplier).
+        """
         d = {"type": self.type, "parameter": self.parameter,
              "tip_amplitude_mm": self.tip_amplitude_mm, "branch": self.branch}
         if self.multiplier is not None:
@@ -61,11 +98,43 @@ def _ro(a, dtype=float) -> np.ndarray:
 class Branch:
     """One continued branch of periodic solutions.
 
-    parameter (K,) in the unit of `parameter_name` (Hz, m/s^2, kg); tip_amplitude_mm (K,):
-    half the peak-to-peak tip deflection over the response period [mm]; stable (K,) bool;
-    multipliers (K, 2N) complex Floquet multipliers over the response period period_s (K,) [s];
-    coefficients (K, 2H+1, N) harmonic coefficients [m kg^0.5] (HB) or (K, 2N) initial states
-    (shooting); kind "trivial" | "periodic"; stop the reason the continuation ended.
+    Parameters
+    ----------
+    parameter_name : str
+        The continuation parameter (a config key).
+    parameter : numpy.ndarray
+        (K,) in the unit of `parameter_name` (Hz, m/s^2, kg).
+    tip_amplitude_mm : numpy.ndarray
+        (K,): half the peak-to-peak tip deflection over the response period [mm].
+    stable : numpy.ndarray of bool
+        (K,): Floquet stability.
+    multipliers : numpy.ndarray of complex
+        (K, 2N) Floquet multipliers over the response period.
+    period_s : numpy.ndarray
+        (K,) response period [s].
+    coefficients : numpy.ndarray
+        (K, 2H+1, N) harmonic coefficients [m kg^0.5] (HB) or (K, 2N) initial states
+        (shooting).
+    special_points : tuple of SpecialPoint
+        Bifurcations located on the branch.
+    kind : str
+        ``"trivial"`` or ``"periodic"``.
+    method : str
+        ``"harmonic_balance"`` or ``"shooting"``.
+    stop : str
+        The reason the continuation ended.
+    meta : dict
+        Settings of the run.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.continuation import HarmonicBalance, continue_branch
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> br = continue_branch(rom, HarmonicBalance(harmonics=3), "excitation.axial_frequency",
+    ...                      (8.2, 8.6), amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
+    >>> print(br.kind, bool(br.stable[0]))
+    periodic True
     """
 
     parameter_name: str
@@ -91,18 +160,42 @@ class Branch:
         return len(self.parameter)
 
     def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict()."""
+        """Deprecated alias of to_dict().
+
+        Returns
+        -------
+        dict
+            As `to_dict`.
+        """
         return _alias(self)
 
     def plot(self, ax: Any = None) -> Any:
-        """Tip amplitude [mm] over the parameter, stable solid / unstable dashed, special
-        points marked; returns the matplotlib Axes."""
+        """Plot tip amplitude [mm] over the parameter, stable solid / unstable dashed.
+
+        Special points are marked.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         from fcrm.plots.series import draw_continuation
 
         return draw_continuation(self, ax, _xlabel(self.parameter_name))
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists)."""
+        """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists).
+
+        Returns
+        -------
+        dict
+            The branch's fields; tip amplitude in [mm], period in [s].
+        """
         return {"kind": self.kind, "method": self.method, "parameter_name": self.parameter_name,
                 "parameter": self.parameter, "tip_amplitude_mm": self.tip_amplitude_mm,
                 "stable": self.stable, "max_multiplier": np.abs(self.multipliers).max(axis=1)
@@ -110,8 +203,16 @@ class Branch:
                 "special_points": [s.to_dict() for s in self.special_points]}
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset over dimension `point` (multipliers split into real/imag); the
-        parameter also as the coordinate of its shared name (frequency_hz, a0_m_s2, ...)."""
+        """Return the branch as an xarray.Dataset over dimension `point`.
+
+        Multipliers are split into real/imag; the parameter is also the coordinate of its
+        shared name (frequency_hz, a0_m_s2, ...).
+
+        Returns
+        -------
+        xarray.Dataset
+            Units in the attrs.
+        """
         import xarray as xr
         nm = self.multipliers.shape[1] if self.multipliers.ndim == 2 else 0
         dim, unit = PARAMETER_DIMS.get(self.parameter_name, ("parameter_value", "1"))
@@ -133,8 +234,30 @@ class Branch:
 
 @dataclass(frozen=True, eq=False)
 class ContinuationResult:
-    """All branches of one analysis (the trivial branch first where there is one) and the
-    special points on them."""
+    """All branches of one analysis and the special points on them.
+
+    Parameters
+    ----------
+    parameter_name : str
+        The continuation parameter (a config key).
+    branches : tuple of Branch
+        The branches, the trivial one first where there is one.
+    special_points : tuple of SpecialPoint
+        Bifurcations located on them.
+    meta : dict
+        Method, excitation and settings of the run.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.continuation import HarmonicBalance, continuation_diagram
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> res = continuation_diagram(rom, HarmonicBalance(harmonics=3),
+    ...                            "excitation.axial_frequency", (8.2, 8.6),
+    ...                            amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
+    >>> len(res.branches), res.parameter_name
+    (3, 'excitation.axial_frequency')
+    """
 
     parameter_name: str
     branches: tuple[Branch, ...]
@@ -142,25 +265,53 @@ class ContinuationResult:
     meta: dict = field(default_factory=dict)
 
     def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict()."""
+        """Deprecated alias of to_dict().
+
+        Returns
+        -------
+        dict
+            As `to_dict`.
+        """
         return _alias(self)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict: branches, special points, meta."""
+        """JSON-ready dict: branches, special points, meta.
+
+        Returns
+        -------
+        dict
+            Keys parameter_name, branches, special_points, meta.
+        """
         return {"parameter_name": self.parameter_name,
                 "branches": [b.to_dict() for b in self.branches],
                 "special_points": [s.to_dict() for s in self.special_points],
                 "meta": self.meta}
 
     def plot(self, ax: Any = None) -> Any:
-        """All branches (one colour each, stable solid, unstable dashed) and the special
-        points; returns the matplotlib Axes."""
+        """Plot all branches (one colour each, stable solid, unstable dashed), special points.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         from fcrm.plots.series import draw_continuation
 
         return draw_continuation(self, ax, _xlabel(self.parameter_name))
 
     def to_xarray(self) -> Any:
-        """One Dataset: all branches concatenated along `point`, with a `branch` index."""
+        """Return one Dataset: all branches concatenated along `point`, with a `branch` index.
+
+        Returns
+        -------
+        xarray.Dataset
+            Units in the attrs.
+        """
         import xarray as xr
         parts = []
         for i, b in enumerate(self.branches):

@@ -23,8 +23,21 @@ from fcrm.simulate.rhs import _assemble, model_tuple
 
 @dataclass(frozen=True)
 class Shooting:
-    """Shooting method: target relative accuracy rtol of the period map (sets the RK4 step,
-    see the module doc) or an explicit number of steps per response period."""
+    """Shooting method for `fcrm.continuation`.
+
+    Parameters
+    ----------
+    rtol : float
+        Target relative accuracy of the period map (sets the RK4 step, see the module doc).
+    steps : int, optional
+        An explicit number of RK4 steps per response period, >= 16.
+
+    Examples
+    --------
+    >>> from fcrm.continuation import Shooting
+    >>> Shooting(steps=400).steps_for(0.2381, 300.0)
+    400
+    """
 
     rtol: float = 1e-9
     steps: int | None = None
@@ -37,7 +50,20 @@ class Shooting:
             raise FcrmInputError(f"steps: must be an integer >= 16 (got {self.steps!r})")
 
     def steps_for(self, period_s: float, omega_max: float) -> int:
-        """RK4 steps per period."""
+        """RK4 steps per period.
+
+        Parameters
+        ----------
+        period_s : float
+            Response period [s].
+        omega_max : float
+            Highest natural angular frequency of the model [rad/s].
+
+        Returns
+        -------
+        int
+            Steps per period.
+        """
         if self.steps is not None:
             return int(self.steps)
         c = min(0.05, (100 * self.rtol) ** 0.25)

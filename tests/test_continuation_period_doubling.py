@@ -165,15 +165,17 @@ def test_period_doubling_with_harmonic_balance(ref):
 
 def test_symmetric_branch_has_a_branch_point_not_a_period_doubling(ref):
     """The symmetric primary branch, continued down from scipy's orbit at 0.66 Hz through
-    the symmetry breaking: a branch point at the scipy +1 crossing (measured 2.8e-5
-    relative, located by the bordered determinant's sign change) with a real multiplier
-    near +1, and no period doubling although it is unstable below."""
+    the symmetry breaking: a branch point at the scipy +1 crossing (measured 6.8e-8
+    relative, multiplier 1 - 1.6e-5; located by the bordered determinant's sign change, whose
+    Newton fails at the singular point itself, so the accuracy varies with the steps: 2.8e-5
+    when continued from 1.3 Hz) with a real multiplier near +1, and no period doubling
+    although the branch is unstable below."""
     b = continue_branch(duffing(), Shooting(), PARAM, (0.636, F_SYM), amplitude_m_s2=A,
                         start=ref["y_sym"], start_parameter=F_SYM, direction=-1)
     assert [p.type for p in b.special_points] == ["branch_point"]
     p = b.special_points[0]
-    assert abs(p.parameter - ref["f_bp"]) < 1e-4 * ref["f_bp"]
-    assert abs(p.multiplier.imag) < 1e-9 and abs(p.multiplier - 1) < 1e-2
+    assert abs(p.parameter - ref["f_bp"]) < 1e-5 * ref["f_bp"]
+    assert abs(p.multiplier.imag) < 1e-9 and abs(p.multiplier - 1) < 1e-3
     assert b.stable[0] and not b.stable[-1]
 
 

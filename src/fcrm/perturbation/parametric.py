@@ -252,8 +252,8 @@ def _stability(c: ModeCoefficients, uv: np.ndarray, f_hz: np.ndarray, a0: np.nda
 def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
     """Compute the threshold a0 above which the trivial state of `mode` is unstable.
 
-    The minimum axial acceleration amplitude a0 [m/s^2] (at Omega = 2 omega_p): ``a0_c = 4 zeta omega^2 M0_pp / |G_pp|``; inf if
-    G_pp = 0.
+    The minimum axial acceleration amplitude a0 [m/s^2] (at Omega = 2 omega_p):
+    ``a0_c = 4 zeta omega^2 M0_pp / |G_pp|``; inf if G_pp = 0.
 
     Parameters
     ----------
@@ -779,8 +779,8 @@ def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
 class ExcitationResponse(JsonAlias):
     """Parametric response of `mode` against axial amplitude a0 [m/s^2] at a fixed frequency.
 
-    The excitation frequency is frequency_hz [Hz]. saddle_node: (a0_m_s2, tip_amplitude_mm) of the fold where the upper and
-    lower branches meet (at a0 = critical a0, lam r^2 = nu), or None; bifurcation_a0_m_s2: where
+    The excitation frequency is frequency_hz [Hz]. saddle_node: (a0_m_s2, tip_amplitude_mm)
+    of the fold where the upper and lower branches meet (at a0 = critical a0, lam r^2 = nu), or None; bifurcation_a0_m_s2: where
     the trivial state loses stability; character: "subcritical" (nu lam > 0, hysteresis) or
     "supercritical".
 
@@ -968,9 +968,9 @@ def steady_amplitude(rom: ReducedOrderModel, mode: int, frequency_hz: float, a0_
                      ) -> float:
     """Compute the steady tip amplitude [mm] of `mode` at an excitation frequency and a0.
 
-    It is the largest *stable* steady state (the upper branch where it coexists with the stable trivial
-    state, i.e. the state reached from a large initial deflection or a sweep that starts on the
-    resonance); 0.0 where the trivial state is the only stable one; inf where no state is
+    It is the largest *stable* steady state (the upper branch where it coexists with the
+    stable trivial state, i.e. the state reached from a large initial deflection or a sweep
+    that starts on the resonance); 0.0 where the trivial state is the only stable one; inf where no state is
     stable (linear mode, Lambda = 0, inside the tongue: unbounded growth).
 
     Parameters

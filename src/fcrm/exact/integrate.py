@@ -170,7 +170,27 @@ def dopri5_exact(mdl: tuple, harm: np.ndarray, y0: np.ndarray, t0: float,
 
 
 def harmonic_rows(axial: tuple | None, lateral: tuple | None) -> np.ndarray:
-    """(nh, 4) harmonic rows from (amplitude [m/s^2], frequency [Hz][, phase rad]) pairs."""
+    """Pack harmonic base accelerations as the (nh, 4) rows of the compiled kernels.
+
+    Parameters
+    ----------
+    axial : tuple or None
+        (amplitude [m/s^2], frequency [Hz][, phase rad]) of Rx''.
+    lateral : tuple or None
+        Likewise for Ry''.
+
+    Returns
+    -------
+    numpy.ndarray
+        (nh, 4) rows (direction 0 axial / 1 lateral, amplitude [m/s^2], angular frequency
+        [rad/s], phase [rad]).
+
+    Examples
+    --------
+    >>> from fcrm.exact import harmonic_rows
+    >>> harmonic_rows((25.0, 14.17), None).round(3).tolist()
+    [[0.0, 25.0, 89.033, 0.0]]
+    """
     rows = []
     for d, spec in ((0.0, axial), (1.0, lateral)):
         if spec is None:

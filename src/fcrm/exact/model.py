@@ -55,11 +55,58 @@ def _frozen(a) -> np.ndarray:
 class ExactModel:
     """N-mode geometrically exact arm model, SI units.
 
-    nodes [m], weights [m] (Q,): composite Gauss rule on [0, L] (panels x order);
-    psi (N, Q) = phi_i'(s) [kg^-1/2 m^-1] (theta = psi^T q in rad for q in m kg^1/2);
-    phi (N, Q) = int_0^s psi_i = phi_i(s); psi_tip (N,) = phi_i'(L); tip_shape (N,) = phi_i(L)
-    (linear tip deflection); stiffness K and damping C (N, N); rho_a [kg/m]; tip_mass [kg];
-    tip_inertia J_t [kg m^2]; natural_frequencies [rad/s]; damping_ratios [-].
+    Parameters
+    ----------
+    length : float
+        Arm length L [m].
+    rho_a : float
+        Mass per length [kg/m].
+    bending_stiffness : float
+        EI [N m^2].
+    tip_mass : float
+        Payload [kg].
+    tip_inertia : float
+        Payload rotary inertia J_t [kg m^2].
+    nodes : numpy.ndarray
+        (Q,) composite Gauss nodes on [0, L] (panels x order) [m].
+    weights : numpy.ndarray
+        (Q,) Gauss weights [m].
+    panels : int
+        Quadrature panels.
+    order : int
+        Gauss points per panel.
+    local_running : numpy.ndarray
+        (G, G): int from the panel start to node a of the interpolant.
+    local_weights : numpy.ndarray
+        (G,) local weights.
+    psi : numpy.ndarray
+        (N, Q) = phi_i'(s) [kg^-1/2 m^-1] (theta = psi^T q in rad for q in m kg^1/2).
+    phi : numpy.ndarray
+        (N, Q) = int_0^s psi_i = phi_i(s).
+    psi_tip : numpy.ndarray
+        (N,) = phi_i'(L).
+    tip_shape : numpy.ndarray
+        (N,) = phi_i(L) (linear tip deflection).
+    stiffness : numpy.ndarray
+        K (N, N).
+    damping : numpy.ndarray
+        C (N, N).
+    natural_frequencies : numpy.ndarray
+        Linear natural frequencies (N,) [rad/s] (``natural_frequencies_hz`` in [Hz]).
+    damping_ratios : numpy.ndarray
+        (N,) [-].
+    label : str
+        Name of the model.
+    meta : dict
+        Build settings.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model
+    >>> model = build_exact_model(fcrm.load_config(), modes=1)
+    >>> print(f"{model.natural_frequencies_hz[0]:.3f} Hz")
+    7.086 Hz
     """
 
     length: float
@@ -170,8 +217,35 @@ def default_panels(modes: int) -> int:
 
 def build_exact_model(config: Config, modes: int | None = None, panels: int | None = None,
                       order: int = 8) -> ExactModel:
-    """Geometrically exact N-mode model of the configured arm (shape functions: slopes of the
-    linear modes of fcrm.modal; damping as in fcrm.rom.build_rom: C = 2 zeta_p omega_p)."""
+    """Build the geometrically exact N-mode model of the configured arm.
+
+    Shape functions: slopes of the linear modes of fcrm.modal; damping as in
+    fcrm.rom.build_rom: C = 2 zeta_p omega_p.
+
+    Parameters
+    ----------
+    config : Config
+        The arm.
+    modes : int, optional
+        Number of modes N >= 1 (default ``config.model.modes``).
+    panels : int, optional
+        Quadrature panels on [0, L] (default from N).
+    order : int
+        Gauss points per panel, >= 2.
+
+    Returns
+    -------
+    ExactModel
+        The model, integrated by fcrm.simulate.simulate / steady_state.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model
+    >>> model = build_exact_model(fcrm.load_config(), modes=1)
+    >>> model.modes, model.length
+    (1, 0.4)
+    """
     n = config.model.modes if modes is None else int(modes)
     if n < 1:
         raise FcrmInputError(f"model.modes: must be >= 1 (got {n})")

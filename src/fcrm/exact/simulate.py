@@ -16,10 +16,44 @@ from fcrm.exact.model import ExactModel, tip_state
 
 @dataclass(frozen=True, eq=False)
 class ExactSimulation:
-    """Time history of the exact model: t [s]; q [m kg^0.5], qd (nt, N); transverse tip
-    deflection y(L) [m], axial pull-back L - x(L) [m] and tip rotation theta(L) [rad] (nt,).
-    bounded is False when the run stopped (non-finite state, or ``|theta(L)| > theta_limit_rad``);
-    the arrays then end there."""
+    """Time history of the exact model.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times (nt,) [s].
+    q : numpy.ndarray
+        Modal coordinates (nt, N) [m kg^0.5].
+    qd : numpy.ndarray
+        Modal velocities (nt, N) [m kg^0.5 / s].
+    tip_deflection_m : numpy.ndarray
+        Transverse tip deflection y(L) (nt,) [m].
+    pullback_m : numpy.ndarray
+        Axial pull-back L - x(L) (nt,) [m].
+    tip_rotation_rad : numpy.ndarray
+        Tip rotation theta(L) (nt,) [rad].
+    bounded : bool
+        False when the run stopped (non-finite state, or ``|theta(L)| > theta_limit_rad``);
+        the arrays then end there.
+    status : str
+        Why the run ended.
+    steps : int
+        Accepted integrator steps.
+    theta_limit_rad : float
+        Tip rotation [rad] that stops a run.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model, simulate_exact
+    >>> model = build_exact_model(fcrm.load_config(), modes=1)
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", DeprecationWarning)
+    ...     res = simulate_exact(model, 0.5, axial=(25.0, 14.17))
+    >>> res.bounded, res.status
+    (True, 'ok')
+    """
 
     t: np.ndarray
     q: np.ndarray
@@ -38,7 +72,13 @@ class ExactSimulation:
         return 1e3 * self.tip_deflection_m
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset with dims (time_s, mode); units in attrs."""
+        """Return the time history as an xarray.Dataset with dims (time_s, mode).
+
+        Returns
+        -------
+        xarray.Dataset
+            Units in the attrs.
+        """
         import xarray as xr
 
         mode = np.arange(1, self.q.shape[1] + 1)
@@ -53,7 +93,13 @@ class ExactSimulation:
                    "kinematics": "exact"})
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists)."""
+        """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists).
+
+        Returns
+        -------
+        dict
+            The time history; keys carry the units (t_s, tip_deflection_mm, ...).
+        """
         return {"t_s": self.t, "q": self.q, "qd": self.qd,
                 "tip_deflection_mm": self.tip_deflection_mm,
                 "pullback_mm": 1e3 * self.pullback_m, "tip_rotation_rad": self.tip_rotation_rad,
@@ -61,7 +107,18 @@ class ExactSimulation:
                 "theta_limit_rad": self.theta_limit_rad}
 
     def plot(self, ax: Any = None) -> Any:
-        """Transverse tip deflection [mm] over time [s]; returns the matplotlib Axes."""
+        """Plot the transverse tip deflection [mm] over time [s].
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         from fcrm.plots.series import draw_time_series
 
         return draw_time_series(self, ax, "tip")
@@ -89,12 +146,54 @@ def simulate_exact(model: ExactModel, duration_s: float, axial: tuple | None = N
                    t_eval: np.ndarray | None = None, samples_per_s: float | None = None,
                    rtol: float = 1e-9, atol: float = 1e-12, theta_limit_rad: float = math.pi,
                    max_steps: int = 50_000_000) -> ExactSimulation:
-    """Deprecated: use fcrm.simulate.simulate(model, ...) (the one public path for both
-    models). Integrates the exact model for duration_s [s] under harmonic base accelerations
-    axial = (Rx'' amplitude [m/s^2], frequency [Hz][, phase rad]) and lateral likewise (cos).
+    """Integrate the exact model for duration_s [s] (deprecated: use fcrm.simulate.simulate).
 
-    Output at t_eval [s] or on a uniform grid (default 40 samples per period of the highest
-    linear mode or excitation). Tolerances are DOPRI5's mixed ones on y = [q, q']."""
+    fcrm.simulate.simulate(model, ...) is the one public path for both models. Tolerances
+    are DOPRI5's mixed ones on y = [q, q'].
+
+    Parameters
+    ----------
+    model : ExactModel
+        The model (`build_exact_model`).
+    duration_s : float
+        Simulated time [s].
+    axial : tuple, optional
+        (Rx'' amplitude [m/s^2], frequency [Hz][, phase rad]) of a cos base acceleration.
+    lateral : tuple, optional
+        Likewise for Ry''.
+    q0 : numpy.ndarray, optional
+        Initial modal coordinates [m kg^0.5] (default 0).
+    qd0 : numpy.ndarray, optional
+        Initial modal velocities [m kg^0.5 / s] (default 0).
+    t_eval : numpy.ndarray, optional
+        Output times [s].
+    samples_per_s : float, optional
+        Uniform output rate [1/s] (default 40 samples per period of the highest linear mode
+        or excitation).
+    rtol : float
+        Relative tolerance.
+    atol : float
+        Absolute tolerance.
+    theta_limit_rad : float
+        Tip rotation [rad] that stops the run.
+    max_steps : int
+        Largest number of steps.
+
+    Returns
+    -------
+    ExactSimulation
+        Time history [s] of q, tip deflection [m], pull-back [m] and tip rotation [rad].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model
+    >>> from fcrm.simulate import simulate
+    >>> model = build_exact_model(fcrm.load_config(), modes=1)
+    >>> res = simulate(model, 0.5, axial=(25.0, 14.17))  # the replacement
+    >>> res.bounded
+    True
+    """
     _deprecated("simulate_exact", "fcrm.simulate.simulate(model, duration_s, ...)")
     return _simulate(model, duration_s, axial, lateral, q0, qd0, t_eval, samples_per_s, rtol,
                      atol, theta_limit_rad, max_steps)
@@ -132,10 +231,38 @@ def _simulate(model: ExactModel, duration_s: float, axial, lateral, q0, qd0, t_e
 
 @dataclass(frozen=True, eq=False)
 class ExactSteadyState:
-    """Periodic response of the exact model: bounded; tip_amplitude_mm (half peak-to-peak of
-    y(L)); pullback_mm (max of L - x(L)); period_s (response period); orbit residual
-    ``|y(T) - y(0)| / |y|`` [-] (shooting converged when small); state y0 = [q, q'] at t0_s.
-    Unbounded (bounded False): tip_amplitude_mm, pullback_mm and residual are None."""
+    """Periodic response of the exact model (shooting).
+
+    Parameters
+    ----------
+    bounded : bool
+        False when the response diverged; tip_amplitude_mm, pullback_mm and residual are
+        then None.
+    tip_amplitude_mm : float or None
+        Half peak-to-peak of y(L) [mm].
+    pullback_mm : float or None
+        Max of L - x(L) [mm].
+    period_s : float
+        Response period [s].
+    residual : float or None
+        Orbit residual ``|y(T) - y(0)| / |y|`` [-] (shooting converged when small).
+    state : numpy.ndarray
+        y0 = [q, q'] at t0_s [m kg^0.5, m kg^0.5 / s].
+    t0_s : float
+        Time of `state` [s].
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model, steady_exact
+    >>> model = build_exact_model(fcrm.load_config(), modes=1)
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", DeprecationWarning)
+    ...     st = steady_exact(model, lateral=(0.5, 7.0))
+    >>> print(f"{st.tip_amplitude_mm:.2f} mm")
+    12.63 mm
+    """
 
     bounded: bool
     tip_amplitude_mm: float | None
@@ -146,14 +273,25 @@ class ExactSteadyState:
     t0_s: float
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (None where unbounded)."""
+        """JSON-ready summary (None where unbounded).
+
+        Returns
+        -------
+        dict
+            tip_amplitude_mm [mm], pullback_mm [mm], period_s [s], residual, state, t0_s.
+        """
         return {"bounded": self.bounded, "tip_amplitude_mm": self.tip_amplitude_mm,
                 "pullback_mm": self.pullback_mm, "period_s": self.period_s,
                 "residual": self.residual, "state": self.state, "t0_s": self.t0_s}
 
     def to_xarray(self) -> Any:
-        """xarray.Dataset of the scalars (NaN where unbounded) and the orbit's initial state
-        over ``state``; units in the attrs."""
+        """Return the scalars and the orbit's initial state as an xarray.Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Scalars NaN where unbounded, the initial state over ``state``; units in attrs.
+        """
         import xarray as xr
 
         def val(v):
@@ -169,8 +307,24 @@ class ExactSteadyState:
             attrs={"bounded": int(self.bounded), "t0_s": self.t0_s, "kinematics": "exact"})
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
-        """The orbit as one point (response frequency 1/period_s [Hz], tip amplitude [mm]);
-        unbounded: a red cross on the axis. Returns the matplotlib Axes."""
+        """Plot the orbit as one point (response frequency 1/period_s [Hz], amplitude [mm]).
+
+        Unbounded: a red cross on the axis.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+        color : str, optional
+            Marker colour.
+        label : str, optional
+            Legend label.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         from fcrm.plots.series import draw_steady_point
 
         return draw_steady_point(1.0 / self.period_s, self.tip_amplitude_mm, self.bounded, ax,
@@ -190,8 +344,51 @@ def steady_exact(model: ExactModel, axial: tuple | None = None, lateral: tuple |
                  response_periods: int = 2, q0=None, qd0=None, settle_periods: int = 200,
                  shooting_iterations: int = 8, rtol: float = 1e-10, atol: float = 1e-13
                  ) -> ExactSteadyState:
-    """Deprecated: use fcrm.simulate.steady_state(model, frequency_hz, a0_m_s2,
-    method="shooting", ...) (the one public path for both models); see steady_shooting."""
+    """Periodic response of the exact model by shooting (deprecated).
+
+    Use fcrm.simulate.steady_state(model, frequency_hz, a0_m_s2, method="shooting", ...),
+    the one public path for both models; see steady_shooting.
+
+    Parameters
+    ----------
+    model : ExactModel
+        The model (`build_exact_model`).
+    axial : tuple, optional
+        (Rx'' amplitude [m/s^2], frequency [Hz][, phase rad]).
+    lateral : tuple, optional
+        Likewise for Ry''.
+    response_periods : int
+        Response period in excitation periods.
+    q0 : numpy.ndarray, optional
+        Initial modal coordinates [m kg^0.5].
+    qd0 : numpy.ndarray, optional
+        Initial modal velocities [m kg^0.5 / s].
+    settle_periods : int
+        Excitation periods integrated before shooting.
+    shooting_iterations : int
+        Newton iterations of the shooting at most.
+    rtol : float
+        Relative tolerance of the integration.
+    atol : float
+        Absolute tolerance of the integration.
+
+    Returns
+    -------
+    ExactSteadyState
+        Tip amplitude [mm], pull-back [mm], period [s] and orbit residual.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model, steady_exact
+    >>> model = build_exact_model(fcrm.load_config(), modes=1)
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", DeprecationWarning)
+    ...     st = steady_exact(model, lateral=(0.5, 7.0))
+    >>> print(st.bounded, f"residual < 1e-9: {st.residual < 1e-9}")
+    True residual < 1e-9: True
+    """
     _deprecated("steady_exact", "fcrm.simulate.steady_state(model, ..., method='shooting')")
     return steady_shooting(model, axial, lateral, response_periods, q0, qd0, settle_periods,
                            shooting_iterations, rtol, atol)

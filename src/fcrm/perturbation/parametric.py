@@ -780,9 +780,9 @@ class ExcitationResponse(JsonAlias):
     """Parametric response of `mode` against axial amplitude a0 [m/s^2] at a fixed frequency.
 
     The excitation frequency is frequency_hz [Hz]. saddle_node: (a0_m_s2, tip_amplitude_mm)
-    of the fold where the upper and lower branches meet (at a0 = critical a0, lam r^2 = nu), or None; bifurcation_a0_m_s2: where
-    the trivial state loses stability; character: "subcritical" (nu lam > 0, hysteresis) or
-    "supercritical".
+    of the fold where the upper and lower branches meet (at a0 = critical a0, lam r^2 = nu),
+    or None; bifurcation_a0_m_s2: where the trivial state loses stability; character:
+    "subcritical" (nu lam > 0, hysteresis) or "supercritical".
 
     Parameters
     ----------
@@ -970,8 +970,8 @@ def steady_amplitude(rom: ReducedOrderModel, mode: int, frequency_hz: float, a0_
 
     It is the largest *stable* steady state (the upper branch where it coexists with the
     stable trivial state, i.e. the state reached from a large initial deflection or a sweep
-    that starts on the resonance); 0.0 where the trivial state is the only stable one; inf where no state is
-    stable (linear mode, Lambda = 0, inside the tongue: unbounded growth).
+    that starts on the resonance); 0.0 where the trivial state is the only stable one; inf
+    where no state is stable (linear mode, Lambda = 0, inside the tongue: unbounded growth).
 
     Parameters
     ----------

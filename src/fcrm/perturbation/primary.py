@@ -87,10 +87,41 @@ def _uv(c: ModeCoefficients, x: np.ndarray, sig: np.ndarray, F: float) -> np.nda
 
 @dataclass(frozen=True)
 class PrimaryResponse(JsonAlias):
-    """Duffing-type response of `mode` to lateral base acceleration lateral_m_s2 [m/s^2] over
-    excitation frequency [Hz]. branches: nontrivial segments between folds ("upper", "middle",
-    "lower", or "response" without folds); backbone frequency [Hz] f_NL vs tip amplitude [mm];
-    saddle_nodes (frequency_hz, tip_amplitude_mm); peak (frequency_hz, tip_amplitude_mm)."""
+    """Duffing-type response of `mode` to a lateral base acceleration over frequency.
+
+    Lateral base acceleration lateral_m_s2 [m/s^2] over excitation frequency [Hz].
+    branches: nontrivial segments between folds ("upper", "middle", "lower", or "response"
+    without folds); backbone frequency [Hz] f_NL vs tip amplitude [mm];
+    saddle_nodes (frequency_hz, tip_amplitude_mm); peak (frequency_hz, tip_amplitude_mm).
+
+    Parameters
+    ----------
+    mode : int
+        Mode number p, 1-based.
+    lateral_m_s2 : float
+        Lateral base acceleration amplitude [m/s^2].
+    coefficients : ModeCoefficients
+        The mode's averaged-equation coefficients.
+    branches : tuple of Branch
+        Nontrivial segments between folds over excitation frequency [Hz].
+    backbone_frequency_hz, backbone_tip_amplitude_mm : numpy.ndarray
+        Backbone f_NL [Hz] vs tip amplitude [mm].
+    saddle_nodes : tuple
+        Folds (frequency_hz [Hz], tip_amplitude_mm [mm]).
+    peak : tuple of float
+        (frequency_hz [Hz], tip_amplitude_mm [mm]) of the largest response.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
+    >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
+    >>> linear_mm = 1e3 * abs(rom.tip_shape[0] * rom.forcing[0]) * 0.5 / (2 * z * w * w)
+    >>> bool(abs(resp.peak[1] / linear_mm - 1) < 5e-3)  # small amplitude: the linear peak
+    True
+    """
 
     mode: int
     lateral_m_s2: float
@@ -102,20 +133,76 @@ class PrimaryResponse(JsonAlias):
     peak: tuple[float, float]
 
     def to_xarray(self) -> Any:
-        """Branches along ``point`` (coordinate frequency_hz [Hz]) and the backbone."""
+        """Return the branches and the backbone as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Branches along ``point`` (coordinate frequency_hz [Hz]) and the backbone.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
+        >>> ds = resp.to_xarray()
+        """
         return branches_dataset(
             self.branches, {"mode": self.mode, "lateral_m_s2": self.lateral_m_s2},
             (self.backbone_frequency_hz, self.backbone_tip_amplitude_mm))
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None,
              ymax_mm: float | None = None) -> Any:
-        """Branches (stable solid, unstable dashed), backbone, folds; returns the Axes."""
+        """Plot the branches (stable solid, unstable dashed), the backbone and the folds.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+        color : str, optional
+            Line colour.
+        label : str, optional
+            Legend label.
+        ymax_mm : float, optional
+            Upper limit of the tip-amplitude axis [mm].
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> ax = resp.plot()
+        """
         from fcrm.plots.perturbation import draw_frequency_response
 
         return draw_frequency_response(self, ax, color, label, ymax_mm)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (branches, backbone, saddle nodes, peak)."""
+        """Return the response as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            Branches, backbone, saddle nodes, peak (SI; tip amplitudes in mm).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm import perturbation
+        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+        >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
+        >>> isinstance(resp.to_dict(), dict)
+        True
+        """
         return {"mode": self.mode, "lateral_m_s2": self.lateral_m_s2,
                 "character": self.coefficients.character, "kappa": self.coefficients.kappa,
                 "branches": [b.to_dict() for b in self.branches],
@@ -127,7 +214,30 @@ class PrimaryResponse(JsonAlias):
 
 
 def default_primary_range(c: ModeCoefficients, lateral_m_s2: float) -> tuple[float, float]:
-    """Frequency window [Hz] around f_p covering ten damping half-widths and the peak."""
+    """Choose the frequency window [Hz] around f_p: ten damping half-widths and the peak.
+
+    Parameters
+    ----------
+    c : ModeCoefficients
+        The mode (`mode_coefficients`).
+    lateral_m_s2 : float
+        Lateral base acceleration amplitude [m/s^2].
+
+    Returns
+    -------
+    tuple of float
+        (lowest, highest) excitation frequency [Hz].
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm import perturbation
+    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
+    >>> lo, hi = perturbation.default_primary_range(resp.coefficients, 0.5)
+    >>> print(f"{lo:.3f} .. {hi:.3f} Hz")
+    3.771 .. 4.610 Hz
+    """
     F = abs(c.forcing_gain * lateral_m_s2) / (2 * c.omega)
     shift = c.lam * (F / c.mu) ** 2 if c.mu > 0 else 0.0
     w = 10.0 * c.mu
@@ -137,9 +247,10 @@ def default_primary_range(c: ModeCoefficients, lateral_m_s2: float) -> tuple[flo
 
 def primary_resonance(rom: ReducedOrderModel, mode: int, lateral_amplitude_m_s2: float,
                       frequencies_hz=None) -> PrimaryResponse:
-    """Steady states of the averaged primary-resonance system of `mode` over excitation
-    frequencies [Hz] at a lateral base acceleration amplitude [m/s^2]; stability from the
-    Jacobian eigenvalues.
+    """Compute the steady states of the averaged primary-resonance system over frequency.
+
+    Excitation frequencies [Hz] at a lateral base acceleration amplitude [m/s^2]; stability
+    from the Jacobian eigenvalues.
 
     Parameters
     ----------

@@ -148,14 +148,25 @@ class ExactModel:
         return self.natural_frequencies / (2 * np.pi)
 
     def as_tuple(self) -> tuple:
-        """The numba model tuple (rho_a w, S, w_local, psi, psi_tip, K, C, par) for the kernels;
-        par = [m_t, J_t, L]."""
+        """Return the numba model tuple for the compiled kernels.
+
+        Returns
+        -------
+        tuple
+            (rho_a w, S, w_local, psi, psi_tip, K, C, par) with par = [m_t, J_t, L].
+        """
         return (np.ascontiguousarray(self.rho_a * self.weights), self.local_running,
                 self.local_weights, self.psi, self.psi_tip, self.stiffness, self.damping,
                 np.array([self.tip_mass, self.tip_inertia, self.length]))
 
     def workspace(self) -> tuple:
-        """Fresh work arrays for the kernels (allocated once per integration)."""
+        """Fresh work arrays for the kernels (allocated once per integration).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            The work arrays.
+        """
         n, q = self.psi.shape
         return (np.empty((2 * n + 2, q)), np.empty(2 * n + 2), np.empty((4, q)),
                 np.empty((n, n + 1)))
@@ -163,8 +174,26 @@ class ExactModel:
     # --- numpy-facing helpers (call the compiled kernels) ---------------------------------
     def mass_and_force(self, q: np.ndarray, qd: np.ndarray, ax: float = 0.0,
                        ay: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """M(q) (N, N) [kg^0] and the generalized force F(q, q', Rx'', Ry'') (N,) with
-        M q'' = F; ax, ay are the base accelerations [m/s^2]."""
+        """Return the mass matrix M(q) and the generalized force F with M q'' = F.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Modal coordinates (N,) [m kg^1/2].
+        qd : numpy.ndarray
+            Modal velocities (N,) [m kg^1/2 / s].
+        ax : float
+            Axial base acceleration Rx'' [m/s^2].
+        ay : float
+            Lateral base acceleration Ry'' [m/s^2].
+
+        Returns
+        -------
+        M : numpy.ndarray
+            (N, N) [kg^0].
+        F : numpy.ndarray
+            F(q, q', Rx'', Ry'') (N,).
+        """
         q, qd = _vec(q, self.modes), _vec(qd, self.modes)
         n = self.modes
         M = np.empty((n, n))
@@ -173,27 +202,93 @@ class ExactModel:
         return M, F
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """State-dependent mass matrix M(q) (N, N)."""
+        """State-dependent mass matrix M(q) (N, N).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Modal coordinates (N,) [m kg^1/2].
+
+        Returns
+        -------
+        numpy.ndarray
+            M(q) (N, N) [kg^0].
+        """
         return self.mass_and_force(q, np.zeros(self.modes))[0]
 
     def acceleration(self, q: np.ndarray, qd: np.ndarray, ax: float = 0.0,
                      ay: float = 0.0) -> np.ndarray:
-        """q'' (N,) at base accelerations ax = Rx'', ay = Ry'' [m/s^2]."""
+        """Return q'' (N,) at base accelerations ax = Rx'', ay = Ry'' [m/s^2].
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Modal coordinates (N,) [m kg^1/2].
+        qd : numpy.ndarray
+            Modal velocities (N,) [m kg^1/2 / s].
+        ax : float
+            Axial base acceleration Rx'' [m/s^2].
+        ay : float
+            Lateral base acceleration Ry'' [m/s^2].
+
+        Returns
+        -------
+        numpy.ndarray
+            q'' (N,) [m kg^1/2 / s^2].
+        """
         M, F = self.mass_and_force(q, qd, ax, ay)
         return np.linalg.solve(M, F)
 
     def energy(self, q: np.ndarray, qd: np.ndarray) -> float:
-        """Kinetic + bending energy [J] (base at rest)."""
+        """Kinetic + bending energy [J] (base at rest).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Modal coordinates (N,) [m kg^1/2].
+        qd : numpy.ndarray
+            Modal velocities (N,) [m kg^1/2 / s].
+
+        Returns
+        -------
+        float
+            Energy [J].
+        """
         q, qd = _vec(q, self.modes), _vec(qd, self.modes)
         return float(0.5 * qd @ self.mass_matrix(q) @ qd + 0.5 * q @ self.stiffness @ q)
 
     def tip(self, q: np.ndarray) -> tuple[float, float, float]:
-        """(y(L) transverse tip deflection [m], L - x(L) axial pull-back [m], theta(L) [rad])."""
+        """Tip state of the configuration q.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Modal coordinates (N,) [m kg^1/2].
+
+        Returns
+        -------
+        tuple of float
+            (y(L) transverse tip deflection [m], L - x(L) axial pull-back [m],
+            theta(L) [rad]).
+        """
         q = _vec(q, self.modes)
         return tip_state(q, self.as_tuple())
 
     def centreline(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """x(s), y(s) [m] at the quadrature nodes for the configuration q."""
+        """Return x(s), y(s) [m] at the quadrature nodes for the configuration q.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Modal coordinates (N,) [m kg^1/2].
+
+        Returns
+        -------
+        x : numpy.ndarray
+            Axial positions [m].
+        y : numpy.ndarray
+            Transverse positions [m].
+        """
         q = _vec(q, self.modes)
         th = q @ self.psi
         ws = self.workspace()

@@ -38,9 +38,28 @@ def _direction(d: str) -> int:
 class Move:
     """A rest-to-rest move of the base: piecewise-cubic position segments.
 
-    segments: (ns, 5) rows (t_start [s], x [m], v [m/s], a [m/s^2], jerk [m/s^3]); the last
-    row is the rest state at the end. ripple: (nr, 5) rows (order, value, phase [rad], kind,
-    direction), see fcrm.excitation.kernel. direction: "axial" | "lateral"; screw_lead in m/rev.
+    Parameters
+    ----------
+    segments : numpy.ndarray
+        (ns, 5) rows (t_start [s], x [m], v [m/s], a [m/s^2], jerk [m/s^3]); the last row is
+        the rest state at the end.
+    ripple : numpy.ndarray
+        (nr, 5) rows (order, value, phase [rad], kind, direction), see fcrm.excitation.kernel.
+    direction : str
+        "axial" or "lateral".
+    screw_lead_m : float
+        Screw lead [m/rev].
+    distance_m : float
+        Move distance [m].
+    duration_s : float
+        Move duration [s].
+
+    Examples
+    --------
+    >>> from fcrm.excitation import point_to_point
+    >>> move = point_to_point(0.2, max_speed_m_s=0.5, acceleration_m_s2=5.0)
+    >>> print(f"{move.move.duration_s:.2f} s")  # 0.1 s ramps + 0.3 s cruise
+    0.50 s
     """
 
     segments: np.ndarray
@@ -55,7 +74,26 @@ class Move:
 class BaseMotion:
     """Base acceleration history: harmonics a cos(2 pi f t + phase) plus an optional move.
 
-    harmonics: tuple of (direction, amplitude [m/s^2], frequency [Hz], phase [rad]).
+    Parameters
+    ----------
+    harmonics : tuple
+        Tuples (direction, amplitude [m/s^2], frequency [Hz], phase [rad]).
+    move : Move, optional
+        A point-to-point move of the base.
+    label : str, default ""
+        Legend text.
+
+    Attributes
+    ----------
+    period_s : float or None
+        Common period of the harmonics [s].
+
+    Examples
+    --------
+    >>> from fcrm.excitation import axial, lateral
+    >>> motion = axial(a0_m_s2=25.0, frequency_hz=14.0) + lateral(0.5, 7.0)
+    >>> motion.period_s
+    0.14285714285714285
     """
 
     harmonics: tuple = ()
@@ -70,8 +108,17 @@ class BaseMotion:
 
     @property
     def period_s(self) -> float | None:
-        """Common period [s] of the harmonics if their frequencies are commensurate
-        (ratios of integers up to 8) and there is no move, else None."""
+        """Common period [s] of the harmonics, or None.
+
+        None unless the frequencies are commensurate (ratios of integers up to 8) and there is
+        no move.
+
+        Examples
+        --------
+        >>> from fcrm.excitation import axial
+        >>> axial(25.0, 10.0).period_s
+        0.1
+        """
         fr = [h[2] for h in self.harmonics if h[1] != 0.0 and h[2] > 0.0]
         if self.move is not None or not fr:
             return None
@@ -83,7 +130,20 @@ class BaseMotion:
         return None
 
     def pack(self) -> tuple:
-        """The numba excitation tuple (harm, seg, rip, mv) (see fcrm.excitation.kernel)."""
+        """Pack the motion into the numba excitation tuple (see fcrm.excitation.kernel).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (harm (nh, 4), seg (ns, 5), rip (nr, 5), mv (3,)).
+
+        Examples
+        --------
+        >>> from fcrm.excitation import axial
+        >>> harm, seg, rip, mv = axial(25.0, 10.0).pack()
+        >>> harm.shape, seg.shape
+        ((1, 4), (0, 5))
+        """
         harm = np.array([[_DIRS[d], a, 2 * math.pi * f, p] for d, a, f, p in self.harmonics],
                         dtype=np.float64).reshape(-1, 4)
         if self.move is None:
@@ -93,8 +153,27 @@ class BaseMotion:
                 np.array([1.0, _DIRS[m.direction], m.screw_lead_m]))
 
     def evaluate(self, t: np.ndarray) -> dict[str, np.ndarray]:
-        """Base accelerations Rx'', Ry'' [m/s^2] and the move's position [m] / speed [m/s]
-        at the times t [s] (same numba code the integrators use)."""
+        """Evaluate the base accelerations and the move's position and speed at times t.
+
+        The same numba code the integrators use.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times [s].
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            axial_acceleration_m_s2, lateral_acceleration_m_s2 [m/s^2], position_m [m],
+            speed_m_s [m/s].
+
+        Examples
+        --------
+        >>> from fcrm.excitation import axial
+        >>> axial(25.0, 10.0).evaluate([0.0, 0.05])["axial_acceleration_m_s2"].tolist()
+        [25.0, -25.0]
+        """
         harm, seg, rip, mv = self.pack()
         t = np.asarray(t, dtype=float)
         ax = np.empty_like(t)
@@ -111,7 +190,30 @@ class BaseMotion:
 
 def harmonic(direction: str, amplitude_m_s2: float, frequency_hz: float,
              phase_rad: float = 0.0) -> BaseMotion:
-    """One harmonic base acceleration a cos(2 pi f t + phase) [m/s^2, Hz] along direction."""
+    """Build one harmonic base acceleration a cos(2 pi f t + phase) along direction.
+
+    Parameters
+    ----------
+    direction : {"axial", "lateral"}
+        Along the arm (parametric) or across it (forcing).
+    amplitude_m_s2 : float
+        Amplitude a [m/s^2], >= 0.
+    frequency_hz : float
+        Frequency f [Hz], >= 0.
+    phase_rad : float, default 0.0
+        Phase [rad].
+
+    Returns
+    -------
+    BaseMotion
+        The one-harmonic motion.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import harmonic
+    >>> harmonic("lateral", 0.5, 7.0).label
+    'lateral 0.5 m/s^2 @ 7 Hz'
+    """
     _direction(direction)
     a = _finite(f"{direction}_amplitude", amplitude_m_s2)
     f = _finite(f"{direction}_frequency", frequency_hz)
@@ -121,19 +223,81 @@ def harmonic(direction: str, amplitude_m_s2: float, frequency_hz: float,
 
 def harmonic_axial(amplitude_m_s2: float, frequency_hz: float,
                    phase_rad: float = 0.0) -> BaseMotion:
-    """Axial (parametric) base acceleration Rx'' = a cos(2 pi f t + phase)."""
+    """Build an axial (parametric) base acceleration Rx'' = a cos(2 pi f t + phase).
+
+    Parameters
+    ----------
+    amplitude_m_s2 : float
+        Amplitude a [m/s^2], >= 0.
+    frequency_hz : float
+        Frequency f [Hz], >= 0.
+    phase_rad : float, default 0.0
+        Phase [rad].
+
+    Returns
+    -------
+    BaseMotion
+        The one-harmonic axial motion.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import harmonic_axial
+    >>> harmonic_axial(25.0, 14.0).harmonics
+    (('axial', 25.0, 14.0, 0.0),)
+    """
     return harmonic("axial", amplitude_m_s2, frequency_hz, phase_rad)
 
 
 def harmonic_lateral(amplitude_m_s2: float, frequency_hz: float,
                      phase_rad: float = 0.0) -> BaseMotion:
-    """Lateral (forcing) base acceleration Ry'' = a cos(2 pi f t + phase)."""
+    """Build a lateral (forcing) base acceleration Ry'' = a cos(2 pi f t + phase).
+
+    Parameters
+    ----------
+    amplitude_m_s2 : float
+        Amplitude a [m/s^2], >= 0.
+    frequency_hz : float
+        Frequency f [Hz], >= 0.
+    phase_rad : float, default 0.0
+        Phase [rad].
+
+    Returns
+    -------
+    BaseMotion
+        The one-harmonic lateral motion.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import harmonic_lateral
+    >>> harmonic_lateral(0.5, 7.0).harmonics
+    (('lateral', 0.5, 7.0, 0.0),)
+    """
     return harmonic("lateral", amplitude_m_s2, frequency_hz, phase_rad)
 
 
 def axial(a0_m_s2: float, frequency_hz: float, phase_rad: float = 0.0) -> BaseMotion:
-    """The keyword helper ``axial(a0_m_s2=..., frequency_hz=...)``: Rx'' = a0 cos(2 pi f t +
-    phase_rad) with a0 [m/s^2] >= 0, f [Hz] >= 0, phase [rad]."""
+    """Build Rx'' = a0 cos(2 pi f t + phase_rad): the keyword helper of the axial excitation.
+
+    Parameters
+    ----------
+    a0_m_s2 : float
+        Amplitude a0 [m/s^2], >= 0.
+    frequency_hz : float
+        Frequency f [Hz], >= 0.
+    phase_rad : float, default 0.0
+        Phase [rad].
+
+    Returns
+    -------
+    BaseMotion
+        The one-harmonic axial motion.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import axial
+    >>> axial(a0_m_s2=25.0, frequency_hz=14.1).label
+    'axial 25 m/s^2 @ 14.1 Hz'
+    """
     return harmonic("axial", a0_m_s2, frequency_hz, phase_rad)
 
 
@@ -142,8 +306,27 @@ lateral = harmonic_lateral
 
 
 def as_motion(spec, direction: str) -> BaseMotion:
-    """Adapter of the older positional forms: None, a BaseMotion, or (amplitude [m/s^2],
-    frequency [Hz][, phase [rad]]) along direction ("axial" | "lateral") -> BaseMotion."""
+    """Adapt the older positional forms of an excitation to a BaseMotion.
+
+    Parameters
+    ----------
+    spec : None, BaseMotion or tuple of float
+        None (no excitation), a BaseMotion (returned as is), or (amplitude [m/s^2],
+        frequency [Hz][, phase [rad]]).
+    direction : {"axial", "lateral"}
+        Direction of a tuple spec.
+
+    Returns
+    -------
+    BaseMotion
+        The motion.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import as_motion
+    >>> as_motion((25.0, 14.0), "axial").harmonics
+    (('axial', 25.0, 14.0, 0.0),)
+    """
     if spec is None:
         return BaseMotion()
     if isinstance(spec, BaseMotion):
@@ -158,10 +341,32 @@ def as_motion(spec, direction: str) -> BaseMotion:
 
 
 def harmonic_parts(motion: BaseMotion) -> tuple[float, float, float, float | None]:
-    """(frequency_hz [Hz], a0_m_s2 [m/s^2], lateral_amplitude_m_s2 [m/s^2],
-    lateral_frequency_hz [Hz] or None) of a motion made of at most one axial and one lateral
-    zero-phase harmonic: the positional form of the analyses that take one excitation
-    frequency (steady_state). Raises FcrmInputError naming `excitation` otherwise."""
+    """Split a motion of at most one axial and one lateral zero-phase harmonic into numbers.
+
+    The positional form of the analyses that take one excitation frequency (steady_state).
+
+    Parameters
+    ----------
+    motion : BaseMotion
+        At most one axial and one lateral harmonic, zero phase, no move.
+
+    Returns
+    -------
+    tuple
+        (frequency_hz [Hz], a0_m_s2 [m/s^2], lateral_amplitude_m_s2 [m/s^2],
+        lateral_frequency_hz [Hz] or None).
+
+    Raises
+    ------
+    FcrmInputError
+        Naming `excitation`, for any other motion.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import axial, harmonic_parts, lateral
+    >>> harmonic_parts(axial(25.0, 14.0) + lateral(0.5, 7.0))
+    (14.0, 25.0, 0.5, 7.0)
+    """
     ax = [h for h in motion.harmonics if h[0] == "axial"]
     la = [h for h in motion.harmonics if h[0] == "lateral"]
     if (motion.move is not None or len(ax) > 1 or len(la) > 1 or not motion.harmonics
@@ -199,13 +404,46 @@ def point_to_point(distance_m: float, max_speed_m_s: float, acceleration_m_s2: f
                    profile: str = "trapezoidal", jerk_m_s3: float | None = None,
                    screw_lead_m: float = 0.01, ripple: tuple = (),
                    direction: str = "axial", start_s: float = 0.0) -> BaseMotion:
-    """Rest-to-rest move of the base over distance_m [m] with speed limit [m/s] and
-    acceleration limit [m/s^2]; profile "trapezoidal" or "s-curve" (jerk limit jerk_m_s3
-    [m/s^3], default 20 a^2 / v_max). A distance too short for the speed limit gives a
-    triangular (reduced peak speed) profile.
+    """Build a rest-to-rest move of the base with speed and acceleration limits.
 
-    ripple: servo ripple as harmonics of the motor rotation (theta = 2 pi x / screw_lead_m
-    [m/rev]), entries (order, speed-ripple fraction) or (order, fraction, phase [rad]).
+    The move covers distance_m [m] with speed limit [m/s] and acceleration limit [m/s^2];
+    profile "trapezoidal" or "s-curve" (jerk limit jerk_m_s3 [m/s^3], default
+    20 a^2 / v_max). A distance too short for the speed limit gives a triangular (reduced peak
+    speed) profile.
+
+    Parameters
+    ----------
+    distance_m : float
+        Move distance [m], > 0.
+    max_speed_m_s : float
+        Speed limit [m/s], > 0.
+    acceleration_m_s2 : float
+        Acceleration limit [m/s^2], > 0.
+    profile : {"trapezoidal", "s-curve"}
+        Velocity profile.
+    jerk_m_s3 : float, optional
+        Jerk limit of the s-curve [m/s^3] (default 20 a^2 / v_max).
+    screw_lead_m : float, default 0.01
+        Screw lead [m/rev].
+    ripple : tuple
+        Servo ripple as harmonics of the motor rotation (theta = 2 pi x / screw_lead_m),
+        entries (order, speed-ripple fraction) or (order, fraction, phase [rad]).
+    direction : {"axial", "lateral"}
+        Direction of the move.
+    start_s : float, default 0.0
+        Start time [s], >= 0.
+
+    Returns
+    -------
+    BaseMotion
+        The move (no harmonics).
+
+    Examples
+    --------
+    >>> from fcrm.excitation import point_to_point
+    >>> move = point_to_point(0.2, max_speed_m_s=0.5, acceleration_m_s2=5.0)
+    >>> print(f"peak speed {move.evaluate([0.25])['speed_m_s'][0]:.2f} m/s")
+    peak speed 0.50 m/s
     """
     d = _finite("move.distance", distance_m, 0.0, strict=True)
     vmax = _finite("move.max_speed", max_speed_m_s, 0.0, strict=True)
@@ -252,8 +490,32 @@ def point_to_point(distance_m: float, max_speed_m_s: float, acceleration_m_s2: f
 
 
 def drive_ripple(cfg, direction: str = "axial") -> tuple[np.ndarray, float]:
-    """Ripple rows (nr, 5) from the config's drive.harmonics (orders in motor rotations;
-    electrical orders multiplied by drive.pole_pairs) and the screw lead [m/rev]."""
+    """Build the ripple rows of the config's drive and its screw lead.
+
+    Orders are in motor rotations; electrical orders are multiplied by drive.pole_pairs.
+
+    Parameters
+    ----------
+    cfg : Config
+        The configuration (its ``drive`` section).
+    direction : str, default "axial"
+        Kept for the call signature; each harmonic carries its own direction.
+
+    Returns
+    -------
+    rows : numpy.ndarray
+        (nr, 5) ripple rows (order, value, phase [rad], kind, direction).
+    screw_lead : float
+        Screw lead [m/rev].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.excitation import drive_ripple
+    >>> rows, lead = drive_ripple(load_config())
+    >>> rows.shape, lead
+    ((3, 5), 0.01)
+    """
     rows = []
     for h in cfg.drive.harmonics:
         order = h.order * (cfg.drive.pole_pairs if h.reference == "electrical" else 1)
@@ -265,7 +527,28 @@ def drive_ripple(cfg, direction: str = "axial") -> tuple[np.ndarray, float]:
 
 
 def with_ripple(motion: BaseMotion, ripple_rows: np.ndarray) -> BaseMotion:
-    """The same base motion with its move's ripple replaced by explicit (nr, 5) rows."""
+    """Return the same base motion with its move's ripple replaced by explicit rows.
+
+    Parameters
+    ----------
+    motion : BaseMotion
+        A motion with a point-to-point move.
+    ripple_rows : numpy.ndarray
+        (nr, 5) rows (order, value, phase [rad], kind, direction), e.g. from `drive_ripple`.
+
+    Returns
+    -------
+    BaseMotion
+        The motion with the new ripple.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.excitation import drive_ripple, point_to_point, with_ripple
+    >>> rows, _ = drive_ripple(load_config())
+    >>> with_ripple(point_to_point(0.2, 0.5, 5.0), rows).move.ripple.shape
+    (3, 5)
+    """
     if motion.move is None:
         raise FcrmInputError("move: ripple needs a point-to-point move")
     m = motion.move
@@ -288,12 +571,33 @@ def _segment_state(seg: np.ndarray, tau: float, probe: float) -> np.ndarray:
 
 
 def shaped_move(motion: BaseMotion, times_s, amplitudes) -> BaseMotion:
-    """The same base motion with its move's commanded acceleration convolved with the pulse
-    train (times_s [s] >= 0, amplitudes > 0, normalised here to sum 1): an input shaper.
+    """Input-shape a move: convolve its commanded acceleration with a pulse train.
 
     The shaped position is sum_i a_i x(t - t_i), again piecewise cubic (breakpoints at every
     segment start shifted by every t_i); it ends at rest at the same distance, max(times_s)
-    later. The servo ripple keeps following the (shaped) motor angle."""
+    later. The servo ripple keeps following the (shaped) motor angle.
+
+    Parameters
+    ----------
+    motion : BaseMotion
+        A motion with a point-to-point move.
+    times_s : array_like
+        Pulse times [s], >= 0.
+    amplitudes : array_like
+        Pulse amplitudes, >= 0 with a positive sum (normalised here to sum 1).
+
+    Returns
+    -------
+    BaseMotion
+        The shaped motion.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import point_to_point, shaped_move
+    >>> shaped = shaped_move(point_to_point(0.2, 0.5, 5.0), [0.0, 0.1], [0.5, 0.5])
+    >>> print(f"{shaped.move.duration_s:.2f} s")  # 0.1 s longer
+    0.60 s
+    """
     if motion.move is None:
         raise FcrmInputError("shaper: needs a point-to-point move")
     t = np.asarray(times_s, float).ravel()

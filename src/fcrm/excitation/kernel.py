@@ -113,8 +113,29 @@ def base_acceleration(t: float, harm: np.ndarray, seg: np.ndarray, rip: np.ndarr
 
 
 def base_accel(t: float, exc) -> tuple[float, float]:
-    """(Rx'', Ry'') [m/s^2] at time t [s] of either excitation form: harmonic rows (nh, 4)
-    or the packed base motion (harm, seg, rip, mv)."""
+    """Evaluate (Rx'', Ry'') at time t of either excitation form.
+
+    In compiled code the form is resolved at compile time on the type of `exc`.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    exc : numpy.ndarray or tuple
+        Harmonic rows (nh, 4) or the packed base motion (harm, seg, rip, mv) of
+        `BaseMotion.pack`.
+
+    Returns
+    -------
+    tuple of float
+        (Rx'', Ry'') [m/s^2].
+
+    Examples
+    --------
+    >>> from fcrm.excitation import axial, base_accel
+    >>> base_accel(0.0, axial(25.0, 10.0).pack())
+    (25.0, 0.0)
+    """
     if isinstance(exc, tuple):
         return base_acceleration(t, *exc)
     return harmonic_acceleration(t, exc)

@@ -34,8 +34,33 @@ BUCKLING_ELEMENTS = 40  # Hermite elements: buckling loads converged to ~1e-7 (t
 
 def static_acceleration(config: Config, base_axial_m_s2: float = 0.0,
                         base_lateral_m_s2: float = 0.0) -> tuple[float, float]:
-    """Constant base acceleration (Rx''_s, Ry''_s) [m/s^2] equivalent to the configured
-    gravity plus a constant base acceleration (base_axial_m_s2, base_lateral_m_s2) [m/s^2]."""
+    """Compute the constant base acceleration (Rx''_s, Ry''_s) equivalent to the loads.
+
+    The configured gravity plus a constant base acceleration (base_axial_m_s2,
+    base_lateral_m_s2) [m/s^2].
+
+    Parameters
+    ----------
+    config : Config
+        The arm and its ``gravity`` section.
+    base_axial_m_s2 : float, default 0.0
+        Constant axial base acceleration [m/s^2].
+    base_lateral_m_s2 : float, default 0.0
+        Constant lateral base acceleration [m/s^2].
+
+    Returns
+    -------
+    tuple of float
+        (Rx''_s, Ry''_s) [m/s^2].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    >>> from fcrm.statics.loads import static_acceleration
+    >>> static_acceleration(cfg)
+    (9.80665, 0.0)
+    """
     for name, v in (("base_axial_m_s2", base_axial_m_s2),
                     ("base_lateral_m_s2", base_lateral_m_s2)):
         if not math.isfinite(float(v)):
@@ -45,8 +70,30 @@ def static_acceleration(config: Config, base_axial_m_s2: float = 0.0,
 
 
 def axial_force(config: Config, axial_m_s2: float):
-    """N(x) [N] (compression positive) of the straight arm under the constant axial base
-    acceleration Rx''_s = axial_m_s2 [m/s^2]: Rx''_s (rho A (L - x) + m_t)."""
+    """Return the axial force N(x) of the straight arm under a constant axial acceleration.
+
+    N(x) = Rx''_s (rho A (L - x) + m_t) [N], compression positive, for Rx''_s = axial_m_s2.
+
+    Parameters
+    ----------
+    config : Config
+        The arm: rho A [kg/m], L [m], m_t [kg].
+    axial_m_s2 : float
+        Constant axial base acceleration Rx''_s [m/s^2].
+
+    Returns
+    -------
+    callable
+        N(x) [N] for x [m].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    >>> from fcrm.statics.loads import axial_force
+    >>> print(f"N(0) = {float(axial_force(cfg, -9.80665)(0.0)):.4f} N")
+    N(0) = -1.5653 N
+    """
     b = config.beam
     rho_a, length, m_t = b.mass_per_length, b.length, config.payload.mass
     return lambda x: axial_m_s2 * (rho_a * (length - np.asarray(x, dtype=float)) + m_t)
@@ -54,8 +101,31 @@ def axial_force(config: Config, axial_m_s2: float):
 
 def fem_buckling_factor(config: Config, force: Any, elements: int = BUCKLING_ELEMENTS
                         ) -> float:
-    """Smallest positive lambda [-] with det(K - lambda Kg[N]) = 0 for the axial force
-    N(x) [N] (callable, compression positive); inf if N never buckles the arm (tension)."""
+    """Compute the smallest positive lambda with det(K - lambda Kg[N]) = 0 (FE buckling).
+
+    Parameters
+    ----------
+    config : Config
+        The arm.
+    force : callable
+        N(x) [N] for x [m], compression positive.
+    elements : int, default BUCKLING_ELEMENTS
+        Number of Hermite elements.
+
+    Returns
+    -------
+    float
+        Load factor lambda [-]; inf if N never buckles the arm (tension).
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    >>> from fcrm.fem import unit_axial_force
+    >>> from fcrm.statics.loads import fem_buckling_factor
+    >>> print(f"{fem_buckling_factor(cfg, unit_axial_force(cfg), 20):.1f} m/s^2 to buckle")
+    208.1 m/s^2 to buckle
+    """
     fe = assemble(config, elements)
     kg = geometric_stiffness(config, elements, force)
     # K v = lambda Kg v  <=>  Kg v = mu K v with mu = 1/lambda; the largest mu > 0 is critical
@@ -115,8 +185,33 @@ class Buckling:
 
 def buckling(config: Config, base_axial_m_s2: float = 0.0,
              elements: int = BUCKLING_ELEMENTS) -> Buckling:
-    """Buckling load factor and critical payload of the arm under gravity plus a constant
-    axial base acceleration base_axial_m_s2 [m/s^2] (FE with `elements` Hermite elements)."""
+    """Compute the buckling load factor and critical payload of the arm under gravity.
+
+    Gravity plus a constant axial base acceleration base_axial_m_s2 [m/s^2], FE with
+    `elements` Hermite elements.
+
+    Parameters
+    ----------
+    config : Config
+        The arm, its payload [kg] and ``gravity`` section.
+    base_axial_m_s2 : float, default 0.0
+        Constant axial base acceleration [m/s^2].
+    elements : int, default BUCKLING_ELEMENTS
+        Number of Hermite elements.
+
+    Returns
+    -------
+    Buckling
+        Load factor [-], critical payload [kg], ``buckled``.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    >>> from fcrm.statics.loads import buckling
+    >>> print(f"load factor {buckling(cfg).load_factor:.2f}")
+    load factor 21.22
+    """
     ax, _ = static_acceleration(config, base_axial_m_s2)
     m_t = config.payload.mass
     if ax <= 0.0:
@@ -136,7 +231,28 @@ def buckling(config: Config, base_axial_m_s2: float = 0.0,
 
 
 def check_buckling(config: Config, base_axial_m_s2: float = 0.0) -> Buckling:
-    """buckling(), raising ConfigError (one line naming gravity) if the arm buckles."""
+    """Run `buckling`, raising ConfigError (one line naming gravity) if the arm buckles.
+
+    Parameters
+    ----------
+    config : Config
+        The arm, its payload [kg] and ``gravity`` section.
+    base_axial_m_s2 : float, default 0.0
+        Constant axial base acceleration [m/s^2].
+
+    Returns
+    -------
+    Buckling
+        As `buckling`, for an arm that does not buckle.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    >>> from fcrm.statics.loads import check_buckling
+    >>> check_buckling(cfg).buckled
+    False
+    """
     res = buckling(config, base_axial_m_s2)
     if res.buckled:
         raise ConfigError("gravity: the arm buckles under its own weight and payload "

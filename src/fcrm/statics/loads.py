@@ -136,11 +136,35 @@ def fem_buckling_factor(config: Config, force: Any, elements: int = BUCKLING_ELE
 
 @dataclass(frozen=True, eq=False)
 class Buckling:
-    """Buckling of the arm under its constant axial load. axial_m_s2: Rx''_s [m/s^2]
-    (compression positive); load_factor [-]: the multiple of the present load that buckles
-    the arm (inf in tension); critical_payload_kg: the tip mass at which the arm buckles
-    under this acceleration (0 when its own weight alone buckles it; inf in tension);
-    buckled: load_factor <= 1."""
+    """Buckling of the arm under its constant axial load, as returned by `buckling`.
+
+    Parameters
+    ----------
+    axial_m_s2 : float
+        Rx''_s [m/s^2] (compression positive).
+    load_factor : float
+        The multiple of the present load that buckles the arm [-] (inf in tension).
+    critical_payload_kg : float
+        The tip mass [kg] at which the arm buckles under this acceleration (0 when its own
+        weight alone buckles it; inf in tension).
+    payload_kg : float
+        The present payload [kg].
+
+    Attributes
+    ----------
+    buckled : bool
+        load_factor <= 1.
+    margin : float
+        load_factor - 1 [-].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.statics.loads import buckling
+    >>> b = buckling(load_config(overrides={"gravity.orientation": "standing"}))
+    >>> b.buckled
+    False
+    """
 
     axial_m_s2: float
     load_factor: float
@@ -149,22 +173,68 @@ class Buckling:
 
     @property
     def buckled(self) -> bool:
-        """True when the present load reaches the buckling load."""
+        """True when the present load reaches the buckling load.
+
+        Examples
+        --------
+        >>> from fcrm.statics.loads import Buckling
+        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
+        ...              payload_kg=0.05)
+        >>> b.buckled
+        False
+        """
         return self.load_factor <= 1.0
 
     @property
     def margin(self) -> float:
-        """load_factor - 1 [-]: the fraction by which the axial load may still grow."""
+        """Fraction load_factor - 1 [-] by which the axial load may still grow.
+
+        Examples
+        --------
+        >>> from fcrm.statics.loads import Buckling
+        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
+        ...              payload_kg=0.05)
+        >>> print(f"{b.margin:.2f}")
+        20.22
+        """
         return self.load_factor - 1.0
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (inf becomes null in the CLI)."""
+        """Return a JSON-ready summary (inf becomes null in the CLI).
+
+        Returns
+        -------
+        dict
+            axial_m_s2, load_factor, margin, critical_payload_kg, payload_kg, buckled.
+
+        Examples
+        --------
+        >>> from fcrm.statics.loads import Buckling
+        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
+        ...              payload_kg=0.05)
+        >>> b.to_dict()["buckled"]
+        False
+        """
         return {"axial_m_s2": self.axial_m_s2, "load_factor": self.load_factor,
                 "margin": self.margin, "critical_payload_kg": self.critical_payload_kg,
                 "payload_kg": self.payload_kg, "buckled": self.buckled}
 
     def to_xarray(self) -> Any:
-        """The summary as a 0-d xarray.Dataset (units in attrs)."""
+        """Return the summary as a 0-d xarray Dataset (units in attrs).
+
+        Returns
+        -------
+        xarray.Dataset
+            load_factor [-], critical_payload [kg].
+
+        Examples
+        --------
+        >>> from fcrm.statics.loads import Buckling
+        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
+        ...              payload_kg=0.05)
+        >>> b.to_xarray()["critical_payload"].attrs["units"]
+        'kg'
+        """
         import xarray as xr
 
         return xr.Dataset({
@@ -173,7 +243,27 @@ class Buckling:
             attrs={"axial_m_s2": self.axial_m_s2, "payload_kg": self.payload_kg})
 
     def plot(self, ax: Any = None) -> Any:
-        """Bar of the present payload against the critical one; returns the Axes."""
+        """Plot a bar of the present payload [kg] against the critical one.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure when None.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> from fcrm.statics.loads import Buckling
+        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
+        ...              payload_kg=0.05)
+        >>> ax = b.plot()
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.figure().add_subplot()

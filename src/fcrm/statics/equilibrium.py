@@ -38,6 +38,25 @@ def axial_quartic(config: Config, modes: int) -> np.ndarray:
     ripple is small; a constant axial load (gravity, ~10 m/s^2) keeps it: its cubic force
     -1/2 Rx''_s H[q,q,q] is of the order rho A g L^3 / EI (0.15 for the paper's arm) of the
     curvature term K3.
+
+    Parameters
+    ----------
+    config : Config
+        The arm: rho A [kg/m], L [m], m_t [kg].
+    modes : int
+        Number of modes N.
+
+    Returns
+    -------
+    numpy.ndarray
+        (N, N, N, N) tensor H [kg^-1 m^-2].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.statics.equilibrium import axial_quartic
+    >>> axial_quartic(load_config(), 2).shape
+    (2, 2, 2, 2)
     """
     modal = modal_analysis(config, modes)
     b = config.beam
@@ -48,9 +67,34 @@ def axial_quartic(config: Config, modes: int) -> np.ndarray:
 
 
 def gravity_rom(rom: Any, config: Config, axial_m_s2: float) -> Any:
-    """The cubic ROM with the constant axial load's quartic foreshortening term in its cubic
-    tensor: K3 - 1/2 Rx''_s H (see axial_quartic); unchanged for Rx''_s = 0 or if already
-    added. Mass-normalised ROMs only (fcrm.rom.build_rom's default)."""
+    """Add the constant axial load's quartic foreshortening term to the cubic tensor.
+
+    K3 - 1/2 Rx''_s H (see axial_quartic); unchanged for Rx''_s = 0 or if already added.
+    Mass-normalised ROMs only (fcrm.rom.build_rom's default).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The cubic ROM.
+    config : Config
+        The arm it was built from.
+    axial_m_s2 : float
+        Constant axial base acceleration Rx''_s [m/s^2].
+
+    Returns
+    -------
+    ReducedOrderModel
+        The ROM with the modified cubic tensor.
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> from fcrm.statics.equilibrium import gravity_rom
+    >>> cfg = load_config()
+    >>> rom = build_rom(cfg, modes=1)
+    >>> gravity_rom(rom, cfg, 0.0) is rom
+    True
+    """
     if axial_m_s2 == 0.0 or "gravity_axial_m_s2" in rom.meta:
         return rom
     if rom.meta.get("normalization", "mass") != "mass":
@@ -69,7 +113,33 @@ def with_equilibrium(rom: Any, config: Config, base_axial_m_s2: float = 0.0,
     """The cubic ROM under the configured gravity (plus a constant base acceleration
     [m/s^2]): the axial load's quartic term in K3 (gravity_rom) and, in meta, the constant
     base acceleration (STATIC_KEY) and the static equilibrium q0 (EQUILIBRIUM_KEY) that
-    fcrm.simulate and fcrm.floquet use. Raises ConfigError if the arm buckles."""
+    fcrm.simulate and fcrm.floquet use. Raises ConfigError if the arm buckles.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The cubic ROM.
+    config : Config
+        The arm and its ``gravity`` section.
+    base_axial_m_s2 : float, default 0.0
+        Constant axial base acceleration [m/s^2].
+    base_lateral_m_s2 : float, default 0.0
+        Constant lateral base acceleration [m/s^2].
+
+    Returns
+    -------
+    ReducedOrderModel
+        The ROM carrying its static load and equilibrium.
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> from fcrm.statics.equilibrium import static_state, with_equilibrium
+    >>> cfg = load_config(overrides={"payload.mass": 0.05})
+    >>> static_state(with_equilibrium(rom, cfg, base_lateral_m_s2=-9.80665))[0]
+    (0.0, -9.80665)
+    """
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     rom = gravity_rom(rom, config, ax)
@@ -80,7 +150,26 @@ def with_equilibrium(rom: Any, config: Config, base_axial_m_s2: float = 0.0,
 
 
 def static_state(model: Any) -> tuple[tuple[float, float], np.ndarray] | None:
-    """((Rx''_s, Ry''_s) [m/s^2], q0) of a model built under gravity, else None."""
+    """Return the static load and equilibrium of a model built under gravity.
+
+    Parameters
+    ----------
+    model : ReducedOrderModel
+        A model, e.g. from `fcrm.rom.build_rom`.
+
+    Returns
+    -------
+    tuple or None
+        ((Rx''_s, Ry''_s) [m/s^2], q0 [m kg^1/2]), or None without gravity.
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> from fcrm.statics.equilibrium import static_state
+    >>> static_state(rom) is None
+    True
+    """
     meta = getattr(model, "meta", None) or {}
     if STATIC_KEY not in meta:
         return None
@@ -89,7 +178,29 @@ def static_state(model: Any) -> tuple[tuple[float, float], np.ndarray] | None:
 
 
 def cubic_jacobian(cubic: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """d/dq of K3[q,q,q] (N, N); K3 need not be symmetric (formulation "ju2017")."""
+    """Compute d/dq of K3[q,q,q]; K3 need not be symmetric (formulation "ju2017").
+
+    Parameters
+    ----------
+    cubic : numpy.ndarray
+        (N, N, N, N) cubic tensor K3.
+    q : numpy.ndarray
+        (N,) modal coordinates [m kg^1/2].
+
+    Returns
+    -------
+    numpy.ndarray
+        (N, N) Jacobian [1/s^2].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm import build_rom, load_config
+    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> from fcrm.statics.equilibrium import cubic_jacobian
+    >>> cubic_jacobian(rom.cubic, np.zeros(2)).tolist()
+    [[0.0, 0.0], [0.0, 0.0]]
+    """
     return (np.einsum("mnkl,k,l->mn", cubic, q, q) + np.einsum("mjnl,j,l->mn", cubic, q, q)
             + np.einsum("mjkn,j,k->mn", cubic, q, q))
 
@@ -101,7 +212,37 @@ def load_stepped_newton(residual: Callable[[np.ndarray, float], np.ndarray],
     """Load-stepped Newton for residual(q, s) = 0 at s = 1 (s: load fraction in [0, 1]):
     the load is raised in `steps` equal steps from zero, each solution predicting the next,
     to ``|residual| <= 1e-12 scale``. Returns (q, Newton iterations, relative residual); raises
-    FcrmInputError naming `name` if a step does not converge or the residual is not finite."""
+    FcrmInputError naming `name` if a step does not converge or the residual is not finite.
+
+    Parameters
+    ----------
+    residual : callable
+        residual(q, s) -> (n,) array.
+    jacobian : callable
+        jacobian(q, s) -> (n, n) array.
+    n : int
+        Number of unknowns.
+    scale : float
+        Residual scale of the convergence test.
+    steps : int
+        Number of load steps.
+    name : str
+        Parameter named in the error message.
+
+    Returns
+    -------
+    tuple
+        (q, Newton iterations, relative residual).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.statics.equilibrium import load_stepped_newton
+    >>> q, _, _ = load_stepped_newton(lambda q, s: q**3 + q - 2 * s,
+    ...                               lambda q, s: np.diag(3 * q**2 + 1), 1, 2.0, 4, "x")
+    >>> print(f"{q[0]:.6f}")  # the root of q^3 + q = 2
+    1.000000
+    """
     q = np.zeros(n)
     total = 0
     for s in np.linspace(0.0, 1.0, steps + 1)[1:]:
@@ -121,9 +262,34 @@ def load_stepped_newton(residual: Callable[[np.ndarray, float], np.ndarray],
 
 def cubic_equilibrium(rom: Any, axial_m_s2: float, lateral_m_s2: float, steps: int = 8
                       ) -> tuple[np.ndarray, int, float]:
-    """Modal coordinates q0 [m kg^1/2] of the cubic ROM at rest under the constant base
-    acceleration (axial_m_s2, lateral_m_s2) [m/s^2]; also Newton iterations and the relative
-    residual."""
+    """Solve for the modal coordinates q0 of the cubic ROM at rest under a constant load.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The cubic ROM.
+    axial_m_s2 : float
+        Constant axial base acceleration [m/s^2].
+    lateral_m_s2 : float
+        Constant lateral base acceleration [m/s^2].
+    steps : int, default 8
+        Number of load steps of the Newton continuation.
+
+    Returns
+    -------
+    tuple
+        (q0 [m kg^1/2], Newton iterations, relative residual).
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> from fcrm.statics.equilibrium import cubic_equilibrium
+    >>> q0, _, _ = cubic_equilibrium(rom, 0.0, -9.80665)
+    >>> linear = 9.80665 * (0.27405 * 0.4**4 / 9.0 + 0.05 * 0.4**3 / 3.375)  # qL^4/8EI + PL^3/3EI
+    >>> bool(abs(rom.tip_deflection(q0) / linear - 1) < 0.01)
+    True
+    """
     K, G, f, K3 = rom.stiffness, rom.parametric, rom.forcing, rom.cubic
     scale = max(float(np.abs(lateral_m_s2 * f).max()), 1e-300) if lateral_m_s2 else 1.0
 
@@ -144,6 +310,33 @@ def galerkin_linearisation(rom: Any, q0: np.ndarray, axial_m_s2: float
                            ) -> tuple[np.ndarray, np.ndarray]:
     """(M(q0), K - Rx''_s G + dK3(q0)): mass and tangent stiffness of the cubic ROM about
     its equilibrium q0 [m kg^1/2] under the constant axial base acceleration axial_m_s2
-    [m/s^2]."""
+    [m/s^2].
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The cubic ROM.
+    q0 : numpy.ndarray
+        (N,) equilibrium [m kg^1/2].
+    axial_m_s2 : float
+        Constant axial base acceleration [m/s^2].
+
+    Returns
+    -------
+    mass : numpy.ndarray
+        (N, N) M(q0).
+    stiffness : numpy.ndarray
+        (N, N) tangent stiffness [1/s^2].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm import build_rom, load_config
+    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> from fcrm.statics.equilibrium import galerkin_linearisation
+    >>> m, k = galerkin_linearisation(rom, np.zeros(2), 0.0)
+    >>> bool(np.allclose(k, rom.stiffness))
+    True
+    """
     kt = rom.stiffness - axial_m_s2 * rom.parametric + cubic_jacobian(rom.cubic, q0)
     return rom.mass_matrix(q0), kt

@@ -54,7 +54,31 @@ class Backbone:
     """Effective backbone of one mode about the equilibrium. omega_rad_s [rad/s];
     backbone_coefficient kappa [-] (omega_NL = omega (1 + kappa (w/L)^2), w tip amplitude);
     cubic_only: kappa without the quadratic terms (the straight arm's formula at the
-    equilibrium); mean_shift_per_amplitude2 [m per m^2]: tip offset of the mean per w^2."""
+    equilibrium); mean_shift_per_amplitude2 [m per m^2]: tip offset of the mean per w^2.
+
+    Parameters
+    ----------
+    mode : int
+        Mode number, 1-based.
+    omega_rad_s : float
+        Linear frequency about the equilibrium [rad/s].
+    backbone_coefficient : float
+        kappa [-].
+    cubic_only : float
+        kappa without the quadratic terms [-].
+    mean_shift_per_amplitude2 : float
+        Tip offset of the mean per squared tip amplitude [m per m^2].
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> from fcrm.statics import effective_backbone, expand_about_equilibrium
+    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> sag = expand_about_equilibrium(rom, 0.0, -9.80665)  # horizontal arm: 1 g across it
+    >>> bb = effective_backbone(sag, 1)
+    >>> print(f"kappa = {bb.backbone_coefficient:.4f} (cubic terms only {bb.cubic_only:.4f})")
+    kappa = 0.0188 (cubic terms only 0.0213)
+    """
 
     mode: int
     omega_rad_s: float
@@ -63,12 +87,51 @@ class Backbone:
     mean_shift_per_amplitude2: float
 
     def frequency_hz(self, tip_amplitude_m: float, length_m: float) -> float:
-        """Backbone frequency [Hz] at tip amplitude [m]."""
+        """Evaluate the backbone frequency at a tip amplitude.
+
+        Parameters
+        ----------
+        tip_amplitude_m : float
+            Tip amplitude w [m].
+        length_m : float
+            Arm length L [m].
+
+        Returns
+        -------
+        float
+            omega (1 + kappa (w/L)^2) / (2 pi) [Hz].
+
+        Examples
+        --------
+        >>> from fcrm import build_rom, load_config
+        >>> from fcrm.statics import effective_backbone, expand_about_equilibrium
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> sag = expand_about_equilibrium(rom, 0.0, -9.80665)  # horizontal arm: 1 g across it
+        >>> bb = effective_backbone(sag, 1)
+        >>> print(f"{bb.frequency_hz(0.0, 0.4):.3f} Hz")
+        4.195 Hz
+        """
         return self.omega_rad_s * (1 + self.backbone_coefficient
                                    * (tip_amplitude_m / length_m) ** 2) / (2 * math.pi)
 
     def to_dict(self) -> dict:
-        """JSON-ready summary."""
+        """Return a JSON-ready summary.
+
+        Returns
+        -------
+        dict
+            The fields and ``character`` ("hardening" or "softening").
+
+        Examples
+        --------
+        >>> from fcrm import build_rom, load_config
+        >>> from fcrm.statics import effective_backbone, expand_about_equilibrium
+        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        >>> sag = expand_about_equilibrium(rom, 0.0, -9.80665)  # horizontal arm: 1 g across it
+        >>> bb = effective_backbone(sag, 1)
+        >>> bb.to_dict()["character"]
+        'hardening'
+        """
         return {"mode": self.mode, "omega_rad_s": self.omega_rad_s,
                 "backbone_coefficient": self.backbone_coefficient,
                 "cubic_only": self.cubic_only,
@@ -77,9 +140,32 @@ class Backbone:
 
 
 def effective_backbone(model: SagModel, mode: int = 1) -> Backbone:
-    """Second-order backbone coefficient of `mode` (1-based) about the equilibrium, with
-    the quadratic terms condensed over every retained mode. Raises FcrmInputError on a 2:1
-    internal resonance (Kt - 4 omega^2 M1 singular)."""
+    """Compute the second-order backbone coefficient of `mode` about the equilibrium.
+
+    The quadratic terms are condensed over every retained mode. Raises FcrmInputError on a
+    2:1 internal resonance (Kt - 4 omega^2 M1 singular).
+
+    Parameters
+    ----------
+    model : SagModel
+        The ROM expanded about its equilibrium (`expand_about_equilibrium`).
+    mode : int, default 1
+        Mode number, 1-based.
+
+    Returns
+    -------
+    Backbone
+        omega [rad/s], kappa [-] with and without the quadratic terms, mean shift.
+
+    Examples
+    --------
+    >>> from fcrm import build_rom, load_config
+    >>> from fcrm.statics import effective_backbone, expand_about_equilibrium
+    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    >>> bb = effective_backbone(expand_about_equilibrium(rom, 0.0, -9.80665), 1)
+    >>> print(f"f = {bb.omega_rad_s / 6.283185307179586:.3f} Hz")
+    f = 4.195 Hz
+    """
     n = model.modes
     if isinstance(mode, bool) or not isinstance(mode, int) or not 1 <= mode <= n:
         raise FcrmInputError(f"mode: must be an integer in [1, {n}] (got {mode!r})")

@@ -18,7 +18,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	bash scripts/ensure-chromium.sh
-	$(PY) -m pytest
+	$(PY) -m pytest -n 2
 
 # a fresh venv each time, so "latest" means today's releases, not last month's
 test-latest:
@@ -28,7 +28,7 @@ test-latest:
 	$(VENV_LATEST)/bin/python -m pip install -q -e '.[test]'
 	$(VENV_LATEST)/bin/fcrm --version
 	bash scripts/ensure-chromium.sh
-	$(VENV_LATEST)/bin/python -m pytest
+	$(VENV_LATEST)/bin/python -m pytest -n 2
 
 # constraints.txt from a fresh venv with every extra installed (scripts/lock.sh)
 lock:

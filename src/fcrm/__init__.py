@@ -9,6 +9,7 @@ importing fcrm, and ``fcrm --help``, stays fast.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import pkgutil
 
@@ -20,6 +21,7 @@ __version__ = "0.1.0"
 _FUNCTIONS = {"build_rom": "fcrm.rom", "modal_analysis": "fcrm.modal"}
 
 
+@functools.cache  # the package's folder does not change while it runs: scan it once
 def _submodules() -> tuple[str, ...]:
     return tuple(sorted(m.name for m in pkgutil.iter_modules(__path__)
                         if not m.name.startswith("_") and m.name != "cli"))

@@ -5,6 +5,8 @@ base-acceleration kernel (`fcrm.excitation.kernel`) used by every model.
 
 Keyword helpers cover the common case: ``axial(a0_m_s2=25.0, frequency_hz=14.1)``,
 ``lateral(amplitude_m_s2=..., frequency_hz=...)``; ``+`` superposes two motions.
+`periodic_axial` gives the common period and harmonic rows of a periodic axial motion (the
+form of the Floquet analyses, which take a BaseMotion).
 """
 
 from __future__ import annotations
@@ -25,8 +27,9 @@ from fcrm.excitation.motion import (
     shaped_move,
     with_ripple,
 )
+from fcrm.excitation.periodic import periodic_axial, single_axial
 
 __all__ = ["BaseMotion", "Move", "as_motion", "axial", "base_accel", "base_acceleration",
            "drive_ripple", "harmonic", "harmonic_acceleration", "harmonic_axial",
-           "harmonic_lateral", "harmonic_parts", "lateral", "point_to_point", "shaped_move",
-           "with_ripple"]
+           "harmonic_lateral", "harmonic_parts", "lateral", "periodic_axial", "point_to_point",
+           "shaped_move", "single_axial", "with_ripple"]

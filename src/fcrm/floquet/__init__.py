@@ -14,6 +14,16 @@ half-period shift (cos, or only odd harmonics of the period) needs the coefficie
 the period only: the second half is the first at the opposite amplitude. Multipliers mu: the
 trivial solution is asymptotically stable iff ``max |mu| < 1``. Method, accuracy and speed:
 docs/floquet.md.
+
+Every function takes the excitation as a `fcrm.excitation.BaseMotion` (``excitation=``, or
+in place of the frequency / amplitude positionals), e.g.
+``max_multiplier(rom, excitation=fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38))``: one
+axial harmonic or a sum of axial harmonics with commensurate frequencies (a drive ripple
+spectrum); the Floquet period is their common period (`fcrm.excitation.periodic_axial`).
+Lateral components are ignored: in the linearised equations they are an additive force, which
+leaves the variational equation and hence the multipliers unchanged. A point-to-point move or
+incommensurate frequencies (no common period) are refused. The older forms (frequency_hz,
+a0_m_s2) and (period_s, (k, a_k, phase_k) rows) give the same numbers bit for bit.
 """
 
 from __future__ import annotations
@@ -24,6 +34,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from fcrm.errors import FcrmInputError
+from fcrm.excitation import BaseMotion, periodic_axial, single_axial
 from fcrm.floquet._chart import StabilityChart, UnstableRegion, label_regions, stability_chart
 from fcrm.floquet._core import DEFAULT_ORDER, evaluate, prepare
 from fcrm.rom_types import ReducedOrderModel
@@ -53,7 +64,30 @@ def _harm_cos(frequency_hz: float) -> np.ndarray:
     return np.array([[2 * np.pi * frequency_hz, 1.0, 0.0]])
 
 
-def monodromy(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float, *,
+def _resolve(frequency_hz, a0_m_s2, excitation):
+    """(period [s], harmonic rows (omega, a, phase), lane amplitude, frequency or None) from
+    the positional (frequency_hz, a0_m_s2) or a BaseMotion (in their place or excitation=)."""
+    if isinstance(frequency_hz, BaseMotion):
+        excitation, frequency_hz = (frequency_hz, None) if excitation is None else \
+            (excitation, frequency_hz)
+    if excitation is not None:
+        if frequency_hz is not None or a0_m_s2 is not None:
+            raise FcrmInputError("excitation: give either excitation (a BaseMotion) or "
+                                 "frequency_hz and a0_m_s2, not both")
+        period, rows = periodic_axial(excitation)  # validates: naming excitation
+        one = single_axial(excitation)
+        if one is None:
+            return period, _harmonics(period, rows), 1.0, None
+        frequency_hz, a0_m_s2 = one  # one zero-phase harmonic: exactly the positional form
+    elif frequency_hz is None or a0_m_s2 is None:
+        raise FcrmInputError("frequency_hz, a0_m_s2: both required (or excitation=BaseMotion)")
+    f = _check_pos("frequency_hz", frequency_hz)
+    a = _check_nonneg("a0_m_s2", a0_m_s2)
+    return 1.0 / f, _harm_cos(f), a, f
+
+
+def monodromy(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = None,
+              a0_m_s2: float | None = None, *, excitation: BaseMotion | None = None,
               order: int = DEFAULT_ORDER, step_factor: float = 1.0) -> np.ndarray:
     """Compute the monodromy matrix over one excitation period T = 1/frequency_hz [s].
 
@@ -64,10 +98,15 @@ def monodromy(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float, *,
     ----------
     rom : ReducedOrderModel
         The N-mode model (`fcrm.rom.build_rom`).
-    frequency_hz : float
+    frequency_hz : float or BaseMotion, optional
         Excitation frequency f [Hz], > 0.
-    a0_m_s2 : float
+    a0_m_s2 : float, optional
         Axial base acceleration amplitude [m/s^2], >= 0.
+    excitation : BaseMotion, optional
+        The periodic axial base acceleration instead of (frequency_hz, a0_m_s2), e.g.
+        ``fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38)`` or a sum of commensurate
+        axial harmonics (period: their common period); may be passed in place of
+        frequency_hz. Lateral parts are ignored, a move is refused.
     order : int, default DEFAULT_ORDER
         Taylor order of the fixed-step integration.
     step_factor : float, default 1.0
@@ -89,10 +128,9 @@ def monodromy(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float, *,
     >>> bool(np.isclose(np.linalg.det(phi), np.exp(-2 * z * w / 8.38)))
     True
     """
-    f = _check_pos("frequency_hz", frequency_hz)
-    a = _check_nonneg("a0_m_s2", a0_m_s2)
+    period, harm, a, _ = _resolve(frequency_hz, a0_m_s2, excitation)
     p = prepare(rom)
-    _, mono, _ = evaluate(p, np.array([1.0 / f]), [_harm_cos(f)], np.array([[a]]), order=order,
+    _, mono, _ = evaluate(p, np.array([period]), [harm], np.array([[a]]), order=order,
                           keep=True, step_factor=step_factor, lanes=1)
     n = p.n
     t = np.zeros((2 * n, 2 * n))
@@ -102,18 +140,24 @@ def monodromy(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float, *,
     return t @ mono[0, 0] @ ti
 
 
-def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float,
-                        **kw) -> np.ndarray:
+def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = None,
+                        a0_m_s2: float | None = None, *,
+                        excitation: BaseMotion | None = None, **kw) -> np.ndarray:
     """Floquet multipliers (2N, complex, dimensionless), sorted by decreasing modulus.
 
     Parameters
     ----------
     rom : ReducedOrderModel
         The N-mode model (`fcrm.rom.build_rom`).
-    frequency_hz : float
+    frequency_hz : float or BaseMotion, optional
         Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
-    a0_m_s2 : float
+    a0_m_s2 : float, optional
         Axial base acceleration amplitude [m/s^2], >= 0.
+    excitation : BaseMotion, optional
+        The periodic axial base acceleration instead of (frequency_hz, a0_m_s2), e.g.
+        ``fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38)`` or a sum of commensurate
+        axial harmonics (period: their common period); may be passed in place of
+        frequency_hz. Lateral parts are ignored, a move is refused.
     **kw
         ``order`` and ``step_factor`` of `monodromy`.
 
@@ -132,7 +176,7 @@ def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: fl
     >>> print(f"max |mu| = {abs(mu[0]):.4f}")
     max |mu| = 1.0642
     """
-    mono = monodromy(rom, frequency_hz, a0_m_s2, **kw)
+    mono = monodromy(rom, frequency_hz, a0_m_s2, excitation=excitation, **kw)
     if not np.all(np.isfinite(mono)):
         # overflow within one period: unbounded, reported as |mu| = inf as by max_multiplier
         # (README: an unbounded result is never an exception)
@@ -141,17 +185,24 @@ def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: fl
     return mu[np.argsort(-np.abs(mu), kind="stable")]
 
 
-def max_multiplier(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) -> float:
+def max_multiplier(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = None,
+                   a0_m_s2: float | None = None, *,
+                   excitation: BaseMotion | None = None) -> float:
     """Largest Floquet multiplier modulus [-] (inf if the solution overflows in one period).
 
     Parameters
     ----------
     rom : ReducedOrderModel
         The N-mode model (`fcrm.rom.build_rom`).
-    frequency_hz : float
+    frequency_hz : float or BaseMotion, optional
         Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
-    a0_m_s2 : float
+    a0_m_s2 : float, optional
         Axial base acceleration amplitude [m/s^2], >= 0.
+    excitation : BaseMotion, optional
+        The periodic axial base acceleration instead of (frequency_hz, a0_m_s2), e.g.
+        ``fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38)`` or a sum of commensurate
+        axial harmonics (period: their common period); may be passed in place of
+        frequency_hz. Lateral parts are ignored, a move is refused.
 
     Returns
     -------
@@ -166,25 +217,35 @@ def max_multiplier(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) 
     >>> mu = floquet.max_multiplier(rom, 8.38, 20.0)
     >>> bool(mu > 1)  # inside the 2 f1 tongue: unstable
     True
+    >>> motion = fcrm.excitation.axial(a0_m_s2=20.0, frequency_hz=8.38)
+    >>> floquet.max_multiplier(rom, excitation=motion) == mu  # the same computation
+    True
     """
-    f = _check_pos("frequency_hz", frequency_hz)
-    a = _check_nonneg("a0_m_s2", a0_m_s2)
-    res, _ = evaluate(prepare(rom), np.array([1.0 / f]), [_harm_cos(f)], np.array([[a]]),
-                      lanes=1)
+    period, harm, a, _ = _resolve(frequency_hz, a0_m_s2, excitation)
+    res, _ = evaluate(prepare(rom), np.array([period]), [harm], np.array([[a]]), lanes=1)
     return float(res[0, 0])
 
 
-def max_exponent(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) -> float:
+def max_exponent(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = None,
+                 a0_m_s2: float | None = None, *,
+                 excitation: BaseMotion | None = None) -> float:
     """Largest characteristic (Floquet) exponent Re(lambda) = f ln max|mu| [1/s].
+
+    (ln max|mu| / T for a multi-harmonic excitation of common period T [s].)
 
     Parameters
     ----------
     rom : ReducedOrderModel
         The N-mode model (`fcrm.rom.build_rom`).
-    frequency_hz : float
+    frequency_hz : float or BaseMotion, optional
         Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
-    a0_m_s2 : float
+    a0_m_s2 : float, optional
         Axial base acceleration amplitude [m/s^2], >= 0.
+    excitation : BaseMotion, optional
+        The periodic axial base acceleration instead of (frequency_hz, a0_m_s2), e.g.
+        ``fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38)`` or a sum of commensurate
+        axial harmonics (period: their common period); may be passed in place of
+        frequency_hz. Lateral parts are ignored, a move is refused.
 
     Returns
     -------
@@ -200,22 +261,31 @@ def max_exponent(rom: ReducedOrderModel, frequency_hz: float, a0_m_s2: float) ->
     >>> print(f"growth rate {rate:.3f} 1/s")
     growth rate 0.522 1/s
     """
-    return float(frequency_hz) * math.log(max_multiplier(rom, frequency_hz, a0_m_s2))
+    period, _, _, f = _resolve(frequency_hz, a0_m_s2, excitation)
+    mu = max_multiplier(rom, frequency_hz, a0_m_s2, excitation=excitation)
+    return f * math.log(mu) if f is not None else math.log(mu) / period
 
 
-def max_multiplier_grid(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
-                        a0_m_s2: Sequence[float], *, order: int = DEFAULT_ORDER,
-                        step_factor: float = 1.0) -> np.ndarray:
+def max_multiplier_grid(rom: ReducedOrderModel,
+                        frequencies_hz: Sequence[float] | Sequence[Sequence[BaseMotion]]
+                        | None = None, a0_m_s2: Sequence[float] | None = None, *,
+                        excitation: Sequence[Sequence[BaseMotion]] | None = None,
+                        order: int = DEFAULT_ORDER, step_factor: float = 1.0) -> np.ndarray:
     """Compute the largest ``|multiplier|`` on a grid of frequencies x amplitudes.
 
     Parameters
     ----------
     rom : ReducedOrderModel
         The N-mode model (`fcrm.rom.build_rom`).
-    frequencies_hz : sequence of float
+    frequencies_hz : sequence of float, optional
         Excitation frequencies f [Hz], > 0.
-    a0_m_s2 : sequence of float
+    a0_m_s2 : sequence of float, optional
         Axial base acceleration amplitudes [m/s^2], >= 0.
+    excitation : sequence of sequence of BaseMotion, optional
+        Instead of the two axes: an (NF, NA) grid of one-harmonic axial motions,
+        ``[[axial(a0_m_s2=a, frequency_hz=f) for a in amplitudes] for f in frequencies]``
+        (one frequency per row, one amplitude per column); may be passed in place of
+        frequencies_hz.
     order : int, default DEFAULT_ORDER
         Taylor order of the fixed-step integration.
     step_factor : float, default 1.0
@@ -237,6 +307,16 @@ def max_multiplier_grid(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
     >>> bool(np.isclose(mu[0, 0], np.exp(-z * w / 8.0)))  # a0 = 0: free decay over 1/f
     True
     """
+    if _has_motion(frequencies_hz):
+        excitation, frequencies_hz = (frequencies_hz, None) if excitation is None else \
+            (excitation, frequencies_hz)
+    if excitation is not None:
+        if frequencies_hz is not None or a0_m_s2 is not None:
+            raise FcrmInputError("excitation: give either excitation (a grid of BaseMotions) "
+                                 "or frequencies_hz and a0_m_s2, not both")
+        frequencies_hz, a0_m_s2 = _motion_grid(excitation)
+    elif frequencies_hz is None or a0_m_s2 is None:
+        raise FcrmInputError("frequencies_hz, a0_m_s2: both required (or excitation=...)")
     f = np.asarray(frequencies_hz, float).ravel()
     a = np.asarray(a0_m_s2, float).ravel()
     for v in f:
@@ -248,6 +328,33 @@ def max_multiplier_grid(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
     res, _ = evaluate(prepare(rom), 1.0 / f, [_harm_cos(x) for x in f],
                       np.broadcast_to(a, (f.size, a.size)), order=order, step_factor=step_factor)
     return res
+
+
+def _has_motion(x) -> bool:
+    """Whether x is a BaseMotion or a (nested) list / tuple holding one."""
+    if isinstance(x, BaseMotion):
+        return True
+    return isinstance(x, list | tuple) and len(x) > 0 and any(_has_motion(v) for v in x)
+
+
+def _motion_grid(excitation) -> tuple[list[float], list[float]]:
+    """(frequencies [Hz], amplitudes [m/s^2]) of an (NF, NA) nested sequence of one-harmonic
+    axial motions that form a frequency x amplitude grid."""
+    msg = ("excitation: max_multiplier_grid takes an (NF, NA) nested sequence of one "
+           "zero-phase axial harmonic each (fcrm.excitation.axial), one frequency per row and "
+           "one amplitude per column")
+    if not (isinstance(excitation, list | tuple) and excitation
+            and all(isinstance(r, list | tuple) and r for r in excitation)):
+        raise FcrmInputError(msg)
+    cells = [[single_axial(m) for m in r] for r in excitation]
+    if any(c is None for r in cells for c in r) or len({len(r) for r in cells}) != 1:
+        raise FcrmInputError(msg)
+    f = [r[0][0] for r in cells]
+    a = [c[1] for c in cells[0]]
+    if any(c != (fi, aj) for r, fi in zip(cells, f, strict=True)
+           for c, aj in zip(r, a, strict=True)):
+        raise FcrmInputError(msg)
+    return f, a
 
 
 def _harmonics(period: float, axial_harmonics) -> np.ndarray:
@@ -262,8 +369,9 @@ def _harmonics(period: float, axial_harmonics) -> np.ndarray:
     return np.column_stack([2 * np.pi * np.round(k) / period, h[:, 1], h[:, 2]])
 
 
-def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float,
-                            axial_harmonics: Sequence[tuple[float, float, float]]) -> float:
+def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float | BaseMotion | None = None,
+                            axial_harmonics: Sequence[tuple[float, float, float]] | None = None,
+                            *, excitation: BaseMotion | None = None) -> float:
     """Compute the largest ``|multiplier|`` for a periodic axial base acceleration.
 
     Rx''(t) = sum_k a_k cos(2 pi k t / period_s + phase_k); one Floquet computation over the
@@ -273,10 +381,16 @@ def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float,
     ----------
     rom : ReducedOrderModel
         The N-mode model (`fcrm.rom.build_rom`).
-    period_s : float
+    period_s : float or BaseMotion, optional
         Common period [s], > 0.
-    axial_harmonics : sequence of (float, float, float)
+    axial_harmonics : sequence of (float, float, float), optional
         (k, a_k [m/s^2], phase_k [rad]) with integer k >= 1.
+    excitation : BaseMotion, optional
+        Instead of (period_s, axial_harmonics): a sum of axial harmonics with commensurate
+        frequencies, e.g. ``axial(20.0, 10.0) + axial(5.0, 20.0)``; the period is their common
+        period and k_i = f_i T (`fcrm.excitation.periodic_axial`). Lateral parts are
+        ignored; a move or incommensurate frequencies are refused. May be passed in place of
+        period_s.
 
     Returns
     -------
@@ -291,23 +405,44 @@ def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float,
     >>> mu = floquet.periodic_max_multiplier(rom, 1 / 8.38, [(1, 25.0, 0.0)])
     >>> bool(abs(mu - floquet.max_multiplier(rom, 8.38, 25.0)) < 1e-9)  # one harmonic: same
     True
+    >>> from fcrm.excitation import axial
+    >>> two = axial(a0_m_s2=25.0, frequency_hz=8.38) + axial(a0_m_s2=5.0, frequency_hz=16.76)
+    >>> mu2 = floquet.periodic_max_multiplier(rom, excitation=two)  # period 1 / 8.38 s
+    >>> mu2 == floquet.periodic_max_multiplier(rom, 1 / 8.38, [(1, 25.0, 0.0), (2, 5.0, 0.0)])
+    True
     """
+    if isinstance(period_s, BaseMotion) or excitation is not None:
+        if (excitation is not None and period_s is not None) or axial_harmonics is not None:
+            raise FcrmInputError("excitation: give either excitation (a BaseMotion) or "
+                                 "period_s and axial_harmonics, not both")
+        motion = period_s if excitation is None else excitation
+        return float(periodic_max_multiplier_batch(rom, excitation=[motion])[0])
+    if period_s is None or axial_harmonics is None:
+        raise FcrmInputError("period_s, axial_harmonics: both required (or excitation=...)")
     return float(periodic_max_multiplier_batch(rom, [period_s], [axial_harmonics])[0])
 
 
-def periodic_max_multiplier_batch(rom: ReducedOrderModel, periods_s: Sequence[float],
-                                  axial_harmonics) -> np.ndarray:
+def periodic_max_multiplier_batch(rom: ReducedOrderModel,
+                                  periods_s: Sequence[float] | Sequence[BaseMotion]
+                                  | None = None, axial_harmonics=None, *,
+                                  excitation: Sequence[BaseMotion] | None = None
+                                  ) -> np.ndarray:
     """Compute `periodic_max_multiplier` for many periods at once (parallel over cores).
 
     Parameters
     ----------
     rom : ReducedOrderModel
         The N-mode model (`fcrm.rom.build_rom`).
-    periods_s : sequence of float
+    periods_s : sequence of float, optional
         Periods [s], > 0.
-    axial_harmonics : sequence
+    axial_harmonics : sequence, optional
         One (H, 3) spec of (k, a_k [m/s^2], phase_k [rad]) shared by all periods, or a list
         of one spec per period.
+
+    excitation : sequence of BaseMotion, optional
+        Instead of (periods_s, axial_harmonics): one periodic axial motion per point, each
+        with its own common period (as `periodic_max_multiplier`); may be passed in place
+        of periods_s.
 
     Returns
     -------
@@ -323,6 +458,20 @@ def periodic_max_multiplier_batch(rom: ReducedOrderModel, periods_s: Sequence[fl
     >>> (mu > 1).tolist()
     [True, False]
     """
+    if _has_motion(periods_s):
+        excitation, periods_s = (periods_s, None) if excitation is None else \
+            (excitation, periods_s)
+    if excitation is not None:
+        if periods_s is not None or axial_harmonics is not None:
+            raise FcrmInputError("excitation: give either excitation (BaseMotions) or "
+                                 "periods_s and axial_harmonics, not both")
+        motions = [excitation] if isinstance(excitation, BaseMotion) else list(excitation)
+        if not motions:
+            raise FcrmInputError("excitation: need at least one BaseMotion")
+        split = [periodic_axial(m) for m in motions]
+        periods_s, axial_harmonics = [t for t, _ in split], [r for _, r in split]
+    elif periods_s is None or axial_harmonics is None:
+        raise FcrmInputError("periods_s, axial_harmonics: both required (or excitation=...)")
     per = np.asarray(periods_s, float).ravel()
     for v in per:
         _check_pos("period_s", v)

@@ -22,13 +22,13 @@ No bookkeeping parameter appears: every coefficient is a physical rate [1/s] or 
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from fcrm.errors import FcrmInputError
+from fcrm.perturbation._export import JsonAlias, doc
 from fcrm.rom_types import ReducedOrderModel
 from fcrm.statics import effective_backbone, expand_about_equilibrium, static_state
 
@@ -36,7 +36,8 @@ TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
-class ModeCoefficients:
+@doc
+class ModeCoefficients(JsonAlias):
     """Averaged-equation coefficients of one mode (1-based index `mode`), SI units.
 
     Returned by `mode_coefficients`; q denotes the modal amplitude unit [m kg^0.5].
@@ -81,12 +82,7 @@ class ModeCoefficients:
     lam : float
         Lambda / (8 omega) [rad/s per q^2].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.perturbation import mode_coefficients
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> c = mode_coefficients(rom, 1)
+    %(ex_c)s
     >>> print(f"f = {c.frequency_hz:.3f} Hz, kappa = {c.kappa:.4f}, {c.character}")
     f = 4.190 Hz, kappa = 0.0229, hardening
     """
@@ -111,12 +107,7 @@ class ModeCoefficients:
     def mu(self) -> float:
         """Modal decay rate zeta omega [1/s].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> print(f"{c.mu:.4f} 1/s")
         0.2632 1/s
         """
@@ -126,12 +117,7 @@ class ModeCoefficients:
     def lam(self) -> float:
         """Frequency shift per squared modal amplitude Lambda/(8 omega) [rad/s per q^2].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> print(f"{c.lam:.2f} rad/s per (m^2 kg)")
         49.30 rad/s per (m^2 kg)
         """
@@ -150,12 +136,7 @@ class ModeCoefficients:
         float or numpy.ndarray
             p [1/s].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> print(f"{c.p_of_a0(25.0):.4f} 1/s")
         0.7854 1/s
         """
@@ -174,12 +155,7 @@ class ModeCoefficients:
         float or numpy.ndarray
             Axial amplitude a0 [m/s^2].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> print(f"{c.a0_of_p(c.p_of_a0(25.0)):.6f} m/s^2")
         25.000000 m/s^2
         """
@@ -198,12 +174,7 @@ class ModeCoefficients:
         float or numpy.ndarray
             Tip deflection amplitude [mm].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> print(f"{c.tip_mm(0.01):.2f} mm")
         36.19 mm
         """
@@ -222,12 +193,7 @@ class ModeCoefficients:
         float or numpy.ndarray
             Modal amplitude [m kg^0.5].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> print(f"{c.modal_amplitude(c.tip_mm(0.01)):.4f} m kg^0.5")
         0.0100 m kg^0.5
         """
@@ -246,12 +212,7 @@ class ModeCoefficients:
         float or numpy.ndarray
             nu [rad/s].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> print(f"{c.nu_of_hz(2 * c.frequency_hz + 1.0):.4f} rad/s")  # 1 Hz above 2 f1: pi
         3.1416 rad/s
         """
@@ -270,12 +231,7 @@ class ModeCoefficients:
         float or numpy.ndarray
             Excitation frequency [Hz].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> print(f"{c.hz_of_nu(0.0):.3f} Hz")  # twice the natural frequency
         8.379 Hz
         """
@@ -289,42 +245,13 @@ class ModeCoefficients:
         dict
             The fields in SI units and ``mu_1_s`` [1/s].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> c.to_dict()["character"]
         'hardening'
         """
         d = asdict(self)
         d["mu_1_s"] = self.mu
         return d
-
-    def to_json_dict(self) -> dict:
-        """Return `to_dict` (deprecated alias).
-
-        Returns
-        -------
-        dict
-            As `to_dict`.
-
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
-        >>> import warnings
-        >>> with warnings.catch_warnings():
-        ...     warnings.simplefilter("ignore", DeprecationWarning)
-        ...     c.to_json_dict() == c.to_dict()
-        True
-        """
-        warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
-                      stacklevel=2)
-        return self.to_dict()
 
     def to_xarray(self) -> Any:
         """Return the coefficients as an xarray Dataset of scalars.
@@ -334,12 +261,7 @@ class ModeCoefficients:
         xarray.Dataset
             One scalar variable per coefficient, units in each variable's attrs.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
+        %(ex_c)s
         >>> c.to_xarray()["omega"].attrs["units"]
         'rad/s'
         """
@@ -366,19 +288,9 @@ class ModeCoefficients:
         label : str, optional
             Legend label (default "mode p backbone").
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(returns_axes)s
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.perturbation import mode_coefficients
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> c = mode_coefficients(rom, 1)
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
+        %(ex_c)s
         >>> ax = c.plot()
         """
         from fcrm.plots._axes import axes
@@ -401,6 +313,7 @@ def check_mode(rom: ReducedOrderModel, mode: int) -> int:
     return int(mode) - 1
 
 
+@doc
 def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
     """Single-mode averaged-equation coefficients of `mode` (1 = fundamental) of `rom`.
 
@@ -421,12 +334,7 @@ def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
     ModeCoefficients
         omega [rad/s], zeta [-], gains, nonlinear coefficients, kappa [-], tip shape [m/q].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.perturbation import mode_coefficients
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> c = mode_coefficients(rom, 1)
+    %(ex_c)s
     >>> print(f"2 f1 = {2 * c.frequency_hz:.3f} Hz, p/a0 = {c.p_of_a0(1.0):.4f} 1/s per m/s^2")
     2 f1 = 8.379 Hz, p/a0 = 0.0314 1/s per m/s^2
     """
@@ -471,36 +379,22 @@ def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
 
 # --- averaged equations (parametric, Cartesian), vectorised over leading axes --------------
 
+@doc
 def averaged_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
                  a0_m_s2: float | np.ndarray) -> np.ndarray:
     """Evaluate the right side (u', v') of the averaged parametric system.
 
     q(t) = u cos(Omega t/2) + v sin(Omega t/2), Rx'' = a0 cos(Omega t), Omega = 2 pi f.
 
-    Parameters
-    ----------
-    c : ModeCoefficients
-        The mode (`mode_coefficients`).
-    uv : numpy.ndarray
-        (..., 2) slow amplitudes (u, v) [m kg^0.5].
-    frequency_hz : float or numpy.ndarray
-        Excitation frequency f [Hz].
-    a0_m_s2 : float or numpy.ndarray
-        Axial base acceleration amplitude [m/s^2].
+    %(averaged_params)s
 
     Returns
     -------
     numpy.ndarray
         (..., 2) rates (u', v') [m kg^0.5 / s].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.perturbation import mode_coefficients
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> c = mode_coefficients(rom, 1)
-    >>> from fcrm.perturbation import averaged_rhs
-    >>> averaged_rhs(c, [0.0, 0.0], 8.38, 25.0).tolist()  # the trivial solution
+    %(ex_c)s
+    >>> perturbation.averaged_rhs(c, [0.0, 0.0], 8.38, 25.0).tolist()  # the trivial solution
     [0.0, 0.0]
     """
     uv = np.asarray(uv, float)
@@ -511,20 +405,12 @@ def averaged_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.n
                      -c.mu * v + (p + nu - c.lam * r2) * u], axis=-1)
 
 
+@doc
 def averaged_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
                       a0_m_s2: float | np.ndarray) -> np.ndarray:
     """Evaluate the Jacobian d(u', v')/d(u, v) of `averaged_rhs`.
 
-    Parameters
-    ----------
-    c : ModeCoefficients
-        The mode (`mode_coefficients`).
-    uv : numpy.ndarray
-        (..., 2) slow amplitudes (u, v) [m kg^0.5].
-    frequency_hz : float or numpy.ndarray
-        Excitation frequency f [Hz].
-    a0_m_s2 : float or numpy.ndarray
-        Axial base acceleration amplitude [m/s^2].
+    %(averaged_params)s
 
     Returns
     -------
@@ -534,12 +420,8 @@ def averaged_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float |
     Examples
     --------
     >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm.perturbation import mode_coefficients
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> c = mode_coefficients(rom, 1)
-    >>> from fcrm.perturbation import averaged_jacobian
-    >>> j = averaged_jacobian(c, [0.0, 0.0], 2 * c.frequency_hz, 25.0)
+    %(c)s
+    >>> j = perturbation.averaged_jacobian(c, [0.0, 0.0], 2 * c.frequency_hz, 25.0)
     >>> growth = np.linalg.eigvals(j).real.max()  # -mu + p at exact resonance
     >>> bool(np.isclose(growth, c.p_of_a0(25.0) - c.mu))
     True
@@ -556,6 +438,7 @@ def averaged_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float |
     return j
 
 
+@doc
 def averaged_rhs_polar(c: ModeCoefficients, a: float | np.ndarray, gamma: float | np.ndarray,
                        frequency_hz: float | np.ndarray, a0_m_s2: float | np.ndarray
                        ) -> tuple[np.ndarray, np.ndarray]:
@@ -566,16 +449,12 @@ def averaged_rhs_polar(c: ModeCoefficients, a: float | np.ndarray, gamma: float 
 
     Parameters
     ----------
-    c : ModeCoefficients
-        The mode (`mode_coefficients`).
+    %(mode_c)s
     a : float or numpy.ndarray
         Amplitude [m kg^0.5].
     gamma : float or numpy.ndarray
         Phase [rad].
-    frequency_hz : float or numpy.ndarray
-        Excitation frequency f [Hz].
-    a0_m_s2 : float or numpy.ndarray
-        Axial base acceleration amplitude [m/s^2].
+    %(f_a0)s
 
     Returns
     -------
@@ -584,14 +463,8 @@ def averaged_rhs_polar(c: ModeCoefficients, a: float | np.ndarray, gamma: float 
     dgamma : numpy.ndarray
         gamma' [rad/s].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.perturbation import mode_coefficients
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> c = mode_coefficients(rom, 1)
-    >>> from fcrm.perturbation import averaged_rhs_polar
-    >>> da, dg = averaged_rhs_polar(c, 0.0, 0.0, 2 * c.frequency_hz, 25.0)
+    %(ex_c)s
+    >>> da, dg = perturbation.averaged_rhs_polar(c, 0.0, 0.0, 2 * c.frequency_hz, 25.0)
     >>> print(f"{float(dg):.4f} rad/s")  # 2 p at a = 0, nu = 0
     1.5707 rad/s
     """
@@ -602,6 +475,7 @@ def averaged_rhs_polar(c: ModeCoefficients, a: float | np.ndarray, gamma: float 
     return da, dg
 
 
+@doc
 def primary_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray,
                 lateral_m_s2: float | np.ndarray) -> np.ndarray:
     """Evaluate the averaged primary-resonance system (u', v').
@@ -610,12 +484,8 @@ def primary_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.nd
 
     Parameters
     ----------
-    c : ModeCoefficients
-        The mode (`mode_coefficients`).
-    uv : numpy.ndarray
-        (..., 2) slow amplitudes (u, v) [m kg^0.5].
-    frequency_hz : float or numpy.ndarray
-        Excitation frequency f [Hz].
+    %(cuv)s
+    %(f)s
     lateral_m_s2 : float or numpy.ndarray
         Lateral base acceleration amplitude ay [m/s^2].
 
@@ -624,14 +494,8 @@ def primary_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.nd
     numpy.ndarray
         (..., 2) rates (u', v') [m kg^0.5 / s].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.perturbation import mode_coefficients
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> c = mode_coefficients(rom, 1)
-    >>> from fcrm.perturbation import primary_rhs
-    >>> du, dv = primary_rhs(c, [0.0, 0.0], c.frequency_hz, 0.5)
+    %(ex_c)s
+    >>> du, dv = perturbation.primary_rhs(c, [0.0, 0.0], c.frequency_hz, 0.5)
     >>> bool(dv == -c.forcing_gain * 0.5 / (2 * c.omega))  # at rest: pure forcing F
     True
     """
@@ -644,32 +508,23 @@ def primary_rhs(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.nd
                      -c.mu * v + (sig - c.lam * r2) * u - F], axis=-1)
 
 
+@doc
 def primary_jacobian(c: ModeCoefficients, uv: np.ndarray, frequency_hz: float | np.ndarray
                      ) -> np.ndarray:
     """Evaluate the Jacobian of `primary_rhs` (independent of the forcing).
 
     Parameters
     ----------
-    c : ModeCoefficients
-        The mode (`mode_coefficients`).
-    uv : numpy.ndarray
-        (..., 2) slow amplitudes (u, v) [m kg^0.5].
-    frequency_hz : float or numpy.ndarray
-        Excitation frequency f [Hz].
+    %(cuv)s
+    %(f)s
 
     Returns
     -------
     numpy.ndarray
         (..., 2, 2) Jacobian [1/s].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.perturbation import mode_coefficients
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> c = mode_coefficients(rom, 1)
-    >>> from fcrm.perturbation import primary_jacobian
-    >>> j = primary_jacobian(c, [0.0, 0.0], c.frequency_hz)
+    %(ex_c)s
+    >>> j = perturbation.primary_jacobian(c, [0.0, 0.0], c.frequency_hz)
     >>> bool(j[0, 0] == -c.mu)
     True
     """

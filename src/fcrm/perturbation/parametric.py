@@ -23,7 +23,7 @@ from fcrm.perturbation._core import (
     is_stable,
     mode_coefficients,
 )
-from fcrm.perturbation._export import JsonAlias, branches_dataset
+from fcrm.perturbation._export import JsonAlias, backbone_response_dict, branches_dataset, doc
 from fcrm.rom_types import ReducedOrderModel
 
 
@@ -59,6 +59,7 @@ def _tolist(x: np.ndarray) -> list:
 
 
 @dataclass(frozen=True)
+@doc
 class Branch(JsonAlias):
     """One steady-state branch of a frequency or excitation response.
 
@@ -85,12 +86,7 @@ class Branch(JsonAlias):
     a0_m_s2 : numpy.ndarray
         `x` of an excitation response [m/s^2].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+    %(ex_frc)s
     >>> upper = frc.branches[1]
     >>> print(upper.name, upper.kind, upper.x_name)
     upper nontrivial frequency_hz
@@ -107,12 +103,7 @@ class Branch(JsonAlias):
     def frequency_hz(self) -> np.ndarray:
         """Excitation frequency [Hz] (frequency responses).
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        %(ex_frc)s
         >>> print(f"{frc.branches[0].frequency_hz[0]:.3f} Hz")
         7.541 Hz
         """
@@ -124,12 +115,7 @@ class Branch(JsonAlias):
     def a0_m_s2(self) -> np.ndarray:
         """Axial acceleration amplitude [m/s^2] (excitation responses).
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+        %(ex_resp)s
         >>> print(f"{resp.branches[0].a0_m_s2[0]:.1f} m/s^2")
         0.0 m/s^2
         """
@@ -145,12 +131,7 @@ class Branch(JsonAlias):
         dict
             kind, name, the swept variable, tip_amplitude_mm [mm], stable.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        %(ex_frc)s
         >>> "frequency_hz" in frc.branches[1].to_dict()
         True
         """
@@ -166,12 +147,7 @@ class Branch(JsonAlias):
         xarray.Dataset
             tip_amplitude_mm [mm] and stable, the swept variable as coordinate.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        %(ex_frc)s
         >>> frc.branches[1].to_xarray()["tip_amplitude_mm"].dims
         ('point',)
         """
@@ -180,28 +156,9 @@ class Branch(JsonAlias):
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
         """Plot the branch, stable solid and unstable dashed, over the swept variable.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
-        color : str, optional
-            Line colour.
-        label : str, optional
-            Legend label.
+        %(plot_doc)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        %(ex_frc)s
         >>> ax = frc.branches[1].plot()
         """
         from fcrm.plots.perturbation import draw_perturbation_branch
@@ -249,6 +206,7 @@ def _stability(c: ModeCoefficients, uv: np.ndarray, f_hz: np.ndarray, a0: np.nda
 
 # --- critical excitation and transition curve ------------------------------------------------
 
+@doc
 def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
     """Compute the threshold a0 above which the trivial state of `mode` is unstable.
 
@@ -257,10 +215,7 @@ def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    mode : int
-        Mode number p, 1-based.
+    %(rom_mode)s
 
     Returns
     -------
@@ -282,6 +237,7 @@ def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
 
 
 @dataclass(frozen=True)
+@doc
 class TransitionCurve(JsonAlias):
     """Boundary of the instability tongue of the trivial state in the (Omega, a0) plane.
 
@@ -300,12 +256,7 @@ class TransitionCurve(JsonAlias):
     critical : tuple of float
         (frequency_hz [Hz], a0_m_s2 [m/s^2]) of the tongue's tip.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> tongue = perturbation.transition_curve(rom, 1)
+    %(ex_tongue)s
     >>> f_tip, a0_tip = tongue.critical
     >>> print(f"tip at {f_tip:.3f} Hz, {a0_tip:.2f} m/s^2")
     tip at 8.379 Hz, 8.38 m/s^2
@@ -331,12 +282,7 @@ class TransitionCurve(JsonAlias):
         float or numpy.ndarray
             Width [Hz]; 0 below the critical a0.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> tongue = perturbation.transition_curve(rom, 1)
+        %(ex_tongue)s
         >>> print(f"{tongue.width_hz(20.0):.4f} Hz")
         0.3632 Hz
         """
@@ -353,12 +299,7 @@ class TransitionCurve(JsonAlias):
         xarray.Dataset
             Lower and upper boundary frequencies [Hz] over the a0 grid [m/s^2].
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> tongue = perturbation.transition_curve(rom, 1)
+        %(ex_tongue)s
         >>> sorted(tongue.to_xarray().sizes)
         ['a0_m_s2']
         """
@@ -381,12 +322,7 @@ class TransitionCurve(JsonAlias):
         list of dict
             Points {frequency_hz [Hz], a0_m_s2 [m/s^2]}.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> tongue = perturbation.transition_curve(rom, 1)
+        %(ex_tongue)s
         >>> len(tongue.curve_points()) > 2
         True
         """
@@ -400,29 +336,10 @@ class TransitionCurve(JsonAlias):
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
         """Plot the tongue in the (frequency [Hz], a0 [m/s^2]) plane.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
-        color : str, optional
-            Line colour.
-        label : str, optional
-            Legend label.
+        %(plot_doc)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> tongue = perturbation.transition_curve(rom, 1)
-        >>> ax = tongue.plot()
+        %(ex_tongue)s
+        >>> ax = tongue.plot(label="mode 1")
         """
         from fcrm.plots.perturbation import draw_transition_curve
 
@@ -436,12 +353,7 @@ class TransitionCurve(JsonAlias):
         dict
             Closed curve, boundaries [Hz] over a0 [m/s^2], coefficients.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> tongue = perturbation.transition_curve(rom, 1)
+        %(ex_tongue)s
         >>> isinstance(tongue.to_dict(), dict)
         True
         """
@@ -454,15 +366,13 @@ class TransitionCurve(JsonAlias):
                 "coefficients": self.coefficients.to_dict()}
 
 
+@doc
 def transition_curve(rom: ReducedOrderModel, mode: int, a0_m_s2=None) -> TransitionCurve:
     """Transition curve of `mode`: Omega/2 - omega = +-sqrt(p^2 - mu^2), p = g_p a0/(4 L omega).
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    mode : int
-        Mode number p, 1-based.
+    %(rom_mode)s
     a0_m_s2 : array_like, optional
         Axial amplitudes [m/s^2]. Default: a0_c sqrt(1 + s^2), s = 0..3 (61 points, uniform
         in tongue width).
@@ -472,12 +382,7 @@ def transition_curve(rom: ReducedOrderModel, mode: int, a0_m_s2=None) -> Transit
     TransitionCurve
         Boundary frequencies [Hz] over a0 [m/s^2] and the tongue's tip.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> tongue = perturbation.transition_curve(rom, 1)
+    %(ex_tongue)s
     >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
     >>> a0c = 4 * z * w**2 * rom.mass[0, 0] / abs(rom.parametric[0, 0])  # closed form
     >>> bool(abs(tongue.critical[1] / a0c - 1) < 1e-9)
@@ -502,6 +407,7 @@ def transition_curve(rom: ReducedOrderModel, mode: int, a0_m_s2=None) -> Transit
 # --- frequency response at fixed a0 ----------------------------------------------------------
 
 @dataclass(frozen=True)
+@doc
 class FrequencyResponse(JsonAlias):
     """Parametric frequency response of `mode` at axial amplitude a0_m_s2 [m/s^2].
 
@@ -533,12 +439,7 @@ class FrequencyResponse(JsonAlias):
     jumps : tuple of dict
         Where a slow sweep leaves the trivial state.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+    %(ex_frc)s
     >>> [f"{f:.3f} Hz {kind}" for f, kind in frc.bifurcations]
     ['8.294 Hz supercritical', '8.465 Hz subcritical']
     """
@@ -566,13 +467,9 @@ class FrequencyResponse(JsonAlias):
         xarray.Dataset
             Branches along ``point`` (coordinate frequency_hz [Hz]) and the backbone.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
-        >>> ds = frc.to_xarray()
+        %(ex_frc)s
+        >>> frc.to_xarray()["backbone_frequency_hz"].attrs["units"]
+        'Hz'
         """
         return branches_dataset(
             self.branches, {"mode": self.mode, "a0_m_s2": self.a0_m_s2,
@@ -583,31 +480,10 @@ class FrequencyResponse(JsonAlias):
              ymax_mm: float | None = None) -> Any:
         """Plot the branches (stable solid, unstable dashed), the backbone and the jumps.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
-        color : str, optional
-            Line colour.
-        label : str, optional
-            Legend label.
-        ymax_mm : float, optional
-            Upper limit of the tip-amplitude axis [mm].
+        %(plot_doc_ymax)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
-        >>> ax = frc.plot()
+        %(ex_frc)s
+        >>> ax = frc.plot(ymax_mm=300.0)
         """
         from fcrm.plots.perturbation import draw_frequency_response
 
@@ -621,29 +497,19 @@ class FrequencyResponse(JsonAlias):
         dict
             Branches, backbone, bifurcations, jumps (SI; tip amplitudes in mm).
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> frc = perturbation.frequency_response(rom, 1, a0_m_s2=12.0)
+        %(ex_frc)s
         >>> isinstance(frc.to_dict(), dict)
         True
         """
         return {"mode": self.mode, "a0_m_s2": self.a0_m_s2,
                 "critical_a0_m_s2": self.critical_a0_m_s2,
-                "above_threshold": self.above_threshold,
-                "character": self.coefficients.character, "kappa": self.coefficients.kappa,
-                "branches": [b.to_dict() for b in self.branches],
-                "backbone": {"frequency_hz": _tolist(self.backbone_frequency_hz),
-                             "tip_amplitude_mm": _tolist(self.backbone_tip_amplitude_mm)},
-                "saddle_nodes": [{"frequency_hz": f, "tip_amplitude_mm": a}
-                                 for f, a in self.saddle_nodes],
+                "above_threshold": self.above_threshold, **backbone_response_dict(self),
                 "bifurcations": [{"frequency_hz": f, "tip_amplitude_mm": 0.0, "character": k}
                                  for f, k in self.bifurcations],
                 "jumps": list(self.jumps)}
 
 
+@doc
 def default_frequency_range(c: ModeCoefficients, a0_m_s2: float) -> tuple[float, float]:
     """Choose the excitation-frequency window around 2 f_p.
 
@@ -651,8 +517,7 @@ def default_frequency_range(c: ModeCoefficients, a0_m_s2: float) -> tuple[float,
 
     Parameters
     ----------
-    c : ModeCoefficients
-        The mode (`mode_coefficients`).
+    %(mode_c)s
     a0_m_s2 : float
         Axial amplitude [m/s^2].
 
@@ -661,11 +526,7 @@ def default_frequency_range(c: ModeCoefficients, a0_m_s2: float) -> tuple[float,
     tuple of float
         (lowest, highest) excitation frequency [Hz].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    %(ex_rom)s
     >>> lo, hi = perturbation.default_frequency_range(perturbation.mode_coefficients(rom, 1), 20.0)
     >>> print(f"{lo:.3f} .. {hi:.3f} Hz")
     7.541 .. 9.217 Hz
@@ -686,6 +547,7 @@ def _branch_over_x(x: np.ndarray, r2: np.ndarray, x_end: list[float], r2_end: li
     return xs, rs[idx]
 
 
+@doc
 def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
                        frequencies_hz=None) -> FrequencyResponse:
     """Compute all steady states of the averaged parametric system over frequency.
@@ -695,10 +557,7 @@ def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    mode : int
-        Mode number p, 1-based.
+    %(rom_mode)s
     a0_m_s2 : float
         Axial base acceleration amplitude [m/s^2], >= 0.
     frequencies_hz : array_like, optional
@@ -776,6 +635,7 @@ def frequency_response(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
 # --- excitation response at fixed Omega ------------------------------------------------------
 
 @dataclass(frozen=True)
+@doc
 class ExcitationResponse(JsonAlias):
     """Parametric response of `mode` against axial amplitude a0 [m/s^2] at a fixed frequency.
 
@@ -801,12 +661,7 @@ class ExcitationResponse(JsonAlias):
     character : str
         "subcritical" or "supercritical".
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+    %(ex_resp)s
     >>> print(f"{resp.character} at {resp.bifurcation_a0_m_s2:.2f} m/s^2")
     supercritical at 19.80 m/s^2
     """
@@ -827,12 +682,7 @@ class ExcitationResponse(JsonAlias):
         xarray.Dataset
             Branches along ``point`` (coordinate a0_m_s2 [m/s^2]).
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+        %(ex_resp)s
         >>> ds = resp.to_xarray()
         """
         return branches_dataset(
@@ -843,28 +693,9 @@ class ExcitationResponse(JsonAlias):
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
         """Plot the tip amplitude [mm] vs a0 [m/s^2] (stable solid, unstable dashed).
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
-        color : str, optional
-            Line colour.
-        label : str, optional
-            Legend label.
+        %(plot_doc)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+        %(ex_resp)s
         >>> ax = resp.plot()
         """
         from fcrm.plots.perturbation import draw_excitation_response
@@ -879,12 +710,7 @@ class ExcitationResponse(JsonAlias):
         dict
             Branches, saddle node, bifurcation (SI; tip amplitudes in mm).
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+        %(ex_resp)s
         >>> isinstance(resp.to_dict(), dict)
         True
         """
@@ -895,16 +721,14 @@ class ExcitationResponse(JsonAlias):
                 "bifurcation_a0_m_s2": self.bifurcation_a0_m_s2, "character": self.character}
 
 
+@doc
 def excitation_response(rom: ReducedOrderModel, mode: int, frequency_hz: float,
                         a0_m_s2=None) -> ExcitationResponse:
     """Compute the steady states of `mode` against a0 at a fixed excitation frequency.
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    mode : int
-        Mode number p, 1-based.
+    %(rom_mode)s
     frequency_hz : float
         Excitation frequency [Hz].
     a0_m_s2 : array_like, optional
@@ -915,12 +739,7 @@ def excitation_response(rom: ReducedOrderModel, mode: int, frequency_hz: float,
     ExcitationResponse
         Branches (tip amplitude [mm], stability) over a0, the fold and the bifurcation a0.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> resp = perturbation.excitation_response(rom, 1, frequency_hz=8.2)
+    %(ex_resp)s
     >>> [branch.name for branch in resp.branches][:2]
     ['trivial', 'upper']
     """
@@ -964,6 +783,7 @@ def excitation_response(rom: ReducedOrderModel, mode: int, frequency_hz: float,
                               bifurcation_a0_m_s2=a0_b, character=character)
 
 
+@doc
 def steady_amplitude(rom: ReducedOrderModel, mode: int, frequency_hz: float, a0_m_s2: float
                      ) -> float:
     """Compute the steady tip amplitude [mm] of `mode` at an excitation frequency and a0.
@@ -975,10 +795,7 @@ def steady_amplitude(rom: ReducedOrderModel, mode: int, frequency_hz: float, a0_
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    mode : int
-        Mode number p, 1-based.
+    %(rom_mode)s
     frequency_hz : float
         Excitation frequency [Hz].
     a0_m_s2 : float
@@ -989,11 +806,7 @@ def steady_amplitude(rom: ReducedOrderModel, mode: int, frequency_hz: float, a0_
     float
         Tip amplitude [mm] (0.0, or inf when unbounded).
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    %(ex_rom)s
     >>> print(f"{perturbation.steady_amplitude(rom, 1, 8.5, 20.0):.1f} mm")
     502.1 mm
     """

@@ -26,8 +26,8 @@ from fcrm.perturbation._core import (
     mode_coefficients,
     primary_jacobian,
 )
-from fcrm.perturbation._export import JsonAlias, branches_dataset
-from fcrm.perturbation.parametric import Branch, _finite_array, _scalar, _tolist
+from fcrm.perturbation._export import JsonAlias, backbone_response_dict, branches_dataset, doc
+from fcrm.perturbation.parametric import Branch, _finite_array, _scalar
 from fcrm.rom_types import ReducedOrderModel
 
 
@@ -86,6 +86,7 @@ def _uv(c: ModeCoefficients, x: np.ndarray, sig: np.ndarray, F: float) -> np.nda
 
 
 @dataclass(frozen=True)
+@doc
 class PrimaryResponse(JsonAlias):
     """Duffing-type response of `mode` to a lateral base acceleration over frequency.
 
@@ -102,21 +103,16 @@ class PrimaryResponse(JsonAlias):
         Lateral base acceleration amplitude [m/s^2].
     coefficients : ModeCoefficients
         The mode's averaged-equation coefficients.
+    peak : tuple of float
+        (frequency_hz [Hz], tip_amplitude_mm [mm]) of the largest response.
     branches : tuple of Branch
         Nontrivial segments between folds over excitation frequency [Hz].
     backbone_frequency_hz, backbone_tip_amplitude_mm : numpy.ndarray
         Backbone f_NL [Hz] vs tip amplitude [mm].
     saddle_nodes : tuple
         Folds (frequency_hz [Hz], tip_amplitude_mm [mm]).
-    peak : tuple of float
-        (frequency_hz [Hz], tip_amplitude_mm [mm]) of the largest response.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
+    %(ex_primary)s
     >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
     >>> linear_mm = 1e3 * abs(rom.tip_shape[0] * rom.forcing[0]) * 0.5 / (2 * z * w * w)
     >>> bool(abs(resp.peak[1] / linear_mm - 1) < 5e-3)  # small amplitude: the linear peak
@@ -126,27 +122,23 @@ class PrimaryResponse(JsonAlias):
     mode: int
     lateral_m_s2: float
     coefficients: ModeCoefficients
+    peak: tuple[float, float]
     branches: tuple[Branch, ...]
     backbone_frequency_hz: np.ndarray
     backbone_tip_amplitude_mm: np.ndarray
     saddle_nodes: tuple[tuple[float, float], ...]
-    peak: tuple[float, float]
 
     def to_xarray(self) -> Any:
-        """Return the branches and the backbone as an xarray Dataset.
+        """Return the branches (over ``point``) and the backbone as an xarray Dataset.
 
         Returns
         -------
         xarray.Dataset
-            Branches along ``point`` (coordinate frequency_hz [Hz]) and the backbone.
+            Tip amplitudes [mm] over frequency_hz [Hz]; lateral_m_s2 [m/s^2] in the attrs.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
-        >>> ds = resp.to_xarray()
+        %(ex_primary)s
+        >>> resp.to_xarray().attrs["lateral_m_s2"]
+        0.5
         """
         return branches_dataset(
             self.branches, {"mode": self.mode, "lateral_m_s2": self.lateral_m_s2},
@@ -154,72 +146,41 @@ class PrimaryResponse(JsonAlias):
 
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None,
              ymax_mm: float | None = None) -> Any:
-        """Plot the branches (stable solid, unstable dashed), the backbone and the folds.
+        """Draw the Duffing curve: stable branches solid, unstable dashed, backbone, folds.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
-        color : str, optional
-            Line colour.
-        label : str, optional
-            Legend label.
-        ymax_mm : float, optional
-            Upper limit of the tip-amplitude axis [mm].
+        %(plot_doc_ymax)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> ax = resp.plot()
+        %(ex_primary)s
+        >>> ax = resp.plot(color="k", label="ay = 0.5 m/s^2")
         """
         from fcrm.plots.perturbation import draw_frequency_response
 
         return draw_frequency_response(self, ax, color, label, ymax_mm)
 
     def to_dict(self) -> dict:
-        """Return the response as a JSON-ready dict.
+        """Return branches, backbone, saddle nodes and peak as a JSON-ready dict.
 
         Returns
         -------
         dict
-            Branches, backbone, saddle nodes, peak (SI; tip amplitudes in mm).
+            SI values; tip amplitudes in mm.
 
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm import perturbation
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
+        %(ex_primary)s
         >>> isinstance(resp.to_dict(), dict)
         True
         """
         return {"mode": self.mode, "lateral_m_s2": self.lateral_m_s2,
-                "character": self.coefficients.character, "kappa": self.coefficients.kappa,
-                "branches": [b.to_dict() for b in self.branches],
-                "backbone": {"frequency_hz": _tolist(self.backbone_frequency_hz),
-                             "tip_amplitude_mm": _tolist(self.backbone_tip_amplitude_mm)},
-                "saddle_nodes": [{"frequency_hz": f, "tip_amplitude_mm": a}
-                                 for f, a in self.saddle_nodes],
+                **backbone_response_dict(self),
                 "peak": {"frequency_hz": self.peak[0], "tip_amplitude_mm": self.peak[1]}}
 
 
+@doc
 def default_primary_range(c: ModeCoefficients, lateral_m_s2: float) -> tuple[float, float]:
     """Choose the frequency window [Hz] around f_p: ten damping half-widths and the peak.
 
     Parameters
     ----------
-    c : ModeCoefficients
-        The mode (`mode_coefficients`).
+    %(mode_c)s
     lateral_m_s2 : float
         Lateral base acceleration amplitude [m/s^2].
 
@@ -228,12 +189,7 @@ def default_primary_range(c: ModeCoefficients, lateral_m_s2: float) -> tuple[flo
     tuple of float
         (lowest, highest) excitation frequency [Hz].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm import perturbation
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> resp = perturbation.primary_resonance(rom, 1, 0.5)
+    %(ex_primary)s
     >>> lo, hi = perturbation.default_primary_range(resp.coefficients, 0.5)
     >>> print(f"{lo:.3f} .. {hi:.3f} Hz")
     3.771 .. 4.610 Hz
@@ -245,6 +201,7 @@ def default_primary_range(c: ModeCoefficients, lateral_m_s2: float) -> tuple[flo
     return max(lo, 0.05 * c.omega) / TWO_PI, hi / TWO_PI
 
 
+@doc
 def primary_resonance(rom: ReducedOrderModel, mode: int, lateral_amplitude_m_s2: float,
                       frequencies_hz=None) -> PrimaryResponse:
     """Compute the steady states of the averaged primary-resonance system over frequency.
@@ -254,10 +211,7 @@ def primary_resonance(rom: ReducedOrderModel, mode: int, lateral_amplitude_m_s2:
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    mode : int
-        Mode number p, 1-based.
+    %(rom_mode)s
     lateral_amplitude_m_s2 : float
         Lateral base acceleration amplitude [m/s^2], > 0.
     frequencies_hz : array_like, optional

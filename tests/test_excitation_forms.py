@@ -171,3 +171,63 @@ def test_batch_of_motions_equals_batch_form(two_mode):
     # 10, 15, 25 Hz: fundamental 5 Hz
     assert ref[2] == fq.periodic_max_multiplier(two_mode, 0.2, [(2, 5.0, 0.0), (3, 5.0, 0.0),
                                                                 (5, 1.0, 0.0)])
+
+
+# ---- envelope: the drive ripple as a BaseMotion ---------------------------------------------
+
+@pytest.fixture(scope="module")
+def arm():
+    from fcrm import build_rom, load_config
+
+    cfg = load_config(overrides={"payload.mass": 0.05})
+    return cfg, build_rom(cfg, modes=2)
+
+
+def test_envelope_drive_motion_equals_spec_form(arm):
+    from fcrm.envelope import (
+        common_period_s,
+        drive_motion,
+        drive_spectrum,
+        harmonic_multiples,
+        max_multipliers,
+        ripple_margin,
+    )
+
+    cfg, rom = arm
+    # 0.0838 m/s: mech x1 at 2 f1; 0.686 m/s: mech x1 at 2 f2 (finite margins, 190 and 21)
+    speeds = [0.02, 0.0838, 0.1, 0.686]
+    # the (periods_s, specs) form built from the public spectrum functions
+    _, mult = harmonic_multiples(cfg)
+    periods = np.array([common_period_s(cfg, v) for v in speeds])
+    specs = [np.array([(float(m), h.amplitude_m_s2, h.phase)
+                       for m, h in zip(mult, drive_spectrum(cfg, v), strict=True)
+                       if h.direction == "axial"]) for v in speeds]
+    motions = [drive_motion(cfg, v) for v in speeds]
+    mu = max_multipliers(rom, periods, specs)
+    np.testing.assert_array_equal(max_multipliers(rom, excitation=motions), mu)
+    np.testing.assert_array_equal(max_multipliers(rom, excitation=motions, scale=3.0),
+                                  max_multipliers(rom, periods, specs, 3.0))
+    margin = ripple_margin(rom, periods, specs)
+    assert np.isfinite(margin[[1, 3]]).all()
+    np.testing.assert_array_equal(ripple_margin(rom, excitation=motions), margin)
+    # the floquet functions take the same motion
+    assert fq.max_multiplier(rom, excitation=motions[2]) == mu[2]
+
+
+def test_envelope_axial_period_shorter_than_drive_period(two_mode):
+    from fcrm.envelope import max_multipliers, ripple_margin
+
+    # axial ripple at 8 f, lateral at f: the drive's period is 1/f, the axial one 1/(8 f);
+    # over 8 axial periods the monodromy is the 8th power, |mu|_drive = |mu|_axial^8
+    f = 1.75
+    motion = axial(3.0, 8 * f) + lateral(0.2, f)
+    mu_ax = max_multipliers(two_mode, excitation=[motion])
+    mu_drive = max_multipliers(two_mode, [1 / f], [np.array([[8.0, 3.0, 0.0]])])
+    assert mu_drive[0] == pytest.approx(mu_ax[0] ** 8, rel=1e-8)
+    # the margin (scale at which |mu| reaches 1) does not depend on the period multiple
+    m_ax = ripple_margin(two_mode, excitation=[motion])
+    m_drive = ripple_margin(two_mode, [1 / f], [np.array([[8.0, 3.0, 0.0]])])
+    assert np.isfinite(m_ax[0])
+    assert m_ax[0] == pytest.approx(m_drive[0], rel=1e-6)
+    with pytest.raises(FcrmInputError, match="^excitation: "):
+        max_multipliers(two_mode, [1 / f], None, excitation=[motion])

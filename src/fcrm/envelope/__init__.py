@@ -20,6 +20,11 @@ the common period T = D lead / v. For every (speed, payload):
   forced response.
 * forbidden_bands: contiguous speed intervals with max_multiplier > 1 per payload, edges refined
   by regula falsi in v, each labelled with its resonance (`_bands`).
+
+The per-point functions `max_multipliers` and `ripple_margin` also take the ripple as
+`fcrm.excitation.BaseMotion` objects (``excitation=[drive_motion(config, v) for v in speeds]``,
+or any periodic axial motion); `operating_envelope` and `lateral_tip_response` sweep the speed
+and so take the drive (config) itself.
 """
 
 from fcrm.envelope._forced import lateral_tip_response
@@ -29,11 +34,12 @@ from fcrm.envelope._result import Envelope
 from fcrm.envelope._spectrum import (
     DriveHarmonic,
     common_period_s,
+    drive_motion,
     drive_spectrum,
     harmonic_multiples,
     rotation_frequency_hz,
 )
 
-__all__ = ["DriveHarmonic", "Envelope", "operating_envelope", "drive_spectrum",
+__all__ = ["DriveHarmonic", "Envelope", "operating_envelope", "drive_spectrum", "drive_motion",
            "common_period_s", "rotation_frequency_hz", "harmonic_multiples", "max_multipliers",
            "ripple_margin", "lateral_tip_response"]

@@ -8,11 +8,31 @@ from collections.abc import Sequence
 import numpy as np
 
 from fcrm.envelope._roots import _illinois, _log_mu
+from fcrm.errors import FcrmInputError
+from fcrm.excitation import BaseMotion, periodic_axial
 from fcrm.rom_types import ReducedOrderModel
 
 
-def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray,
-                    specs: Sequence[np.ndarray], scale: np.ndarray | float = 1.0) -> np.ndarray:
+def _periods_specs(periods_s, specs, excitation) -> tuple[np.ndarray, list[np.ndarray]]:
+    """(periods [s], rows) from the (periods_s, specs) form or a sequence of BaseMotions."""
+    if excitation is None:
+        if periods_s is None or specs is None:
+            raise FcrmInputError("periods_s, specs: both required (or excitation=...)")
+        return np.asarray(periods_s, float), specs
+    if periods_s is not None or specs is not None:
+        raise FcrmInputError("excitation: give either excitation (BaseMotions) or periods_s "
+                             "and specs, not both")
+    motions = [excitation] if isinstance(excitation, BaseMotion) else list(excitation)
+    if not motions:
+        raise FcrmInputError("excitation: need at least one BaseMotion")
+    split = [periodic_axial(m) for m in motions]
+    return np.array([t for t, _ in split]), [r for _, r in split]
+
+
+def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray | None = None,
+                    specs: Sequence[np.ndarray] | None = None,
+                    scale: np.ndarray | float = 1.0, *,
+                    excitation: Sequence[BaseMotion] | None = None) -> np.ndarray:
     """Largest Floquet multiplier [-] of the arm under each periodic axial ripple.
 
     Parameters
@@ -26,6 +46,11 @@ def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray,
         phase [rad]) of the base acceleration sum a cos(2 pi m t / T + phase).
     scale : numpy.ndarray or float
         Factor [-] on all amplitudes (scalar or shape (K,)).
+    excitation : sequence of BaseMotion, optional
+        Instead of (periods_s, specs): one periodic axial motion per point, e.g.
+        `drive_motion` at each speed; period and rows from `fcrm.excitation.periodic_axial`
+        (the axial harmonics' common period; lateral parts ignored). The same numbers as
+        the (periods_s, specs) form where that period is the drive's common period.
 
     Returns
     -------
@@ -45,7 +70,7 @@ def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray,
     """
     from fcrm.floquet import periodic_max_multiplier_batch
 
-    periods_s = np.asarray(periods_s, float)
+    periods_s, specs = _periods_specs(periods_s, specs, excitation)
     sc = np.broadcast_to(np.asarray(scale, float), periods_s.shape)
     scaled = []
     for s, sp in zip(sc, specs, strict=True):
@@ -57,8 +82,10 @@ def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray,
 
 
 
-def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray, specs: Sequence[np.ndarray],
-                  mu1: np.ndarray | None = None, cap: float = 1e3) -> np.ndarray:
+def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray | None = None,
+                  specs: Sequence[np.ndarray] | None = None, mu1: np.ndarray | None = None,
+                  cap: float = 1e3, *,
+                  excitation: Sequence[BaseMotion] | None = None) -> np.ndarray:
     """Factor [-] by which all axial ripple amplitudes can grow before the arm goes unstable.
 
     The first crossing of multiplier 1 on the ladder 2^j (stable points climb, unstable ones
@@ -76,6 +103,10 @@ def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray, specs: Sequence
         Largest multipliers at scale 1 if already computed (`max_multipliers`).
     cap : float
         Margins above this factor [-] are reported as inf.
+    excitation : sequence of BaseMotion, optional
+        Instead of (periods_s, specs): one periodic axial motion per point (as
+        `max_multipliers`); the margin does not depend on which multiple of the period is
+        used (``|mu|`` over n periods is ``|mu|^n``, crossing 1 at the same scale).
 
     Returns
     -------
@@ -94,7 +125,7 @@ def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray, specs: Sequence
     >>> bool(1 < margin[0] < np.inf)
     True
     """
-    periods_s = np.asarray(periods_s, float)
+    periods_s, specs = _periods_specs(periods_s, specs, excitation)
     n = periods_s.size
     mu1 = max_multipliers(rom, periods_s, specs) if mu1 is None else np.asarray(mu1, float)
     out = np.full(n, np.inf)

@@ -18,6 +18,7 @@ import numpy as np
 
 from fcrm.config import Config, Drive
 from fcrm.errors import FcrmInputError
+from fcrm.excitation import BaseMotion
 
 MAX_DENOMINATOR = 48  # longer common periods are not a useful "periodic ripple"
 
@@ -200,6 +201,41 @@ def drive_spectrum(config: Config | Drive, speed_m_s: float) -> tuple[DriveHarmo
         out.append(DriveHarmonic(f, float(a), h.direction, float(h.phase), float(h.order),
                                  h.reference))
     return tuple(out)
+
+
+def drive_motion(config: Config | Drive, speed_m_s: float) -> BaseMotion:
+    """The drive's ripple at traverse speed v [m/s] as a base motion (harmonics only).
+
+    The steady-traverse ripple of `drive_spectrum` as a `fcrm.excitation.BaseMotion`: the
+    form every analysis takes (e.g. ``fcrm.floquet.max_multiplier(rom, excitation=...)``,
+    `max_multipliers`, `ripple_margin`). The traverse itself (constant speed) adds no base
+    acceleration.
+
+    Parameters
+    ----------
+    config : Config or Drive
+        The drive: screw lead [m/rev], pole pairs and ripple harmonics.
+    speed_m_s : float
+        Traverse speed v [m/s], > 0.
+
+    Returns
+    -------
+    BaseMotion
+        One harmonic (direction, amplitude [m/s^2], frequency [Hz], phase [rad]) per drive
+        harmonic, in config order.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.envelope import drive_motion
+    >>> motion = drive_motion(fcrm.load_config(), 0.5)
+    >>> print(f"{len(motion.harmonics)} harmonics, period {motion.period_s * 1e3:.0f} ms")
+    3 harmonics, period 20 ms
+    """
+    v = _check_speed(speed_m_s)
+    harms = tuple((h.direction, h.amplitude_m_s2, h.frequency_hz, h.phase)
+                  for h in drive_spectrum(config, v))
+    return BaseMotion(harms, label=f"drive ripple at {v:g} m/s")
 
 
 def harmonic_label(config: Config | Drive, index: int) -> str:

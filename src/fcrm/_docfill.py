@@ -1,9 +1,9 @@
 """Numpydoc text that many public callables share, kept in one place and filled in by `docfill`.
 
 A docstring line that holds only ``%(key)s`` (or ``%(key1, key2)s``) is replaced by those
-fragments, indented as that line was: the parameters of every ``plot(ax=None, ...)``, the
-modal state ``q, qd`` of the ROM methods, ... are then worded once. Imports nothing from fcrm,
-so every layer may use it.
+fragments, indented as that line was; ``%(ex_key)s`` is an Examples heading, then fragment
+key. The parameters of every ``plot(ax=None)``, the setup many Examples of a module share,
+... are then worded once. Imports nothing from fcrm, so every layer may use it.
 """
 
 from __future__ import annotations
@@ -15,13 +15,11 @@ from typing import TypeVar
 T = TypeVar("T")
 
 FRAGMENTS: dict[str, str] = {
-    # plot(ax=None, color=None, label=None) of the result types
     "ax": "ax : matplotlib.axes.Axes, optional\n    Axes to draw on; a new figure when None.",
-    "color": "color : str, optional\n    Line colour.",
-    "label": "label : str, optional\n    Legend label.",
-    "ymax_mm": "ymax_mm : float, optional\n    Upper limit of the tip-amplitude axis [mm].",
     "returns_axes": "Returns\n-------\nmatplotlib.axes.Axes\n    The Axes drawn on.",
 }
+# the Parameters and Returns of a plot(ax=None) method
+FRAGMENTS["plot_ax"] = f"Parameters\n----------\n{FRAGMENTS['ax']}\n\n{FRAGMENTS['returns_axes']}"
 
 _PLACEHOLDER = re.compile(r"^([ \t]*)%\(([\w, ]+)\)s[ \t]*$", re.MULTILINE)
 
@@ -61,8 +59,13 @@ def docfill(**extra: str) -> Callable[[T], T]:
     """
     frags = {**FRAGMENTS, **extra}
 
+    def frag(key: str) -> str:
+        if key not in frags and key.startswith("ex_"):  # the Examples heading, then key
+            return "Examples\n--------\n" + frags[key[3:]]
+        return frags[key]
+
     def sub(m: re.Match) -> str:
-        text = "\n".join(frags[k.strip()] for k in m.group(2).split(","))
+        text = "\n".join(frag(k.strip()) for k in m.group(2).split(","))
         return "\n".join(m.group(1) + line if line else line for line in text.splitlines())
 
     def fill(obj: T) -> T:

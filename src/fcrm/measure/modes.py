@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fcrm.measure._docs import doc
 from fcrm.measure.record import Record, RecordError
 from fcrm.measure.spectra import detect_decay, periodogram
 
@@ -65,6 +66,7 @@ class Mode:
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class ModeIdentification:
     """Modes identified from a record, with what is needed to draw the fit.
 
@@ -104,11 +106,7 @@ class ModeIdentification:
     def frequencies_hz(self) -> np.ndarray:
         """Identified natural frequencies [Hz].
 
-        Examples
-        --------
-        >>> from fcrm.measure import Mode, ModeIdentification
-        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
-        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
+        %(ex_ident)s
         >>> ident.frequencies_hz.tolist()
         [20.0]
         """
@@ -118,13 +116,9 @@ class ModeIdentification:
     def frequency_sds_hz(self) -> np.ndarray:
         """Their standard deviations [Hz].
 
-        Examples
-        --------
-        >>> from fcrm.measure import Mode, ModeIdentification
-        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
-        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
-        >>> ident.frequency_sds_hz.tolist()
-        [0.0001]
+        %(ex_ident)s
+        >>> bool(ident.frequency_sds_hz[0] == mode.frequency_sd_hz)
+        True
         """
         return np.array([m.frequency_sd_hz for m in self.modes])
 
@@ -132,13 +126,9 @@ class ModeIdentification:
     def damping_ratios(self) -> np.ndarray:
         """Identified damping ratios [-].
 
-        Examples
-        --------
-        >>> from fcrm.measure import Mode, ModeIdentification
-        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
-        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
-        >>> ident.damping_ratios.tolist()
-        [0.01]
+        %(ex_ident)s
+        >>> print(f"zeta = {ident.damping_ratios[0]:.2f}")
+        zeta = 0.01
         """
         return np.array([m.damping_ratio for m in self.modes])
 
@@ -150,11 +140,7 @@ class ModeIdentification:
         dict
             ``record`` (summary), ``method`` and ``modes`` (see `Mode.to_dict`).
 
-        Examples
-        --------
-        >>> from fcrm.measure import Mode, ModeIdentification
-        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
-        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
+        %(ex_ident)s
         >>> ident.to_dict()["method"]
         'decay'
         """
@@ -169,11 +155,7 @@ class ModeIdentification:
         xarray.Dataset
             Over dim mode: frequency_hz, frequency_sd_hz [Hz], damping_ratio, damping_sd [-].
 
-        Examples
-        --------
-        >>> from fcrm.measure import Mode, ModeIdentification
-        >>> mode = Mode(1, 20.0, 1e-4, 0.01, 5e-6)
-        >>> ident = ModeIdentification((mode,), "decay", {"format": "generic", "axis": "x"})
+        %(ex_ident)s
         >>> ident.to_xarray()["frequency_hz"].attrs["units"]
         'Hz'
         """
@@ -190,34 +172,30 @@ class ModeIdentification:
     def plot(self, ax=None):
         """Plot the PSD (or decay) with the fitted modal model and the identified peaks.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
+        %(plot_ax)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> import numpy as np
+        %(ex_tap)s
         >>> from fcrm.measure import identify_modes
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-        >>> w, z = 2 * np.pi * 20.0, 0.01
-        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
         >>> ident = identify_modes(rec, n_modes=1)
         >>> ax = ident.plot()
         """
         from fcrm.plots.measure import plot_identification
 
         return plot_identification(self, ax)
+
+
+def modes_found(record: Record, found: list[dict], n_modes: int | None,
+                band_hz: tuple[float, float]) -> tuple[Mode, ...]:
+    """The first `n_modes` (all when None) of the fitted peaks `found` as Modes numbered from 1;
+    RecordError naming n_modes when fewer were identified in `band_hz` [Hz]."""
+    if n_modes is not None:
+        if len(found) < n_modes:
+            raise RecordError(f"{record.path}: n_modes {n_modes}: only {len(found)} modes "
+                              f"identified between {band_hz[0]:g} and {band_hz[1]:g} Hz",
+                              "n_modes")
+        found = found[:n_modes]
+    return tuple(Mode(k + 1, d["frequency_hz"], d["frequency_sd_hz"], d["damping_ratio"],
+                      d["damping_sd"]) for k, d in enumerate(found))
 
 
 def _noise_rms(x: np.ndarray, start: int, rate_hz: float) -> float:
@@ -230,6 +208,7 @@ def _noise_rms(x: np.ndarray, start: int, rate_hz: float) -> float:
     return float(np.std(np.diff(tail)) / np.sqrt(2))
 
 
+@doc
 def identify_modes(record: Record, *, n_modes: int | None = None, method: str = "auto",
                    axis: str | None = None, min_frequency_hz: float | None = None,
                    max_frequency_hz: float | None = None) -> ModeIdentification:
@@ -257,16 +236,8 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
     ModeIdentification
         ``.modes``: index, frequency_hz, frequency_sd_hz, damping_ratio, damping_sd.
 
-    Examples
-    --------
-    >>> import numpy as np
+    %(ex_tap)s
     >>> from fcrm.measure import identify_modes
-    >>> from fcrm.measure.record import record_from_arrays
-    >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-    >>> w, z = 2 * np.pi * 20.0, 0.01
-    >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-    >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-    >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
     >>> ident = identify_modes(rec, n_modes=1)
     >>> print(f"{ident.frequencies_hz[0]:.3f} Hz, zeta = {ident.damping_ratios[0]:.4f}")
     20.000 Hz, zeta = 0.0100
@@ -309,12 +280,6 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
         f, p = periodogram(x, fs)
         found = identify_spectrum(f, p, (lo, hi))
         details = {"frequency_hz": f, "psd": p, "found": found, "model_psd": model_psd}
-    if n_modes is not None:
-        if len(found) < n_modes:
-            raise RecordError(f"{record.path}: n_modes {n_modes}: only {len(found)} modes "
-                              f"identified between {lo:g} and {hi:g} Hz", "n_modes")
-        found = found[:n_modes]
-    modes = tuple(Mode(k + 1, d["frequency_hz"], d["frequency_sd_hz"], d["damping_ratio"],
-                       d["damping_sd"]) for k, d in enumerate(found))
+    modes = modes_found(record, found, n_modes, (lo, hi))
     details["band_hz"] = (lo, hi)
     return ModeIdentification(modes, use, summary, details)

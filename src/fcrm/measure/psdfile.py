@@ -90,7 +90,7 @@ def identify_psd_record(record: Record, *, n_modes: int | None = None,
                         max_frequency_hz: float | None = None) -> ModeIdentification:
     """identify_modes for a PSD record (see fcrm.measure.modes.identify_modes); frequencies
     [Hz] with SDs, damping ratios with SDs at least their value (unresolved)."""
-    from fcrm.measure.modes import Mode, ModeIdentification
+    from fcrm.measure.modes import ModeIdentification, modes_found
     from fcrm.measure.record import RecordError
 
     ax = record.axis if axis is None else axis
@@ -118,13 +118,7 @@ def identify_psd_record(record: Record, *, n_modes: int | None = None,
         res["frequency_sd_hz"] = float(np.hypot(res["frequency_sd_hz"], 0.25 * df))
         res["damping_sd"] = float(max(res["damping_sd"], res["damping_ratio"]))
         found.append(res)
-    if n_modes is not None:
-        if len(found) < n_modes:
-            raise RecordError(f"{record.path}: n_modes {n_modes}: only {len(found)} modes "
-                              f"identified between {lo:g} and {hi:g} Hz", "n_modes")
-        found = found[:n_modes]
-    modes = tuple(Mode(k + 1, d["frequency_hz"], d["frequency_sd_hz"], d["damping_ratio"],
-                       d["damping_sd"]) for k, d in enumerate(found))
+    modes = modes_found(record, found, n_modes, (lo, hi))
     summary = dict(record.summary(), axis=ax)
     return ModeIdentification(modes, "psd", summary,
                               {"frequency_hz": f, "psd": p, "found": found, "band_hz": (lo, hi),

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from fcrm.errors import FcrmInputError
+from fcrm.measure._docs import doc
 
 G0 = 9.80665  # m/s^2 per g
 UNITS = {"m/s2": 1.0, "mm/s2": 1e-3, "g": G0}
@@ -52,6 +53,7 @@ class RecordError(FcrmInputError):
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class Record:
     """One accelerometer record in SI units.
 
@@ -88,15 +90,7 @@ class Record:
     time_offset_s, resampled, max_jitter, frequency_hz, notes
         As the attributes; records come from `read_record` or `record_from_arrays`.
 
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from fcrm.measure.record import record_from_arrays
-    >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-    >>> w, z = 2 * np.pi * 20.0, 0.01
-    >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-    >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-    >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+    %(ex_tap)s
     >>> print(f"{rec.duration_s:.1f} s at {rec.rate_hz:.0f} Hz, axis {rec.axis}")
     3.0 s at 1000 Hz, axis x
     """
@@ -117,15 +111,7 @@ class Record:
     def is_psd(self) -> bool:
         """True for a PSD record (no time history).
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-        >>> w, z = 2 * np.pi * 20.0, 0.01
-        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        %(ex_tap)s
         >>> rec.is_psd
         False
         """
@@ -135,15 +121,7 @@ class Record:
     def samples(self) -> int:
         """Samples per channel (PSD records: frequency bins).
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-        >>> w, z = 2 * np.pi * 20.0, 0.01
-        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        %(ex_tap)s
         >>> rec.samples
         3000
         """
@@ -153,15 +131,7 @@ class Record:
     def duration_s(self) -> float:
         """Record length N / rate [s] (NaN for a PSD record).
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-        >>> w, z = 2 * np.pi * 20.0, 0.01
-        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        %(ex_tap)s
         >>> print(f"{rec.duration_s:.3f} s")
         3.000 s
         """
@@ -171,15 +141,7 @@ class Record:
     def time_s(self) -> np.ndarray:
         """Uniform sample times from 0 [s].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-        >>> w, z = 2 * np.pi * 20.0, 0.01
-        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        %(ex_tap)s
         >>> print(f"{rec.time_s[1]:.4f} s")
         0.0010 s
         """
@@ -204,15 +166,7 @@ class Record:
         RecordError
             For a PSD record or an unknown channel.
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-        >>> w, z = 2 * np.pi * 20.0, 0.01
-        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        %(ex_tap)s
         >>> bool(abs(rec.signal().mean()) < 1e-9)
         True
         """
@@ -236,15 +190,7 @@ class Record:
             format, samples, rate_hz [Hz], duration_s [s], axis, axis_reason, time_offset_s
             [s], resampled, max_jitter_samples and notes.
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 3.0, 1e-3)  # 3 s at 1 kHz; a tap at 0.5 s rings at 20 Hz
-        >>> w, z = 2 * np.pi * 20.0, 0.01
-        >>> tap = np.exp(-z * w * (t - 0.5)) * np.sin(w * np.sqrt(1 - z * z) * (t - 0.5))
-        >>> noise = 1e-2 * np.random.default_rng(0).standard_normal(t.size)
-        >>> rec = record_from_arrays(t, {"x": np.where(t > 0.5, 1e3 * tap, 0.0) + noise})
+        %(ex_tap)s
         >>> rec.summary()["format"]
         'generic'
         """

@@ -8,9 +8,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal as sps
 
+from fcrm.measure._docs import doc
 from fcrm.measure.record import Record, RecordError
 
 
+@doc
 @dataclass(frozen=True, eq=False)
 class Spectrum:
     """One-sided power spectral density of a record channel.
@@ -31,14 +33,7 @@ class Spectrum:
     frequency_hz, psd, axis, settings
         As the attributes; returned by `welch_psd`.
 
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from fcrm.measure import welch_psd
-    >>> from fcrm.measure.record import record_from_arrays
-    >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
-    >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
-    >>> spec = welch_psd(rec, segment_s=1.0)
+    %(ex_sine)s
     >>> print(f"peak at {spec.frequency_hz[np.argmax(spec.psd)]:.1f} Hz")
     peak at 20.0 Hz
     """
@@ -52,14 +47,7 @@ class Spectrum:
     def resolution_hz(self) -> float:
         """Bin spacing [Hz].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure import welch_psd
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
-        >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
-        >>> spec = welch_psd(rec, segment_s=1.0)
+        %(ex_sine)s
         >>> print(f"{spec.resolution_hz:.2f} Hz")
         1.00 Hz
         """
@@ -73,14 +61,7 @@ class Spectrum:
         dict
             frequency_hz [Hz], psd_m2_s4_hz [(m/s^2)^2/Hz], axis, settings.
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure import welch_psd
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
-        >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
-        >>> spec = welch_psd(rec, segment_s=1.0)
+        %(ex_sine)s
         >>> sorted(spec.to_dict())
         ['axis', 'frequency_hz', 'psd_m2_s4_hz', 'settings']
         """
@@ -95,14 +76,7 @@ class Spectrum:
         xarray.DataArray
             PSD [(m/s^2)^2/Hz] over frequency_hz [Hz].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm.measure import welch_psd
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
-        >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
-        >>> spec = welch_psd(rec, segment_s=1.0)
+        %(ex_sine)s
         >>> spec.to_xarray().attrs["units"]
         '(m/s^2)^2/Hz'
         """
@@ -117,26 +91,9 @@ class Spectrum:
     def plot(self, ax=None):
         """Plot the PSD on a log scale over frequency [Hz].
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
+        %(plot_ax)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> import numpy as np
-        >>> from fcrm.measure import welch_psd
-        >>> from fcrm.measure.record import record_from_arrays
-        >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
-        >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
-        >>> spec = welch_psd(rec, segment_s=1.0)
+        %(ex_sine)s
         >>> ax = spec.plot()
         """
         if ax is None:
@@ -170,6 +127,7 @@ def _welch_one(x: np.ndarray, fs: float, window: np.ndarray, noverlap: int
     return np.fft.rfftfreq(n, 1.0 / fs), spec.mean(axis=0), count
 
 
+@doc
 def welch_psd(record: Record, *, axis: str | None = None, klipper: bool = False,
               window: str = "hann", segment_s: float | None = None,
               overlap: float = 0.5) -> Spectrum:
@@ -197,14 +155,7 @@ def welch_psd(record: Record, *, axis: str | None = None, klipper: bool = False,
     Spectrum
         PSD in (m/s^2)^2/Hz.
 
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from fcrm.measure import welch_psd
-    >>> from fcrm.measure.record import record_from_arrays
-    >>> t = np.arange(0.0, 4.0, 1e-3)  # 4 s at 1 kHz of a 20 Hz, 1 m/s^2 vibration
-    >>> rec = record_from_arrays(t, {"x": np.sin(2 * np.pi * 20.0 * t)})
-    >>> spec = welch_psd(rec, segment_s=1.0)
+    %(ex_sine)s
     >>> df = spec.resolution_hz  # Parseval: the PSD integrates to the variance, 0.5 (m/s^2)^2
     >>> print(f"{spec.psd.sum() * df:.3f} (m/s^2)^2")
     0.500 (m/s^2)^2

@@ -59,7 +59,7 @@ def _tip_a0(rom, f_center: float, rel: float, n: int) -> float:
 
 
 def _fig9(ctx: Context) -> FigureItem:
-    import matplotlib.colors as mcolors
+    from matplotlib.collections import QuadMesh
 
     from fcrm.floquet import stability_chart
     from fcrm.perturbation import critical_a0, transition_curve
@@ -71,29 +71,29 @@ def _fig9(ctx: Context) -> FigureItem:
     a = np.linspace(0.0, 200.0, ctx.n(80, 40))
     ch = stability_chart(rom, f, a)
     fig, ax = new_figure(width=8.5, height=4.8)
+    # the library's chart figure (log10 max|mu|, |mu| = 1 contour, critical a0, region labels,
+    # multiple-scales tongue boundaries of the modes with 2 f_p in range: 1 and 2 here) ...
+    ch.plot(ax=ax, rom=rom)
+    # ... with the report's colour scale (|log10 mu| <= 1 so that the tongues' edges read),
+    # log frequency axis and captions
     with np.errstate(divide="ignore"):
         z = np.log10(np.clip(np.nan_to_num(ch.max_multiplier, posinf=1e300), 1e-300, None))
     lim = float(min(max(np.nanmax(np.abs(z)), 1e-6), 1.0))
-    norm = mcolors.TwoSlopeNorm(vcenter=0.0, vmin=-lim, vmax=lim)
-    mesh = ax.pcolormesh(f, a, np.clip(z, -lim, lim).T, cmap="RdBu_r", norm=norm,
-                         shading="auto", rasterized=True)  # keeps the SVG small
-    fig.colorbar(mesh, ax=ax, label="log10 max |Floquet multiplier| per period")
-    ax.contour(f, a, ch.max_multiplier.T, levels=[1.0], colors="k", linewidths=0.9)
-    aa = np.linspace(0.0, a[-1], 200)
+    mesh = next(c for c in ax.collections if isinstance(c, QuadMesh))
+    mesh.set_clim(-lim, lim)
+    mesh.set_rasterized(True)  # keeps the SVG small
+    mesh.colorbar.set_label("log10 max |Floquet multiplier| per period")
+    for t in ax.texts:
+        t.set_fontweight("bold")
     rows = [["floquet", fi, ai, ch.max_multiplier[i, j], ""] for i, fi in enumerate(f)
             for j, ai in enumerate(a)]
     ms = {}
+    aa = np.linspace(0.0, a[-1], 200)
     for p in (1, 2):
         tc = transition_curve(rom, p, aa)
-        ax.plot(tc.frequency_lower_hz, tc.a0_m_s2, color="#2ca02c", lw=1.4,
-                label="multiple-scales boundaries (modes 1, 2)" if p == 1 else None)
-        ax.plot(tc.frequency_upper_hz, tc.a0_m_s2, color="#2ca02c", lw=1.4)
         rows += [[f"multiple_scales_mode{p}", lo, x, np.nan, up] for x, lo, up in
                  zip(tc.a0_m_s2, tc.frequency_lower_hz, tc.frequency_upper_hz, strict=True)]
         ms[p] = critical_a0(rom, p)
-    for r in ch.regions:
-        ax.annotate(r.label, (r.frequency_hz, r.a0_min_m_s2), textcoords="offset points",
-                    xytext=(0, -11), ha="center", fontsize=8, fontweight="bold")
     ax.set_xscale("log")
     ax.minorticks_off()
     ax.set_xlim(f[0], f[-1])

@@ -21,7 +21,9 @@ _UNITS = {"excitation.axial_frequency": "Hz", "excitation.lateral_frequency": "H
 
 
 def _default_range(rom, parameter: str, mode: int) -> tuple[float, float]:
-    f = float(rom.natural_frequencies_hz[mode - 1])
+    from fcrm.continuation.model import linear_frequencies_hz
+
+    f = float(linear_frequencies_hz(rom)[mode - 1])  # about the equilibrium under gravity
     if parameter == "excitation.axial_frequency":
         return 0.95 * 2 * f, 1.05 * 2 * f
     if parameter == "excitation.lateral_frequency":
@@ -70,10 +72,6 @@ def continue_cmd(
     from fcrm.models import build_model
 
     cfg = get_config(config, set_)
-    # HB and shooting here are about the straight arm: refuse rather than drop the static load
-    require(not cfg.gravity.active, "gravity: fcrm continue leaves the static load out (sag "
-            "and prestress); set gravity.orientation=none, or use fcrm floquet / fcrm "
-            "simulate, which run about the static equilibrium")
     require(parameter in PARAMETERS, f"--parameter: must be one of {', '.join(PARAMETERS)} "
             f"(got {parameter!r})")
     require(method in ("hb", "shooting"), f"--method: must be hb or shooting (got {method!r})")
@@ -98,6 +96,10 @@ def continue_cmd(
         d = res.to_dict()
         d["meta"].update({"mode": mode, "payload_kg": cfg.payload.mass,
                           "kinematics": cfg.model.kinematics})
+        if cfg.gravity.active:  # branches are about the static equilibrium
+            d["meta"]["gravity_m_s2"] = {"axial": cfg.gravity.axial_m_s2,
+                                         "lateral": cfg.gravity.lateral_m_s2}
+            d["meta"]["static_tip_mm"] = 1e3 * float(rom.meta.get("static_tip_m", 0.0))
         emit_json(d)
         return
     unit = _UNITS[parameter]

@@ -16,6 +16,12 @@ Parameters: "excitation.axial_frequency" [Hz], "excitation.axial_amplitude" [m/s
 "excitation.lateral_frequency" [Hz], "excitation.lateral_amplitude" [m/s^2],
 "payload.mass" [kg] (needs config=). Tip amplitudes are half the peak-to-peak tip deflection
 over the response period [mm] (period 2/f under axial excitation, 1/f under lateral).
+
+Under gravity (a model built from a config with [gravity], which carries its static load and
+equilibrium q0) both methods solve for the motion about q0 (coefficients and states are about
+it; amplitudes are about the mean, as fcrm.simulate.steady_state's); with a sag the axial
+ripple also forces the arm directly, the response period is then 1/f and the branch starts
+from the linear forced response (no trivial branch). See fcrm.continuation.model.
 """
 
 from fcrm.continuation.entry import (

@@ -15,6 +15,7 @@ from fcrm.continuation.analysis import (
     make_problem,
 )
 from fcrm.continuation.hb import HarmonicBalance
+from fcrm.continuation.model import linear_frequencies_hz
 from fcrm.continuation.palc import PalcOptions
 from fcrm.continuation.results import Branch, ContinuationResult, SpecialPoint
 from fcrm.continuation.shooting import Shooting
@@ -54,6 +55,9 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
     `start_parameter`; else under lateral forcing the linear response at the range end
     (direction +1: lo, -1: hi); else the first branch point of the trivial solution q = 0 in
     the range. Stops at the range boundary, at max_tip_mm (default L/2), or on return to q = 0.
+    Under gravity (a model built with [gravity]) q is the motion about the static
+    equilibrium; with a sag the axial ripple forces the arm (start: the linear response, as
+    under lateral forcing) and the response period is the excitation period.
 
     A given start is any orbit the user knows, e.g. an asymmetric one of a symmetric system
     (which the default starts never reach): with Shooting, `start` may be any initial state
@@ -137,7 +141,7 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
         return d.from_state(d.sys.pack(y0), lam0, 1, direction)[0]
     if settle_periods:
         raise FcrmInputError("settle_periods: needs a start state (start=...)")
-    if d.problem.excitation.direction == "lateral":
+    if d.problem.excitation.forced:  # lateral, or axial on a sag under gravity
         lam0 = d.lo if direction > 0 else d.hi
         return d.from_state(d.sys.initial_guess_linear(lam0), lam0, 1, direction)[0]
     _, _, starts = d.trivial(n_scan)
@@ -184,8 +188,9 @@ def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalanc
     Under axial excitation the trivial branch q = 0 (with its
     Floquet stability on n_scan points and its branch points) and each nontrivial branch
     started from a branch point (a branch that ends on q = 0 at a later branch point uses
-    that one up); under lateral forcing the branch from the linear response at the range
-    start. Branch 0 is the trivial branch where there is one.
+    that one up); under lateral forcing, or axial ripple on a sag under gravity, the branch
+    from the linear response at the range start. Branch 0 is the trivial branch where there
+    is one. Under gravity every branch is about the static equilibrium.
 
     Parameters
     ----------
@@ -234,7 +239,7 @@ def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalanc
                 frequency_hz, options, max_tip_mm)
     branches: list[Branch] = []
     specials: list[SpecialPoint] = []
-    if d.problem.excitation.direction == "lateral":
+    if d.problem.excitation.forced:  # lateral, or axial on a sag under gravity
         b, sp, _ = d.from_state(d.sys.initial_guess_linear(d.lo), d.lo, 0)
         branches.append(b)
         specials += sp
@@ -313,7 +318,7 @@ def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float
     if not isinstance(mode, int | np.integer) or not 1 <= mode <= rom.modes:
         raise FcrmInputError(f"mode: must be an integer in 1..{rom.modes} (got {mode!r})")
     if range_hz is None:
-        f2 = 2 * rom.natural_frequencies_hz[mode - 1]
+        f2 = 2 * linear_frequencies_hz(rom)[mode - 1]  # about the equilibrium under gravity
         range_hz = (0.95 * f2, 1.05 * f2)
     return continuation_diagram(rom, method, "excitation.axial_frequency", range_hz,
                                 excitation="axial", amplitude_m_s2=a0_m_s2, options=options,

@@ -9,6 +9,17 @@ with (M(q) a)_m = M0_ml a_l + E_mikl q_i q_k a_l. Harmonic balance projects r; s
 r = 0 for a. Only one excitation direction is periodic at a time: axial Rx'' = A cos(Omega t)
 (parametric: the response period is 2 pi / (Omega / 2)) or lateral Ry'' = A cos(Omega t)
 (forced: response period 2 pi / Omega).
+
+Under gravity (a model built with [gravity]: fcrm.statics.static_state gives the constant base
+acceleration (Rx''_s, Ry''_s) and the static equilibrium q0) the unknowns are the motion about
+the equilibrium, q = q0 + y, and the residual is the full one at q0 + y under Rx''_s + Rx''(t),
+Ry''_s + Ry''(t), less its static value at (q0, Rx''_s, Ry''_s) (zero to 1e-12; subtracted so
+that y = 0 is the equilibrium exactly). This is the expansion of fcrm.statics.expansion term
+for term (quadratic terms Q[y,y] and Md[y], tangent stiffness Kt, mass M(q0)) and the
+parametric term acting on the sag, -Rx''(t) G q0: with a lateral sag (q0 != 0) an axial
+ripple forces the arm directly at Omega, so the response period is then the excitation period
+(Excitation.direct) and the solution has no symmetry (harmonic balance keeps the constant and
+every harmonic; it always does).
 """
 
 from __future__ import annotations
@@ -21,7 +32,7 @@ import numpy as np
 
 from fcrm.errors import FcrmInputError
 from fcrm.rom_types import ReducedOrderModel
-from fcrm.statics import static_state
+from fcrm.statics import galerkin_linearisation, static_state
 
 PARAMETERS = ("excitation.axial_frequency", "excitation.axial_amplitude", "payload.mass",
               "excitation.lateral_frequency", "excitation.lateral_amplitude")
@@ -32,7 +43,9 @@ class Excitation:
     """One harmonic base acceleration of a continuation problem.
 
     The periodic response has base angular frequency `base_omega` [rad/s]: Omega/2 for
-    axial (half-harmonics of parametric resonance), Omega for lateral.
+    axial (half-harmonics of parametric resonance), Omega for lateral, and Omega for axial
+    with `direct` (the ripple acting on a static sag forces the arm at Omega: gravity, set
+    by the continuation problem from the model's static equilibrium).
 
     Parameters
     ----------
@@ -42,6 +55,9 @@ class Excitation:
         Amplitude [m/s^2].
     frequency_hz : float
         Frequency [Hz].
+    direct : bool, default False
+        The axial excitation also forces the arm directly (a sag under gravity): the
+        response period is then the excitation period, 1/f.
 
     Examples
     --------
@@ -54,11 +70,17 @@ class Excitation:
     direction: str
     amplitude_m_s2: float
     frequency_hz: float
+    direct: bool = False
 
     @property
     def index(self) -> int:
         """Harmonic of the base frequency at which the excitation acts."""
-        return 2 if self.direction == "axial" else 1
+        return 2 if self.direction == "axial" and not self.direct else 1
+
+    @property
+    def forced(self) -> bool:
+        """True if the response is forced (lateral, or axial on a sag): no trivial branch."""
+        return self.direction == "lateral" or self.direct
 
     @property
     def base_omega(self) -> float:
@@ -76,24 +98,32 @@ def _rebuild(config: Any, mass: float, modes: int) -> ReducedOrderModel:
     return build_rom(config.with_overrides({"payload.mass": float(mass)}), modes=modes)
 
 
-GRAVITY_ADVICE = ("continuation's harmonic balance and shooting equations leave the static "
-                  "load out; build the model without gravity.*, or use fcrm.floquet / "
-                  "fcrm.gravity.steady_about_equilibrium, which run about the equilibrium")
+def equilibrium_of(rom: Any) -> tuple[float, float, np.ndarray] | None:
+    """(Rx''_s, Ry''_s) [m/s^2] and q0 [m kg^0.5] of a model built under gravity
+    (fcrm.statics.static_state), else None."""
+    st = static_state(rom)
+    if st is None:
+        return None
+    (ax, ay), q0 = st
+    return ax, ay, q0
 
 
-def check_no_gravity(rom: Any, config: Any = None) -> None:
-    """Refuse a model built under gravity (its meta carries the static load,
-    fcrm.statics.static_state) or a config with gravity: the equations here are those about
-    the straight arm, so the branches would silently ignore sag and prestress."""
-    static = static_state(rom)
-    if static is not None:
-        (ax, ay), _ = static
-        raise FcrmInputError(f"rom: built under gravity (static load Rx''_s = {ax:.6g}, "
-                             f"Ry''_s = {ay:.6g} m/s^2); {GRAVITY_ADVICE}")
+def check_gravity(rom: Any, config: Any, parameter: str) -> None:
+    """The model and the config agree on gravity: a config with gravity needs a model built
+    from it (fcrm.rom.build_rom(config) carries its static load and equilibrium), and
+    payload.mass (the model rebuilt from the config) needs a config with the model's gravity."""
     grav = getattr(config, "gravity", None)
-    if grav is not None and grav.active:
-        raise FcrmInputError(f"config: gravity is set (axial {grav.axial_m_s2:.6g}, lateral "
-                             f"{grav.lateral_m_s2:.6g} m/s^2); {GRAVITY_ADVICE}")
+    on = grav is not None and grav.active
+    built = static_state(rom) is not None
+    if on and not built:
+        raise FcrmInputError(f"rom: built without gravity, but config sets gravity (axial "
+                             f"{grav.axial_m_s2:.6g}, lateral {grav.lateral_m_s2:.6g} m/s^2); "
+                             "build the model from this config (fcrm.models.build_model), "
+                             "or set gravity.orientation = none")
+    if built and config is not None and parameter == "payload.mass" and not on:
+        raise FcrmInputError("config: payload.mass rebuilds the model from the config, which "
+                             "has no gravity while rom was built under gravity; pass the "
+                             "config the model was built from")
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,7 +141,12 @@ class Problem:
                                  f"(got {self.parameter!r})")
         if self.parameter == "payload.mass" and self.config is None:
             raise FcrmInputError("payload.mass: continuation needs the config (config=...)")
-        check_no_gravity(self.rom, self.config)
+        check_gravity(self.rom, self.config, self.parameter)
+        eq = equilibrium_of(self.rom)
+        # a sag (q0 != 0) turns the axial ripple into a direct force at Omega
+        sag = eq is not None and bool(np.any(eq[2] != 0.0))
+        if sag != self.excitation.direct:
+            object.__setattr__(self, "excitation", replace(self.excitation, direct=sag))
         object.__setattr__(self, "_cache", {})
 
     @property
@@ -143,22 +178,61 @@ class Problem:
         return cache[key], self.excitation
 
 
+def linear_frequencies_hz(rom: Any) -> np.ndarray:
+    """Natural frequencies [Hz] of the linearisation about the static equilibrium under
+    gravity (M(q0), Kt of fcrm.statics.galerkin_linearisation; the exact model: its own
+    linear frequencies), else rom.natural_frequencies_hz."""
+    from fcrm.models import is_exact
+
+    eq = equilibrium_of(rom)
+    if eq is None or is_exact(rom):
+        return np.asarray(rom.natural_frequencies_hz, float)
+    m, k = galerkin_linearisation(rom, eq[2], eq[0])
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(m, k)).real)
+    return np.sqrt(np.maximum(w2, 0.0)) / (2 * math.pi)
+
+
 def _cub(t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
     return np.einsum("mikl,ti,tk,tl->tm", t, x, y, z, optimize=True)
 
 
-def residual(rom: ReducedOrderModel, q: np.ndarray, v: np.ndarray, a: np.ndarray,
-             ax: np.ndarray, ay: np.ndarray) -> np.ndarray:
-    """r (T, N) at T instants; q, v, a (T, N) [m kg^0.5, /s, /s^2]; ax, ay (T,) [m/s^2]."""
+def _raw_residual(rom: ReducedOrderModel, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+                  ax: np.ndarray, ay: np.ndarray) -> np.ndarray:
     return (a @ rom.mass.T + v @ rom.damping.T + q @ rom.stiffness.T
             - ax[:, None] * (q @ rom.parametric.T) + ay[:, None] * rom.forcing[None, :]
             + _cub(rom.cubic, q, q, q) + _cub(rom.inertia, q, q, a) + _cub(rom.inertia, q, v, v))
 
 
+def residual(rom: ReducedOrderModel, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+             ax: np.ndarray, ay: np.ndarray) -> np.ndarray:
+    """r (T, N) at T instants; q, v, a (T, N) [m kg^0.5, /s, /s^2]; ax, ay (T,) [m/s^2].
+
+    Under gravity q is the motion about the static equilibrium and ax, ay the excitation
+    only (module doc): the residual at q0 + q under the static load plus ax, ay, less its
+    static value."""
+    eq = equilibrium_of(rom)
+    if eq is None:
+        return _raw_residual(rom, q, v, a, ax, ay)
+    sx, sy, q0 = eq
+    one = np.ones(1)
+    r0 = _raw_residual(rom, q0[None, :], np.zeros((1, q0.size)), np.zeros((1, q0.size)),
+                       sx * one, sy * one)
+    return _raw_residual(rom, q + q0, v, a, ax + sx, ay + sy) - r0
+
+
+def _shift(rom: ReducedOrderModel, q: np.ndarray, ax: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray]:
+    # (q0 + q, Rx''_s + ax) under gravity: the Jacobians are those of the full equations there
+    eq = equilibrium_of(rom)
+    return (q, ax) if eq is None else (q + eq[2], ax + eq[0])
+
+
 def residual_jacobians(rom: ReducedOrderModel, q: np.ndarray, v: np.ndarray, a: np.ndarray,
                        ax: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """dr/dq, dr/dv, dr/da, each (T, N, N): exact derivatives of `residual` (no symmetry of
-    the tensors assumed, so the ju2017 formulation is handled too)."""
+    the tensors assumed, so the ju2017 formulation is handled too); about the equilibrium
+    under gravity, as `residual`."""
+    q, ax = _shift(rom, q, ax)
     K3, E = rom.cubic, rom.inertia
     ein = np.einsum
     jq = (rom.stiffness[None] - ax[:, None, None] * rom.parametric[None]
@@ -183,9 +257,11 @@ def excitation_signals(exc: Excitation, tau: np.ndarray) -> tuple[np.ndarray, np
 
 def excitation_amplitude_derivative(exc: Excitation, tau: np.ndarray, rom: ReducedOrderModel,
                                     q: np.ndarray) -> np.ndarray:
-    """d r / d A (T, N) for the amplitude A of the excitation [per m/s^2]."""
+    """d r / d A (T, N) for the amplitude A of the excitation [per m/s^2] (under gravity
+    the axial ripple acts on q0 + q: the direct force on the sag)."""
     c = np.cos(exc.index * tau)
     if exc.direction == "axial":
+        q = _shift(rom, q, np.zeros(1))[0]
         return -c[:, None] * (q @ rom.parametric.T)
     return c[:, None] * rom.forcing[None, :]
 

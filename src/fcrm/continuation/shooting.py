@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from fcrm.continuation.model import Problem, half_peak_to_peak, tip_scale
+from fcrm.continuation.model import Problem, equilibrium_of, half_peak_to_peak, tip_scale
 from fcrm.errors import FcrmInputError
 from fcrm.excitation.kernel import harmonic_acceleration
 from fcrm.simulate.rhs import _assemble, model_tuple
@@ -136,6 +136,18 @@ def _period_map(z0, nsteps, T, n, harm, mdl, var, tip):
     return z, wt
 
 
+def excitation_rows(model, exc, omega: float) -> tuple[np.ndarray, np.ndarray]:
+    """Harmonic rows of fcrm.excitation's kernel (direction, amplitude [m/s^2], omega
+    [rad/s], phase): the excitation A cos(omega t), plus the static load under gravity
+    (zero-frequency rows); and the static equilibrium q0 (zeros without gravity)."""
+    rows = [[0.0 if exc.direction == "axial" else 1.0, exc.amplitude_m_s2, omega, 0.0]]
+    eq = equilibrium_of(model)
+    if eq is None:
+        return np.array(rows), np.zeros(model.modes)
+    rows += [[0.0, eq[0], 0.0, 0.0], [1.0, eq[1], 0.0, 0.0]]
+    return np.array(rows), np.asarray(eq[2], float)
+
+
 class ShootingSystem:
     """F(x, lam) = phi_T(y0) - y0 on the scaled initial state x = S y0."""
 
@@ -156,15 +168,19 @@ class ShootingSystem:
 
     def integrate(self, y0: np.ndarray, lam: float, var: bool = True):
         """(z(T), tip deflection samples) over one base period from y0 (physical); z holds the
-        monodromy after the state if var."""
+        monodromy after the state if var. Under gravity y0, z(T) and the tip are about the
+        static equilibrium; the full equations are integrated (the static load as
+        zero-frequency rows of the excitation kernel, as fcrm.simulate does)."""
         rom, exc = self.problem.at(lam)
-        z0 = np.concatenate([y0, np.eye(self.n).ravel()]) if var else np.array(y0, float)
         ns = self.method.steps_for(exc.period_s, float(rom.natural_frequencies.max()))
-        # one harmonic row of fcrm.excitation's kernel: amplitude cos(index omega t)
-        harm = np.array([[0.0 if exc.direction == "axial" else 1.0, exc.amplitude_m_s2,
-                          float(exc.index) * exc.base_omega, 0.0]])
-        return _period_map(z0, ns, exc.period_s, self.N, harm, self._model(rom), var,
-                           rom.tip_shape)
+        harm, q0 = excitation_rows(rom, exc, float(exc.index) * exc.base_omega)
+        y = np.array(y0, float)
+        y[: self.N] += q0
+        z0 = np.concatenate([y, np.eye(self.n).ravel()]) if var else y
+        zT, wt = _period_map(z0, ns, exc.period_s, self.N, harm, self._model(rom), var,
+                             rom.tip_shape)
+        zT[: self.N] -= q0
+        return zT, wt - float(rom.tip_shape @ q0)
 
     def _model(self, rom) -> tuple:
         # fcrm.simulate.rhs's model tuple, rebuilt only when the continued ROM changes
@@ -253,20 +269,25 @@ class ExactShootingSystem(ShootingSystem):
         model, exc = self.model_at(lam)
         T = exc.period_s
         ns = self.method.steps_for(T, float(model.natural_frequencies.max()))
-        harm = np.array([[0.0 if exc.direction == "axial" else 1.0, exc.amplitude_m_s2,
-                          2 * math.pi * exc.frequency_hz, 0.0]])
+        harm, q0 = excitation_rows(model, exc, 2 * math.pi * exc.frequency_hz)
         et = (harm, np.zeros((0, 5)), np.zeros((0, 5)), np.array([0.0, 0.0, 1.0]))
         n = self.n
+        # under gravity the state is about the equilibrium: the full equations at q0 + y
+        y0 = np.array(y0, float)
+        y0[: self.N] += q0
         Y = np.empty((ns + 1, n))
         nan = (np.full(n + n * n if var else n, np.nan), np.full(ns, np.nan))
         if not self._map(model, et, y0, ns, T, Y):
             return nan
         tips = np.empty((ns, 3))
         tips_into(Y[1:], model.as_tuple(), tips)
+        if np.any(q0 != 0.0):
+            tips[:, 0] -= model.tip(q0)[0]  # the exact static tip deflection
         zT = Y[-1].copy()
+        zT[: self.N] -= q0
         if not var:
             return zT, tips[:, 0]
-        x = np.asarray(y0) * self.S
+        x = (y0 - np.concatenate([q0, np.zeros(self.N)])) * self.S
         hx = 1e-5 * max(1.0, float(np.abs(x).max()))
         phi = np.empty((n, n))
         Yp = np.empty_like(Y)

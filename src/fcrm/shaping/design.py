@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fcrm.errors import FcrmInputError
+from fcrm.shaping._docs import doc
 from fcrm.shaping.modes import PARTICIPATION_THRESHOLD, ModeSet
 from fcrm.shaping.shapers import (
     ALL_TYPES,
@@ -36,8 +37,11 @@ _DENSE = 60  # frequencies per mode band when a shaper is checked over a payload
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class Candidate:
     """One shaper and how it does on the arm.
+
+    Returned by `evaluate` and `candidate`; `design_shapers` ranks them.
 
     Parameters
     ----------
@@ -53,11 +57,7 @@ class Candidate:
     meets : bool
         V <= tolerance on every mode that matters.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.shaping import model_modes
-    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    %(ex_ms)s
     >>> from fcrm.shaping import evaluate, standard_shaper
     >>> c = evaluate(standard_shaper("zv", 4.0), [ms], ms.mattering(), 0.05)
     >>> print(f"worst V = {c.worst:.3f}, meets 5 %: {c.meets}")
@@ -107,6 +107,7 @@ def _bands(sets: Sequence[ModeSet], k: int) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([f, fd]), np.concatenate([z, np.interp(fd, f[order], z[order])])
 
 
+@doc
 def evaluate(shaper: Shaper, sets: Sequence[ModeSet], matters: np.ndarray, tolerance: float,
              scv_mm_s: float = SCV_MM_S,
              max_smoothing_mm: float = TARGET_SMOOTHING_MM) -> Candidate:
@@ -118,27 +119,14 @@ def evaluate(shaper: Shaper, sets: Sequence[ModeSet], matters: np.ndarray, toler
     ----------
     shaper : Shaper
         The pulse train.
-    sets : sequence of ModeSet
-        One (one payload, or a record) or several (a payload range, increasing payload).
-    matters : numpy.ndarray of bool
-        (N,): the modes that matter (``ModeSet.mattering``).
-    tolerance : float
-        Largest residual vibration V [-] allowed on a mode that matters.
-    scv_mm_s : float
-        Square-corner velocity [mm/s] of the smoothing figures.
-    max_smoothing_mm : float
-        Smoothing limit [mm] of the maximum acceleration.
+    %(design_params)s
 
     Returns
     -------
     Candidate
         The residual per mode, smoothing [mm], max acceleration [mm/s^2], tolerance met.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.shaping import model_modes
-    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    %(ex_ms)s
     >>> from fcrm.shaping import evaluate, standard_shaper
     >>> c = evaluate(standard_shaper("zv", 4.19), [ms], ms.mattering(), 0.05)
     >>> print(f"V1 = {c.residual[0]['vibration']:.4f}")
@@ -180,6 +168,7 @@ def _design_standard(kind: str, f: np.ndarray, z: np.ndarray) -> Shaper:
     return standard_shaper(kind, fd, zd)
 
 
+@doc
 def candidate(kind: str, sets: Sequence[ModeSet], matters: np.ndarray, tolerance: float,
               scv_mm_s: float = SCV_MM_S,
               max_smoothing_mm: float = TARGET_SMOOTHING_MM) -> Candidate:
@@ -189,27 +178,14 @@ def candidate(kind: str, sets: Sequence[ModeSet], matters: np.ndarray, tolerance
     ----------
     kind : str
         Shaper type (see ALL_TYPES).
-    sets : sequence of ModeSet
-        One (one payload, or a record) or several (a payload range, increasing payload).
-    matters : numpy.ndarray of bool
-        (N,): the modes that matter (``ModeSet.mattering``).
-    tolerance : float
-        Largest residual vibration V [-] allowed on a mode that matters.
-    scv_mm_s : float
-        Square-corner velocity [mm/s] of the smoothing figures.
-    max_smoothing_mm : float
-        Smoothing limit [mm] of the maximum acceleration.
+    %(design_params)s
 
     Returns
     -------
     Candidate
         The designed shaper, evaluated on `sets`.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.shaping import model_modes
-    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    %(ex_ms)s
     >>> from fcrm.shaping import candidate
     >>> print(candidate("zvd", [ms], ms.mattering(), 0.05).shaper.label())
     zvd @ 4.19 Hz
@@ -236,6 +212,7 @@ def candidate(kind: str, sets: Sequence[ModeSet], matters: np.ndarray, tolerance
     return evaluate(convolve(factors), sets, matters, tolerance, scv_mm_s, max_smoothing_mm)
 
 
+@doc
 def choose(cands: Sequence[Candidate]) -> Candidate:
     """The candidate of least duration among those that meet the tolerance.
 
@@ -252,11 +229,7 @@ def choose(cands: Sequence[Candidate]) -> Candidate:
     Candidate
         The chosen one.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.shaping import model_modes
-    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    %(ex_ms)s
     >>> from fcrm.shaping import candidate, choose
     >>> cands = [candidate(t, [ms], ms.mattering(), 0.05) for t in ("zvd", "zv")]
     >>> print(choose(cands).shaper.label())
@@ -276,13 +249,17 @@ def choose(cands: Sequence[Candidate]) -> Candidate:
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class ShaperDesign:
     """Result of `design_shapers`.
+
+    The recommended shaper, every candidate and, for a payload range, the robust one and the
+    schedule per payload.
 
     Parameters
     ----------
     recommended : Candidate
-        The recommended shaper.
+        The shaper recommended, one of `candidates`.
     candidates : tuple of Candidate
         Every type asked for.
     robust : Candidate or None
@@ -298,11 +275,7 @@ class ShaperDesign:
     warning : str or None
         Set when no candidate meets the tolerance.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> from fcrm.shaping import model_modes
-    >>> ms = model_modes(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    %(ex_ms)s
     >>> from fcrm.shaping import design_shapers
     >>> d = design_shapers([ms], types=("zv", "mzv"))
     >>> print(d.recommended.shaper.label(), d.warning)

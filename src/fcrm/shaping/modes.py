@@ -10,6 +10,7 @@ import numpy as np
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
+from fcrm.shaping._docs import doc
 
 PARTICIPATION_THRESHOLD = 0.01  # a mode matters when its tip participation exceeds 1 %
 
@@ -166,6 +167,7 @@ def axial_frequencies(config: Config, acceleration_m_s2: float, payload_kg: floa
     return np.where(w2 > 0, np.sqrt(np.abs(w2)), np.nan) / (2 * np.pi)
 
 
+@doc
 def identify_record(record_path, **identify_kw):
     """Read and identify a measured record (fcrm.measure.read_record, identify_modes).
 
@@ -187,14 +189,7 @@ def identify_record(record_path, **identify_kw):
     FcrmInputError
         When no mode is identified.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
-    >>> from fcrm.measure.synthetic import tap_record
-    >>> from fcrm.shaping import identify_record
-    >>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test
-    >>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)
+    %(ex_tap_ident)s
     >>> print(f"{ident.modes[0].frequency_hz:.2f} Hz")
     104.49 Hz
     """
@@ -207,27 +202,18 @@ def identify_record(record_path, **identify_kw):
     return ident
 
 
+@doc
 def record_band_hz(ident) -> tuple[float, float]:
     """The frequency band [Hz] the identification searched.
 
-    Parameters
-    ----------
-    ident : ModeIdentification
-        The result of `identify_record`.
+    %(ident_param)s
 
     Returns
     -------
     tuple of float
         (lowest, highest) frequency [Hz].
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
-    >>> from fcrm.measure.synthetic import tap_record
-    >>> from fcrm.shaping import identify_record
-    >>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test
-    >>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)
+    %(ex_tap_ident)s
     >>> from fcrm.shaping import record_band_hz
     >>> print("%.1f to %.0f Hz" % record_band_hz(ident))
     2.5 to 160 Hz
@@ -236,30 +222,21 @@ def record_band_hz(ident) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+@doc
 def record_modes(ident) -> ModeSet:
     """Return the modes of the record alone, as a ModeSet.
 
     With no model there is no participation to weigh them: every identified mode counts as
     one that matters (equal shares).
 
-    Parameters
-    ----------
-    ident : ModeIdentification
-        The result of `identify_record`.
+    %(ident_param)s
 
     Returns
     -------
     ModeSet
         Identified frequencies [Hz], damping ratios and their SDs [Hz], source ``"record"``.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
-    >>> from fcrm.measure.synthetic import tap_record
-    >>> from fcrm.shaping import identify_record
-    >>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test
-    >>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)
+    %(ex_tap_ident)s
     >>> from fcrm.shaping import record_modes
     >>> print(f"{record_modes(ident).frequencies_hz[0]:.2f} Hz")
     104.49 Hz
@@ -271,6 +248,7 @@ def record_modes(ident) -> ModeSet:
                    np.array([m.frequency_sd_hz for m in found], float), None, "record")
 
 
+@doc
 def calibrated_modes(config: Config, ident, payloads_kg=None,
                      modes: int | None = None) -> list[ModeSet]:
     """Calibrate the model's modes by the record, keeping the model's payload dependence.
@@ -301,14 +279,7 @@ def calibrated_modes(config: Config, ident, payloads_kg=None,
     FcrmInputError
         When no identified mode is within a factor 1.5 of a model mode.
 
-    Examples
-    --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"payload.mass": 0.05})
-    >>> from fcrm.measure.synthetic import tap_record
-    >>> from fcrm.shaping import identify_record
-    >>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test
-    >>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)
+    %(ex_tap_ident)s
     >>> from fcrm.shaping import calibrated_modes
     >>> sets = calibrated_modes(cfg, ident, [0.0, 0.1])
     >>> print([f"{s.frequencies_hz[0]:.3f} Hz" for s in sets])

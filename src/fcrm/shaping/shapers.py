@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fcrm.errors import FcrmInputError
+from fcrm.shaping._docs import doc
 
 STANDARD_TYPES = ("zv", "mzv", "zvd", "ei", "2hump_ei", "3hump_ei")
 KLIPPER_TYPES = STANDARD_TYPES
@@ -81,6 +82,7 @@ def check_tolerance(name: str, v: float) -> float:
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class Shaper:
     """A positive pulse train: amplitudes a (sum 1), times t_s [s] (t_s[0] = 0, increasing).
 
@@ -210,10 +212,7 @@ class Shaper:
 
         Parameters
         ----------
-        scv_mm_s : float
-            Square-corner velocity [mm/s].
-        max_smoothing_mm : float
-            Smoothing limit [mm], > 0.
+        %(smoothing_params)s
 
         Returns
         -------
@@ -295,6 +294,7 @@ def residual_vibration(t_s: ArrayLike, a: ArrayLike, frequency_hz: ArrayLike,
     return np.hypot(s, c) / a.sum()
 
 
+@doc
 def shaper_smoothing(t_s, a, accel_mm_s2: float = SMOOTHING_ACCEL_MM_S2,
                      scv_mm_s: float = SCV_MM_S) -> float:
     """Compute Klipper's smoothing [mm] of a pulse train.
@@ -303,12 +303,7 @@ def shaper_smoothing(t_s, a, accel_mm_s2: float = SMOOTHING_ACCEL_MM_S2,
     sqrt(2) sum_{t_i >= ts} a_i (scv + (A/2)(t_i - ts))(t_i - ts), ts = sum a_i t_i the
     centre of time (amplitudes normalised to sum 1).
 
-    Parameters
-    ----------
-    t_s : array_like
-        Pulse times [s].
-    a : array_like
-        Pulse amplitudes [-].
+    %(pulses)s
     accel_mm_s2 : float
         Acceleration A [mm/s^2].
     scv_mm_s : float
@@ -336,6 +331,7 @@ def shaper_smoothing(t_s, a, accel_mm_s2: float = SMOOTHING_ACCEL_MM_S2,
     return max(off90, off180)
 
 
+@doc
 def max_acceleration(t_s, a, scv_mm_s: float = SCV_MM_S,
                      max_smoothing_mm: float = TARGET_SMOOTHING_MM) -> float:
     """Largest acceleration A [mm/s^2] with shaper_smoothing(A, scv) <= max_smoothing_mm.
@@ -343,16 +339,8 @@ def max_acceleration(t_s, a, scv_mm_s: float = SCV_MM_S,
     Both offsets are affine in A, so A follows in closed form (Klipper bisects the same
     function).
 
-    Parameters
-    ----------
-    t_s : array_like
-        Pulse times [s].
-    a : array_like
-        Pulse amplitudes [-].
-    scv_mm_s : float
-        Square-corner velocity [mm/s].
-    max_smoothing_mm : float
-        Smoothing limit [mm], > 0.
+    %(pulses)s
+    %(smoothing_params)s
 
     Returns
     -------

@@ -57,6 +57,8 @@ class RecordError(FcrmInputError):
 class Record:
     """One accelerometer record in SI units.
 
+    Read from a file by `read_record`, or built from arrays by `record_from_arrays`.
+
     Attributes
     ----------
     path : str

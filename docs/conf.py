@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import re
 import sys
+import types
 from pathlib import Path
 
 import matplotlib
@@ -86,7 +87,25 @@ def _foreign_names() -> set[str]:
             # NamedTuple fields carry Python's generated "Alias for field number k"
             for field in getattr(obj, "_fields", ()) if isinstance(obj, type) else ():
                 out.add("^" + re.escape(f"{info.name}.{name}.{field}") + "$")
+            # a module constant (fcrm.report.GROUPS, fcrm.paper.TABLE1_HZ) is documented by
+            # its `#:` comment, but numpydoc validates `obj.__doc__`: the docstring of its type
+            # (tuple's, dict's), which is not fcrm's text
+            if (not name.startswith("_") and owner is None and not callable(obj)
+                    and not isinstance(obj, type | types.ModuleType)):
+                out.add("^" + re.escape(f"{info.name}.{name}") + "$")
     return out
+
+
+def _skip_member(app, what, name, obj, skip, options):
+    """Leave pydantic's `model_config` (its settings dict, with pydantic's docstring) out of
+    the API pages: it is how the config classes are built, not part of fcrm's API."""
+    if name == "model_config" and what == "class":
+        return True
+    return None
+
+
+def setup(app):
+    app.connect("autodoc-skip-member", _skip_member)
 
 
 numpydoc_validation_exclude = _foreign_names()

@@ -4,7 +4,7 @@ STAMP := $(VENV)/.installed
 # the newest versions pyproject.toml allows, no constraints: catches a breaking release early
 VENV_LATEST := .venv-latest
 
-.PHONY: run test test-latest lock lint bench docs clean
+.PHONY: run test test-latest test-latest-smoke lock lint bench docs clean
 
 # installs the pinned versions of constraints.txt (make lock regenerates it)
 $(STAMP): pyproject.toml constraints.txt
@@ -20,7 +20,14 @@ test: $(STAMP)
 	bash scripts/ensure-chromium.sh
 	$(PY) -m pytest -n 2
 
-# a fresh venv each time, so "latest" means today's releases, not last month's
+# a fresh venv each time, so "latest" means today's releases, not last month's;
+# LATEST_TESTS picks a subset (CI runs the dependency-facing tests only, to stay in its time)
+LATEST_TESTS ?=
+# the tests that touch each dependency's API: typer/click, pydantic, import-linter, xarray/zarr,
+# dask.distributed, scipy/numba kernels, matplotlib
+LATEST_SMOKE := tests/test_cli_errors.py tests/test_architecture.py tests/test_config.py \
+	tests/test_sweep_store.py tests/test_sweep_dask.py tests/test_readme.py tests/test_rom.py \
+	tests/test_results_conventions.py
 test-latest:
 	rm -rf $(VENV_LATEST)
 	python3 -m venv $(VENV_LATEST)
@@ -28,7 +35,10 @@ test-latest:
 	$(VENV_LATEST)/bin/python -m pip install -q -e '.[test]'
 	$(VENV_LATEST)/bin/fcrm --version
 	bash scripts/ensure-chromium.sh
-	$(VENV_LATEST)/bin/python -m pytest -n 2
+	$(VENV_LATEST)/bin/python -m pytest -n 2 $(LATEST_TESTS)
+
+test-latest-smoke:
+	$(MAKE) test-latest LATEST_TESTS="$(LATEST_SMOKE)"
 
 # constraints.txt from a fresh venv with every extra installed (scripts/lock.sh)
 lock:

@@ -72,7 +72,23 @@ class Candidate:
 
     @property
     def worst(self) -> float:
-        """Largest residual vibration over the modes that matter [-]."""
+        """Largest residual vibration over the modes that matter [-].
+
+        Returns
+        -------
+        float
+            max V over the residual entries with matters=True (0 when none matters).
+
+        Examples
+        --------
+        Only mode 1 of the 50 g arm matters, so the worst is its V:
+
+        %(ms)s
+        >>> from fcrm.shaping import evaluate, standard_shaper
+        >>> zv4 = evaluate(standard_shaper("zv", 4.0), [ms], ms.mattering(), 0.05)
+        >>> zv4.worst == zv4.residual[0]["vibration"]
+        True
+        """
         v = [r["vibration"] for r in self.residual if r["matters"]]
         return max(v) if v else 0.0
 
@@ -83,6 +99,14 @@ class Candidate:
         -------
         dict
             The shaper's `Shaper.to_dict` with residual, smoothing [mm], max_accel_mm_s2.
+
+        Examples
+        --------
+        %(ms)s
+        >>> from fcrm.shaping import candidate
+        >>> row = candidate("zvd", [ms], ms.mattering(), 0.05).to_dict()
+        >>> row["meets_tolerance"], [r["mode"] for r in row["residual"]]
+        (True, [1, 2, 3])
         """
         d = self.shaper.to_dict()
         d["residual"] = [{"mode": r["mode"], "frequency_hz": r["frequency_hz"],
@@ -298,6 +322,14 @@ class ShaperDesign:
         -------
         dict
             Also the tolerance, the modes (frequencies [Hz]) and the warning.
+
+        Examples
+        --------
+        %(ms)s
+        >>> from fcrm.shaping import design_shapers
+        >>> out = design_shapers([ms], types=("zv", "mzv")).to_dict()
+        >>> out["modes_that_matter"], out["klipper_config"].splitlines()[1]
+        ([1], 'shaper_type_x: zv')
         """
         sched = []
         for m, c in self.payload_schedule:
@@ -329,8 +361,18 @@ class ShaperDesign:
         Returns
         -------
         xarray.Dataset
-            vibration (candidate, frequency_hz) [-] at mode 1's damping, the modes'
-            frequencies (payload_kg, mode) [Hz]; units in the attrs.
+            Variables vibration (candidate, frequency_hz) [-] at mode 1's damping and
+            mode_frequency (payload_kg, mode) [Hz]; units in the attrs.
+
+        Examples
+        --------
+        Every pulse train passes a constant acceleration unchanged: V = 1 at 0 Hz.
+
+        %(ms)s
+        >>> from fcrm.shaping import design_shapers
+        >>> ds = design_shapers([ms], types=("zv", "mzv")).to_xarray()
+        >>> ds.vibration.sel(frequency_hz=0.0).values.round(12).tolist()
+        [1.0, 1.0]
         """
         import xarray as xr
 
@@ -363,6 +405,13 @@ class ShaperDesign:
         -------
         matplotlib.axes.Axes
             The Axes drawn on (the modes' payload range shaded).
+
+        Examples
+        --------
+        %(ms)s
+        >>> from fcrm.shaping import design_shapers
+        >>> design_shapers([ms], types=("zv", "mzv")).plot().get_ylabel()
+        'residual vibration V [%]'
         """
         from fcrm.plots.shaping import plot_design
 

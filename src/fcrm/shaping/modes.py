@@ -16,6 +16,7 @@ PARTICIPATION_THRESHOLD = 0.01  # a mode matters when its tip participation exce
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class ModeSet:
     """Modes 1..N of the arm at one payload, as a shaper sees them.
 
@@ -54,7 +55,19 @@ class ModeSet:
 
     @property
     def modes(self) -> int:
-        """Number of modes N."""
+        """Number of modes N in the set.
+
+        Returns
+        -------
+        int
+            The length of `frequencies_hz`.
+
+        Examples
+        --------
+        %(ms)s
+        >>> ms.modes  # the config's three modes
+        3
+        """
         return int(self.frequencies_hz.size)
 
     def mattering(self, threshold: float = PARTICIPATION_THRESHOLD) -> np.ndarray:
@@ -69,6 +82,14 @@ class ModeSet:
         -------
         numpy.ndarray of bool
             Shape (N,).
+
+        Examples
+        --------
+        Mode 1 carries 99.7 % of the tip's quasi-static deflection, mode 2 0.3 %:
+
+        %(ms)s
+        >>> ms.mattering().tolist(), ms.mattering(threshold=0.001).tolist()
+        ([True, False, False], [True, True, False])
         """
         return self.participation > threshold
 

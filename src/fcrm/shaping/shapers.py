@@ -133,12 +133,39 @@ class Shaper:
 
     @property
     def duration_s(self) -> float:
-        """Time from the first to the last pulse [s] (the delay the shaper adds to a move)."""
+        """Time from the first to the last pulse [s] (the delay the shaper adds to a move).
+
+        Returns
+        -------
+        float
+            t_s[-1] [s].
+
+        Examples
+        --------
+        An undamped ZV shaper lasts half the period, 1 / (2 f):
+
+        >>> from fcrm.shaping import standard_shaper
+        >>> standard_shaper("zv", 10.0).duration_s
+        0.05
+        """
         return float(self.t_s[-1])
 
     @property
     def is_standard(self) -> bool:
-        """One standard (single-mode) shaper, expressible in a printer firmware config."""
+        """One standard (single-mode) shaper, expressible in a printer firmware config.
+
+        Returns
+        -------
+        bool
+            True for one of the standard types at one design frequency.
+
+        Examples
+        --------
+        >>> from fcrm.shaping import standard_shaper
+        >>> zv = standard_shaper("zv", 10.0)
+        >>> zv.is_standard, zv.convolve(standard_shaper("zv", 30.0)).is_standard
+        (True, False)
+        """
         return self.type in STANDARD_TYPES and len(self.frequencies_hz) == 1
 
     def vibration(self, frequency_hz, damping: float | Sequence[float] = 0.0) -> np.ndarray:
@@ -155,6 +182,16 @@ class Shaper:
         -------
         numpy.ndarray
             V [-] (1: unshaped, 0: none).
+
+        Examples
+        --------
+        An undamped ZV shaper designed at f0 leaves V = |cos(pi f / (2 f0))|: none at f0,
+        one half at 2 f0 / 3.
+
+        >>> from fcrm.shaping import standard_shaper
+        >>> v = standard_shaper("zv", 10.0).vibration([10.0, 20.0 / 3.0])
+        >>> print(f"{v[0]:.6f} {v[1]:.6f}")
+        0.000000 0.500000
         """
         return residual_vibration(self.t_s, self.a, frequency_hz, damping)
 
@@ -170,6 +207,15 @@ class Shaper:
         -------
         Shaper
             The convolution (coincident pulses merged).
+
+        Examples
+        --------
+        ZV * ZV at one frequency is ZVD: pulses 1/4, 1/2, 1/4 half a period apart.
+
+        >>> from fcrm.shaping import standard_shaper
+        >>> zvd = standard_shaper("zv", 10.0).convolve(standard_shaper("zv", 10.0))
+        >>> zvd.t_s.tolist(), zvd.a.tolist()
+        ([0.0, 0.05, 0.1], [0.25, 0.5, 0.25])
         """
         t = (self.t_s[:, None] + other.t_s[None, :]).ravel()
         a = (self.a[:, None] * other.a[None, :]).ravel()
@@ -203,6 +249,15 @@ class Shaper:
         -------
         float
             Smoothing [mm].
+
+        Examples
+        --------
+        For a two-pulse ZV of duration T the 180-degree offset A T^2 / 8 dominates at
+        A = 5000 mm/s^2: 5000 * 0.05^2 / 8 = 1.5625 mm.
+
+        >>> from fcrm.shaping import standard_shaper
+        >>> print(f"{standard_shaper('zv', 10.0).smoothing(5000.0):.4f} mm")
+        1.5625 mm
         """
         return shaper_smoothing(self.t_s, self.a, accel_mm_s2, scv_mm_s)
 
@@ -218,6 +273,15 @@ class Shaper:
         -------
         float
             Acceleration [mm/s^2] (see `max_acceleration`).
+
+        Examples
+        --------
+        For a ZV of duration T the 90-degree offset sqrt(2) / 2 (scv + A T / 4) T / 2 sets
+        the limit: 0.12 mm at scv = 5 mm/s and T = 0.05 s gives A = 143.06 mm/s^2.
+
+        >>> from fcrm.shaping import standard_shaper
+        >>> print(f"{standard_shaper('zv', 10.0).max_accel(5.0, 0.12):.2f} mm/s^2")
+        143.06 mm/s^2
         """
         return max_acceleration(self.t_s, self.a, scv_mm_s, max_smoothing_mm)
 
@@ -228,6 +292,12 @@ class Shaper:
         -------
         str
             Type and design frequency [Hz] of each factor.
+
+        Examples
+        --------
+        >>> from fcrm.shaping import standard_shaper
+        >>> standard_shaper("ei", 4.19).label()
+        'ei @ 4.19 Hz'
         """
         if self.type == "si":
             return "si @ " + ", ".join(f"{f:.4g}" for f in self.frequencies_hz) + " Hz"
@@ -244,6 +314,12 @@ class Shaper:
         -------
         dict
             The shaper, times in [s] and frequencies in [Hz].
+
+        Examples
+        --------
+        >>> from fcrm.shaping import standard_shaper
+        >>> standard_shaper("zv", 10.0).to_dict()["pulses"]
+        {'t_s': [0.0, 0.05], 'a': [0.5, 0.5]}
         """
         return {"type": self.type, "frequencies_hz": list(self.frequencies_hz),
                 "damping": list(self.damping),

@@ -24,6 +24,52 @@ def _grid(flag: str, vals: list[float] | None, lo_min: float, strict: bool) -> n
     return np.linspace(lo, hi, int(n))
 
 
+PRIMARY_MEASURE = ("tip_per_ripple_m_s2: linear tip amplitude about the static equilibrium "
+                   "per unit axial ripple at resonance [m per m/s^2] (d_p / (2 zeta_p), "
+                   "fcrm.gravity.charts.primary_bands); band: the half-power band "
+                   "f_p (1 -+ zeta_p) [Hz]")
+
+
+def primary_bands_of(cfg) -> list[dict]:
+    """The sag-driven primary-resonance bands (Omega = omega_p about the static
+    equilibrium) of the configured arm: empty without gravity or without a sag."""
+    if not cfg.gravity.active:
+        return []
+    from fcrm.gravity import sag_model
+    from fcrm.gravity.charts import primary_bands
+
+    return primary_bands(sag_model(cfg, cfg.model.modes))
+
+
+def draw_primary_bands(ax, bands: list[dict]) -> list:
+    """Shade the primary bands [Hz] inside the Axes' frequency range, a dotted line at
+    each resonance; returns the shaded patches (gid ``primary_band_<mode>``)."""
+    lo, hi = ax.get_xlim()
+    out = []
+    for i, b in enumerate(bands):
+        a, c = max(b["frequency_min_hz"], lo), min(b["frequency_max_hz"], hi)
+        if a >= c:
+            continue
+        out.append(ax.axvspan(a, c, color="tab:orange", alpha=0.35, gid=f"primary_band_"
+                              f"{b['mode']}", label="primary resonance (sag-driven)"
+                              if i == 0 else None))
+        if lo <= b["resonance_hz"] <= hi:
+            ax.axvline(b["resonance_hz"], color="tab:orange", ls=":", lw=1.0)
+            ax.annotate(f"f{b['mode']}", (b["resonance_hz"], ax.get_ylim()[1]),
+                        textcoords="offset points", xytext=(2, -12), fontsize=8)
+    ax.set_xlim(lo, hi)
+    if out:
+        ax.legend(loc="upper right", fontsize=8)
+    return out
+
+
+def floquet_figure(chart, rom, bands: list[dict]):
+    """The --plot figure: the Floquet chart (tongues) and the primary bands beside them."""
+    ax = chart.plot(rom=rom)
+    draw_primary_bands(ax, bands)
+    return ax.figure
+
+
 @app.command("floquet")
 def floquet_cmd(
     config: ConfigOpt = None,
@@ -37,7 +83,9 @@ def floquet_cmd(
     json_: JsonOpt = False,
 ) -> None:
     """Floquet chart over (Omega, a0) of the model.modes-mode arm: max |multiplier|, refined
-    critical a0 per frequency, labelled instability tongues (2f_p/k, f_i +- f_j)."""
+    critical a0 per frequency, labelled instability tongues (2f_p/k, f_i +- f_j). Under
+    gravity about the static equilibrium; with a sag also the primary-resonance bands
+    (Omega = omega_p, the ripple forcing the sagged arm directly)."""
     from fcrm.floquet import stability_chart
     from fcrm.rom import build_rom
 
@@ -46,18 +94,33 @@ def floquet_cmd(
     cfg = get_config(config, set_)
     rom = build_rom(cfg, modes=cfg.model.modes)
     chart = stability_chart(rom, f, a)
+    bands = primary_bands_of(cfg)
     if out is not None:
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         chart.to_xarray().to_netcdf(out, engine="scipy")
     if plot is not None:
         from fcrm.plots import save_figure
 
-        save_figure(chart.plot(rom=rom).figure, plot)
+        save_figure(floquet_figure(chart, rom, bands), plot)
     if json_:
-        emit_json(chart.to_dict())
+        d = chart.to_dict()
+        if cfg.gravity.active:
+            for b in bands:
+                b["in_range"] = bool(b["frequency_max_hz"] >= f[0]
+                                     and b["frequency_min_hz"] <= f[-1])
+            d["primary_bands"] = bands
+            d["primary_band_measure"] = PRIMARY_MEASURE
+        emit_json(d)
     else:
-        typer.echo(f"modes: {rom.modes}, natural frequencies [Hz]: "
-                   + ", ".join(f"{v:.3f}" for v in rom.natural_frequencies_hz))
+        from fcrm.continuation.model import linear_frequencies_hz
+
+        about = " about the static equilibrium" if cfg.gravity.active else ""
+        typer.echo(f"modes: {rom.modes}, natural frequencies{about} [Hz]: "
+                   + ", ".join(f"{v:.3f}" for v in linear_frequencies_hz(rom)))
+        for b in bands:
+            typer.echo(f"  {b['label']}: {b['frequency_min_hz']:.4f} .. "
+                       f"{b['frequency_max_hz']:.4f} Hz (resonance {b['resonance_hz']:.4f} Hz),"
+                       f" tip {1e3 * b['tip_per_ripple_m_s2']:.4g} mm per m/s^2")
         for r in chart.regions:
             typer.echo(f"  {r.label:>8s} ({r.kind}): near {r.frequency_hz:.3f} Hz "
                        f"(resonance {r.resonance_hz:.3f} Hz), from a0 = {r.a0_min_m_s2:.4g} m/s^2")

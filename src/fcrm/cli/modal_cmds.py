@@ -55,6 +55,35 @@ def modes_table_rows(cfg, method: str, n: int) -> list[dict]:
              "nodes_m": [float(v) for v in res.nodes_m(k + 1)]} for k in range(n)]
 
 
+def mode_shape_figure(cfg, method: str, masses: list[float] | None = None):
+    """The --plot figure of `fcrm modes`: the first min(3, model.modes) shapes per payload
+    [kg] (default the config's). Under gravity the shapes of the linearisation about the
+    static equilibrium (the Galerkin model's, fcrm.gravity.modes: those whose frequencies and
+    nodes the table reports for --method galerkin); else the unloaded analytic shapes, with
+    the FE's as markers for --method fem."""
+    from fcrm.plots.modes import plot_mode_shapes
+
+    n = cfg.model.modes
+    ms = list(masses or []) or [cfg.payload.mass]
+    cfgs = [cfg.with_overrides({"payload.mass": m}) for m in ms]
+    if cfg.gravity.active:
+        from fcrm.gravity.modes import modes_about_equilibrium
+
+        shapes = [modes_about_equilibrium(c, "galerkin", count=min(3, n)).shapes()
+                  for c in cfgs]
+        return plot_mode_shapes(shapes, [f"m_t = {m:g} kg, about the equilibrium" for m in ms],
+                                modes=min(3, n))
+    from fcrm.modal import modal_analysis
+
+    fem = None
+    if method == "fem":
+        from fcrm.fem import fem_modes
+
+        fem = [fem_modes(c, modes=min(n, 3)) for c in cfgs]
+    return plot_mode_shapes([modal_analysis(c, max(3, n)) for c in cfgs],
+                            [f"m_t = {m:g} kg" for m in ms], modes=min(3, n), fem=fem)
+
+
 @app.command("modes")
 def modes_cmd(
     config: ConfigOpt = None,
@@ -82,20 +111,9 @@ def modes_cmd(
     else:
         rows, ginfo = modes_table_rows(cfg, method, n), {"static_tip_mm": 0.0}
     if plot is not None:
-        from fcrm.modal import modal_analysis
-        from fcrm.plots.modes import plot_mode_shapes
         from fcrm.plots.style import save_figure
 
-        ms = masses or [cfg.payload.mass]
-        cfgs = [cfg.with_overrides({"payload.mass": m}) for m in ms]
-        fem = None
-        if method == "fem":
-            from fcrm.fem import fem_modes
-
-            fem = [fem_modes(c, modes=min(n, 3)) for c in cfgs]
-        fig = plot_mode_shapes([modal_analysis(c, max(3, n)) for c in cfgs],
-                               [f"m_t = {m:g} kg" for m in ms], modes=min(3, n), fem=fem)
-        save_figure(fig, plot)
+        save_figure(mode_shape_figure(cfg, method, masses), plot)
     if json_:
         out = {"method": ginfo["method"] if gravity else method,
                "payload_kg": cfg.payload.mass, "modes": rows,

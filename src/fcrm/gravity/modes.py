@@ -33,7 +33,8 @@ from fcrm.statics.equilibrium import galerkin_linearisation, gravity_rom
 from fcrm.statics.loads import axial_force, buckling, check_buckling, static_acceleration
 
 METHODS = ("galerkin", "exact", "fem")
-__all__ = ["METHODS", "GravityModes", "galerkin_linearisation", "modes_about_equilibrium"]
+__all__ = ["METHODS", "GravityModes", "LoadedModeShapes", "galerkin_linearisation",
+           "modes_about_equilibrium"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,6 +59,11 @@ class GravityModes:
         Payload [kg] that buckles the arm (inf when in tension).
     nodes_m : tuple, optional
         Per mode, the interior zeros of the mode shape [m] (galerkin only).
+    vectors : numpy.ndarray, optional
+        (N, count) mode vectors in the unloaded modal basis, mass-normalised with M(q0)
+        (galerkin only); `shapes` turns them into mode shapes.
+    basis : ModalResult, optional
+        The unloaded modes the vectors are written in (galerkin only).
 
     Examples
     --------
@@ -77,11 +83,32 @@ class GravityModes:
     buckling_load_factor: float
     critical_payload_kg: float
     nodes_m: tuple | None = None  # per mode: interior zeros [m] (galerkin only)
+    vectors: np.ndarray | None = None
+    basis: Any = None
 
     @property
     def frequencies_hz(self) -> np.ndarray:
         """Natural frequencies [Hz]."""
         return self.omega_rad_s / (2 * math.pi)
+
+    def shapes(self) -> LoadedModeShapes:
+        """Mode shapes of the linearisation about the equilibrium (galerkin only).
+
+        Returns
+        -------
+        LoadedModeShapes
+            Shapes with the interface of fcrm.modal.ModalResult that the mode-shape
+            figures use (mode_shape, nodes_m, length, mass_per_length).
+
+        Raises
+        ------
+        FcrmInputError
+            For the ``"fem"`` and ``"exact"`` methods (no shapes kept).
+        """
+        if self.vectors is None:
+            raise FcrmInputError(f"method: mode shapes about the equilibrium need "
+                                 f"'galerkin' (got {self.method!r})")
+        return LoadedModeShapes(self.basis, self.vectors, self.nodes_m, self.frequencies_hz)
 
     def to_dict(self) -> dict:
         """JSON-ready summary.
@@ -132,6 +159,56 @@ class GravityModes:
         ax.set_xlabel("mode")
         ax.set_ylabel("frequency [Hz]")
         return ax
+
+
+@dataclass(frozen=True, eq=False)
+class LoadedModeShapes:
+    """Mode shapes about the static equilibrium: w_k(x) = sum_i v_ik phi_i(x) [m^0 kg^-1/2].
+
+    The vectors v_k are mass-normalised with M(q0) (so with the tip mass, as
+    fcrm.modal's shapes) and signed so that their largest component is positive (mode k
+    then looks like unloaded mode k). Same interface as fcrm.modal.ModalResult for the
+    mode-shape figures (fcrm.plots.modes.plot_mode_shapes).
+
+    Parameters
+    ----------
+    basis : ModalResult
+        The unloaded modes phi_i.
+    vectors : numpy.ndarray
+        (N, count) coefficients v_ik.
+    nodes : tuple
+        Per mode, the interior zeros [m].
+    frequencies_hz : numpy.ndarray
+        (count,) natural frequencies about the equilibrium [Hz].
+    """
+
+    basis: Any
+    vectors: np.ndarray
+    nodes: tuple
+    frequencies_hz: np.ndarray
+
+    @property
+    def length(self) -> float:
+        """Arm length L [m]."""
+        return float(self.basis.length)
+
+    @property
+    def mass_per_length(self) -> float:
+        """rho A [kg/m]."""
+        return float(self.basis.mass_per_length)
+
+    @property
+    def modes(self) -> int:
+        """Number of shapes."""
+        return int(self.vectors.shape[1])
+
+    def mode_shape(self, k: int, x: np.ndarray) -> np.ndarray:
+        """Shape of mode k (1-based) at positions x [m] (mass-normalised, [kg^-1/2])."""
+        return self.vectors[:, k - 1] @ self.basis.shapes(np.asarray(x, float))
+
+    def nodes_m(self, k: int) -> np.ndarray:
+        """Interior zeros of mode k's shape [m]."""
+        return np.asarray(self.nodes[k - 1], float)
 
 
 def _eig(k: np.ndarray, m: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
@@ -250,7 +327,7 @@ def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     check_buckling(config, base_axial_m_s2)
     bk = buckling(config, base_axial_m_s2)
-    nodes = None
+    nodes = vectors = basis = None
     if method == "fem":
         if ay == 0.0:
             fe = assemble(config, elements, axial_force=axial_force(config, ax))
@@ -269,8 +346,15 @@ def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int
             m, k = _exact_linearisation(model, eq.q, ax, ay)
         omega, vec = _eig(k, m, c)
         tip = eq.tip_m
-        nodes = _nodes(config, vec) if kin == "cubic" else None
+        if kin == "cubic":
+            nodes = _nodes(config, vec)
+            # eigh normalises with K: rescale to M(q0), sign by the largest component
+            msym = 0.5 * (m + m.T)
+            vec = vec / np.sqrt(np.einsum("ik,ij,jk->k", vec, msym, vec))
+            big = vec[np.argmax(np.abs(vec), axis=0), np.arange(vec.shape[1])]
+            vectors, basis = vec * np.sign(big), modal_analysis(config, n)
     return GravityModes(omega_rad_s=np.asarray(omega), static_tip_m=tip, method=method,
                         axial_m_s2=ax, lateral_m_s2=ay,
                         buckling_load_factor=bk.load_factor,
-                        critical_payload_kg=bk.critical_payload_kg, nodes_m=nodes)
+                        critical_payload_kg=bk.critical_payload_kg, nodes_m=nodes,
+                        vectors=vectors, basis=basis)

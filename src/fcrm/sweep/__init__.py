@@ -97,7 +97,22 @@ class SweepResult:
 
     @property
     def points_per_second(self) -> float:
-        """Throughput of this call [points/s] (computed points over wall time)."""
+        """Throughput of this call [points/s] (computed points over wall time).
+
+        Returns
+        -------
+        float
+            points_computed / elapsed_s [1/s]; NaN when no time elapsed.
+
+        Examples
+        --------
+        >>> from pathlib import Path
+        >>> from fcrm.sweep import SweepResult
+        >>> SweepResult(Path("f.zarr"), "natural_frequencies", n_points=40, n_chunks=4,
+        ...             chunks_computed=4, chunks_skipped=0, points_computed=40, n_errors=0,
+        ...             elapsed_s=2.0, executor="serial").points_per_second
+        20.0
+        """
         return self.points_computed / self.elapsed_s if self.elapsed_s > 0 else float("nan")
 
     def open(self):
@@ -107,6 +122,20 @@ class SweepResult:
         -------
         xarray.Dataset
             Lazy; coordinates named by the config keys, units as attributes.
+
+        Examples
+        --------
+        The bare arm's f1 scales as 1 / L^2: 7.0862 Hz at 0.4 m, 7.0862 (0.4 / 0.3)^2
+        = 12.5977 Hz at 0.3 m.
+
+        >>> import tempfile
+        >>> from fcrm.sweep import parse_spec, run_sweep
+        >>> by_length = parse_spec({"axes": {"beam.length": [0.3, 0.4]},
+        ...                         "quantity": {"name": "natural_frequencies", "modes": 1}})
+        >>> store = tempfile.mkdtemp() + "/lengths.zarr"
+        >>> ds = run_sweep(by_length, store, executor="serial", progress=False).open()
+        >>> ds.natural_frequencies.sel(mode=1).values.round(4).tolist()
+        [12.5977, 7.0862]
         """
         return open_results(self.path)
 

@@ -82,7 +82,20 @@ class ProcessExecutor:
 
     @property
     def worker_pids(self) -> list[int]:
-        """PIDs of the current pool's worker processes (for tests and monitoring)."""
+        """PIDs of the current pool's worker processes (for tests and monitoring).
+
+        Returns
+        -------
+        list of int
+            Sorted PIDs; empty while no pool is open (outside ``with``) or before the pool
+            has started a worker.
+
+        Examples
+        --------
+        >>> from fcrm.sweep import ProcessExecutor
+        >>> ProcessExecutor(workers=2).worker_pids  # no pool outside ``with``
+        []
+        """
         procs = getattr(self._pool, "_processes", None) or {}
         return sorted(int(p) for p in procs)
 

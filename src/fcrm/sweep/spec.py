@@ -92,7 +92,21 @@ class Axis:
 
     @property
     def units(self) -> str:
-        """SI unit of the key ('-' for dimensionless)."""
+        """SI unit of the key ('-' for dimensionless).
+
+        Returns
+        -------
+        str
+            The unit of `key` in fcrm's config, e.g. ``"m"`` for beam.length.
+
+        Examples
+        --------
+        >>> from fcrm.sweep import parse_spec
+        >>> lengths = parse_spec({"axes": {"beam.length": [0.3, 0.4]},
+        ...                       "quantity": {"name": "natural_frequencies"}})
+        >>> lengths.axes[0].units
+        'm'
+        """
         return UNITS.get(self.key, "-")
 
     def __len__(self) -> int:
@@ -133,22 +147,83 @@ class SweepSpec:
 
     @property
     def shape(self) -> tuple[int, ...]:
-        """Number of values per axis."""
+        """Number of values per axis.
+
+        Returns
+        -------
+        tuple of int
+            One length per axis, in axis order.
+
+        Examples
+        --------
+        A range {start, stop, num} gives num values:
+
+        >>> from fcrm.sweep import parse_spec
+        >>> ranged = parse_spec({"axes": {"payload.mass": {"start": 0.0, "stop": 0.1, "num": 5}},
+        ...                      "quantity": {"name": "natural_frequencies"}})
+        >>> ranged.shape
+        (5,)
+        """
         return tuple(len(a) for a in self.axes)
 
     @property
     def n_points(self) -> int:
-        """Total number of grid points."""
+        """Total number of grid points.
+
+        Returns
+        -------
+        int
+            The product of `shape`.
+
+        Examples
+        --------
+        >>> from fcrm.sweep import parse_spec
+        >>> grid = parse_spec({"axes": {"payload.mass": {"start": 0.0, "stop": 0.1, "num": 5},
+        ...                             "beam.length": [0.3, 0.35, 0.4, 0.45]},
+        ...                    "quantity": {"name": "natural_frequencies"}})
+        >>> grid.n_points  # 5 x 4
+        20
+        """
         return math.prod(self.shape)
 
     @property
     def chunk_shape(self) -> tuple[int, ...]:
-        """Points per chunk along each axis (one zarr chunk and one task each)."""
+        """Points per chunk along each axis (one zarr chunk and one task each).
+
+        Returns
+        -------
+        tuple of int
+            The spec's chunks, or `shape` (one chunk) when it gives none.
+
+        Examples
+        --------
+        >>> from fcrm.sweep import parse_spec
+        >>> chunked = parse_spec({"axes": {"payload.mass": [0.0, 0.05, 0.1]},
+        ...                       "quantity": {"name": "natural_frequencies"},
+        ...                       "chunks": {"payload.mass": 2}})
+        >>> chunked.chunk_shape
+        (2,)
+        """
         return tuple(self.chunks) or self.shape
 
     @property
     def chunk_grid(self) -> tuple[int, ...]:
-        """Number of chunks along each axis."""
+        """Number of chunks along each axis.
+
+        Returns
+        -------
+        tuple of int
+            ceil(shape / chunk_shape) per axis.
+
+        Examples
+        --------
+        >>> from fcrm.sweep import parse_spec
+        >>> three = parse_spec({"axes": {"payload.mass": [0.0, 0.02, 0.05, 0.1, 0.2]},
+        ...                     "quantity": {"name": "natural_frequencies"},
+        ...                     "chunks": {"payload.mass": 2}})
+        >>> three.chunk_grid  # 5 points in chunks of 2
+        (3,)
+        """
         return tuple(-(-n // c) for n, c in zip(self.shape, self.chunk_shape, strict=True))
 
     @property
@@ -167,6 +242,17 @@ class SweepSpec:
         -------
         tuple of slice
             One slice per axis.
+
+        Examples
+        --------
+        The last chunk is cut at the grid's end:
+
+        >>> from fcrm.sweep import parse_spec
+        >>> cut = parse_spec({"axes": {"payload.mass": [0.0, 0.05, 0.1], "beam.length": [0.4]},
+        ...                   "quantity": {"name": "natural_frequencies"},
+        ...                   "chunks": {"payload.mass": 2, "beam.length": 1}})
+        >>> cut.chunk_slices((1, 0))
+        (slice(2, 3, None), slice(0, 1, None))
         """
         return tuple(
             slice(i * c, min((i + 1) * c, n))
@@ -180,6 +266,15 @@ class SweepSpec:
         -------
         list of tuple of int
             The positions.
+
+        Examples
+        --------
+        >>> from fcrm.sweep import parse_spec
+        >>> four = parse_spec({"axes": {"payload.mass": [0.0, 0.1], "beam.length": [0.3, 0.4]},
+        ...                    "quantity": {"name": "natural_frequencies"},
+        ...                    "chunks": {"payload.mass": 1, "beam.length": 1}})
+        >>> four.chunk_indices()
+        [(0, 0), (0, 1), (1, 0), (1, 1)]
         """
         return list(itertools.product(*(range(g) for g in self.chunk_grid)))
 
@@ -190,6 +285,16 @@ class SweepSpec:
         -------
         dict
             Keys format, base, axes, quantity, chunks.
+
+        Examples
+        --------
+        The quantity's defaults are resolved (natural_frequencies: 3 modes):
+
+        >>> from fcrm.sweep import parse_spec
+        >>> plain = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
+        ...                     "quantity": {"name": "natural_frequencies"}})
+        >>> plain.canonical()["quantity"]
+        {'name': 'natural_frequencies', 'modes': 3}
         """
         return {
             "format": FORMAT,
@@ -206,12 +311,36 @@ class SweepSpec:
         -------
         str
             The JSON of `canonical`.
+
+        Examples
+        --------
+        >>> import json
+        >>> from fcrm.sweep import parse_spec
+        >>> one = parse_spec({"axes": {"beam.length": [0.4]},
+        ...                   "quantity": {"name": "natural_frequencies", "modes": 1}})
+        >>> json.loads(one.canonical_json()) == one.canonical()
+        True
         """
         return json.dumps(self.canonical(), sort_keys=True, separators=(",", ":"))
 
     @property
     def sha256(self) -> str:
-        """Hash of the canonical JSON; a store only resumes a spec with the same hash."""
+        """Hash of the canonical JSON; a store only resumes a spec with the same hash.
+
+        Returns
+        -------
+        str
+            The SHA-256 hex digest of `canonical_json`.
+
+        Examples
+        --------
+        >>> import hashlib
+        >>> from fcrm.sweep import parse_spec
+        >>> s = parse_spec({"axes": {"payload.mass": [0.0, 0.2]},
+        ...                 "quantity": {"name": "natural_frequencies", "modes": 2}})
+        >>> s.sha256 == hashlib.sha256(s.canonical_json().encode()).hexdigest()
+        True
+        """
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()
 
     def point_config(self, index: tuple[int, ...]) -> Config:
@@ -231,6 +360,14 @@ class SweepSpec:
         ------
         FcrmInputError
             When the point's config is invalid.
+
+        Examples
+        --------
+        >>> from fcrm.sweep import parse_spec
+        >>> at = parse_spec({"axes": {"payload.mass": [0.0, 0.05, 0.1], "beam.length": [0.3, 0.4]},
+        ...                  "quantity": {"name": "natural_frequencies"}}).point_config((2, 1))
+        >>> at.payload.mass, at.beam.length
+        (0.1, 0.4)
         """
         return self.base.with_overrides(
             {a.key: a.values[i] for a, i in zip(self.axes, index, strict=True)}

@@ -39,6 +39,11 @@ def test_floquet_reports_and_draws_the_primary_bands(capsys, tmp_path):
     code, out, err = run(["modes", "--json"] + grav, capsys)
     assert code == 0, err
     f_modes = [m["frequency_hz"] for m in json.loads(out)["modes"]]
+    # an independent discretisation: the corotational FE about its sagged state (measured
+    # 1.3e-4, 4.1e-4 from the 2-mode Galerkin model)
+    code, out, err = run(["modes", "--json", "--method", "fem"] + grav, capsys)
+    assert code == 0, err
+    f_fem = [m["frequency_hz"] for m in json.loads(out)["modes"]]
     png = tmp_path / "chart.png"
     code, out, err = run(["floquet", "--omega", "3", "10", "36", "--a0", "0", "20", "3",
                           "--json", "--plot", str(png)] + grav, capsys)
@@ -46,8 +51,9 @@ def test_floquet_reports_and_draws_the_primary_bands(capsys, tmp_path):
     d = json.loads(out)
     bands = d["primary_bands"]
     assert [b["mode"] for b in bands] == [1, 2]
-    for b, f in zip(bands, f_modes, strict=True):
+    for b, f, ff in zip(bands, f_modes, f_fem, strict=True):
         assert abs(b["resonance_hz"] / f - 1) < 1e-3
+        assert abs(b["resonance_hz"] / ff - 1) < 1e-3
         assert b["frequency_min_hz"] < b["resonance_hz"] < b["frequency_max_hz"]
         assert b["tip_per_ripple_m_s2"] > 0
     assert bands[0]["in_range"] and not bands[1]["in_range"]

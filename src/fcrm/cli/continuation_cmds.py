@@ -103,8 +103,11 @@ def continue_cmd(
         emit_json(d)
         return
     unit = _UNITS[parameter]
+    about = (f", about the static equilibrium (static tip "
+             f"{1e3 * float(rom.meta.get('static_tip_m', 0.0)):.3f} mm)"
+             if cfg.gravity.active else "")
     table = Table(title=f"continuation in {parameter}, {n} modes "
-                  f"({cfg.model.kinematics}), m_t = {cfg.payload.mass:g} kg")
+                  f"({cfg.model.kinematics}), m_t = {cfg.payload.mass:g} kg{about}")
     for col in ("branch", "kind", "points", f"range [{unit}]", "max tip [mm]", "stable",
                 "stop"):
         table.add_column(escape(col), justify="right")  # "[mm]" is not rich markup

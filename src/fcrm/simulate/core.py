@@ -89,7 +89,26 @@ class SimulationResult:
 
     @property
     def tip_deflection_mm(self) -> np.ndarray:
-        """Tip deflection [mm]."""
+        """Tip deflection [mm].
+
+        Returns
+        -------
+        numpy.ndarray
+            1e3 * tip_deflection_m (nt,) [mm].
+
+        Examples
+        --------
+        A free decay from 1 mm sampled once per damped period T_d falls by
+        exp(-zeta omega T_d) per sample (one linear mode: 0.9391, then 0.8819):
+
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.simulate import simulate
+        >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+        >>> td = 2 * np.pi / (rom.natural_frequencies[0] * np.sqrt(1 - rom.damping_ratios[0]**2))
+        >>> print(simulate(rom, 2 * td, dt_s=td).tip_deflection_mm.round(4))
+        [1.     0.9391 0.8819]
+        """
         return 1e3 * self.tip_deflection_m
 
     def to_dict(self) -> dict:
@@ -99,6 +118,15 @@ class SimulationResult:
         -------
         dict
             The time history; keys carry the SI units (t_s, tip_deflection_mm, ...).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.simulate import simulate
+        >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+        >>> d = simulate(rom, 0.5, lateral=(1.0, 7.0)).to_dict()
+        >>> d["bounded"], d["status"], float(d["t_s"][-1])
+        (True, 'ok', 0.5)
         """
         return {"t_s": self.t, "q": self.q, "qd": self.qd,
                 "tip_deflection_mm": self.tip_deflection_mm,
@@ -124,6 +152,14 @@ class SimulationResult:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.simulate import simulate
+        >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+        >>> simulate(rom, 0.2, axial=(10.0, 14.0)).plot(quantity="base").get_xlabel()
+        'time [s]'
         """
         from fcrm.plots.series import draw_time_series
 
@@ -138,6 +174,15 @@ class SimulationResult:
         -------
         xarray.Dataset
             SI units in the attrs.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.simulate import simulate
+        >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+        >>> ds = simulate(rom, 0.1).to_xarray()
+        >>> ds.tip_deflection_mm.attrs["units"], ds.time_s.attrs["units"], ds.sizes["mode"]
+        ('mm', 's', 1)
         """
         import xarray as xr
 

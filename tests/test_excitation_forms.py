@@ -231,3 +231,40 @@ def test_envelope_axial_period_shorter_than_drive_period(two_mode):
     assert m_ax[0] == pytest.approx(m_drive[0], rel=1e-6)
     with pytest.raises(FcrmInputError, match="^excitation: "):
         max_multipliers(two_mode, [1 / f], None, excitation=[motion])
+
+
+# ---- continuation: Excitation from a one-harmonic BaseMotion --------------------------------
+
+def test_continuation_excitation_from_motion():
+    from fcrm.continuation import Excitation
+
+    assert Excitation.from_motion(axial(a0_m_s2=12.6, frequency_hz=8.4)) == \
+        Excitation("axial", 12.6, 8.4)
+    assert Excitation.from_motion(lateral(0.3, 4.2)) == Excitation("lateral", 0.3, 4.2)
+    for bad in (axial(12.6, 8.4) + lateral(0.3, 4.2), axial(1.0, 8.0) + axial(1.0, 16.0),
+                point_to_point(0.2, 0.5, 5.0), axial(12.6, 8.4, phase_rad=0.5), "axial"):
+        with pytest.raises(FcrmInputError, match="^excitation: ") as e:
+            Excitation.from_motion(bad)
+        assert "\n" not in str(e.value)
+
+
+def test_continue_branch_motion_equals_old_form(arm):
+    from fcrm.continuation import HarmonicBalance, continue_branch
+
+    _, rom = arm
+    kw = dict(n_scan=21, max_tip_mm=10.0)
+    old = continue_branch(rom, HarmonicBalance(harmonics=3), "excitation.axial_frequency",
+                          (8.2, 8.6), excitation="axial", amplitude_m_s2=12.6,
+                          frequency_hz=8.4, **kw)
+    new = continue_branch(rom, HarmonicBalance(harmonics=3), "excitation.axial_frequency",
+                          (8.2, 8.6), excitation=axial(a0_m_s2=12.6, frequency_hz=8.4), **kw)
+    assert len(old.parameter) > 3
+    np.testing.assert_array_equal(new.parameter, old.parameter)
+    np.testing.assert_array_equal(new.tip_amplitude_mm, old.tip_amplitude_mm)
+    assert new.stop == old.stop
+    with pytest.raises(FcrmInputError, match="^excitation: "):
+        continue_branch(rom, HarmonicBalance(harmonics=3), "excitation.axial_frequency",
+                        (8.2, 8.6), excitation=axial(12.6, 8.4) + lateral(0.3, 4.2))
+    with pytest.raises(FcrmInputError, match="^excitation: "):
+        continue_branch(rom, HarmonicBalance(harmonics=3), "excitation.axial_frequency",
+                        (8.2, 8.6), excitation=axial(12.6, 8.4), amplitude_m_s2=12.6)

@@ -15,11 +15,12 @@ from fcrm.continuation.analysis import (
     make_problem,
 )
 from fcrm.continuation.hb import HarmonicBalance
-from fcrm.continuation.model import linear_frequencies_hz
+from fcrm.continuation.model import Excitation, linear_frequencies_hz
 from fcrm.continuation.palc import PalcOptions
 from fcrm.continuation.results import Branch, ContinuationResult, SpecialPoint
 from fcrm.continuation.shooting import Shooting
 from fcrm.errors import FcrmInputError
+from fcrm.excitation import BaseMotion
 from fcrm.rom_types import ReducedOrderModel
 
 
@@ -34,6 +35,13 @@ def _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2, f
         raise FcrmInputError("rom: must be a ReducedOrderModel or an exact model "
                              "(fcrm.models.build_model)")
     rng = _check_range(parameter, range)
+    if excitation is not None and not isinstance(excitation, str):  # a BaseMotion
+        if amplitude_m_s2 is not None or frequency_hz is not None:
+            raise FcrmInputError("excitation: give a BaseMotion or amplitude_m_s2 / "
+                                 "frequency_hz, not both")
+        ex = Excitation.from_motion(excitation)
+        excitation, amplitude_m_s2, frequency_hz = ex.direction, ex.amplitude_m_s2, \
+            ex.frequency_hz
     pb = make_problem(rom, parameter, config=config, direction=excitation,
                       amplitude_m_s2=amplitude_m_s2, frequency_hz=frequency_hz)
     return _Driver(pb, method, rng, options, max_tip_mm)
@@ -42,7 +50,8 @@ def _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2, f
 def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),
                     parameter: str = "excitation.axial_frequency",
                     range: tuple[float, float] = (1.0, 2.0), *, config: Any = None,
-                    excitation: str | None = None, amplitude_m_s2: float | None = None,
+                    excitation: str | BaseMotion | None = None,
+                    amplitude_m_s2: float | None = None,
                     frequency_hz: float | None = None, start: np.ndarray | None = None,
                     start_parameter: float | None = None, direction: int = 1,
                     options: PalcOptions | None = None, max_tip_mm: float | None = None,
@@ -79,8 +88,11 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
         (lo, hi) of the parameter, in its unit.
     config : Config, optional
         Source of the fixed excitation and of the payload (default: the paper's arm).
-    excitation : str, optional
-        ``"axial"`` or ``"lateral"`` (default from the parameter).
+    excitation : str or BaseMotion, optional
+        ``"axial"`` or ``"lateral"`` (default from the parameter), or the fixed excitation as
+        a `fcrm.excitation.BaseMotion` of one zero-phase harmonic (e.g.
+        ``fcrm.excitation.axial(a0_m_s2=12.6, frequency_hz=8.4)``; `Excitation.from_motion`)
+        in place of direction, amplitude_m_s2 and frequency_hz.
     amplitude_m_s2 : float, optional
         Fixed excitation amplitude [m/s^2] (default from config.excitation).
     frequency_hz : float, optional
@@ -179,7 +191,8 @@ def _check_start(d: _Driver, start: Any, settle_periods: Any) -> np.ndarray:
 def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),
                          parameter: str = "excitation.axial_frequency",
                          range: tuple[float, float] = (1.0, 2.0), *, config: Any = None,
-                         excitation: str | None = None, amplitude_m_s2: float | None = None,
+                         excitation: str | BaseMotion | None = None,
+                         amplitude_m_s2: float | None = None,
                          frequency_hz: float | None = None, options: PalcOptions | None = None,
                          max_tip_mm: float | None = None, n_scan: int = 201
                          ) -> ContinuationResult:
@@ -206,8 +219,11 @@ def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalanc
         (lo, hi) of the parameter, in its unit.
     config : Config, optional
         Source of the fixed excitation and of the payload (default: the paper's arm).
-    excitation : str, optional
-        ``"axial"`` or ``"lateral"`` (default from the parameter).
+    excitation : str or BaseMotion, optional
+        ``"axial"`` or ``"lateral"`` (default from the parameter), or the fixed excitation as
+        a `fcrm.excitation.BaseMotion` of one zero-phase harmonic (e.g.
+        ``fcrm.excitation.axial(a0_m_s2=12.6, frequency_hz=8.4)``; `Excitation.from_motion`)
+        in place of direction, amplitude_m_s2 and frequency_hz.
     amplitude_m_s2 : float, optional
         Fixed excitation amplitude [m/s^2] (default from config.excitation).
     frequency_hz : float, optional

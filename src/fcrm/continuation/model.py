@@ -72,6 +72,46 @@ class Excitation:
     frequency_hz: float
     direct: bool = False
 
+    @classmethod
+    def from_motion(cls, motion: Any) -> Excitation:
+        """The continuation excitation of a `fcrm.excitation.BaseMotion` of one harmonic.
+
+        Parameters
+        ----------
+        motion : BaseMotion
+            Exactly one axial or lateral harmonic a cos(2 pi f t) [m/s^2, Hz], zero phase,
+            no move (e.g. ``fcrm.excitation.axial(a0_m_s2=12.6, frequency_hz=8.4)``).
+
+        Returns
+        -------
+        Excitation
+            The same direction, amplitude [m/s^2] and frequency [Hz].
+
+        Raises
+        ------
+        FcrmInputError
+            Naming `excitation`, for any other motion (continuation follows orbits of one
+            periodic excitation component).
+
+        Examples
+        --------
+        >>> from fcrm.continuation import Excitation
+        >>> from fcrm.excitation import axial
+        >>> Excitation.from_motion(axial(a0_m_s2=12.6, frequency_hz=8.4))
+        Excitation(direction='axial', amplitude_m_s2=12.6, frequency_hz=8.4, direct=False)
+        """
+        from fcrm.excitation import BaseMotion
+
+        if not isinstance(motion, BaseMotion):
+            raise FcrmInputError(f"excitation: expected 'axial', 'lateral' or a "
+                                 f"fcrm.excitation.BaseMotion (got {motion!r})")
+        if motion.move is not None or len(motion.harmonics) != 1 or motion.harmonics[0][3]:
+            raise FcrmInputError(f"excitation: continuation takes a BaseMotion of exactly one "
+                                 f"zero-phase harmonic, no move (got {len(motion.harmonics)} "
+                                 f"harmonic(s){' and a move' if motion.move else ''})")
+        d, a, f, _ = motion.harmonics[0]
+        return cls(d, float(a), float(f))
+
     @property
     def index(self) -> int:
         """Harmonic of the base frequency at which the excitation acts."""

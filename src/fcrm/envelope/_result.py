@@ -80,7 +80,25 @@ class Envelope:
 
     @property
     def bounded(self) -> np.ndarray:
-        """(NV, NM) bool: the straight arm is stable, so the forced response is bounded."""
+        """Where the straight arm is stable, so that the forced response is bounded.
+
+        Returns
+        -------
+        numpy.ndarray of bool
+            (NV, NM): the largest Floquet multiplier is at most 1.
+
+        Examples
+        --------
+        Away from the tongues the default drive's small ripple leaves the damped arm's
+        multiplier over one screw revolution, exp(-zeta omega1 lead / v): 0.9691 at
+        0.0838 m/s and 0.9826 at 0.15 m/s (0.05 kg: omega1 = 26.325 rad/s, zeta = 0.01).
+
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope
+        >>> slow = operating_envelope(fcrm.load_config(), [0.0838, 0.15], [0.05], modes=1)
+        >>> slow.bounded.ravel().tolist(), slow.max_multiplier.ravel().round(4).tolist()
+        ([True, True], [0.9691, 0.9826])
+        """
         return ~(self.max_multiplier > UNSTABLE)
 
     def plot(self, ax: Any = None, panel: str = "stability", title: str | None = None) -> Any:
@@ -100,6 +118,14 @@ class Envelope:
         -------
         matplotlib.axes.Axes
             The Axes drawn on (the first one for ``"all"``).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope
+        >>> env = operating_envelope(fcrm.load_config(), [0.1, 0.2], [0.0, 0.05], modes=1)
+        >>> env.plot(panel="margin").get_xlabel()
+        'traverse speed v [m/s]'
         """
         from fcrm.plots import envelope as pe
 
@@ -119,6 +145,20 @@ class Envelope:
         -------
         dict
             As `to_dict`.
+
+        Examples
+        --------
+        The alias warns once per call:
+
+        >>> import fcrm
+        >>> import warnings
+        >>> from fcrm.envelope import operating_envelope
+        >>> old = operating_envelope(fcrm.load_config(), [0.12], [0.05], modes=1)
+        >>> with warnings.catch_warnings(record=True) as caught:
+        ...     warnings.simplefilter("always")
+        ...     _ = old.to_json_dict()
+        >>> caught[0].category.__name__
+        'DeprecationWarning'
         """
         warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
                       stacklevel=2)
@@ -131,6 +171,14 @@ class Envelope:
         -------
         dict
             The grids as nested lists, the bands and the drive; keys carry the SI units.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope
+        >>> drive = operating_envelope(fcrm.load_config(), [0.3], [0.1], modes=1).to_dict()["drive"]
+        >>> drive["screw_lead_m"], drive["pole_pairs"], len(drive["harmonics"])
+        (0.01, 4, 3)
         """
         return {
             "speed_m_s": self.speed_m_s.tolist(), "payload_kg": self.payload_kg.tolist(),
@@ -153,6 +201,14 @@ class Envelope:
         -------
         xarray.Dataset
             Units in each variable's attrs; the forbidden bands in ``attrs`` (JSON string).
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope
+        >>> ds = operating_envelope(fcrm.load_config(), [0.1, 0.3], [0.05], modes=1).to_xarray()
+        >>> ds.max_multiplier.dims, ds.speed_m_s.attrs["units"], ds.payload_kg.attrs["units"]
+        (('speed_m_s', 'payload_kg'), 'm/s', 'kg')
         """
         import json
 

@@ -95,6 +95,56 @@ def test_max_multiplier_block_vs_points(tmp_path_factory, data):
     assert np.isnan(vb[~ok]).all()
 
 
+# a 2-mode arm with payload at large amplitudes: many Floquet rows take 3-5 Taylor steps per
+# period, where the response's higher sidebands w + k Omega set the truncation error (before
+# fcrm.floquet._core.sideband_steps the point path was 3.8e-11 off at 37 Hz, 300 m/s^2, near
+# the combination tongue f1 + f2 = 36.1 Hz, while the block's polynomial path was within 7e-15)
+TWO_MODE = {"model.modes": 2, "payload.mass": 0.1}
+FREQS2 = [5.0, 21.0, 35.0, 36.0, 37.0, 38.0, 45.0, 61.0, 80.0]
+
+
+@SETTINGS
+@given(data=st.data())
+def test_max_multiplier_block_vs_points_two_modes_to_300(tmp_path_factory, data):
+    tmp = tmp_path_factory.mktemp("mm2")
+    fi = data.draw(st.lists(st.sampled_from(FREQS2), min_size=1, max_size=3, unique=True))
+    na = data.draw(st.sampled_from([2, 33, 40]))  # Taylor lanes, polynomial rows
+    amps = list(np.geomspace(1.0, 300.0, na))
+    masses = data.draw(st.sampled_from([[0.1], [0.1, 0.2]]))
+    keys = {"payload.mass": masses, "excitation.axial_frequency": fi,
+            "excitation.axial_amplitude": amps}
+    order = data.draw(st.permutations(list(keys)))
+    axes = {k: keys[k] for k in order}
+    chunks = {k: data.draw(st.integers(1, len(v))) for k, v in axes.items()}
+    vb, vp, b, p, _ = pair(tmp, "max_multiplier", axes, chunks, {"model.modes": 2})
+    assert_same_status(b, p)
+    assert (b["error"].values == OK).all()
+    np.testing.assert_allclose(vb, vp, rtol=1e-12, atol=0)
+
+
+def test_two_mode_rows_at_300_agree_and_are_converged(tmp_path):
+    """The issue's case, whole rows: block (polynomial path) = point (Taylor) within 1e-12
+    at every point, and both within 1e-13 of a converged reference (per-lane Taylor at a
+    third of the step, an independent step count)."""
+    from fcrm import build_rom, load_config
+    from fcrm.floquet._core import evaluate, prepare
+
+    f, a = [35.0, 36.0, 37.0, 61.0], list(np.geomspace(1.0, 300.0, 40))
+    vb, vp, b, p, _ = pair(tmp_path, "max_multiplier", {"excitation.axial_frequency": f,
+                                                        "excitation.axial_amplitude": a},
+                           {}, TWO_MODE)
+    assert_same_status(b, p)
+    np.testing.assert_allclose(vb, vp, rtol=1e-12, atol=0)
+    prep = prepare(build_rom(load_config(overrides=TWO_MODE)))
+    F, A = np.meshgrid(f, a, indexing="ij")
+    ref, _ = evaluate(prep, 1.0 / F.ravel(), [np.array([[2 * np.pi * x, 1.0, 0.0]])
+                                              for x in F.ravel()],
+                      A.reshape(-1, 1), lanes=1, method="taylor", step_factor=3.0)
+    ref = ref.reshape(F.shape)
+    np.testing.assert_allclose(vp, ref, rtol=1e-13, atol=0)
+    np.testing.assert_allclose(vb, ref, rtol=1e-13, atol=0)
+
+
 def test_max_multiplier_block_is_the_chart_kernel(tmp_path):
     """Same kernel, same sub-grid: the block equals stability_chart(refine=False) bitwise."""
     from fcrm import build_rom, load_config

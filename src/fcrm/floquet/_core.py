@@ -117,6 +117,66 @@ def steps_for(p: Prepared, period: float, a_max: float, omega_exc_max: float, or
     return ns, excitation_terms(omega_exc_max * period / ns, order)
 
 
+SIDEBAND_MARGIN = 2.0  # on Hill's first-order sideband ratio (it neglects the back-coupling)
+
+
+def sideband_steps(p: Prepared, periods: np.ndarray, a_max: np.ndarray,
+                   omega_exc_max: np.ndarray, order: int, step_factor: float = 1.0,
+                   tol: float | np.ndarray | None = None, kmax: int = 64) -> np.ndarray:
+    """Steps per period (one per row) that keep the Taylor remainder below tol when a strong
+    pumping puts the response's weight on the sidebands w_j + k Omega, k >= 2, which
+    rho_bound (k <= 1) does not count. Where they dominate, few steps per period and large
+    a0, the rho_bound step alone gave 4e-11 (2-mode arm, 37 Hz, 300 m/s^2, 3 steps) and up
+    to 2e-7 (1 mode, 31 Hz, 1000 m/s^2, 2 steps) instead of 1e-16.
+
+    Remainder model, per step of length h: (rho h)^(p+1) / (p+1)! plus, for every mode j and
+    k >= 1, W_jk (1 + k Omega / w_j) ((w_j + |D| + k Omega) h)^(p+1) / (p+1)! with
+    W_jk = prod_{i <= k} min(1, SIDEBAND_MARGIN a |G| / (2 i Omega (2 w_j + i Omega))): Hill's
+    ratio of neighbouring sideband amplitudes of a pumped oscillator (Mathieu: (w + i Omega)^2
+    - w^2 against a |G| / 2), capped at 1 where the sideband series stops converging (slow,
+    strong modulation: rho's sqrt(w^2 + a |G|) covers it), the factor for the velocity
+    component (scaled by 1 / w_j). Every term scales as h^(p+1), so the count follows
+    directly. Measured on 840 (N = 1..6, payload 0-0.2 kg, 1-80 Hz, 10-1000 m/s^2) points:
+    the true remainder is at most 0.14 of the model's; steps +5 % over those points."""
+    periods = np.asarray(periods, float)
+    a = np.asarray(a_max, float)[:, None, None]
+    om = np.asarray(omega_exc_max, float)[:, None, None]
+    tol = np.broadcast_to(np.asarray(STEP_TOL if tol is None else tol, float), periods.shape)
+    lf = math.lgamma(order + 2)
+    rho = np.array([rho_bound(p, float(x), float(y)) for x, y in
+                    zip(a.ravel(), om.ravel(), strict=True)])
+    w = p.omega[None, :, None]
+    k = np.arange(1, kmax + 1, dtype=float)[None, None, :]
+    live = (a > 0) & (om > 0)
+    ts = (periods * step_factor)[:, None, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = np.where(live, SIDEBAND_MARGIN * a * p.g_norm / (2 * k * om * (2 * w + k * om)),
+                     0.0)
+        lw = np.cumsum(np.log(np.minimum(1.0, q)), axis=2)
+        lt = lw + np.log1p(k * om / w) + (order + 1) * np.log((w + p.d_norm + k * om) * ts) - lf
+    lt = np.where(live, lt, -np.inf).reshape(periods.size, -1)
+    l0 = (order + 1) * np.log(rho * periods * step_factor) - lf
+    top = np.maximum(l0, lt.max(axis=1))
+    log_e1 = top + np.log(np.exp(l0 - top) + np.exp(lt - top[:, None]).sum(axis=1))
+    ns = np.maximum(1, np.ceil(np.exp((log_e1 - np.log(tol)) / (order + 1)))).astype(np.int64)
+    # the terms must have fallen off by k = kmax (else take more sidebands)
+    more = np.any(lt.reshape(a.shape[0], -1, kmax)[:, :, -1] > top[:, None] - 60.0, axis=1)
+    if np.any(more) and kmax < 4096:
+        ns[more] = sideband_steps(p, periods[more], a.ravel()[more], om.ravel()[more], order,
+                                  step_factor, tol[more], 4 * kmax)
+    return ns
+
+
+def _with_sidebands(p: Prepared, nsteps: np.ndarray, periods: np.ndarray, amax: np.ndarray,
+                    wexc: np.ndarray, order: int, step_factor: float,
+                    tol: float | np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(steps, excitation terms) per row: rho_bound's count raised to sideband_steps."""
+    ns = np.maximum(nsteps, sideband_steps(p, periods, amax, wexc, order, step_factor, tol))
+    jm = np.array([excitation_terms(float(w) * float(t) / int(n), order)
+                   for w, t, n in zip(wexc, periods, ns, strict=True)], np.int64)
+    return ns.astype(np.int64), jm
+
+
 def excitation_terms(xe: float, order: int) -> int:
     """Excitation Taylor terms kept for a step of phase xe = Omega h: the rest is below 1e-18
     of its amplitude."""
@@ -173,13 +233,14 @@ def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scal
     hmax = max(len(h) for h in harmonics)
     hf, ha, hph = (np.zeros((nrow, hmax)) for _ in range(3))
     nsteps = np.empty(nrow, np.int64)
-    jmax = np.empty(nrow, np.int64)
+    amaxs, wexc = np.empty(nrow), np.empty(nrow)
     for r, h in enumerate(harmonics):
         h = np.asarray(h, float).reshape(-1, 3)
         hf[r, :len(h)], ha[r, :len(h)], hph[r, :len(h)] = h[:, 0], h[:, 1], h[:, 2]
-        amax = float(np.max(np.abs(sc[r]))) * float(np.sum(np.abs(h[:, 1])))
-        nsteps[r], jmax[r] = steps_for(p, periods[r], amax, float(np.max(np.abs(h[:, 0]))),
-                                       order, step_factor)
+        amaxs[r] = float(np.max(np.abs(sc[r]))) * float(np.sum(np.abs(h[:, 1])))
+        wexc[r] = float(np.max(np.abs(h[:, 0])))
+        nsteps[r], _ = steps_for(p, periods[r], amaxs[r], wexc[r], order, step_factor)
+    nsteps, jmax = _with_sidebands(p, nsteps, periods, amaxs, wexc, order, step_factor)
     rows, lane0 = np.meshgrid(np.arange(nrow), np.arange(0, lp, lanes), indexing="ij")
     rows, lane0 = rows.ravel(), lane0.ravel()
     # most expensive units first, scheduled dynamically one at a time: balances the cores
@@ -270,10 +331,14 @@ def _poly_coefficients(p: Prepared, spans, hf, ha, hph, amax, count, npow, order
     """Coefficients of all rows' sub-interval propagators over [0, spans[r]] and the
     per-interval plan."""
     ci, t0, h, nst, jm = [], [], [], [], []
+    wmaxs = np.max(np.abs(hf), axis=1)
+    tols = np.where(np.asarray(npow) <= POLY_LOOSE_TERMS, POLY_STEP_TOL, STEP_TOL)
+    nss = np.array([steps_for(p, spans[r], amax[r], wmaxs[r], order, step_factor, tols[r])[0]
+                    for r in range(spans.size)], np.int64)
+    nss, _ = _with_sidebands(p, nss, spans, amax, wmaxs, order, step_factor, tols)
     for r in range(spans.size):
-        wmax = float(np.max(np.abs(hf[r])))
-        tol = POLY_STEP_TOL if npow[r] <= POLY_LOOSE_TERMS else STEP_TOL
-        ns, _ = steps_for(p, spans[r], amax[r], wmax, order, step_factor, tol)
+        wmax = float(wmaxs[r])
+        ns = int(nss[r])
         c = int(count[r])
         sf = -(-ns // c)
         hh = spans[r] / (c * sf)

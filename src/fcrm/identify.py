@@ -9,12 +9,21 @@ from typing import Any
 import numpy as np
 from scipy.optimize import least_squares
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.modal import modal_analysis
 
+# the Examples of Identification's methods build one fit directly
+_doc = docfill(fit=(
+    ">>> from fcrm.identify import Identification\n"
+    ">>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,\n"
+    "...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),\n"
+    '...                      fitted=("mass",))'))
+
 
 @dataclass(frozen=True)
+@_doc
 class Identification:
     """Fitted payload mass [kg], rotary inertia [kg m^2], EI [N m^2]; per-mode residuals.
 
@@ -62,30 +71,6 @@ class Identification:
     sd: dict[str, float] | None = None
     chi2: float | None = None  # sum ((model - measured) / sd)^2
 
-    def to_json_dict(self) -> dict:
-        """Return `to_dict` (deprecated alias).
-
-        Returns
-        -------
-        dict
-            As `to_dict`.
-
-        Examples
-        --------
-        >>> import warnings
-        >>> from fcrm.identify import Identification
-        >>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,
-        ...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),
-        ...                      fitted=("mass",))
-        >>> with warnings.catch_warnings():
-        ...     warnings.simplefilter("ignore", DeprecationWarning)
-        ...     fit.to_json_dict() == fit.to_dict()
-        True
-        """
-        warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
-                      stacklevel=2)
-        return self.to_dict()
-
     def to_xarray(self) -> Any:
         """Return the fit as an xarray Dataset.
 
@@ -95,12 +80,7 @@ class Identification:
             Over ``mode``: measured and model frequencies [Hz], relative residuals [-]; the
             fitted parameters [SI] in the attrs.
 
-        Examples
-        --------
-        >>> from fcrm.identify import Identification
-        >>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,
-        ...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),
-        ...                      fitted=("mass",))
+        %(ex_fit)s
         >>> fit.to_xarray().attrs["mass_kg"]
         0.0843
         """
@@ -119,24 +99,9 @@ class Identification:
     def plot(self, ax: Any = None) -> Any:
         """Plot measured vs fitted natural frequency [Hz] per mode.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
+        %(plot_ax)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> from fcrm.identify import Identification
-        >>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,
-        ...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),
-        ...                      fitted=("mass",))
+        %(ex_fit)s
         >>> ax = fit.plot()
         """
         from fcrm.plots._axes import axes
@@ -160,12 +125,7 @@ class Identification:
             ``payload`` (mass [kg], rotary_inertia [kg m^2], SDs), ``bending_stiffness_n_m2``,
             ``fitted``, ``measured_hz``, ``model_hz``, ``residuals``, ``rms_relative_residual``.
 
-        Examples
-        --------
-        >>> from fcrm.identify import Identification
-        >>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,
-        ...                      measured_hz=(3.479,), model_hz=(3.479,), residuals=(0.0,),
-        ...                      fitted=("mass",))
+        %(ex_fit)s
         >>> fit.to_dict()["payload"]
         {'mass': 0.0843, 'rotary_inertia': 0.0}
         """
@@ -181,6 +141,26 @@ class Identification:
                 "fitted": list(self.fitted), "measured_hz": list(self.measured_hz),
                 "model_hz": list(self.model_hz), "residuals": list(self.residuals),
                 "rms_relative_residual": float(np.sqrt(np.mean(np.square(self.residuals))))}
+
+    def to_json_dict(self) -> dict:
+        """Return `to_dict` (deprecated alias).
+
+        Returns
+        -------
+        dict
+            As `to_dict`.
+
+        %(ex_fit)s
+        >>> import warnings
+        >>> with warnings.catch_warnings(record=True) as caught:
+        ...     warnings.simplefilter("always")
+        ...     old = fit.to_json_dict()
+        >>> old == fit.to_dict(), caught[0].category.__name__
+        (True, 'DeprecationWarning')
+        """
+        warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
+                      stacklevel=2)
+        return self.to_dict()
 
 
 def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia: bool = False,

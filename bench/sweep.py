@@ -1,6 +1,11 @@
 """Sweep engine vs the batched kernels: wall times and ratios measured in one run.
 
     .venv/bin/python bench/sweep.py [--cases chart,steady,atlas] [--repeat 2]
+    .venv/bin/python bench/sweep.py --only targets    # just the 20 x 400 x 50 targets, once
+    .venv/bin/python bench/sweep.py --only dask       # (or pool): one of them, once
+
+--only runs the chart case alone, one pair per target (pool and Dask, or the one named): about
+4 x the in-process chart time plus the two sweeps, a few minutes on an idle 2-core machine.
 
 chart:  the issue-18 grid, 20 payloads (0-0.2 kg) x 400 axial frequencies (1-80 Hz) x 50
         amplitudes (1-300 m/s^2, log), 4 modes, zeta = 0.01, `max_multiplier`:
@@ -98,16 +103,21 @@ def chart_in_process() -> tuple[float, float]:
     return time.perf_counter() - t0, time.process_time() - c0
 
 
-def case_chart(tmp: Path, repeat: int) -> dict:
+KINDS = {"pool": (), "dask": ("--dask-workers", "2")}
+TARGETS = {"pool": (2.0, 10.0), "dask": (2.5, 15.0)}  # sweep <= factor x chart + seconds
+
+
+def case_chart(tmp: Path, repeat: int, kinds: tuple[str, ...] = ("pool", "dask")) -> dict:
     """Pairs run back to back (chart, pool sweep, chart, Dask sweep), so each ratio compares
     runs under about the same load; the median ratio over the repeats is reported."""
     import statistics
 
     spec = tmp / "chart.toml"
     spec.write_text(CHART_SPEC)
-    rows: dict[str, list] = {"pool": [], "dask": []}
+    rows: dict[str, list] = {k: [] for k in kinds}
     for k in range(repeat):
-        for kind, extra in (("pool", ()), ("dask", ("--dask-workers", "2"))):
+        for kind in kinds:
+            extra = KINDS[kind]
             c, ccpu = chart_in_process()
             lc = load()
             w, s = cli_sweep(spec, tmp / f"{kind}{k}.zarr", *extra)
@@ -117,8 +127,10 @@ def case_chart(tmp: Path, repeat: int) -> dict:
             print(f"  [{lc} / {load()}] chart {c:.2f} s (cpu {ccpu:.1f} s), fcrm sweep "
                   f"{kind} {w:.2f} s (cpu {s['cpu_s']:.1f} s, {s['n_chunks']} chunks): "
                   f"{w / c:.2f} x", flush=True)
-    out: dict = {"store_files": sum(1 for q in (tmp / "pool0.zarr").rglob("*") if q.is_file())}
-    for kind, (fac, add) in (("pool", (2.0, 10.0)), ("dask", (2.5, 15.0))):
+    out: dict = {"store_files": sum(1 for q in (tmp / f"{kinds[0]}0.zarr").rglob("*")
+                                    if q.is_file())}
+    for kind in kinds:
+        fac, add = TARGETS[kind]
         r = rows[kind]
         ratio = statistics.median(x["ratio"] for x in r)
         met = [x["sweep_s"] <= fac * x["chart_s"] + add for x in r]
@@ -186,14 +198,19 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default="chart,steady,atlas")
     ap.add_argument("--repeat", type=int, default=2, help="runs per case (best counts)")
+    ap.add_argument("--only", choices=("targets", "pool", "dask"), default=None,
+                    help="only the 20 x 400 x 50 chart targets (both, or one), one pair each")
     a = ap.parse_args()
+    if a.only is not None:
+        a.cases, a.repeat = "chart", 1
+    kinds = ("pool", "dask") if a.only in (None, "targets") else (a.only,)
     out = {"cpu_count": os.cpu_count()}
     print(f"sweep bench on {os.cpu_count()} CPU cores [{load()}]")
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         for case in a.cases.split(","):
             if case == "chart":
-                out["chart"] = case_chart(tmp, a.repeat)
+                out["chart"] = case_chart(tmp, a.repeat, kinds)
             elif case == "steady":
                 out["steady"] = case_steady(tmp, a.repeat)
             elif case == "atlas":

@@ -248,18 +248,23 @@ def quantity_names() -> list[str]:
 _ROM_CACHE: dict[str, Any] = {}
 
 
+def _cached(key: str, build: Callable[[], Any]) -> Any:
+    """Per-worker cache of models (the 16 most recently built; the oldest goes first)."""
+    m = _ROM_CACHE.get(key)
+    if m is None:
+        m = build()
+        if len(_ROM_CACHE) >= 16:
+            _ROM_CACHE.pop(next(iter(_ROM_CACHE)))
+        _ROM_CACHE[key] = m
+    return m
+
+
 def _rom(config: Config):
     """ROM of a config; cached per worker on the parts a ROM depends on (not the excitation)."""
     from fcrm.rom import build_rom
 
-    key = config.model_dump_json(exclude={"excitation", "drive"})
-    rom = _ROM_CACHE.get(key)
-    if rom is None:
-        rom = build_rom(config)
-        if len(_ROM_CACHE) >= 16:
-            _ROM_CACHE.pop(next(iter(_ROM_CACHE)))
-        _ROM_CACHE[key] = rom
-    return rom
+    return _cached(config.model_dump_json(exclude={"excitation", "drive"}),
+                   lambda: build_rom(config))
 
 
 def _model(config: Config):
@@ -269,14 +274,8 @@ def _model(config: Config):
         return _rom(config)
     from fcrm.models import build_model
 
-    key = "model:" + config.model_dump_json(exclude={"excitation", "drive"})
-    m = _ROM_CACHE.get(key)
-    if m is None:
-        m = build_model(config)
-        if len(_ROM_CACHE) >= 16:
-            _ROM_CACHE.pop(next(iter(_ROM_CACHE)))
-        _ROM_CACHE[key] = m
-    return m
+    return _cached("model:" + config.model_dump_json(exclude={"excitation", "drive"}),
+                   lambda: build_model(config))
 
 
 def natural_frequencies(config: Config, modes: int) -> np.ndarray:

@@ -88,7 +88,27 @@ class GravityModes:
 
     @property
     def frequencies_hz(self) -> np.ndarray:
-        """Natural frequencies [Hz]."""
+        """Natural frequencies [Hz].
+
+        Returns
+        -------
+        numpy.ndarray
+            omega_rad_s / (2 pi) (modes,) [Hz].
+
+        Examples
+        --------
+        To first order gravity shifts f^2 by equal and opposite amounts hanging and
+        standing; one Galerkin mode is linear in the axial load, so their mean f^2 is the
+        bare arm's (7.0862 Hz)^2 = 50.2140 Hz^2:
+
+        >>> import fcrm
+        >>> from fcrm.gravity import modes_about_equilibrium
+        >>> f = {o: modes_about_equilibrium(fcrm.load_config(overrides={
+        ...     "gravity.orientation": o, "model.modes": 1})).frequencies_hz[0]
+        ...     for o in ("hanging", "standing")}
+        >>> print(f"{(f['hanging']**2 + f['standing']**2) / 2:.4f} Hz^2")
+        50.2140 Hz^2
+        """
         return self.omega_rad_s / (2 * math.pi)
 
     def shapes(self) -> LoadedModeShapes:
@@ -117,6 +137,18 @@ class GravityModes:
         -------
         dict
             Method, frequencies [Hz], static tip [mm], base acceleration [m/s^2], buckling.
+
+        Examples
+        --------
+        The standing bare arm buckles under its own weight at q L^3 / EI = 7.837
+        (Greenhill): 7.837 EI / (rho A g L^3) = 51.26 times gravity.
+
+        >>> import fcrm
+        >>> from fcrm.gravity import modes_about_equilibrium
+        >>> up = fcrm.load_config(overrides={"gravity.orientation": "standing",
+        ...                                  "model.modes": 1})
+        >>> print(f"{modes_about_equilibrium(up).to_dict()['buckling_load_factor']:.2f}")
+        51.26
         """
         return {"method": self.method, "frequencies_hz": self.frequencies_hz.tolist(),
                 "static_tip_mm": 1e3 * self.static_tip_m, "axial_m_s2": self.axial_m_s2,
@@ -131,6 +163,16 @@ class GravityModes:
         -------
         xarray.Dataset
             Variable ``frequency`` [Hz] over ``mode``; static tip [m] and method in attrs.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.gravity import modes_about_equilibrium
+        >>> down = fcrm.load_config(overrides={"gravity.orientation": "hanging",
+        ...                                    "model.modes": 2})
+        >>> ds = modes_about_equilibrium(down).to_xarray()
+        >>> ds.frequency.attrs["units"], ds.sizes["mode"], ds.attrs["method"]
+        ('Hz', 2, 'galerkin')
         """
         import xarray as xr
 

@@ -84,7 +84,24 @@ class Equilibrium:
 
     @property
     def tip_mm(self) -> float:
-        """Transverse tip deflection [mm]."""
+        """Transverse tip deflection [mm].
+
+        Returns
+        -------
+        float
+            1e3 * tip_m [mm].
+
+        Examples
+        --------
+        The horizontal bare arm sags within 0.2 % of the linear cantilever under its
+        weight, rho A g L^4 / (8 EI) = 7.645 mm (downwards: negative):
+
+        >>> import fcrm
+        >>> from fcrm.gravity import static_equilibrium
+        >>> flat = fcrm.load_config(overrides={"gravity.orientation": "horizontal"})
+        >>> print(f"{static_equilibrium(flat, modes=2).tip_mm:.2f} mm")
+        -7.64 mm
+        """
         return 1e3 * self.tip_m
 
     def to_dict(self) -> dict:
@@ -94,6 +111,16 @@ class Equilibrium:
         -------
         dict
             Kinematics, static tip [mm], base acceleration [m/s^2], q and Newton's record.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.gravity import static_equilibrium
+        >>> side = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+        ...                                    "payload.mass": 0.05})
+        >>> d = static_equilibrium(side, modes=2).to_dict()
+        >>> d["kinematics"], len(d["q"]), d["lateral_m_s2"]
+        ('cubic', 2, 9.80665)
         """
         return {"kinematics": self.kinematics, "static_tip_mm": self.tip_mm,
                 "axial_m_s2": self.axial_m_s2, "lateral_m_s2": self.lateral_m_s2,
@@ -107,6 +134,17 @@ class Equilibrium:
         -------
         xarray.Dataset
             Variable ``w`` [m] over ``x_m`` [m]; tip [m] and loads [m/s^2] in attrs.
+
+        Examples
+        --------
+        The centreline is clamped at x = 0 and ends at the tip deflection:
+
+        >>> import fcrm
+        >>> from fcrm.gravity import static_equilibrium
+        >>> level = fcrm.load_config(overrides={"gravity.orientation": "horizontal"})
+        >>> ds = static_equilibrium(level, modes=1).to_xarray()
+        >>> abs(float(ds.w[0])) < 1e-15, float(ds.w[-1]) == ds.attrs["static_tip_m"]
+        (True, True)
         """
         import xarray as xr
 
@@ -128,6 +166,16 @@ class Equilibrium:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        The sagged centreline of the horizontal bare arm, both axes in [mm]:
+
+        >>> import fcrm
+        >>> from fcrm.gravity import static_equilibrium
+        >>> arm = fcrm.load_config(overrides={"gravity.orientation": "horizontal"})
+        >>> static_equilibrium(arm, modes=1).plot().get_ylabel()
+        'w [mm]'
         """
         import matplotlib.pyplot as plt
 

@@ -3,7 +3,10 @@
 Each built-in block quantity is compared with the same point function registered without a
 block, on the same grid and chunks: bitwise where the same kernel runs (per-model quantities,
 the steady-state lanes, the chart's Floquet kernel), else within 1e-12 (relative), with the
-status of every point equal. A private quantity with a hand-written block puts unbounded,
+status of every point equal. For max_multiplier that includes rows of >= 32 amplitudes, where
+the block runs the chart's amplitude-polynomial path and the point the per-lane Taylor path
+(the paper's arm, and a 2-mode arm with payload up to 300 m/s^2, checked also against a
+converged reference). A private quantity with a hand-written block puts unbounded,
 failed, flagged and declined points in the middle of blocks, over random axis orders and
 chunk shapes (hypothesis).
 """

@@ -9,7 +9,8 @@ References, each computed independently of the continuation code:
     fcrm.statics (M1, Kt, G q0), and fcrm.gravity.linear_periodic_response (its harmonic
     balance with the parametric coupling): 1 %;
 (b) harmonic balance against shooting (time integration of the full equations, the static
-    load as in fcrm.simulate) on the same gravity branch: 1e-4;
+    load as in fcrm.simulate) on the same gravity branch: 1e-4; both against
+    fcrm.simulate.steady_state (cubic ROM and exact model): 1e-4;
 (c) hanging arm: the trivial branch's branch point against the edge of the principal
     parametric tongue of the prestressed arm from fcrm.floquet (monodromy by Taylor series):
     1e-3;
@@ -42,7 +43,9 @@ from fcrm.continuation.model import linear_frequencies_hz, residual
 from fcrm.errors import FcrmInputError
 from fcrm.floquet import max_multiplier
 from fcrm.gravity import linear_periodic_response, sag_model
+from fcrm.models import build_model
 from fcrm.rom import build_rom
+from fcrm.simulate import steady_state
 
 FCRM = Path(sys.executable).with_name("fcrm")
 A_SMALL = 0.05  # m/s^2 of axial ripple: ~0.2 mm at resonance, nonlinear terms ~1e-6 relative
@@ -122,6 +125,28 @@ def test_harmonic_balance_against_shooting_on_the_gravity_branch(horizontal):
         assert np.allclose(sh.coefficients[0], y0, rtol=0,
                            atol=1e-4 * np.abs(y0).max())
         assert sh.stable[0] == br.stable[i]
+
+
+def test_amplitudes_are_steady_states_about_the_equilibrium(horizontal):
+    # the time integration of fcrm.simulate.steady_state (a model built under gravity: it
+    # starts at q0 and measures about the mean) for the cubic ROM (against HB) and the exact
+    # model (against shooting on the exact equations); measured 3.7e-6 and 3.6e-6
+    cfg, rom, _ = horizontal
+    f, a0 = 4.0, 0.2
+    one_step = PalcOptions(ds0=2.0, ds_max=2.0)
+    hb = continue_branch(rom, HarmonicBalance(4), "excitation.axial_frequency",
+                         (f, 1.0001 * f), amplitude_m_s2=a0, options=one_step)
+    st = steady_state(rom, f, a0, initial_tip_m=0.0)
+    assert st.status == "ok" and st.period_s == pytest.approx(1.0 / f, rel=1e-12)
+    assert abs(st.tip_amplitude_mm / hb.tip_amplitude_mm[0] - 1) < 1e-4
+    exact = build_model(cfg.with_overrides({"model.kinematics": "exact"}))
+    sh = continue_branch(exact, Shooting(rtol=1e-7), "excitation.axial_frequency",
+                         (f, 1.0001 * f), amplitude_m_s2=a0, options=one_step)
+    st = steady_state(exact, f, a0, initial_tip_m=0.0)
+    assert st.status == "ok" and sh.stable[0] and sh.period_s[0] == pytest.approx(1.0 / f)
+    assert abs(st.tip_amplitude_mm / sh.tip_amplitude_mm[0] - 1) < 1e-4
+    # the exact arm's response differs from the cubic ROM's (large sag: 0.11 % here)
+    assert abs(sh.tip_amplitude_mm[0] / hb.tip_amplitude_mm[0] - 1) > 1e-4
 
 
 def test_hanging_arm_branch_point_is_the_floquet_tongue_edge():

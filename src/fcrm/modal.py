@@ -24,7 +24,14 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
+
+# the parameters of the frequency-equation functions (boundary_matrix's j_bar has no default)
+_doc = docfill(bc_params=(
+    "Parameters\n----------\nlam : float\n    Dimensionless wavenumber lambda = beta L [-].\n"
+    "m_bar : float\n    Tip mass ratio m_t / (rho A L) [-].\nj_bar : float, default 0.0\n"
+    "    Tip rotary-inertia ratio J_t / (rho A L^3) [-]."))
 
 
 def boundary_matrix(lam: float, m_bar: float, j_bar: float) -> np.ndarray:
@@ -60,17 +67,11 @@ def boundary_matrix(lam: float, m_bar: float, j_bar: float) -> np.ndarray:
     ])
 
 
+@_doc
 def frequency_determinant(lam: float, m_bar: float, j_bar: float = 0.0) -> float:
     """Evaluate the scaled frequency determinant; its positive roots are beta L.
 
-    Parameters
-    ----------
-    lam : float
-        Dimensionless wavenumber lambda = beta L [-].
-    m_bar : float
-        Tip mass ratio m_t / (rho A L) [-].
-    j_bar : float, default 0.0
-        Tip rotary-inertia ratio J_t / (rho A L^3) [-].
+    %(bc_params)s
 
     Returns
     -------
@@ -86,19 +87,13 @@ def frequency_determinant(lam: float, m_bar: float, j_bar: float = 0.0) -> float
     return float(np.linalg.det(boundary_matrix(lam, m_bar, j_bar)))
 
 
+@_doc
 def frequency_equation(lam: float, m_bar: float, j_bar: float = 0.0) -> float:
     """Evaluate the closed-form frequency equation (for checks only).
 
     It overflows past lambda ~ 700; `frequency_determinant` is the bounded form.
 
-    Parameters
-    ----------
-    lam : float
-        Dimensionless wavenumber lambda = beta L [-].
-    m_bar : float
-        Tip mass ratio m_t / (rho A L) [-].
-    j_bar : float, default 0.0
-        Tip rotary-inertia ratio J_t / (rho A L^3) [-].
+    %(bc_params)s
 
     Returns
     -------
@@ -174,6 +169,7 @@ def _basis(lam: float, xi: np.ndarray, derivative: int) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
+@_doc
 class ModalResult:
     """Modes of the arm, as returned by `modal_analysis`.
 
@@ -260,8 +256,8 @@ class ModalResult:
         Examples
         --------
         >>> from fcrm import load_config, modal_analysis
-        >>> modal_analysis(load_config(), 1).mass_ratio
-        0.0
+        >>> modal_analysis(load_config(overrides={"payload.mass": 0.05}), 1).mass_ratio > 0
+        True
         """
         return self.tip_mass / (self.mass_per_length * self.length)
 
@@ -436,20 +432,14 @@ class ModalResult:
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
+        %(ax)s
         points : int, default 201
             Number of stations on [0, L].
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(returns_axes)s
 
         Examples
         --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
         >>> from fcrm import load_config, modal_analysis
         >>> ax = modal_analysis(load_config(), 2).plot(points=21)
         """

@@ -89,7 +89,7 @@ def kinematics_of(model: Any) -> str:
     Parameters
     ----------
     model : ReducedOrderModel or ExactModel
-        A model from `build_model`.
+        The cubic or the exact model (`build_model` builds either).
 
     Returns
     -------

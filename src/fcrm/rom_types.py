@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fcrm._docfill import docfill
+
 
 def _frozen(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=float)
@@ -24,7 +26,18 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
+# the modal state (q, qd) the model's methods take, and the model their Examples build
+_doc = docfill(
+    q_qd=("Parameters\n----------\nq : numpy.ndarray\n    (N,) modal coordinates [m kg^0.5].\n"
+          "qd : numpy.ndarray\n    (N,) modal velocities [m kg^0.5 / s]."),
+    ax_ay=("ax : float\n    Axial base acceleration Rx'' [m/s^2].\n"
+           "ay : float\n    Lateral base acceleration Ry'' [m/s^2]."),
+    rom=(">>> import numpy as np\n>>> from fcrm import build_rom, load_config\n"
+         '>>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)'))
+
+
 @dataclass(frozen=True, eq=False)
+@_doc
 class ReducedOrderModel:
     """N-mode Galerkin model of the arm, physical units (SI, time in s).
 
@@ -124,11 +137,7 @@ class ReducedOrderModel:
     def modes(self) -> int:
         """Number of retained modes N.
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm import build_rom, load_config
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        %(ex_rom)s
         >>> rom.modes
         2
         """
@@ -138,11 +147,7 @@ class ReducedOrderModel:
     def natural_frequencies_hz(self) -> np.ndarray:
         """Natural frequencies [Hz].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm import build_rom, load_config
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        %(ex_rom)s
         >>> print(f"{rom.natural_frequencies_hz[0]:.3f} Hz")
         4.190 Hz
         """
@@ -161,11 +166,7 @@ class ReducedOrderModel:
         numpy.ndarray
             (...) tip deflection [m].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm import build_rom, load_config
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        %(ex_rom)s
         >>> print(f"{1e3 * rom.tip_deflection(np.array([0.01, 0.0])):.2f} mm")
         36.19 mm
         """
@@ -184,11 +185,7 @@ class ReducedOrderModel:
         numpy.ndarray
             (N, N) mass matrix [-].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm import build_rom, load_config
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        %(ex_rom)s
         >>> bool(np.allclose(rom.mass_matrix(np.zeros(2)), rom.mass))
         True
         """
@@ -197,23 +194,14 @@ class ReducedOrderModel:
     def nonlinear_force(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Evaluate K3[q,q,q] + E[q,q',q'], the cubic curvature and velocity-inertia terms.
 
-        Parameters
-        ----------
-        q : numpy.ndarray
-            (N,) modal coordinates [m kg^0.5].
-        qd : numpy.ndarray
-            (N,) modal velocities [m kg^0.5 / s].
+        %(q_qd)s
 
         Returns
         -------
         numpy.ndarray
             (N,) generalised force per unit modal mass [m kg^0.5 / s^2].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm import build_rom, load_config
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        %(ex_rom)s
         >>> rom.nonlinear_force(np.zeros(2), np.zeros(2)).tolist()
         [0.0, 0.0]
         """
@@ -223,27 +211,14 @@ class ReducedOrderModel:
     def acceleration(self, q: np.ndarray, qd: np.ndarray, ax: float, ay: float) -> np.ndarray:
         """Solve the equations of motion for q''.
 
-        Parameters
-        ----------
-        q : numpy.ndarray
-            (N,) modal coordinates [m kg^0.5].
-        qd : numpy.ndarray
-            (N,) modal velocities [m kg^0.5 / s].
-        ax : float
-            Axial base acceleration Rx'' [m/s^2].
-        ay : float
-            Lateral base acceleration Ry'' [m/s^2].
+        %(q_qd, ax_ay)s
 
         Returns
         -------
         numpy.ndarray
             (N,) modal accelerations q'' [m kg^0.5 / s^2].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm import build_rom, load_config
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        %(ex_rom)s
         >>> qdd = rom.acceleration(np.zeros(2), np.zeros(2), 0.0, 1.0)
         >>> bool(np.allclose(qdd, -np.linalg.solve(rom.mass, rom.forcing)))
         True
@@ -255,23 +230,14 @@ class ReducedOrderModel:
     def energy(self, q: np.ndarray, qd: np.ndarray) -> float:
         """Compute the total mechanical energy of the unforced model.
 
-        Parameters
-        ----------
-        q : numpy.ndarray
-            (N,) modal coordinates [m kg^0.5].
-        qd : numpy.ndarray
-            (N,) modal velocities [m kg^0.5 / s].
+        %(q_qd)s
 
         Returns
         -------
         float
             Kinetic (incl. the quartic inertia term) plus potential energy [J].
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from fcrm import build_rom, load_config
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+        %(ex_rom)s
         >>> e = rom.energy(np.array([0.01, 0.0]), np.zeros(2))
         >>> w1 = rom.natural_frequencies[0]
         >>> bool(abs(e / (0.5 * w1**2 * 0.01**2) - 1) < 0.01)  # small amplitude: linear

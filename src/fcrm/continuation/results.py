@@ -8,6 +8,39 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
+
+# Examples setups; the members' build a small result by hand (a continuation run is costly)
+doc = docfill(
+    # the 50 g arm's 2 f1 tongue edge by harmonic balance (the classes' own Examples)
+    diagram=(
+        '>>> import fcrm\n'
+        '>>> from fcrm.continuation import HarmonicBalance, continuation_diagram\n'
+        '>>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)\n'
+        '>>> res = continuation_diagram(rom, HarmonicBalance(harmonics=3),\n'
+        '...                            "excitation.axial_frequency", (8.2, 8.6),\n'
+        '...                            amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)'),
+    continued=(
+        '>>> import fcrm\n'
+        '>>> from fcrm.continuation import HarmonicBalance, continue_branch\n'
+        '>>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)\n'
+        '>>> br = continue_branch(rom, HarmonicBalance(harmonics=3),\n'
+        '...                      "excitation.axial_frequency", (8.2, 8.6), amplitude_m_s2=12.6,\n'
+        '...                      n_scan=41, max_tip_mm=20.0)'),
+    branch=(
+        '>>> import numpy as np\n'
+        '>>> from fcrm.continuation import Branch\n'
+        '>>> br = Branch("excitation.axial_frequency", parameter=[8.2, 8.3, 8.4],\n'
+        '...             tip_amplitude_mm=[0.0, 0.0, 0.0], stable=[True, False, True],\n'
+        '...             multipliers=[[0.95, 0.9], [1.1, 0.8], [0.96, 0.9]],\n'
+        '...             period_s=[0.24, 0.24, 0.24], coefficients=np.zeros((3, 2)),\n'
+        '...             kind="trivial")'),
+    result=(
+        '>>> from fcrm.continuation import ContinuationResult, SpecialPoint\n'
+        '>>> bp = SpecialPoint("branch_point", 8.25, 0.0, multiplier=1.0 + 0.0j)\n'
+        '>>> res = ContinuationResult("excitation.axial_frequency", (br,), (bp,))'),
+)
+
 SPECIAL_TYPES = ("fold", "branch_point", "period_doubling", "neimark_sacker")
 # continuation parameter -> (dimension name shared by all fcrm results, unit)
 PARAMETER_DIMS = {"excitation.axial_frequency": ("frequency_hz", "Hz"),
@@ -28,6 +61,7 @@ def _xlabel(name: str) -> str:
 
 
 @dataclass(frozen=True)
+@doc
 class SpecialPoint:
     """A located bifurcation on a branch.
 
@@ -46,12 +80,7 @@ class SpecialPoint:
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.continuation import HarmonicBalance, continuation_diagram
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
-    >>> res = continuation_diagram(rom, HarmonicBalance(harmonics=3),
-    ...                            "excitation.axial_frequency", (8.2, 8.6),
-    ...                            amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
+    %(diagram)s
     >>> p = res.special_points[0]
     >>> print(p.type, f"{p.parameter:.3f} Hz, {p.tip_amplitude_mm:.1f} mm")
     branch_point 8.284 Hz, 0.0 mm
@@ -70,6 +99,18 @@ class SpecialPoint:
         -------
         dict
             As `to_dict`.
+
+        Examples
+        --------
+        The alias warns (DeprecationWarning) and returns `to_dict`:
+
+        >>> import warnings
+        >>> from fcrm.continuation import SpecialPoint
+        >>> fold = SpecialPoint("fold", 8.31, 12.5)
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore", DeprecationWarning)
+        ...     fold.to_json_dict() == fold.to_dict()
+        True
         """
         return _alias(self)
 
@@ -79,7 +120,15 @@ class SpecialPoint:
         Returns
         -------
         dict
-            type, parameter, tip_amplitude_mm [mm], branch (and multiplier).
+            Keys type, parameter, tip_amplitude_mm [mm], branch (and multiplier).
+
+        Examples
+        --------
+        >>> from fcrm.continuation import SpecialPoint
+        >>> bp = SpecialPoint("branch_point", 8.284, 0.0, multiplier=1.0 + 0.0j)
+        >>> bp.to_dict()  # doctest: +NORMALIZE_WHITESPACE
+        {'type': 'branch_point', 'parameter': 8.284, 'tip_amplitude_mm': 0.0, 'branch': 0,
+         'multiplier': [1.0, 0.0]}
         """
         d = {"type": self.type, "parameter": self.parameter,
              "tip_amplitude_mm": self.tip_amplitude_mm, "branch": self.branch}
@@ -95,6 +144,7 @@ def _ro(a, dtype=float) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class Branch:
     """One continued branch of periodic solutions.
 
@@ -128,11 +178,7 @@ class Branch:
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.continuation import HarmonicBalance, continue_branch
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
-    >>> br = continue_branch(rom, HarmonicBalance(harmonics=3), "excitation.axial_frequency",
-    ...                      (8.2, 8.6), amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
+    %(continued)s
     >>> print(br.kind, bool(br.stable[0]))
     periodic True
     """
@@ -166,6 +212,16 @@ class Branch:
         -------
         dict
             As `to_dict`.
+
+        Examples
+        --------
+        %(branch)s
+        >>> import warnings
+        >>> with warnings.catch_warnings(record=True) as seen:
+        ...     warnings.simplefilter("always")
+        ...     old = br.to_json_dict()
+        >>> seen[0].category.__name__, old["kind"]
+        ('DeprecationWarning', 'trivial')
         """
         return _alias(self)
 
@@ -183,6 +239,12 @@ class Branch:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        %(branch)s
+        >>> br.plot().get_xlabel()
+        'excitation.axial_frequency [Hz]'
         """
         from fcrm.plots.series import draw_continuation
 
@@ -195,6 +257,14 @@ class Branch:
         -------
         dict
             The branch's fields; tip amplitude in [mm], period in [s].
+
+        Examples
+        --------
+        max_multiplier is the largest multiplier modulus per point:
+
+        %(branch)s
+        >>> br.to_dict()["max_multiplier"].tolist()
+        [0.95, 1.1, 0.96]
         """
         return {"kind": self.kind, "method": self.method, "parameter_name": self.parameter_name,
                 "parameter": self.parameter, "tip_amplitude_mm": self.tip_amplitude_mm,
@@ -212,6 +282,13 @@ class Branch:
         -------
         xarray.Dataset
             Units in the attrs.
+
+        Examples
+        --------
+        %(branch)s
+        >>> ds = br.to_xarray()
+        >>> ds.frequency_hz.values.tolist(), ds.frequency_hz.attrs["units"], ds.sizes["multiplier"]
+        ([8.2, 8.3, 8.4], 'Hz', 2)
         """
         import xarray as xr
         nm = self.multipliers.shape[1] if self.multipliers.ndim == 2 else 0
@@ -233,6 +310,7 @@ class Branch:
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class ContinuationResult:
     """All branches of one analysis and the special points on them.
 
@@ -249,12 +327,7 @@ class ContinuationResult:
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.continuation import HarmonicBalance, continuation_diagram
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
-    >>> res = continuation_diagram(rom, HarmonicBalance(harmonics=3),
-    ...                            "excitation.axial_frequency", (8.2, 8.6),
-    ...                            amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
+    %(diagram)s
     >>> len(res.branches), res.parameter_name
     (3, 'excitation.axial_frequency')
     """
@@ -271,6 +344,15 @@ class ContinuationResult:
         -------
         dict
             As `to_dict`.
+
+        Examples
+        --------
+        %(branch, result)s
+        >>> import warnings
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore", DeprecationWarning)
+        ...     sorted(res.to_json_dict())
+        ['branches', 'meta', 'parameter_name', 'special_points']
         """
         return _alias(self)
 
@@ -281,6 +363,13 @@ class ContinuationResult:
         -------
         dict
             Keys parameter_name, branches, special_points, meta.
+
+        Examples
+        --------
+        %(branch, result)s
+        >>> d = res.to_dict()
+        >>> len(d["branches"]), d["special_points"][0]["type"]
+        (1, 'branch_point')
         """
         return {"parameter_name": self.parameter_name,
                 "branches": [b.to_dict() for b in self.branches],
@@ -299,6 +388,12 @@ class ContinuationResult:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        %(branch, result)s
+        >>> res.plot().get_ylabel()
+        'tip amplitude (half peak-to-peak) [mm]'
         """
         from fcrm.plots.series import draw_continuation
 
@@ -311,6 +406,13 @@ class ContinuationResult:
         -------
         xarray.Dataset
             Units in the attrs.
+
+        Examples
+        --------
+        %(branch, result)s
+        >>> ds = res.to_xarray()
+        >>> ds.sizes["point"], ds.branch.values.tolist()
+        (3, [0, 0, 0])
         """
         import xarray as xr
         parts = []

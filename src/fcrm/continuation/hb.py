@@ -60,7 +60,19 @@ class HarmonicBalance:
 
     @property
     def samples(self) -> int:
-        """AFT time samples per period."""
+        """AFT time samples per period.
+
+        Returns
+        -------
+        int
+            `time_points`, or 4H + 4 when not given.
+
+        Examples
+        --------
+        >>> from fcrm.continuation import HarmonicBalance
+        >>> HarmonicBalance(harmonics=3).samples, HarmonicBalance(3, time_points=13).samples
+        (16, 13)
+        """
         return int(self.time_points) if self.time_points is not None else 4 * self.harmonics + 4
 
 

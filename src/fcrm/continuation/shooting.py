@@ -63,6 +63,16 @@ class Shooting:
         -------
         int
             Steps per period.
+
+        Examples
+        --------
+        Unless `steps` is given the RK4 step is c / omega_max with c = (100 rtol)^(1/4)
+        (at most 0.05), and at least 256 steps: at rtol 1e-9, ceil(0.2381 * 300 / 0.017783)
+        = 4017 steps.
+
+        >>> from fcrm.continuation import Shooting
+        >>> Shooting(rtol=1e-9).steps_for(0.2381, 300.0)
+        4017
         """
         if self.steps is not None:
             return int(self.steps)

@@ -114,22 +114,72 @@ class Excitation:
 
     @property
     def index(self) -> int:
-        """Harmonic of the base frequency at which the excitation acts."""
+        """Harmonic of the base frequency at which the excitation acts.
+
+        Returns
+        -------
+        int
+            2 for a parametric (axial, not direct) excitation, else 1.
+
+        Examples
+        --------
+        >>> from fcrm.continuation import Excitation
+        >>> Excitation("axial", 12.6, 8.4).index, Excitation("lateral", 0.5, 4.2).index
+        (2, 1)
+        """
         return 2 if self.direction == "axial" and not self.direct else 1
 
     @property
     def forced(self) -> bool:
-        """True if the response is forced (lateral, or axial on a sag): no trivial branch."""
+        """True if the response is forced (lateral, or axial on a sag): no trivial branch.
+
+        Returns
+        -------
+        bool
+            Whether the straight arm at rest is not a solution.
+
+        Examples
+        --------
+        >>> from fcrm.continuation import Excitation
+        >>> Excitation("axial", 12.6, 8.4).forced, Excitation("axial", 1.0, 4.2, direct=True).forced
+        (False, True)
+        """
         return self.direction == "lateral" or self.direct
 
     @property
     def base_omega(self) -> float:
-        """Base angular frequency of the periodic response [rad/s]."""
+        """Base angular frequency of the periodic response [rad/s].
+
+        Returns
+        -------
+        float
+            2 pi f / `index` [rad/s].
+
+        Examples
+        --------
+        A lateral excitation at 4.2 Hz: 2 pi 4.2 = 26.389 rad/s.
+
+        >>> from fcrm.continuation import Excitation
+        >>> print(f"{Excitation('lateral', 0.5, 4.2).base_omega:.3f} rad/s")
+        26.389 rad/s
+        """
         return 2 * math.pi * self.frequency_hz / self.index
 
     @property
     def period_s(self) -> float:
-        """Response (base) period [s]: 2/f_axial or 1/f_lateral."""
+        """Response (base) period [s]: 2/f_axial or 1/f_lateral.
+
+        Returns
+        -------
+        float
+            2 pi / `base_omega` [s].
+
+        Examples
+        --------
+        >>> from fcrm.continuation import Excitation
+        >>> Excitation("axial", 12.6, 8.0).period_s, Excitation("lateral", 0.5, 4.0).period_s
+        (0.25, 0.25)
+        """
         return 2 * math.pi / self.base_omega
 
 

@@ -137,9 +137,7 @@ class Beam(_Frozen):
         >>> print(f"{Beam().section_area:.3e} m^2")
         1.350e-04 m^2
         """
-        if self.width is not None:
-            return self.width * self.thickness
-        return 1.35e-4 if self.area is None else self.area
+        return self._rect_or(lambda b, h: b * h, self.area, 1.35e-4)
 
     @property
     def section_second_moment(self) -> float:
@@ -148,12 +146,18 @@ class Beam(_Frozen):
         Examples
         --------
         >>> from fcrm.config import Beam
-        >>> print(f"{Beam().section_second_moment:.2e} m^4")
-        4.50e-11 m^4
+        >>> beam = Beam(width=0.0675, thickness=0.002)  # b h^3 / 12
+        >>> bool(beam.section_second_moment == 0.0675 * 0.002**3 / 12)
+        True
         """
+        return self._rect_or(lambda b, h: b * h**3 / 12.0, self.second_moment, 4.5e-11)
+
+    def _rect_or(self, rect: Any, given: float | None, default: float) -> float:
+        """rect(width, thickness) of a rectangular section, else the given value, else the
+        paper arm's (default)."""
         if self.width is not None:
-            return self.width * self.thickness**3 / 12.0
-        return 4.5e-11 if self.second_moment is None else self.second_moment
+            return rect(self.width, self.thickness)
+        return default if given is None else given
 
     @property
     def bending_stiffness(self) -> float:
@@ -162,8 +166,8 @@ class Beam(_Frozen):
         Examples
         --------
         >>> from fcrm.config import Beam
-        >>> print(f"{Beam().bending_stiffness:.4f} N m^2")
-        1.1250 N m^2
+        >>> Beam(youngs_modulus=1e9, second_moment=1e-10).bending_stiffness  # E I
+        0.1
         """
         return self.youngs_modulus * self.section_second_moment
 
@@ -174,8 +178,8 @@ class Beam(_Frozen):
         Examples
         --------
         >>> from fcrm.config import Beam
-        >>> print(f"{Beam().mass_per_length:.5f} kg/m")
-        0.27405 kg/m
+        >>> [Beam(density=rho, area=1e-4).mass_per_length for rho in (1000.0, 2000.0)]
+        [0.1, 0.2]
         """
         return self.density * self.section_area
 
@@ -185,8 +189,8 @@ class Beam(_Frozen):
 
         Examples
         --------
-        >>> from fcrm.config import Beam
-        >>> print(f"T = {Beam().time_scale:.5f} s")
+        >>> from fcrm import load_config
+        >>> print(f"T = {load_config().beam.time_scale:.5f} s")  # the paper's arm
         T = 0.07897 s
         """
         return math.sqrt(self.mass_per_length * self.length**4 / self.bending_stiffness)
@@ -204,9 +208,9 @@ class Payload(_Frozen):
 
     Examples
     --------
-    >>> from fcrm import load_config
-    >>> load_config(overrides={"payload.mass": 0.05}).payload.mass
-    0.05
+    >>> from fcrm.config import Payload
+    >>> Payload(mass=0.05).rotary_inertia  # a point mass unless given
+    0.0
     """
 
     mass: NonNegative = 0.0
@@ -443,16 +447,6 @@ class Gravity(_Frozen):
     orientation: Literal["none", "hanging", "standing", "horizontal"] | None = None
     g: NonNegative | None = None
 
-    @model_validator(mode="after")
-    def _one_form(self) -> Gravity:
-        components = self.axial is not None or self.lateral is not None
-        if components and (self.orientation is not None or self.g is not None):
-            raise ValueError("gravity: give either gravity.axial/lateral or "
-                             "gravity.orientation (with gravity.g), not both")
-        if self.g is not None and self.orientation is None:
-            raise ValueError("gravity: gravity.g needs gravity.orientation")
-        return self
-
     @property
     def axial_m_s2(self) -> float:
         """Axial component [m/s^2] (positive towards the tip: tension).
@@ -463,10 +457,7 @@ class Gravity(_Frozen):
         >>> Gravity(orientation="hanging").axial_m_s2
         9.80665
         """
-        if self.orientation is not None:
-            g = STANDARD_GRAVITY if self.g is None else self.g
-            return _ORIENTATIONS[self.orientation][0] * g
-        return 0.0 if self.axial is None else self.axial
+        return self._component(0, self.axial)
 
     @property
     def lateral_m_s2(self) -> float:
@@ -475,13 +466,17 @@ class Gravity(_Frozen):
         Examples
         --------
         >>> from fcrm.config import Gravity
-        >>> Gravity(orientation="horizontal").lateral_m_s2
-        -9.80665
+        >>> [Gravity(orientation="horizontal", g=g).lateral_m_s2 for g in (9.81, 1.62)]
+        [-9.81, -1.62]
         """
+        return self._component(1, self.lateral)
+
+    def _component(self, k: int, given: float | None) -> float:
+        """Component k (0 axial, 1 lateral) [m/s^2] of the orientation, else the given one."""
         if self.orientation is not None:
             g = STANDARD_GRAVITY if self.g is None else self.g
-            return _ORIENTATIONS[self.orientation][1] * g
-        return 0.0 if self.lateral is None else self.lateral
+            return _ORIENTATIONS[self.orientation][k] * g
+        return 0.0 if given is None else given
 
     @property
     def active(self) -> bool:
@@ -495,6 +490,15 @@ class Gravity(_Frozen):
         """
         return self.axial_m_s2 != 0.0 or self.lateral_m_s2 != 0.0
 
+    @model_validator(mode="after")
+    def _one_form(self) -> Gravity:
+        components = self.axial is not None or self.lateral is not None
+        if components and (self.orientation is not None or self.g is not None):
+            raise ValueError("gravity: give either gravity.axial/lateral or "
+                             "gravity.orientation (with gravity.g), not both")
+        if self.g is not None and self.orientation is None:
+            raise ValueError("gravity: gravity.g needs gravity.orientation")
+        return self
 
 class Config(_Frozen):
     """One arm: beam, payload, damping, base excitation, model options, drive, gravity.
@@ -579,7 +583,7 @@ class Config(_Frozen):
         Raises
         ------
         ConfigError
-            One line naming the key and the constraint.
+            One line naming the dotted key and the constraint it breaks.
 
         Examples
         --------

@@ -239,10 +239,12 @@ class FemModel:
 
         Examples
         --------
+        >>> import numpy as np
         >>> from fcrm import load_config
         >>> from fcrm.fem import assemble
-        >>> assemble(load_config(), elements=2).K.shape
-        (4, 4)
+        >>> fem = assemble(load_config(), elements=2)
+        >>> bool(np.allclose(fem.K, fem.K.T))  # symmetric
+        True
         """
         return self.stiffness
 
@@ -265,10 +267,11 @@ class FemModel:
 
         Examples
         --------
-        >>> from fcrm import load_config
         >>> from fcrm.fem import assemble
-        >>> assemble(load_config(), elements=2).Kg.shape
-        (4, 4)
+        >>> from fcrm import load_config
+        >>> fem = assemble(load_config(), elements=3)
+        >>> fem.Kg.shape  # two dofs per free node
+        (6, 6)
         """
         return self.geometric
 

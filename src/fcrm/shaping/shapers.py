@@ -241,14 +241,14 @@ class Shaper:
         Parameters
         ----------
         accel_mm_s2 : float
-            Acceleration [mm/s^2].
+            Acceleration A of the move [mm/s^2].
         scv_mm_s : float
-            Square-corner velocity [mm/s].
+            Square-corner velocity [mm/s] (Klipper's ``square_corner_velocity``).
 
         Returns
         -------
         float
-            Smoothing [mm].
+            Smoothing [mm] (see `shaper_smoothing`).
 
         Examples
         --------

@@ -9,12 +9,31 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
 from fcrm.exact.integrate import OK, STATUS_TEXT, dopri5_exact, harmonic_rows
 from fcrm.exact.model import ExactModel, tip_state
 
+# Examples setups: a short run of the deprecated simulate_exact, a steady state by hand
+doc = docfill(
+    run=(
+        '>>> import warnings\n'
+        '>>> import fcrm\n'
+        '>>> from fcrm.exact import build_exact_model, simulate_exact\n'
+        '>>> model = build_exact_model(fcrm.load_config(), modes=1)\n'
+        '>>> with warnings.catch_warnings():\n'
+        '...     warnings.simplefilter("ignore", DeprecationWarning)\n'
+        '...     res = simulate_exact(model, 0.2, lateral=(0.5, 7.0))'),
+    orbit=(
+        '>>> import numpy as np\n'
+        '>>> from fcrm.exact.simulate import ExactSteadyState\n'
+        '>>> st = ExactSteadyState(bounded=True, tip_amplitude_mm=12.63, pullback_mm=0.25,\n'
+        '...                       period_s=1 / 7.0, residual=1e-9, state=np.zeros(2), t0_s=0.0)'),
+)
+
 
 @dataclass(frozen=True, eq=False)
+@doc
 class ExactSimulation:
     """Time history of the exact model.
 
@@ -68,7 +87,19 @@ class ExactSimulation:
 
     @property
     def tip_deflection_mm(self) -> np.ndarray:
-        """Transverse tip deflection y(L) [mm]."""
+        """Transverse tip deflection y(L) [mm].
+
+        Returns
+        -------
+        numpy.ndarray
+            1e3 * tip_deflection_m (nt,) [mm].
+
+        Examples
+        --------
+        %(run)s
+        >>> float(res.tip_deflection_mm[0]), res.tip_deflection_mm.shape == res.t.shape
+        (0.0, True)
+        """
         return 1e3 * self.tip_deflection_m
 
     def to_xarray(self) -> Any:
@@ -78,6 +109,13 @@ class ExactSimulation:
         -------
         xarray.Dataset
             Units in the attrs.
+
+        Examples
+        --------
+        %(run)s
+        >>> ds = res.to_xarray()
+        >>> ds.pullback_mm.attrs["units"], ds.tip_rotation.attrs["units"], ds.attrs["kinematics"]
+        ('mm', 'rad', 'exact')
         """
         import xarray as xr
 
@@ -99,6 +137,13 @@ class ExactSimulation:
         -------
         dict
             The time history; keys carry the units (t_s, tip_deflection_mm, ...).
+
+        Examples
+        --------
+        %(run)s
+        >>> d = res.to_dict()
+        >>> d["bounded"], d["steps"] > 0, float(d["t_s"][-1])
+        (True, True, 0.2)
         """
         return {"t_s": self.t, "q": self.q, "qd": self.qd,
                 "tip_deflection_mm": self.tip_deflection_mm,
@@ -118,6 +163,12 @@ class ExactSimulation:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        %(run)s
+        >>> res.plot().get_xlabel()
+        'time [s]'
         """
         from fcrm.plots.series import draw_time_series
 
@@ -230,6 +281,7 @@ def _simulate(model: ExactModel, duration_s: float, axial, lateral, q0, qd0, t_e
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class ExactSteadyState:
     """Periodic response of the exact model (shooting).
 
@@ -247,7 +299,7 @@ class ExactSteadyState:
     residual : float or None
         Orbit residual ``|y(T) - y(0)| / |y|`` [-] (shooting converged when small).
     state : numpy.ndarray
-        y0 = [q, q'] at t0_s [m kg^0.5, m kg^0.5 / s].
+        The orbit's initial state y0 = [q, q'] at t0_s [m kg^0.5, m kg^0.5 / s].
     t0_s : float
         Time of `state` [s].
 
@@ -278,7 +330,15 @@ class ExactSteadyState:
         Returns
         -------
         dict
-            tip_amplitude_mm [mm], pullback_mm [mm], period_s [s], residual, state, t0_s.
+            Keys bounded, tip_amplitude_mm [mm], pullback_mm [mm], period_s [s], residual,
+            state, t0_s.
+
+        Examples
+        --------
+        %(orbit)s
+        >>> d = st.to_dict()
+        >>> d["tip_amplitude_mm"], round(d["period_s"], 6)
+        (12.63, 0.142857)
         """
         return {"bounded": self.bounded, "tip_amplitude_mm": self.tip_amplitude_mm,
                 "pullback_mm": self.pullback_mm, "period_s": self.period_s,
@@ -291,6 +351,13 @@ class ExactSteadyState:
         -------
         xarray.Dataset
             Scalars NaN where unbounded, the initial state over ``state``; units in attrs.
+
+        Examples
+        --------
+        %(orbit)s
+        >>> ds = st.to_xarray()
+        >>> float(ds.tip_amplitude_mm), ds.period_s.attrs["units"], ds.sizes["state"]
+        (12.63, 's', 2)
         """
         import xarray as xr
 
@@ -324,6 +391,12 @@ class ExactSteadyState:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        %(orbit)s
+        >>> st.plot(label="exact").get_xlabel()
+        'excitation frequency [Hz]'
         """
         from fcrm.plots.series import draw_steady_point
 

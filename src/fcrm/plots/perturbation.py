@@ -12,16 +12,25 @@ FREQ_LABEL = "excitation frequency $\\Omega/2\\pi$ [Hz]"
 A0_LABEL = "axial base acceleration amplitude $a_0$ [m/s$^2$]"
 
 
+def _axes_color(ax: Any, color: str | None) -> tuple[Any, str]:
+    """The Axes (a new one when None) and the colour (the Axes' next one when None)."""
+    ax = axes(ax)
+    return ax, (ax._get_lines.get_next_color() if color is None else color)
+
+
+def _branches(ax: Any, branches: Any, color: str, label: str | None) -> None:
+    """Every branch in one colour, stable solid / unstable dashed; label on the first only."""
+    for b in branches:
+        draw_branch(ax, b.x, b.tip_amplitude_mm, b.stable, color, label, lw=1.6)
+        label = None
+
+
 def draw_frequency_response(res: Any, ax: Any = None, color: str | None = None,
                             label: str | None = None, ymax_mm: float | None = None) -> Any:
     """Frequency response (parametric or primary) on ax: its branches, the backbone
     (dash-dot), saddle nodes (open circles) and jumps (arrows); returns the Axes."""
-    ax = axes(ax)
-    if color is None:
-        color = ax._get_lines.get_next_color()
-    for b in res.branches:
-        draw_branch(ax, b.x, b.tip_amplitude_mm, b.stable, color, label, lw=1.6)
-        label = None
+    ax, color = _axes_color(ax, color)
+    _branches(ax, res.branches, color, label)
     ax.plot(res.backbone_frequency_hz, res.backbone_tip_amplitude_mm, color=color, ls="-.",
             lw=0.9, alpha=0.8)
     for f, a in res.saddle_nodes:
@@ -41,12 +50,8 @@ def draw_frequency_response(res: Any, ax: Any = None, color: str | None = None,
 def draw_excitation_response(res: Any, ax: Any = None, color: str | None = None,
                              label: str | None = None) -> Any:
     """Excitation response (tip amplitude vs a0) on ax, its saddle node as an open circle."""
-    ax = axes(ax)
-    if color is None:
-        color = ax._get_lines.get_next_color()
-    for b in res.branches:
-        draw_branch(ax, b.x, b.tip_amplitude_mm, b.stable, color, label, lw=1.6)
-        label = None
+    ax, color = _axes_color(ax, color)
+    _branches(ax, res.branches, color, label)
     if res.saddle_node is not None:
         ax.plot([res.saddle_node[0]], [res.saddle_node[1]], "o", mfc="none", color=color)
     ax.set_xlabel(A0_LABEL)
@@ -60,9 +65,7 @@ def draw_excitation_response(res: Any, ax: Any = None, color: str | None = None,
 def draw_transition_curve(tc: Any, ax: Any = None, color: str | None = None,
                           label: str | None = None) -> Any:
     """Instability tongue of the trivial state in the (frequency, a0) plane, tip marked."""
-    ax = axes(ax)
-    if color is None:
-        color = ax._get_lines.get_next_color()
+    ax, color = _axes_color(ax, color)
     pts = tc.curve_points()
     ax.plot([q["frequency_hz"] for q in pts], [q["a0_m_s2"] for q in pts], color=color,
             label=label)

@@ -87,8 +87,34 @@ def move_acceleration(t: float, seg: np.ndarray, rip: np.ndarray,
 
 @numba.njit(cache=True, _nrt=False)
 def harmonic_acceleration(t: float, harm: np.ndarray) -> tuple[float, float]:
-    """(Rx'', Ry'') [m/s^2] at time t [s] of the harmonic rows harm (nh, 4) (direction,
-    amplitude [m/s^2], omega [rad/s], phase [rad]): sum of a cos(omega t + phase)."""
+    """Evaluate the harmonic base accelerations (Rx'', Ry'') at time t (compiled).
+
+    Each row contributes a cos(omega t + phase) to Rx'' (direction 0) or Ry'' (1).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    harm : numpy.ndarray
+        Harmonic rows (nh, 4): direction (0 axial, 1 lateral), amplitude a [m/s^2],
+        omega [rad/s], phase [rad].
+
+    Returns
+    -------
+    tuple of float
+        (Rx'', Ry'') [m/s^2].
+
+    Examples
+    --------
+    At t = 25 ms a 10 Hz row is at a quarter period (cos = 0), a 5 Hz one at an eighth
+    (cos = 0.70711):
+
+    >>> import numpy as np
+    >>> from fcrm.excitation.kernel import harmonic_acceleration
+    >>> harm = np.array([[0.0, 2.0, 2 * np.pi * 10, 0.0], [1.0, 0.5, 2 * np.pi * 5, 0.0]])
+    >>> print("%.6f %.6f" % harmonic_acceleration(0.025, harm))
+    0.000000 0.353553
+    """
     ax = 0.0
     ay = 0.0
     for h in range(harm.shape[0]):
@@ -103,7 +129,35 @@ def harmonic_acceleration(t: float, harm: np.ndarray) -> tuple[float, float]:
 @numba.njit(cache=True, _nrt=False)
 def base_acceleration(t: float, harm: np.ndarray, seg: np.ndarray, rip: np.ndarray,
                       mv: np.ndarray) -> tuple[float, float]:
-    """(Rx'', Ry'') [m/s^2] at time t [s]: harmonics plus the move with its servo ripple."""
+    """Evaluate (Rx'', Ry'') at time t: harmonics plus the move with its servo ripple.
+
+    Compiled; the arrays are those of `BaseMotion.pack`.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    harm : numpy.ndarray
+        Harmonic rows (nh, 4), see `harmonic_acceleration`.
+    seg : numpy.ndarray
+        The move's acceleration segments.
+    rip : numpy.ndarray
+        The move's servo-ripple rows.
+    mv : numpy.ndarray
+        Move header; mv[0] = 0 when there is no move.
+
+    Returns
+    -------
+    tuple of float
+        (Rx'', Ry'') [m/s^2].
+
+    Examples
+    --------
+    >>> from fcrm.excitation import lateral
+    >>> from fcrm.excitation.kernel import base_acceleration
+    >>> base_acceleration(0.0, *lateral(0.5, 7.0).pack())
+    (0.0, 0.5)
+    """
     ax, ay = harmonic_acceleration(t, harm)
     if mv[0] != 0.0:
         bx, by = move_acceleration(t, seg, rip, mv)

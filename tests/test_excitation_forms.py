@@ -17,8 +17,7 @@ from fcrm.excitation import axial, lateral, periodic_axial, point_to_point
 from fcrm.rom_types import ReducedOrderModel
 
 
-@pytest.fixture(scope="module")
-def two_mode() -> ReducedOrderModel:
+def two_mode_rom() -> ReducedOrderModel:
     # non-identity mass and coupled G (exercises the M0 transform); 7 and 44 Hz
     m = np.array([[1.0, 0.1], [0.1, 1.2]])
     g = np.array([[3.9, 1.1], [1.1, 21.6]])
@@ -27,6 +26,11 @@ def two_mode() -> ReducedOrderModel:
                              parametric=g, forcing=np.array([1.0, 0.3]),
                              cubic=np.zeros((2,) * 4), inertia=np.zeros((2,) * 4),
                              tip_shape=np.ones(2), length=0.4)
+
+
+@pytest.fixture(scope="module")
+def two_mode() -> ReducedOrderModel:
+    return two_mode_rom()
 
 
 def ivp_monodromy(rom, period, harmonics, rtol=1e-11):
@@ -268,3 +272,31 @@ def test_continue_branch_motion_equals_old_form(arm):
     with pytest.raises(FcrmInputError, match="^excitation: "):
         continue_branch(rom, HarmonicBalance(harmonics=3), "excitation.axial_frequency",
                         (8.2, 8.6), excitation=axial(12.6, 8.4), amplitude_m_s2=12.6)
+
+
+def test_lateral_tip_response_motion_equals_drive_form(arm):
+    from fcrm.envelope import drive_motion, lateral_tip_response
+
+    cfg, rom = arm
+    # 0.0419 m/s: the lateral mech x1 harmonic at f1 (nonlinear correction used)
+    speeds = [0.02, 0.0419, 0.3]
+    ref = lateral_tip_response(rom, cfg, speeds)
+    new = lateral_tip_response(rom, excitation=[drive_motion(cfg, v) for v in speeds])
+    assert ref[3].any()
+    for r, n in zip(ref, new, strict=True):
+        np.testing.assert_array_equal(n, r)
+    # two lateral harmonics 1:3, against the closed-form steady state of the linear model
+    m = lateral(0.2, 3.0) + lateral(0.1, 9.0, 0.5)
+    lin, bound, _, _ = lateral_tip_response(two_mode_rom(), nonlinear=False, excitation=[m])
+    t = np.linspace(0.0, 1 / 3.0, 20001)
+    tip = np.zeros_like(t)
+    for a, f, ph in ((0.2, 3.0, 0.0), (0.1, 9.0, 0.5)):
+        r = two_mode_rom()
+        w = 2 * np.pi * f
+        q = np.linalg.solve(r.stiffness - w**2 * r.mass + 1j * w * r.damping, -r.forcing)
+        tip += 1e3 * np.real((q @ r.tip_shape) * a * np.exp(1j * (w * t + ph)))
+    assert lin[0] == pytest.approx(0.5 * (tip.max() - tip.min()), rel=1e-6)
+    with pytest.raises(FcrmInputError, match="^excitation: "):
+        lateral_tip_response(rom, excitation=[m, lateral(0.2, 3.0)])
+    with pytest.raises(FcrmInputError, match="^excitation: "):
+        lateral_tip_response(rom, excitation=[lateral(0.2, 3.0) + lateral(0.1, 3.0 * 2**0.5)])

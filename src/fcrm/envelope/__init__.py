@@ -21,10 +21,10 @@ the common period T = D lead / v. For every (speed, payload):
 * forbidden_bands: contiguous speed intervals with max_multiplier > 1 per payload, edges refined
   by regula falsi in v, each labelled with its resonance (`_bands`).
 
-The per-point functions `max_multipliers` and `ripple_margin` also take the ripple as
-`fcrm.excitation.BaseMotion` objects (``excitation=[drive_motion(config, v) for v in speeds]``,
-or any periodic axial motion); `operating_envelope` and `lateral_tip_response` sweep the speed
-and so take the drive (config) itself.
+The per-point functions `max_multipliers`, `ripple_margin` and `lateral_tip_response` also take
+the ripple as `fcrm.excitation.BaseMotion` objects (``excitation=[drive_motion(config, v) for v
+in speeds]``, or any periodic harmonic motion); `operating_envelope` sweeps speed and payload
+and so takes the drive (config) itself.
 """
 
 from fcrm.envelope._forced import lateral_tip_response

@@ -4,11 +4,14 @@ resonance near a mode)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from fcrm.config import Config
 from fcrm.envelope._spectrum import drive_spectrum, harmonic_multiples
+from fcrm.errors import FcrmInputError
+from fcrm.excitation import BaseMotion, common_period
 from fcrm.rom_types import ReducedOrderModel
 
 NL_WINDOW = 10.0  # nonlinear primary resonance within this many half-power bandwidths
@@ -37,8 +40,10 @@ def _half_peak_to_peak(w: np.ndarray, mult: np.ndarray) -> np.ndarray:
     return 0.5 * (extreme(1.0) + extreme(-1.0))
 
 
-def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.ndarray,
-                         nonlinear: bool = True, direct_axial: np.ndarray | None = None
+def lateral_tip_response(rom: ReducedOrderModel, config: Config | None = None,
+                         speeds_m_s: np.ndarray | None = None, nonlinear: bool = True,
+                         direct_axial: np.ndarray | None = None, *,
+                         excitation: Sequence[BaseMotion] | None = None
                          ) -> tuple[np.ndarray, ...]:
     """Forced tip response [mm] to the drive's lateral ripple at each traverse speed.
 
@@ -56,6 +61,12 @@ def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.
     direct_axial : numpy.ndarray, optional
         The sag's G q0 [kg^1/2] (fcrm.gravity.sag): the axial harmonics then force the arm
         directly with a G q0 as well.
+    excitation : sequence of BaseMotion, optional
+        Instead of (config, speeds_m_s): one harmonic base motion per point (e.g.
+        `drive_motion` at each speed); every motion has its harmonics' directions in the same
+        order (no move), and the lateral ones (with `direct_axial` all of them) are
+        commensurate. The same numbers as the drive form for `drive_motion` (to round-off
+        where the forcing harmonics' fundamental differs from the drive's).
 
     Returns
     -------
@@ -77,27 +88,73 @@ def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.
     >>> print(f"{best[0]:.4f} mm")
     0.0053 mm
     """
+    if excitation is not None:
+        if config is not None or speeds_m_s is not None:
+            raise FcrmInputError("excitation: give either excitation (BaseMotions) or config "
+                                 "and speeds_m_s, not both")
+        return _response(rom, *_motion_harmonics(excitation, direct_axial is not None),
+                         nonlinear, direct_axial)
+    if config is None or speeds_m_s is None:
+        raise FcrmInputError("config, speeds_m_s: both required (or excitation=...)")
     den, mult = harmonic_multiples(config)
     speeds = np.asarray(speeds_m_s, float)
     lat = [i for i, h in enumerate(config.drive.harmonics) if h.direction == "lateral"
            or direct_axial is not None]
     nv = speeds.size
-    zero = np.zeros(nv)
     if not lat:
-        return zero, zero.copy(), zero.copy(), np.zeros(nv, bool)
+        return _response(rom, np.zeros((nv, 0)), None, [], [], nonlinear, direct_axial)
     spec = [drive_spectrum(config, v) for v in speeds]
     f = np.array([[spec[k][i].frequency_hz for i in lat] for k in range(nv)])
     b = np.array([[spec[k][i].amplitude_m_s2 * np.exp(1j * spec[k][i].phase) for i in lat]
                   for k in range(nv)])
+    is_lat = [config.drive.harmonics[i].direction == "lateral" for i in lat]
+    return _response(rom, f, b, is_lat, [mult[lat]] * nv, nonlinear, direct_axial)
+
+
+def _motion_harmonics(excitation, with_axial: bool) -> tuple:
+    """(f (K, H) [Hz], b (K, H) complex [m/s^2], is_lateral (H,), multiples per point) of
+    the forcing harmonics (lateral; with_axial: all) of K motions of one layout."""
+    motions = [excitation] if isinstance(excitation, BaseMotion) else list(excitation)
+    if not motions or not all(isinstance(m, BaseMotion) for m in motions):
+        raise FcrmInputError("excitation: expected a sequence of fcrm.excitation.BaseMotion")
+    if any(m.move is not None for m in motions):
+        raise FcrmInputError("excitation: a point-to-point move has no steady tip response; "
+                             "lateral_tip_response takes harmonic components only")
+    sel = [[h for h in m.harmonics if h[0] == "lateral" or with_axial] for m in motions]
+    layout = [h[0] for h in sel[0]]
+    if any([h[0] for h in hs] != layout for hs in sel):
+        raise FcrmInputError("excitation: every motion needs the same harmonics' directions "
+                             "in the same order")
+    nv = len(motions)
+    if not layout:
+        return np.zeros((nv, 0)), None, [], []
+    f = np.array([[float(h[2]) for h in hs] for hs in sel])
+    b = np.array([[float(h[1]) * np.exp(1j * float(h[3])) for h in hs] for hs in sel])
+    mult = [np.array(common_period(fk)[1], dtype=np.int64) for fk in f]
+    return f, b, [d == "lateral" for d in layout], mult
+
+
+def _response(rom: ReducedOrderModel, f: np.ndarray, b: np.ndarray | None, is_lat: list,
+              mult: list, nonlinear: bool, direct_axial: np.ndarray | None
+              ) -> tuple[np.ndarray, ...]:
+    """Tip response (linear, bound, best, nonlinear flag) to forcing harmonics of frequency
+    f (K, H) [Hz] and complex amplitude b (K, H) [m/s^2] (integer multiples mult[k])."""
+    nv = f.shape[0]
+    zero = np.zeros(nv)
+    if f.shape[1] == 0:
+        return zero, zero.copy(), zero.copy(), np.zeros(nv, bool)
     w = 2 * np.pi * f
     dyn = (rom.stiffness[None, None] - (w**2)[..., None, None] * rom.mass[None, None]
            + 1j * w[..., None, None] * rom.damping[None, None])
-    force = np.array([-rom.forcing if config.drive.harmonics[i].direction == "lateral"
-                      else np.asarray(direct_axial) for i in lat], dtype=complex)  # (H, N)
+    force = np.array([-rom.forcing if lat_i else np.asarray(direct_axial) for lat_i in is_lat],
+                     dtype=complex)  # (H, N)
     rhs = np.broadcast_to(force[None, :, :, None], dyn.shape[:-1] + (1,))
     q = np.linalg.solve(dyn, rhs)[..., 0]
     wtip = 1e3 * (q @ rom.tip_shape) * b  # complex tip amplitude [mm]
-    linear = _half_peak_to_peak(wtip, mult[lat])
+    if all(np.array_equal(m, mult[0]) for m in mult):
+        linear = _half_peak_to_peak(wtip, mult[0])
+    else:  # a different harmonic layout per point
+        linear = np.array([_half_peak_to_peak(wtip[k:k + 1], mult[k])[0] for k in range(nv)])
     bound = np.abs(wtip).sum(axis=-1)
     best = linear.copy()
     flag = np.zeros(nv, bool)
@@ -109,8 +166,7 @@ def lateral_tip_response(rom: ReducedOrderModel, config: Config, speeds_m_s: np.
             if c.mu <= 0 or c.forcing_gain == 0:
                 continue
             near = (np.abs(w - c.omega) <= NL_WINDOW * c.mu) & (np.abs(b) > 0)
-            near &= np.array([config.drive.harmonics[i].direction == "lateral"
-                              for i in lat])[None, :]
+            near &= np.array(is_lat, bool)[None, :]
             for k, j in zip(*np.nonzero(near), strict=True):
                 ay = float(abs(b[k, j]))
                 pr = primary_resonance(rom, p + 1, ay, [float(f[k, j])])

@@ -27,9 +27,10 @@ from fcrm.excitation.motion import (
     shaped_move,
     with_ripple,
 )
-from fcrm.excitation.periodic import periodic_axial, single_axial
+from fcrm.excitation.periodic import common_period, periodic_axial, single_axial
 
 __all__ = ["BaseMotion", "Move", "as_motion", "axial", "base_accel", "base_acceleration",
+           "common_period",
            "drive_ripple", "harmonic", "harmonic_acceleration", "harmonic_axial",
            "harmonic_lateral", "harmonic_parts", "lateral", "periodic_axial", "point_to_point",
            "shaped_move", "single_axial", "with_ripple"]

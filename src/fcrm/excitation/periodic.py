@@ -9,6 +9,7 @@ equation, hence the Floquet multipliers, unchanged.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from fractions import Fraction
 
 import numpy as np
@@ -71,13 +72,53 @@ def periodic_axial(motion: BaseMotion, max_denominator: int = MAX_DENOMINATOR
     if min(freqs) <= 0.0:
         raise FcrmInputError("excitation: axial frequencies must be > 0 Hz (a constant axial "
                              "acceleration is a static load: gravity.*)")
+    period, ks = common_period(freqs, max_denominator)
+    rows = np.array([(k, float(h[1]), float(h[3])) for k, h in zip(ks, ax, strict=True)],
+                    dtype=float)
+    return period, rows
+
+
+def common_period(frequencies_hz: Sequence[float], max_denominator: int = MAX_DENOMINATOR
+                  ) -> tuple[float, list[int]]:
+    """Common (fundamental) period of commensurate frequencies and their integer multiples.
+
+    Parameters
+    ----------
+    frequencies_hz : sequence of float
+        Frequencies f_i > 0 [Hz] whose ratios are fractions with denominator
+        <= `max_denominator` (to 1e-9 relative).
+    max_denominator : int, default 48
+        Largest denominator of a frequency ratio accepted as commensurate.
+
+    Returns
+    -------
+    period_s : float
+        T [s] with f_i = k_i / T; exactly 1 / f when all f_i are integer multiples of the
+        lowest f.
+    multiples : list of int
+        k_i >= 1, in the given order.
+
+    Raises
+    ------
+    FcrmInputError
+        Naming `excitation`, for a frequency <= 0 or incommensurate frequencies.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import common_period
+    >>> common_period([10.0, 15.0])
+    (0.2, [2, 3])
+    """
+    freqs = [float(f) for f in frequencies_hz]
+    if not freqs or min(freqs) <= 0.0 or not all(math.isfinite(f) for f in freqs):
+        raise FcrmInputError(f"excitation: frequencies must be finite and > 0 Hz (got {freqs})")
     f_min = min(freqs)
     fracs = []
     for f in freqs:
         r = f / f_min
         fr = Fraction(r).limit_denominator(max_denominator)
         if abs(float(fr) - r) > RATIO_RTOL * r:
-            raise FcrmInputError(f"excitation: axial frequencies {f_min:g} and {f:g} Hz are "
+            raise FcrmInputError(f"excitation: frequencies {f_min:g} and {f:g} Hz are "
                                  f"not commensurate (ratio not p/q with q <= "
                                  f"{max_denominator}): the motion has no common period")
         fracs.append(fr)
@@ -90,9 +131,7 @@ def periodic_axial(motion: BaseMotion, max_denominator: int = MAX_DENOMINATOR
         g = math.gcd(g, n)
     # f_i = f_min n_i / den: fundamental f_min g / den, k_i = n_i / g (one harmonic: T = 1/f)
     period = 1.0 / f_min if den == g else den / (g * f_min)
-    rows = np.array([(n // g, float(h[1]), float(h[3])) for n, h in zip(nums, ax, strict=True)],
-                    dtype=float)
-    return period, rows
+    return period, [n // g for n in nums]
 
 
 def single_axial(motion: BaseMotion) -> tuple[float, float] | None:

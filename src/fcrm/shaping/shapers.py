@@ -185,7 +185,7 @@ class Shaper:
 
         Examples
         --------
-        An undamped ZV shaper designed at f0 leaves V = |cos(pi f / (2 f0))|: none at f0,
+        An undamped ZV shaper designed at f0 leaves V = abs(cos(pi f / (2 f0))): none at f0,
         one half at 2 f0 / 3.
 
         >>> from fcrm.shaping import standard_shaper

@@ -3,25 +3,16 @@
 from __future__ import annotations
 
 import sys
+from importlib import import_module
 
-# each module registers its commands on `app`
-from fcrm.cli import (
-    continuation_cmds,  # noqa: F401,E402
-    envelope_cmds,  # noqa: F401,E402
-    explore_cmds,  # noqa: F401,E402
-    floquet_cmds,  # noqa: F401,E402
-    measure_cmds,  # noqa: F401,E402
-    modal_cmds,  # noqa: F401,E402
-    perturbation_cmds,  # noqa: F401,E402
-    report_cmds,  # noqa: F401,E402
-    rom_cmds,  # noqa: F401,E402
-    shaper_cmds,  # noqa: F401,E402
-    simulate_cmds,  # noqa: F401,E402
-    sweep_cmds,  # noqa: F401,E402
-)
 from fcrm.cli.app import app
 from fcrm.cli.common import ABORT, EXIT, NO_ARGS_HELP, USAGE, cli_message, one_line
 from fcrm.errors import FcrmInputError
+
+# each module registers its commands on `app` when imported
+for _name in ("continuation", "envelope", "explore", "floquet", "measure", "modal",
+              "perturbation", "report", "rom", "shaper", "simulate", "sweep"):
+    import_module(f"fcrm.cli.{_name}_cmds")
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -18,22 +18,26 @@ CONSISTENT, JU2017 = "consistent", "ju2017"
 
 
 @dataclass(frozen=True)
-class FigureItem:
-    """One figure of the report: files are names relative to the report folder (PNG first)."""
+class _Item:
+    """What every item of the report has: its key and its title."""
 
     key: str
     title: str
+
+
+@dataclass(frozen=True)
+class FigureItem(_Item):
+    """One figure of the report: files are names relative to the report folder (PNG first)."""
+
     caption: str
     files: tuple[str, ...]
     paper: str = ""  # "Fig. 4" or "" (beyond the paper)
 
 
 @dataclass(frozen=True)
-class TableItem:
+class TableItem(_Item):
     """One table: header and rows of already formatted cells; csv: file name of its data."""
 
-    key: str
-    title: str
     caption: str
     header: tuple[str, ...]
     rows: tuple[tuple[str, ...], ...]
@@ -42,20 +46,16 @@ class TableItem:
 
 
 @dataclass(frozen=True)
-class NoteItem:
+class NoteItem(_Item):
     """A highlighted statement (HTML) shown in the report's summary at the top."""
 
-    key: str
-    title: str
     html: str
 
 
 @dataclass(frozen=True)
-class MissingItem:
+class MissingItem(_Item):
     """A planned figure or table that could not be made, and why (shown in the report)."""
 
-    key: str
-    title: str
     reason: str
     failed: bool = False  # True: the analysis raised (a bug); False: its module is not there
 

@@ -257,7 +257,7 @@ class Damping(_Frozen):
         Returns
         -------
         list of float
-            zeta_p [-], one per mode.
+            The ratios zeta_p [-], one per mode.
 
         Examples
         --------

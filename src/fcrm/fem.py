@@ -198,7 +198,7 @@ class FemModel:
     bending_stiffness : float
         EI [N m^2].
     mass_per_length : float
-        rho A [kg/m].
+        Mass per length rho A [kg/m].
     tip_mass : float
         Payload mass m_t [kg].
     tip_rotary_inertia : float
@@ -397,7 +397,7 @@ class FemModes:
         Returns
         -------
         numpy.ndarray
-            x.shape + (modes,), or x.shape for a single `mode` [m^(1-d) kg^-1/2].
+            Shape x.shape + (modes,), or x.shape for a single `mode` [m^(1-d) kg^-1/2].
 
         Raises
         ------

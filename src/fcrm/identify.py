@@ -49,7 +49,7 @@ class Identification:
         Standard deviations [kg, kg m^2, N m^2] propagated from the frequency SDs (None: no
         SDs given).
     chi2 : float, optional
-        sum ((model - measured) / sd)^2 [-] (None: no SDs given).
+        Chi-square sum ((model - measured) / sd)^2 [-] (None: no SDs given).
 
     Examples
     --------

@@ -182,7 +182,7 @@ class ModalResult:
     length : float
         Arm length L [m].
     mass_per_length : float
-        rho A [kg/m].
+        Mass per length rho A [kg/m].
     bending_stiffness : float
         EI [N m^2].
     tip_mass : float
@@ -331,7 +331,7 @@ class ModalResult:
         Returns
         -------
         float
-            mu_k [-].
+            The paper's mu_k [-].
 
         Examples
         --------

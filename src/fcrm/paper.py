@@ -30,13 +30,13 @@ class Table1Row:
     payload_kg : float
         The paper's payload m_t [kg].
     analytic_hz : tuple of float
-        fcrm.modal frequencies of modes 1-3 [Hz].
+        Frequencies of modes 1-3 by fcrm.modal [Hz].
     fem_hz : tuple of float
-        fcrm.fem frequencies of modes 1-3 [Hz].
+        Frequencies of modes 1-3 by fcrm.fem [Hz].
     paper_hz : tuple of float
         The paper's Table 1 (ANSYS) frequencies [Hz].
     deviation : tuple of float
-        analytic / paper - 1 [-].
+        Relative deviation analytic / paper - 1 [-].
     identified_payload_kg : float
         The payload [kg] that `identify_payload` fits to the paper's row.
     identified_residuals : tuple of float

@@ -165,8 +165,8 @@ class BaseMotion:
         Returns
         -------
         dict of str to numpy.ndarray
-            axial_acceleration_m_s2, lateral_acceleration_m_s2 [m/s^2], position_m [m],
-            speed_m_s [m/s].
+            Keys axial_acceleration_m_s2, lateral_acceleration_m_s2 [m/s^2], position_m
+            [m], speed_m_s [m/s].
 
         Examples
         --------

@@ -139,9 +139,16 @@ def sideband_steps(p: Prepared, periods: np.ndarray, a_max: np.ndarray,
     directly. Measured on 840 (N = 1..6, payload 0-0.2 kg, 1-80 Hz, 10-1000 m/s^2) points:
     the true remainder is at most 0.14 of the model's; steps +5 % over those points."""
     periods = np.asarray(periods, float)
-    a = np.asarray(a_max, float)[:, None, None]
-    om = np.asarray(omega_exc_max, float)[:, None, None]
+    a_max, omega_exc_max = np.asarray(a_max, float), np.asarray(omega_exc_max, float)
     tol = np.broadcast_to(np.asarray(STEP_TOL if tol is None else tol, float), periods.shape)
+    block = max(1, 2**20 // (p.n * kmax))  # rows per pass: temporaries of ~8 MiB
+    if periods.size > block:
+        return np.concatenate([sideband_steps(p, periods[i:i + block], a_max[i:i + block],
+                                              omega_exc_max[i:i + block], order, step_factor,
+                                              tol[i:i + block], kmax)
+                               for i in range(0, periods.size, block)])
+    a = a_max[:, None, None]
+    om = omega_exc_max[:, None, None]
     lf = math.lgamma(order + 2)
     rho = np.array([rho_bound(p, float(x), float(y)) for x, y in
                     zip(a.ravel(), om.ravel(), strict=True)])

@@ -63,9 +63,9 @@ class Backbone:
     omega_rad_s : float
         Linear frequency about the equilibrium [rad/s].
     backbone_coefficient : float
-        kappa [-].
+        The backbone coefficient kappa [-].
     cubic_only : float
-        kappa without the quadratic terms [-].
+        The coefficient kappa without the quadratic terms [-].
     mean_shift_per_amplitude2 : float
         Tip offset of the mean per squared tip amplitude [m per m^2].
 
@@ -99,7 +99,7 @@ class Backbone:
         Returns
         -------
         float
-            omega (1 + kappa (w/L)^2) / (2 pi) [Hz].
+            The frequency omega (1 + kappa (w/L)^2) / (2 pi) [Hz].
 
         Examples
         --------
@@ -155,7 +155,8 @@ def effective_backbone(model: SagModel, mode: int = 1) -> Backbone:
     Returns
     -------
     Backbone
-        omega [rad/s], kappa [-] with and without the quadratic terms, mean shift.
+        The frequency omega [rad/s], kappa [-] with and without the quadratic terms,
+        mean shift.
 
     Examples
     --------

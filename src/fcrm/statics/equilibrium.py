@@ -217,9 +217,9 @@ def load_stepped_newton(residual: Callable[[np.ndarray, float], np.ndarray],
     Parameters
     ----------
     residual : callable
-        residual(q, s) -> (n,) array.
+        The residual, residual(q, s) -> (n,) array.
     jacobian : callable
-        jacobian(q, s) -> (n, n) array.
+        Its Jacobian, jacobian(q, s) -> (n, n) array.
     n : int
         Number of unknowns.
     scale : float

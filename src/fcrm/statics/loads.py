@@ -205,7 +205,7 @@ class Buckling:
         Returns
         -------
         dict
-            axial_m_s2, load_factor, margin, critical_payload_kg, payload_kg, buckled.
+            Keys axial_m_s2, load_factor, margin, critical_payload_kg, payload_kg, buckled.
 
         Examples
         --------
@@ -225,7 +225,7 @@ class Buckling:
         Returns
         -------
         xarray.Dataset
-            load_factor [-], critical_payload [kg].
+            Variables load_factor [-], critical_payload [kg].
 
         Examples
         --------

@@ -55,9 +55,9 @@ class ModeCoefficients(JsonAlias):
     mass : float
         M0_pp [kg-equivalent of the modal normalisation].
     parametric_gain : float
-        g_p = L G_pp/M0_pp [-] (q'' + ... - (Rx''/L) g_p q = 0).
+        Parametric gain g_p = L G_pp/M0_pp [-] (q'' + ... - (Rx''/L) g_p q = 0).
     forcing_gain : float
-        f_p/M0_pp [kg^-0.5].
+        Forcing gain f_p/M0_pp [kg^-0.5].
     cubic : float
         K3_pppp/M0_pp [1/(s^2 q^2)].
     inertia : float
@@ -134,7 +134,7 @@ class ModeCoefficients(JsonAlias):
         Returns
         -------
         float or numpy.ndarray
-            p [1/s].
+            The parametric coefficient p [1/s].
 
         %(ex_c)s
         >>> print(f"{c.p_of_a0(25.0):.4f} 1/s")
@@ -210,7 +210,7 @@ class ModeCoefficients(JsonAlias):
         Returns
         -------
         float or numpy.ndarray
-            nu [rad/s].
+            The detuning nu [rad/s].
 
         %(ex_c)s
         >>> print(f"{c.nu_of_hz(2 * c.frequency_hz + 1.0):.4f} rad/s")  # 1 Hz above 2 f1: pi
@@ -332,7 +332,8 @@ def mode_coefficients(rom: ReducedOrderModel, mode: int) -> ModeCoefficients:
     Returns
     -------
     ModeCoefficients
-        omega [rad/s], zeta [-], gains, nonlinear coefficients, kappa [-], tip shape [m/q].
+        Frequency omega [rad/s], zeta [-], gains, nonlinear coefficients, kappa [-], tip
+        shape [m/q].
 
     %(ex_c)s
     >>> print(f"2 f1 = {2 * c.frequency_hz:.3f} Hz, p/a0 = {c.p_of_a0(1.0):.4f} 1/s per m/s^2")
@@ -459,9 +460,9 @@ def averaged_rhs_polar(c: ModeCoefficients, a: float | np.ndarray, gamma: float 
     Returns
     -------
     da : numpy.ndarray
-        a' [m kg^0.5 / s].
+        The amplitude rate a' [m kg^0.5 / s].
     dgamma : numpy.ndarray
-        gamma' [rad/s].
+        The phase rate gamma' [rad/s].
 
     %(ex_c)s
     >>> da, dg = perturbation.averaged_rhs_polar(c, 0.0, 0.0, 2 * c.frequency_hz, 25.0)

@@ -77,7 +77,7 @@ class Branch(JsonAlias):
     tip_amplitude_mm : numpy.ndarray
         Tip amplitude along the branch [mm].
     stable : numpy.ndarray
-        bool, stability of each point (Jacobian eigenvalues).
+        Stability of each point, bool (Jacobian eigenvalues).
 
     Attributes
     ----------
@@ -129,7 +129,7 @@ class Branch(JsonAlias):
         Returns
         -------
         dict
-            kind, name, the swept variable, tip_amplitude_mm [mm], stable.
+            Keys kind, name, the swept variable, tip_amplitude_mm [mm], stable.
 
         %(ex_frc)s
         >>> "frequency_hz" in frc.branches[1].to_dict()
@@ -145,7 +145,7 @@ class Branch(JsonAlias):
         Returns
         -------
         xarray.Dataset
-            tip_amplitude_mm [mm] and stable, the swept variable as coordinate.
+            Variables tip_amplitude_mm [mm] and stable, the swept variable as coordinate.
 
         %(ex_frc)s
         >>> frc.branches[1].to_xarray()["tip_amplitude_mm"].dims
@@ -657,7 +657,7 @@ class ExcitationResponse(JsonAlias):
     saddle_node : tuple of float or None
         (a0_m_s2, tip_amplitude_mm) of the fold.
     bifurcation_a0_m_s2 : float
-        a0 [m/s^2] where the trivial state loses stability.
+        The a0 [m/s^2] where the trivial state loses stability.
     character : str
         "subcritical" or "supercritical".
 

@@ -52,7 +52,8 @@ class Mode:
         Returns
         -------
         dict
-            index, frequency_hz [Hz], frequency_sd_hz [Hz], damping_ratio [-], damping_sd [-].
+            Keys index, frequency_hz [Hz], frequency_sd_hz [Hz], damping_ratio [-],
+            damping_sd [-].
 
         Examples
         --------
@@ -70,7 +71,7 @@ class Mode:
 class ModeIdentification:
     """Modes identified from a record, with what is needed to draw the fit.
 
-    Attributes
+    Parameters
     ----------
     modes : tuple of Mode
         Ascending in frequency.
@@ -82,11 +83,6 @@ class ModeIdentification:
     details : dict
         Method data for plots: spectrum (frequency_hz, psd, fits) or decay (time_s, signal,
         start index, fitted poles).
-
-    Parameters
-    ----------
-    modes, method, record, details
-        As the attributes; returned by `identify_modes`.
 
     Examples
     --------

@@ -59,7 +59,7 @@ class Record:
 
     Read from a file by `read_record`, or built from arrays by `record_from_arrays`.
 
-    Attributes
+    Parameters
     ----------
     path : str
         File it was read from.
@@ -84,13 +84,6 @@ class Record:
         PSD records: the bin frequencies [Hz]; None for time records.
     notes : tuple of str
         What reading the file changed or assumed.
-
-    Parameters
-    ----------
-    path, format, channels, axis, axis_reason, rate_hz
-        As the attributes.
-    time_offset_s, resampled, max_jitter, frequency_hz, notes
-        As the attributes; records come from `read_record` or `record_from_arrays`.
 
     %(ex_tap)s
     >>> print(f"{rec.duration_s:.1f} s at {rec.rate_hz:.0f} Hz, axis {rec.axis}")
@@ -189,7 +182,7 @@ class Record:
         Returns
         -------
         dict
-            format, samples, rate_hz [Hz], duration_s [s], axis, axis_reason, time_offset_s
+            Keys format, samples, rate_hz [Hz], duration_s [s], axis, axis_reason, time_offset_s
             [s], resampled, max_jitter_samples and notes.
 
         %(ex_tap)s

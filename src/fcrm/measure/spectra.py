@@ -17,7 +17,7 @@ from fcrm.measure.record import Record, RecordError
 class Spectrum:
     """One-sided power spectral density of a record channel.
 
-    Attributes
+    Parameters
     ----------
     frequency_hz : ndarray
         Bin frequencies [Hz].
@@ -27,11 +27,6 @@ class Spectrum:
         Channel (``"xyz"``: the sum over the axes, as Klipper).
     settings : dict
         Window, segment length [samples], overlap [samples], rate [Hz], segments averaged.
-
-    Parameters
-    ----------
-    frequency_hz, psd, axis, settings
-        As the attributes; returned by `welch_psd`.
 
     %(ex_sine)s
     >>> print(f"peak at {spec.frequency_hz[np.argmax(spec.psd)]:.1f} Hz")
@@ -59,7 +54,7 @@ class Spectrum:
         Returns
         -------
         dict
-            frequency_hz [Hz], psd_m2_s4_hz [(m/s^2)^2/Hz], axis, settings.
+            Keys frequency_hz [Hz], psd_m2_s4_hz [(m/s^2)^2/Hz], axis, settings.
 
         %(ex_sine)s
         >>> sorted(spec.to_dict())

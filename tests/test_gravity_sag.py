@@ -136,3 +136,23 @@ def test_envelope_shows_the_sag_driven_primary_band():
     straight = hor.with_overrides({"gravity.orientation": "none"})
     env0 = operating_envelope(straight, [0.9 * v1, v1, 1.1 * v1], [0.05])
     assert env0.primary_bands == () and np.all(env0.tip_linear_mm == 0.0)
+
+
+def test_chart_labels_tongues_at_the_frequencies_about_the_equilibrium():
+    """Under gravity the Floquet chart reports (and labels its tongues with) the natural
+    frequencies of the linearisation about the equilibrium, checked against the prestressed FE
+    (independent: 40 Hermite elements with the axial load N(x)); without gravity the bare ones."""
+    from fcrm import floquet
+    from fcrm.gravity.modes import modes_about_equilibrium
+
+    hang = load_config(overrides={"payload.mass": 0.05, "gravity.orientation": "hanging"})
+    rom = build_rom(hang, modes=2)
+    f1 = modes_about_equilibrium(hang, "fem", count=2).frequencies_hz
+    ch = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 21), np.array([0.0, 20.0]))
+    np.testing.assert_allclose(ch.natural_frequencies_hz, f1, rtol=1e-4)
+    assert abs(ch.natural_frequencies_hz[0] - rom.natural_frequencies_hz[0]) > 0.05  # +2.3 %
+    (region,) = [r for r in ch.regions if r.label == "2f1"]
+    assert region.resonance_hz == pytest.approx(2 * f1[0], rel=1e-4)
+    bare = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    chb = floquet.stability_chart(bare, np.linspace(8.0, 9.0, 21), np.array([0.0, 20.0]))
+    np.testing.assert_array_equal(chb.natural_frequencies_hz, bare.natural_frequencies_hz)

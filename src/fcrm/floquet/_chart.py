@@ -14,6 +14,7 @@ import scipy.ndimage
 from fcrm.errors import FcrmInputError
 from fcrm.floquet._core import DEFAULT_ORDER, evaluate, lane_width, prepare
 from fcrm.rom_types import ReducedOrderModel
+from fcrm.statics import static_state
 
 # |mu| above this counts as unstable; the margin keeps round-off of undamped (|mu| = 1) models
 # from flagging neutral points
@@ -367,6 +368,15 @@ def label_regions(frequency_hz: np.ndarray, a0_m_s2: np.ndarray, max_multiplier:
     return tuple(sorted(regions, key=lambda x: x.frequency_hz))
 
 
+def _linear_frequencies_hz(rom: ReducedOrderModel, prep) -> np.ndarray:
+    """Natural frequencies [Hz] of the chart's linear system: about the static equilibrium
+    for a model built under gravity (the tongues open at those, not at the unloaded ones)."""
+    if static_state(rom) is None:
+        return np.asarray(rom.natural_frequencies_hz)
+    w2 = np.sort(np.linalg.eigvals(prep.kt).real)
+    return np.sqrt(w2) / (2 * np.pi)
+
+
 def stability_chart(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
                     a0_m_s2: Sequence[float], *, refine: bool = True,
                     critical_rtol: float = 1e-5, order: int = DEFAULT_ORDER,
@@ -440,6 +450,7 @@ def stability_chart(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
         else:
             c = hi
         crit[rows] = np.where(neutral, 0.0, c)
-    regions = label_regions(f, a, mu, rom.natural_frequencies_hz)
-    return StabilityChart(f, a, mu, crit, regions, np.asarray(rom.natural_frequencies_hz),
+    fn = _linear_frequencies_hz(rom, prep)
+    regions = label_regions(f, a, mu, fn)
+    return StabilityChart(f, a, mu, crit, regions, fn,
                           critical_rtol if refine else float("nan"), nsteps)

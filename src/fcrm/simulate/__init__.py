@@ -78,10 +78,20 @@ def _dispatch(cubic, exact_name: str):
             return getattr(exact_path, exact_name)(model, *args, **kwargs)
         return cubic(model, *args, **kwargs)
 
-    run.__doc__ = (cubic.__doc__ or "") + _EXACT_NOTE + (
-        _EXCITATION_NOTE if exact_name == "steady_state_exact_model" else "")
+    run.__doc__ = _with_notes(cubic.__doc__ or "", _EXACT_NOTE + (
+        "\n" + _EXCITATION_NOTE if exact_name == "steady_state_exact_model" else ""))
     run.__module__ = __name__
     return run
+
+
+def _with_notes(doc: str, notes: str) -> str:
+    # numpydoc's section order puts Notes before Examples; the closing quotes stay last
+    head = "    Notes\n    -----"
+    if head in doc:  # the function has Notes already: these open them
+        return doc.replace(head, head + notes + "\n", 1)
+    block = head + notes + "\n\n"
+    i = doc.find("    Examples\n    --------")
+    return doc[:i] + block + doc[i:] if i >= 0 else doc.rstrip() + "\n\n" + block
 
 
 simulate = _dispatch(_core.simulate, "simulate_exact_model")

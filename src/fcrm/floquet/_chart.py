@@ -34,7 +34,7 @@ class UnstableRegion:
     modes : tuple of int
         The 1-based modes of the resonance.
     order : int
-        k of 2 f_p / k (1 for combination resonances).
+        The k of 2 f_p / k (1 for combination resonances).
     frequency_hz : float
         Region centre at its lowest unstable grid a0 [Hz].
     resonance_hz : float

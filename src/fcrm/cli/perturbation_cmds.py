@@ -66,6 +66,11 @@ def _grid(flag: str, window: tuple[float, float] | None, points: int,
     return np.linspace(window[0], window[1], points)
 
 
+def _each(items: list, analyse) -> tuple[list, list[str]]:
+    """analyse(label, cfg, rom) for each payload's model, in order: (results, labels)."""
+    return [analyse(*item) for item in items], [item[0] for item in items]
+
+
 def _emit(results: list, labels: list[str], mode: int, json_: bool, plot, plotter,
           describe) -> None:
     """Figure (plotter(results, labels, path): each result's plot() on one Axes), then
@@ -109,8 +114,8 @@ def frc_cmd(
 
     items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
     f = _grid("--range", range_, points, strict_lo=True)
-    results, labels = [], []
-    for label, cfg, rom in items:
+
+    def analyse(label: str, cfg, rom):
         amp = cfg.excitation.axial_amplitude if a0 is None else a0
         require(math.isfinite(amp) and amp >= 0, f"--a0: must be >= 0 (got {amp})")
         res = frequency_response(rom, mode, amp, f)
@@ -118,8 +123,9 @@ def frc_cmd(
             sys.stderr.write(f"note: {label}: a0 = {amp:g} m/s^2 is below the critical "
                              f"{res.critical_a0_m_s2:.4g} m/s^2 of mode {mode}; only the "
                              "trivial state exists\n")
-        results.append(res)
-        labels.append(label)
+        return res
+
+    results, labels = _each(items, analyse)
     from fcrm.plots import overlay
 
     _emit(results, labels, mode, json_, plot, overlay, lambda r: (
@@ -151,12 +157,13 @@ def response_cmd(
 
     items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
     a = _grid("--a0-range", a0_range, points, strict_lo=False)
-    results, labels = [], []
-    for label, cfg, rom in items:
+
+    def analyse(label: str, cfg, rom):
         fz = cfg.excitation.axial_frequency if frequency is None else frequency
         require(math.isfinite(fz) and fz > 0, f"--frequency: must be > 0 (got {fz})")
-        results.append(excitation_response(rom, mode, fz, a))
-        labels.append(label)
+        return excitation_response(rom, mode, fz, a)
+
+    results, labels = _each(items, analyse)
     from fcrm.plots import overlay
 
     def describe(r) -> str:
@@ -236,14 +243,15 @@ def primary_cmd(
 
     items = _roms(config, set_, mode, _payload_list(payloads, _extra_args(ctx)))
     f = _grid("--range", range_, points, strict_lo=True)
-    results, labels = [], []
-    for label, cfg, rom in items:
+
+    def analyse(label: str, cfg, rom):
         ay = cfg.excitation.lateral_amplitude if lateral is None else lateral
         require(math.isfinite(ay) and ay > 0,
                 f"--lateral: lateral acceleration amplitude must be > 0 (got {ay}; set "
                 "--lateral or excitation.lateral_amplitude)")
-        results.append(primary_resonance(rom, mode, ay, f))
-        labels.append(label)
+        return primary_resonance(rom, mode, ay, f)
+
+    results, labels = _each(items, analyse)
     from fcrm.plots import overlay
 
     _emit(results, labels, mode, json_, plot, overlay, lambda r: (

@@ -74,7 +74,7 @@ def test_dask_killed_worker_sweep_completes(client, tmp_path):
     assert done.all() and (err == 0).all()
     np.testing.assert_array_equal(v, want)
     # the nanny restarted the worker: the cluster still runs, the killed pid is gone
-    client.wait_for_workers(2, timeout=120)  # a deadline on a condition: the nanny restarts slowly under load
+    client.wait_for_workers(2, timeout=120)  # a deadline on a condition (slow restarts under load)
     assert killed["pid"] not in client.run(os.getpid).values()
 
 

@@ -46,16 +46,12 @@ def _fig13(ctx: Context) -> FigureItem:
     ax.plot(ratios, ex, "s-", label="geometrically exact kinematics")
     ax.axhline(0.2 * L_mm, color="0.5", lw=0.8, ls=":")
     ax.text(ratios[0], 0.2 * L_mm, " 0.2 L", va="bottom", fontsize=8, color="0.4")
-    ax.set_xlabel("axial base acceleration amplitude a0 / a0* [-]")
-    ax.set_ylabel("steady tip amplitude [mm]")
+    ax.set(xlabel="axial base acceleration amplitude a0 / a0* [-]",
+           ylabel="steady tip amplitude [mm]")
     ax.set_title(f"Mode 1 at Ω = 2ω₁ ({f:.3f} Hz), {MODES} modes, m_t = {PAYLOAD:g} kg, ζ = "
                  f"{rom.damping_ratios[0]:.3g}, a0* = {ac:.3g} m/s²", fontsize=9)
     ax.legend(fontsize=8)
     files = save(ctx, fig, "fig13_exact_vs_cubic")
-    csv = write_csv(ctx, "fig13_exact_vs_cubic.csv",
-                    ["a0_over_a0crit", "a0_m_s2", "cubic_tip_mm", "exact_tip_mm", "deviation"],
-                    [[r, r * ac, c, e, d] for r, c, e, d in zip(ratios, cubic, ex, dev,
-                                                                strict=True)])
     big = [f"{fmt(r)}× ({fmt(100 * d, 2)} %)" for r, d in zip(ratios, dev, strict=True)
            if abs(d) > 0.01]
     cap = (f"<b>Paper:</b> a cubic (third-order) model, assumed valid for 'medium and small "
@@ -68,6 +64,10 @@ def _fig13(ctx: Context) -> FigureItem:
            f"{', '.join(big) if big else 'no point'}: the cubic truncation misses part of the "
            f"hardening and overestimates the amplitude. Use <code>model.kinematics = "
            f"\"exact\"</code> above ~0.2 L.")
+    csv = write_csv(ctx, "fig13_exact_vs_cubic.csv",
+                    ["a0_over_a0crit", "a0_m_s2", "cubic_tip_mm", "exact_tip_mm", "deviation"],
+                    [[r, r * ac, c, e, d] for r, c, e, d in zip(ratios, cubic, ex, dev,
+                                                                strict=True)])
     return FigureItem("fig13", PLANNED[0][1], cap, files + (csv,))
 
 

@@ -67,9 +67,6 @@ def _grav1(ctx: Context) -> FigureItem:
     ax2.set_title("Principal tongue of mode 1 (multiple scales)", fontsize=9)
     ax.legend(fontsize=8)
     files = save(ctx, fig, "grav1_frequency_payload")
-    csv = write_csv(ctx, "grav1_frequency_payload.csv",
-                    ["orientation", "payload_kg", "f1_hz", "tongue_centre_hz",
-                     "threshold_a0_m_s2"], rows)
     m05 = [modes_about_equilibrium(_cfg(ctx, o, PAYLOAD), "fem" if o != "horizontal"
                                    else "exact", count=1, modes=4).frequencies_hz[0]
            for o in ORIENTATIONS]
@@ -93,6 +90,9 @@ def _grav1(ctx: Context) -> FigureItem:
            f"geometrically exact model about its sag (up to {fmt(sag_max, 2)} L at the "
            f"largest payload; the cubic model is {fmt(100 * cubic_dev, 2)} % off there), its "
            f"threshold is drawn while the sag stays below 0.2 L.")
+    csv = write_csv(ctx, "grav1_frequency_payload.csv",
+                    ["orientation", "payload_kg", "f1_hz", "tongue_centre_hz",
+                     "threshold_a0_m_s2"], rows)
     return FigureItem("grav1", PLANNED[0][1], cap, files + (csv,))
 
 
@@ -121,8 +121,6 @@ def _grav2(ctx: Context) -> FigureItem:
                  "(Floquet)", fontsize=9)
     ax.legend(fontsize=8)
     files = save(ctx, fig, "grav2_tongues")
-    csv = write_csv(ctx, "grav2_tongues.csv", ["orientation", "frequency_hz", "critical_a0"],
-                    rows)
     shift = abs(centres["hanging"] - centres["none"])
     # the claim is made only when the numbers support it: shift beyond the half-width
     verdict = (": a tongue computed without gravity is in the wrong place"
@@ -136,6 +134,8 @@ def _grav2(ctx: Context) -> FigureItem:
            f"{verdict}. "
            f"The horizontal arm's tongue hardly moves ({fmt(centres['horizontal'], 5)} "
            f"Hz).")
+    csv = write_csv(ctx, "grav2_tongues.csv", ["orientation", "frequency_hz", "critical_a0"],
+                    rows)
     return FigureItem("grav2", PLANNED[1][1], cap, files + (csv,))
 
 
@@ -170,9 +170,6 @@ def _grav3(ctx: Context) -> FigureItem:
                  f"{1e3 * sm.static_tip_m:.2f} mm", fontsize=9)
     ax.legend(fontsize=8)
     files = save(ctx, fig, "grav3_sag_resonance")
-    csv = write_csv(ctx, "grav3_sag_resonance.csv",
-                    ["a0_m_s2", "hb_tip_mm", "simulated_tip_mm", "no_gravity_tip_mm"],
-                    [[x, h, s, r] for x, h, s, r in zip(amps, hb, sim, rest, strict=True)])
     dev = float(np.nanmax(np.abs(sim / hb - 1)))
     cap = (f"<b>Paper:</b> the axial ripple enters only parametrically; at Ω = ω1 (far from "
            f"2ω1) it does nothing to the straight arm (squares: exactly zero). <b>fcrm:</b> "
@@ -182,6 +179,9 @@ def _grav3(ctx: Context) -> FigureItem:
            f"{fmt(hb[-1] / amps[-1], 3)} mm per m/s² of ripple, that the paper's model cannot "
            f"produce. Simulation and harmonic balance agree to {fmt(100 * dev, 2)} % (the "
            f"tests ask 1 %).")
+    csv = write_csv(ctx, "grav3_sag_resonance.csv",
+                    ["a0_m_s2", "hb_tip_mm", "simulated_tip_mm", "no_gravity_tip_mm"],
+                    [[x, h, s, r] for x, h, s, r in zip(amps, hb, sim, rest, strict=True)])
     return FigureItem("grav3", PLANNED[2][1], cap, files + (csv,))
 
 

@@ -41,8 +41,6 @@ def _fig2(ctx: Context, payloads, modal) -> FigureItem:
         for k in range(1, 4):
             for xi, v in zip(x, res.mode_shape(k, x) * s, strict=True):
                 rows.append([mt, k, xi * 1e3, v])
-    csv = write_csv(ctx, "fig02_mode_shapes.csv",
-                    ["payload_kg", "mode", "x_mm", "phi_sqrt_rhoAL"], rows)
     tip1 = [float(r.mode_shape(1, np.array([r.length]))[0]) * _shape_scale(r) for r in modal]
     node2 = [float(r.nodes_m(2)[0]) * 1e3 for r in modal]
     node3 = [float(r.nodes_m(3)[-1]) * 1e3 for r in modal]
@@ -58,6 +56,8 @@ def _fig2(ctx: Context, payloads, modal) -> FigureItem:
            f"{', '.join(fmt(v, 4) for v in node2)} mm; last node of mode 3 at "
            f"{', '.join(fmt(v, 4) for v in node3)} mm. The trends {agree} with the paper. "
            f"Dots: nodes.")
+    csv = write_csv(ctx, "fig02_mode_shapes.csv",
+                    ["payload_kg", "mode", "x_mm", "phi_sqrt_rhoAL"], rows)
     return FigureItem("fig02", "Fig. 2: first three mode shapes, analytic", cap,
                       files + (csv,), "Fig. 2")
 
@@ -88,8 +88,6 @@ def _fig3(ctx: Context, payloads, modal, fem) -> FigureItem:
     axes[0].legend(fontsize=8)
     fig.suptitle("FE (markers, 40 Hermite elements) over analytic (thin lines)", fontsize=9)
     files = save(ctx, fig, "fig03_mode_shapes_fem")
-    csv = write_csv(ctx, "fig03_mode_shapes_fem.csv",
-                    ["payload_kg", "mode", "x_mm", "fem", "analytic"], rows)
     df = max(float(np.max(np.abs(f.frequencies_hz[:3] / m.frequencies_hz[:3] - 1)))
              for f, m in zip(fem, modal, strict=True))
     cap = (f"<b>Paper:</b> the ANSYS mode shapes follow the same trends as the analytic ones, "
@@ -97,6 +95,8 @@ def _fig3(ctx: Context, payloads, modal, fem) -> FigureItem:
            f"model (40 elements) gives shapes within {fmt(100 * worst, 2)} % (of the peak) and "
            f"frequencies within {fmt(100 * df, 2)} % of the analytic modes for all three "
            f"payloads. Agree.")
+    csv = write_csv(ctx, "fig03_mode_shapes_fem.csv",
+                    ["payload_kg", "mode", "x_mm", "fem", "analytic"], rows)
     return FigureItem("fig03", "Fig. 3: first three mode shapes, finite elements", cap,
                       files + (csv,), "Fig. 3")
 

@@ -357,8 +357,6 @@ def _fig6(ctx: Context, th: dict) -> FigureItem:
         style_legend(ax, loc="best")
     stem = "fig06_parametric_levels"
     files = save(ctx, fig, stem)
-    csv = write_csv(ctx, stem + ".csv", ["mode", "a0_m_s2", "branch", "frequency_hz",
-                                         "detuning_hz", "tip_amplitude_mm", "stable"], rows)
     f1, f2_ = facts[1], facts[2]
     # the spine is unchanged if it moves by less than 1 % of the narrowest tongue (the residue
     # is the linear interpolation between backbone samples)
@@ -374,6 +372,8 @@ def _fig6(ctx: Context, th: dict) -> FigureItem:
            f"{_list(f1['widths'])} Hz wide for mode 1 and {_list(f2_['widths'])} Hz for mode 2; "
            f"the amplitude at exact tuning is {_list(f1['amps'])} mm (mode 1) and "
            f"{_list(f2_['amps'])} mm (mode 2). {_yes(ok).capitalize()}.")
+    csv = write_csv(ctx, stem + ".csv", ["mode", "a0_m_s2", "branch", "frequency_hz",
+                                         "detuning_hz", "tip_amplitude_mm", "stable"], rows)
     return FigureItem("fig06", "Fig. 6: parametric resonance at three excitation levels", cap,
                       files + (csv,), "Fig. 6")
 
@@ -418,8 +418,6 @@ def _boundary_figure(ctx: Context, mode: int, th: dict) -> FigureItem:
     key = f"fig0{mode + 6}"
     stem = f"{key}_boundary_mode{mode}"
     files = save(ctx, fig, stem)
-    csv = write_csv(ctx, stem + ".csv", ["formulation", "payload_kg", "two_f_p_hz", "a0_m_s2",
-                                         "frequency_lower_hz", "frequency_upper_hz"], rows)
     thr = [th[(mt, CONSISTENT, mode)] for mt in pl]
     thj = [th[(mt, JU2017, mode)] for mt in pl]
     wid = [w_ref[(CONSISTENT, mt)] for mt in pl]
@@ -434,6 +432,8 @@ def _boundary_figure(ctx: Context, mode: int, th: dict) -> FigureItem:
            f"own coefficients put the loaded thresholds "
            f"{_list([j / c - 1 for j, c in zip(thj[1:], thr[1:], strict=True)], 2)} "
            f"(relative) above the corrected ones (erratum 2).")
+    csv = write_csv(ctx, stem + ".csv", ["formulation", "payload_kg", "two_f_p_hz", "a0_m_s2",
+                                         "frequency_lower_hz", "frequency_upper_hz"], rows)
     return FigureItem(key, f"Fig. {mode + 6}: instability boundary of mode {mode} in (Ω, a0)",
                       cap, files + (csv,), f"Fig. {mode + 6}")
 

@@ -42,13 +42,11 @@ def _moves(ctx: Context) -> FigureItem:
         u, s = runs["unshaped"]["residual_tip_mm"], runs[rec.shaper.label()]["residual_tip_mm"]
         text.append(f"{kin}: {fmt(u)} mm unshaped, {fmt(s)} mm shaped ({fmt(u / s)}× less)")
     lin = linear_move_residual(ctx.rom(PAYLOAD), move, rec.shaper)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("tip deflection [mm]")
+    ax.set(xlabel="time [s]", ylabel="tip deflection [mm]")
     ax.set_title(f"Lateral move {MOVE[0]:g} m, {MOVE[1]:g} m/s, {MOVE[2]:g} m/s², "
                  f"m_t = {PAYLOAD:g} kg", fontsize=9)
     ax.legend(fontsize=8)
     files = save(ctx, fig, "shaping_moves")
-    csv = write_csv(ctx, "shaping_moves.csv", ["kinematics", "run", "time_s", "tip_mm"], rows)
     cap = (f"Trapezoidal rest-to-rest move across the arm (no servo ripple), from rest. The "
            f"recommended shaper ({rec.shaper.label()}, {fmt(1e3 * rec.shaper.duration_s)} ms "
            f"added to the move; <code>fcrm shaper</code>) keeps mode 1 — "
@@ -60,6 +58,7 @@ def _moves(ctx: Context) -> FigureItem:
            f"for this shaper: smoothing {fmt(rec.smoothing_mm)} mm at 5000 mm/s², max_accel "
            f"{fmt(rec.max_accel_mm_s2)} mm/s² — the arm is ten times slower than a printer "
            f"frame, so their 0.12 mm smoothing limit cannot be met at any acceleration.")
+    csv = write_csv(ctx, "shaping_moves.csv", ["kinematics", "run", "time_s", "tip_mm"], rows)
     return FigureItem("shaping_moves", PLANNED[0][1], cap, files + (csv,))
 
 
@@ -102,7 +101,6 @@ def _payload(ctx: Context) -> FigureItem:
     rows = [[name, m, v] for name, vals in curves.items() for m, v in zip(fine, vals,
                                                                            strict=True)]
     rows += [["schedule", m, v] for m, v in zip(masses, sched, strict=True)]
-    csv = write_csv(ctx, "shaping_payload.csv", ["shaper", "payload_kg", "vibration"], rows)
     r = design.robust
     cap = (f"Mode 1 falls from {fmt(sets[0].frequencies_hz[0])} Hz (bare) to "
            f"{fmt(sets[-1].frequencies_hz[0])} Hz (0.1 kg). A ZV shaper tuned at {PAYLOAD:g} kg "
@@ -116,6 +114,7 @@ def _payload(ctx: Context) -> FigureItem:
            f"{fmt(1e3 * max(c.shaper.duration_s for _, c in design.payload_schedule))} ms. "
            f"Modes that matter (tip participation > 1 % somewhere in the range): "
            f"{', '.join(str(k + 1) for k in idx)}.")
+    csv = write_csv(ctx, "shaping_payload.csv", ["shaper", "payload_kg", "vibration"], rows)
     return FigureItem("shaping_payload", PLANNED[1][1], cap, files + (csv,))
 
 

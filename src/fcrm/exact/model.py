@@ -139,12 +139,42 @@ class ExactModel:
 
     @property
     def modes(self) -> int:
-        """Number of retained shape functions N."""
+        """Number of retained shape functions N.
+
+        Returns
+        -------
+        int
+            N, the rows of psi.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> build_exact_model(fcrm.load_config(), modes=2).modes
+        2
+        """
         return self.psi.shape[0]
 
     @property
     def natural_frequencies_hz(self) -> np.ndarray:
-        """Linear natural frequencies [Hz]."""
+        """Linear natural frequencies [Hz].
+
+        Returns
+        -------
+        numpy.ndarray
+            natural_frequencies / (2 pi) (N,) [Hz].
+
+        Examples
+        --------
+        The bare arm's clamped-free frequencies lambda_k^2 / (2 pi L^2) sqrt(EI / rho A),
+        lambda = 1.87510, 4.69409: 7.0862 and 44.4083 Hz.
+
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> two = build_exact_model(fcrm.load_config(), modes=2)
+        >>> two.natural_frequencies_hz.round(4).tolist()
+        [7.0862, 44.4083]
+        """
         return self.natural_frequencies / (2 * np.pi)
 
     def as_tuple(self) -> tuple:
@@ -153,7 +183,16 @@ class ExactModel:
         Returns
         -------
         tuple
-            (rho_a w, S, w_local, psi, psi_tip, K, C, par) with par = [m_t, J_t, L].
+            The arrays (rho_a w, S, w_local, psi, psi_tip, K, C, par) with
+            par = [m_t, J_t, L].
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> mdl = build_exact_model(fcrm.load_config(), modes=1).as_tuple()
+        >>> len(mdl), mdl[-1].tolist()  # bare arm: no tip mass or inertia, L = 0.4 m
+        (8, [0.0, 0.0, 0.4])
         """
         return (np.ascontiguousarray(self.rho_a * self.weights), self.local_running,
                 self.local_weights, self.psi, self.psi_tip, self.stiffness, self.damping,
@@ -166,6 +205,14 @@ class ExactModel:
         -------
         tuple of numpy.ndarray
             The work arrays.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> ws = build_exact_model(fcrm.load_config(), modes=2).workspace()
+        >>> [w.shape for w in ws]  # N = 2 modes on 24 quadrature nodes
+        [(6, 24), (6,), (4, 24), (2, 3)]
         """
         n, q = self.psi.shape
         return (np.empty((2 * n + 2, q)), np.empty(2 * n + 2), np.empty((4, q)),
@@ -190,9 +237,21 @@ class ExactModel:
         Returns
         -------
         M : numpy.ndarray
-            (N, N) [kg^0].
+            The mass matrix (N, N) [kg^0].
         F : numpy.ndarray
-            F(q, q', Rx'', Ry'') (N,).
+            The generalized force F(q, q', Rx'', Ry'') (N,) [m kg^1/2 / s^2].
+
+        Examples
+        --------
+        At rest on a base at rest: the mass-normalised shapes give M = I and F = 0.
+
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> M, F = build_exact_model(fcrm.load_config(), modes=2).mass_and_force(np.zeros(2),
+        ...                                                                      np.zeros(2))
+        >>> bool(np.allclose(M, np.eye(2), atol=1e-12)), bool(np.all(F == 0.0))
+        (True, True)
         """
         q, qd = _vec(q, self.modes), _vec(qd, self.modes)
         n = self.modes
@@ -212,7 +271,18 @@ class ExactModel:
         Returns
         -------
         numpy.ndarray
-            M(q) (N, N) [kg^0].
+            The mass matrix M(q) (N, N) [kg^0].
+
+        Examples
+        --------
+        A mass matrix is symmetric positive definite, deflected (here 3 cm at the tip) too:
+
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> M = build_exact_model(fcrm.load_config(), modes=2).mass_matrix(np.array([5e-3, 1e-3]))
+        >>> bool(np.allclose(M, M.T)), bool(np.all(np.linalg.eigvalsh(M) > 0))
+        (True, True)
         """
         return self.mass_and_force(q, np.zeros(self.modes))[0]
 
@@ -234,7 +304,21 @@ class ExactModel:
         Returns
         -------
         numpy.ndarray
-            q'' (N,) [m kg^1/2 / s^2].
+            The modal accelerations q'' (N,) [m kg^1/2 / s^2].
+
+        Examples
+        --------
+        At rest the lateral base acceleration drives each mode with the cubic ROM's linear
+        forcing, q'' = -M0^-1 f Ry'':
+
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> cfg = fcrm.load_config()
+        >>> qdd = build_exact_model(cfg, modes=2).acceleration(np.zeros(2), np.zeros(2), ay=1.0)
+        >>> rom = fcrm.build_rom(cfg, modes=2)
+        >>> bool(np.allclose(qdd, -np.linalg.solve(rom.mass, rom.forcing), rtol=1e-8))
+        True
         """
         M, F = self.mass_and_force(q, qd, ax, ay)
         return np.linalg.solve(M, F)
@@ -253,6 +337,18 @@ class ExactModel:
         -------
         float
             Energy [J].
+
+        Examples
+        --------
+        A static deflection stores omega^2 q^2 / 2 (mass-normalised mode 1): 0.5 *
+        44.5238^2 * 1e-6 = 9.9118e-4 J for q = 1e-3 m kg^1/2.
+
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> bent = build_exact_model(fcrm.load_config(), modes=1)
+        >>> print(f"{bent.energy(np.array([1e-3]), np.zeros(1)):.4e} J")
+        9.9118e-04 J
         """
         q, qd = _vec(q, self.modes), _vec(qd, self.modes)
         return float(0.5 * qd @ self.mass_matrix(q) @ qd + 0.5 * q @ self.stiffness @ q)
@@ -268,8 +364,21 @@ class ExactModel:
         Returns
         -------
         tuple of float
-            (y(L) transverse tip deflection [m], L - x(L) axial pull-back [m],
-            theta(L) [rad]).
+            The transverse tip deflection y(L) [m], axial pull-back L - x(L) [m] and tip
+            rotation theta(L) [rad].
+
+        Examples
+        --------
+        A 1 mm deflection in mode 1's linear shape (phi_1(L) = 2 / sqrt(rho A L) = 6.0407
+        for the bare arm): the tip is at 1 mm to 2e-6, pulled back by 1.5 um.
+
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> arm = build_exact_model(fcrm.load_config(), modes=1)
+        >>> y, pull, theta = arm.tip(np.array([1e-3 / arm.tip_shape[0]]))
+        >>> print(f"{1e3 * y:.5f} mm, {1e6 * pull:.2f} um, {arm.tip_shape[0]:.4f}")
+        1.00000 mm, 1.45 um, 6.0407
         """
         q = _vec(q, self.modes)
         return tip_state(q, self.as_tuple())
@@ -288,6 +397,18 @@ class ExactModel:
             Axial positions [m].
         y : numpy.ndarray
             Transverse positions [m].
+
+        Examples
+        --------
+        Undeflected, the centreline is the quadrature nodes on the x axis:
+
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.exact import build_exact_model
+        >>> straight = build_exact_model(fcrm.load_config(), modes=1)
+        >>> x, y = straight.centreline(np.zeros(1))
+        >>> bool(np.allclose(x, straight.nodes)), float(abs(y).max())
+        (True, 0.0)
         """
         q = _vec(q, self.modes)
         th = q @ self.psi

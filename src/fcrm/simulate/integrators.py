@@ -323,11 +323,61 @@ def _adaptive(mdl: tuple, exc: tuple, y: np.ndarray, t0: float,
 def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
            rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
            max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
-    """Integrate from (t0, y0) and write the state at the increasing times t_eval into Y
-    (Dormand-Prince 5(4), 4th-order dense output).
+    """Integrate from (t0, y0) and write the state at the times t_eval into Y (compiled).
 
-    Returns (status, rows written, last step size [s], accepted steps). Tolerances are the
-    usual mixed ones: ``err_i <= atol + rtol |y_i|`` (RMS norm). h0 <= 0 picks the first step.
+    Dormand-Prince 5(4) with 4th-order dense output.
+
+    Parameters
+    ----------
+    mdl : tuple
+        The compiled model, `fcrm.simulate.rhs.model_tuple` of a ReducedOrderModel.
+    exc : tuple
+        The base motion, `fcrm.excitation.BaseMotion.pack` (harm, seg, rip, mv).
+    y0 : numpy.ndarray
+        Initial state [q, q'] (2N,) [m kg^0.5, m kg^0.5 / s].
+    t0 : float
+        Initial time [s].
+    t_eval : numpy.ndarray
+        Increasing output times [s], t_eval[0] >= t0.
+    rtol : float
+        Relative tolerance [-].
+    atol : float
+        Absolute tolerance [m kg^0.5] (mixed test ``err_i <= atol + rtol |y_i|``, RMS norm).
+    h0 : float
+        First step [s]; h0 <= 0 picks it (Hairer, Norsett & Wanner II.4).
+    hmax : float
+        Largest step [s].
+    tip_limit : float
+        Tip deflection [m] that stops the run (status code for unbounded).
+    max_steps : int
+        Largest number of accepted steps.
+    Y : numpy.ndarray
+        Output (len(t_eval), 2N), the state at t_eval.
+
+    Returns
+    -------
+    tuple
+        (status code, rows of Y written, last step size [s], accepted steps); status 0 is
+        a run that reached t_eval[-1].
+
+    Examples
+    --------
+    A free decay over one damped period T_d falls by exp(-zeta omega T_d) = 0.93910:
+
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.excitation import axial
+    >>> from fcrm.simulate import dopri5
+    >>> from fcrm.simulate.rhs import model_tuple
+    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
+    >>> td = 2 * np.pi / (w * np.sqrt(1 - z * z))
+    >>> Y = np.zeros((2, 2))
+    >>> dopri5(model_tuple(rom), axial(0.0, 1.0).pack(), np.array([1e-4, 0.0]), 0.0,
+    ...        np.array([0.0, td]), 1e-10, 1e-14, 0.0, 1.0, 1.0, 10**6, Y)[:2]
+    (0, 2)
+    >>> print(f"{Y[1, 0] / Y[0, 0]:.5f}")
+    0.93910
     """
     n2 = y0.shape[0]
     _check_sizes(mdl, n2, Y)
@@ -340,8 +390,61 @@ def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
 def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
            rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
            max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
-    """As `dopri5`, with the Dormand-Prince 8(5,3) pair and its 7th-order dense output
-    (the method of scipy's DOP853: same tableau, error norm and step-size control)."""
+    """As `dopri5`, with the Dormand-Prince 8(5,3) pair and its 7th-order dense output.
+
+    The method of scipy's DOP853: same tableau, error norm and step-size control.
+
+    Parameters
+    ----------
+    mdl : tuple
+        The compiled model, `fcrm.simulate.rhs.model_tuple` of a ReducedOrderModel.
+    exc : tuple
+        The base motion, `fcrm.excitation.BaseMotion.pack` (harm, seg, rip, mv).
+    y0 : numpy.ndarray
+        Initial state [q, q'] (2N,) [m kg^0.5, m kg^0.5 / s].
+    t0 : float
+        Initial time [s].
+    t_eval : numpy.ndarray
+        Increasing output times [s], t_eval[0] >= t0.
+    rtol : float
+        Relative tolerance [-].
+    atol : float
+        Absolute tolerance [m kg^0.5] (mixed test ``err_i <= atol + rtol |y_i|``, RMS norm).
+    h0 : float
+        First step [s]; h0 <= 0 picks it (Hairer, Norsett & Wanner II.4).
+    hmax : float
+        Largest step [s].
+    tip_limit : float
+        Tip deflection [m] that stops the run (status code for unbounded).
+    max_steps : int
+        Largest number of accepted steps.
+    Y : numpy.ndarray
+        Output (len(t_eval), 2N), the state at t_eval.
+
+    Returns
+    -------
+    tuple
+        (status code, rows of Y written, last step size [s], accepted steps); status 0 is
+        a run that reached t_eval[-1].
+
+    Examples
+    --------
+    Half a damped period after release the free decay is at -exp(-zeta omega T_d / 2):
+
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.excitation import axial
+    >>> from fcrm.simulate import dop853
+    >>> from fcrm.simulate.rhs import model_tuple
+    >>> one = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> zw = one.damping_ratios[0] * one.natural_frequencies[0]
+    >>> half = np.pi / np.sqrt(one.natural_frequencies[0]**2 - zw**2)
+    >>> out = np.zeros((2, 2))
+    >>> status = dop853(model_tuple(one), axial(0.0, 1.0).pack(), np.array([1e-4, 0.0]), 0.0,
+    ...                 np.array([0.0, half]), 1e-10, 1e-14, 0.0, 1.0, 1.0, 10**6, out)[0]
+    >>> print(status, f"{out[1, 0] / out[0, 0]:.6f} vs {-np.exp(-zw * half):.6f}")
+    0 -0.969071 vs -0.969071
+    """
     n2 = y0.shape[0]
     _check_sizes(mdl, n2, Y)
     return _adaptive(mdl, exc, y0.copy(), t0, t_eval, rtol, atol, h0, hmax, tip_limit,
@@ -406,7 +509,52 @@ def _rk4_loop(mdl: tuple, exc: tuple, y: np.ndarray, t0: float, h: float, nsteps
 @numba.njit(cache=True)
 def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int,
         stride: int, tip_limit: float, Y: np.ndarray) -> tuple[int, int]:
-    """nsteps fixed RK4 steps of h [s]; Y[k] = state at t0 + k*stride*h. (status, rows)."""
+    """Take nsteps fixed classical RK4 steps of h [s] (compiled).
+
+    Parameters
+    ----------
+    mdl : tuple
+        The compiled model, `fcrm.simulate.rhs.model_tuple` of a ReducedOrderModel.
+    exc : tuple
+        The base motion, `fcrm.excitation.BaseMotion.pack` (harm, seg, rip, mv).
+    y0 : numpy.ndarray
+        Initial state [q, q'] (2N,) [m kg^0.5, m kg^0.5 / s].
+    t0 : float
+        Initial time [s].
+    h : float
+        Step [s].
+    nsteps : int
+        Number of steps.
+    stride : int
+        Steps between output rows: Y[k] is the state at t0 + k stride h.
+    tip_limit : float
+        Tip deflection [m] that stops the run.
+    Y : numpy.ndarray
+        Output (nsteps // stride + 1, 2N).
+
+    Returns
+    -------
+    tuple of int
+        (status code, rows of Y written); status 0 is a completed run.
+
+    Examples
+    --------
+    400 steps per damped period reproduce the free decay exp(-zeta omega k T_d) to 1e-6:
+
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.excitation import axial
+    >>> from fcrm.simulate import rk4
+    >>> from fcrm.simulate.rhs import model_tuple
+    >>> m1 = fcrm.build_rom(fcrm.load_config(), modes=1)
+    >>> period = 2 * np.pi / (m1.natural_frequencies[0] * np.sqrt(1 - m1.damping_ratios[0]**2))
+    >>> rows = np.zeros((3, 2))
+    >>> rk4(model_tuple(m1), axial(0.0, 1.0).pack(), np.array([1e-4, 0.0]), 0.0, period / 400,
+    ...     800, 400, 1.0, rows)
+    (0, 3)
+    >>> print((rows[:, 0] / rows[0, 0]).round(5))
+    [1.      0.9391  0.88191]
+    """
     n2 = y0.shape[0]
     _check_sizes(mdl, n2, Y)
     return _rk4_loop(mdl, exc, y0.copy(), t0, h, nsteps, stride, tip_limit, Y, True,
@@ -418,9 +566,60 @@ def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int
 def rk4_batch(mdl: tuple, harm: np.ndarray, seg: np.ndarray, rip: np.ndarray, mv: np.ndarray,
               Y0: np.ndarray, t0: float, h: np.ndarray, nsteps: int, tip_limit: float,
               Yend: np.ndarray, status: np.ndarray) -> None:
-    """B independent RK4 runs in parallel: run b uses harmonics harm[b] (nh, 4), step h[b].
+    """Run B independent fixed-step RK4 integrations in parallel (compiled, prange).
 
-    Final states into Yend (B, 2N), status codes into status (B,).
+    Run b uses the harmonic rows harm[b] and the step h[b]; all share the move.
+
+    Parameters
+    ----------
+    mdl : tuple
+        The compiled model, `fcrm.simulate.rhs.model_tuple` of a ReducedOrderModel.
+    harm : numpy.ndarray
+        Harmonic rows per run (B, nh, 4), see `fcrm.excitation.kernel.harmonic_acceleration`.
+    seg : numpy.ndarray
+        The shared move's segments (`fcrm.excitation.BaseMotion.pack`).
+    rip : numpy.ndarray
+        The shared move's servo-ripple rows.
+    mv : numpy.ndarray
+        The shared move's header (mv[0] = 0: no move).
+    Y0 : numpy.ndarray
+        Initial states (B, 2N) [m kg^0.5, m kg^0.5 / s].
+    t0 : float
+        Initial time [s].
+    h : numpy.ndarray
+        Step of each run (B,) [s].
+    nsteps : int
+        Steps of every run.
+    tip_limit : float
+        Tip deflection [m] that stops a run.
+    Yend : numpy.ndarray
+        Output: final states (B, 2N).
+    status : numpy.ndarray
+        Output: status code of each run (B,), 0 for a completed run.
+
+    Returns
+    -------
+    None
+        The results are written into Yend and status.
+
+    Examples
+    --------
+    Two free decays, one started twice as far out: the arm is linear at 0.1 mm, so the
+    final states scale by 2.
+
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.excitation import axial
+    >>> from fcrm.simulate import rk4_batch
+    >>> from fcrm.simulate.rhs import model_tuple
+    >>> _, seg, rip, mv = axial(0.0, 1.0).pack()
+    >>> harm = np.zeros((2, 1, 4))  # no harmonics
+    >>> y0 = np.array([[1e-5, 0.0], [2e-5, 0.0]])
+    >>> yend, st = np.zeros((2, 2)), np.zeros(2, dtype=np.int64)
+    >>> rk4_batch(model_tuple(fcrm.build_rom(fcrm.load_config(), modes=1)), harm, seg, rip, mv,
+    ...           y0, 0.0, np.array([1e-4, 1e-4]), 1000, 1.0, yend, st)
+    >>> st.tolist(), f"{yend[1, 0] / yend[0, 0]:.6f}"
+    ([0, 0], '2.000000')
     """
     nb = Y0.shape[0]
     n2 = Y0.shape[1]

@@ -30,6 +30,11 @@ SetOpt = Annotated[
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON on stdout.")]
 PlotOpt = Annotated[Path | None, typer.Option("--plot", help="Write a figure (PNG or SVG).")]
+# how an accelerometer record is read (fcrm psd, fcrm identify): one wording
+ColumnsOpt = Annotated[str | None, typer.Option(
+    "--columns", help="Generic CSV: TIME,ACC[,ACC...] column names or indices.")]
+UnitsOpt = Annotated[str | None, typer.Option(
+    "--units", help="Acceleration unit in the record: m/s2, mm/s2 or g.")]
 
 
 def get_config(config: Path | None, set_: list[str] | None) -> Config:

@@ -14,7 +14,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from fcrm.cli.app import app
-from fcrm.cli.common import JsonOpt, PlotOpt, emit_json, require
+from fcrm.cli.common import ColumnsOpt, JsonOpt, PlotOpt, UnitsOpt, emit_json, require
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 
@@ -161,10 +161,8 @@ def psd_cmd(
     overlap: Annotated[float, typer.Option("--overlap", help="Overlap fraction [0, 1).")] = 0.5,
     axis: Annotated[str | None, typer.Option(
         "--axis", help="x, y, z or xyz (sum of the axes); default: the most dynamic.")] = None,
-    columns: Annotated[str | None, typer.Option(
-        "--columns", help="Generic CSV: TIME,ACC[,ACC...].")] = None,
-    units: Annotated[str | None, typer.Option(
-        "--units", help="Acceleration unit in the record: m/s2, mm/s2 or g.")] = None,
+    columns: ColumnsOpt = None,
+    units: UnitsOpt = None,
     out: Annotated[Path | None, typer.Option(
         "--out", help="Write the PSD as Klipper's CSV (freq,psd_x,psd_y,psd_z,psd_xyz; "
         "(mm/s^2)^2/Hz) for a Klipper or xyz record, else freq,psd.")] = None,

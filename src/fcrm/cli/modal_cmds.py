@@ -12,7 +12,17 @@ from rich.markup import escape
 from rich.table import Table
 
 from fcrm.cli.app import app
-from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
+from fcrm.cli.common import (
+    ColumnsOpt,
+    ConfigOpt,
+    JsonOpt,
+    PlotOpt,
+    SetOpt,
+    UnitsOpt,
+    emit_json,
+    get_config,
+    require,
+)
 
 
 def gravity_rows(cfg, method: str, n: int) -> tuple[list[dict], dict]:
@@ -149,10 +159,8 @@ def identify_cmd(
     record: Annotated[Path | None, typer.Option(
         "--record", help="Accelerometer record (Klipper raw or PSD CSV, or a generic CSV): "
         "modes, damping and payload with SDs (docs/measure.md).")] = None,
-    columns: Annotated[str | None, typer.Option(
-        "--columns", help="Generic CSV: TIME,ACC[,ACC...] column names or indices.")] = None,
-    units: Annotated[str | None, typer.Option(
-        "--units", help="Acceleration unit in the record: m/s2, mm/s2 or g.")] = None,
+    columns: ColumnsOpt = None,
+    units: UnitsOpt = None,
     axis: Annotated[str | None, typer.Option(
         "--axis", help="x, y, z, xyz (default: the most dynamic channel).")] = None,
     method: Annotated[str, typer.Option(

@@ -10,17 +10,9 @@ from typing import Annotated
 import numpy as np
 import typer
 
+from fcrm.cli import common
 from fcrm.cli.app import app
-from fcrm.cli.common import (
-    ConfigOpt,
-    JsonOpt,
-    PlotOpt,
-    SetOpt,
-    check_range,
-    emit_json,
-    get_config,
-    require,
-)
+from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, require
 from fcrm.errors import FcrmInputError
 
 ModeOpt = Annotated[int, typer.Option("--mode", help="Mode number p (1 = fundamental).")]
@@ -47,7 +39,7 @@ def _roms(config, set_, mode: int, payloads: list[float | None]):
     from fcrm.rom import build_rom
 
     require(1 <= mode <= 40, f"--mode: must be between 1 and 40 (got {mode})")
-    cfg = get_config(config, set_)
+    cfg = common.get_config(config, set_)
     out = []
     for m in payloads:
         c = cfg if m is None else cfg.with_overrides({"payload.mass": m})
@@ -62,7 +54,7 @@ def _grid(flag: str, window: tuple[float, float] | None, points: int,
     require(points >= 2, f"--points: must be >= 2 (got {points})")
     if window is None:
         return None
-    check_range(flag, window[0], window[1], points, strict_lo=strict_lo)
+    common.check_range(flag, window[0], window[1], points, strict_lo=strict_lo)
     return np.linspace(window[0], window[1], points)
 
 

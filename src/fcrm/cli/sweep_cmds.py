@@ -31,18 +31,18 @@ def sweep_cmd(
     spec: Annotated[Path, typer.Argument(
         help="TOML sweep spec: tables base, axes, quantity (docs/sweep.md).")],
     out: Annotated[Path, typer.Option("--out", help="zarr store to write (or continue).")],
-    scheduler: Annotated[str | None, typer.Option(
-        "--scheduler", help="Join a running Dask cluster, e.g. tcp://HOST:8786.")] = None,
-    dask_workers: Annotated[int | None, typer.Option(
-        "--dask-workers", help="Start a local Dask cluster with N worker processes.")] = None,
+    resume: Annotated[bool, typer.Option(
+        "--resume", help="Continue an existing store (error if it does not exist).")] = False,
     executor: Annotated[str | None, typer.Option(
         "--executor", help="serial | processes (default, all cores) | dask.")] = None,
     workers: Annotated[int | None, typer.Option(
         "--workers", help="Worker processes for --executor processes (default: all cores).")
     ] = None,
-    resume: Annotated[bool, typer.Option(
-        "--resume", help="Continue an existing store (error if it does not exist).")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar or summary.")] = False,
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", help="Join a running Dask cluster, e.g. tcp://HOST:8786.")] = None,
+    dask_workers: Annotated[int | None, typer.Option(
+        "--dask-workers", help="Start a local Dask cluster with N worker processes.")] = None,
     json_: Annotated[bool, typer.Option("--json", help="Print the run summary as JSON.")] = False,
 ) -> None:
     """Evaluate a quantity on a grid of arm configs into a resumable zarr store.

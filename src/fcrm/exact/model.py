@@ -620,7 +620,43 @@ def _cholesky_solve(mw: np.ndarray, n: int, out: np.ndarray) -> bool:
 @numba.njit(cache=True)
 def exact_accel(q: np.ndarray, qd: np.ndarray, ax: float, ay: float, mdl: tuple, ws: tuple,
                 out: np.ndarray) -> bool:
-    """q'' into out (N,) at base accelerations ax, ay [m/s^2]; False if singular/non-finite."""
+    """Write the modal accelerations q'' into out at base accelerations ax, ay (compiled).
+
+    Parameters
+    ----------
+    q : numpy.ndarray
+        Modal coordinates (N,) [m kg^1/2].
+    qd : numpy.ndarray
+        Modal velocities (N,) [m kg^1/2 / s].
+    ax : float
+        Axial base acceleration Rx'' [m/s^2].
+    ay : float
+        Lateral base acceleration Ry'' [m/s^2].
+    mdl : tuple
+        The compiled model, `ExactModel.as_tuple`.
+    ws : tuple
+        Work arrays, `ExactModel.workspace`.
+    out : numpy.ndarray
+        Output q'' (N,) [m kg^1/2 / s^2].
+
+    Returns
+    -------
+    bool
+        False when M(q) is singular or the result is not finite.
+
+    Examples
+    --------
+    The compiled kernel behind `ExactModel.acceleration`:
+
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model, exact_accel
+    >>> arm2 = build_exact_model(fcrm.load_config(), modes=2)
+    >>> q, qd, out = np.array([0.01, 0.0]), np.array([0.0, 0.5]), np.empty(2)
+    >>> ok = exact_accel(q, qd, 0.0, 9.80665, arm2.as_tuple(), arm2.workspace(), out)
+    >>> ok, bool(np.allclose(out, arm2.acceleration(q, qd, 0.0, 9.80665)))
+    (True, True)
+    """
     mwk = ws[3]
     n = q.shape[0]
     M = mwk[:, :n]
@@ -632,10 +668,46 @@ def exact_accel(q: np.ndarray, qd: np.ndarray, ax: float, ay: float, mdl: tuple,
 @numba.njit(cache=True)
 def exact_rhs(t: float, y: np.ndarray, mdl: tuple, harm, ws: tuple,
               out: np.ndarray) -> bool:
-    """dy/dt of the state y = [q, q'] (2N) at time t [s] into out. The excitation harm is
-    either harmonic rows (nh, 4) or the packed base motion (harm, seg, rip, mv) with moves
-    and servo ripple (`fcrm.excitation.BaseMotion.pack()`), see fcrm.excitation.kernel.
-    False on a singular / non-finite state."""
+    """Write dy/dt of the state y = [q, q'] at time t into out (compiled).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    y : numpy.ndarray
+        State [q, q'] (2N,) [m kg^1/2, m kg^1/2 / s].
+    mdl : tuple
+        The compiled model, `ExactModel.as_tuple`.
+    harm : numpy.ndarray or tuple
+        Harmonic rows (nh, 4) or the packed base motion (harm, seg, rip, mv) with moves and
+        servo ripple (`fcrm.excitation.BaseMotion.pack`), see `fcrm.excitation.kernel`.
+    ws : tuple
+        Work arrays, `ExactModel.workspace`.
+    out : numpy.ndarray
+        Output dy/dt (2N,).
+
+    Returns
+    -------
+    bool
+        False on a singular or non-finite state.
+
+    Examples
+    --------
+    At rest under a lateral acceleration of 1 m/s^2 the velocities are zero and the
+    accelerations are `ExactModel.acceleration`'s:
+
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model, exact_rhs
+    >>> from fcrm.excitation import lateral
+    >>> rest = build_exact_model(fcrm.load_config(), modes=1)
+    >>> dy = np.empty(2)
+    >>> exact_rhs(0.0, np.zeros(2), rest.as_tuple(), lateral(1.0, 5.0).pack(), rest.workspace(),
+    ...           dy)
+    True
+    >>> dy[0], bool(np.isclose(dy[1], rest.acceleration(np.zeros(1), np.zeros(1), ay=1.0)[0]))
+    (np.float64(0.0), True)
+    """
     n = y.shape[0] // 2
     ax, ay = base_accel(t, harm)
     for i in range(n):

@@ -73,8 +73,58 @@ def dopri5_exact(mdl: tuple, harm: np.ndarray, y0: np.ndarray, t0: float,
                  ) -> tuple[int, int, float, int]:
     """Integrate y = [q, q'] from (t0, y0), writing the state at increasing t_eval into Y.
 
-    Returns (status, rows written, last step [s], accepted steps). Error norm: RMS of
-    ``err_i / (atol + rtol max(|y_i|, |y_i new|))``. h0 <= 0 chooses the first step.
+    Compiled Dormand-Prince 5(4) on the exact model; the error norm is the RMS of
+    ``err_i / (atol + rtol max(abs(y_i), abs(y_i new)))``.
+
+    Parameters
+    ----------
+    mdl : tuple
+        The compiled model, `ExactModel.as_tuple`.
+    harm : numpy.ndarray or tuple
+        Harmonic rows (nh, 4) or a packed `fcrm.excitation.BaseMotion`.
+    y0 : numpy.ndarray
+        Initial state [q, q'] (2N,) [m kg^1/2, m kg^1/2 / s].
+    t0 : float
+        Initial time [s].
+    t_eval : numpy.ndarray
+        Increasing output times [s].
+    rtol : float
+        Relative tolerance [-].
+    atol : float
+        Absolute tolerance [m kg^1/2].
+    h0 : float
+        First step [s]; h0 <= 0 chooses it.
+    hmax : float
+        Largest step [s].
+    theta_limit : float
+        Tip rotation [rad] that stops the run.
+    max_steps : int
+        Largest number of accepted steps.
+    Y : numpy.ndarray
+        Output (len(t_eval), 2N).
+
+    Returns
+    -------
+    tuple
+        (status code, rows of Y written, last step [s], accepted steps); status 0 is a run
+        that reached t_eval[-1].
+
+    Examples
+    --------
+    At 0.1 mm the exact arm is linear: over one damped period a free decay falls by
+    exp(-zeta omega T_d) = 0.93910 (omega = 44.5238 rad/s, zeta = 0.01).
+
+    >>> import numpy as np
+    >>> import fcrm
+    >>> from fcrm.exact import build_exact_model, dopri5_exact
+    >>> ex = build_exact_model(fcrm.load_config(), modes=1)
+    >>> wd = ex.natural_frequencies[0] * np.sqrt(1 - ex.damping_ratios[0]**2)
+    >>> Y = np.zeros((2, 2))
+    >>> dopri5_exact(ex.as_tuple(), np.zeros((0, 4)), np.array([1e-5, 0.0]), 0.0,
+    ...              np.array([0.0, 2 * np.pi / wd]), 1e-10, 1e-15, 0.0, 1e-2, np.pi, 10**6, Y)[:2]
+    (0, 2)
+    >>> print(f"{Y[1, 0] / Y[0, 0]:.5f}")
+    0.93910
     """
     n2 = y0.shape[0]
     n = n2 // 2

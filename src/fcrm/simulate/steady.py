@@ -10,6 +10,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
 from fcrm.excitation.motion import BaseMotion, harmonic_axial, harmonic_lateral
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION, initial_state
@@ -192,7 +193,18 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
     finish_steady(res, pmax, pmin, k, status, h)
 
 
+# Examples setup of the members: an unbounded result built by hand (a run is costly)
+doc = docfill(diverged=(
+    '>>> import numpy as np\n'
+    '>>> from fcrm.simulate import SteadyState\n'
+    '>>> st = SteadyState(bounded=False, tip_amplitude_mm=None, period_s=None,\n'
+    '...                  excitation_period_s=0.0706, period_multiple=2, converged=False,\n'
+    '...                  period_doubling=False, quasi_periodic=False, transient_s=3.1,\n'
+    '...                  periods_simulated=44, final_state=np.zeros(2), status="unbounded")'))
+
+
 @dataclass(frozen=True, eq=False)
+@doc
 class SteadyState:
     """Steady response under harmonic base excitation.
 
@@ -259,6 +271,15 @@ class SteadyState:
         -------
         dict
             The scalar fields (tip_amplitude_mm [mm], period_s [s], ...).
+
+        Examples
+        --------
+        A diverged run keeps None where there is no amplitude (null in JSON):
+
+        %(diverged)s
+        >>> d = st.to_dict()
+        >>> d["bounded"], d["tip_amplitude_mm"], d["status"]
+        (False, None, 'unbounded')
         """
         return {k: getattr(self, k) for k in (
             "bounded", "tip_amplitude_mm", "period_s", "excitation_period_s", "period_multiple",
@@ -271,8 +292,15 @@ class SteadyState:
         Returns
         -------
         xarray.Dataset
-            tip_amplitude_mm [mm] (NaN when unbounded), periods [s], the final state over
-            ``state`` (q then q'); units in the attrs.
+            Variables tip_amplitude_mm [mm] (NaN when unbounded), the periods [s] and the
+            final state over ``state`` (q then q'); units in the attrs.
+
+        Examples
+        --------
+        %(diverged)s
+        >>> ds = st.to_xarray()
+        >>> bool(np.isnan(ds.tip_amplitude_mm)), ds.excitation_period_s.attrs["units"]
+        (True, 's')
         """
         import xarray as xr
 
@@ -311,6 +339,14 @@ class SteadyState:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        The unbounded point is a cross on the frequency axis:
+
+        %(diverged)s
+        >>> st.plot(label="diverged").get_xlabel()
+        'excitation frequency [Hz]'
         """
         from fcrm.plots.series import draw_steady_point
 

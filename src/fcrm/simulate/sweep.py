@@ -24,6 +24,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION
 from fcrm.simulate.integrators import OK
@@ -246,7 +247,19 @@ def _run_chains(point, freqs: np.ndarray, y0: np.ndarray, floor_q: float,
     return out, yend, stats
 
 
+# Examples setup of the members: a 2 x 1 x 3 sweep built by hand (a sweep is costly)
+doc = docfill(grid=(
+    '>>> import numpy as np\n'
+    '>>> from fcrm.simulate import FrequencySweep\n'
+    '>>> fs = FrequencySweep(np.array([13.5, 14.0, 14.5]), np.array([25.0]), ("up", "down"),\n'
+    '...                     np.array([[[0.0, 150.0, np.nan]], [[0.0, 160.0, 90.0]]]),\n'
+    '...                     np.array([[[True, True, False]], [[True, True, True]]]),\n'
+    '...                     np.ones((2, 1, 3), bool), np.full((2, 1, 3), 2),\n'
+    '...                     np.zeros((2, 1, 3), bool), "dop853", 1.0)'))
+
+
 @dataclass(frozen=True, eq=False)
+@doc
 class FrequencySweep:
     """Sweep result on the grid (direction, a0, frequency).
 
@@ -311,6 +324,12 @@ class FrequencySweep:
         -------
         numpy.ndarray
             Tip amplitude [mm] per frequency, NaN where unbounded.
+
+        Examples
+        --------
+        %(grid)s
+        >>> fs.branch("down").tolist(), bool(np.isnan(fs.branch("up")[-1]))
+        ([0.0, 160.0, 90.0], True)
         """
         if direction not in self.directions:
             raise FcrmInputError(f"direction: {direction!r} not swept")
@@ -323,6 +342,13 @@ class FrequencySweep:
         -------
         dict
             The grid and results; keys carry the SI units.
+
+        Examples
+        --------
+        %(grid)s
+        >>> d = fs.to_dict()
+        >>> d["directions"], np.shape(d["tip_amplitude_mm"])
+        (['up', 'down'], (2, 1, 3))
         """
         return {"frequency_hz": self.frequencies_hz, "a0_m_s2": self.a0_m_s2,
                 "directions": list(self.directions), "tip_amplitude_mm": self.tip_amplitude_mm,
@@ -346,6 +372,12 @@ class FrequencySweep:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        %(grid)s
+        >>> fs.plot().get_xlabel()
+        'axial excitation frequency [Hz]'
         """
         from fcrm.plots.series import draw_sweep
 
@@ -358,6 +390,13 @@ class FrequencySweep:
         -------
         xarray.Dataset
             Units in the attrs.
+
+        Examples
+        --------
+        %(grid)s
+        >>> ds = fs.to_xarray()
+        >>> ds.tip_amplitude_mm.dims, ds.frequency_hz.attrs["units"]
+        (('direction', 'a0_m_s2', 'frequency_hz'), 'Hz')
         """
         import xarray as xr
 

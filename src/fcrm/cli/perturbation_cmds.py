@@ -85,6 +85,8 @@ def _extra_args(ctx: typer.Context) -> list[str]:
 _CTX = {"allow_extra_args": True, "ignore_unknown_options": False}
 
 
+# frc, response, stability, primary: alike by design (typer reads each signature); shared logic
+# is in _roms, _grid, _each and _emit
 @app.command("frc", context_settings=_CTX)
 def frc_cmd(
     ctx: typer.Context,

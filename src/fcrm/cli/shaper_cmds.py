@@ -106,6 +106,7 @@ def _forbidden(cfg, speeds, design) -> list:
              if k in b} for b in env.forbidden_bands]
 
 
+# typer option declarations: alike in shape only (duplicates pairs them with each other)
 @app.command("shaper")
 def shaper_cmd(
     record: Annotated[Path | None, typer.Option(

@@ -124,6 +124,18 @@ class GravityModes:
         ------
         FcrmInputError
             For the ``"fem"`` and ``"exact"`` methods (no shapes kept).
+
+        Examples
+        --------
+        Mode 2's node of the horizontal arm sits within 0.01 % of the bare clamped-free
+        beam's, x = 0.78345 L = 0.3134 m:
+
+        >>> import fcrm
+        >>> from fcrm.gravity import modes_about_equilibrium
+        >>> sideways = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
+        ...                                        "model.modes": 2})
+        >>> print(f"{modes_about_equilibrium(sideways).shapes().nodes_m(2)[0]:.4f} m")
+        0.3134 m
         """
         if self.vectors is None:
             raise FcrmInputError(f"method: mode shapes about the equilibrium need "
@@ -193,6 +205,15 @@ class GravityModes:
         -------
         matplotlib.axes.Axes
             The Axes drawn on.
+
+        Examples
+        --------
+        >>> import fcrm
+        >>> from fcrm.gravity import modes_about_equilibrium
+        >>> hung = fcrm.load_config(overrides={"gravity.orientation": "hanging",
+        ...                                    "model.modes": 2})
+        >>> modes_about_equilibrium(hung).plot().get_ylabel()
+        'frequency [Hz]'
         """
         import matplotlib.pyplot as plt
 

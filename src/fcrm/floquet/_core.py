@@ -122,7 +122,7 @@ SIDEBAND_MARGIN = 2.0  # on Hill's first-order sideband ratio (it neglects the b
 
 def sideband_steps(p: Prepared, periods: np.ndarray, a_max: np.ndarray,
                    omega_exc_max: np.ndarray, order: int, step_factor: float = 1.0,
-                   tol: float | np.ndarray | None = None, kmax: int = 64) -> np.ndarray:
+                   tol: float | np.ndarray | None = None, kmax: int = 16) -> np.ndarray:
     """Steps per period (one per row) that keep the Taylor remainder below tol when a strong
     pumping puts the response's weight on the sidebands w_j + k Omega, k >= 2, which
     rho_bound (k <= 1) does not count. Where they dominate, few steps per period and large
@@ -130,7 +130,7 @@ def sideband_steps(p: Prepared, periods: np.ndarray, a_max: np.ndarray,
     to 2e-7 (1 mode, 31 Hz, 1000 m/s^2, 2 steps) instead of 1e-16.
 
     Remainder model, per step of length h: (rho h)^(p+1) / (p+1)! plus, for every mode j and
-    k >= 1, W_jk (1 + k Omega / w_j) ((w_j + |D| + k Omega) h)^(p+1) / (p+1)! with
+    k >= 1, W_jk (1 + (|D| + k Omega) / w_j) ((w_j + |D| + k Omega) h)^(p+1) / (p+1)! with
     W_jk = prod_{i <= k} min(1, SIDEBAND_MARGIN a |G| / (2 i Omega (2 w_j + i Omega))): Hill's
     ratio of neighbouring sideband amplitudes of a pumped oscillator (Mathieu: (w + i Omega)^2
     - w^2 against a |G| / 2), capped at 1 where the sideband series stops converging (slow,
@@ -147,40 +147,47 @@ def sideband_steps(p: Prepared, periods: np.ndarray, a_max: np.ndarray,
                                               omega_exc_max[i:i + block], order, step_factor,
                                               tol[i:i + block], kmax)
                                for i in range(0, periods.size, block)])
-    a = a_max[:, None, None]
-    om = omega_exc_max[:, None, None]
     lf = math.lgamma(order + 2)
-    rho = np.array([rho_bound(p, float(x), float(y)) for x, y in
-                    zip(a.ravel(), om.ravel(), strict=True)])
-    w = p.omega[None, :, None]
-    k = np.arange(1, kmax + 1, dtype=float)[None, None, :]
-    live = (a > 0) & (om > 0)
-    ts = (periods * step_factor)[:, None, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        q = np.where(live, SIDEBAND_MARGIN * a * p.g_norm / (2 * k * om * (2 * w + k * om)),
-                     0.0)
-        lw = np.cumsum(np.log(np.minimum(1.0, q)), axis=2)
-        lt = lw + np.log1p(k * om / w) + (order + 1) * np.log((w + p.d_norm + k * om) * ts) - lf
-    lt = np.where(live, lt, -np.inf).reshape(periods.size, -1)
-    l0 = (order + 1) * np.log(rho * periods * step_factor) - lf
-    top = np.maximum(l0, lt.max(axis=1))
-    log_e1 = top + np.log(np.exp(l0 - top) + np.exp(lt - top[:, None]).sum(axis=1))
+    rho = np.sqrt(p.omega_max**2 + a_max * p.g_norm) + p.d_norm + omega_exc_max  # rho_bound
+    log_e1 = (order + 1) * np.log(rho * periods * step_factor) - lf
+    live = np.nonzero((a_max > 0) & (omega_exc_max > 0))[0]
+    if live.size:
+        om = omega_exc_max[live, None, None]
+        w = p.omega[None, :, None]
+        k = np.arange(1, kmax + 1, dtype=float)[None, None, :]
+        lr = np.log(w + p.d_norm + k * om)
+        with np.errstate(divide="ignore"):  # G = 0: no pumping, no sidebands (log 0 = -inf)
+            lq = np.log(0.5 * SIDEBAND_MARGIN * p.g_norm * a_max[live])[:, None, None] \
+                - np.log(k * om) - np.log(2 * w + k * om)
+        lt = np.cumsum(np.minimum(0.0, lq), axis=2) + (order + 2) * lr - np.log(w) \
+            + ((order + 1) * np.log(periods[live] * step_factor) - lf)[:, None, None]
+        l0 = log_e1[live]
+        top = np.maximum(l0, lt.max(axis=(1, 2)))
+        log_e1[live] = top + np.log(np.exp(l0 - top)
+                                    + np.exp(lt - top[:, None, None]).sum(axis=(1, 2)))
     ns = np.maximum(1, np.ceil(np.exp((log_e1 - np.log(tol)) / (order + 1)))).astype(np.int64)
-    # the terms must have fallen off by k = kmax (else take more sidebands)
-    more = np.any(lt.reshape(a.shape[0], -1, kmax)[:, :, -1] > top[:, None] - 60.0, axis=1)
-    if np.any(more) and kmax < 4096:
-        ns[more] = sideband_steps(p, periods[more], a.ravel()[more], om.ravel()[more], order,
-                                  step_factor, tol[more], 4 * kmax)
+    if live.size and kmax < 4096:
+        # by k = kmax the terms must be below e^-20 of the largest and falling at least
+        # 2-fold (the rest is then below 1e-8 of the sum: the count changes by a factor
+        # < 1 + 1e-9), else take more sidebands
+        last = lt[:, :, -1]
+        more = live[np.any((last > top[:, None] - 20.0)
+                           | (last > lt[:, :, -2] - math.log(2.0)), axis=1)]
+        if more.size:
+            ns[more] = sideband_steps(p, periods[more], a_max[more], omega_exc_max[more],
+                                      order, step_factor, tol[more], 4 * kmax)
     return ns
 
 
-def _with_sidebands(p: Prepared, nsteps: np.ndarray, periods: np.ndarray, amax: np.ndarray,
-                    wexc: np.ndarray, order: int, step_factor: float,
+def _with_sidebands(p: Prepared, nsteps: np.ndarray, jmax: np.ndarray, periods: np.ndarray,
+                    amax: np.ndarray, wexc: np.ndarray, order: int, step_factor: float,
                     tol: float | np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(steps, excitation terms) per row: rho_bound's count raised to sideband_steps."""
+    """(steps, excitation terms) per row: rho_bound's count raised to sideband_steps (the
+    excitation terms recomputed where the count changed)."""
     ns = np.maximum(nsteps, sideband_steps(p, periods, amax, wexc, order, step_factor, tol))
-    jm = np.array([excitation_terms(float(w) * float(t) / int(n), order)
-                   for w, t, n in zip(wexc, periods, ns, strict=True)], np.int64)
+    jm = np.array(jmax, np.int64, copy=True)
+    for r in np.nonzero(ns != nsteps)[0]:
+        jm[r] = excitation_terms(float(wexc[r]) * float(periods[r]) / int(ns[r]), order)
     return ns.astype(np.int64), jm
 
 
@@ -240,14 +247,15 @@ def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scal
     hmax = max(len(h) for h in harmonics)
     hf, ha, hph = (np.zeros((nrow, hmax)) for _ in range(3))
     nsteps = np.empty(nrow, np.int64)
+    jmax = np.empty(nrow, np.int64)
     amaxs, wexc = np.empty(nrow), np.empty(nrow)
     for r, h in enumerate(harmonics):
         h = np.asarray(h, float).reshape(-1, 3)
         hf[r, :len(h)], ha[r, :len(h)], hph[r, :len(h)] = h[:, 0], h[:, 1], h[:, 2]
         amaxs[r] = float(np.max(np.abs(sc[r]))) * float(np.sum(np.abs(h[:, 1])))
         wexc[r] = float(np.max(np.abs(h[:, 0])))
-        nsteps[r], _ = steps_for(p, periods[r], amaxs[r], wexc[r], order, step_factor)
-    nsteps, jmax = _with_sidebands(p, nsteps, periods, amaxs, wexc, order, step_factor)
+        nsteps[r], jmax[r] = steps_for(p, periods[r], amaxs[r], wexc[r], order, step_factor)
+    nsteps, jmax = _with_sidebands(p, nsteps, jmax, periods, amaxs, wexc, order, step_factor)
     rows, lane0 = np.meshgrid(np.arange(nrow), np.arange(0, lp, lanes), indexing="ij")
     rows, lane0 = rows.ravel(), lane0.ravel()
     # most expensive units first, scheduled dynamically one at a time: balances the cores
@@ -342,7 +350,7 @@ def _poly_coefficients(p: Prepared, spans, hf, ha, hph, amax, count, npow, order
     tols = np.where(np.asarray(npow) <= POLY_LOOSE_TERMS, POLY_STEP_TOL, STEP_TOL)
     nss = np.array([steps_for(p, spans[r], amax[r], wmaxs[r], order, step_factor, tols[r])[0]
                     for r in range(spans.size)], np.int64)
-    nss, _ = _with_sidebands(p, nss, spans, amax, wmaxs, order, step_factor, tols)
+    nss = np.maximum(nss, sideband_steps(p, spans, amax, wmaxs, order, step_factor, tols))
     for r in range(spans.size):
         wmax = float(wmaxs[r])
         ns = int(nss[r])

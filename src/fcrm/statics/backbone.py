@@ -51,10 +51,12 @@ def _n3(model: SagModel, r: np.ndarray, rd: np.ndarray, rdd: np.ndarray) -> np.n
 
 @dataclass(frozen=True, eq=False)
 class Backbone:
-    """Effective backbone of one mode about the equilibrium. omega_rad_s [rad/s];
-    backbone_coefficient kappa [-] (omega_NL = omega (1 + kappa (w/L)^2), w tip amplitude);
-    cubic_only: kappa without the quadratic terms (the straight arm's formula at the
-    equilibrium); mean_shift_per_amplitude2 [m per m^2]: tip offset of the mean per w^2.
+    """Effective backbone of one mode about the equilibrium.
+
+    omega_rad_s [rad/s]; backbone_coefficient kappa [-] (omega_NL = omega (1 + kappa
+    (w/L)^2), w tip amplitude); cubic_only: kappa without the quadratic terms (the straight
+    arm's formula at the equilibrium); mean_shift_per_amplitude2 [m per m^2]: tip offset of
+    the mean per w^2.
 
     Parameters
     ----------

@@ -29,8 +29,10 @@ _TOL = 1e-12
 
 
 def axial_quartic(config: Config, modes: int) -> np.ndarray:
-    """H_ijkl = int_0^L (rho A (L - x) + m_t) phi_i' phi_j' phi_k' phi_l' dx (N, N, N, N)
-    [kg^-1 m^-2] (unit-modal-mass modes): the quartic foreshortening of an axial load.
+    """Compute the quartic foreshortening tensor H of an axial load.
+
+    H_ijkl = int_0^L (rho A (L - x) + m_t) phi_i' phi_j' phi_k' phi_l' dx (N, N, N, N)
+    [kg^-1 m^-2] (unit-modal-mass modes).
 
     The inextensible arm's axial position is x(s) = int_0^s sqrt(1 - w'^2) = s - 1/2 int w'^2
     - 1/8 int w'^4 - ...; the base potential Rx'' int mu x then holds -1/2 Rx'' q^T G q (the
@@ -110,10 +112,12 @@ EQUILIBRIUM_KEY = "static_q"
 
 def with_equilibrium(rom: Any, config: Config, base_axial_m_s2: float = 0.0,
                      base_lateral_m_s2: float = 0.0) -> Any:
-    """The cubic ROM under the configured gravity (plus a constant base acceleration
-    [m/s^2]): the axial load's quartic term in K3 (gravity_rom) and, in meta, the constant
-    base acceleration (STATIC_KEY) and the static equilibrium q0 (EQUILIBRIUM_KEY) that
-    fcrm.simulate and fcrm.floquet use. Raises ConfigError if the arm buckles.
+    """Return the cubic ROM under the configured gravity, with its static equilibrium.
+
+    Gravity plus a constant base acceleration [m/s^2]: the axial load's quartic term in K3
+    (gravity_rom) and, in meta, the constant base acceleration (STATIC_KEY) and the static
+    equilibrium q0 (EQUILIBRIUM_KEY) that fcrm.simulate and fcrm.floquet use. Raises
+    ConfigError if the arm buckles.
 
     Parameters
     ----------
@@ -209,8 +213,9 @@ def load_stepped_newton(residual: Callable[[np.ndarray, float], np.ndarray],
                         jacobian: Callable[[np.ndarray, float], np.ndarray], n: int,
                         scale: float, steps: int, name: str
                         ) -> tuple[np.ndarray, int, float]:
-    """Load-stepped Newton for residual(q, s) = 0 at s = 1 (s: load fraction in [0, 1]):
-    the load is raised in `steps` equal steps from zero, each solution predicting the next,
+    """Solve residual(q, s) = 0 at s = 1 by load-stepped Newton (s: load fraction).
+
+    The load is raised in `steps` equal steps from zero, each solution predicting the next,
     to ``|residual| <= 1e-12 scale``. Returns (q, Newton iterations, relative residual); raises
     FcrmInputError naming `name` if a step does not converge or the residual is not finite.
 
@@ -308,9 +313,10 @@ def cubic_equilibrium(rom: Any, axial_m_s2: float, lateral_m_s2: float, steps: i
 
 def galerkin_linearisation(rom: Any, q0: np.ndarray, axial_m_s2: float
                            ) -> tuple[np.ndarray, np.ndarray]:
-    """(M(q0), K - Rx''_s G + dK3(q0)): mass and tangent stiffness of the cubic ROM about
-    its equilibrium q0 [m kg^1/2] under the constant axial base acceleration axial_m_s2
-    [m/s^2].
+    """Linearise the cubic ROM about its equilibrium: mass and tangent stiffness.
+
+    (M(q0), K - Rx''_s G + dK3(q0)) about the equilibrium q0 [m kg^1/2] under the constant
+    axial base acceleration axial_m_s2 [m/s^2].
 
     Parameters
     ----------

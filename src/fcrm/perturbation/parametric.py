@@ -63,6 +63,9 @@ def _tolist(x: np.ndarray) -> list:
 class Branch(JsonAlias):
     """One steady-state branch of a frequency or excitation response.
 
+    The responses (FrequencyResponse, ExcitationResponse, PrimaryResponse) hold them in
+    their `branches`.
+
     Parameters
     ----------
     kind : str
@@ -241,7 +244,7 @@ def critical_a0(rom: ReducedOrderModel, mode: int) -> float:
 class TransitionCurve(JsonAlias):
     """Boundary of the instability tongue of the trivial state in the (Omega, a0) plane.
 
-    Returned by `transition_curve`.
+    Returned by `transition_curve`; `width_hz` gives its width at any a0.
 
     Parameters
     ----------

@@ -316,7 +316,9 @@ class ShaperDesign:
     warning: str | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready: recommended, candidates, robust, payload_schedule, klipper_config.
+        """Return the design as a JSON-ready dict.
+
+        Keys recommended, candidates, robust, payload_schedule and klipper_config.
 
         Returns
         -------
@@ -396,15 +398,9 @@ class ShaperDesign:
     def plot(self, ax=None):
         """Plot residual vibration against frequency for the candidates, the modes marked.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
+        The modes' payload range is shaded.
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on (the modes' payload range shaded).
+        %(plot_ax)s
 
         Examples
         --------

@@ -20,6 +20,8 @@ PARTICIPATION_THRESHOLD = 0.01  # a mode matters when its tip participation exce
 class ModeSet:
     """Modes 1..N of the arm at one payload, as a shaper sees them.
 
+    Made by `model_modes`, `record_modes` or `calibrated_modes`.
+
     Parameters
     ----------
     frequencies_hz : numpy.ndarray

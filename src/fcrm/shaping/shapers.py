@@ -86,6 +86,8 @@ def check_tolerance(name: str, v: float) -> float:
 class Shaper:
     """A positive pulse train: amplitudes a (sum 1), times t_s [s] (t_s[0] = 0, increasing).
 
+    Made by `standard_shaper`, `fcrm.shaping.si_shaper` or `convolve`.
+
     Parameters
     ----------
     type : str

@@ -179,6 +179,7 @@ def open_results(out: str | Path):
     return _open(out)
 
 
+# duplicates lists this docstring: its Examples repeat the setup, as every doctest must
 def error_messages(ds) -> dict[tuple[int, ...], str]:
     """Collect the messages of the points with a non-zero `error` in a sweep Dataset.
 

@@ -60,6 +60,7 @@ class ChunkTask:
         return int(np.prod(self.shape))
 
 
+# duplicates lists this docstring: its Examples repeat the setup, as every doctest must
 @dataclass(frozen=True)
 class ChunkResult:
     """One computed chunk: its values, status codes and messages.

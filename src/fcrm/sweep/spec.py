@@ -640,6 +640,7 @@ def _flatten(d: dict[str, Any], prefix: str = "", leaf_tables: bool = False) -> 
     return out
 
 
+# duplicates lists this docstring: its Examples repeat the setup, as every doctest must
 def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a TOML sweep spec file.
 

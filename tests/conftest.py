@@ -17,24 +17,19 @@ if _LOG:
 
     class _CompileLog(event.Listener):
         def __init__(self) -> None:
-            self._start: dict[int, tuple[float, int]] = {}
-            self._depth = 0  # a callee compiles inside its caller: depth 0 lines sum to the total
+            # a stack, not a dict: one dispatcher may compile a second signature inside the first
+            self._stack: list[float] = []
             self._path = os.path.join(_LOG, f"compile-{os.getpid()}.tsv")
 
         def on_start(self, ev) -> None:
-            self._start[id(ev.data["dispatcher"])] = (time.perf_counter(), self._depth)
-            self._depth += 1
+            self._stack.append(time.perf_counter())
 
         def on_end(self, ev) -> None:
-            disp = ev.data["dispatcher"]
-            start = self._start.pop(id(disp), None)
-            if start is None:
-                return
-            self._depth -= 1
-            name = f"{disp.py_func.__module__}.{disp.py_func.__qualname__}"
+            t0 = self._stack.pop()
+            py = ev.data["dispatcher"].py_func
             with open(self._path, "a", encoding="utf-8") as fh:
-                fh.write(f"{os.getpid()}\t{start[1]}\t{time.perf_counter() - start[0]:.3f}\t"
-                         f"{name}\n")
+                fh.write(f"{os.getpid()}\t{len(self._stack)}\t{time.perf_counter() - t0:.3f}\t"
+                         f"{py.__module__}.{py.__qualname__}\n")
 
     os.makedirs(_LOG, exist_ok=True)
     event.register("numba:compile", _CompileLog())

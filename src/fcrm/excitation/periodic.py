@@ -93,10 +93,10 @@ def common_period(frequencies_hz: Sequence[float], max_denominator: int = MAX_DE
     Returns
     -------
     period_s : float
-        T [s] with f_i = k_i / T; exactly 1 / f when all f_i are integer multiples of the
-        lowest f.
+        The period T [s] with f_i = k_i / T; exactly 1 / f when all f_i are integer
+        multiples of the lowest f.
     multiples : list of int
-        k_i >= 1, in the given order.
+        The multiples k_i >= 1, in the given order.
 
     Raises
     ------
@@ -135,8 +135,27 @@ def common_period(frequencies_hz: Sequence[float], max_denominator: int = MAX_DE
 
 
 def single_axial(motion: BaseMotion) -> tuple[float, float] | None:
-    """(frequency_hz [Hz], a0_m_s2 [m/s^2]) if the axial part is one zero-phase harmonic
-    a0 cos(2 pi f t), else None (the form of the single-harmonic Floquet functions)."""
+    """Return (frequency, amplitude) of an axial motion of one zero-phase harmonic.
+
+    The form the single-harmonic Floquet functions take.
+
+    Parameters
+    ----------
+    motion : BaseMotion
+        The base motion.
+
+    Returns
+    -------
+    tuple of float or None
+        (frequency_hz [Hz], a0_m_s2 [m/s^2]) when the axial part is one harmonic
+        a0 cos(2 pi f t) and there is no move, else None.
+
+    Examples
+    --------
+    >>> from fcrm.excitation import axial, single_axial
+    >>> single_axial(axial(a0_m_s2=25.0, frequency_hz=14.1))
+    (14.1, 25.0)
+    """
     if not isinstance(motion, BaseMotion) or motion.move is not None:
         return None
     ax = [h for h in motion.harmonics if h[0] == "axial"]

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.continuation.analysis import (
     EXACT_NEEDS_SHOOTING,
     Method,
@@ -22,6 +23,42 @@ from fcrm.continuation.shooting import Shooting
 from fcrm.errors import FcrmInputError
 from fcrm.excitation import BaseMotion
 from fcrm.rom_types import ReducedOrderModel
+
+# the Parameters the entry points share, worded once
+doc = docfill(problem="""\
+rom : ReducedOrderModel
+    The N-mode model (`fcrm.rom.build_rom`).
+method : HarmonicBalance or Shooting
+    Discretisation of the periodic solutions.
+parameter : str
+    The continuation parameter: ``"excitation.axial_frequency"`` [Hz],
+    ``"excitation.axial_amplitude"`` [m/s^2], the lateral ones, or ``"payload.mass"``
+    [kg].
+range : tuple of float
+    (lo, hi) of the parameter, in its unit.
+config : Config, optional
+    Source of the fixed excitation and of the payload (default: the paper's arm).
+excitation : str or BaseMotion, optional
+    ``"axial"`` or ``"lateral"`` (default from the parameter), or the fixed excitation as
+    a `fcrm.excitation.BaseMotion` of one zero-phase harmonic (e.g.
+    ``fcrm.excitation.axial(a0_m_s2=12.6, frequency_hz=8.4)``; `Excitation.from_motion`)
+    in place of direction, amplitude_m_s2 and frequency_hz.
+amplitude_m_s2 : float, optional
+    Fixed excitation amplitude [m/s^2] (default from config.excitation).
+frequency_hz : float, optional
+    Fixed excitation frequency [Hz] (default from config.excitation).""", stops="""\
+options : PalcOptions, optional
+    Pseudo-arclength continuation settings.
+max_tip_mm : float, optional
+    Stop a branch above this tip amplitude [mm] (default L/2).
+n_scan : int
+    Points of the scan of the trivial branch for its branch points.""", diagram_returns="""
+Returns
+-------
+ContinuationResult
+    The branches (the trivial one first) and their special points.""",
+    arm='>>> import fcrm\n'
+        '>>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)')
 
 
 def _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2, frequency_hz,
@@ -47,6 +84,7 @@ def _driver(rom, method, parameter, range, config, excitation, amplitude_m_s2, f
     return _Driver(pb, method, rng, options, max_tip_mm)
 
 
+@doc
 def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),
                     parameter: str = "excitation.axial_frequency",
                     range: tuple[float, float] = (1.0, 2.0), *, config: Any = None,
@@ -76,39 +114,14 @@ def continue_branch(rom: ReducedOrderModel, method: Method = HarmonicBalance(har
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    method : HarmonicBalance or Shooting
-        Discretisation of the periodic solutions.
-    parameter : str
-        The continuation parameter: ``"excitation.axial_frequency"`` [Hz],
-        ``"excitation.axial_amplitude"`` [m/s^2], the lateral ones, or ``"payload.mass"``
-        [kg].
-    range : tuple of float
-        (lo, hi) of the parameter, in its unit.
-    config : Config, optional
-        Source of the fixed excitation and of the payload (default: the paper's arm).
-    excitation : str or BaseMotion, optional
-        ``"axial"`` or ``"lateral"`` (default from the parameter), or the fixed excitation as
-        a `fcrm.excitation.BaseMotion` of one zero-phase harmonic (e.g.
-        ``fcrm.excitation.axial(a0_m_s2=12.6, frequency_hz=8.4)``; `Excitation.from_motion`)
-        in place of direction, amplitude_m_s2 and frequency_hz.
-    amplitude_m_s2 : float, optional
-        Fixed excitation amplitude [m/s^2] (default from config.excitation).
-    frequency_hz : float, optional
-        Fixed excitation frequency [Hz] (default from config.excitation).
+    %(problem)s
     start : numpy.ndarray, optional
         HB coefficients (2H+1, N) [m kg^0.5] or shooting state (2N,) of a known orbit.
     start_parameter : float, optional
         Parameter value of `start`.
     direction : int
         +1: from lo upwards, -1: from hi downwards.
-    options : PalcOptions, optional
-        Pseudo-arclength continuation settings.
-    max_tip_mm : float, optional
-        Stop a branch above this tip amplitude [mm] (default L/2).
-    n_scan : int
-        Points of the scan of the trivial branch for its branch points.
+    %(stops)s
     settle_periods : int
         With Shooting, response periods `start` is integrated over before Newton.
 
@@ -188,6 +201,8 @@ def _check_start(d: _Driver, start: Any, settle_periods: Any) -> np.ndarray:
     return y0
 
 
+# the keywords of continue_branch again (duplicates: the same public signature, on purpose)
+@doc
 def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalance(harmonics=5),
                          parameter: str = "excitation.axial_frequency",
                          range: tuple[float, float] = (1.0, 2.0), *, config: Any = None,
@@ -207,44 +222,11 @@ def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalanc
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    method : HarmonicBalance or Shooting
-        Discretisation of the periodic solutions.
-    parameter : str
-        The continuation parameter: ``"excitation.axial_frequency"`` [Hz],
-        ``"excitation.axial_amplitude"`` [m/s^2], the lateral ones, or ``"payload.mass"``
-        [kg].
-    range : tuple of float
-        (lo, hi) of the parameter, in its unit.
-    config : Config, optional
-        Source of the fixed excitation and of the payload (default: the paper's arm).
-    excitation : str or BaseMotion, optional
-        ``"axial"`` or ``"lateral"`` (default from the parameter), or the fixed excitation as
-        a `fcrm.excitation.BaseMotion` of one zero-phase harmonic (e.g.
-        ``fcrm.excitation.axial(a0_m_s2=12.6, frequency_hz=8.4)``; `Excitation.from_motion`)
-        in place of direction, amplitude_m_s2 and frequency_hz.
-    amplitude_m_s2 : float, optional
-        Fixed excitation amplitude [m/s^2] (default from config.excitation).
-    frequency_hz : float, optional
-        Fixed excitation frequency [Hz] (default from config.excitation).
-    options : PalcOptions, optional
-        Pseudo-arclength continuation settings.
-    max_tip_mm : float, optional
-        Stop a branch above this tip amplitude [mm] (default L/2).
-    n_scan : int
-        Points of the scan of the trivial branch for its branch points.
+    %(problem)s
+    %(stops, diagram_returns)s
 
-    Returns
-    -------
-    ContinuationResult
-        The branches (the trivial one first) and their special points.
-
-    Examples
-    --------
-    >>> import fcrm
+    %(ex_arm)s
     >>> from fcrm.continuation import HarmonicBalance, continuation_diagram
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
     >>> res = continuation_diagram(rom, HarmonicBalance(harmonics=3),
     ...                            "excitation.axial_frequency", (8.2, 8.6),
     ...                            amplitude_m_s2=12.6, n_scan=41, max_tip_mm=20.0)
@@ -287,6 +269,7 @@ def continuation_diagram(rom: ReducedOrderModel, method: Method = HarmonicBalanc
     return ContinuationResult(d.problem.parameter, tuple(branches), tuple(specials), meta)
 
 
+@doc
 def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float,
                                range_hz: tuple[float, float] | None = None, *,
                                method: Method = HarmonicBalance(harmonics=5),
@@ -310,23 +293,10 @@ def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float
         Excitation frequency range [Hz] (default 2 f_mode (1 +- 5 %)).
     method : HarmonicBalance or Shooting
         Discretisation of the periodic solutions.
-    options : PalcOptions, optional
-        Pseudo-arclength continuation settings.
-    max_tip_mm : float, optional
-        Stop a branch above this tip amplitude [mm] (default L/2).
-    n_scan : int
-        Points of the scan of the trivial branch for its branch points.
+    %(stops, diagram_returns)s
 
-    Returns
-    -------
-    ContinuationResult
-        The branches (the trivial one first) and their special points.
-
-    Examples
-    --------
-    >>> import fcrm
+    %(ex_arm)s
     >>> from fcrm.continuation import HarmonicBalance, trace_parametric_resonance
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=2)
     >>> res = trace_parametric_resonance(rom, 1, 12.6, (8.2, 8.6), n_scan=41,
     ...                                  method=HarmonicBalance(harmonics=3), max_tip_mm=20.0)
     >>> kinds = [p.type for p in res.special_points]

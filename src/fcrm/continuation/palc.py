@@ -87,41 +87,49 @@ class Continuation:
         A[:-1, :-1], A[:-1, -1], A[-1] = Fx, Fl * self.unit, tau
         return F, A
 
-    def newton_fixed(self, x: np.ndarray, lam: float) -> tuple[np.ndarray, int] | None:
-        """Newton at fixed lam; None if it does not converge."""
-        x = np.array(x, dtype=float)
+    def _newton(self, system, x: np.ndarray, accept) -> tuple[np.ndarray, int] | None:
+        """Newton x <- x - J^-1 F from x, system(x) -> (F, J); accept(x, dx, F) says True
+        (converged), False (go on) or None (diverged). (x, iterations), or None on failure."""
         for it in range(1, self.opt.max_iter + 1):
-            F, Fx, _ = self.sys.evaluate(x, lam)
+            F, J = system(x)
             if not np.all(np.isfinite(F)):
                 return None
             try:
-                dx = np.linalg.solve(Fx, -F)
+                dx = np.linalg.solve(J, -F)
             except np.linalg.LinAlgError:
                 return None
             x = x + dx
-            if np.abs(dx).max() < self.opt.tol * (1 + np.abs(x).max()) and \
-                    np.abs(F).max() < 1e-6:
+            ok = accept(x, dx, F)
+            if ok is None:
+                return None
+            if ok:
                 return x, it
         return None
 
+    def newton_fixed(self, x: np.ndarray, lam: float) -> tuple[np.ndarray, int] | None:
+        """Newton at fixed lam; None if it does not converge."""
+        def system(x):
+            F, Fx, _ = self.sys.evaluate(x, lam)
+            return F, Fx
+
+        def accept(x, dx, F):
+            return bool(np.abs(dx).max() < self.opt.tol * (1 + np.abs(x).max())
+                        and np.abs(F).max() < 1e-6)
+
+        return self._newton(system, np.array(x, dtype=float), accept)
+
     def correct(self, u_pred: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, int] | None:
         """Newton on the extended system from the predictor; None on failure."""
-        u = u_pred.copy()
-        for it in range(1, self.opt.max_iter + 1):
+        def system(u):
             F, A = self._bordered(u[:-1], self.lam(u[-1]), tau)
-            G = np.append(F, tau @ (u - u_pred))
-            if not np.all(np.isfinite(G)):
-                return None
-            try:
-                du = np.linalg.solve(A, -G)
-            except np.linalg.LinAlgError:
-                return None
-            u = u + du
+            return np.append(F, tau @ (u - u_pred)), A
+
+        def accept(u, du, G):
             if np.abs(du).max() > 1e3 * (1 + np.abs(u_pred).max()):
-                return None
-            if np.abs(du).max() < self.opt.tol * (1 + np.abs(u).max()):
-                return u, it
-        return None
+                return None  # the corrector runs away from the predictor
+            return bool(np.abs(du).max() < self.opt.tol * (1 + np.abs(u).max()))
+
+        return self._newton(system, u_pred.copy(), accept)
 
     def point(self, u: np.ndarray, tau_ref: np.ndarray, iters: int) -> Point:
         """Converged point with its tangent oriented along tau_ref."""

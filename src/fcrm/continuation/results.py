@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from fcrm._docfill import docfill
+from fcrm.jsonable import JsonAlias
 
 # Examples setups; the members' build a small result by hand (a continuation run is costly)
 doc = docfill(
@@ -35,6 +35,8 @@ doc = docfill(
         '...             multipliers=[[0.95, 0.9], [1.1, 0.8], [0.96, 0.9]],\n'
         '...             period_s=[0.24, 0.24, 0.24], coefficients=np.zeros((3, 2)),\n'
         '...             kind="trivial")'),
+    parameter_name=("Parameters\n----------\nparameter_name : str\n"
+                    "    The continuation parameter (a config key)."),
     result=(
         '>>> from fcrm.continuation import ContinuationResult, SpecialPoint\n'
         '>>> bp = SpecialPoint("branch_point", 8.25, 0.0, multiplier=1.0 + 0.0j)\n'
@@ -50,19 +52,17 @@ PARAMETER_DIMS = {"excitation.axial_frequency": ("frequency_hz", "Hz"),
                   "payload.mass": ("payload_kg", "kg")}
 
 
-def _alias(obj) -> dict:
-    warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
-                  stacklevel=3)
-    return obj.to_dict()
+def _plot(result, ax):
+    """A Branch or ContinuationResult drawn over its parameter, labelled with its unit."""
+    from fcrm.plots.series import draw_continuation
 
-
-def _xlabel(name: str) -> str:
-    return f"{name} [{PARAMETER_DIMS.get(name, (name, '-'))[1]}]"
+    name = result.parameter_name
+    return draw_continuation(result, ax, f"{name} [{PARAMETER_DIMS.get(name, (name, '-'))[1]}]")
 
 
 @dataclass(frozen=True)
 @doc
-class SpecialPoint:
+class SpecialPoint(JsonAlias):
     """A located bifurcation on a branch.
 
     Parameters
@@ -91,28 +91,6 @@ class SpecialPoint:
     tip_amplitude_mm: float
     branch: int = 0
     multiplier: complex | None = None
-
-    def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict().
-
-        Returns
-        -------
-        dict
-            As `to_dict`.
-
-        Examples
-        --------
-        The alias warns (DeprecationWarning) and returns `to_dict`:
-
-        >>> import warnings
-        >>> from fcrm.continuation import SpecialPoint
-        >>> fold = SpecialPoint("fold", 8.31, 12.5)
-        >>> with warnings.catch_warnings():
-        ...     warnings.simplefilter("ignore", DeprecationWarning)
-        ...     fold.to_json_dict() == fold.to_dict()
-        True
-        """
-        return _alias(self)
 
     def to_dict(self) -> dict:
         """JSON-ready dict (the multiplier as [real, imag]).
@@ -145,13 +123,10 @@ def _ro(a, dtype=float) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 @doc
-class Branch:
+class Branch(JsonAlias):
     """One continued branch of periodic solutions.
 
-    Parameters
-    ----------
-    parameter_name : str
-        The continuation parameter (a config key).
+    %(parameter_name)s
     parameter : numpy.ndarray
         (K,) in the unit of `parameter_name` (Hz, m/s^2, kg).
     tip_amplitude_mm : numpy.ndarray
@@ -205,40 +180,12 @@ class Branch:
     def __len__(self) -> int:
         return len(self.parameter)
 
-    def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict().
-
-        Returns
-        -------
-        dict
-            As `to_dict`.
-
-        Examples
-        --------
-        %(branch)s
-        >>> import warnings
-        >>> with warnings.catch_warnings(record=True) as seen:
-        ...     warnings.simplefilter("always")
-        ...     old = br.to_json_dict()
-        >>> seen[0].category.__name__, old["kind"]
-        ('DeprecationWarning', 'trivial')
-        """
-        return _alias(self)
-
     def plot(self, ax: Any = None) -> Any:
         """Plot tip amplitude [mm] over the parameter, stable solid / unstable dashed.
 
         Special points are marked.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(plot_ax)s
 
         Examples
         --------
@@ -246,9 +193,7 @@ class Branch:
         >>> br.plot().get_xlabel()
         'excitation.axial_frequency [Hz]'
         """
-        from fcrm.plots.series import draw_continuation
-
-        return draw_continuation(self, ax, _xlabel(self.parameter_name))
+        return _plot(self, ax)
 
     def to_dict(self) -> dict:
         """JSON-ready dict (arrays as numpy; fcrm.jsonable.to_jsonable makes them lists).
@@ -311,13 +256,10 @@ class Branch:
 
 @dataclass(frozen=True, eq=False)
 @doc
-class ContinuationResult:
+class ContinuationResult(JsonAlias):
     """All branches of one analysis and the special points on them.
 
-    Parameters
-    ----------
-    parameter_name : str
-        The continuation parameter (a config key).
+    %(parameter_name)s
     branches : tuple of Branch
         The branches, the trivial one first where there is one.
     special_points : tuple of SpecialPoint
@@ -336,25 +278,6 @@ class ContinuationResult:
     branches: tuple[Branch, ...]
     special_points: tuple[SpecialPoint, ...]
     meta: dict = field(default_factory=dict)
-
-    def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict().
-
-        Returns
-        -------
-        dict
-            As `to_dict`.
-
-        Examples
-        --------
-        %(branch, result)s
-        >>> import warnings
-        >>> with warnings.catch_warnings():
-        ...     warnings.simplefilter("ignore", DeprecationWarning)
-        ...     sorted(res.to_json_dict())
-        ['branches', 'meta', 'parameter_name', 'special_points']
-        """
-        return _alias(self)
 
     def to_dict(self) -> dict:
         """JSON-ready dict: branches, special points, meta.
@@ -379,25 +302,16 @@ class ContinuationResult:
     def plot(self, ax: Any = None) -> Any:
         """Plot all branches (one colour each, stable solid, unstable dashed), special points.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(plot_ax)s
 
         Examples
         --------
         %(branch, result)s
-        >>> res.plot().get_ylabel()
+        >>> ax = res.plot()
+        >>> ax.get_ylabel()
         'tip amplitude (half peak-to-peak) [mm]'
         """
-        from fcrm.plots.series import draw_continuation
-
-        return draw_continuation(self, ax, _xlabel(self.parameter_name))
+        return _plot(self, ax)
 
     def to_xarray(self) -> Any:
         """Return one Dataset: all branches concatenated along `point`, with a `branch` index.
@@ -405,7 +319,8 @@ class ContinuationResult:
         Returns
         -------
         xarray.Dataset
-            Units in the attrs.
+            The variables of `Branch.to_xarray` and ``branch`` (index into `branches`) along
+            ``point``; units in the attrs, special points in the attrs as text.
 
         Examples
         --------

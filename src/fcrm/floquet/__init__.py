@@ -37,6 +37,7 @@ from fcrm.errors import FcrmInputError
 from fcrm.excitation import BaseMotion, periodic_axial, single_axial
 from fcrm.floquet._chart import StabilityChart, UnstableRegion, label_regions, stability_chart
 from fcrm.floquet._core import DEFAULT_ORDER, evaluate, prepare
+from fcrm.floquet._docs import doc
 from fcrm.rom_types import ReducedOrderModel
 
 __all__ = [
@@ -64,16 +65,23 @@ def _harm_cos(frequency_hz: float) -> np.ndarray:
     return np.array([[2 * np.pi * frequency_hz, 1.0, 0.0]])
 
 
+def _either(first, second, excitation, motion_first: bool, both: str):
+    """(first, excitation): a motion passed in place of the first positional (motion_first)
+    moves to excitation; excitation together with either positional raises `both`."""
+    if motion_first:
+        first, excitation = (None, first) if excitation is None else (first, excitation)
+    if excitation is not None and (first is not None or second is not None):
+        raise FcrmInputError(both)
+    return first, excitation
+
+
 def _resolve(frequency_hz, a0_m_s2, excitation):
     """(period [s], harmonic rows (omega, a, phase), lane amplitude, frequency or None) from
     the positional (frequency_hz, a0_m_s2) or a BaseMotion (in their place or excitation=)."""
-    if isinstance(frequency_hz, BaseMotion):
-        excitation, frequency_hz = (frequency_hz, None) if excitation is None else \
-            (excitation, frequency_hz)
+    frequency_hz, excitation = _either(
+        frequency_hz, a0_m_s2, excitation, isinstance(frequency_hz, BaseMotion),
+        "excitation: give either excitation (a BaseMotion) or frequency_hz and a0_m_s2, not both")
     if excitation is not None:
-        if frequency_hz is not None or a0_m_s2 is not None:
-            raise FcrmInputError("excitation: give either excitation (a BaseMotion) or "
-                                 "frequency_hz and a0_m_s2, not both")
         period, rows = periodic_axial(excitation)  # validates: naming excitation
         one = single_axial(excitation)
         if one is None:
@@ -86,6 +94,7 @@ def _resolve(frequency_hz, a0_m_s2, excitation):
     return 1.0 / f, _harm_cos(f), a, f
 
 
+@doc
 def monodromy(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = None,
               a0_m_s2: float | None = None, *, excitation: BaseMotion | None = None,
               order: int = DEFAULT_ORDER, step_factor: float = 1.0) -> np.ndarray:
@@ -94,23 +103,8 @@ def monodromy(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = 
     The state is x = [q, q'] (q in m kg^0.5, q' in m kg^0.5 / s) for
     Rx'' = a0_m_s2 cos(2 pi f t) [m/s^2].
 
-    Parameters
-    ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    frequency_hz : float or BaseMotion, optional
-        Excitation frequency f [Hz], > 0.
-    a0_m_s2 : float, optional
-        Axial base acceleration amplitude [m/s^2], >= 0.
-    excitation : BaseMotion, optional
-        The periodic axial base acceleration instead of (frequency_hz, a0_m_s2), e.g.
-        ``fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38)`` or a sum of commensurate
-        axial harmonics (period: their common period); may be passed in place of
-        frequency_hz. Lateral parts are ignored, a move is refused.
-    order : int, default DEFAULT_ORDER
-        Taylor order of the fixed-step integration.
-    step_factor : float, default 1.0
-        > 1 shortens the steps (for convergence studies).
+    %(params, rom, excitation)s
+    %(steps)s
 
     Returns
     -------
@@ -120,9 +114,7 @@ def monodromy(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = 
     Examples
     --------
     >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm import floquet
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    %(arm)s
     >>> phi = floquet.monodromy(rom, 8.38, 0.0)  # unexcited: det = exp(-2 zeta w T)
     >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
     >>> bool(np.isclose(np.linalg.det(phi), np.exp(-2 * z * w / 8.38)))
@@ -140,24 +132,13 @@ def monodromy(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = 
     return t @ mono[0, 0] @ ti
 
 
+@doc
 def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = None,
                         a0_m_s2: float | None = None, *,
                         excitation: BaseMotion | None = None, **kw) -> np.ndarray:
     """Floquet multipliers (2N, complex, dimensionless), sorted by decreasing modulus.
 
-    Parameters
-    ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    frequency_hz : float or BaseMotion, optional
-        Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
-    a0_m_s2 : float, optional
-        Axial base acceleration amplitude [m/s^2], >= 0.
-    excitation : BaseMotion, optional
-        The periodic axial base acceleration instead of (frequency_hz, a0_m_s2), e.g.
-        ``fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38)`` or a sum of commensurate
-        axial harmonics (period: their common period); may be passed in place of
-        frequency_hz. Lateral parts are ignored, a move is refused.
+    %(params, rom, excitation)s
     **kw
         ``order`` and ``step_factor`` of `monodromy`.
 
@@ -185,24 +166,13 @@ def floquet_multipliers(rom: ReducedOrderModel, frequency_hz: float | BaseMotion
     return mu[np.argsort(-np.abs(mu), kind="stable")]
 
 
+@doc
 def max_multiplier(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = None,
                    a0_m_s2: float | None = None, *,
                    excitation: BaseMotion | None = None) -> float:
     """Largest Floquet multiplier modulus [-] (inf if the solution overflows in one period).
 
-    Parameters
-    ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    frequency_hz : float or BaseMotion, optional
-        Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
-    a0_m_s2 : float, optional
-        Axial base acceleration amplitude [m/s^2], >= 0.
-    excitation : BaseMotion, optional
-        The periodic axial base acceleration instead of (frequency_hz, a0_m_s2), e.g.
-        ``fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38)`` or a sum of commensurate
-        axial harmonics (period: their common period); may be passed in place of
-        frequency_hz. Lateral parts are ignored, a move is refused.
+    %(params, rom, excitation)s
 
     Returns
     -------
@@ -211,9 +181,7 @@ def max_multiplier(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | No
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm import floquet
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    %(arm_all)s
     >>> mu = floquet.max_multiplier(rom, 8.38, 20.0)
     >>> bool(mu > 1)  # inside the 2 f1 tongue: unstable
     True
@@ -226,6 +194,7 @@ def max_multiplier(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | No
     return float(res[0, 0])
 
 
+@doc
 def max_exponent(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None = None,
                  a0_m_s2: float | None = None, *,
                  excitation: BaseMotion | None = None) -> float:
@@ -233,19 +202,7 @@ def max_exponent(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None
 
     (ln max|mu| / T for a multi-harmonic excitation of common period T [s].)
 
-    Parameters
-    ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
-    frequency_hz : float or BaseMotion, optional
-        Excitation frequency f [Hz] of Rx'' = a0 cos(2 pi f t), > 0.
-    a0_m_s2 : float, optional
-        Axial base acceleration amplitude [m/s^2], >= 0.
-    excitation : BaseMotion, optional
-        The periodic axial base acceleration instead of (frequency_hz, a0_m_s2), e.g.
-        ``fcrm.excitation.axial(a0_m_s2=25.0, frequency_hz=8.38)`` or a sum of commensurate
-        axial harmonics (period: their common period); may be passed in place of
-        frequency_hz. Lateral parts are ignored, a move is refused.
+    %(params, rom, excitation)s
 
     Returns
     -------
@@ -254,9 +211,7 @@ def max_exponent(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm import floquet
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    %(arm_all)s
     >>> rate = floquet.max_exponent(rom, 8.38, 25.0)
     >>> print(f"growth rate {rate:.3f} 1/s")
     growth rate 0.522 1/s
@@ -266,6 +221,7 @@ def max_exponent(rom: ReducedOrderModel, frequency_hz: float | BaseMotion | None
     return f * math.log(mu) if f is not None else math.log(mu) / period
 
 
+@doc
 def max_multiplier_grid(rom: ReducedOrderModel,
                         frequencies_hz: Sequence[float] | Sequence[Sequence[BaseMotion]]
                         | None = None, a0_m_s2: Sequence[float] | None = None, *,
@@ -275,8 +231,7 @@ def max_multiplier_grid(rom: ReducedOrderModel,
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
+    %(rom)s
     frequencies_hz : sequence of float, optional
         Excitation frequencies f [Hz], > 0.
     a0_m_s2 : sequence of float, optional
@@ -286,10 +241,7 @@ def max_multiplier_grid(rom: ReducedOrderModel,
         ``[[axial(a0_m_s2=a, frequency_hz=f) for a in amplitudes] for f in frequencies]``
         (one frequency per row, one amplitude per column); may be passed in place of
         frequencies_hz.
-    order : int, default DEFAULT_ORDER
-        Taylor order of the fixed-step integration.
-    step_factor : float, default 1.0
-        > 1 shortens the steps (for convergence studies).
+    %(steps)s
 
     Returns
     -------
@@ -299,21 +251,17 @@ def max_multiplier_grid(rom: ReducedOrderModel,
     Examples
     --------
     >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm import floquet
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    %(arm)s
     >>> mu = floquet.max_multiplier_grid(rom, [8.0, 8.38], [0.0, 25.0])
     >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
     >>> bool(np.isclose(mu[0, 0], np.exp(-z * w / 8.0)))  # a0 = 0: free decay over 1/f
     True
     """
-    if _has_motion(frequencies_hz):
-        excitation, frequencies_hz = (frequencies_hz, None) if excitation is None else \
-            (excitation, frequencies_hz)
+    frequencies_hz, excitation = _either(
+        frequencies_hz, a0_m_s2, excitation, _has_motion(frequencies_hz),
+        "excitation: give either excitation (a grid of BaseMotions) or frequencies_hz and "
+        "a0_m_s2, not both")
     if excitation is not None:
-        if frequencies_hz is not None or a0_m_s2 is not None:
-            raise FcrmInputError("excitation: give either excitation (a grid of BaseMotions) "
-                                 "or frequencies_hz and a0_m_s2, not both")
         frequencies_hz, a0_m_s2 = _motion_grid(excitation)
     elif frequencies_hz is None or a0_m_s2 is None:
         raise FcrmInputError("frequencies_hz, a0_m_s2: both required (or excitation=...)")
@@ -369,6 +317,7 @@ def _harmonics(period: float, axial_harmonics) -> np.ndarray:
     return np.column_stack([2 * np.pi * np.round(k) / period, h[:, 1], h[:, 2]])
 
 
+@doc
 def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float | BaseMotion | None = None,
                             axial_harmonics: Sequence[tuple[float, float, float]] | None = None,
                             *, excitation: BaseMotion | None = None) -> float:
@@ -379,8 +328,7 @@ def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float | BaseMotion
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
+    %(rom)s
     period_s : float or BaseMotion, optional
         Common period [s], > 0.
     axial_harmonics : sequence of (float, float, float), optional
@@ -399,9 +347,7 @@ def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float | BaseMotion
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm import floquet
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    %(arm)s
     >>> mu = floquet.periodic_max_multiplier(rom, 1 / 8.38, [(1, 25.0, 0.0)])
     >>> bool(abs(mu - floquet.max_multiplier(rom, 8.38, 25.0)) < 1e-9)  # one harmonic: same
     True
@@ -411,17 +357,18 @@ def periodic_max_multiplier(rom: ReducedOrderModel, period_s: float | BaseMotion
     >>> mu2 == floquet.periodic_max_multiplier(rom, 1 / 8.38, [(1, 25.0, 0.0), (2, 5.0, 0.0)])
     True
     """
-    if isinstance(period_s, BaseMotion) or excitation is not None:
-        if (excitation is not None and period_s is not None) or axial_harmonics is not None:
-            raise FcrmInputError("excitation: give either excitation (a BaseMotion) or "
-                                 "period_s and axial_harmonics, not both")
-        motion = period_s if excitation is None else excitation
-        return float(periodic_max_multiplier_batch(rom, excitation=[motion])[0])
+    period_s, excitation = _either(
+        period_s, axial_harmonics, excitation, isinstance(period_s, BaseMotion),
+        "excitation: give either excitation (a BaseMotion) or period_s and axial_harmonics, "
+        "not both")
+    if excitation is not None:
+        return float(periodic_max_multiplier_batch(rom, excitation=[excitation])[0])
     if period_s is None or axial_harmonics is None:
         raise FcrmInputError("period_s, axial_harmonics: both required (or excitation=...)")
     return float(periodic_max_multiplier_batch(rom, [period_s], [axial_harmonics])[0])
 
 
+@doc
 def periodic_max_multiplier_batch(rom: ReducedOrderModel,
                                   periods_s: Sequence[float] | Sequence[BaseMotion]
                                   | None = None, axial_harmonics=None, *,
@@ -431,8 +378,7 @@ def periodic_max_multiplier_batch(rom: ReducedOrderModel,
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
+    %(rom)s
     periods_s : sequence of float, optional
         Periods [s], > 0.
     axial_harmonics : sequence, optional
@@ -451,20 +397,16 @@ def periodic_max_multiplier_batch(rom: ReducedOrderModel,
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm import floquet
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
+    %(arm)s
     >>> mu = floquet.periodic_max_multiplier_batch(rom, [1 / 8.38, 1 / 8.0], [(1, 25.0, 0.0)])
     >>> (mu > 1).tolist()
     [True, False]
     """
-    if _has_motion(periods_s):
-        excitation, periods_s = (periods_s, None) if excitation is None else \
-            (excitation, periods_s)
+    periods_s, excitation = _either(
+        periods_s, axial_harmonics, excitation, _has_motion(periods_s),
+        "excitation: give either excitation (BaseMotions) or periods_s and axial_harmonics, "
+        "not both")
     if excitation is not None:
-        if periods_s is not None or axial_harmonics is not None:
-            raise FcrmInputError("excitation: give either excitation (BaseMotions) or "
-                                 "periods_s and axial_harmonics, not both")
         motions = [excitation] if isinstance(excitation, BaseMotion) else list(excitation)
         if not motions:
             raise FcrmInputError("excitation: need at least one BaseMotion")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -13,6 +12,8 @@ import scipy.ndimage
 
 from fcrm.errors import FcrmInputError
 from fcrm.floquet._core import DEFAULT_ORDER, evaluate, lane_width, prepare
+from fcrm.floquet._docs import doc
+from fcrm.jsonable import JsonAlias
 from fcrm.rom_types import ReducedOrderModel
 from fcrm.statics import static_state
 
@@ -22,6 +23,7 @@ UNSTABLE = 1.0 + 1e-9
 
 
 @dataclass(frozen=True)
+@doc
 class UnstableRegion:
     """One connected unstable region of a chart and the resonance it is closest to.
 
@@ -46,11 +48,7 @@ class UnstableRegion:
 
     Examples
     --------
-    >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm import floquet
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+    %(chart)s
     >>> region = chart.regions[0]
     >>> print(f"{region.label} at {region.resonance_hz:.3f} Hz")
     2f1 at 8.379 Hz
@@ -73,7 +71,8 @@ class UnstableRegion:
 
 
 @dataclass(frozen=True)
-class StabilityChart:
+@doc
+class StabilityChart(JsonAlias):
     """Largest Floquet multiplier ``|mu|`` (NF, NA) on frequencies [Hz] x a0 [m/s^2].
 
     Returned by `stability_chart`.
@@ -105,11 +104,7 @@ class StabilityChart:
 
     Examples
     --------
-    >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm import floquet
-    >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-    >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+    %(chart)s
     >>> print(f"lowest critical a0: {np.nanmin(chart.critical_a0):.2f} m/s^2")
     lowest critical a0: 8.64 m/s^2
     """
@@ -129,11 +124,7 @@ class StabilityChart:
 
         Examples
         --------
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm import floquet
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        %(chart)s
         >>> bool(chart.stable[:, 0].all())  # no excitation: stable everywhere
         True
         """
@@ -154,11 +145,7 @@ class StabilityChart:
 
         Examples
         --------
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm import floquet
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        %(chart)s
         >>> chart.to_xarray()["max_multiplier"].dims
         ('frequency_hz', 'a0_m_s2')
         """
@@ -196,13 +183,7 @@ class StabilityChart:
 
         Examples
         --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm import floquet
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        %(chart)s
         >>> ax = chart.plot()
         """
         from fcrm.floquet._boundaries import tongue_boundaries
@@ -210,31 +191,6 @@ class StabilityChart:
 
         return draw_stability_chart(self, ax, () if rom is None else
                                     tongue_boundaries(self, rom))
-
-    def to_json_dict(self) -> dict:
-        """Return `to_dict` (deprecated alias).
-
-        Returns
-        -------
-        dict
-            As `to_dict`.
-
-        Examples
-        --------
-        >>> import warnings
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm import floquet
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
-        >>> with warnings.catch_warnings():
-        ...     warnings.simplefilter("ignore", DeprecationWarning)
-        ...     chart.to_json_dict() == chart.to_dict()
-        True
-        """
-        warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
-                      stacklevel=2)
-        return self.to_dict()
 
     def to_dict(self) -> dict:
         """Return the chart as a JSON-ready dict (non-finite values as None).
@@ -247,11 +203,7 @@ class StabilityChart:
 
         Examples
         --------
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm import floquet
-        >>> rom = fcrm.build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}), modes=1)
-        >>> chart = floquet.stability_chart(rom, np.linspace(8.0, 9.0, 6), [0.0, 10.0, 20.0])
+        %(chart)s
         >>> chart.to_dict()["regions"][0]["label"]
         '2f1'
         """
@@ -322,6 +274,7 @@ def _candidates(fn: np.ndarray) -> list[tuple[str, str, tuple[int, ...], int, fl
     return out
 
 
+@doc
 def label_regions(frequency_hz: np.ndarray, a0_m_s2: np.ndarray, max_multiplier: np.ndarray,
                   natural_frequencies_hz: np.ndarray) -> tuple[UnstableRegion, ...]:
     """Find the connected unstable regions of a chart and name them.
@@ -377,6 +330,7 @@ def _linear_frequencies_hz(rom: ReducedOrderModel, prep) -> np.ndarray:
     return np.sqrt(w2) / (2 * np.pi)
 
 
+@doc
 def stability_chart(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
                     a0_m_s2: Sequence[float], *, refine: bool = True,
                     critical_rtol: float = 1e-5, order: int = DEFAULT_ORDER,
@@ -389,8 +343,7 @@ def stability_chart(rom: ReducedOrderModel, frequencies_hz: Sequence[float],
 
     Parameters
     ----------
-    rom : ReducedOrderModel
-        The N-mode model (`fcrm.rom.build_rom`).
+    %(rom)s
     frequencies_hz : sequence of float
         Excitation frequencies f [Hz], > 0 and increasing.
     a0_m_s2 : sequence of float

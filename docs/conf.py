@@ -51,19 +51,14 @@ numpydoc_show_class_members = False  # members are documented by autodoc, not in
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 numpydoc_attributes_as_param_list = False
-# Every check numpydoc has, except those the docstrings do not meet yet: most are written as
-# one prose paragraph naming parameters with their units inline (SI, "[m/s^2]") rather than
-# as Parameters / Returns / See Also / Examples sections (ES01 EX01 PR01 RT01 SA01), many
-# summaries run over two lines (GL02 SS06), and summaries are noun phrases that may begin
-# with a symbol ("m_bar = ...", "xarray Dataset ...": SS02, SS05's verb heuristic). Everything
-# else (a docstring on every documented object, summary ends with a period, well-formed
-# sections, documented parameters that exist and are in order, ...) is enforced: a violation
-# fails `make docs`.
-# The sections added last (issue 22, second pass) do not yet meet four style checks either:
-# descriptions that start in lower case (PR08, RT04), a parameter without a type (PR04) and
-# section order (GL07); listed here until they are fixed, so that `make docs` stays -W clean.
-numpydoc_validation_checks = {"all", "ES01", "EX01", "GL02", "PR01", "RT01", "SA01", "SS02",
-                              "SS05", "SS06", "PR04", "PR08", "RT04", "GL07"}
+# Every check numpydoc has (a violation fails `make docs`: Parameters, Returns and Examples on
+# every documented function, class, method and property, types, capitals, section order, ...),
+# except four style checks the docstrings do not follow by design: many are one summary line
+# with the parameters and units in the text rather than an extended summary (ES01), they link
+# related API by name in the text rather than in See Also sections (SA01), and summaries are
+# noun phrases that may begin with a symbol ("m_bar = ...", "xarray Dataset ...": SS02, SS05's
+# verb heuristic).
+numpydoc_validation_checks = {"all", "ES01", "SA01", "SS02", "SS05"}
 
 
 def _foreign_names() -> set[str]:

@@ -266,13 +266,15 @@ def test_lateral_resonance(tmp_path, monkeypatch):
 
 
 API_MODULES = ("fcrm.config", "fcrm.modal", "fcrm.fem", "fcrm.rom", "fcrm.models",
-               "fcrm.identify", "fcrm.perturbation", "fcrm.simulate", "fcrm.floquet",
-               "fcrm.continuation", "fcrm.exact", "fcrm.envelope", "fcrm.sweep", "fcrm.report",
-               "fcrm.measure", "fcrm.shaping", "fcrm.gravity")
+               "fcrm.excitation", "fcrm.statics", "fcrm.identify", "fcrm.paper",
+               "fcrm.perturbation", "fcrm.simulate", "fcrm.floquet", "fcrm.continuation",
+               "fcrm.exact", "fcrm.envelope", "fcrm.sweep", "fcrm.report", "fcrm.measure",
+               "fcrm.shaping", "fcrm.gravity")
 
 
 def docstring_examples():
-    """(name, object) of every public API object whose docstring has an Examples block."""
+    """(name, object) of every public API function, class and compiled (numba) function of
+    the modules the API pages document; their methods and properties are found by doctest."""
     import importlib
     import inspect
 
@@ -285,25 +287,31 @@ def docstring_examples():
         names = getattr(mod, "__all__", None) or [n for n in vars(mod) if not n.startswith("_")]
         for n in names:
             obj = getattr(mod, n, None)
-            if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+            compiled = hasattr(obj, "py_func")  # a numba dispatcher: __doc__ is py_func's
+            if not (inspect.isfunction(obj) or inspect.isclass(obj) or compiled):
                 continue
-            if obj.__module__.startswith("fcrm") and ">>>" in (obj.__doc__ or ""):
+            if obj.__module__.startswith("fcrm"):
                 found.setdefault(f"{obj.__module__}.{obj.__qualname__}", obj)
     return sorted(found.items())
 
 
 def test_docstring_examples_run(tmp_path, monkeypatch):
-    """The Examples sections of the API docstrings run (they show no output to compare)."""
+    """The Examples sections of the API docstrings (functions, classes, their methods and
+    properties) run, and print what they state (ELLIPSIS for the digits they do not)."""
     import doctest
 
     monkeypatch.chdir(tmp_path)
-    examples = docstring_examples()
-    assert len(examples) >= 8
-    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
-    finder = doctest.DocTestFinder(recurse=False)
-    for name, obj in examples:
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    finder = doctest.DocTestFinder(recurse=True)  # into classes: methods and properties
+    tests = {}
+    for name, obj in docstring_examples():
         for test in finder.find(obj, name, globs={}):
-            runner.run(test)
+            if test.examples:
+                tests.setdefault(test.name, test)
+    assert len(tests) >= 300
+    for test in tests.values():
+        runner.run(test)
+        plt.close("all")
     failed, attempted = runner.summarize(verbose=False)
     assert attempted > 0 and failed == 0
 

@@ -124,6 +124,7 @@ def _unit(kt, dt, gt, kdiag, ddiag, period, nsteps, order, jmax,
                         for w in range(w_):
                             dst[w] += a * q[k + 1, m, w]
         # r(t0 + h) = sum_k Q_k ; h r'(t0 + h) = sum_k k Q_k
+        # (also in batch_poly_coefficients: each kernel's loops stay in its own nest, not shared)
         for i in range(n):
             for w in range(w_):
                 q[0, i, w] += q[1, i, w]

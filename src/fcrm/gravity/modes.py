@@ -26,6 +26,7 @@ from scipy.linalg import eigh
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.fem import assemble
+from fcrm.gravity._docs import doc
 from fcrm.gravity.statics import corotational_static_state, static_equilibrium
 from fcrm.modal import modal_analysis
 from fcrm.models import build_model
@@ -37,7 +38,9 @@ __all__ = ["METHODS", "GravityModes", "LoadedModeShapes", "galerkin_linearisatio
            "modes_about_equilibrium"]
 
 
+# (duplicates: the frozen-result header GravityModes shares with Equilibrium and others)
 @dataclass(frozen=True, eq=False)
+@doc
 class GravityModes:
     """Natural frequencies of the linearisation about the static equilibrium under gravity.
 
@@ -67,9 +70,7 @@ class GravityModes:
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
+    %(level)s
     >>> from fcrm.gravity import modes_about_equilibrium
     >>> print(f"{modes_about_equilibrium(cfg).frequencies_hz[0]:.3f} Hz")
     7.088 Hz
@@ -178,11 +179,8 @@ class GravityModes:
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.gravity import modes_about_equilibrium
-        >>> down = fcrm.load_config(overrides={"gravity.orientation": "hanging",
-        ...                                    "model.modes": 2})
-        >>> ds = modes_about_equilibrium(down).to_xarray()
+        %(hanging)s
+        >>> ds = modes_about_equilibrium(hung).to_xarray()
         >>> ds.frequency.attrs["units"], ds.sizes["mode"], ds.attrs["method"]
         ('Hz', 2, 'galerkin')
         """
@@ -196,22 +194,9 @@ class GravityModes:
     def plot(self, ax: Any = None) -> Any:
         """Plot the frequencies [Hz] per mode.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
+        %(plot_ax)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import fcrm
-        >>> from fcrm.gravity import modes_about_equilibrium
-        >>> hung = fcrm.load_config(overrides={"gravity.orientation": "hanging",
-        ...                                    "model.modes": 2})
+        %(ex_hanging)s
         >>> modes_about_equilibrium(hung).plot().get_ylabel()
         'frequency [Hz]'
         """
@@ -332,6 +317,7 @@ def _corotational_frequencies(config: Config, elements: int, ax: float, ay: floa
     return np.sqrt(w2), float(u[-2])
 
 
+@doc
 def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int | None = None,
                             count: int | None = None, elements: int = 40,
                             base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0
@@ -341,10 +327,7 @@ def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int
     Gravity (``config.gravity``) plus a constant base acceleration [m/s^2] loads the arm;
     the frequencies are those of the linearisation about its static equilibrium.
 
-    Parameters
-    ----------
-    config : Config
-        The arm, with ``[gravity]``.
+    %(arm)s
     method : str
         ``"galerkin"`` (cubic ROM with `modes` modes), ``"exact"`` (exact model) or
         ``"fem"`` (`elements` Hermite elements; corotational FE with a lateral component).
@@ -354,27 +337,18 @@ def modes_about_equilibrium(config: Config, method: str = "galerkin", modes: int
         Number of frequencies returned (default: `modes`).
     elements : int
         Finite elements of the ``"fem"`` method.
-    base_axial_m_s2 : float
-        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
-        tip).
-    base_lateral_m_s2 : float
-        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+    %(base_acc)s
 
     Returns
     -------
     GravityModes
         Frequencies [rad/s, Hz], static tip [m] and the buckling load factor.
 
-    Raises
-    ------
-    ConfigError
-        Naming gravity, if the arm buckles.
+    %(buckles)s
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
+    %(level)s
     >>> from fcrm.gravity import modes_about_equilibrium
     >>> standing = cfg.with_overrides({"gravity.orientation": "standing"})
     >>> gm = modes_about_equilibrium(standing, method="fem", count=2)

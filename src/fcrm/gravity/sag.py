@@ -1,24 +1,13 @@
 """The configured arm about its static equilibrium: sag model, periodic response, motion.
 
 The expansion itself (SagModel, expand_about_equilibrium) is fcrm.statics.expansion, below
-fcrm.rom, re-exported here. With q = q0 + r (q0: the equilibrium of fcrm.statics under
-Rx''_s, Ry''_s) and the
-base excitation Rx'' = Rx''_s + a_x(t), Ry'' = Ry''_s + a_y(t), the equations of
-fcrm.rom_types become, exactly (nothing dropped),
-
-    M1 r'' + C r' + Kt r + Q[r,r] + K3[r,r,r] + Md[r] r'' + E[r, r, r''] + E[q0, r', r']
-        + E[r, r', r'] - a_x(t) G r = a_x(t) G q0 - a_y(t) f
-
-    M1 = M(q0) = M0 + E[q0, ., q0, .],    Kt = K - Rx''_s G + dK3(q0)
-    Q_mkl = K3_mjkl q0_j + K3_mkjl q0_j + K3_mklj q0_j          (quadratic stiffness)
-    Md[r]_ml = E_mikl (q0_i r_k + r_i q0_k)                         (quadratic inertia)
-
-The sag turns the axial ripple a_x into a direct force a_x G q0: a primary resonance at
-Omega = omega_p that the straight arm (q0 = 0) cannot show. `linear_rom` is the linear part
-(M1, C, Kt, G) as a ReducedOrderModel, for Floquet charts of the equilibrium;
-`linear_periodic_response` the harmonic-balance solution of the linear periodic forced
-problem M1 r'' + C r' + (Kt - a cos(Omega t) G) r = a cos(Omega t) G q0 (an independent
-check of the time simulation about the equilibrium).
+fcrm.rom, re-exported here; its module docstring writes out the exact equations of the
+motion r = q - q0 about the equilibrium q0, in which the sag turns the axial ripple a_x into
+a direct force a_x G q0 (a primary resonance at Omega = omega_p that the straight arm cannot
+show). `linear_rom` is the linear part (M1, C, Kt, G) as a ReducedOrderModel, for Floquet
+charts of the equilibrium; `linear_periodic_response` the harmonic-balance solution of the
+linear periodic forced problem M1 r'' + C r' + (Kt - a cos(Omega t) G) r = a cos(Omega t) G q0
+(an independent check of the time simulation about the equilibrium).
 """
 
 from __future__ import annotations
@@ -32,6 +21,7 @@ import numpy as np
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
+from fcrm.gravity._docs import doc
 from fcrm.models import is_exact
 from fcrm.rom import build_rom
 from fcrm.statics.equilibrium import cubic_equilibrium, gravity_rom, static_state
@@ -43,40 +33,30 @@ __all__ = ["LinearPeriodicResponse", "SagModel", "expand_about_equilibrium",
            "steady_about_equilibrium"]
 
 
+@doc
 def sag_model(config: Config, modes: int | None = None, base_axial_m_s2: float = 0.0,
               base_lateral_m_s2: float = 0.0) -> SagModel:
     """Build the SagModel: the cubic ROM expanded about its static equilibrium under gravity.
 
-    Parameters
-    ----------
-    config : Config
-        The arm, with ``[gravity]``.
+    %(arm)s
     modes : int, optional
         Modes of the ROM (default ``config.model.modes``).
-    base_axial_m_s2 : float
-        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
-        tip).
-    base_lateral_m_s2 : float
-        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+    %(base_acc)s
 
     Returns
     -------
     SagModel
         Equilibrium q0 [m kg^1/2], tangent stiffness, quadratic and direct terms about it.
 
-    Raises
-    ------
-    ConfigError
-        Naming gravity, if the arm buckles.
+    %(buckles)s
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
+    %(level)s
     >>> from fcrm.gravity import sag_model
-    >>> print(f"{1e3 * sag_model(cfg).static_tip_m:.3f} mm")
-    -7.635 mm
+    >>> sag = sag_model(cfg)  # lying level: gravity is a lateral load
+    >>> print(f"{sag.lateral_m_s2:.5f} m/s^2 lateral, tip {1e3 * sag.static_tip_m:.3f} mm")
+    9.80665 m/s^2 lateral, tip -7.635 mm
     """
     check_buckling(config, base_axial_m_s2)
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
@@ -111,6 +91,7 @@ class LinearPeriodicResponse:
                 "truncation": self.truncation}
 
 
+@doc
 def linear_periodic_response(model: SagModel, frequency_hz: float, a0_m_s2: float,
                              harmonics: int = 12) -> LinearPeriodicResponse:
     """Solve the linear periodic response about the equilibrium by harmonic balance.
@@ -143,9 +124,7 @@ def linear_periodic_response(model: SagModel, frequency_hz: float, a0_m_s2: floa
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
+    %(level)s
     >>> from fcrm.gravity import linear_periodic_response, sag_model
     >>> r = linear_periodic_response(sag_model(cfg), 10.0, 1.0)
     >>> print(f"{1e3 * r.tip_amplitude_m:.4f} mm")
@@ -196,6 +175,7 @@ def _equilibrium(model: Any, ax: float, ay: float) -> np.ndarray:
     return cubic_equilibrium(model, ax, ay)[0]
 
 
+@doc
 def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0_m_s2: float,
                              base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0,
                              **kwargs: Any) -> Any:
@@ -215,11 +195,7 @@ def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0
         Ripple frequency f [Hz].
     a0_m_s2 : float
         Ripple amplitude a0 [m/s^2].
-    base_axial_m_s2 : float
-        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
-        tip).
-    base_lateral_m_s2 : float
-        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+    %(base_acc)s
     **kwargs : Any
         Further keywords of fcrm.simulate.steady_state (``q0``, ``qd0``, ``tol``, ...).
 
@@ -230,9 +206,7 @@ def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
+    %(level)s
     >>> from fcrm.gravity import steady_about_equilibrium
     >>> st = steady_about_equilibrium(fcrm.build_rom(cfg), cfg, 10.0, 1.0)
     >>> print(f"{st.tip_amplitude_mm:.4f} mm ({st.status})")
@@ -254,6 +228,7 @@ def steady_about_equilibrium(model: Any, config: Config, frequency_hz: float, a0
                         **kwargs)
 
 
+@doc
 def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
                                base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0,
                                **kwargs: Any) -> tuple[Any, float]:
@@ -270,11 +245,7 @@ def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
         The arm, with ``[gravity]``.
     duration_s : float
         Simulated time [s].
-    base_axial_m_s2 : float
-        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
-        tip).
-    base_lateral_m_s2 : float
-        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+    %(base_acc)s
     **kwargs : Any
         Further keywords of fcrm.simulate.simulate (``axial``, ``lateral``, ``motion``, ...).
 
@@ -288,9 +259,7 @@ def simulate_about_equilibrium(model: Any, config: Config, duration_s: float,
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
+    %(level)s
     >>> from fcrm.gravity import simulate_about_equilibrium
     >>> res, tip0 = simulate_about_equilibrium(fcrm.build_rom(cfg), cfg, 0.2)
     >>> print(f"static tip {1e3 * tip0:.3f} mm, motion about it < 1e-9 m:",

@@ -22,6 +22,7 @@ import numpy as np
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.fem import _hermite, assemble
+from fcrm.gravity._docs import doc
 from fcrm.modal import modal_analysis
 from fcrm.models import build_model
 from fcrm.statics.equilibrium import (  # noqa: F401  (re-exported)
@@ -38,6 +39,7 @@ from fcrm.statics.loads import check_buckling, static_acceleration
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class Equilibrium:
     """Static equilibrium of the arm under gravity and a constant base acceleration.
 
@@ -64,9 +66,7 @@ class Equilibrium:
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
+    %(level)s
     >>> from fcrm.gravity import static_equilibrium
     >>> print(f"{static_equilibrium(cfg).tip_mm:.3f} mm")
     -7.635 mm
@@ -157,15 +157,7 @@ class Equilibrium:
     def plot(self, ax: Any = None) -> Any:
         """Plot the sagged centreline [mm].
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(plot_ax)s
 
         Examples
         --------
@@ -186,6 +178,7 @@ class Equilibrium:
         return ax
 
 
+@doc
 def static_equilibrium(config: Config, modes: int | None = None, kinematics: str | None = None,
                        base_axial_m_s2: float = 0.0, base_lateral_m_s2: float = 0.0
                        ) -> Equilibrium:
@@ -194,19 +187,12 @@ def static_equilibrium(config: Config, modes: int | None = None, kinematics: str
     The load is gravity plus the constant base acceleration (base_axial_m_s2,
     base_lateral_m_s2) [m/s^2], for the cubic model or the geometrically exact one.
 
-    Parameters
-    ----------
-    config : Config
-        The arm, with ``[gravity]``.
+    %(arm)s
     modes : int, optional
         Modes of the model (default ``config.model.modes``).
     kinematics : str, optional
         ``"cubic"`` or ``"exact"`` (default ``config.model.kinematics``).
-    base_axial_m_s2 : float
-        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
-        tip).
-    base_lateral_m_s2 : float
-        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+    %(base_acc)s
 
     Returns
     -------
@@ -220,9 +206,7 @@ def static_equilibrium(config: Config, modes: int | None = None, kinematics: str
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
+    %(level)s
     >>> from fcrm.gravity import static_equilibrium
     >>> eq = static_equilibrium(cfg, base_lateral_m_s2=9.80665)  # base accelerating by 1 g
     >>> print(f"{eq.tip_mm:.3f} mm")
@@ -255,23 +239,17 @@ def static_equilibrium(config: Config, modes: int | None = None, kinematics: str
                        x_m=np.asarray(xs), w_m=np.asarray(w), iterations=it, residual=res)
 
 
+@doc
 def fem_static_tip(config: Config, elements: int = 40, base_axial_m_s2: float = 0.0,
                    base_lateral_m_s2: float = 0.0) -> float:
     """Linear FE tip deflection [m] under the static load (a small-sag reference).
 
     Solves (K - Rx''_s Kg) u = F with the consistent load of the body force -mu Ry''_s.
 
-    Parameters
-    ----------
-    config : Config
-        The arm, with ``[gravity]``.
+    %(arm)s
     elements : int
         Hermite beam elements.
-    base_axial_m_s2 : float
-        Constant axial base acceleration [m/s^2] added to gravity (along the arm, clamp to
-        tip).
-    base_lateral_m_s2 : float
-        Constant lateral base acceleration [m/s^2] added to gravity (along +w).
+    %(base_acc)s
 
     Returns
     -------
@@ -280,12 +258,11 @@ def fem_static_tip(config: Config, elements: int = 40, base_axial_m_s2: float = 
 
     Examples
     --------
-    >>> import fcrm
-    >>> cfg = fcrm.load_config(overrides={"gravity.orientation": "horizontal",
-    ...                                   "model.modes": 2})
-    >>> from fcrm.gravity import fem_static_tip
-    >>> print(f"{1e3 * fem_static_tip(cfg):.3f} mm")
-    -7.644 mm
+    %(level)s
+    >>> from fcrm.gravity import fem_static_tip, static_equilibrium
+    >>> fe, galerkin = fem_static_tip(cfg), static_equilibrium(cfg).tip_m  # two methods
+    >>> print(f"FE {1e3 * fe:.3f} mm, Galerkin {1e3 * galerkin:.3f} mm")
+    FE -7.644 mm, Galerkin -7.635 mm
     """
     ax, ay = static_acceleration(config, base_axial_m_s2, base_lateral_m_s2)
     fe = assemble(config, elements)

@@ -29,6 +29,7 @@ import numpy as np
 from scipy.linalg import eigh
 
 from fcrm.errors import FcrmInputError
+from fcrm.statics._docs import doc
 from fcrm.statics.expansion import SagModel
 
 _NT = 32  # samples of tau per period: exact for products up to degree 31
@@ -50,6 +51,7 @@ def _n3(model: SagModel, r: np.ndarray, rd: np.ndarray, rdd: np.ndarray) -> np.n
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class Backbone:
     """Effective backbone of one mode about the equilibrium.
 
@@ -73,11 +75,7 @@ class Backbone:
 
     Examples
     --------
-    >>> from fcrm import build_rom, load_config
-    >>> from fcrm.statics import effective_backbone, expand_about_equilibrium
-    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
-    >>> sag = expand_about_equilibrium(rom, 0.0, -9.80665)  # horizontal arm: 1 g across it
-    >>> bb = effective_backbone(sag, 1)
+    %(sagged)s
     >>> print(f"kappa = {bb.backbone_coefficient:.4f} (cubic terms only {bb.cubic_only:.4f})")
     kappa = 0.0188 (cubic terms only 0.0213)
     """
@@ -105,11 +103,7 @@ class Backbone:
 
         Examples
         --------
-        >>> from fcrm import build_rom, load_config
-        >>> from fcrm.statics import effective_backbone, expand_about_equilibrium
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
-        >>> sag = expand_about_equilibrium(rom, 0.0, -9.80665)  # horizontal arm: 1 g across it
-        >>> bb = effective_backbone(sag, 1)
+        %(sagged)s
         >>> print(f"{bb.frequency_hz(0.0, 0.4):.3f} Hz")
         4.195 Hz
         """
@@ -126,11 +120,7 @@ class Backbone:
 
         Examples
         --------
-        >>> from fcrm import build_rom, load_config
-        >>> from fcrm.statics import effective_backbone, expand_about_equilibrium
-        >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
-        >>> sag = expand_about_equilibrium(rom, 0.0, -9.80665)  # horizontal arm: 1 g across it
-        >>> bb = effective_backbone(sag, 1)
+        %(sagged)s
         >>> bb.to_dict()["character"]
         'hardening'
         """

@@ -23,6 +23,7 @@ from fcrm.config import Config, ConfigError
 from fcrm.errors import FcrmInputError
 from fcrm.modal import modal_analysis
 from fcrm.quadrature import composite_gauss
+from fcrm.statics._docs import doc
 from fcrm.statics.loads import check_buckling, static_acceleration
 
 _TOL = 1e-12
@@ -110,6 +111,7 @@ STATIC_KEY = "static_acceleration_m_s2"  # meta keys of a ROM built under gravit
 EQUILIBRIUM_KEY = "static_q"
 
 
+@doc
 def with_equilibrium(rom: Any, config: Config, base_axial_m_s2: float = 0.0,
                      base_lateral_m_s2: float = 0.0) -> Any:
     """Return the cubic ROM under the configured gravity, with its static equilibrium.
@@ -123,12 +125,7 @@ def with_equilibrium(rom: Any, config: Config, base_axial_m_s2: float = 0.0,
     ----------
     rom : ReducedOrderModel
         The cubic ROM.
-    config : Config
-        The arm and its ``gravity`` section.
-    base_axial_m_s2 : float, default 0.0
-        Constant axial base acceleration [m/s^2].
-    base_lateral_m_s2 : float, default 0.0
-        Constant lateral base acceleration [m/s^2].
+    %(loads)s
 
     Returns
     -------
@@ -181,6 +178,7 @@ def static_state(model: Any) -> tuple[tuple[float, float], np.ndarray] | None:
     return (float(ax), float(ay)), np.asarray(meta[EQUILIBRIUM_KEY], float)
 
 
+@doc
 def cubic_jacobian(cubic: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Compute d/dq of K3[q,q,q]; K3 need not be symmetric (formulation "ju2017").
 
@@ -198,9 +196,7 @@ def cubic_jacobian(cubic: np.ndarray, q: np.ndarray) -> np.ndarray:
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from fcrm import build_rom, load_config
-    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    %(rom2)s
     >>> from fcrm.statics.equilibrium import cubic_jacobian
     >>> cubic_jacobian(rom.cubic, np.zeros(2)).tolist()
     [[0.0, 0.0], [0.0, 0.0]]
@@ -311,6 +307,7 @@ def cubic_equilibrium(rom: Any, axial_m_s2: float, lateral_m_s2: float, steps: i
     return load_stepped_newton(res, jac, rom.modes, scale, steps, "gravity")
 
 
+@doc
 def galerkin_linearisation(rom: Any, q0: np.ndarray, axial_m_s2: float
                            ) -> tuple[np.ndarray, np.ndarray]:
     """Linearise the cubic ROM about its equilibrium: mass and tangent stiffness.
@@ -336,9 +333,7 @@ def galerkin_linearisation(rom: Any, q0: np.ndarray, axial_m_s2: float
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from fcrm import build_rom, load_config
-    >>> rom = build_rom(load_config(overrides={"payload.mass": 0.05}), modes=2)
+    %(rom2)s
     >>> from fcrm.statics.equilibrium import galerkin_linearisation
     >>> m, k = galerkin_linearisation(rom, np.zeros(2), 0.0)
     >>> bool(np.allclose(k, rom.stiffness))

@@ -28,10 +28,12 @@ from scipy.linalg import eigh
 from fcrm.config import Config, ConfigError
 from fcrm.errors import FcrmInputError
 from fcrm.fem import assemble, geometric_stiffness
+from fcrm.statics._docs import doc
 
 BUCKLING_ELEMENTS = 40  # Hermite elements: buckling loads converged to ~1e-7 (tests)
 
 
+@doc
 def static_acceleration(config: Config, base_axial_m_s2: float = 0.0,
                         base_lateral_m_s2: float = 0.0) -> tuple[float, float]:
     """Compute the constant base acceleration (Rx''_s, Ry''_s) equivalent to the loads.
@@ -41,12 +43,7 @@ def static_acceleration(config: Config, base_axial_m_s2: float = 0.0,
 
     Parameters
     ----------
-    config : Config
-        The arm and its ``gravity`` section.
-    base_axial_m_s2 : float, default 0.0
-        Constant axial base acceleration [m/s^2].
-    base_lateral_m_s2 : float, default 0.0
-        Constant lateral base acceleration [m/s^2].
+    %(loads)s
 
     Returns
     -------
@@ -55,8 +52,7 @@ def static_acceleration(config: Config, base_axial_m_s2: float = 0.0,
 
     Examples
     --------
-    >>> from fcrm import load_config
-    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    %(standing)s
     >>> from fcrm.statics.loads import static_acceleration
     >>> static_acceleration(cfg)
     (9.80665, 0.0)
@@ -69,6 +65,7 @@ def static_acceleration(config: Config, base_axial_m_s2: float = 0.0,
     return float(base_axial_m_s2) - g.axial_m_s2, float(base_lateral_m_s2) - g.lateral_m_s2
 
 
+@doc
 def axial_force(config: Config, axial_m_s2: float):
     """Return the axial force N(x) of the straight arm under a constant axial acceleration.
 
@@ -88,8 +85,7 @@ def axial_force(config: Config, axial_m_s2: float):
 
     Examples
     --------
-    >>> from fcrm import load_config
-    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    %(standing)s
     >>> from fcrm.statics.loads import axial_force
     >>> print(f"N(0) = {float(axial_force(cfg, -9.80665)(0.0)):.4f} N")
     N(0) = -1.5653 N
@@ -99,6 +95,7 @@ def axial_force(config: Config, axial_m_s2: float):
     return lambda x: axial_m_s2 * (rho_a * (length - np.asarray(x, dtype=float)) + m_t)
 
 
+@doc
 def fem_buckling_factor(config: Config, force: Any, elements: int = BUCKLING_ELEMENTS
                         ) -> float:
     """Compute the smallest positive lambda with det(K - lambda Kg[N]) = 0 (FE buckling).
@@ -119,8 +116,7 @@ def fem_buckling_factor(config: Config, force: Any, elements: int = BUCKLING_ELE
 
     Examples
     --------
-    >>> from fcrm import load_config
-    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    %(standing)s
     >>> from fcrm.fem import unit_axial_force
     >>> from fcrm.statics.loads import fem_buckling_factor
     >>> print(f"{fem_buckling_factor(cfg, unit_axial_force(cfg), 20):.1f} m/s^2 to buckle")
@@ -135,6 +131,7 @@ def fem_buckling_factor(config: Config, force: Any, elements: int = BUCKLING_ELE
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class Buckling:
     """Buckling of the arm under its constant axial load, as returned by `buckling`.
 
@@ -177,9 +174,7 @@ class Buckling:
 
         Examples
         --------
-        >>> from fcrm.statics.loads import Buckling
-        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
-        ...              payload_kg=0.05)
+        %(buckling)s
         >>> b.buckled
         False
         """
@@ -191,9 +186,7 @@ class Buckling:
 
         Examples
         --------
-        >>> from fcrm.statics.loads import Buckling
-        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
-        ...              payload_kg=0.05)
+        %(buckling)s
         >>> print(f"{b.margin:.2f}")
         20.22
         """
@@ -209,9 +202,7 @@ class Buckling:
 
         Examples
         --------
-        >>> from fcrm.statics.loads import Buckling
-        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
-        ...              payload_kg=0.05)
+        %(buckling)s
         >>> b.to_dict()["buckled"]
         False
         """
@@ -229,9 +220,7 @@ class Buckling:
 
         Examples
         --------
-        >>> from fcrm.statics.loads import Buckling
-        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
-        ...              payload_kg=0.05)
+        %(buckling)s
         >>> b.to_xarray()["critical_payload"].attrs["units"]
         'kg'
         """
@@ -245,23 +234,9 @@ class Buckling:
     def plot(self, ax: Any = None) -> Any:
         """Plot a bar of the present payload [kg] against the critical one.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure when None.
+        %(plot_ax)s
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> from fcrm.statics.loads import Buckling
-        >>> b = Buckling(axial_m_s2=9.80665, load_factor=21.22, critical_payload_kg=1.7,
-        ...              payload_kg=0.05)
+        %(ex_buckling)s
         >>> ax = b.plot()
         """
         import matplotlib.pyplot as plt
@@ -273,6 +248,7 @@ class Buckling:
         return ax
 
 
+@doc
 def buckling(config: Config, base_axial_m_s2: float = 0.0,
              elements: int = BUCKLING_ELEMENTS) -> Buckling:
     """Compute the buckling load factor and critical payload of the arm under gravity.
@@ -280,12 +256,7 @@ def buckling(config: Config, base_axial_m_s2: float = 0.0,
     Gravity plus a constant axial base acceleration base_axial_m_s2 [m/s^2], FE with
     `elements` Hermite elements.
 
-    Parameters
-    ----------
-    config : Config
-        The arm, its payload [kg] and ``gravity`` section.
-    base_axial_m_s2 : float, default 0.0
-        Constant axial base acceleration [m/s^2].
+    %(axial_load)s
     elements : int, default BUCKLING_ELEMENTS
         Number of Hermite elements.
 
@@ -296,8 +267,7 @@ def buckling(config: Config, base_axial_m_s2: float = 0.0,
 
     Examples
     --------
-    >>> from fcrm import load_config
-    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    %(standing)s
     >>> from fcrm.statics.loads import buckling
     >>> print(f"load factor {buckling(cfg).load_factor:.2f}")
     load factor 21.22
@@ -320,15 +290,11 @@ def buckling(config: Config, base_axial_m_s2: float = 0.0,
     return Buckling(ax, factor, crit, m_t)
 
 
+@doc
 def check_buckling(config: Config, base_axial_m_s2: float = 0.0) -> Buckling:
     """Run `buckling`, raising ConfigError (one line naming gravity) if the arm buckles.
 
-    Parameters
-    ----------
-    config : Config
-        The arm, its payload [kg] and ``gravity`` section.
-    base_axial_m_s2 : float, default 0.0
-        Constant axial base acceleration [m/s^2].
+    %(axial_load)s
 
     Returns
     -------
@@ -337,8 +303,7 @@ def check_buckling(config: Config, base_axial_m_s2: float = 0.0) -> Buckling:
 
     Examples
     --------
-    >>> from fcrm import load_config
-    >>> cfg = load_config(overrides={"gravity.orientation": "standing", "payload.mass": 0.05})
+    %(standing)s
     >>> from fcrm.statics.loads import check_buckling
     >>> check_buckling(cfg).buckled
     False

@@ -7,10 +7,28 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.envelope._roots import _illinois, _log_mu
 from fcrm.errors import FcrmInputError
 from fcrm.excitation import BaseMotion, periodic_axial
 from fcrm.rom_types import ReducedOrderModel
+
+# the ripple Parameters; Examples: the one-mode paper arm, 0.5 m/s^2 axial ripple at 2 f1
+doc = docfill(ripples="""\
+Parameters
+----------
+rom : ReducedOrderModel
+    The arm's reduced-order model.
+periods_s : numpy.ndarray
+    Common period T [s] of each ripple, shape (K,).
+specs : sequence of numpy.ndarray
+    Per period, the axial harmonics as rows (multiple m [-], amplitude a [m/s^2],
+    phase [rad]) of the base acceleration sum a cos(2 pi m t / T + phase).""",
+              one_mode=(">>> import numpy as np\n"
+                        ">>> import fcrm\n"
+                        ">>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)\n"
+                        ">>> f1 = rom.natural_frequencies_hz[0]\n"
+                        ">>> ripple = [np.array([[1.0, 0.5, 0.0]])]  # (multiple, a, phase)"))
 
 
 def _periods_specs(periods_s, specs, excitation) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -29,21 +47,14 @@ def _periods_specs(periods_s, specs, excitation) -> tuple[np.ndarray, list[np.nd
     return np.array([t for t, _ in split]), [r for _, r in split]
 
 
+@doc
 def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray | None = None,
                     specs: Sequence[np.ndarray] | None = None,
                     scale: np.ndarray | float = 1.0, *,
                     excitation: Sequence[BaseMotion] | None = None) -> np.ndarray:
     """Largest Floquet multiplier [-] of the arm under each periodic axial ripple.
 
-    Parameters
-    ----------
-    rom : ReducedOrderModel
-        The arm's reduced-order model.
-    periods_s : numpy.ndarray
-        Common period T [s] of each ripple, shape (K,).
-    specs : sequence of numpy.ndarray
-        Per period, the axial harmonics as rows (multiple m [-], amplitude a [m/s^2],
-        phase [rad]) of the base acceleration sum a cos(2 pi m t / T + phase).
+    %(ripples)s
     scale : numpy.ndarray or float
         Factor [-] on all amplitudes (scalar or shape (K,)).
     excitation : sequence of BaseMotion, optional
@@ -59,13 +70,10 @@ def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray | None = None,
 
     Examples
     --------
-    >>> import numpy as np
-    >>> import fcrm
+    %(one_mode)s
     >>> from fcrm.envelope import max_multipliers
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> f1 = rom.natural_frequencies_hz[0]
-    >>> mu = max_multipliers(rom, np.array([1 / (2 * f1)]), [np.array([[1.0, 0.5, 0.0]])])
-    >>> bool(mu[0] < 1)  # 0.5 m/s^2 at 2 f1 is below the threshold
+    >>> mu = max_multipliers(rom, np.array([1 / (2 * f1)]), ripple)
+    >>> bool(mu[0] < 1)  # below the threshold
     True
     """
     from fcrm.floquet import periodic_max_multiplier_batch
@@ -82,6 +90,7 @@ def max_multipliers(rom: ReducedOrderModel, periods_s: np.ndarray | None = None,
 
 
 
+@doc
 def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray | None = None,
                   specs: Sequence[np.ndarray] | None = None, mu1: np.ndarray | None = None,
                   cap: float = 1e3, *,
@@ -91,14 +100,7 @@ def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray | None = None,
     The first crossing of multiplier 1 on the ladder 2^j (stable points climb, unstable ones
     descend), refined by regula falsi in log(scale) to rtol 1e-7.
 
-    Parameters
-    ----------
-    rom : ReducedOrderModel
-        The arm's reduced-order model.
-    periods_s : numpy.ndarray
-        Common period T [s] of each ripple, shape (K,).
-    specs : sequence of numpy.ndarray
-        Per period, axial harmonic rows (multiple m [-], amplitude [m/s^2], phase [rad]).
+    %(ripples)s
     mu1 : numpy.ndarray, optional
         Largest multipliers at scale 1 if already computed (`max_multipliers`).
     cap : float
@@ -116,12 +118,9 @@ def ripple_margin(rom: ReducedOrderModel, periods_s: np.ndarray | None = None,
 
     Examples
     --------
-    >>> import numpy as np
-    >>> import fcrm
+    %(one_mode)s
     >>> from fcrm.envelope import ripple_margin
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> f1 = rom.natural_frequencies_hz[0]
-    >>> margin = ripple_margin(rom, np.array([1 / (2 * f1)]), [np.array([[1.0, 0.5, 0.0]])])
+    >>> margin = ripple_margin(rom, np.array([1 / (2 * f1)]), ripple)
     >>> bool(1 < margin[0] < np.inf)
     True
     """

@@ -3,19 +3,19 @@
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from fcrm.errors import FcrmInputError
+from fcrm.jsonable import JsonAlias
 
 UNSTABLE = 1.0 + 1e-9  # as fcrm.floquet charts: round-off of neutral multipliers is not growth
 
 
 @dataclass(frozen=True, eq=False)
-class Envelope:
+class Envelope(JsonAlias):
     """Operating envelope on the grid speed_m_s (NV,) [m/s] x payload_kg (NM,) [kg].
 
     Parameters
@@ -137,32 +137,6 @@ class Envelope:
         if panel not in draw:
             raise FcrmInputError(f"panel: must be one of all, {', '.join(draw)} (got {panel!r})")
         return draw[panel](ax)
-
-    def to_json_dict(self) -> dict:
-        """Deprecated alias of to_dict().
-
-        Returns
-        -------
-        dict
-            As `to_dict`.
-
-        Examples
-        --------
-        The alias warns once per call:
-
-        >>> import fcrm
-        >>> import warnings
-        >>> from fcrm.envelope import operating_envelope
-        >>> old = operating_envelope(fcrm.load_config(), [0.12], [0.05], modes=1)
-        >>> with warnings.catch_warnings(record=True) as caught:
-        ...     warnings.simplefilter("always")
-        ...     _ = old.to_json_dict()
-        >>> caught[0].category.__name__
-        'DeprecationWarning'
-        """
-        warnings.warn("to_json_dict() is deprecated, use to_dict()", DeprecationWarning,
-                      stacklevel=2)
-        return self.to_dict()
 
     def to_dict(self) -> dict:
         """Plain dict for JSON (non-finite values become null through fcrm.jsonable).

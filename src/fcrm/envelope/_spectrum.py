@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config, Drive
 from fcrm.errors import FcrmInputError
 from fcrm.excitation import BaseMotion
@@ -56,6 +57,15 @@ class DriveHarmonic(NamedTuple):
     phase: float
     order: float
     reference: str
+
+# the Parameters of a drive at a traverse speed
+doc = docfill(drive_speed="""\
+Parameters
+----------
+config : Config or Drive
+    The drive: screw lead [m/rev], pole pairs and ripple harmonics.
+speed_m_s : float
+    Traverse speed v [m/s], > 0.""")
 
 
 def _drive(config: Config | Drive) -> Drive:
@@ -142,15 +152,11 @@ def rotation_frequency_hz(config: Config | Drive, speed_m_s: float) -> float:
     return _check_speed(speed_m_s) / _drive(config).screw_lead
 
 
+@doc
 def common_period_s(config: Config | Drive, speed_m_s: float) -> float:
     """Common period T [s] of all drive harmonics at traverse speed v [m/s].
 
-    Parameters
-    ----------
-    config : Config or Drive
-        The drive: screw lead [m/rev], pole pairs and ripple harmonics.
-    speed_m_s : float
-        Traverse speed v [m/s], > 0.
+    %(drive_speed)s
 
     Returns
     -------
@@ -160,9 +166,11 @@ def common_period_s(config: Config | Drive, speed_m_s: float) -> float:
     Examples
     --------
     >>> import fcrm
-    >>> from fcrm.envelope import common_period_s
-    >>> print(f"{common_period_s(fcrm.load_config(), 0.5):.3f} s")
-    0.020 s
+    >>> from fcrm.envelope import common_period_s, rotation_frequency_hz
+    >>> cfg = fcrm.load_config()
+    >>> period = common_period_s(cfg, 0.5)  # D = 1 motor turn for the paper's drive
+    >>> print(f"{period:.3f} s = {period * rotation_frequency_hz(cfg, 0.5):.0f} turn(s)")
+    0.020 s = 1 turn(s)
     """
     den, _ = harmonic_multiples(config)
     return den / rotation_frequency_hz(config, speed_m_s)
@@ -203,6 +211,7 @@ def drive_spectrum(config: Config | Drive, speed_m_s: float) -> tuple[DriveHarmo
     return tuple(out)
 
 
+@doc
 def drive_motion(config: Config | Drive, speed_m_s: float) -> BaseMotion:
     """The drive's ripple at traverse speed v [m/s] as a base motion (harmonics only).
 
@@ -211,12 +220,7 @@ def drive_motion(config: Config | Drive, speed_m_s: float) -> BaseMotion:
     `max_multipliers`, `ripple_margin`). The traverse itself (constant speed) adds no base
     acceleration.
 
-    Parameters
-    ----------
-    config : Config or Drive
-        The drive: screw lead [m/rev], pole pairs and ripple harmonics.
-    speed_m_s : float
-        Traverse speed v [m/s], > 0.
+    %(drive_speed)s
 
     Returns
     -------

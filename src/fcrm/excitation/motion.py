@@ -13,10 +13,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
 from fcrm.excitation.kernel import base_acceleration, move_state
 
 _DIRS = {"axial": 0, "lateral": 1}
+
+# the Parameters of one harmonic a cos(2 pi f t + phase)
+doc = docfill(harmonic="""\
+amplitude_m_s2 : float
+    Amplitude a [m/s^2], >= 0.
+frequency_hz : float
+    Frequency f [Hz], >= 0.
+phase_rad : float, default 0.0
+    Phase [rad].""")
 
 
 def _finite(name: str, v: float, lo: float | None = 0.0, strict: bool = False) -> float:
@@ -188,6 +198,7 @@ class BaseMotion:
                 "position_m": x, "speed_m_s": v}
 
 
+@doc
 def harmonic(direction: str, amplitude_m_s2: float, frequency_hz: float,
              phase_rad: float = 0.0) -> BaseMotion:
     """Build one harmonic base acceleration a cos(2 pi f t + phase) along direction.
@@ -196,12 +207,7 @@ def harmonic(direction: str, amplitude_m_s2: float, frequency_hz: float,
     ----------
     direction : {"axial", "lateral"}
         Along the arm (parametric) or across it (forcing).
-    amplitude_m_s2 : float
-        Amplitude a [m/s^2], >= 0.
-    frequency_hz : float
-        Frequency f [Hz], >= 0.
-    phase_rad : float, default 0.0
-        Phase [rad].
+    %(harmonic)s
 
     Returns
     -------
@@ -221,58 +227,36 @@ def harmonic(direction: str, amplitude_m_s2: float, frequency_hz: float,
                       label=f"{direction} {a:g} m/s^2 @ {f:g} Hz")
 
 
-def harmonic_axial(amplitude_m_s2: float, frequency_hz: float,
-                   phase_rad: float = 0.0) -> BaseMotion:
-    """Build an axial (parametric) base acceleration Rx'' = a cos(2 pi f t + phase).
+def _one_direction(direction: str, kind: str, symbol: str, example: str, result: str):
+    """harmonic() with its direction fixed: the public harmonic_axial / harmonic_lateral."""
+    def build(amplitude_m_s2: float, frequency_hz: float, phase_rad: float = 0.0) -> BaseMotion:
+        return harmonic(direction, amplitude_m_s2, frequency_hz, phase_rad)
+
+    build.__name__ = build.__qualname__ = f"harmonic_{direction}"
+    build.__doc__ = f"""Build {kind} base acceleration {symbol} = a cos(2 pi f t + phase).
 
     Parameters
     ----------
-    amplitude_m_s2 : float
-        Amplitude a [m/s^2], >= 0.
-    frequency_hz : float
-        Frequency f [Hz], >= 0.
-    phase_rad : float, default 0.0
-        Phase [rad].
+    %(harmonic)s
 
     Returns
     -------
     BaseMotion
-        The one-harmonic axial motion.
+        The one-harmonic {direction} motion.
 
     Examples
     --------
-    >>> from fcrm.excitation import harmonic_axial
-    >>> harmonic_axial(25.0, 14.0).harmonics
-    (('axial', 25.0, 14.0, 0.0),)
+    >>> from fcrm.excitation import harmonic_{direction}
+    >>> harmonic_{direction}({example}).harmonics
+    {result}
     """
-    return harmonic("axial", amplitude_m_s2, frequency_hz, phase_rad)
+    return doc(build)
 
 
-def harmonic_lateral(amplitude_m_s2: float, frequency_hz: float,
-                     phase_rad: float = 0.0) -> BaseMotion:
-    """Build a lateral (forcing) base acceleration Ry'' = a cos(2 pi f t + phase).
-
-    Parameters
-    ----------
-    amplitude_m_s2 : float
-        Amplitude a [m/s^2], >= 0.
-    frequency_hz : float
-        Frequency f [Hz], >= 0.
-    phase_rad : float, default 0.0
-        Phase [rad].
-
-    Returns
-    -------
-    BaseMotion
-        The one-harmonic lateral motion.
-
-    Examples
-    --------
-    >>> from fcrm.excitation import harmonic_lateral
-    >>> harmonic_lateral(0.5, 7.0).harmonics
-    (('lateral', 0.5, 7.0, 0.0),)
-    """
-    return harmonic("lateral", amplitude_m_s2, frequency_hz, phase_rad)
+harmonic_axial = _one_direction("axial", "an axial (parametric)", "Rx''", "25.0, 14.0",
+                                "(('axial', 25.0, 14.0, 0.0),)")
+harmonic_lateral = _one_direction("lateral", "a lateral (forcing)", "Ry''", "0.5, 7.0",
+                                  "(('lateral', 0.5, 7.0, 0.0),)")
 
 
 def axial(a0_m_s2: float, frequency_hz: float, phase_rad: float = 0.0) -> BaseMotion:

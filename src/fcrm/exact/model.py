@@ -35,7 +35,10 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
 
+from fcrm import runge_kutta as _rk
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.exact.equilibrium import exact_equilibrium
@@ -713,6 +716,42 @@ def exact_rhs(t: float, y: np.ndarray, mdl: tuple, harm, ws: tuple,
     for i in range(n):
         out[i] = y[n + i]
     return exact_accel(y[:n], y[n:], ax, ay, mdl, ws, out[n:])
+
+
+# --- the exact model's binding to fcrm.runge_kutta's kernels (resolved by the tuple's type) ---
+
+def _exact(mdl) -> bool:
+    # as_tuple's 8 arrays (the cubic model's tuple has 13)
+    return isinstance(mdl, types.BaseTuple) and len(mdl) == 8
+
+
+@overload(_rk.rhs, inline="always")
+def _bind_rhs(t, y, mdl, exc, dy, ws):
+    if _exact(mdl):
+        def impl(t, y, mdl, exc, dy, ws):
+            return exact_rhs(t, y, mdl, exc, ws, dy)
+        return impl
+
+
+@overload(_rk.state_size, inline="always")
+def _bind_size(mdl, y):
+    if _exact(mdl):
+        return lambda mdl, y: y.shape[0]
+
+
+@overload(_rk.stop_value, inline="always")
+def _bind_stop(mdl, y):
+    if _exact(mdl):
+        # psi_tip: a run stops on the tip rotation theta(L)
+        return lambda mdl, y: _rk.weighted_sum(mdl[4], y)
+
+
+@numba.njit(cache=True)
+def kernel_workspace(mdl: tuple, n: int) -> tuple:
+    """Fresh work arrays of the compiled kernels for n modes (as ExactModel.workspace)."""
+    nq = mdl[3].shape[1]
+    return (np.empty((2 * n + 2, nq)), np.empty(2 * n + 2), np.empty((4, nq)),
+            np.empty((n, n + 1)))
 
 
 @numba.njit(cache=True)

@@ -13,8 +13,8 @@ return the same result types as for the cubic model. The differences:
   sampled |y(L)| exceeds tip_limit_m (default L, which an inextensible arm cannot reach).
 * Integrators: the exact model's compiled DOPRI5 (`fcrm.exact.dopri5_exact`, same
   tolerance semantics as the cubic path, steps at most a quarter period of the highest mode)
-  or a compiled fixed-step RK4 (`rk4_exact` below); both take the packed `BaseMotion`
-  (harmonics, point-to-point moves, servo ripple).
+  or its fixed-step RK4 (`fcrm.exact.integrate.rk4_exact`, fcrm.runge_kutta's kernel); both
+  take the packed `BaseMotion` (harmonics, point-to-point moves, servo ripple).
 * The Poincare-section steady-state detection is the cubic path's (fcrm.simulate.steady),
   run period by period from Python around the compiled integrators; sweeps run their chains
   one after the other (the exact integrator does not release the GIL).
@@ -29,9 +29,9 @@ import numba
 import numpy as np
 
 from fcrm.errors import FcrmInputError
-from fcrm.exact.integrate import NONFINITE, OK, _status, dopri5_exact
+from fcrm.exact.integrate import OK, dopri5_exact, rk4_exact
 from fcrm.exact.integrate import STATUS_TEXT as _EXACT_TEXT
-from fcrm.exact.model import ExactModel, exact_accel, exact_rhs, tip_state
+from fcrm.exact.model import ExactModel, exact_accel, kernel_workspace, tip_state
 from fcrm.excitation import BaseMotion
 from fcrm.excitation.kernel import base_acceleration
 from fcrm.simulate.core import (
@@ -43,70 +43,24 @@ from fcrm.simulate.core import (
 )
 from fcrm.simulate.steady import (
     NRES,
-    R_AMP,
     R_CONV,
     R_H,
     R_MULT,
-    R_PERIODS,
     R_QUASI,
     R_STATUS,
-    SteadyState,
-    check_steady_arguments,
-    excitation_motion,
     finish_steady,
     poincare_check,
     static_motion,
+    steady_result,
+    steady_setup,
 )
-from fcrm.simulate.sweep import FrequencySweep, check_sweep_arguments
+from fcrm.simulate.sweep import FrequencySweep, sweep_arguments, sweep_result
 
 TIP_LIMIT = 4
 STATUS_TEXT = {**_EXACT_TEXT, TIP_LIMIT: "tip deflection exceeded the tip limit"}
 
 
 # --- compiled helpers ---------------------------------------------------------------------
-
-@numba.njit(cache=True)
-def rk4_exact(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nstep: int,
-              theta_limit: float, Y: np.ndarray) -> tuple[int, int]:
-    """Classical fixed-step RK4 of the exact model from (t0 [s], y0), step h [s]; Y[0] = y0,
-    Y[s] the state after s steps. Returns (status, rows written); stops on a non-finite state
-    or |theta(L)| > theta_limit [rad]."""
-    n2 = y0.shape[0]
-    n = n2 // 2
-    nq = mdl[3].shape[1]
-    ws = (np.empty((2 * n + 2, nq)), np.empty(2 * n + 2), np.empty((4, nq)),
-          np.empty((n, n + 1)))
-    k1 = np.empty(n2)
-    k2 = np.empty(n2)
-    k3 = np.empty(n2)
-    k4 = np.empty(n2)
-    ys = np.empty(n2)
-    y = y0.copy()
-    for i in range(n2):
-        Y[0, i] = y[i]
-    for s in range(nstep):
-        t = t0 + s * h
-        ok = exact_rhs(t, y, mdl, exc, ws, k1)
-        for i in range(n2):
-            ys[i] = y[i] + 0.5 * h * k1[i]
-        ok = ok and exact_rhs(t + 0.5 * h, ys, mdl, exc, ws, k2)
-        for i in range(n2):
-            ys[i] = y[i] + 0.5 * h * k2[i]
-        ok = ok and exact_rhs(t + 0.5 * h, ys, mdl, exc, ws, k3)
-        for i in range(n2):
-            ys[i] = y[i] + h * k3[i]
-        ok = ok and exact_rhs(t + h, ys, mdl, exc, ws, k4)
-        if not ok:
-            return NONFINITE, s + 1
-        for i in range(n2):
-            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        st = _status(y, mdl[4], theta_limit)
-        if st != OK:
-            return st, s + 1
-        for i in range(n2):
-            Y[s + 1, i] = y[i]
-    return OK, nstep + 1
-
 
 @numba.njit(cache=True)
 def tips_into(Y: np.ndarray, mdl: tuple, out: np.ndarray) -> None:
@@ -129,8 +83,7 @@ def _post(mdl: tuple, exc: tuple, t: np.ndarray, Y: np.ndarray, tips: np.ndarray
     wl = mdl[2]
     g = wl.shape[0]
     nq = psi.shape[1]
-    ws = (np.empty((2 * n + 2, nq)), np.empty(2 * n + 2), np.empty((4, nq)),
-          np.empty((n, n + 1)))
+    ws = kernel_workspace(mdl, n)
     qdd = np.empty(n)
     harm, seg, rip, mv = exc
     for k in range(t.shape[0]):
@@ -264,6 +217,8 @@ def simulate_exact_model(model: ExactModel, duration_s: float, axial=None, later
     """`fcrm.simulate.simulate` for the exact model (same arguments; see the module doc).
     The exact model has no DOP853: method "dop853" (the cubic path's default adaptive
     method) integrates with its DOPRI5 at the same tolerances; result.method says "dopri5"."""
+    # the set-up reads like fcrm.simulate.core.simulate's, with the exact model's own initial
+    # state (exact tip deflection), limits and static load: a shared helper would need them all
     check_run_arguments(method, duration_s, rtol, samples_per_period)
     method = "dopri5" if method == "dop853" else method
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
@@ -368,29 +323,6 @@ def steady_loop(model: ExactModel, mdl: tuple, exc: tuple, y: np.ndarray, period
     finish_steady(res, pmax, pmin, k, status, h)
 
 
-def _steady_result(res: np.ndarray, per: float, y: np.ndarray, parametric_only: bool
-                   ) -> SteadyState:
-    st = int(res[R_STATUS])
-    bounded = st == OK
-    conv = bool(res[R_CONV]) and bounded
-    mult = int(res[R_MULT]) if conv else 0
-    amp = float(res[R_AMP]) if bounded else None
-    warn = None
-    if not bounded:
-        warn = f"unbounded: {STATUS_TEXT[st]}"
-    elif not conv:
-        warn = ("no periodic orbit up to the period budget: "
-                + ("stationary envelope (quasi-periodic or chaotic)" if res[R_QUASI]
-                   else "still transient"))
-    return SteadyState(
-        bounded=bounded, tip_amplitude_mm=None if amp is None else 1e3 * amp,
-        period_s=mult * per if conv else None, excitation_period_s=per, period_multiple=mult,
-        converged=conv, period_doubling=conv and mult >= 2 * (2 if parametric_only else 1),
-        quasi_periodic=bool(res[R_QUASI]) and bounded, transient_s=float(res[R_PERIODS]) * per,
-        periods_simulated=int(res[R_PERIODS]), final_state=y.copy(), status=STATUS_TEXT[st],
-        warning=warn)
-
-
 def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: float,
                              lateral_amplitude_m_s2: float = 0.0,
                              lateral_frequency_hz: float | None = None, q0=None, qd0=None,
@@ -421,16 +353,10 @@ def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: fl
         return steady_shooting(model, (a0_m_s2, frequency_hz) if a0_m_s2 > 0 else None, lat,
                                response_periods, q0, qd0, settle_periods, shooting_iterations,
                                rtol, 1e-13 if atol is None else atol)
-    check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
-    mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
-                                 lateral_frequency_hz)
-    own = static_of(model)
-    if static_acceleration_m_s2 is None and own is not None:
-        static_acceleration_m_s2 = own[0]
-    static = static_motion(static_acceleration_m_s2)
-    mot = mot + static
-    if tol is None:
-        tol = 1e-9 if static.harmonics else 1e-6
+    mot, per, tol, parametric_only = steady_setup(
+        model, method, frequency_hz, a0_m_s2, lateral_amplitude_m_s2, lateral_frequency_hz,
+        samples_per_period, min_periods, max_periods, max_multiple, static_acceleration_m_s2,
+        tol)
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
     y = initial_state_exact(model, q0, qd0, initial_tip_m)
     tmax = float(np.max(np.abs(model.tip_shape)))
@@ -438,8 +364,7 @@ def steady_state_exact_model(model: ExactModel, frequency_hz: float, a0_m_s2: fl
     steady_loop(model, model.as_tuple(), mot.pack(), y, per, method == "rk4",
                 samples_per_period, rtol, _atol(model, rtol, atol), lim, thl, min_periods,
                 max_periods, tol, atol_tip_m / tmax, max_multiple, -1.0, res)
-    return _steady_result(res, per, y, a0_m_s2 > 0 and lateral_amplitude_m_s2 == 0
-                          and not any(h[0] == "lateral" for h in static.harmonics))
+    return steady_result(res, per, y, parametric_only, STATUS_TEXT)
 
 
 # --- frequency sweep ----------------------------------------------------------------------
@@ -456,14 +381,9 @@ def frequency_sweep_exact_model(model: ExactModel, frequencies_hz, a0_m_s2,
                                 theta_limit_rad: float = math.pi) -> FrequencySweep:
     """`fcrm.simulate.frequency_sweep` for the exact model (same arguments and re-seeding
     rules; `threads` is accepted and ignored: the chains run one after the other)."""
-    if static_of(model) is not None:
-        raise FcrmInputError("gravity: frequency_sweep does not run about the static "
-                             "equilibrium yet; use steady_state per frequency")
-    f, a0 = check_sweep_arguments(model.modes, frequencies_hz, a0_m_s2, direction, method, mode,
-                                  lateral_amplitude_m_s2, samples_per_period, min_periods,
-                                  max_periods)
-    if model.tip_shape[mode - 1] == 0:
-        raise FcrmInputError(f"mode: mode {mode} has no tip deflection to seed")
+    f, a0 = sweep_arguments(model, frequencies_hz, a0_m_s2, direction, method, mode,
+                            lateral_amplitude_m_s2, initial_tip_m, floor_tip_m,
+                            samples_per_period, min_periods, max_periods, threads)
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
     dirs = ("up", "down") if direction == "both" else (direction,)
     n = model.modes
@@ -501,10 +421,4 @@ def frequency_sweep_exact_model(model: ExactModel, frequencies_hz, a0_m_s2,
                     y, h = y0.copy(), -1.0
                 else:
                     h = res[R_H]
-    elapsed = time.perf_counter() - t0
-    ok = out[..., R_STATUS] == OK
-    conv = ok & (out[..., R_CONV] == 1.0)
-    return FrequencySweep(
-        f, a0, dirs, np.where(ok, 1e3 * out[..., R_AMP], np.inf), ok, conv,
-        np.where(conv, out[..., R_MULT], 0).astype(int), ok & (out[..., R_QUASI] == 1.0),
-        method, elapsed, None)
+    return sweep_result(f, a0, dirs, out, method, time.perf_counter() - t0)

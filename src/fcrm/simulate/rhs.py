@@ -14,7 +14,8 @@ inlining compiles several times slower.
 
 Note on numba's cache: a cached caller keeps the machine code of what it inlined or called
 when it was compiled, and numba checks only the caller's own file; after changing this file,
-delete the __pycache__/*.nbi / *.nbc files of the modules that use it.
+delete the __pycache__/*.nbi / *.nbc files of the modules that use it (fcrm/__pycache__/
+runge_kutta.* included: its kernels inline state_derivative, bound to them below).
 
 The model travels through numba as the tuple built by `model_tuple`, ``mdl = (M0, C, K, G, f,
 K3, E, tip, Em, Ev, K3c, sym, dims)`` (Em, Ev, K3c: the tensors folded over symmetric index
@@ -29,6 +30,10 @@ import math
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
+
+from fcrm import runge_kutta as _rk
 
 # the base excitation is fcrm.excitation's; re-exported for existing callers
 from fcrm.excitation.kernel import (  # noqa: F401
@@ -126,6 +131,8 @@ def accel_into(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndarray,
     return _solve_ldl(mw, out, off)
 
 
+# the same LDL^T as the end of state_derivative, kept twice on purpose: that copy is inlined
+# flat into the kernels (a call there costs as much as the arithmetic at N = 3)
 @numba.njit(cache=True, _nrt=False)
 def _solve_ldl(mw: np.ndarray, out: np.ndarray, off: int) -> bool:
     """Solve M x = b in place (upper triangle of mw, b in mw[:, N]) by M = U^T D U."""
@@ -255,10 +262,35 @@ def state_derivative(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.nda
 @numba.njit(cache=True)
 def tip_value(y: np.ndarray, tip: np.ndarray) -> float:
     """Tip deflection [m] of the state y = [q, q']."""
-    w = 0.0
-    for i in range(tip.shape[0]):
-        w += tip[i] * y[i]
-    return w
+    return _rk.weighted_sum(tip, y)
+
+
+# --- the cubic model's binding to fcrm.runge_kutta's kernels (resolved by the tuple's type) ---
+
+def _cubic(mdl) -> bool:
+    # model_tuple's 13 arrays (the exact model's tuple has 8)
+    return isinstance(mdl, types.BaseTuple) and len(mdl) == 13
+
+
+@overload(_rk.rhs, inline="always")
+def _bind_rhs(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.ndarray,
+              mw: np.ndarray):  # state_derivative's very signature (numba compares them)
+    if _cubic(mdl):
+        return state_derivative.py_func
+
+
+@overload(_rk.state_size, inline="always")
+def _bind_size(mdl, y):
+    if _cubic(mdl):
+        n2 = 2 * mdl.types[12].ndim  # static: the kernels' small loops unroll
+        return lambda mdl, y: n2
+
+
+@overload(_rk.stop_value, inline="always")
+def _bind_stop(mdl, y):
+    if _cubic(mdl):
+        # tip_shape: a run stops on the tip deflection
+        return lambda mdl, y: _rk.weighted_sum(mdl[7], y)
 
 
 def model_tuple(rom) -> tuple:

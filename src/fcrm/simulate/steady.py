@@ -13,8 +13,9 @@ import numpy as np
 from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
 from fcrm.excitation.motion import BaseMotion, harmonic_axial, harmonic_lateral
+from fcrm.runge_kutta import check_rk4_steps, rk4_step
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION, initial_state
-from fcrm.simulate.integrators import OK, STATUS_TEXT, dopri5, rk4_step
+from fcrm.simulate.integrators import OK, STATUS_TEXT, dopri5
 from fcrm.simulate.rhs import model_tuple, tip_value
 
 # layout of the kernel's result vector
@@ -54,7 +55,8 @@ def poincare_check(P: np.ndarray, D1: np.ndarray, k: int, nmax: int, tol: float,
                    res: np.ndarray) -> bool:
     """After Poincare point k (ring buffer P of 2 nmax + 1 states, D1 the distances of
     successive points): True, with res[R_CONV] = 1, res[R_MULT] = m and res[R_AMP], if the
-    points repeat with period m <= nmax to tol (relative) + atol_q (absolute)."""
+    points repeat with period m <= nmax to tol (relative) + atol_q (absolute); the absolute
+    part only for a state below atol_q or with tol |P| >= atol_q."""
     R = P.shape[0]
     ik = k % R
     for m in range(1, nmax + 1):
@@ -64,8 +66,15 @@ def poincare_check(P: np.ndarray, D1: np.ndarray, k: int, nmax: int, tol: float,
         for j in range(m):
             a = P[(k - j) % R]
             b = P[(k - j - m) % R]
-            lim = tol * math.sqrt(_norm2(a, n, om)) + atol_q
-            if _dist2(a, b, n, om) > lim * lim:
+            a2 = _norm2(a, n, om)
+            rel = tol * math.sqrt(a2)
+            d2 = _dist2(a, b, n, om)
+            # the absolute floor counts for a state that has decayed to it or is large enough
+            # that the floor is at most the relative part; a small state that still grows
+            # (in a tongue, from a re-seeded start) passes the floor at its turning point,
+            # yet is no orbit (issue 17)
+            floor = a2 <= atol_q * atol_q or rel >= atol_q
+            if d2 > (rel + atol_q) ** 2 or (d2 > rel * rel and not floor):
                 good = False
                 break
         if good and m > 1:
@@ -123,8 +132,6 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
     pmin = np.full(max_periods + 1, np.inf)
     k1 = np.empty(n2)
     k2 = np.empty(n2)
-    k3 = np.empty(n2)
-    k4 = np.empty(n2)
     ys = np.empty(n2)
     mw = np.empty((n, n + 1))
     te = np.empty(spp)
@@ -155,7 +162,7 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
                 break
         for j in range(spp):
             if use_rk4:
-                if not rk4_step(mdl, exc, t0 + j * hh, y, hh, k1, k2, k3, k4, ys, mw):
+                if not rk4_step(mdl, exc, t0 + j * hh, y, hh, k1, k2, ys, mw):
                     status = 2
                     break
                 s = tip_value(y, tip)
@@ -475,28 +482,10 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     >>> print(st.status, f"{st.tip_amplitude_mm:.1f} mm")
     ok 201.4 mm
     """
-    check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
-    mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
-                                 lateral_frequency_hz)
-    if method == "rk4":
-        # RK4 is unstable for w h > 2 sqrt(2): the highest mode would blow up and be
-        # reported as an unbounded response, a numerical artefact, so refuse instead
-        w_max = float(np.max(rom.natural_frequencies))
-        if w_max * per / samples_per_period > 2.5:
-            need = math.ceil(w_max * per / 2.0)
-            raise FcrmInputError(
-                f"samples_per_period: {samples_per_period} rk4 steps per excitation period "
-                f"({per:.4g} s) are unstable for the highest mode ({w_max / (2 * math.pi):.4g}"
-                f" Hz); use >= {need} or method='dopri5'")
-    from fcrm.simulate.core import static_of
-
-    own = static_of(rom)
-    if static_acceleration_m_s2 is None and own is not None:
-        static_acceleration_m_s2 = own[0]
-    static = static_motion(static_acceleration_m_s2)
-    mot = mot + static
-    if tol is None:
-        tol = 1e-9 if static.harmonics else 1e-6
+    mot, per, tol, parametric_only = steady_setup(
+        rom, method, frequency_hz, a0_m_s2, lateral_amplitude_m_s2, lateral_frequency_hz,
+        samples_per_period, min_periods, max_periods, max_multiple, static_acceleration_m_s2,
+        tol)
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)
     y = initial_state(rom, q0, qd0, initial_tip_m)
     qs = 1e-3 / np.max(np.abs(rom.tip_shape))
@@ -505,12 +494,48 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
     steady_kernel(model_tuple(rom), mot.pack(), y, per, method == "rk4", samples_per_period,
                   rtol, at, lim, min_periods, max_periods, tol,
                   atol_tip_m / np.max(np.abs(rom.tip_shape)), max_multiple, -1.0, res)
-    return _result(rom, res, per, y, a0_m_s2 > 0 and lateral_amplitude_m_s2 == 0
-                   and not any(h[0] == "lateral" for h in static.harmonics))
+    return _result(rom, res, per, y, parametric_only)
 
 
 def _result(rom, res: np.ndarray, per: float, y: np.ndarray, parametric_only: bool
             ) -> SteadyState:
+    return steady_result(res, per, y, parametric_only, STATUS_TEXT, rom.length)
+
+
+def steady_setup(model, method: str, frequency_hz: float, a0_m_s2: float,
+                 lateral_amplitude_m_s2: float, lateral_frequency_hz: float | None,
+                 samples_per_period: int, min_periods: int, max_periods: int,
+                 max_multiple: int, static_acceleration_m_s2: tuple[float, float] | None,
+                 tol: float | None) -> tuple[BaseMotion, float, float, bool]:
+    """Validate a steady-state search (either model) and build its excitation.
+
+    Returns the base motion (plus the static load: the argument's, else the model's own
+    under gravity), its period [s], the Poincare tolerance (default 1e-6, 1e-9 under a
+    static load) and whether the excitation is purely parametric (axial only).
+    """
+    from fcrm.simulate.core import static_of
+
+    check_steady_arguments(method, samples_per_period, min_periods, max_periods, max_multiple)
+    mot, per = excitation_motion(frequency_hz, a0_m_s2, lateral_amplitude_m_s2,
+                                 lateral_frequency_hz)
+    if method == "rk4":
+        check_rk4_steps(float(np.max(model.natural_frequencies)), per, samples_per_period)
+    own = static_of(model)
+    if static_acceleration_m_s2 is None and own is not None:
+        static_acceleration_m_s2 = own[0]
+    static = static_motion(static_acceleration_m_s2)
+    if tol is None:
+        tol = 1e-9 if static.harmonics else 1e-6
+    parametric_only = (a0_m_s2 > 0 and lateral_amplitude_m_s2 == 0
+                       and not any(h[0] == "lateral" for h in static.harmonics))
+    return mot + static, per, tol, parametric_only
+
+
+def steady_result(res: np.ndarray, per: float, y: np.ndarray, parametric_only: bool,
+                  status_text: dict, length_m: float | None = None) -> SteadyState:
+    """The SteadyState of a steady-state kernel's result vector res (layout R_*), for the
+    excitation period per [s] and the final Poincare point y; length_m [m]: the cubic
+    model's, for its range-of-validity warning (None: no such warning)."""
     st = int(res[R_STATUS])
     bounded = st == OK
     conv = bool(res[R_CONV]) and bounded
@@ -519,9 +544,9 @@ def _result(rom, res: np.ndarray, per: float, y: np.ndarray, parametric_only: bo
     base = 2 if parametric_only else 1
     warn = None
     if not bounded:
-        warn = f"unbounded: {STATUS_TEXT[st]}"
-    elif amp is not None and amp > LARGE_AMPLITUDE_FRACTION * rom.length:
-        warn = (f"amplitude {amp / rom.length:.2f} L: the cubic model is past its range of "
+        warn = f"unbounded: {status_text[st]}"
+    elif length_m is not None and amp > LARGE_AMPLITUDE_FRACTION * length_m:
+        warn = (f"amplitude {amp / length_m:.2f} L: the cubic model is past its range of "
                 "validity")
     elif not conv:
         warn = ("no periodic orbit up to the period budget: "
@@ -532,5 +557,5 @@ def _result(rom, res: np.ndarray, per: float, y: np.ndarray, parametric_only: bo
         period_s=mult * per if conv else None, excitation_period_s=per, period_multiple=mult,
         converged=conv, period_doubling=conv and mult >= 2 * base,
         quasi_periodic=bool(res[R_QUASI]) and bounded, transient_s=float(res[R_PERIODS]) * per,
-        periods_simulated=int(res[R_PERIODS]), final_state=y.copy(), status=STATUS_TEXT[st],
+        periods_simulated=int(res[R_PERIODS]), final_state=y.copy(), status=status_text[st],
         warning=warn)

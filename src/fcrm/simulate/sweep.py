@@ -26,6 +26,7 @@ import numpy as np
 
 from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
+from fcrm.runge_kutta import check_rk4_steps
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION
 from fcrm.simulate.integrators import OK
 from fcrm.simulate.rhs import model_tuple
@@ -507,26 +508,13 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
     >>> fs.directions, fs.frequencies_hz.tolist()
     (('up',), [13.5, 14.17])
     """
-    from fcrm.simulate.core import static_of
-
-    if static_of(rom) is not None:
-        raise FcrmInputError("gravity: frequency_sweep does not run about the static "
-                             "equilibrium yet; use steady_state per frequency")
-    f, a0 = check_sweep_arguments(rom.modes, frequencies_hz, a0_m_s2, direction, method, mode,
-                                  lateral_amplitude_m_s2, samples_per_period, min_periods,
-                                  max_periods)
-    if not (math.isfinite(initial_tip_m) and initial_tip_m > 0):
-        raise FcrmInputError(f"initial_tip: must be > 0 m (got {initial_tip_m})")
-    if not (math.isfinite(floor_tip_m) and floor_tip_m >= 0):
-        raise FcrmInputError(f"floor_tip: must be >= 0 m (got {floor_tip_m})")
-    if threads is not None and int(threads) < 1:
-        raise FcrmInputError(f"threads: must be >= 1 (got {threads})")
+    f, a0 = sweep_arguments(rom, frequencies_hz, a0_m_s2, direction, method, mode,
+                            lateral_amplitude_m_s2, initial_tip_m, floor_tip_m,
+                            samples_per_period, min_periods, max_periods, threads)
     dirs = ("up", "down") if direction == "both" else (direction,)
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)
     n = rom.modes
     y0 = np.zeros(2 * n)
-    if rom.tip_shape[mode - 1] == 0:
-        raise FcrmInputError(f"mode: mode {mode} has no tip deflection to seed")
     y0[mode - 1] = initial_tip_m / rom.tip_shape[mode - 1]
     tmax = np.max(np.abs(rom.tip_shape))
     qs = 1e-3 / tmax
@@ -553,23 +541,51 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
     elapsed = time.perf_counter() - t0
     last_sweep_stats.clear()
     last_sweep_stats.update(stats, threads=nthreads, elapsed_s=elapsed)
-    shape = (len(dirs), a0.size, f.size)
-    amp = np.full(shape, np.nan)  # unbounded: NaN with bounded False (README convention)
-    bounded = np.zeros(shape, bool)
-    conv = np.zeros(shape, bool)
-    mult = np.zeros(shape, int)
-    quasi = np.zeros(shape, bool)
+    grid = np.zeros((len(dirs), a0.size, f.size, NRES))
     for c, (d, ia) in enumerate(chains):
-        idx = slice(None) if d == "up" else slice(None, None, -1)
-        r = out[c][idx]
-        di = dirs.index(d)
-        ok = r[:, R_STATUS] == OK
-        bounded[di, ia] = ok
-        amp[di, ia] = np.where(ok, 1e3 * r[:, R_AMP], np.nan)
-        conv[di, ia] = ok & (r[:, R_CONV] == 1.0)
-        mult[di, ia] = np.where(conv[di, ia], r[:, R_MULT], 0).astype(int)
-        quasi[di, ia] = ok & (r[:, R_QUASI] == 1.0)
+        grid[dirs.index(d), ia] = out[c][slice(None) if d == "up" else slice(None, None, -1)]
+    return sweep_result(f, a0, dirs, grid, method, elapsed, rom.length)
+
+
+def sweep_arguments(model, frequencies_hz, a0_m_s2, direction: str, method: str, mode: int,
+                    lateral_amplitude_m_s2: float, initial_tip_m: float, floor_tip_m: float,
+                    samples_per_period: int, min_periods: int, max_periods: int,
+                    threads: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """Validate a frequency sweep of either model (raises FcrmInputError, naming the
+    argument); returns the sorted frequencies [Hz] and the a0 values [m/s^2]."""
+    from fcrm.simulate.core import static_of
+
+    if static_of(model) is not None:
+        raise FcrmInputError("gravity: frequency_sweep does not run about the static "
+                             "equilibrium yet; use steady_state per frequency")
+    f, a0 = check_sweep_arguments(model.modes, frequencies_hz, a0_m_s2, direction, method,
+                                  mode, lateral_amplitude_m_s2, samples_per_period,
+                                  min_periods, max_periods)
+    if method == "rk4":  # at the lowest frequency: the longest step
+        check_rk4_steps(float(np.max(model.natural_frequencies)), 1.0 / f[0],
+                        samples_per_period)
+    if not (math.isfinite(initial_tip_m) and initial_tip_m > 0):
+        raise FcrmInputError(f"initial_tip: must be > 0 m (got {initial_tip_m})")
+    if not (math.isfinite(floor_tip_m) and floor_tip_m >= 0):
+        raise FcrmInputError(f"floor_tip: must be >= 0 m (got {floor_tip_m})")
+    if threads is not None and int(threads) < 1:
+        raise FcrmInputError(f"threads: must be >= 1 (got {threads})")
+    if model.tip_shape[mode - 1] == 0:
+        raise FcrmInputError(f"mode: mode {mode} has no tip deflection to seed")
+    return f, a0
+
+
+def sweep_result(f: np.ndarray, a0: np.ndarray, dirs: tuple, out: np.ndarray, method: str,
+                 elapsed_s: float, length_m: float | None = None) -> FrequencySweep:
+    """The FrequencySweep of the steady-state kernels' results out (ND, NA, NF, NRES);
+    unbounded points NaN with bounded False (README convention); length_m [m]: the cubic
+    model's, for its range-of-validity warning."""
+    ok = out[..., R_STATUS] == OK
+    conv = ok & (out[..., R_CONV] == 1.0)
+    amp = np.where(ok, 1e3 * out[..., R_AMP], np.nan)
+    mult = np.where(conv, out[..., R_MULT], 0).astype(int)
+    quasi = ok & (out[..., R_QUASI] == 1.0)
     warn = None
-    if np.any(amp[bounded] > 1e3 * LARGE_AMPLITUDE_FRACTION * rom.length):
+    if length_m is not None and np.any(amp[ok] > 1e3 * LARGE_AMPLITUDE_FRACTION * length_m):
         warn = "amplitudes above 0.2 L: the cubic model is past its range of validity"
-    return FrequencySweep(f, a0, dirs, amp, bounded, conv, mult, quasi, method, elapsed, warn)
+    return FrequencySweep(f, a0, dirs, amp, ok, conv, mult, quasi, method, elapsed_s, warn)

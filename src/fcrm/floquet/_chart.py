@@ -176,14 +176,9 @@ class StabilityChart(JsonAlias):
         rom : ReducedOrderModel, optional
             The model of the chart, for the tongue boundaries.
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(returns_axes)s
 
-        Examples
-        --------
-        %(chart)s
+        %(ex_chart)s
         >>> ax = chart.plot()
         """
         from fcrm.floquet._boundaries import tongue_boundaries

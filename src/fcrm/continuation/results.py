@@ -226,7 +226,7 @@ class Branch(JsonAlias):
         Returns
         -------
         xarray.Dataset
-            tip_amplitude_mm [mm], stable (0/1), period_s [s] and multiplier_real /
+            Variables tip_amplitude_mm [mm], stable (0/1), period_s [s] and multiplier_real /
             multiplier_imag [-] over ``point`` (and ``multiplier``); units in the attrs.
 
         Examples

@@ -273,8 +273,9 @@ API_MODULES = ("fcrm.config", "fcrm.modal", "fcrm.fem", "fcrm.rom", "fcrm.models
 
 
 def docstring_examples():
-    """(name, object) of every public API function, class and compiled (numba) function of
-    the modules the API pages document; their methods and properties are found by doctest."""
+    """(name, object, API module) of every public API function, class and compiled (numba)
+    function of the modules the API pages document, each under the first API module that
+    exports it; their methods and properties are found by doctest."""
     import importlib
     import inspect
 
@@ -291,29 +292,41 @@ def docstring_examples():
             if not (inspect.isfunction(obj) or inspect.isclass(obj) or compiled):
                 continue
             if obj.__module__.startswith("fcrm"):
-                found.setdefault(f"{obj.__module__}.{obj.__qualname__}", obj)
-    return sorted(found.items())
+                found.setdefault(f"{obj.__module__}.{obj.__qualname__}", (obj, modname))
+    return sorted((name, obj, modname) for name, (obj, modname) in found.items())
 
 
-def test_docstring_examples_run(tmp_path, monkeypatch):
+def _doctests(modname: str | None = None) -> dict:
+    import doctest
+
+    finder = doctest.DocTestFinder(recurse=True)  # into classes: methods and properties
+    tests = {}
+    for name, obj, owner in docstring_examples():
+        if modname is None or owner == modname:
+            for test in finder.find(obj, name, globs={}):
+                if test.examples:
+                    tests.setdefault(test.name, test)
+    return tests
+
+
+def test_docstring_examples_cover_the_api():
+    assert len(_doctests()) >= 300
+
+
+# one test per API module, so that xdist spreads the ~1 750 examples over its workers
+@pytest.mark.parametrize("modname", API_MODULES)
+def test_docstring_examples_run(modname, tmp_path, monkeypatch):
     """The Examples sections of the API docstrings (functions, classes, their methods and
     properties) run, and print what they state (ELLIPSIS for the digits they do not)."""
     import doctest
 
-    monkeypatch.chdir(tmp_path)
+    monkeypatch.chdir(tmp_path)  # examples that write files write them here
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
-    finder = doctest.DocTestFinder(recurse=True)  # into classes: methods and properties
-    tests = {}
-    for name, obj in docstring_examples():
-        for test in finder.find(obj, name, globs={}):
-            if test.examples:
-                tests.setdefault(test.name, test)
-    assert len(tests) >= 300
-    for test in tests.values():
+    for test in _doctests(modname).values():
         runner.run(test)
         plt.close("all")
-    failed, attempted = runner.summarize(verbose=False)
-    assert attempted > 0 and failed == 0
+    failed, _ = runner.summarize(verbose=False)
+    assert failed == 0
 
 
 @covers("plot_13_identify_from_klipper_record.py")

@@ -28,12 +28,47 @@ import numba
 import numpy as np
 from numba import prange
 
+from fcrm._docfill import docfill
 from fcrm.runge_kutta import DIVERGED, NONFINITE, OK, STEP_FAIL, rk4_loop, run_adaptive
 from fcrm.simulate import rhs as _rhs  # noqa: F401 (binds the cubic model to the kernels)
 
 STATUS_TEXT = {OK: "ok", DIVERGED: "tip deflection exceeded the limit",
                NONFINITE: "state became non-finite", STEP_FAIL: "step size underflow or "
                "step budget exhausted"}
+
+
+# the Parameters the integrators share (dopri5 and dop853: one signature, two tableaux)
+_MODEL_STATE = """mdl : tuple
+    The compiled model, `fcrm.simulate.rhs.model_tuple` of a ReducedOrderModel.
+exc : tuple
+    The base motion, `fcrm.excitation.BaseMotion.pack` (harm, seg, rip, mv).
+y0 : numpy.ndarray
+    Initial state [q, q'] (2N,) [m kg^0.5, m kg^0.5 / s].
+t0 : float
+    Initial time [s]."""
+_ADAPTIVE = "Parameters\n----------\n" + _MODEL_STATE + """
+t_eval : numpy.ndarray
+    Increasing output times [s], t_eval[0] >= t0.
+rtol : float
+    Relative tolerance [-].
+atol : float
+    Absolute tolerance [m kg^0.5] (mixed test ``err_i <= atol + rtol |y_i|``, RMS norm).
+h0 : float
+    First step [s]; h0 <= 0 picks it (Hairer, Norsett & Wanner II.4).
+hmax : float
+    Largest step [s].
+tip_limit : float
+    Tip deflection [m] that stops the run (status code for unbounded).
+max_steps : int
+    Largest number of accepted steps.
+Y : numpy.ndarray
+    Output (len(t_eval), 2N), the state at t_eval.
+
+Returns
+-------
+tuple
+    (status code, rows of Y written, last step size [s], accepted steps); status 0 is
+    a run that reached t_eval[-1]."""
 
 
 @numba.njit(cache=True)
@@ -44,6 +79,7 @@ def _check_sizes(mdl: tuple, n2: int, Y: np.ndarray) -> None:
 
 
 @numba.njit(cache=True)
+@docfill(adaptive_signature=_ADAPTIVE, model_state=_MODEL_STATE)
 def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
            rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
            max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
@@ -51,38 +87,7 @@ def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
 
     Dormand-Prince 5(4) with 4th-order dense output.
 
-    Parameters
-    ----------
-    mdl : tuple
-        The compiled model, `fcrm.simulate.rhs.model_tuple` of a ReducedOrderModel.
-    exc : tuple
-        The base motion, `fcrm.excitation.BaseMotion.pack` (harm, seg, rip, mv).
-    y0 : numpy.ndarray
-        Initial state [q, q'] (2N,) [m kg^0.5, m kg^0.5 / s].
-    t0 : float
-        Initial time [s].
-    t_eval : numpy.ndarray
-        Increasing output times [s], t_eval[0] >= t0.
-    rtol : float
-        Relative tolerance [-].
-    atol : float
-        Absolute tolerance [m kg^0.5] (mixed test ``err_i <= atol + rtol |y_i|``, RMS norm).
-    h0 : float
-        First step [s]; h0 <= 0 picks it (Hairer, Norsett & Wanner II.4).
-    hmax : float
-        Largest step [s].
-    tip_limit : float
-        Tip deflection [m] that stops the run (status code for unbounded).
-    max_steps : int
-        Largest number of accepted steps.
-    Y : numpy.ndarray
-        Output (len(t_eval), 2N), the state at t_eval.
-
-    Returns
-    -------
-    tuple
-        (status code, rows of Y written, last step size [s], accepted steps); status 0 is
-        a run that reached t_eval[-1].
+    %(adaptive_signature)s
 
     Examples
     --------
@@ -110,6 +115,7 @@ def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
 
 
 @numba.njit(cache=True)
+@docfill(adaptive_signature=_ADAPTIVE, model_state=_MODEL_STATE)
 def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
            rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
            max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
@@ -117,38 +123,7 @@ def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
 
     The method of scipy's DOP853: same tableau, error norm and step-size control.
 
-    Parameters
-    ----------
-    mdl : tuple
-        The compiled model, `fcrm.simulate.rhs.model_tuple` of a ReducedOrderModel.
-    exc : tuple
-        The base motion, `fcrm.excitation.BaseMotion.pack` (harm, seg, rip, mv).
-    y0 : numpy.ndarray
-        Initial state [q, q'] (2N,) [m kg^0.5, m kg^0.5 / s].
-    t0 : float
-        Initial time [s].
-    t_eval : numpy.ndarray
-        Increasing output times [s], t_eval[0] >= t0.
-    rtol : float
-        Relative tolerance [-].
-    atol : float
-        Absolute tolerance [m kg^0.5] (mixed test ``err_i <= atol + rtol |y_i|``, RMS norm).
-    h0 : float
-        First step [s]; h0 <= 0 picks it (Hairer, Norsett & Wanner II.4).
-    hmax : float
-        Largest step [s].
-    tip_limit : float
-        Tip deflection [m] that stops the run (status code for unbounded).
-    max_steps : int
-        Largest number of accepted steps.
-    Y : numpy.ndarray
-        Output (len(t_eval), 2N), the state at t_eval.
-
-    Returns
-    -------
-    tuple
-        (status code, rows of Y written, last step size [s], accepted steps); status 0 is
-        a run that reached t_eval[-1].
+    %(adaptive_signature)s
 
     Examples
     --------
@@ -175,20 +150,14 @@ def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
 
 
 @numba.njit(cache=True)
+@docfill(model_state=_MODEL_STATE)
 def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int,
         stride: int, tip_limit: float, Y: np.ndarray) -> tuple[int, int]:
     """Take nsteps fixed classical RK4 steps of h [s] (compiled).
 
     Parameters
     ----------
-    mdl : tuple
-        The compiled model, `fcrm.simulate.rhs.model_tuple` of a ReducedOrderModel.
-    exc : tuple
-        The base motion, `fcrm.excitation.BaseMotion.pack` (harm, seg, rip, mv).
-    y0 : numpy.ndarray
-        Initial state [q, q'] (2N,) [m kg^0.5, m kg^0.5 / s].
-    t0 : float
-        Initial time [s].
+    %(model_state)s
     h : float
         Step [s].
     nsteps : int

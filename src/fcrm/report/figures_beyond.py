@@ -193,16 +193,26 @@ def _fig10(ctx: Context) -> list:
         sw = frequency_sweep(rom, fz, a0, direction="both", mode=mode)
         for d, mk, col in (("up", "^", COLORS[1]), ("down", "v", COLORS[2])):
             amp = sw.branch(d)
-            ok = np.isfinite(amp)
+            # a point still growing (or beating) at the period budget is not a steady state:
+            # drawn apart and written with stable = 0, never as a converged amplitude
+            conv = sw.converged[sw.directions.index(d), 0]
+            ok = np.isfinite(amp) & conv
             ax.plot(fz[ok], amp[ok], mk, ms=4.5, color=col, mfc="none",
                     label=f"simulation, sweep {d}")
-            if np.any(~ok):
-                ax.plot(fz[~ok], np.full(int((~ok).sum()), 0.98 * top), "x", color=col, ms=5,
+            late = np.isfinite(amp) & ~conv
+            if np.any(late):
+                ax.plot(fz[late], amp[late], mk, ms=4.5, color="0.6",
+                        label=f"sweep {d}: not converged (last amplitude)")
+            if np.any(~np.isfinite(amp)):
+                bad = ~np.isfinite(amp)
+                ax.plot(fz[bad], np.full(int(bad.sum()), 0.98 * top), "x", color=col, ms=5,
                         label=f"sweep {d}: unbounded (tip > L)")
-            rows += [[mode, f"sweep_{d}", "", f, a, True] for f, a in zip(fz, amp, strict=True)]
+            rows += [[mode, f"sweep_{d}", "", f, a, bool(c)]
+                     for f, a, c in zip(fz, amp, conv, strict=True)]
         tip_edges = sorted(b[0] for b in ms.bifurcations)
         facts[mode] = {"a0": a0, "bp": bps, "ms_edges": tip_edges, "sweep": sw,
-                       "unbounded": int(np.sum(~np.isfinite(sw.tip_amplitude_mm)))}
+                       "unbounded": int(np.sum(~np.isfinite(sw.tip_amplitude_mm))),
+                       "late": int(np.sum(np.isfinite(sw.tip_amplitude_mm) & ~sw.converged))}
         ymax = max(float(np.nanmax(np.where(np.isfinite(sw.tip_amplitude_mm),
                                             sw.tip_amplitude_mm, 0))), 1e-3)
         ax.set_ylim(0, min(1.1 * ymax, top))
@@ -225,6 +235,9 @@ def _fig10(ctx: Context) -> list:
             s += f" and {_list(fa['bp'], 5)} Hz (continuation branch points)"
         if fa["unbounded"]:
             s += f"; {fa['unbounded']} sweep point(s) ran away (tip > L)"
+        if fa["late"]:
+            s += (f"; {fa['late']} sweep point(s) not converged within the period budget "
+                  f"(grey: last amplitude, stable = 0 in the CSV)")
         parts.append(s)
     cap = (f"<b>Paper:</b> relies on first-order multiple scales alone. <b>fcrm:</b> three "
            f"independent methods on the same {rom.modes}-mode model at a0 = {REL_A0:g} a0*: "

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from typing import TypeVar
+from dataclasses import dataclass
+from typing import TypeVar, dataclass_transform
 
 T = TypeVar("T")
 
@@ -80,7 +81,48 @@ def docfill(**extra: str) -> Callable[[T], T]:
                     fill(getattr(member, "__func__", member))
         return obj
 
-    return fill
+    return _Filler(fill)
+
+
+class _Filler:
+    """The decorator `docfill` returns; ``.result`` also makes the class a result type."""
+
+    def __init__(self, fill: Callable) -> None:
+        self._fill = fill
+
+    def __call__(self, obj: T) -> T:
+        return self._fill(obj)
+
+    @dataclass_transform(frozen_default=True, eq_default=False)
+    def result(self, cls: type[T]) -> type[T]:
+        """Fill the docstrings of `cls`, then make it the library's result type.
+
+        A result is a frozen dataclass compared by identity (``eq=False``: it holds arrays),
+        and the classes that fill their docstrings are declared by this one decorator.
+
+        Parameters
+        ----------
+        cls : type
+            The class to fill and freeze.
+
+        Returns
+        -------
+        type
+            `cls` as a frozen dataclass.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm._docfill import fill_doc
+        >>> @fill_doc.result
+        ... class Peak:
+        ...     \'\'\'A peak.\'\'\'
+        ...     value: np.ndarray
+        >>> p = Peak(np.ones(2))
+        >>> p == Peak(np.ones(2)), p.value.sum()
+        (False, np.float64(2.0))
+        """
+        return dataclass(frozen=True, eq=False)(self._fill(cls))
 
 
 fill_doc = docfill()

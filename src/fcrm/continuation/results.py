@@ -121,8 +121,7 @@ def _ro(a, dtype=float) -> np.ndarray:
     return a
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class Branch(JsonAlias):
     """One continued branch of periodic solutions.
 
@@ -255,8 +254,7 @@ class Branch(JsonAlias):
         return ds
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class ContinuationResult(JsonAlias):
     """All branches of one analysis and the special points on them.
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -32,8 +31,7 @@ doc = docfill(
 )
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class ExactSimulation:
     """Time history of the exact model.
 
@@ -280,8 +278,7 @@ def _simulate(model: ExactModel, duration_s: float, axial, lateral, q0, qd0, t_e
                            theta_limit_rad=theta_limit_rad)
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class ExactSteadyState:
     """Periodic response of the exact model (shooting).
 

@@ -39,8 +39,7 @@ __all__ = ["METHODS", "GravityModes", "LoadedModeShapes", "galerkin_linearisatio
 
 
 # (duplicates: the frozen-result header GravityModes shares with Equilibrium and others)
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class GravityModes:
     """Natural frequencies of the linearisation about the static equilibrium under gravity.
 

@@ -14,7 +14,6 @@ re-exported for the API documented with fcrm.gravity.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -38,8 +37,7 @@ from fcrm.statics.equilibrium import (  # noqa: F401  (re-exported)
 from fcrm.statics.loads import check_buckling, static_acceleration
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class Equilibrium:
     """Static equilibrium of the arm under gravity and a constant base acceleration.
 

@@ -66,8 +66,7 @@ class Mode:
                 "damping_sd": self.damping_sd}
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class ModeIdentification:
     """Modes identified from a record, with what is needed to draw the fit.
 

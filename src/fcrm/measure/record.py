@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import io
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 
 import numpy as np
@@ -52,8 +52,7 @@ class RecordError(FcrmInputError):
         self.param = param
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class Record:
     """One accelerometer record in SI units.
 

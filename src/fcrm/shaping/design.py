@@ -12,7 +12,6 @@ each mode's whole frequency band (its frequency at every payload of the range).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,8 +35,7 @@ from fcrm.shaping.si import si_shaper
 _DENSE = 60  # frequencies per mode band when a shaper is checked over a payload range
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class Candidate:
     """One shaper and how it does on the arm.
 
@@ -272,8 +270,7 @@ def choose(cands: Sequence[Candidate]) -> Candidate:
     return min(near, key=lambda c: (rank(c), c.shaper.duration_s))
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class ShaperDesign:
     """Result of `design_shapers`.
 

@@ -4,7 +4,6 @@ participation of each mode, from the model (any payload) or from a measured reco
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -15,8 +14,7 @@ from fcrm.shaping._docs import doc
 PARTICIPATION_THRESHOLD = 0.01  # a mode matters when its tip participation exceeds 1 %
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class ModeSet:
     """Modes 1..N of the arm at one payload, as a shaper sees them.
 

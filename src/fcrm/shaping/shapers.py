@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -81,8 +80,7 @@ def check_tolerance(name: str, v: float) -> float:
     return v
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class Shaper:
     """A positive pulse train: amplitudes a (sum 1), times t_s [s] (t_s[0] = 0, increasing).
 

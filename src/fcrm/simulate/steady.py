@@ -4,7 +4,6 @@ amplitude (half the peak-to-peak tip deflection), period-doubling and quasi-peri
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numba
@@ -210,8 +209,7 @@ doc = docfill(diverged=(
     '...                  periods_simulated=44, final_state=np.zeros(2), status="unbounded")'))
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class SteadyState:
     """Steady response under harmonic base excitation.
 

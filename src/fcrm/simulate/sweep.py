@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 import threading
 import time
-from dataclasses import dataclass
 from typing import Any
 
 import numba
@@ -259,8 +258,7 @@ doc = docfill(grid=(
     '...                     np.zeros((2, 1, 3), bool), "dop853", 1.0)'))
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class FrequencySweep:
     """Sweep result on the grid (direction, a0, frequency).
 

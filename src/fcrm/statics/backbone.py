@@ -23,7 +23,6 @@ without it gives 0.0058 and 0.0417.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import eigh
@@ -50,8 +49,7 @@ def _n3(model: SagModel, r: np.ndarray, rd: np.ndarray, rdd: np.ndarray) -> np.n
             + np.einsum("mikl,ti,tk,tl->tm", e, r, rd, rd))
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class Backbone:
     """Effective backbone of one mode about the equilibrium.
 

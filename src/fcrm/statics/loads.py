@@ -19,7 +19,6 @@ N = 1 (both linear in the load, so each is one generalised eigenproblem).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -130,8 +129,7 @@ def fem_buckling_factor(config: Config, force: Any, elements: int = BUCKLING_ELE
     return math.inf if top <= 1e-14 * float(np.abs(mu).max() + 1e-300) else 1.0 / top
 
 
-@dataclass(frozen=True, eq=False)
-@doc
+@doc.result
 class Buckling:
     """Buckling of the arm under its constant axial load, as returned by `buckling`.
 

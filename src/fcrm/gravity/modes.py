@@ -88,12 +88,12 @@ class GravityModes:
 
     @property
     def frequencies_hz(self) -> np.ndarray:
-        """Natural frequencies [Hz].
+        """Natural frequencies of the small vibration about the equilibrium [Hz].
 
         Returns
         -------
         numpy.ndarray
-            omega_rad_s / (2 pi) (modes,) [Hz].
+            omega_rad_s / (2 pi), lowest first (modes,) [Hz].
 
         Examples
         --------

@@ -130,7 +130,7 @@ def with_equilibrium(rom: Any, config: Config, base_axial_m_s2: float = 0.0,
     Returns
     -------
     ReducedOrderModel
-        The ROM carrying its static load and equilibrium.
+        A copy of `rom` whose meta holds STATIC_KEY and EQUILIBRIUM_KEY (q0 [m kg^1/2]).
 
     Examples
     --------

@@ -94,7 +94,7 @@ class SagModel:
         Returns
         -------
         int
-            N, the length of q0.
+            N: q0, the stiffness and the mass gradient are sized by it.
 
         Examples
         --------

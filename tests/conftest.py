@@ -1,14 +1,16 @@
 """Suite-wide hooks.
 
 FCRM_NUMBA_COMPILE_LOG=DIR writes one line per numba compilation (pid, nesting depth, seconds,
-function) to DIR/compile-<pid>.tsv: the suite's cold time is mostly compilation, and with two
-xdist workers a kernel may be compiled twice; this shows which (a diagnosis aid, off by default).
+function, a tag of the signature) to DIR/compile-<pid>.tsv: the suite's cold time is mostly
+compilation, and with two xdist workers a kernel may be compiled twice; this shows which (a
+diagnosis aid, off by default).
 """
 
 from __future__ import annotations
 
 import os
 import time
+import zlib
 
 _LOG = os.environ.get("FCRM_NUMBA_COMPILE_LOG")
 
@@ -28,8 +30,10 @@ if _LOG:
             t0 = self._stack.pop()
             py = ev.data["dispatcher"].py_func
             with open(self._path, "a", encoding="utf-8") as fh:
+                # a checksum of the signature: a model tuple's type is kilobytes long
+                sig = zlib.crc32(str(ev.data.get("args", "")).encode()) & 0xFFFFFF
                 fh.write(f"{os.getpid()}\t{len(self._stack)}\t{time.perf_counter() - t0:.3f}\t"
-                         f"{py.__module__}.{py.__qualname__}\n")
+                         f"{py.__module__}.{py.__qualname__}\t{sig:06x}\n")
 
     os.makedirs(_LOG, exist_ok=True)
     event.register("numba:compile", _CompileLog())

@@ -702,6 +702,47 @@ def _validate(data: dict[str, Any]) -> Config:
         raise ConfigError(f"{key}: {msg}") from None
 
 
+def read_toml(path: str | Path, name: str,
+              error: type[FcrmInputError] = ConfigError) -> dict[str, Any]:
+    """Read the tables of a TOML file (a config, a sweep spec).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    name : str
+        What the error message calls the file: the API parameter or the key it came from.
+    error : type, default ConfigError
+        The FcrmInputError subclass raised.
+
+    Returns
+    -------
+    dict
+        The parsed tables, as `tomllib` gives them.
+
+    Raises
+    ------
+    FcrmInputError
+        Of type `error`: ``"<name> <path>: file not found"`` or ``"... invalid TOML (...)"``.
+
+    Examples
+    --------
+    >>> from fcrm.config import read_toml
+    >>> try:
+    ...     read_toml("missing.toml", "path")
+    ... except ValueError as exc:
+    ...     print(exc)
+    path missing.toml: file not found
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise error(f"{name} {p}: file not found")
+    try:
+        return tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{name} {p}: invalid TOML ({exc})") from None
+
+
 def load_config(
     path: str | Path | None = None, overrides: dict[str, Any] | None = None
 ) -> Config:
@@ -736,13 +777,7 @@ def load_config(
     """
     data: dict[str, Any] = {}
     if path is not None:
-        p = Path(path)
-        if not p.is_file():
-            raise ConfigError(f"path {p}: file not found")
-        try:
-            data = tomllib.loads(p.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"path {p}: invalid TOML ({exc})") from None
+        data = read_toml(path, "path")
         for section, body in data.items():
             if section not in Config.model_fields:
                 raise ConfigError(f"{section}: unknown key")

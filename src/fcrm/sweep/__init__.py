@@ -11,15 +11,21 @@ the chunks not marked done.
 
 from __future__ import annotations
 
+__all__ = ["Axis", "SweepSpec", "SweepResult", "load_spec", "parse_spec", "run_sweep",
+           "register_quantity", "quantity_names", "open_results", "Unbounded",
+           "SerialExecutor", "ProcessExecutor", "DaskExecutor", "ChunkResult",
+           "Flagged", "Block", "error_messages", "OK", "UNBOUNDED", "INVALID", "FAILED",
+           "NOT_CONVERGED", "CAPPED"]
+
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from fcrm.errors import FcrmInputError
+from fcrm.sweep._docs import doc
 from fcrm.sweep.chunks import ChunkResult, ChunkTask, compute_chunk
 from fcrm.sweep.executors import DaskExecutor, ProcessExecutor, SerialExecutor, make_executor
 from fcrm.sweep.quantities import (
@@ -38,14 +44,8 @@ from fcrm.sweep.quantities import (
 )
 from fcrm.sweep.spec import Axis, SweepSpec, load_spec, parse_spec
 
-__all__ = ["Axis", "SweepSpec", "SweepResult", "load_spec", "parse_spec", "run_sweep",
-           "register_quantity", "quantity_names", "open_results", "Unbounded",
-           "SerialExecutor", "ProcessExecutor", "DaskExecutor", "ChunkResult",
-           "Flagged", "Block", "error_messages", "OK", "UNBOUNDED", "INVALID", "FAILED",
-           "NOT_CONVERGED", "CAPPED"]
 
-
-@dataclass(frozen=True)
+@doc.result
 class SweepResult:
     """Summary of one run_sweep call; `open()` gives the stored Dataset.
 
@@ -72,14 +72,7 @@ class SweepResult:
     executor : str
         ``"serial"``, ``"processes"`` or ``"dask"``.
 
-    Examples
-    --------
-    >>> import tempfile
-    >>> from fcrm.sweep import parse_spec, run_sweep
-    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
-    ...                    "quantity": {"name": "natural_frequencies", "modes": 1}})
-    >>> tmp = tempfile.mkdtemp()
-    >>> res = run_sweep(spec, tmp + "/f.zarr", executor="serial", progress=False)
+    %(ex_two_payloads, ran)s
     >>> res.n_points, res.chunks_computed, res.n_errors
     (2, 2, 0)
     """
@@ -147,6 +140,7 @@ class SweepResult:
                 "points_per_second": self.points_per_second, "executor": self.executor}
 
 
+@doc
 def open_results(out: str | Path):
     """Open a sweep store as an xarray Dataset (lazy).
 
@@ -161,14 +155,7 @@ def open_results(out: str | Path):
         The quantity over the axes (coordinates named by the config keys, units as
         attributes), its ``status`` codes and ``error`` flags.
 
-    Examples
-    --------
-    >>> import tempfile
-    >>> from fcrm.sweep import parse_spec, run_sweep
-    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
-    ...                    "quantity": {"name": "natural_frequencies", "modes": 1}})
-    >>> tmp = tempfile.mkdtemp()
-    >>> res = run_sweep(spec, tmp + "/f.zarr", executor="serial", progress=False)
+    %(ex_two_payloads, ran)s
     >>> from fcrm.sweep import open_results
     >>> ds = open_results(tmp + "/f.zarr")
     >>> print(f"{float(ds['natural_frequencies'].sel(mode=1)[0]):.3f} Hz")
@@ -179,7 +166,7 @@ def open_results(out: str | Path):
     return _open(out)
 
 
-# duplicates lists this docstring: its Examples repeat the setup, as every doctest must
+@doc
 def error_messages(ds) -> dict[tuple[int, ...], str]:
     """Collect the messages of the points with a non-zero `error` in a sweep Dataset.
 
@@ -195,14 +182,7 @@ def error_messages(ds) -> dict[tuple[int, ...], str]:
     dict
         {grid index (tuple of int): message}.
 
-    Examples
-    --------
-    >>> import tempfile
-    >>> from fcrm.sweep import parse_spec, run_sweep
-    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
-    ...                    "quantity": {"name": "natural_frequencies", "modes": 1}})
-    >>> tmp = tempfile.mkdtemp()
-    >>> res = run_sweep(spec, tmp + "/f.zarr", executor="serial", progress=False)
+    %(ex_two_payloads, ran)s
     >>> from fcrm.sweep import error_messages
     >>> error_messages(res.open())
     {}

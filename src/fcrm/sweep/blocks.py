@@ -19,7 +19,7 @@ one by one.
 
 from __future__ import annotations
 
-import threading
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numba
@@ -159,27 +159,18 @@ def steady_block(config: Config, grid: dict[str, np.ndarray], initial_tip_m: flo
     # lanes on numba's thread count (GIL-free; each lane alone, so the values do not depend
     # on the number of threads); interleaved parts balance neighbouring points
     nthreads = max(1, min(int(numba.get_num_threads()), len(lanes)))
-    failed: list[BaseException] = []
 
     def run(part: list) -> None:
-        try:
-            for ln in part:
-                steady_lane(mdl, ln[2], ln[4], ln[3], spp, rtol, atol, rom.length, 20,
-                            int(max_periods), 1e-6, atol_q, 8, ln[5])
-        except BaseException as exc:  # noqa: BLE001 - re-raised in the caller
-            failed.append(exc)
+        for ln in part:
+            steady_lane(mdl, ln[2], ln[4], ln[3], spp, rtol, atol, rom.length, 20,
+                        int(max_periods), 1e-6, atol_q, 8, ln[5])
 
     parts = [lanes[i::nthreads] for i in range(nthreads)]
     if nthreads == 1:
         run(parts[0])
     else:
-        ts = [threading.Thread(target=run, args=(p,)) for p in parts]
-        for t in ts:
-            t.start()
-        for t in ts:
-            t.join()
-    if failed:
-        raise failed[0]
+        with ThreadPoolExecutor(nthreads) as pool:
+            list(pool.map(run, parts))  # waits for every part; re-raises a part's exception
     for flat, idx, _, per, y, res, parametric in lanes:
         try:
             out = steady_value(_result(rom, res, per, y, parametric))

@@ -25,6 +25,7 @@ import numpy as np
 
 from fcrm.config import Config, ConfigError
 from fcrm.errors import FcrmInputError
+from fcrm.sweep._docs import doc
 from fcrm.sweep.quantities import (
     FAILED,
     INVALID,
@@ -60,8 +61,7 @@ class ChunkTask:
         return int(np.prod(self.shape))
 
 
-# duplicates lists this docstring: its Examples repeat the setup, as every doctest must
-@dataclass(frozen=True)
+@doc.result
 class ChunkResult:
     """One computed chunk: its values, status codes and messages.
 
@@ -78,12 +78,7 @@ class ChunkResult:
     elapsed_s : float
         Compute time of the chunk [s].
 
-    Examples
-    --------
-    >>> import tempfile
-    >>> from fcrm.sweep import parse_spec, run_sweep
-    >>> spec = parse_spec({"axes": {"payload.mass": [0.0, 0.1]},
-    ...                    "quantity": {"name": "natural_frequencies", "modes": 1}})
+    %(ex_two_payloads)s
     >>> done = []
     >>> res = run_sweep(spec, tempfile.mkdtemp() + "/f.zarr", executor="serial",
     ...                 progress=False, on_chunk=lambda c, i, n: done.append(c))

@@ -29,6 +29,7 @@ import numpy as np
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
+from fcrm.sweep._docs import doc
 
 OK, UNBOUNDED, INVALID, FAILED, NOT_CONVERGED, CAPPED = 0, 1, 2, 3, 4, 5
 STATUS_MEANINGS = "ok unbounded invalid_input failed not_converged capped"
@@ -72,7 +73,7 @@ class Flagged:
     message: str
 
 
-@dataclass(frozen=True)
+@doc.result  # it holds arrays: compared by identity
 class Block:
     """Result of a block function on a sub-grid of shape S (the vector axes, in chunk order).
 

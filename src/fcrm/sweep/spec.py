@@ -25,15 +25,15 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from fcrm.config import Config, ConfigError, load_config
+from fcrm.config import Config, ConfigError, load_config, read_toml
 from fcrm.errors import FcrmInputError
+from fcrm.sweep._docs import doc
 
 FORMAT = "fcrm-sweep/2"
 
@@ -438,6 +438,7 @@ def _axis_values(key: str, raw: Any) -> tuple[float | int, ...]:
                          f"{{start, stop, num[, log]}} (got {raw!r})")
 
 
+@doc
 def parse_spec(data: dict[str, Any], base_dir: str | Path | None = None) -> SweepSpec:
     """Validate a spec given as a dict (the parsed TOML).
 
@@ -449,15 +450,7 @@ def parse_spec(data: dict[str, Any], base_dir: str | Path | None = None) -> Swee
     base_dir : str or Path, optional
         Folder that relative paths in the spec (the base config file) are taken from.
 
-    Returns
-    -------
-    SweepSpec
-        The validated sweep.
-
-    Raises
-    ------
-    FcrmInputError
-        One line naming the key and the constraint.
+    %(spec_returns)s
 
     Examples
     --------
@@ -640,7 +633,7 @@ def _flatten(d: dict[str, Any], prefix: str = "", leaf_tables: bool = False) -> 
     return out
 
 
-# duplicates lists this docstring: its Examples repeat the setup, as every doctest must
+@doc
 def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a TOML sweep spec file.
 
@@ -649,15 +642,7 @@ def load_spec(path: str | Path) -> SweepSpec:
     path : str or Path
         The TOML file (see `parse_spec` for its tables).
 
-    Returns
-    -------
-    SweepSpec
-        The validated sweep.
-
-    Raises
-    ------
-    FcrmInputError
-        One line naming the key and the constraint.
+    %(spec_returns)s
 
     Examples
     --------
@@ -668,11 +653,4 @@ def load_spec(path: str | Path) -> SweepSpec:
     >>> load_spec("spec.toml").shape
     (2,)
     """
-    p = Path(path)
-    if not p.is_file():
-        raise FcrmInputError(f"spec {p}: file not found")
-    try:
-        data = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise FcrmInputError(f"spec {p}: invalid TOML ({exc})") from None
-    return parse_spec(data, base_dir=p.parent)
+    return parse_spec(read_toml(path, "spec", FcrmInputError), base_dir=Path(path).parent)

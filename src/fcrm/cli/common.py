@@ -12,6 +12,7 @@ import json
 import math
 import re
 import sys
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -40,6 +41,16 @@ UnitsOpt = Annotated[str | None, typer.Option(
 def get_config(config: Path | None, set_: list[str] | None) -> Config:
     """Validated config from --config and --set (raises FcrmInputError)."""
     return load_config(config, parse_assignments(set_))
+
+
+def echo_lines(lines: Iterable[str], none: str) -> None:
+    """Print each of `lines` on stdout, or `none` where there are none (a listing says so)."""
+    printed = False
+    for line in lines:
+        typer.echo(line)
+        printed = True
+    if not printed:
+        typer.echo(none)
 
 
 def require(cond: bool, message: str) -> None:

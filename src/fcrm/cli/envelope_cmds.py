@@ -9,6 +9,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
+from fcrm.cli import common
 from fcrm.cli.app import app
 from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
 
@@ -79,10 +80,8 @@ def envelope_cmd(
         tmax = f"{tipf.max():.3g} mm" if tipf.size else "-"
         typer.echo(f"  m_t = {mass:g} kg: max multiplier {env.max_multiplier[:, j].max():.4g}, "
                    f"smallest margin {mm}, largest stable tip amplitude {tmax}")
-    for b in env.forbidden_bands:
-        typer.echo(f"  FORBIDDEN m_t = {b['payload_kg']:g} kg: v = {b['speed_min_m_s']:.4g} .. "
-                   f"{b['speed_max_m_s']:.4g} m/s, {b['label']}")
-    if not env.forbidden_bands:
-        typer.echo("  no forbidden band in the range")
+    common.echo_lines((f"  FORBIDDEN m_t = {b['payload_kg']:g} kg: v = "
+                       f"{b['speed_min_m_s']:.4g} .. {b['speed_max_m_s']:.4g} m/s, {b['label']}"
+                       for b in env.forbidden_bands), "  no forbidden band in the range")
     if plot is not None:
         typer.echo(f"wrote {plot}", err=True)

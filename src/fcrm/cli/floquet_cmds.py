@@ -8,6 +8,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
+from fcrm.cli import common
 from fcrm.cli.app import app
 from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
 
@@ -121,9 +122,8 @@ def floquet_cmd(
             typer.echo(f"  {b['label']}: {b['frequency_min_hz']:.4f} .. "
                        f"{b['frequency_max_hz']:.4f} Hz (resonance {b['resonance_hz']:.4f} Hz),"
                        f" tip {1e3 * b['tip_per_ripple_m_s2']:.4g} mm per m/s^2")
-        for r in chart.regions:
-            typer.echo(f"  {r.label:>8s} ({r.kind}): near {r.frequency_hz:.3f} Hz "
-                       f"(resonance {r.resonance_hz:.3f} Hz), from a0 = {r.a0_min_m_s2:.4g} m/s^2")
-        if not chart.regions:
-            typer.echo("  no instability in the range")
+        common.echo_lines((f"  {r.label:>8s} ({r.kind}): near {r.frequency_hz:.3f} Hz "
+                           f"(resonance {r.resonance_hz:.3f} Hz), from a0 = "
+                           f"{r.a0_min_m_s2:.4g} m/s^2" for r in chart.regions),
+                          "  no instability in the range")
 

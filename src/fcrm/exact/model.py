@@ -39,6 +39,7 @@ from numba import types
 from numba.extending import overload
 
 from fcrm import runge_kutta as _rk
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.exact.equilibrium import exact_equilibrium
@@ -46,6 +47,17 @@ from fcrm.excitation.kernel import base_accel, harmonic_acceleration  # noqa: F4
 from fcrm.modal import modal_analysis
 from fcrm.quadrature import _reference, composite_gauss
 from fcrm.statics import EQUILIBRIUM_KEY, STATIC_KEY, check_buckling, static_acceleration
+
+# the state and base-acceleration Parameters of the model's methods and kernels, and the
+# Examples setup they share
+_Q = "q : numpy.ndarray\n    Modal coordinates (N,) [m kg^1/2]."
+_STATE = _Q + "\nqd : numpy.ndarray\n    Modal velocities (N,) [m kg^1/2 / s]."
+_ARM = ">>> import fcrm\n>>> from fcrm.exact import build_exact_model"
+doc = docfill(
+    q=_Q, state=_STATE,
+    state_base=_STATE + "\nax : float\n    Axial base acceleration Rx'' [m/s^2]."
+    "\nay : float\n    Lateral base acceleration Ry'' [m/s^2].",
+    arm=_ARM, np_arm=">>> import numpy as np\n" + _ARM)
 
 
 def _frozen(a) -> np.ndarray:
@@ -55,6 +67,7 @@ def _frozen(a) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
+@doc
 class ExactModel:
     """N-mode geometrically exact arm model, SI units.
 
@@ -105,8 +118,7 @@ class ExactModel:
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.exact import build_exact_model
+    %(arm)s
     >>> model = build_exact_model(fcrm.load_config(), modes=1)
     >>> print(f"{model.natural_frequencies_hz[0]:.3f} Hz")
     7.086 Hz
@@ -151,8 +163,7 @@ class ExactModel:
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(arm)s
         >>> build_exact_model(fcrm.load_config(), modes=2).modes
         2
         """
@@ -172,8 +183,7 @@ class ExactModel:
         The bare arm's clamped-free frequencies lambda_k^2 / (2 pi L^2) sqrt(EI / rho A),
         lambda = 1.87510, 4.69409: 7.0862 and 44.4083 Hz.
 
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(arm)s
         >>> two = build_exact_model(fcrm.load_config(), modes=2)
         >>> two.natural_frequencies_hz.round(4).tolist()
         [7.0862, 44.4083]
@@ -191,8 +201,7 @@ class ExactModel:
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(arm)s
         >>> mdl = build_exact_model(fcrm.load_config(), modes=1).as_tuple()
         >>> len(mdl), mdl[-1].tolist()  # bare arm: no tip mass or inertia, L = 0.4 m
         (8, [0.0, 0.0, 0.4])
@@ -211,8 +220,7 @@ class ExactModel:
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(arm)s
         >>> ws = build_exact_model(fcrm.load_config(), modes=2).workspace()
         >>> [w.shape for w in ws]  # N = 2 modes on 24 quadrature nodes
         [(6, 24), (6,), (4, 24), (2, 3)]
@@ -228,14 +236,7 @@ class ExactModel:
 
         Parameters
         ----------
-        q : numpy.ndarray
-            Modal coordinates (N,) [m kg^1/2].
-        qd : numpy.ndarray
-            Modal velocities (N,) [m kg^1/2 / s].
-        ax : float
-            Axial base acceleration Rx'' [m/s^2].
-        ay : float
-            Lateral base acceleration Ry'' [m/s^2].
+        %(state_base)s
 
         Returns
         -------
@@ -248,9 +249,7 @@ class ExactModel:
         --------
         At rest on a base at rest: the mass-normalised shapes give M = I and F = 0.
 
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(np_arm)s
         >>> M, F = build_exact_model(fcrm.load_config(), modes=2).mass_and_force(np.zeros(2),
         ...                                                                      np.zeros(2))
         >>> bool(np.allclose(M, np.eye(2), atol=1e-12)), bool(np.all(F == 0.0))
@@ -268,8 +267,7 @@ class ExactModel:
 
         Parameters
         ----------
-        q : numpy.ndarray
-            Modal coordinates (N,) [m kg^1/2].
+        %(q)s
 
         Returns
         -------
@@ -280,9 +278,7 @@ class ExactModel:
         --------
         A mass matrix is symmetric positive definite, deflected (here 3 cm at the tip) too:
 
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(np_arm)s
         >>> M = build_exact_model(fcrm.load_config(), modes=2).mass_matrix(np.array([5e-3, 1e-3]))
         >>> bool(np.allclose(M, M.T)), bool(np.all(np.linalg.eigvalsh(M) > 0))
         (True, True)
@@ -295,14 +291,7 @@ class ExactModel:
 
         Parameters
         ----------
-        q : numpy.ndarray
-            Modal coordinates (N,) [m kg^1/2].
-        qd : numpy.ndarray
-            Modal velocities (N,) [m kg^1/2 / s].
-        ax : float
-            Axial base acceleration Rx'' [m/s^2].
-        ay : float
-            Lateral base acceleration Ry'' [m/s^2].
+        %(state_base)s
 
         Returns
         -------
@@ -314,9 +303,7 @@ class ExactModel:
         At rest the lateral base acceleration drives each mode with the cubic ROM's linear
         forcing, q'' = -M0^-1 f Ry'':
 
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(np_arm)s
         >>> cfg = fcrm.load_config()
         >>> qdd = build_exact_model(cfg, modes=2).acceleration(np.zeros(2), np.zeros(2), ay=1.0)
         >>> rom = fcrm.build_rom(cfg, modes=2)
@@ -331,10 +318,7 @@ class ExactModel:
 
         Parameters
         ----------
-        q : numpy.ndarray
-            Modal coordinates (N,) [m kg^1/2].
-        qd : numpy.ndarray
-            Modal velocities (N,) [m kg^1/2 / s].
+        %(state)s
 
         Returns
         -------
@@ -346,9 +330,7 @@ class ExactModel:
         A static deflection stores omega^2 q^2 / 2 (mass-normalised mode 1): 0.5 *
         44.5238^2 * 1e-6 = 9.9118e-4 J for q = 1e-3 m kg^1/2.
 
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(np_arm)s
         >>> bent = build_exact_model(fcrm.load_config(), modes=1)
         >>> print(f"{bent.energy(np.array([1e-3]), np.zeros(1)):.4e} J")
         9.9118e-04 J
@@ -361,8 +343,7 @@ class ExactModel:
 
         Parameters
         ----------
-        q : numpy.ndarray
-            Modal coordinates (N,) [m kg^1/2].
+        %(q)s
 
         Returns
         -------
@@ -375,9 +356,7 @@ class ExactModel:
         A 1 mm deflection in mode 1's linear shape (phi_1(L) = 2 / sqrt(rho A L) = 6.0407
         for the bare arm): the tip is at 1 mm to 2e-6, pulled back by 1.5 um.
 
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(np_arm)s
         >>> arm = build_exact_model(fcrm.load_config(), modes=1)
         >>> y, pull, theta = arm.tip(np.array([1e-3 / arm.tip_shape[0]]))
         >>> print(f"{1e3 * y:.5f} mm, {1e6 * pull:.2f} um, {arm.tip_shape[0]:.4f}")
@@ -391,8 +370,7 @@ class ExactModel:
 
         Parameters
         ----------
-        q : numpy.ndarray
-            Modal coordinates (N,) [m kg^1/2].
+        %(q)s
 
         Returns
         -------
@@ -405,9 +383,7 @@ class ExactModel:
         --------
         Undeflected, the centreline is the quadrature nodes on the x axis:
 
-        >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.exact import build_exact_model
+        %(np_arm)s
         >>> straight = build_exact_model(fcrm.load_config(), modes=1)
         >>> x, y = straight.centreline(np.zeros(1))
         >>> bool(np.allclose(x, straight.nodes)), float(abs(y).max())
@@ -434,6 +410,7 @@ def default_panels(modes: int) -> int:
     return max(2, modes + 1)
 
 
+@doc
 def build_exact_model(config: Config, modes: int | None = None, panels: int | None = None,
                       order: int = 8) -> ExactModel:
     """Build the geometrically exact N-mode model of the configured arm.
@@ -459,8 +436,7 @@ def build_exact_model(config: Config, modes: int | None = None, panels: int | No
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.exact import build_exact_model
+    %(arm)s
     >>> model = build_exact_model(fcrm.load_config(), modes=1)
     >>> model.modes, model.length
     (1, 0.4)
@@ -621,20 +597,14 @@ def _cholesky_solve(mw: np.ndarray, n: int, out: np.ndarray) -> bool:
 
 
 @numba.njit(cache=True)
+@doc
 def exact_accel(q: np.ndarray, qd: np.ndarray, ax: float, ay: float, mdl: tuple, ws: tuple,
                 out: np.ndarray) -> bool:
     """Write the modal accelerations q'' into out at base accelerations ax, ay (compiled).
 
     Parameters
     ----------
-    q : numpy.ndarray
-        Modal coordinates (N,) [m kg^1/2].
-    qd : numpy.ndarray
-        Modal velocities (N,) [m kg^1/2 / s].
-    ax : float
-        Axial base acceleration Rx'' [m/s^2].
-    ay : float
-        Lateral base acceleration Ry'' [m/s^2].
+    %(state_base)s
     mdl : tuple
         The compiled model, `ExactModel.as_tuple`.
     ws : tuple

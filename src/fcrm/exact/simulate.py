@@ -10,19 +10,27 @@ import numpy as np
 
 from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
+from fcrm.exact._docs import SIMULATION_FRAGMENTS
 from fcrm.exact.integrate import OK, STATUS_TEXT, dopri5_exact, harmonic_rows
 from fcrm.exact.model import ExactModel, tip_state
 
-# Examples setups: a short run of the deprecated simulate_exact, a steady state by hand
+
+def _quiet(func: str, call: str) -> str:
+    # an Examples setup that calls the deprecated func without its DeprecationWarning
+    return ('>>> import warnings\n>>> import fcrm\n'
+            f'>>> from fcrm.exact import build_exact_model, {func}\n'
+            '>>> model = build_exact_model(fcrm.load_config(), modes=1)\n'
+            '>>> with warnings.catch_warnings():\n'
+            '...     warnings.simplefilter("ignore", DeprecationWarning)\n'
+            f'...     {call}')
+
+
+# Examples setups: a short run of the deprecated simulate_exact, its steady state by
+# shooting, a steady state by hand
 doc = docfill(
-    run=(
-        '>>> import warnings\n'
-        '>>> import fcrm\n'
-        '>>> from fcrm.exact import build_exact_model, simulate_exact\n'
-        '>>> model = build_exact_model(fcrm.load_config(), modes=1)\n'
-        '>>> with warnings.catch_warnings():\n'
-        '...     warnings.simplefilter("ignore", DeprecationWarning)\n'
-        '...     res = simulate_exact(model, 0.2, lateral=(0.5, 7.0))'),
+    **SIMULATION_FRAGMENTS,
+    run=_quiet("simulate_exact", "res = simulate_exact(model, 0.2, lateral=(0.5, 7.0))"),
+    steady=_quiet("steady_exact", "st = steady_exact(model, lateral=(0.5, 7.0))"),
     orbit=(
         '>>> import numpy as np\n'
         '>>> from fcrm.exact.simulate import ExactSteadyState\n'
@@ -37,12 +45,7 @@ class ExactSimulation:
 
     Parameters
     ----------
-    t : numpy.ndarray
-        Sample times (nt,) [s].
-    q : numpy.ndarray
-        Modal coordinates (nt, N) [m kg^0.5].
-    qd : numpy.ndarray
-        Modal velocities (nt, N) [m kg^0.5 / s].
+    %(history)s
     tip_deflection_m : numpy.ndarray
         Transverse tip deflection y(L) (nt,) [m].
     pullback_m : numpy.ndarray
@@ -61,13 +64,7 @@ class ExactSimulation:
 
     Examples
     --------
-    >>> import warnings
-    >>> import fcrm
-    >>> from fcrm.exact import build_exact_model, simulate_exact
-    >>> model = build_exact_model(fcrm.load_config(), modes=1)
-    >>> with warnings.catch_warnings():
-    ...     warnings.simplefilter("ignore", DeprecationWarning)
-    ...     res = simulate_exact(model, 0.5, axial=(25.0, 14.17))
+    %(run)s
     >>> res.bounded, res.status
     (True, 'ok')
     """
@@ -87,10 +84,7 @@ class ExactSimulation:
     def tip_deflection_mm(self) -> np.ndarray:
         """Transverse tip deflection y(L) [mm].
 
-        Returns
-        -------
-        numpy.ndarray
-            1e3 * tip_deflection_m (nt,) [mm].
+        %(returns_tip_mm)s
 
         Examples
         --------
@@ -106,7 +100,8 @@ class ExactSimulation:
         Returns
         -------
         xarray.Dataset
-            Units in the attrs.
+            Variables q, qd over (time_s, mode); tip_deflection_mm, pullback_mm,
+            tip_rotation over time_s; units in the attrs, bounded, status and kinematics "exact".
 
         Examples
         --------
@@ -134,7 +129,8 @@ class ExactSimulation:
         Returns
         -------
         dict
-            The time history; keys carry the units (t_s, tip_deflection_mm, ...).
+            Keys t_s, q, qd, tip_deflection_mm, pullback_mm, tip_rotation_rad (carrying
+            the units) and the run's bounded, status, steps, theta_limit_rad.
 
         Examples
         --------
@@ -152,21 +148,14 @@ class ExactSimulation:
     def plot(self, ax: Any = None) -> Any:
         """Plot the transverse tip deflection [mm] over time [s].
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(plot_ax)s
 
         Examples
         --------
         %(run)s
-        >>> res.plot().get_xlabel()
-        'time [s]'
+        >>> ax = res.plot()
+        >>> ax.get_xlabel(), ax.get_ylabel()
+        ('time [s]', 'tip deflection [mm]')
         """
         from fcrm.plots.series import draw_time_series
 
@@ -302,13 +291,7 @@ class ExactSteadyState:
 
     Examples
     --------
-    >>> import warnings
-    >>> import fcrm
-    >>> from fcrm.exact import build_exact_model, steady_exact
-    >>> model = build_exact_model(fcrm.load_config(), modes=1)
-    >>> with warnings.catch_warnings():
-    ...     warnings.simplefilter("ignore", DeprecationWarning)
-    ...     st = steady_exact(model, lateral=(0.5, 7.0))
+    %(steady)s
     >>> print(f"{st.tip_amplitude_mm:.2f} mm")
     12.63 mm
     """
@@ -373,21 +356,7 @@ class ExactSteadyState:
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
         """Plot the orbit as one point (response frequency 1/period_s [Hz], amplitude [mm]).
 
-        Unbounded: a red cross on the axis.
-
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
-        color : str, optional
-            Marker colour.
-        label : str, optional
-            Legend label.
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(point_plot)s
 
         Examples
         --------
@@ -410,6 +379,7 @@ def _period_map(model, harm, y0, t0, period, rtol, atol, samples=400):
     return st, Y[:rows]
 
 
+@doc
 def steady_exact(model: ExactModel, axial: tuple | None = None, lateral: tuple | None = None,
                  response_periods: int = 2, q0=None, qd0=None, settle_periods: int = 200,
                  shooting_iterations: int = 8, rtol: float = 1e-10, atol: float = 1e-13
@@ -449,13 +419,7 @@ def steady_exact(model: ExactModel, axial: tuple | None = None, lateral: tuple |
 
     Examples
     --------
-    >>> import warnings
-    >>> import fcrm
-    >>> from fcrm.exact import build_exact_model, steady_exact
-    >>> model = build_exact_model(fcrm.load_config(), modes=1)
-    >>> with warnings.catch_warnings():
-    ...     warnings.simplefilter("ignore", DeprecationWarning)
-    ...     st = steady_exact(model, lateral=(0.5, 7.0))
+    %(steady)s
     >>> print(st.bounded, f"residual < 1e-9: {st.residual < 1e-9}")
     True residual < 1e-9: True
     """

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numba
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
+from fcrm.exact._docs import SIMULATION_FRAGMENTS
 from fcrm.excitation.kernel import base_acceleration
 from fcrm.excitation.motion import BaseMotion, as_motion
 from fcrm.simulate.integrators import OK, STATUS_TEXT, dop853, dopri5, rk4
@@ -18,8 +19,13 @@ from fcrm.statics import static_state
 
 LARGE_AMPLITUDE_FRACTION = 0.2  # |w_tip| / L beyond which the cubic model is not trusted
 
+# Examples setup of the members: the one-mode ROM of the paper's arm
+doc = docfill(**SIMULATION_FRAGMENTS, rom1=(
+    ">>> import fcrm\n>>> from fcrm.simulate import simulate\n"
+    ">>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)"))
 
-@dataclass(frozen=True, eq=False)
+
+@doc.result
 class SimulationResult:
     """Time history of a simulation (`simulate`).
 
@@ -29,12 +35,7 @@ class SimulationResult:
 
     Parameters
     ----------
-    t : numpy.ndarray
-        Sample times (nt,) [s].
-    q : numpy.ndarray
-        Modal coordinates (nt, N) [m kg^0.5].
-    qd : numpy.ndarray
-        Modal velocities (nt, N) [m kg^0.5 / s].
+    %(history)s
     tip_deflection_m : numpy.ndarray
         Tip deflection (nt,) [m] (``tip_deflection_mm`` in [mm]).
     tip_acceleration_m_s2 : numpy.ndarray
@@ -63,9 +64,7 @@ class SimulationResult:
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.simulate import simulate
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    %(rom1)s
     >>> res = simulate(rom, 1.0, axial=(25.0, 14.17))  # inside the 2 f1 tongue
     >>> print(res.bounded, f"{res.tip_deflection_mm[0]:.1f} mm at t = 0")
     True 1.0 mm at t = 0
@@ -91,10 +90,7 @@ class SimulationResult:
     def tip_deflection_mm(self) -> np.ndarray:
         """Tip deflection [mm].
 
-        Returns
-        -------
-        numpy.ndarray
-            1e3 * tip_deflection_m (nt,) [mm].
+        %(returns_tip_mm)s
 
         Examples
         --------
@@ -102,9 +98,7 @@ class SimulationResult:
         exp(-zeta omega T_d) per sample (one linear mode: 0.9391, then 0.8819):
 
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.simulate import simulate
-        >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+        %(rom1)s
         >>> td = 2 * np.pi / (rom.natural_frequencies[0] * np.sqrt(1 - rom.damping_ratios[0]**2))
         >>> print(simulate(rom, 2 * td, dt_s=td).tip_deflection_mm.round(4))
         [1.     0.9391 0.8819]
@@ -117,13 +111,13 @@ class SimulationResult:
         Returns
         -------
         dict
-            The time history; keys carry the SI units (t_s, tip_deflection_mm, ...).
+            Keys t_s, q, qd, tip_deflection_mm, the tip and base accelerations, base position
+            and speed (carrying the SI units) and the run's bounded, status, method,
+            tip_limit_m, warning, static_tip_m.
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.simulate import simulate
-        >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+        %(rom1)s
         >>> d = simulate(rom, 0.5, lateral=(1.0, 7.0)).to_dict()
         >>> d["bounded"], d["status"], float(d["t_s"][-1])
         (True, 'ok', 0.5)
@@ -143,21 +137,15 @@ class SimulationResult:
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
+        %(ax)s
         quantity : str
             ``"tip"`` (tip deflection [mm]) or ``"base"`` (base accelerations [m/s^2]).
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(returns_axes)s
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.simulate import simulate
-        >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+        %(rom1)s
         >>> simulate(rom, 0.2, axial=(10.0, 14.0)).plot(quantity="base").get_xlabel()
         'time [s]'
         """
@@ -173,13 +161,12 @@ class SimulationResult:
         Returns
         -------
         xarray.Dataset
-            SI units in the attrs.
+            Variables q, qd over (time_s, mode); the tip deflection and acceleration, base
+            accelerations, position and speed over time_s; SI units in the attrs.
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.simulate import simulate
-        >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+        %(rom1)s
         >>> ds = simulate(rom, 0.1).to_xarray()
         >>> ds.tip_deflection_mm.attrs["units"], ds.time_s.attrs["units"], ds.sizes["mode"]
         ('mm', 's', 1)
@@ -269,6 +256,21 @@ def combined_motion(axial, lateral, motion: BaseMotion | None) -> BaseMotion:
     return mot if motion is None else mot + motion
 
 
+def run_motion(model, axial, lateral, motion: BaseMotion | None, duration_s: float,
+               dt_s: float | None, samples_per_period: int
+               ) -> tuple[BaseMotion, tuple | None, np.ndarray]:
+    """The base motion of a run of either model (`combined_motion`, plus the model's static
+    load under gravity), its static state (`static_of`: None without gravity) and its
+    output instants [s] (`output_times`)."""
+    mot = combined_motion(axial, lateral, motion)
+    static = static_of(model)
+    if static is not None:
+        from fcrm.simulate.steady import static_motion  # steady imports this module
+
+        mot = mot + static_motion(static[0])
+    return mot, static, output_times(model, mot, duration_s, dt_s, samples_per_period)
+
+
 def output_times(model, motion: BaseMotion, duration_s: float, dt_s: float | None,
                  samples_per_period: int) -> np.ndarray:
     """Output instants [s] 0 .. duration_s at a step of dt_s (default `default_step`),
@@ -282,6 +284,7 @@ def output_times(model, motion: BaseMotion, duration_s: float, dt_s: float | Non
     return (duration_s / nstep) * np.arange(nstep + 1)
 
 
+@doc
 def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotion | None = None,
              q0: np.ndarray | None = None, qd0: np.ndarray | None = None,
              initial_tip_m: float = 1e-3, method: str = "dop853", rtol: float = 1e-9,
@@ -298,8 +301,7 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
 
     Parameters
     ----------
-    rom : ReducedOrderModel or ExactModel
-        The arm model (see the note on the exact model below).
+    %(arm_model)s
     duration_s : float
         Simulated time [s].
     axial : tuple or BaseMotion, optional
@@ -309,12 +311,7 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
         Likewise for Ry''.
     motion : BaseMotion, optional
         Any further base motion (e.g. ``point_to_point(...)``).
-    q0 : numpy.ndarray, optional
-        Initial modal coordinates [m kg^0.5] (default: initial_tip_m in mode 1's shape).
-    qd0 : numpy.ndarray, optional
-        Initial modal velocities [m kg^0.5 / s] (default: at rest).
-    initial_tip_m : float
-        Initial tip deflection [m] in mode 1's shape, unless q0 is given.
+    %(start)s
     method : str
         ``"dop853"`` (adaptive Dormand-Prince 8(5,3)), ``"dopri5"`` (Dormand-Prince 5(4))
         or ``"rk4"`` (fixed step dt_s).
@@ -338,9 +335,7 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.simulate import simulate
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+    %(rom1)s
     >>> res = simulate(rom, 1.0, axial=(25.0, 14.17))
     >>> print(res.bounded, res.status, f"{res.t[-1]:.1f} s")
     True ok 1.0 s
@@ -349,14 +344,8 @@ def simulate(rom, duration_s: float, axial=None, lateral=None, motion: BaseMotio
     lim = rom.length if tip_limit_m is None else float(tip_limit_m)
     if not (math.isfinite(lim) and lim > 0):
         raise FcrmInputError(f"tip_limit: must be > 0 m (got {tip_limit_m})")
-    mot = combined_motion(axial, lateral, motion)
-    st = static_of(rom)
-    if st is not None:
-        from fcrm.simulate.steady import static_motion
-
-        mot = mot + static_motion(st[0])
+    mot, st, t = run_motion(rom, axial, lateral, motion, duration_s, dt_s, samples_per_period)
     y0 = initial_state(rom, q0, qd0, initial_tip_m)
-    t = output_times(rom, mot, duration_s, dt_s, samples_per_period)
     nstep = t.size - 1
     dt = duration_s / nstep
     mdl = model_tuple(rom)

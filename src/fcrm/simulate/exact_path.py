@@ -37,8 +37,7 @@ from fcrm.excitation.kernel import base_acceleration
 from fcrm.simulate.core import (
     SimulationResult,
     check_run_arguments,
-    combined_motion,
-    output_times,
+    run_motion,
     static_of,
 )
 from fcrm.simulate.steady import (
@@ -50,7 +49,6 @@ from fcrm.simulate.steady import (
     R_STATUS,
     finish_steady,
     poincare_check,
-    static_motion,
     steady_result,
     steady_setup,
 )
@@ -217,17 +215,14 @@ def simulate_exact_model(model: ExactModel, duration_s: float, axial=None, later
     """`fcrm.simulate.simulate` for the exact model (same arguments; see the module doc).
     The exact model has no DOP853: method "dop853" (the cubic path's default adaptive
     method) integrates with its DOPRI5 at the same tolerances; result.method says "dopri5"."""
-    # the set-up reads like fcrm.simulate.core.simulate's, with the exact model's own initial
-    # state (exact tip deflection), limits and static load: a shared helper would need them all
+    # the motion and output times as fcrm.simulate.core.simulate's (run_motion), with the
+    # exact model's own initial state (exact tip deflection) and limits
     check_run_arguments(method, duration_s, rtol, samples_per_period)
     method = "dopri5" if method == "dop853" else method
     lim, thl = _limits(model, tip_limit_m, theta_limit_rad)
-    mot = combined_motion(axial, lateral, motion)
-    static = static_of(model)
-    if static is not None:
-        mot = mot + static_motion(static[0])
+    mot, static, t = run_motion(model, axial, lateral, motion, duration_s, dt_s,
+                                samples_per_period)
     y0 = initial_state_exact(model, q0, qd0, initial_tip_m)
-    t = output_times(model, mot, duration_s, dt_s, samples_per_period)
     nstep = t.size - 1
     dt = duration_s / nstep
     mdl = model.as_tuple()

@@ -69,6 +69,19 @@ Returns
 tuple
     (status code, rows of Y written, last step size [s], accepted steps); status 0 is
     a run that reached t_eval[-1]."""
+# the Examples setup: the kernels, and a free decay from 1e-4 of the one-mode ROM with its
+# damped period td [s]
+_KERNELS = """>>> import numpy as np
+>>> import fcrm
+>>> from fcrm.excitation import axial
+>>> from fcrm.simulate import dop853, dopri5, rk4, rk4_batch
+>>> from fcrm.simulate.rhs import model_tuple"""
+doc = docfill(adaptive_signature=_ADAPTIVE, model_state=_MODEL_STATE, kernels=_KERNELS,
+              decay=_KERNELS + """
+>>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
+>>> mdl, still, y0 = model_tuple(rom), axial(0.0, 1.0).pack(), np.array([1e-4, 0.0])
+>>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
+>>> td = 2 * np.pi / (w * np.sqrt(1 - z * z))""")
 
 
 @numba.njit(cache=True)
@@ -79,7 +92,18 @@ def _check_sizes(mdl: tuple, n2: int, Y: np.ndarray) -> None:
 
 
 @numba.njit(cache=True)
-@docfill(adaptive_signature=_ADAPTIVE, model_state=_MODEL_STATE)
+def _adaptive(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
+              rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
+              max_steps: int, Y: np.ndarray, eight: bool) -> tuple[int, int, float, int]:
+    # dopri5 and dop853: the same run but for the tableau (DOP853 if eight)
+    n2 = y0.shape[0]
+    _check_sizes(mdl, n2, Y)
+    return run_adaptive(mdl, exc, y0, t0, t_eval, rtol, atol, h0, hmax, tip_limit, max_steps,
+                        Y, eight, np.empty((n2 // 2, n2 // 2 + 1)))
+
+
+@numba.njit(cache=True)
+@doc
 def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
            rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
            max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
@@ -93,29 +117,20 @@ def dopri5(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
     --------
     A free decay over one damped period T_d falls by exp(-zeta omega T_d) = 0.93910:
 
-    >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm.excitation import axial
-    >>> from fcrm.simulate import dopri5
-    >>> from fcrm.simulate.rhs import model_tuple
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> w, z = rom.natural_frequencies[0], rom.damping_ratios[0]
-    >>> td = 2 * np.pi / (w * np.sqrt(1 - z * z))
+    %(decay)s
     >>> Y = np.zeros((2, 2))
-    >>> dopri5(model_tuple(rom), axial(0.0, 1.0).pack(), np.array([1e-4, 0.0]), 0.0,
-    ...        np.array([0.0, td]), 1e-10, 1e-14, 0.0, 1.0, 1.0, 10**6, Y)[:2]
+    >>> dopri5(mdl, still, y0, 0.0, np.array([0.0, td]), 1e-10, 1e-14, 0.0, 1.0, 1.0, 10**6,
+    ...        Y)[:2]
     (0, 2)
     >>> print(f"{Y[1, 0] / Y[0, 0]:.5f}")
     0.93910
     """
-    n2 = y0.shape[0]
-    _check_sizes(mdl, n2, Y)
-    return run_adaptive(mdl, exc, y0, t0, t_eval, rtol, atol, h0, hmax, tip_limit, max_steps,
-                        Y, False, np.empty((n2 // 2, n2 // 2 + 1)))
+    return _adaptive(mdl, exc, y0, t0, t_eval, rtol, atol, h0, hmax, tip_limit, max_steps, Y,
+                     False)
 
 
 @numba.njit(cache=True)
-@docfill(adaptive_signature=_ADAPTIVE, model_state=_MODEL_STATE)
+@doc
 def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray,
            rtol: float, atol: float, h0: float, hmax: float, tip_limit: float,
            max_steps: int, Y: np.ndarray) -> tuple[int, int, float, int]:
@@ -129,28 +144,19 @@ def dop853(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, t_eval: np.ndarray
     --------
     Half a damped period after release the free decay is at -exp(-zeta omega T_d / 2):
 
-    >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm.excitation import axial
-    >>> from fcrm.simulate import dop853
-    >>> from fcrm.simulate.rhs import model_tuple
-    >>> one = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> zw = one.damping_ratios[0] * one.natural_frequencies[0]
-    >>> half = np.pi / np.sqrt(one.natural_frequencies[0]**2 - zw**2)
+    %(decay)s
     >>> out = np.zeros((2, 2))
-    >>> status = dop853(model_tuple(one), axial(0.0, 1.0).pack(), np.array([1e-4, 0.0]), 0.0,
-    ...                 np.array([0.0, half]), 1e-10, 1e-14, 0.0, 1.0, 1.0, 10**6, out)[0]
-    >>> print(status, f"{out[1, 0] / out[0, 0]:.6f} vs {-np.exp(-zw * half):.6f}")
+    >>> status = dop853(mdl, still, y0, 0.0, np.array([0.0, td / 2]), 1e-10, 1e-14, 0.0, 1.0,
+    ...                 1.0, 10**6, out)[0]
+    >>> print(status, f"{out[1, 0] / out[0, 0]:.6f} vs {-np.exp(-z * w * td / 2):.6f}")
     0 -0.969071 vs -0.969071
     """
-    n2 = y0.shape[0]
-    _check_sizes(mdl, n2, Y)
-    return run_adaptive(mdl, exc, y0, t0, t_eval, rtol, atol, h0, hmax, tip_limit, max_steps,
-                        Y, True, np.empty((n2 // 2, n2 // 2 + 1)))
+    return _adaptive(mdl, exc, y0, t0, t_eval, rtol, atol, h0, hmax, tip_limit, max_steps, Y,
+                     True)
 
 
 @numba.njit(cache=True)
-@docfill(model_state=_MODEL_STATE)
+@doc
 def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int,
         stride: int, tip_limit: float, Y: np.ndarray) -> tuple[int, int]:
     """Take nsteps fixed classical RK4 steps of h [s] (compiled).
@@ -178,16 +184,9 @@ def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int
     --------
     400 steps per damped period reproduce the free decay exp(-zeta omega k T_d) to 1e-6:
 
-    >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm.excitation import axial
-    >>> from fcrm.simulate import rk4
-    >>> from fcrm.simulate.rhs import model_tuple
-    >>> m1 = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> period = 2 * np.pi / (m1.natural_frequencies[0] * np.sqrt(1 - m1.damping_ratios[0]**2))
+    %(decay)s
     >>> rows = np.zeros((3, 2))
-    >>> rk4(model_tuple(m1), axial(0.0, 1.0).pack(), np.array([1e-4, 0.0]), 0.0, period / 400,
-    ...     800, 400, 1.0, rows)
+    >>> rk4(mdl, still, y0, 0.0, td / 400, 800, 400, 1.0, rows)
     (0, 3)
     >>> print((rows[:, 0] / rows[0, 0]).round(5))
     [1.      0.9391  0.88191]
@@ -199,6 +198,7 @@ def rk4(mdl: tuple, exc: tuple, y0: np.ndarray, t0: float, h: float, nsteps: int
 
 
 @numba.njit(cache=True, parallel=True)
+@doc
 def rk4_batch(mdl: tuple, harm: np.ndarray, seg: np.ndarray, rip: np.ndarray, mv: np.ndarray,
               Y0: np.ndarray, t0: float, h: np.ndarray, nsteps: int, tip_limit: float,
               Yend: np.ndarray, status: np.ndarray) -> None:
@@ -243,11 +243,7 @@ def rk4_batch(mdl: tuple, harm: np.ndarray, seg: np.ndarray, rip: np.ndarray, mv
     Two free decays, one started twice as far out: the arm is linear at 0.1 mm, so the
     final states scale by 2.
 
-    >>> import numpy as np
-    >>> import fcrm
-    >>> from fcrm.excitation import axial
-    >>> from fcrm.simulate import rk4_batch
-    >>> from fcrm.simulate.rhs import model_tuple
+    %(kernels)s
     >>> _, seg, rip, mv = axial(0.0, 1.0).pack()
     >>> harm = np.zeros((2, 1, 4))  # no harmonics
     >>> y0 = np.array([[1e-5, 0.0], [2e-5, 0.0]])

@@ -11,6 +11,7 @@ import numpy as np
 
 from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
+from fcrm.exact._docs import SIMULATION_FRAGMENTS
 from fcrm.excitation.motion import BaseMotion, harmonic_axial, harmonic_lateral
 from fcrm.runge_kutta import check_rk4_steps, rk4_step
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION, initial_state
@@ -199,8 +200,13 @@ def steady_kernel(mdl: tuple, exc: tuple, y: np.ndarray, period: float, use_rk4:
     finish_steady(res, pmax, pmin, k, status, h)
 
 
-# Examples setup of the members: an unbounded result built by hand (a run is costly)
-doc = docfill(diverged=(
+# Examples setups: the steady state inside the 2 f1 tongue; for the members an unbounded
+# result built by hand (a run is costly)
+doc = docfill(**SIMULATION_FRAGMENTS, tongue=(
+    '>>> import fcrm\n'
+    '>>> from fcrm.simulate import steady_state\n'
+    '>>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)\n'
+    '>>> st = steady_state(rom, 14.17, 25.0)  # inside the 2 f1 tongue'), diverged=(
     '>>> import numpy as np\n'
     '>>> from fcrm.simulate import SteadyState\n'
     '>>> st = SteadyState(bounded=False, tip_amplitude_mm=None, period_s=None,\n'
@@ -247,10 +253,7 @@ class SteadyState:
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.simulate import steady_state
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> st = steady_state(rom, 14.17, 25.0)  # inside the 2 f1 tongue
+    %(tongue)s
     >>> print(f"{st.tip_amplitude_mm:.1f} mm, period {st.period_multiple} T")
     201.4 mm, period 2 T
     """
@@ -329,21 +332,7 @@ class SteadyState:
     def plot(self, ax: Any = None, color: str | None = None, label: str | None = None) -> Any:
         """Plot the steady state as one point (excitation frequency [Hz], tip amplitude [mm]).
 
-        Unbounded: a red cross on the axis.
-
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
-        color : str, optional
-            Marker colour.
-        label : str, optional
-            Legend label.
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(point_plot)s
 
         Examples
         --------
@@ -406,6 +395,7 @@ def static_motion(static_acceleration_m_s2: tuple[float, float] | None) -> BaseM
     return BaseMotion(rows, label="static" if rows else "")
 
 
+@doc
 def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s2: float = 0.0,
                  lateral_frequency_hz: float | None = None, q0: np.ndarray | None = None,
                  qd0: np.ndarray | None = None, initial_tip_m: float = 1e-3,
@@ -422,8 +412,7 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
 
     Parameters
     ----------
-    rom : ReducedOrderModel or ExactModel
-        The arm model (see the note on the exact model below).
+    %(arm_model)s
     frequency_hz : float
         Axial excitation frequency f [Hz].
     a0_m_s2 : float
@@ -432,12 +421,7 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
         Lateral amplitude a_l [m/s^2].
     lateral_frequency_hz : float, optional
         Lateral frequency f_l [Hz] (default f).
-    q0 : numpy.ndarray, optional
-        Initial modal coordinates [m kg^0.5] (default: initial_tip_m in mode 1's shape).
-    qd0 : numpy.ndarray, optional
-        Initial modal velocities [m kg^0.5 / s] (default: at rest).
-    initial_tip_m : float
-        Initial tip deflection [m] in mode 1's shape, unless q0 is given.
+    %(start)s
     method : str
         ``"dopri5"`` (rtol / atol, samples_per_period dense-output samples) or ``"rk4"``
         (samples_per_period fixed steps per period).
@@ -473,10 +457,7 @@ def steady_state(rom, frequency_hz: float, a0_m_s2: float, lateral_amplitude_m_s
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.simulate import steady_state
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> st = steady_state(rom, 14.17, 25.0)  # inside the 2 f1 tongue
+    %(tongue)s
     >>> print(st.status, f"{st.tip_amplitude_mm:.1f} mm")
     ok 201.4 mm
     """

@@ -25,6 +25,7 @@ import numpy as np
 
 from fcrm._docfill import docfill
 from fcrm.errors import FcrmInputError
+from fcrm.exact._docs import SIMULATION_FRAGMENTS
 from fcrm.runge_kutta import check_rk4_steps
 from fcrm.simulate.core import LARGE_AMPLITUDE_FRACTION
 from fcrm.simulate.integrators import OK
@@ -247,8 +248,13 @@ def _run_chains(point, freqs: np.ndarray, y0: np.ndarray, floor_q: float,
     return out, yend, stats
 
 
-# Examples setup of the members: a 2 x 1 x 3 sweep built by hand (a sweep is costly)
-doc = docfill(grid=(
+# Examples setups: a two-frequency up-sweep of the one-mode ROM; for the members a 2 x 1 x 3
+# sweep built by hand (a sweep is costly)
+doc = docfill(**SIMULATION_FRAGMENTS, upsweep=(
+    '>>> import fcrm\n'
+    '>>> from fcrm.simulate import frequency_sweep\n'
+    '>>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)\n'
+    '>>> fs = frequency_sweep(rom, [13.5, 14.17], 25.0, direction="up")'), grid=(
     '>>> import numpy as np\n'
     '>>> from fcrm.simulate import FrequencySweep\n'
     '>>> fs = FrequencySweep(np.array([13.5, 14.0, 14.5]), np.array([25.0]), ("up", "down"),\n'
@@ -289,10 +295,7 @@ class FrequencySweep:
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.simulate import frequency_sweep
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> fs = frequency_sweep(rom, [13.5, 14.17], 25.0, direction="up")
+    %(upsweep)s
     >>> fs.tip_amplitude_mm.shape
     (1, 1, 2)
     """
@@ -362,21 +365,17 @@ class FrequencySweep:
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
+        %(ax)s
         ia : int
             Index into a0_m_s2.
 
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The Axes drawn on.
+        %(returns_axes)s
 
         Examples
         --------
         %(grid)s
-        >>> fs.plot().get_xlabel()
-        'axial excitation frequency [Hz]'
+        >>> [line.get_label() for line in fs.plot().lines]  # the up-sweep's NaN: a cross
+        ['simulation, sweep up', 'unbounded (up)', 'simulation, sweep down']
         """
         from fcrm.plots.series import draw_sweep
 
@@ -388,7 +387,8 @@ class FrequencySweep:
         Returns
         -------
         xarray.Dataset
-            Units in the attrs.
+            Variables tip_amplitude_mm and the flags bounded, converged, period_multiple,
+            quasi_periodic over (direction, a0_m_s2, frequency_hz); units in the attrs.
 
         Examples
         --------
@@ -436,6 +436,7 @@ def check_sweep_arguments(modes: int, frequencies_hz, a0_m_s2, direction: str, m
     return f, a0
 
 
+@doc
 def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
                     lateral_amplitude_m_s2: float = 0.0, mode: int = 1,
                     initial_tip_m: float = 1e-3, floor_tip_m: float = 1e-6,
@@ -452,8 +453,7 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
 
     Parameters
     ----------
-    rom : ReducedOrderModel or ExactModel
-        The arm model (see the note on the exact model below).
+    %(arm_model)s
     frequencies_hz : array_like
         Excitation frequencies [Hz].
     a0_m_s2 : float or array_like
@@ -499,10 +499,7 @@ def frequency_sweep(rom, frequencies_hz, a0_m_s2, direction: str = "both",
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.simulate import frequency_sweep
-    >>> rom = fcrm.build_rom(fcrm.load_config(), modes=1)
-    >>> fs = frequency_sweep(rom, [13.5, 14.17], 25.0, direction="up")
+    %(upsweep)s
     >>> fs.directions, fs.frequencies_hz.tolist()
     (('up',), [13.5, 14.17])
     """

@@ -38,6 +38,13 @@ UnitsOpt = Annotated[str | None, typer.Option(
     "--units", help="Acceleration unit in the record: m/s2, mm/s2 or g.")]
 
 
+def record_option(use: str) -> Any:
+    """The optional --record of a command that reads an accelerometer record (the formats
+    fcrm.measure reads, worded once); `use` ends the help: what the command makes of it."""
+    return Annotated[Path | None, typer.Option("--record", help="Accelerometer record (Klipper "
+                                               f"raw or PSD CSV, or a generic CSV){use}")]
+
+
 def get_config(config: Path | None, set_: list[str] | None) -> Config:
     """Validated config from --config and --set (raises FcrmInputError)."""
     return load_config(config, parse_assignments(set_))

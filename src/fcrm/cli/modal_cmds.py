@@ -21,8 +21,11 @@ from fcrm.cli.common import (
     UnitsOpt,
     emit_json,
     get_config,
+    record_option,
     require,
 )
+
+IdentifyRecordOpt = record_option(": modes, damping and payload with SDs (docs/measure.md).")
 
 
 def gravity_rows(cfg, method: str, n: int) -> tuple[list[dict], dict]:
@@ -156,9 +159,7 @@ def identify_cmd(
         "--frequencies", help="Measured natural frequencies [Hz], modes 1, 2, ...")] = None,
     extra: Annotated[list[float] | None, typer.Argument(
         help="More frequencies [Hz] (so --frequencies 3.479 33.199 103.314 works)")] = None,
-    record: Annotated[Path | None, typer.Option(
-        "--record", help="Accelerometer record (Klipper raw or PSD CSV, or a generic CSV): "
-        "modes, damping and payload with SDs (docs/measure.md).")] = None,
+    record: IdentifyRecordOpt = None,
     columns: ColumnsOpt = None,
     units: UnitsOpt = None,
     axis: Annotated[str | None, typer.Option(

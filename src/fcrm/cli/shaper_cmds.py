@@ -10,8 +10,12 @@ from typing import Annotated
 import numpy as np
 import typer
 
+from fcrm.cli import common
 from fcrm.cli.app import app
 from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
+
+ShaperRecordOpt = common.record_option("; with --config/--set/--payloads the record "
+                                       "calibrates the model.")
 
 
 def shaper_from_flag(text: str, cfg):
@@ -106,12 +110,9 @@ def _forbidden(cfg, speeds, design) -> list:
              if k in b} for b in env.forbidden_bands]
 
 
-# typer option declarations: alike in shape only (duplicates pairs them with each other)
 @app.command("shaper")
 def shaper_cmd(
-    record: Annotated[Path | None, typer.Option(
-        "--record", help="Accelerometer record (Klipper raw / PSD CSV or generic CSV); with "
-        "--config/--set/--payloads the record calibrates the model.")] = None,
+    record: ShaperRecordOpt = None,
     payloads: Annotated[tuple[float, float, float] | None, typer.Option(
         "--payloads", help="Payload range M1 M2 NM [kg]: one robust shaper and a schedule.")
     ] = None,

@@ -26,7 +26,7 @@ def _flag_message(exc: FcrmInputError) -> FcrmInputError:
     return FcrmInputError(text)
 
 
-# typer option declarations: alike in shape only (duplicates pairs them with shaper's)
+# (duplicates: typer option declarations, alike in shape only to fcrm shaper's --type/--damping)
 @app.command("sweep")
 def sweep_cmd(
     spec: Annotated[Path, typer.Argument(

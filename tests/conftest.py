@@ -1,9 +1,9 @@
 """Suite-wide hooks.
 
 FCRM_NUMBA_COMPILE_LOG=DIR writes one line per numba compilation (pid, nesting depth, seconds,
-function, a tag of the signature) to DIR/compile-<pid>.tsv: the suite's cold time is mostly
-compilation, and with two xdist workers a kernel may be compiled twice; this shows which (a
-diagnosis aid, off by default).
+function, a tag of the signature) to DIR/compile-<pid>.tsv, the signatures in full to
+compile-<pid>.sig: the suite's cold time is mostly compilation, and with two xdist workers a
+kernel may be compiled twice; this shows which (a diagnosis aid, off by default).
 """
 
 from __future__ import annotations
@@ -29,9 +29,12 @@ if _LOG:
         def on_end(self, ev) -> None:
             t0 = self._stack.pop()
             py = ev.data["dispatcher"].py_func
+            # a checksum names the signature: a model tuple's type is kilobytes long
+            text = str(ev.data.get("args", ""))
+            sig = zlib.crc32(text.encode()) & 0xFFFFFF
+            with open(self._path[:-4] + ".sig", "a", encoding="utf-8") as fh:
+                fh.write(f"{sig:06x}\t{text}\n")
             with open(self._path, "a", encoding="utf-8") as fh:
-                # a checksum of the signature: a model tuple's type is kilobytes long
-                sig = zlib.crc32(str(ev.data.get("args", "")).encode()) & 0xFFFFFF
                 fh.write(f"{os.getpid()}\t{len(self._stack)}\t{time.perf_counter() - t0:.3f}\t"
                          f"{py.__module__}.{py.__qualname__}\t{sig:06x}\n")
 

@@ -71,3 +71,20 @@ def test_read_toml_messages_and_types(tmp_path):
     good = tmp_path / "good.toml"
     good.write_text('[payload]\nmass = 0.05\n')
     assert read_toml(good, "path") == {"payload": {"mass": 0.05}}
+
+
+def test_help_keeps_lowercase_units():
+    # rich markup reads "[m/s^2]" or "[kg]" as a style tag and drops it; the installed console
+    # script's --help must print every unit its option texts declare
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = Path(sys.executable).with_name("fcrm")
+    out = subprocess.run([str(exe), "frc", "--help"], capture_output=True, text=True,
+                         env={**os.environ, "COLUMNS": "200"}, check=True).stdout
+    declared = [_options("frc")[k].help for k in ("--a0", "--payloads")]
+    assert "[m/s^2]" in declared[0] and "[kg]" in declared[1]
+    for unit in ("[m/s^2]", "[kg]", "[Hz]"):
+        assert unit in out, unit

@@ -14,6 +14,9 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # markdown, not rich markup: rich reads a lowercase unit such as [m/s^2] or [kg] as a style
+    # tag and drops it from --help; markdown keeps brackets and rewraps docstring paragraphs
+    rich_markup_mode="markdown",
 )
 
 # the dependencies whose releases have changed fcrm's behaviour or output (bug reports need them)

@@ -4,7 +4,7 @@ STAMP := $(VENV)/.installed
 # the newest versions pyproject.toml allows, no constraints: catches a breaking release early
 VENV_LATEST := .venv-latest
 
-.PHONY: run test test-latest test-latest-smoke lock lint bench docs clean
+.PHONY: run test test-latest test-latest-smoke lock lint bench bench-compare docs clean
 
 # installs the pinned versions of constraints.txt (make lock regenerates it)
 $(STAMP): pyproject.toml constraints.txt
@@ -64,6 +64,10 @@ bench: $(STAMP)
 	$(PY) bench/continuation.py
 	$(PY) bench/exact.py
 	$(PY) bench/sweep.py
+
+# this tree against a baseline commit, in one run (BASE=REV; default: bench/compare.py's)
+bench-compare: $(STAMP)
+	$(PY) bench/compare.py $(if $(BASE),--base $(BASE))
 
 clean:
 	rm -rf $(VENV) $(VENV_LATEST) out

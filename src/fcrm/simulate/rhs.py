@@ -9,8 +9,10 @@ allocates nothing, so the integrators can call them millions of times. The hot o
 `state_derivative`, is inlined into the integrator kernels at numba level (inline="always";
 the kernels are compiled with _nrt=False): as a separate function, passing the model tuple
 (13 array structs) cost as much as the arithmetic, and inside reference-counted code every
-use of the tuple cost an atomic incref / decref pair. It is written out flat because nested
-inlining compiles several times slower.
+use of the tuple cost an atomic incref / decref pair. Its sums (`_assemble`, shared with
+`accel_into` and the general path) and its LDL^T solve (`_solve_ldl`) are inlined into it at
+numba level too: as plain compiled calls they cost 30-70 % per call at N = 3, inlined they
+run as fast as the one flat function they replace (bench/simulate.py --quick, issue 17).
 
 Note on numba's cache: a cached caller keeps the machine code of what it inlined or called
 when it was compiled, and numba checks only the caller's own file; after changing this file,
@@ -45,12 +47,12 @@ from fcrm.excitation.kernel import (  # noqa: F401
 )
 
 
-# the same sums as state_derivative's inlined fast path, kept twice on purpose: that one is
-# written out flat for speed (module docstring), this one serves the general / 2nd callers
-@numba.njit(cache=True, _nrt=False)
-def _assemble(y: np.ndarray, ax: float, ay: float, mdl: tuple, mw: np.ndarray) -> None:
-    """Full M(q) into mw[:, :N] and -(C q' + (K - ax G) q + ay f + K3[q,q,q] + E[q,q',q'])
-    into mw[:, N] (the general path; the fast path in accel_into has the same sums)."""
+@numba.njit(cache=True, _nrt=False, inline="always")
+def _assemble(y: np.ndarray, ax: float, ay: float, mdl: tuple, mw: np.ndarray,
+              full: bool) -> None:
+    """M(q) into mw[:, :N] (its upper triangle; all of it if full) and -(C q' + (K - ax G) q
+    + ay f + K3[q,q,q] + E[q,q',q']) into mw[:, N], summed over the coefficients folded by
+    model_tuple, each term accumulated in a register with the monomials formed on the fly."""
     M0, C, K, G, f, _, _, _, Em, Ev, K3c, _, dims = mdl
     n = dims.ndim
     for m in range(n):
@@ -60,22 +62,27 @@ def _assemble(y: np.ndarray, ax: float, ay: float, mdl: tuple, mw: np.ndarray) -
         p = 0
         c = 0
         for i in range(n):
+            qi = y[i]
+            vi = y[n + i]
             for j in range(i, n):
+                # E[q, q', q']: pair (i, j) of the velocities, contracted with q
                 t = 0.0
                 for r in range(n):
                     t += Ev[m, p, r] * y[r]
-                s += y[n + i] * y[n + j] * t
+                s += vi * y[n + j] * t
                 p += 1
+                qij = qi * y[j]
                 for k in range(j, n):
-                    s += K3c[m, c] * (y[i] * y[j] * y[k])
+                    s += K3c[m, c] * (qij * y[k])
                     c += 1
         mw[m, n] = -s
-        for l in range(n):
+        for l in range(0 if full else m, n):
             a = M0[m, l]
             p = 0
             for i in range(n):
+                qi = y[i]
                 for j in range(i, n):
-                    a += Em[m, l, p] * (y[i] * y[j])
+                    a += Em[m, l, p] * (qi * y[j])
                     p += 1
             mw[m, l] = a
 
@@ -85,7 +92,7 @@ def _accel_general(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndar
                    off: int, mw: np.ndarray) -> bool:
     """accel_into for a model whose M(q) is not symmetric: Gaussian elimination with partial
     pivoting. Out of line (rarely used; keeps the inlined fast path small)."""
-    _assemble(y, ax, ay, mdl, mw)
+    _assemble(y, ax, ay, mdl, mw, True)
     n = mw.shape[0]
     for c in range(n):
         p = c
@@ -121,22 +128,20 @@ def _accel_general(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndar
 def accel_into(y: np.ndarray, ax: float, ay: float, mdl: tuple, out: np.ndarray, off: int,
                mw: np.ndarray) -> bool:
     """q'' of the state y = [q, q'] into out[off:off+N] for base accelerations ax, ay
-    [m/s^2]; mw is an (N, N+1) workspace. No slicing, no allocation. (The same equations
-    as the fast path inside state_derivative, assembled in full and solved by LDL^T for a
-    symmetric M(q), pivoted elimination otherwise.) False if M(q) is singular or the
-    result is not finite."""
+    [m/s^2]; mw is an (N, N+1) workspace. No slicing, no allocation. (state_derivative's
+    equations and solve: LDL^T for a symmetric M(q), pivoted elimination otherwise.) False
+    if M(q) is singular or the result is not finite."""
     if mdl[11].ndim != 1:
         return _accel_general(y, ax, ay, mdl, out, off, mw)
-    _assemble(y, ax, ay, mdl, mw)
-    return _solve_ldl(mw, out, off)
+    _assemble(y, ax, ay, mdl, mw, False)
+    return _solve_ldl(mw, out, off, mdl[12].ndim)
 
 
-# the same LDL^T as the end of state_derivative, kept twice on purpose: that copy is inlined
-# flat into the kernels (a call there costs as much as the arithmetic at N = 3)
-@numba.njit(cache=True, _nrt=False)
-def _solve_ldl(mw: np.ndarray, out: np.ndarray, off: int) -> bool:
-    """Solve M x = b in place (upper triangle of mw, b in mw[:, N]) by M = U^T D U."""
-    n = mw.shape[0]
+@numba.njit(cache=True, _nrt=False, inline="always")
+def _solve_ldl(mw: np.ndarray, out: np.ndarray, off: int, n: int) -> bool:
+    """Solve M x = b (N = n) in place (upper triangle of mw, b in mw[:, N]) by M = U^T D U
+    into out[off:off+N]: mw[k, i] (k < i) <- U_ki, mw[i, i] <- d_i, mw[i, N] <- (U^-T b)_i;
+    False on a zero or non-finite pivot or result."""
     for i in range(n):
         d = mw[i, i]
         for k in range(i):
@@ -169,11 +174,10 @@ def state_derivative(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.nda
                      mw: np.ndarray) -> bool:
     """dy/dt of y = [q, q'] at time t [s] into dy (2N); False on singular / non-finite.
 
-    The hot path, inlined into the integrators and written out flat (nested inlining
-    compiles several times slower): the base acceleration, then the equations summed over
-    the coefficients folded by model_tuple (N^2 (N+1)/2 + N^2 (N+1) (N+2)/6 terms instead
-    of 2 N^4), each accumulated in a register with the monomials formed on the fly; N is
-    static (mdl[12].ndim), so the loops unroll. A symmetric M(q) (every model from
+    The hot path, inlined into the integrators (and `_assemble`, `_solve_ldl` into it):
+    the base acceleration, then the equations summed over the coefficients folded by
+    model_tuple (N^2 (N+1)/2 + N^2 (N+1) (N+2)/6 terms instead of 2 N^4); N is static
+    (mdl[12].ndim), so the loops unroll. A symmetric M(q) (every model from
     fcrm.rom; mdl[11].ndim == 1) is solved in place by M = U^T D U (U unit upper); M(q) is
     the kinetic-energy matrix, positive definite inside the model's range, where LDL^T
     needs no pivoting. A non-symmetric M(q) goes to pivoted elimination (out of line).
@@ -198,65 +202,8 @@ def state_derivative(t: float, y: np.ndarray, mdl: tuple, exc: tuple, dy: np.nda
         dy[i] = y[n + i]
     if mdl[11].ndim != 1:
         return _accel_general(y, ax, ay, mdl, dy, n, mw)
-    M0, C, K, G, f, _, _, _, Em, Ev, K3c, _, dims = mdl
-    for m in range(n):
-        s = ay * f[m]
-        for l in range(n):
-            s += C[m, l] * y[n + l] + (K[m, l] - ax * G[m, l]) * y[l]
-        p = 0
-        c = 0
-        for i in range(n):
-            qi = y[i]
-            vi = y[n + i]
-            for j in range(i, n):
-                # E[q, q', q']: pair (i, j) of the velocities, contracted with q
-                t = 0.0
-                for r in range(n):
-                    t += Ev[m, p, r] * y[r]
-                s += vi * y[n + j] * t
-                p += 1
-                qij = qi * y[j]
-                for k in range(j, n):
-                    s += K3c[m, c] * (qij * y[k])
-                    c += 1
-        mw[m, n] = -s
-        for l in range(m, n):  # upper triangle of the symmetric M(q)
-            a = M0[m, l]
-            p = 0
-            for i in range(n):
-                qi = y[i]
-                for j in range(i, n):
-                    a += Em[m, l, p] * (qi * y[j])
-                    p += 1
-            mw[m, l] = a
-    # LDL^T in place: mw[k, i] (k < i) <- U_ki, mw[i, i] <- d_i, mw[i, N] <- (U^-T b)_i
-    for i in range(n):
-        d = mw[i, i]
-        for k in range(i):
-            d -= mw[k, i] * mw[k, i] * mw[k, k]
-        if d == 0.0 or not math.isfinite(d):
-            return False
-        mw[i, i] = d
-        inv = 1.0 / d
-        for j in range(i + 1, n):
-            s = mw[i, j]
-            for k in range(i):
-                s -= mw[k, i] * mw[k, j] * mw[k, k]
-            mw[i, j] = s * inv
-        b = mw[i, n]
-        for k in range(i):
-            b -= mw[k, i] * mw[k, n]
-        mw[i, n] = b
-    for i in range(n - 1, -1, -1):
-        x = mw[i, n] / mw[i, i]
-        for j in range(i + 1, n):
-            x -= mw[i, j] * dy[n + j]
-        if not math.isfinite(x):
-            return False
-        dy[n + i] = x
-    return True
-
-
+    _assemble(y, ax, ay, mdl, mw, False)
+    return _solve_ldl(mw, dy, n, n)
 
 
 @numba.njit(cache=True)

@@ -1,0 +1,184 @@
+"""The whole arm (`Config`), its error type and the dotted-key overrides it validates.
+
+Overrides (``{"payload.mass": 0.05}``) are applied to a plain dict of the sections and the
+result validated again, so a file, ``--set`` and `Config.with_overrides` share one path.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import ValidationError
+
+from fcrm.config._sections import (
+    Beam,
+    Damping,
+    Drive,
+    Excitation,
+    Gravity,
+    Model,
+    Payload,
+    _Frozen,
+)
+from fcrm.errors import FcrmInputError
+
+
+class ConfigError(FcrmInputError):
+    """Bad configuration input; the message is one line naming the key and the constraint.
+
+    Examples
+    --------
+    >>> from fcrm.config import ConfigError, load_config
+    >>> try:
+    ...     load_config(overrides={"payload.mass": -1.0})
+    ... except ConfigError as exc:
+    ...     print(str(exc).split(":")[0])
+    payload.mass
+    """
+
+
+class Config(_Frozen):
+    """One arm: beam, payload, damping, base excitation, model options, drive, gravity.
+
+    Parameters
+    ----------
+    beam : Beam
+        The arm's geometry and material [SI].
+    payload : Payload
+        Tip payload [kg, kg m^2].
+    damping : Damping
+        Modal damping [-].
+    excitation : Excitation
+        Harmonic base acceleration [m/s^2, Hz].
+    model : Model
+        Reduced-order model options.
+    drive : Drive
+        Screw drive [m/rev, m/s].
+    gravity : Gravity
+        Gravity in the arm's frame [m/s^2].
+
+    Attributes
+    ----------
+    mass_ratio : float
+        m_t / (rho A L) [-].
+    inertia_ratio : float
+        J_t / (rho A L^3) [-].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> cfg = load_config(overrides={"payload.mass": 0.05})
+    >>> print(f"m_bar = {cfg.mass_ratio:.4f}")
+    m_bar = 0.4561
+    """
+
+    beam: Beam = Beam()
+    payload: Payload = Payload()
+    damping: Damping = Damping()
+    excitation: Excitation = Excitation()
+    model: Model = Model()
+    drive: Drive = Drive()
+    gravity: Gravity = Gravity()
+
+    @property
+    def mass_ratio(self) -> float:
+        """Payload ratio m_bar = m_t / (rho A L) of the paper [-].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> print(f"{load_config(overrides={'payload.mass': 0.1}).mass_ratio:.4f}")
+        0.9122
+        """
+        return self.payload.mass / (self.beam.mass_per_length * self.beam.length)
+
+    @property
+    def inertia_ratio(self) -> float:
+        """Rotary-inertia ratio j_bar = J_t / (rho A L^3) [-].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> load_config().inertia_ratio
+        0.0
+        """
+        return self.payload.rotary_inertia / (self.beam.mass_per_length * self.beam.length**3)
+
+    def with_overrides(self, overrides: dict[str, Any]) -> Config:
+        """Return a new validated config with dotted-key overrides applied.
+
+        Parameters
+        ----------
+        overrides : dict
+            Dotted keys and values, e.g. ``{"payload.mass": 0.1}`` [kg] (SI throughout).
+
+        Returns
+        -------
+        Config
+            The new configuration; this one is unchanged.
+
+        Raises
+        ------
+        ConfigError
+            One line naming the dotted key and the constraint it breaks.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> load_config().with_overrides({"beam.length": 0.5}).beam.length
+        0.5
+        """
+        data = self.model_dump(exclude_none=True)
+        _apply(data, overrides)
+        return _validate(data)
+
+
+_ALIASES = {"rotary_inertia": "rotary_inertia"}
+
+
+def _apply(data: dict[str, Any], overrides: dict[str, Any]) -> None:
+    for key, value in overrides.items():
+        parts = key.split(".")
+        if len(parts) != 2 or parts[0] not in Config.model_fields:
+            raise ConfigError(f"{key}: unknown key")
+        section, name = parts
+        sec_model = Config.model_fields[section].annotation
+        if name not in sec_model.model_fields:
+            raise ConfigError(f"{key}: unknown key")
+        data.setdefault(section, {})
+        if section == "beam":
+            # a section given one way replaces the other way
+            if name in ("width", "thickness"):
+                data["beam"].pop("area", None)
+                data["beam"].pop("second_moment", None)
+            if name in ("area", "second_moment"):
+                data["beam"].pop("width", None)
+                data["beam"].pop("thickness", None)
+        if section == "damping":
+            other = "dimensionless" if name == "ratio" else "ratio"
+            data["damping"].pop(other, None)
+        if section == "gravity":
+            # one form replaces the other, as for the beam section
+            drop = ("orientation", "g") if name in ("axial", "lateral") else ("axial", "lateral")
+            for other in drop:
+                data["gravity"].pop(other, None)
+        if isinstance(value, list):
+            value = tuple(value)
+        data[section][name] = value
+
+
+def _validate(data: dict[str, Any]) -> Config:
+    try:
+        return Config.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"] if not isinstance(p, int))
+        loc = loc.replace(".function-after[_number(), float]", "")
+        msg = err["msg"].removeprefix("Value error, ")
+        key = loc if loc else "config"
+        if msg.startswith(("beam.", "damping.", "drive.", "gravity:")):
+            raise ConfigError(msg) from None
+        raise ConfigError(f"{key}: {msg}") from None
+
+
+DEFAULT = Config()

@@ -265,7 +265,7 @@ def test_lateral_resonance(tmp_path, monkeypatch):
     assert ns["peak_hz"] == pytest.approx(f1, rel=1e-3)
 
 
-API_MODULES = ("fcrm.config", "fcrm.modal", "fcrm.fem", "fcrm.rom", "fcrm.models",
+API_MODULES = ("fcrm.errors", "fcrm.config", "fcrm.modal", "fcrm.fem", "fcrm.rom", "fcrm.models",
                "fcrm.excitation", "fcrm.statics", "fcrm.identify", "fcrm.paper",
                "fcrm.perturbation", "fcrm.simulate", "fcrm.floquet", "fcrm.continuation",
                "fcrm.exact", "fcrm.envelope", "fcrm.sweep", "fcrm.report", "fcrm.measure",

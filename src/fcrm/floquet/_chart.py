@@ -225,7 +225,8 @@ def _check_grid(name: str, v: np.ndarray, positive: bool) -> None:
 def _refine(prep, f: np.ndarray, lo: np.ndarray, hi: np.ndarray, mlo: np.ndarray,
             mhi: np.ndarray, rtol: float, order: int) -> np.ndarray:
     """Shrink brackets [lo (stable), hi (unstable)] by lanes-fold sections, all rows at once."""
-    lanes = lane_width(prep.n)
+    # at most 16 sections per pass: below POLY_MIN_LANES, the sections stay on the per-lane path
+    lanes = min(lane_width(prep.n), 16)
     lo, hi, mlo, mhi = lo.copy(), hi.copy(), mlo.copy(), mhi.copy()
     active = np.arange(f.size)
     for _ in range(60):

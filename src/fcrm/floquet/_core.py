@@ -214,8 +214,9 @@ def static_balance(order: np.ndarray) -> np.ndarray:
 
 
 def lane_width(n: int) -> int:
-    """a0 lanes per work unit: enough to fill AVX-512 rows, small enough for L1/L2."""
-    return 16 if n <= 4 else (4 if n <= 8 else 2)
+    """a0 lanes per work unit: enough to fill AVX-512 rows, small enough for L1/L2. N = 1 takes
+    32 (rows of 64 as N = 2 at 16: the per-lane kernel 25 % faster, loop overheads shared)."""
+    return 32 if n == 1 else (16 if n <= 4 else (4 if n <= 8 else 2))
 
 
 def evaluate(p: Prepared, periods: np.ndarray, harmonics: list[np.ndarray], scales: np.ndarray,

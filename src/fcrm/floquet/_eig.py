@@ -477,7 +477,7 @@ def batch_radius(h, res, failed, max_its):
                         a1[l] -= pr[l] * qq[l]
                     for l in range(nl):
                         a0[l] -= pr[l]
-            else:  # the 2-row reflector: the loops above less one array, not zero-padded
+            else:  # (duplicates: 2-row reflector = the loops above less a2; few arrays: vectorised)
                 for j in range(k, nmax + 1):
                     a0 = hk0[j]
                     a1 = hk1[j]

@@ -54,6 +54,88 @@ def _excitation_series(hfreq, hamp, hphase, t, h, jmax, ebase):
             fac *= x / (j + 1)
 
 
+# Steps of the recursion shared by the per-lane and the amplitude-polynomial kernels (inlined:
+# each kernel's loop nest stays one compiled body).
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def _pump(gt, qk, pk, i):
+    """pk = (Gt qk)_i, two columns of Gt per pass (register reuse of pk)."""
+    n = gt.shape[0]
+    g0 = gt[i, 0]
+    q0 = qk[0]
+    for w in range(pk.shape[0]):
+        pk[w] = g0 * q0[w]
+    for m in range(1, n - 1, 2):
+        g0 = gt[i, m]
+        g1 = gt[i, m + 1]
+        q0 = qk[m]
+        q1 = qk[m + 1]
+        for w in range(pk.shape[0]):
+            pk[w] += g0 * q0[w] + g1 * q1[w]
+    if n % 2 == 0 and n > 1:
+        g0 = gt[i, n - 1]
+        q0 = qk[n - 1]
+        for w in range(pk.shape[0]):
+            pk[w] += g0 * q0[w]
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def _coupling_terms(psi, k, i, jm, ebase, c2, dst, shift):
+    """dst[w + shift] += c2 sum_{1 <= j <= jm} ebase[j] psi[k - j, i, w], four terms per pass
+    (missing terms weigh 0; ebase holds at least jm + 4 entries)."""
+    for j in range(1, jm + 1, 4):
+        e0 = c2 * ebase[j]
+        e1 = c2 * ebase[j + 1] if j + 1 <= jm else 0.0
+        e2 = c2 * ebase[j + 2] if j + 2 <= jm else 0.0
+        e3 = c2 * ebase[j + 3] if j + 3 <= jm else 0.0
+        p0 = psi[k - j, i]
+        p1 = psi[max(k - j - 1, 0), i]
+        p2 = psi[max(k - j - 2, 0), i]
+        p3 = psi[max(k - j - 3, 0), i]
+        for w in range(psi.shape[2]):
+            dst[w + shift] += e0 * p0[w] + e1 * p1[w] + e2 * p2[w] + e3 * p3[w]
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def _coupling(psi, k, i, jm, ebase, c2, acc, shift):
+    """acc[w + shift] = c2 sum_{j <= jm} ebase[j] psi[k - j, i, w]."""
+    e0 = c2 * ebase[0]
+    p0 = psi[k, i]
+    for w in range(psi.shape[2]):
+        acc[w + shift] = e0 * p0[w]
+    _coupling_terms(psi, k, i, jm, ebase, c2, acc, shift)
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def _taylor_sum(q, order):
+    """End of a step: Q_0 = r(t0 + h) = sum_k Q_k, Q_1 = h r'(t0 + h) = sum_k k Q_k."""
+    r0 = q[0]
+    r1 = q[1]
+    for i in range(q.shape[1]):
+        for w in range(q.shape[2]):
+            r0[i, w] += r1[i, w]
+    for k in range(2, order + 1):
+        fk = float(k)
+        for i in range(q.shape[1]):
+            qki = q[k, i]
+            a0 = r0[i]
+            a1 = r1[i]
+            for w in range(q.shape[2]):
+                a0[w] += qki[w]
+                a1[w] += fk * qki[w]
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def _unpack(q, h, stride, out):
+    """out[m] = [[r], [r']] of column block m: state column c of Q_0 / Q_1 at c * stride + m."""
+    n = q.shape[1]
+    for m in range(out.shape[0]):
+        for i in range(n):
+            for c in range(2 * n):
+                out[m, i, c] = q[0, i, c * stride + m]
+                out[m, n + i, c] = q[1, i, c * stride + m] / h
+
 @njit(cache=True, fastmath=_FM)
 def _unit(kt, dt, gt, kdiag, ddiag, period, nsteps, order, jmax,
           hfreq, hamp, hphase, scales, out):
@@ -63,9 +145,9 @@ def _unit(kt, dt, gt, kdiag, ddiag, period, nsteps, order, jmax,
     w_ = 2 * n * nl
     h = period / nsteps
     q = np.zeros((order + 1, n, w_))
-    psi = np.zeros((order + 1, n, w_))
-    ecoef = np.zeros((jmax + 1, w_))
-    ebase = np.zeros(jmax + 1)
+    psi = np.zeros((order - 1, n, w_))
+    ebase = np.zeros(jmax + 4)
+    acc = np.empty(w_)
     lane_scale = np.empty(w_)
     for w in range(w_):
         lane_scale[w] = scales[w % nl]
@@ -80,64 +162,48 @@ def _unit(kt, dt, gt, kdiag, ddiag, period, nsteps, order, jmax,
             q[1, i, (i + n) * nl + l] = h
     for step in range(nsteps):
         _excitation_series(hfreq, hamp, hphase, step * h, h, jmax, ebase)
-        for j in range(jmax + 1):
-            for w in range(w_):
-                ecoef[j, w] = ebase[j] * lane_scale[w]
         for k in range(order - 1):
-            # psi_k = Gt q_k
+            # psi_k = s Gt q_k: the lane scale once here, so that the coupling's excitation
+            # coefficients are scalars
             for i in range(n):
-                for w in range(w_):
-                    psi[k, i, w] = 0.0
-                for m in range(n):
-                    g = gt[i, m]
-                    if g != 0.0:
-                        for w in range(w_):
-                            psi[k, i, w] += g * q[k, m, w]
+                pk = psi[k, i]
+                if n == 1:  # one loop instead of two
+                    g = gt[0, 0]
+                    q0 = q[k, 0]
+                    for w in range(w_):
+                        pk[w] = (g * lane_scale[w]) * q0[w]
+                else:
+                    _pump(gt, q[k], pk, i)
+                    for w in range(w_):
+                        pk[w] *= lane_scale[w]
             c1 = -h / (k + 2)
             c2 = h * h / ((k + 2) * (k + 1))
             jm = min(k, jmax)
+            e0 = c2 * ebase[0]
             for i in range(n):
-                dst = q[k + 2, i]
-                if kdiag:
-                    a = -kd[i]
+                p0 = psi[k, i]
+                if kdiag and ddiag:
+                    # straight into Q_{k+2}: one pass less than through acc
+                    dst = q[k + 2, i]
+                    a = -kd[i] * c2
+                    b = c1 * dd[i]
+                    qa = q[k, i]
+                    qb = q[k + 1, i]
                     for w in range(w_):
-                        dst[w] = a * q[k, i, w]
+                        dst[w] = a * qa[w] + b * qb[w] + e0 * p0[w]
+                    _coupling_terms(psi, k, i, jm, ebase, c2, dst, 0)
                 else:
+                    _coupling(psi, k, i, jm, ebase, c2, acc, 0)
+                    dst = q[k + 2, i]
                     for w in range(w_):
-                        dst[w] = 0.0
+                        dst[w] = acc[w]
                     for m in range(n):
-                        a = -kt[i, m]
+                        a = -kt[i, m] * c2
+                        b = c1 * dt[i, m]
                         for w in range(w_):
-                            dst[w] += a * q[k, m, w]
-                for j in range(jm + 1):
-                    for w in range(w_):
-                        dst[w] += ecoef[j, w] * psi[k - j, i, w]
-                for w in range(w_):
-                    dst[w] *= c2
-                if ddiag:
-                    a = c1 * dd[i]
-                    for w in range(w_):
-                        dst[w] += a * q[k + 1, i, w]
-                else:
-                    for m in range(n):
-                        a = c1 * dt[i, m]
-                        for w in range(w_):
-                            dst[w] += a * q[k + 1, m, w]
-        # r(t0 + h) = sum_k Q_k ; h r'(t0 + h) = sum_k k Q_k
-        # (also in batch_poly_coefficients: each kernel's loops stay in its own nest, not shared)
-        for i in range(n):
-            for w in range(w_):
-                q[0, i, w] += q[1, i, w]
-        for k in range(2, order + 1):
-            for i in range(n):
-                for w in range(w_):
-                    q[0, i, w] += q[k, i, w]
-                    q[1, i, w] += k * q[k, i, w]
-    for l in range(nl):
-        for i in range(n):
-            for c in range(2 * n):
-                out[l, i, c] = q[0, i, c * nl + l]
-                out[l, n + i, c] = q[1, i, c * nl + l] / h
+                            dst[w] += a * q[k, m, w] + b * q[k + 1, m, w]
+        _taylor_sum(q, order)
+    _unpack(q, h, nl, out)
 
 
 @njit(cache=True, parallel=True)
@@ -198,50 +264,18 @@ def _poly_interval(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, order, jmax, hfreq, 
     for step in range(nsteps):
         _excitation_series(hfreq, hamp, hphase, t0 + step * h, h, jmax, ebase)
         for k in range(order - 1):
-            # psi_k = Gt q_k, two columns of Gt per pass (register reuse of psi)
-            qk = q[k]
             for i in range(n):
-                pk = psi[k, i]
-                g0 = gt[i, 0]
-                q0 = qk[0]
-                for w in range(w_):
-                    pk[w] = g0 * q0[w]
-                for m in range(1, n - 1, 2):
-                    g0 = gt[i, m]
-                    g1 = gt[i, m + 1]
-                    q0 = qk[m]
-                    q1 = qk[m + 1]
-                    for w in range(w_):
-                        pk[w] += g0 * q0[w] + g1 * q1[w]
-                if n % 2 == 0 and n > 1:
-                    g0 = gt[i, n - 1]
-                    q0 = qk[n - 1]
-                    for w in range(w_):
-                        pk[w] += g0 * q0[w]
+                _pump(gt, q[k], psi[k, i], i)
             c1 = -h / (k + 2)
             c2 = h * h / ((k + 2) * (k + 1))
             jm = min(k, jmax)
             for i in range(n):
-                # acc[w + 1] = c2 sum_j e_j psi_{k-j}[w]: the coupling raises the power by one
-                # (the shift), four terms per pass (missing terms weigh 0)
-                e0 = c2 * ebase[0]
-                p0 = psi[k, i]
-                for w in range(w_):
-                    acc[w + 1] = e0 * p0[w]
-                for j in range(1, jm + 1, 4):
-                    e0 = c2 * ebase[j]
-                    e1 = c2 * ebase[j + 1] if j + 1 <= jm else 0.0
-                    e2 = c2 * ebase[j + 2] if j + 2 <= jm else 0.0
-                    e3 = c2 * ebase[j + 3] if j + 3 <= jm else 0.0
-                    p0 = psi[k - j, i]
-                    p1 = psi[max(k - j - 1, 0), i]
-                    p2 = psi[max(k - j - 2, 0), i]
-                    p3 = psi[max(k - j - 3, 0), i]
-                    for w in range(w_):
-                        acc[w + 1] += e0 * p0[w] + e1 * p1[w] + e2 * p2[w] + e3 * p3[w]
-                # power 0 receives nothing; the top power falls off (tail-checked)
+                # the coupling raises the power by one (shift 1): power 0 receives nothing,
+                # the top power falls off (tail-checked)
+                _coupling(psi, k, i, jm, ebase, c2, acc, 1)
                 for cc in range(2 * n):
                     acc[cc * npow] = 0.0
+                # Q_{k+2} written here, not through a helper (that made this kernel 25 % slower)
                 dst = q[k + 2, i]
                 if kdiag and ddiag:
                     a = -kd[i] * c2
@@ -260,25 +294,8 @@ def _poly_interval(kt, dt, gt, kdiag, ddiag, t0, h, nsteps, order, jmax, hfreq, 
                         qb = q[k + 1, m]
                         for w in range(w_):
                             dst[w] += a * qa[w] + b * qb[w]
-        r0 = q[0]
-        r1 = q[1]
-        for i in range(n):
-            for w in range(w_):
-                r0[i, w] += r1[i, w]
-        for k in range(2, order + 1):
-            fk = float(k)
-            for i in range(n):
-                qki = q[k, i]
-                a0 = r0[i]
-                a1 = r1[i]
-                for w in range(w_):
-                    a0[w] += qki[w]
-                    a1[w] += fk * qki[w]
-    for m in range(npow):
-        for i in range(n):
-            for c in range(2 * n):
-                out[m, i, c] = q[0, i, c * npow + m]
-                out[m, n + i, c] = q[1, i, c * npow + m] / h
+        _taylor_sum(q, order)
+    _unpack(q, h, npow, out[:npow])  # powers npow.. stay zero
 
 
 @njit(cache=True, parallel=True)

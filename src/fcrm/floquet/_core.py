@@ -112,9 +112,15 @@ def rho_bound(p: Prepared, a_max: float, omega_exc_max: float) -> float:
 def steps_for(p: Prepared, period: float, a_max: float, omega_exc_max: float, order: int,
               step_factor: float = 1.0, tol: float | None = None) -> tuple[int, int]:
     """(number of fixed steps over one period, excitation Taylor terms kept)."""
-    x = step_reach(order, tol) / step_factor
-    ns = max(1, math.ceil(rho_bound(p, a_max, omega_exc_max) * period / x))
+    ns = _rho_steps(p, period, a_max, omega_exc_max, order, step_factor, tol)
     return ns, excitation_terms(omega_exc_max * period / ns, order)
+
+
+def _rho_steps(p: Prepared, period: float, a_max: float, omega_exc_max: float, order: int,
+               step_factor: float = 1.0, tol: float | None = None) -> int:
+    """Fixed steps over one period from rho_bound alone."""
+    x = step_reach(order, tol) / step_factor
+    return max(1, math.ceil(rho_bound(p, a_max, omega_exc_max) * period / x))
 
 
 SIDEBAND_MARGIN = 2.0  # on Hill's first-order sideband ratio (it neglects the back-coupling)
@@ -201,6 +207,16 @@ def excitation_terms(xe: float, order: int) -> int:
             break
         jmax += 1
     return jmax
+
+
+def excitation_terms_many(xe: np.ndarray, order: int) -> np.ndarray:
+    """excitation_terms for an array of step phases (the same products, so the same counts)."""
+    xe = np.asarray(xe, float)
+    if order <= 2:
+        return np.zeros(xe.shape, np.int64)
+    terms = np.cumprod(xe[..., None] / np.arange(1, order - 1), axis=-1)
+    small = terms < 1e-18
+    return np.where(small.any(axis=-1), np.argmax(small, axis=-1), order - 2).astype(np.int64)
 
 
 def static_balance(order: np.ndarray) -> np.ndarray:
@@ -349,16 +365,17 @@ def _poly_coefficients(p: Prepared, spans, hf, ha, hph, amax, count, npow, order
     ci, t0, h, nst, jm = [], [], [], [], []
     wmaxs = np.max(np.abs(hf), axis=1)
     tols = np.where(np.asarray(npow) <= POLY_LOOSE_TERMS, POLY_STEP_TOL, STEP_TOL)
-    nss = np.array([steps_for(p, spans[r], amax[r], wmaxs[r], order, step_factor, tols[r])[0]
+    nss = np.array([_rho_steps(p, spans[r], amax[r], wmaxs[r], order, step_factor, tols[r])
                     for r in range(spans.size)], np.int64)
     nss = np.maximum(nss, sideband_steps(p, spans, amax, wmaxs, order, step_factor, tols))
+    sfs = -(-nss // count)
+    hhs = spans / (count * sfs)
+    jms = excitation_terms_many(wmaxs * hhs, order)
     for r in range(spans.size):
-        wmax = float(wmaxs[r])
-        ns = int(nss[r])
         c = int(count[r])
-        sf = -(-ns // c)
-        hh = spans[r] / (c * sf)
-        j = excitation_terms(wmax * hh, order)
+        sf = int(sfs[r])
+        hh = float(hhs[r])
+        j = int(jms[r])
         for k in range(c):
             ci.append(r)
             t0.append(k * sf * hh)
@@ -418,14 +435,15 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
                          axis=(2, 3)) * amax[todo][ci, None] ** pw
             tot = mag.sum(axis=1)
             bad = ~(mag[np.arange(ci.size), npi - 1] <= POLY_TAIL * tot)
+            # Horner degree: the highest power above POLY_DROP of the sum (0 if none)
+            above = mag > POLY_DROP * tot[:, None]
+        degs = np.where(above.any(axis=1), pw[-1] - np.argmax(above[:, ::-1], axis=1), 0)
         badrows = np.zeros(todo.size, bool)
         badrows[ci[bad]] = True
         for k, r in enumerate(todo):
             if not badrows[k]:
                 sel = ci == k
-                deg = np.array([int(np.max(np.nonzero(mg > POLY_DROP * t)[0], initial=0))
-                                for mg, t in zip(mag[sel], tot[sel], strict=True)])
-                parts[int(r)] = (coef[sel], nst[sel], jm[sel], deg, npi[sel])
+                parts[int(r)] = (coef[sel], nst[sel], jm[sel], degs[sel], npi[sel])
         todo = todo[badrows]
         if todo.size == 0:
             break
@@ -450,14 +468,14 @@ def _evaluate_poly(p: Prepared, periods, harmonics, scales, order, keep, step_fa
     rows, lane0 = np.meshgrid(np.arange(nrow), np.arange(0, lp, lanes), indexing="ij")
     rows, lane0 = rows.ravel(), lane0.ravel()
     reps = np.where(mirror, 2, 1)
-    cost = np.array([degree[first[r]:first[r] + count[r]].sum() for r in range(nrow)]) * reps
+    cost = np.add.reduceat(degree, first) * reps  # the rows' intervals are contiguous
     idx = static_balance(np.argsort(-(cost[rows] + 50 * (count * reps)[rows]), kind="stable"))
     n2 = 2 * p.n
     mono = np.empty((nrow, lp, n2, n2)) if keep else np.empty((1, 1, n2, n2))
     res = _kernels.batch_poly_max_multiplier(
         coef, first, count, mirror, degree, sc, rows[idx].astype(np.int64),
         lane0[idx].astype(np.int64), lanes, np.r_[p.omega, np.ones(p.n)], keep, mono)
-    spp = np.array([nst_all[first[r]:first[r] + count[r]].sum() for r in range(nrow)]) * reps
+    spp = np.add.reduceat(nst_all, first) * reps
     res = res[:, :ns]
     if np.any(res < 0):  # the compiled QR did not converge somewhere (never seen): LAPACK
         if not keep:

@@ -87,7 +87,7 @@ def _rhs(t, z, n, harm, mdl, mw, var):
     q, v = z[:n], z[n:2 * n]
     ax, ay = harmonic_acceleration(t, harm)
     _, C, K, G, _, K3, E = mdl[:7]
-    _assemble(z, ax, ay, mdl, mw)
+    _assemble(z, ax, ay, mdl, mw, True)  # the full M(q): solved by LAPACK below
     M = np.ascontiguousarray(mw[:, :n])
     a = np.linalg.solve(M, np.ascontiguousarray(mw[:, n]))
     dz = np.zeros(z.size)

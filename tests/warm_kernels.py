@@ -2,9 +2,9 @@
 
 Run by ``make test`` before pytest: ``python tests/warm_kernels.py`` runs its parts in parallel
 (one process per xdist worker) and always exits 0 (a failing part is a bug the tests report);
-``python tests/warm_kernels.py PART`` runs one part in this process. Without it, two workers
-that reach the same kernel at the same time both compile it (a cold run's compile log showed
-the Floquet polynomial kernel, the steady-state kernel, the exact model's DOPRI5, the shooting
+``python tests/warm_kernels.py PART`` runs one part in this process; FCRM_WARMUP=0 skips it.
+Without it, two workers that reach the same kernel at the same time both compile it (a cold
+run's compile log showed the Floquet polynomial kernel, the steady-state kernel, the shooting
 period map and the sweep's point kernel each compiled by both workers). The workers then load
 them from the cache. The calls are the cheapest public ones that reach each kernel with the
 types the tests use (checked by signature: FCRM_NUMBA_COMPILE_LOG); a kernel no test uses
@@ -13,6 +13,7 @@ would only cost time, so nothing else is here. Checks nothing: the tests do.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
@@ -35,19 +36,16 @@ def _cubic() -> None:
     frequency_sweep(rom, [13.5], 25.0, direction="up")
 
 
-def _exact() -> None:
+def _shooting() -> None:
     import fcrm
     from fcrm.continuation import Shooting, continue_branch
-    from fcrm.exact import build_exact_model
-    from fcrm.simulate import steady_state
 
-    cfg = fcrm.load_config()
-    steady_state(build_exact_model(cfg, modes=1), 14.17, 25.0)
-    rom = fcrm.build_rom(cfg, modes=1)
+    rom = fcrm.build_rom(fcrm.load_config(), modes=1)
     continue_branch(rom, Shooting(), range=(14.0, 14.4), amplitude_m_s2=25.0)
 
 
-PARTS = {"0": (_floquet, _exact), "1": (_cubic,)}
+# two parts of about equal compile time (measured: ~55 s and ~60 s of CPU on an idle machine)
+PARTS = {"0": (_floquet,), "1": (_cubic, _shooting)}
 
 
 def main(parts: list[str]) -> None:
@@ -57,6 +55,9 @@ def main(parts: list[str]) -> None:
         for part in parts:
             for fn in PARTS[part]:
                 fn()
+        return
+    if os.environ.get("FCRM_WARMUP") == "0":  # e.g. to time the suite without it
+        print("warm_kernels: skipped (FCRM_WARMUP=0)")
         return
     t0 = time.perf_counter()
     procs = {k: subprocess.Popen([sys.executable, __file__, k]) for k in PARTS}

@@ -16,10 +16,8 @@ $(STAMP): pyproject.toml constraints.txt
 run: $(STAMP)
 	$(VENV)/bin/fcrm reproduce --out out/
 
-# warm_kernels compiles the kernels both xdist workers would otherwise compile at once
 test: $(STAMP)
 	bash scripts/ensure-chromium.sh
-	$(PY) tests/warm_kernels.py
 	$(PY) -m pytest -n 2
 
 # a fresh venv each time, so "latest" means today's releases, not last month's;

@@ -192,25 +192,21 @@ def _with_sidebands(p: Prepared, nsteps: np.ndarray, jmax: np.ndarray, periods: 
     excitation terms recomputed where the count changed)."""
     ns = np.maximum(nsteps, sideband_steps(p, periods, amax, wexc, order, step_factor, tol))
     jm = np.array(jmax, np.int64, copy=True)
-    for r in np.nonzero(ns != nsteps)[0]:
-        jm[r] = excitation_terms(float(wexc[r]) * float(periods[r]) / int(ns[r]), order)
+    r = np.nonzero(ns != nsteps)[0]
+    jm[r] = excitation_terms_many(np.asarray(wexc, float)[r] * np.asarray(periods, float)[r]
+                                  / ns[r].astype(int), order)
     return ns.astype(np.int64), jm
 
 
 def excitation_terms(xe: float, order: int) -> int:
     """Excitation Taylor terms kept for a step of phase xe = Omega h: the rest is below 1e-18
-    of its amplitude."""
-    jmax, term = 0, 1.0
-    while jmax < order - 2:
-        term *= xe / (jmax + 1)
-        if term < 1e-18:
-            break
-        jmax += 1
-    return jmax
+    of its amplitude (the one step phase of `excitation_terms_many`)."""
+    return int(excitation_terms_many(np.array([xe], float), order)[0])
 
 
 def excitation_terms_many(xe: np.ndarray, order: int) -> np.ndarray:
-    """excitation_terms for an array of step phases (the same products, so the same counts)."""
+    """Excitation terms kept for each step phase xe: the first j with xe^(j+1) / (j+1)! below
+    1e-18 (products in the order j = 1, 2, ...), at most order - 2."""
     xe = np.asarray(xe, float)
     if order <= 2:
         return np.zeros(xe.shape, np.int64)

@@ -1,0 +1,1 @@
+"""Sizing the arm: the lightest arm (and fastest cycle) that meets the requirements."""

@@ -8,8 +8,9 @@ column or the parameter.
 from __future__ import annotations
 
 import io
+import re
 import warnings
-from dataclasses import field
+from dataclasses import field, replace
 from pathlib import Path
 
 import numpy as np
@@ -83,6 +84,21 @@ class Record:
         PSD records: the bin frequencies [Hz]; None for time records.
     notes : tuple of str
         What reading the file changed or assumed.
+    mask : ndarray or None
+        (samples,) bool on the uniform grid: True where the sample is a measured one fit for
+        analysis, False where it was bridged across a gap or is clipped. None: every sample is
+        good.
+    gaps_s : tuple of (float, float)
+        (start from the first sample [s], length [s]) of each gap in the time stamps that was
+        bridged, in order.
+    clipped_s : tuple of (float, float)
+        (start [s], end [s]) of each run of clipped samples (stuck at a channel's extreme).
+    axis_name : str or None
+        The printer axis the file belongs to (``"x"``, ``"y"``, ...) from its name
+        (``resonances_y_...``, ``raw_data_x_...``) or given; None when unknown.
+    units_source : str
+        Where the unit came from: ``"file"`` (stated in it), ``"given"`` (``units=``) or
+        ``"default"`` (the format's usual unit).
 
     %(ex_tap)s
     >>> print(f"{rec.duration_s:.1f} s at {rec.rate_hz:.0f} Hz, axis {rec.axis}")
@@ -100,6 +116,11 @@ class Record:
     max_jitter: float = 0.0
     frequency_hz: np.ndarray | None = None
     notes: tuple[str, ...] = field(default=())
+    mask: np.ndarray | None = None
+    gaps_s: tuple[tuple[float, float], ...] = field(default=())
+    clipped_s: tuple[tuple[float, float], ...] = field(default=())
+    axis_name: str | None = None
+    units_source: str = "default"
 
     @property
     def is_psd(self) -> bool:
@@ -182,7 +203,9 @@ class Record:
         -------
         dict
             Keys format, samples, rate_hz [Hz], duration_s [s], axis, axis_reason, time_offset_s
-            [s], resampled, max_jitter_samples and notes.
+            [s], resampled, max_jitter_samples, notes, gaps (count, longest_s, total_s,
+            list of [start_s, length_s]), clipped (count, total_s, list of [start_s, end_s]),
+            bridged_or_clipped_samples, axis_name and units_source.
 
         %(ex_tap)s
         >>> rec.summary()["format"]
@@ -192,7 +215,17 @@ class Record:
                 "duration_s": self.duration_s, "axis": self.axis,
                 "axis_reason": self.axis_reason, "time_offset_s": self.time_offset_s,
                 "resampled": self.resampled, "max_jitter_samples": self.max_jitter,
-                "notes": list(self.notes)}
+                "notes": list(self.notes),
+                "gaps": {"count": len(self.gaps_s),
+                         "longest_s": max((g[1] for g in self.gaps_s), default=0.0),
+                         "total_s": float(sum(g[1] for g in self.gaps_s)),
+                         "list_s": [list(g) for g in self.gaps_s]},
+                "clipped": {"count": len(self.clipped_s),
+                            "total_s": float(sum(e - b for b, e in self.clipped_s)),
+                            "list_s": [list(c) for c in self.clipped_s]},
+                "bridged_or_clipped_samples": (0 if self.mask is None
+                                               else int(self.mask.size - self.mask.sum())),
+                "axis_name": self.axis_name, "units_source": self.units_source}
 
 
 def _check_axis(rec: Record, axis: str) -> None:
@@ -316,7 +349,8 @@ def _pick_axis(path: Path, channels: dict[str, np.ndarray], axis: str | None, ps
 
 def read_record(path: str | Path, *, columns: str | list[str] | None = None,
                 units: str | None = None, axis: str | None = None,
-                jitter_tolerance: float = JITTER_TOLERANCE) -> Record:
+                jitter_tolerance: float = JITTER_TOLERANCE,
+                axis_name: str | None = None) -> Record:
     """Read an accelerometer record; the format is detected from the header.
 
     Parameters
@@ -336,6 +370,9 @@ def read_record(path: str | Path, *, columns: str | list[str] | None = None,
     jitter_tolerance : float
         Largest deviation of the time stamps from a uniform grid, in sample intervals,
         accepted without resampling (larger: cubic-spline resampling, reported).
+    axis_name : str, optional
+        The printer axis the file belongs to (``"x"``, ``"y"``...). Default: from the file
+        name (``resonances_y_...``, ``raw_data_x_...``, a ``_x_`` token), else None.
 
     Returns
     -------
@@ -358,6 +395,44 @@ def read_record(path: str | Path, *, columns: str | list[str] | None = None,
     klipper-raw, axis x, peak 1.00 m/s^2
     """
     p = Path(path)
+    rec = _read(p, columns, units, axis, jitter_tolerance)
+    name = axis_name_from_path(p) if axis_name is None else axis_name.strip().lower()
+    return replace(rec, axis_name=name or None,
+                   units_source="given" if units is not None else rec.units_source)
+
+
+def axis_name_from_path(path: str | Path) -> str | None:
+    """The printer axis a file name names: ``resonances_y_...``, ``raw_data_x_...``,
+    ``calibration_data_x_...`` or a ``_x_`` / ``_y_`` / ``_z_`` token; None if none.
+
+    Parameters
+    ----------
+    path : str or Path
+        The record's file name (the folders are not looked at).
+
+    Returns
+    -------
+    str or None
+        ``"x"``, ``"y"``, ``"z"`` (or ``"a"``, ``"b"`` for a second carriage), or None.
+
+    Examples
+    --------
+    >>> from fcrm.measure.record import axis_name_from_path
+    >>> axis_name_from_path("/tmp/resonances_y_20220317_143943.csv")
+    'y'
+    >>> axis_name_from_path("raw_data_x_20240101.csv"), axis_name_from_path("tap.csv")
+    ('x', None)
+    """
+    stem = Path(path).name.lower()
+    m = re.match(r"(?:resonances|raw_data|calibration_data|shaper_calibrate)_([xyzab])(?:[_.]|$)",
+                 stem)
+    if m:
+        return m.group(1)
+    m = re.search(r"(?:^|[_\-.])([xyz])(?:[_\-.])", stem)
+    return m.group(1) if m else None
+
+
+def _read(p: Path, columns, units, axis, jitter_tolerance) -> Record:
     if not p.is_file():
         raise RecordError(f"{p}: file not found")
     try:

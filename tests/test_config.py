@@ -45,7 +45,10 @@ BAD = [
     ("nosuch.key=3", "nosuch.key"),
     ("damping.ratio=-0.1", "damping.ratio"),
     ("model.formulation=other", "model.formulation"),
-    ("beam.width=0.01", "beam.width"),
+    ("beam.wall=0.001", "beam.wall"),
+    ("beam.material=wood", "beam.material"),
+    ("beam.section=hexagon", "beam.section"),
+    ("beam.poisson_ratio=0.6", "beam.poisson_ratio"),
 ]
 
 
@@ -82,3 +85,35 @@ def test_valid_configs_give_increasing_positive_frequencies(L, rho, E, b, h, mt,
     f = modal_analysis(c).frequencies_hz
     assert len(f) == n and np.all(f > 0) and np.all(np.diff(f) > 0)
     assert all(math.isfinite(v) for v in f)
+
+
+def test_paper_arm_by_its_dimensions_one_dimension_changes_alone(capsys):
+    # the built-in arm is the 67.5 mm x 2 mm rectangle: A and I exactly the paper's numbers
+    b = load_config().beam
+    assert (b.width, b.thickness) == (0.0675, 0.002)
+    assert b.section_area == 1.35e-4 and b.section_second_moment == 4.5e-11
+    thick = load_config(overrides={"beam.thickness": 0.004}).beam
+    assert thick.section_second_moment == pytest.approx(0.0675 * 0.004**3 / 12, rel=1e-14)
+    assert thick.section_area == pytest.approx(0.0675 * 0.004, rel=1e-14)
+    with pytest.raises(SystemExit) as exc:
+        fcrm.cli.main(["modes", "--set", "beam.thickness=0.004", "--json"])
+    assert exc.value.code == 0
+    capsys.readouterr()
+    # a section given by area and second moment: one dimension is a one-line error naming
+    # the keys to give; the whole section replaces it
+    direct = load_config(overrides={"beam.area": 1e-4, "beam.second_moment": 1e-11})
+    with pytest.raises(ConfigError, match=r"beam\.thickness: .*beam\.width and beam\.thickness"):
+        direct.with_overrides({"beam.thickness": 0.003})
+    whole = direct.with_overrides({"beam.thickness": 0.003, "beam.width": 0.05})
+    assert whole.beam.section_area == pytest.approx(0.05 * 0.003, rel=1e-14)
+
+
+def test_material_by_name_and_values_override_it():
+    steel = load_config(overrides={"beam.material": "steel"}).beam
+    assert (steel.density, steel.youngs_modulus) == (7850.0, 210e9)
+    mixed = load_config(overrides={"beam.material": "steel", "beam.density": 7000.0}).beam
+    assert (mixed.density, mixed.youngs_modulus) == (7000.0, 210e9)
+    # a new material replaces the old one's properties, not the values given with it
+    alu = load_config(overrides={"beam.material": "steel"}).with_overrides(
+        {"beam.material": "aluminium_6061"}).beam
+    assert alu.density == 2700.0 and alu.allowable_stress == 276e6

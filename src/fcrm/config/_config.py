@@ -10,6 +10,8 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from fcrm.config._beam import DIRECT, MATERIAL_KEYS, _keys
+from fcrm.config._geometry import ALL_DIMENSIONS, DIMENSIONS
 from fcrm.config._sections import (
     Beam,
     Damping,
@@ -129,6 +131,7 @@ class Config(_Frozen):
         0.5
         """
         data = self.model_dump(exclude_none=True)
+        data["beam"] = self.beam.given()  # not the values resolved from material and paper
         _apply(data, overrides)
         return _validate(data)
 
@@ -136,8 +139,38 @@ class Config(_Frozen):
 _ALIASES = {"rotary_inertia": "rotary_inertia"}
 
 
+def _beam_pops(beam: dict[str, Any], names: set[str], shape: str) -> None:
+    """Drop the given beam keys that the overridden `names` replace (the same override set
+    keeps what it gives): a section given one way replaces the other way, a new material
+    replaces the material properties, a new shape its dimensions."""
+    keep = set(names)
+    drop: set[str] = set()
+    if names & set(DIRECT):
+        drop |= {*ALL_DIMENSIONS, "section"}
+    shape_keys = names & {*ALL_DIMENSIONS, "section"}
+    if shape_keys:
+        old_direct = [k for k in DIRECT if k in beam and k not in names]
+        if old_direct:
+            need = DIMENSIONS.get(shape, ())
+            missing = [k for k in need if k not in names]
+            if missing:
+                key = sorted(shape_keys)[0]
+                raise ConfigError(
+                    f"beam.{key}: this arm's section is given by beam.area and "
+                    f"beam.second_moment; give the whole section instead "
+                    f"({_keys(need)}, or beam.section with its dimensions)")
+            drop |= set(DIRECT)
+    if "section" in names:
+        drop |= set(ALL_DIMENSIONS) - set(DIMENSIONS.get(shape, ()))
+    if "material" in names:
+        drop |= set(MATERIAL_KEYS)
+    for k in drop - keep:
+        beam.pop(k, None)
+
+
 def _apply(data: dict[str, Any], overrides: dict[str, Any]) -> None:
-    for key, value in overrides.items():
+    names: dict[str, set[str]] = {}
+    for key in overrides:
         parts = key.split(".")
         if len(parts) != 2 or parts[0] not in Config.model_fields:
             raise ConfigError(f"{key}: unknown key")
@@ -145,23 +178,27 @@ def _apply(data: dict[str, Any], overrides: dict[str, Any]) -> None:
         sec_model = Config.model_fields[section].annotation
         if name not in sec_model.model_fields:
             raise ConfigError(f"{key}: unknown key")
+        names.setdefault(section, set()).add(name)
+    for section, given in names.items():
         data.setdefault(section, {})
         if section == "beam":
-            # a section given one way replaces the other way
-            if name in ("width", "thickness"):
-                data["beam"].pop("area", None)
-                data["beam"].pop("second_moment", None)
-            if name in ("area", "second_moment"):
-                data["beam"].pop("width", None)
-                data["beam"].pop("thickness", None)
+            shape = str(overrides.get("beam.section", data["beam"].get("section", "rect")))
+            _beam_pops(data["beam"], given, shape)
         if section == "damping":
-            other = "dimensionless" if name == "ratio" else "ratio"
-            data["damping"].pop(other, None)
+            for name in given:
+                other = "dimensionless" if name == "ratio" else "ratio"
+                if other not in given:
+                    data["damping"].pop(other, None)
         if section == "gravity":
             # one form replaces the other, as for the beam section
-            drop = ("orientation", "g") if name in ("axial", "lateral") else ("axial", "lateral")
-            for other in drop:
-                data["gravity"].pop(other, None)
+            for name in given:
+                drop = (("orientation", "g") if name in ("axial", "lateral")
+                        else ("axial", "lateral"))
+                for other in drop:
+                    if other not in given:
+                        data["gravity"].pop(other, None)
+    for key, value in overrides.items():
+        section, name = key.split(".")
         if isinstance(value, list):
             value = tuple(value)
         data[section][name] = value

@@ -7,168 +7,18 @@ Ju et al. (2017).
 
 from __future__ import annotations
 
-import math
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import BeforeValidator, Field, model_validator
 
-
-def _number(v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        raise ValueError(f"must be a number (got {v!r})")
-    v = float(v)
-    if not math.isfinite(v):
-        raise ValueError(f"must be finite (got {v!r})")
-    return v
-
-
-def _integer(v: Any) -> int:
-    if isinstance(v, bool) or not isinstance(v, int):
-        if isinstance(v, float) and v.is_integer():
-            return int(v)
-        raise ValueError(f"must be an integer (got {v!r})")
-    return v
-
-
-Num = Annotated[float, BeforeValidator(_number)]
-Int = Annotated[int, BeforeValidator(_integer)]
-Positive = Annotated[float, BeforeValidator(_number), Field(gt=0)]
-NonNegative = Annotated[float, BeforeValidator(_number), Field(ge=0)]
-
-
-class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class Beam(_Frozen):
-    """Uniform Euler-Bernoulli arm: length [m], density [kg/m^3], area [m^2], E [Pa], I [m^4].
-
-    The section is given either as `area` and `second_moment` or as a rectangle `width` x
-    `thickness`, not both; with neither, the paper's A = 1.35e-4 m^2 and I = 4.5e-11 m^4.
-
-    Parameters
-    ----------
-    length : float, default 0.4
-        Arm length L [m], > 0.
-    density : float, default 2030.0
-        Material density rho [kg/m^3], > 0.
-    youngs_modulus : float, default 25e9
-        Young's modulus E [Pa], > 0.
-    area : float, optional
-        Cross-section area A [m^2], > 0.
-    second_moment : float, optional
-        Second moment of area I about the bending axis [m^4], > 0.
-    width : float, optional
-        Rectangular section width b [m], > 0 (with `thickness`).
-    thickness : float, optional
-        Rectangular section thickness h [m] in the bending direction, > 0 (with `width`).
-
-    Attributes
-    ----------
-    section_area : float
-        A [m^2].
-    section_second_moment : float
-        I [m^4].
-    bending_stiffness : float
-        EI [N m^2].
-    mass_per_length : float
-        rho A [kg/m].
-    time_scale : float
-        T = sqrt(rho A L^4 / EI) [s].
-
-    Examples
-    --------
-    >>> from fcrm.config import Beam
-    >>> beam = Beam(width=0.0675, thickness=0.002)
-    >>> print(f"EI = {beam.bending_stiffness:.4f} N m^2")
-    EI = 1.1250 N m^2
-    """
-
-    length: Positive = 0.4
-    density: Positive = 2030.0
-    youngs_modulus: Positive = 25e9
-    area: Positive | None = None
-    second_moment: Positive | None = None
-    width: Positive | None = None
-    thickness: Positive | None = None
-
-    @model_validator(mode="after")
-    def _section(self) -> Beam:
-        rect = self.width is not None or self.thickness is not None
-        direct = self.area is not None or self.second_moment is not None
-        if rect and direct:
-            raise ValueError("beam.width/thickness are exclusive with beam.area/second_moment")
-        if rect and (self.width is None or self.thickness is None):
-            raise ValueError("beam.width and beam.thickness must be given together")
-        return self
-
-    @property
-    def section_area(self) -> float:
-        """Cross-section area [m^2].
-
-        Examples
-        --------
-        >>> from fcrm.config import Beam
-        >>> print(f"{Beam().section_area:.3e} m^2")
-        1.350e-04 m^2
-        """
-        return self._rect_or(lambda b, h: b * h, self.area, 1.35e-4)
-
-    @property
-    def section_second_moment(self) -> float:
-        """Second moment of area about the bending axis [m^4].
-
-        Examples
-        --------
-        >>> from fcrm.config import Beam
-        >>> beam = Beam(width=0.0675, thickness=0.002)  # b h^3 / 12
-        >>> bool(beam.section_second_moment == 0.0675 * 0.002**3 / 12)
-        True
-        """
-        return self._rect_or(lambda b, h: b * h**3 / 12.0, self.second_moment, 4.5e-11)
-
-    def _rect_or(self, rect: Any, given: float | None, default: float) -> float:
-        """rect(width, thickness) of a rectangular section, else the given value, else the
-        paper arm's (default)."""
-        if self.width is not None:
-            return rect(self.width, self.thickness)
-        return default if given is None else given
-
-    @property
-    def bending_stiffness(self) -> float:
-        """Bending stiffness EI [N m^2].
-
-        Examples
-        --------
-        >>> from fcrm.config import Beam
-        >>> Beam(youngs_modulus=1e9, second_moment=1e-10).bending_stiffness  # E I
-        0.1
-        """
-        return self.youngs_modulus * self.section_second_moment
-
-    @property
-    def mass_per_length(self) -> float:
-        """Mass per unit length rho A [kg/m].
-
-        Examples
-        --------
-        >>> from fcrm.config import Beam
-        >>> [Beam(density=rho, area=1e-4).mass_per_length for rho in (1000.0, 2000.0)]
-        [0.1, 0.2]
-        """
-        return self.density * self.section_area
-
-    @property
-    def time_scale(self) -> float:
-        """Time unit T = sqrt(rho A L^4 / EI) [s] of the paper.
-
-        Examples
-        --------
-        >>> from fcrm import load_config
-        >>> print(f"T = {load_config().beam.time_scale:.5f} s")  # the paper's arm
-        T = 0.07897 s
-        """
-        return math.sqrt(self.mass_per_length * self.length**4 / self.bending_stiffness)
+from fcrm.config._beam import Beam as Beam
+from fcrm.config._numbers import Int as Int
+from fcrm.config._numbers import NonNegative as NonNegative
+from fcrm.config._numbers import Num as Num
+from fcrm.config._numbers import Positive as Positive
+from fcrm.config._numbers import _Frozen as _Frozen
+from fcrm.config._numbers import _integer as _integer
+from fcrm.config._numbers import _number as _number
 
 
 class Payload(_Frozen):

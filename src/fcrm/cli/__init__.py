@@ -10,7 +10,7 @@ from fcrm.cli.common import ABORT, EXIT, NO_ARGS_HELP, USAGE, cli_message, one_l
 from fcrm.errors import FcrmInputError
 
 # each module registers its commands on `app` when imported
-for _name in ("continuation", "envelope", "explore", "floquet", "measure", "modal",
+for _name in ("continuation", "design", "envelope", "explore", "floquet", "measure", "modal",
               "perturbation", "report", "rom", "shaper", "simulate", "sweep"):
     import_module(f"fcrm.cli.{_name}_cmds")
 

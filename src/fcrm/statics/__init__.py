@@ -4,7 +4,8 @@ Gravity is exactly a constant base acceleration (fcrm.statics.loads: the static 
 axial force, buckling). fcrm.statics.equilibrium solves the cubic ROM's static equilibrium and
 attaches it to a ROM built under gravity (with_equilibrium, static_state); fcrm.statics.expansion
 expands the ROM about it (SagModel) and fcrm.statics.backbone condenses the sag's quadratic terms
-into an effective backbone coefficient.
+into an effective backbone coefficient; fcrm.statics.stress gives the root stress under the
+move's acceleration and gravity.
 
 Layer: below fcrm.rom, above fcrm.fem / fcrm.rom_types (pyproject's import-linter contract):
 fcrm.rom, fcrm.exact, fcrm.simulate, fcrm.floquet and fcrm.perturbation use it; the analyses
@@ -35,8 +36,10 @@ from fcrm.statics.loads import (
     fem_buckling_factor,
     static_acceleration,
 )
+from fcrm.statics.stress import Stress, arm_stress, root_stress
 
-__all__ = ["BUCKLING_ELEMENTS", "Backbone", "Buckling", "EQUILIBRIUM_KEY", "STATIC_KEY",
+__all__ = ["Stress", "arm_stress", "root_stress",
+           "BUCKLING_ELEMENTS", "Backbone", "Buckling", "EQUILIBRIUM_KEY", "STATIC_KEY",
            "SagModel", "axial_force", "axial_quartic", "buckling", "check_buckling",
            "cubic_equilibrium", "cubic_jacobian", "effective_backbone",
            "expand_about_equilibrium", "fem_buckling_factor", "galerkin_linearisation",

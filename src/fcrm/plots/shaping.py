@@ -65,3 +65,33 @@ def plot_payload(design, ax=None):
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=7)
     return ax
+
+
+def plot_spectrum_shapers(frequency_hz, psd, shapers, ax=None, damping_ratios=(0.075, 0.1, 0.15)):
+    """The scored PSD (left axis, normalised to its peak) and each shaper's residual vibration
+    V(f) (right axis, largest over the test damping ratios); shapers: [(Shaper, highlight)] or
+    [(Shaper, highlight, label)]. Returns the Axes."""
+    ax = _axes(ax)
+    f = np.asarray(frequency_hz, float)
+    p = np.asarray(psd, float)
+    peak = float(p.max()) if p.size and p.max() > 0 else 1.0
+    ax.fill_between(f, p / peak, color="0.8", label="measured PSD (scored)")
+    ax.plot(f, p / peak, color="0.4", lw=0.8)
+    ax.axhline(1.0 / 20.0, color="0.5", ls=":", lw=0.8, label="PSD max / 20")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("PSD / max [-]")
+    ax.set_ylim(0, 1.05)
+    ax2 = ax.twinx()
+    fd = np.linspace(f[0], f[-1], 800)
+    for item in shapers:
+        sh, hi = item[0], item[1]
+        label = item[2] if len(item) > 2 else sh.label()
+        v = np.max([sh.vibration(fd, z) for z in damping_ratios], axis=0)
+        ax2.plot(fd, 100 * v, lw=2.0 if hi else 0.9, label=label)
+    ax2.set_ylabel("residual vibration V [%]")
+    ax2.set_ylim(0, 105)
+    ax.set_xlim(f[0], f[-1])
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax2.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")
+    return ax

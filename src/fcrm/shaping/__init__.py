@@ -16,6 +16,14 @@ from fcrm.shaping.design import (
     design_shapers,
     evaluate,
 )
+from fcrm.shaping.klipper import (
+    KlipperFit,
+    KlipperPick,
+    klipper_pick,
+    klipper_psd,
+    klipper_remaining_vibrations,
+    klipper_score,
+)
 from fcrm.shaping.modes import (
     ModeSet,
     axial_frequencies,
@@ -38,8 +46,10 @@ from fcrm.shaping.shapers import (
 )
 from fcrm.shaping.si import si_shaper
 
-__all__ = ["ALL_TYPES", "Candidate", "ModeSet", "STANDARD_TYPES", "Shaper", "ShaperDesign",
-           "axial_frequencies", "calibrated_modes", "candidate", "choose", "convolve",
-           "design_shapers", "evaluate", "identify_record", "klipper_config",
+__all__ = ["ALL_TYPES", "Candidate", "KlipperFit", "KlipperPick", "ModeSet", "STANDARD_TYPES",
+           "Shaper", "ShaperDesign", "axial_frequencies", "calibrated_modes", "candidate",
+           "choose", "convolve", "design_shapers", "evaluate", "identify_record",
+           "klipper_config", "klipper_pick", "klipper_psd", "klipper_remaining_vibrations",
+           "klipper_score",
            "max_acceleration", "model_modes", "record_band_hz", "record_modes",
            "residual_vibration", "shaper_smoothing", "si_shaper", "standard_shaper"]

@@ -4,7 +4,7 @@ STAMP := $(VENV)/.installed
 # the newest versions pyproject.toml allows, no constraints: catches a breaking release early
 VENV_LATEST := .venv-latest
 
-.PHONY: run test test-latest test-latest-smoke lock lint bench bench-compare docs clean
+.PHONY: run test test-heavy test-latest test-latest-smoke lock lint bench bench-compare docs clean
 
 # installs the pinned versions of constraints.txt (make lock regenerates it)
 $(STAMP): pyproject.toml constraints.txt
@@ -18,7 +18,11 @@ run: $(STAMP)
 
 test: $(STAMP)
 	bash scripts/ensure-chromium.sh
-	$(PY) -m pytest -n 2
+	$(PY) -m pytest -n 2 -m "not heavy"
+
+# the long numerical checks that make test leaves out (CI runs them after make test)
+test-heavy: $(STAMP)
+	$(PY) -m pytest -n 2 -m heavy
 
 # a fresh venv each time, so "latest" means today's releases, not last month's;
 # LATEST_TESTS picks a subset (CI runs the dependency-facing tests only, to stay in its time)

@@ -107,6 +107,7 @@ def _response(alpha: float, periods: int, per_period: int = 20) -> np.ndarray:
     return s.y.T
 
 
+@pytest.mark.heavy
 def test_quasi_periodic_and_not_converged_classification():
     """Inside the combination tongue the cubic model settles on a torus: steady_state says
     quasi-periodic (bounded, not converged, amplitude given); with too few periods it says

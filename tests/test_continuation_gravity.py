@@ -127,6 +127,7 @@ def test_harmonic_balance_against_shooting_on_the_gravity_branch(horizontal):
         assert sh.stable[0] == br.stable[i]
 
 
+@pytest.mark.heavy
 def test_amplitudes_are_steady_states_about_the_equilibrium(horizontal):
     # the time integration of fcrm.simulate.steady_state (a model built under gravity: it
     # starts at q0 and measures about the mean) for the cubic ROM (against HB) and the exact

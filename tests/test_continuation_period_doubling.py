@@ -116,6 +116,7 @@ def test_reference_orbit_is_asymmetric_and_stable(ref):
     assert ref["f_pd"] < ref["f_bp"]  # born at the branch point, period-doubles below it
 
 
+@pytest.mark.heavy
 def test_period_doubling_on_the_asymmetric_branch(ref):
     """Start from the perturbed (unstable) symmetric orbit, let fcrm settle onto the
     asymmetric orbit (settle_periods), continue down in f: one period doubling, at the

@@ -92,6 +92,7 @@ def test_rational_orders_common_period_and_irrational_rejected():
 
 # --- single harmonic: the Floquet chart mapped through Omega = k v / lead --------------------
 
+@pytest.mark.heavy
 def test_single_harmonic_envelope_is_the_floquet_chart_mapped_to_speed():
     from fcrm import floquet
     from fcrm.rom import build_rom

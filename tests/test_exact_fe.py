@@ -63,6 +63,7 @@ def test_rigid_rotation_is_stress_free():
     assert np.abs(F[3:]).max() < 1e-9 * beam.ea
 
 
+@pytest.mark.heavy
 def test_fe_conserves_energy_and_matches_exact_large_amplitude_frequency():
     """Undamped free vibration at 0.5 L: the generalized-alpha FE loses < 1e-4 of its
     energy in 4 periods, and the mesh/time-step extrapolated frequency shift agrees with the

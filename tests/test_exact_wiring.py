@@ -63,6 +63,7 @@ def test_build_model_by_kinematics():
         load_config(overrides={"model.kinematics": "quadratic"})
 
 
+@pytest.mark.heavy
 def test_small_amplitude_mode2_steady_state_agrees():
     # principal parametric resonance of mode 2 (zeta = 0.008, a0 = 1.1 a_c): a ~2.4 mm
     # (0.006 L) orbit whose backbone shift kappa_2 (w/L)^2 ~ 4e-3 exceeds mode 1's at 0.05 L.

@@ -111,6 +111,7 @@ def test_table1(tmp_path, monkeypatch):
         assert ns["fitted_kg"][m_t] > 1.5 * m_t
 
 
+@pytest.mark.heavy
 @covers("plot_02_floquet_chart.py")
 def test_floquet_chart(tmp_path, monkeypatch):
     ns = run_example("plot_02_floquet_chart.py", tmp_path, monkeypatch)
@@ -313,8 +314,14 @@ def test_docstring_examples_cover_the_api():
     assert len(_doctests()) >= 300
 
 
-# one test per API module, so that xdist spreads the ~1 750 examples over its workers
-@pytest.mark.parametrize("modname", API_MODULES)
+# one test per API module, so that xdist spreads the ~1 750 examples over its workers; the
+# simulation's examples (about a minute of integration on 2 cores) run in the heavy tier
+HEAVY_EXAMPLE_MODULES = ("fcrm.simulate",)
+
+
+@pytest.mark.parametrize("modname", [
+    pytest.param(m, marks=pytest.mark.heavy) if m in HEAVY_EXAMPLE_MODULES else m
+    for m in API_MODULES])
 def test_docstring_examples_run(modname, tmp_path, monkeypatch):
     """The Examples sections of the API docstrings (functions, classes, their methods and
     properties) run, and print what they state (ELLIPSIS for the digits they do not)."""

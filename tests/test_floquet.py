@@ -269,6 +269,7 @@ def test_compiled_spectral_radius_matches_lapack(three_mode):
     assert spectral_radius(bad, np.empty_like(bad)) == np.inf
 
 
+@pytest.mark.heavy
 def test_amplitude_polynomial_path_matches_taylor_every_point(three_mode):
     # rows of >= POLY_MIN_LANES lanes take the amplitude-polynomial path; every point against
     # the per-lane Taylor integration at twice the steps and order 30 (deep into the tongues:

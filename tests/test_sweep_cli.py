@@ -150,6 +150,7 @@ def test_flag_errors(tmp_path, capsys):
     assert not Path(out).exists()
 
 
+@pytest.mark.heavy
 def test_cli_dask_workers_then_plot(tmp_path, capsys):
     spec = write_spec(tmp_path, extra="chunk_points = 10\n")
     out = tmp_path / "r.zarr"

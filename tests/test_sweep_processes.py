@@ -156,6 +156,7 @@ def test_sigkill_process_pool_leaves_no_worker_then_resume_is_bitwise(tmp_path, 
     assert_stores_equal(ref, out)
 
 
+@pytest.mark.heavy
 def test_sigkill_leaves_no_local_cluster_worker(tmp_path, reference):
     spec, _ = reference
     out = tmp_path / "dask.zarr"

@@ -78,9 +78,15 @@ def test_non_uniform_sampling_resampled_or_rejected():
     assert rec.rate_hz == pytest.approx(3200.0, rel=1e-3)
     jitter_free = record_from_arrays(syn.time_s, {"x": syn.x})
     assert not jitter_free.resampled and jitter_free.max_jitter < 0.01
+    # a short gap (100 samples of 9600) is bridged and masked; one over a quarter is refused
     gap = np.concatenate([syn.time_s[:5000], syn.time_s[5100:]])
+    rec = record_from_arrays(gap, {"x": np.concatenate([syn.x[:5000], syn.x[5100:]])})
+    assert rec.samples == syn.time_s.size and int((~rec.mask).sum()) == 100
+    assert len(rec.gaps_s) == 1 and rec.gaps_s[0] == pytest.approx((4999 * h, 101 * h), rel=1e-9)
+    np.testing.assert_array_equal(rec.channels["x"][rec.mask], np.delete(syn.x, range(5000, 5100)))
+    big = np.concatenate([syn.time_s[:3000], syn.time_s[6000:]])
     with pytest.raises(RecordError, match="gap"):
-        record_from_arrays(gap, {"x": np.concatenate([syn.x[:5000], syn.x[5100:]])})
+        record_from_arrays(big, {"x": np.concatenate([syn.x[:3000], syn.x[6000:]])})
 
 
 def test_identify_record_json_plot_and_config(tap_file, tmp_path, capsys):
@@ -152,7 +158,7 @@ BAD = {
     "blank.csv": ("\n\n  \n", None, "empty file"),
     "nan.csv": (_lines(8000, bad=_nan), None, "accel_y"),
     "inf.csv": (_lines(8000, bad=_inf), None, "accel_z"),
-    "short.csv": (_lines(3200), None, "at least 2 s"),
+    "short.csv": (_lines(40), None, "at least 64"),
     "nonmono.csv": (_lines(8000, bad=_swap), None, "not strictly increasing"),
     "generic.csv": ("t,acc\n" + "".join(f"{k / 800:.6f},{np.sin(k):.4f}\n"
                                         for k in range(2000)), ["--columns", "t,foo"], "'foo'"),

@@ -7,50 +7,22 @@ column or the parameter.
 
 from __future__ import annotations
 
-import io
 import re
-import warnings
 from dataclasses import field, replace
 from pathlib import Path
 
 import numpy as np
 
-from fcrm.errors import FcrmInputError
 from fcrm.measure._docs import doc
+from fcrm.measure._read_common import G0, UNITS, Raw, RecordError, finite, num, units_factor
+from fcrm.measure._timebase import MIN_SAMPLES, clipped_runs, uniform_grid
 
-G0 = 9.80665  # m/s^2 per g
-UNITS = {"m/s2": 1.0, "mm/s2": 1e-3, "g": G0}
-MIN_DURATION_S = 2.0
+__all__ = ["G0", "JITTER_TOLERANCE", "MIN_SAMPLES", "UNITS", "Record", "RecordError",
+           "axis_name_from_path", "read_record", "record_from_arrays"]
+
 JITTER_TOLERANCE = 0.25  # of one sample interval: beyond this the record is resampled
-MAX_GAP_SAMPLES = 10.0  # a gap longer than this many intervals is rejected, not bridged
-
-KLIPPER_RAW = ("time", "accel_x", "accel_y", "accel_z")
-KLIPPER_PSD = ("freq", "psd_x", "psd_y", "psd_z", "psd_xyz")
-
-
-class RecordError(FcrmInputError):
-    """Bad record input. `param` is the API parameter at fault (None: the file itself).
-
-    Parameters
-    ----------
-    message : str
-        One line naming the file or parameter and the constraint.
-    param : str, optional
-        The API parameter at fault (the CLI maps it to its flag).
-
-    Examples
-    --------
-    >>> from fcrm.measure import RecordError, read_record
-    >>> try:
-    ...     read_record("no-such-file.csv")
-    ... except RecordError as exc:
-    ...     print(exc)
-    no-such-file.csv: file not found
-    """
-
-    def __init__(self, message: str, param: str | None = None):
-        super().__init__(message)
-        self.param = param
+FORMATS = ("klipper-raw", "klipper-psd", "generic", "lvm", "tdms", "uff58")
+_SUFFIX = {".lvm": "lvm", ".tdms": "tdms", ".uff": "uff58", ".unv": "uff58", ".uf": "uff58"}
 
 
 @doc.result
@@ -235,101 +207,6 @@ def _check_axis(rec: Record, axis: str) -> None:
                           f"{', '.join(names)})", "axis")
 
 
-def _split(line: str) -> list[str]:
-    line = line.strip().lstrip("#").strip()
-    sep = "," if "," in line else (";" if ";" in line else None)
-    return [s.strip() for s in line.split(sep)]
-
-
-def _is_number(s: str) -> bool:
-    try:
-        float(s)
-    except ValueError:
-        return False
-    return True
-
-
-def _load_numbers(path: Path, text: str, header_lines: int, ncol: int) -> np.ndarray:
-    body = text.split("\n", header_lines)[-1] if header_lines else text
-    first = body.lstrip().split("\n", 1)[0]
-    if not first.strip():
-        raise RecordError(f"{path}: no data rows after the header")
-    sep = "," if "," in first else (";" if ";" in first else None)
-    # fast path: numpy's C parser over the whole body; any doubt -> the line-checked path
-    if sep is not None and "#" not in body:
-        with np.errstate(all="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            flat = np.fromstring(body.replace("\n", sep), sep=sep)
-        rows = body.count("\n") + (not body.endswith("\n"))
-        ncols = first.count(sep) + 1
-        if flat.size == rows * ncols and rows > 0:
-            data = flat.reshape(rows, ncols)
-            if data.shape[1] < ncol:
-                raise RecordError(f"{path}: rows have {data.shape[1]} columns, the header "
-                                  f"names {ncol}")
-            return data
-    rows = [ln for ln in body.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    if not rows:
-        raise RecordError(f"{path}: no data rows after the header")
-    try:
-        data = np.loadtxt(io.StringIO("\n".join(rows)), delimiter=sep, ndmin=2)
-    except ValueError as exc:
-        raise RecordError(f"{path}: not a numeric record ({str(exc).splitlines()[0]})") from None
-    if data.shape[1] < ncol:
-        raise RecordError(f"{path}: rows have {data.shape[1]} columns, the header names {ncol}")
-    return data
-
-
-def _units(path: Path, units: str | None, default: str) -> float:
-    u = default if units is None else units.replace("²", "2").replace(" ", "")
-    if u not in UNITS:
-        raise RecordError(f"{path}: units {units!r} unknown (use m/s2, mm/s2 or g)", "units")
-    return UNITS[u]
-
-
-def _finite(path: Path, name: str, v: np.ndarray, first_line: int) -> None:
-    bad = np.flatnonzero(~np.isfinite(v))
-    if bad.size:
-        raise RecordError(f"{path}: column {name}: NaN or inf sample at data row {bad[0] + 1} "
-                          f"(line ~{bad[0] + first_line + 1})")
-
-
-def _uniform(path: Path, tname: str, t: np.ndarray, acc: dict[str, np.ndarray],
-             tolerance: float) -> tuple[dict[str, np.ndarray], float, bool, float, list[str]]:
-    """Check the time column; resample onto a uniform grid if the jitter exceeds tolerance."""
-    dt = np.diff(t)
-    if np.any(dt <= 0):
-        i = int(np.flatnonzero(dt <= 0)[0])
-        raise RecordError(f"{path}: column {tname}: time not strictly increasing at data row "
-                          f"{i + 2} ({t[i]!r} then {t[i + 1]!r})")
-    n = t.size
-    duration = t[-1] - t[0]
-    h_med = float(np.median(dt))
-    if duration + h_med < MIN_DURATION_S:
-        raise RecordError(f"{path}: {duration + h_med:.3g} s of data; at least "
-                          f"{MIN_DURATION_S:g} s are needed")
-    # least-squares uniform grid t0 + i h through the stamps (jitter-free estimate of the rate)
-    i = np.arange(n, dtype=float)
-    h, c = np.polyfit(i, t - t[0], 1)
-    jitter = float(np.max(np.abs(t - t[0] - (c + h * i))) / h)
-    if jitter <= tolerance:
-        return acc, 1.0 / h, False, jitter, []
-    gap = int(np.argmax(dt))
-    if dt[gap] > MAX_GAP_SAMPLES * h_med:
-        raise RecordError(f"{path}: column {tname}: gap of {dt[gap]:.4g} s ({dt[gap] / h_med:.0f}"
-                          f" samples) at data row {gap + 2}; split the record")
-    from scipy.interpolate import CubicSpline
-
-    # the least-squares interval h, not the median: jitter biases the median of differences
-    m = int(np.floor(duration / h)) + 1
-    tu = t[0] + h * np.arange(m)
-    out = {k: CubicSpline(t, v)(tu) for k, v in acc.items()}
-    note = (f"non-uniform sampling (time stamps deviate up to {jitter:.2f} intervals from a "
-            f"uniform grid, tolerance {tolerance:g}): resampled by cubic spline at "
-            f"{1 / h:.6g} Hz")
-    return out, 1.0 / h, True, jitter, [note]
-
-
 def _pick_axis(path: Path, channels: dict[str, np.ndarray], axis: str | None, psd: bool
                ) -> tuple[str, str]:
     names = list(channels)
@@ -351,22 +228,29 @@ def read_record(path: str | Path, *, columns: str | list[str] | None = None,
                 units: str | None = None, axis: str | None = None,
                 jitter_tolerance: float = JITTER_TOLERANCE,
                 axis_name: str | None = None) -> Record:
-    """Read an accelerometer record; the format is detected from the header.
+    """Read an accelerometer record; the format is detected from the suffix and the header.
 
     Parameters
     ----------
     path : str or Path
-        CSV file: Klipper raw (``#time,accel_x,accel_y,accel_z``, mm/s^2, time in s),
-        Klipper resonance PSD (``freq,psd_x,psd_y,psd_z,psd_xyz``, (mm/s^2)^2/Hz) or generic
-        (a time column [s] and one or more acceleration columns).
+        Klipper raw CSV (``#time,accel_x,accel_y,accel_z``, mm/s^2, time in s; statistics
+        lines ``##drops=...`` and comments allowed), Klipper resonance or calibration CSV
+        (``freq,psd_x,psd_y,psd_z,psd_xyz`` [, shaper columns], (mm/s^2)^2/Hz), a generic
+        table (a time column [s] and acceleration columns; comma, ``;`` (decimal commas too),
+        tab or space delimited; a header or none, ``acc [g]`` units in it), a LabVIEW
+        measurement file (``.lvm``), TDMS (``.tdms``) or a Universal File of datasets 58
+        (``.uff``, ``.unv``).
     columns : str or list of str, optional
-        Generic CSV: ``"TIME,ACC[,ACC2...]"`` by header name or 0-based index. Default: the
-        first column is time, the others are accelerations.
-    units : {"m/s2", "mm/s2", "g"}, optional
-        Acceleration unit in the file. Default: mm/s2 for Klipper files, m/s2 for generic.
+        Generic tables: ``"TIME,ACC[,ACC2...]"`` by header name or 0-based index (default:
+        the first column is time, the others accelerations). LVM, TDMS, UFF: the channels to
+        read, by name (default: the acceleration channels).
+    units : str, optional
+        Acceleration unit in the file (m/s2, mm/s2, cm/s2, g, mg): overrides a unit the file
+        states. Default: the file's own (LVM ``Y_Unit_Label``, TDMS ``unit_string``, UFF axis
+        label, a generic header's ``[g]``), else mm/s2 for Klipper files and m/s2 otherwise.
     axis : str, optional
-        Channel to analyse (``x``, ``y``, ``z``, ``xyz`` or a generic column name). Default:
-        the channel with the most dynamic energy (variance), reported in ``axis_reason``.
+        Channel to analyse (``x``, ``y``, ``z``, ``xyz`` or a channel name). Default: the
+        channel with the most dynamic energy (variance), reported in ``axis_reason``.
     jitter_tolerance : float
         Largest deviation of the time stamps from a uniform grid, in sample intervals,
         accepted without resampling (larger: cubic-spline resampling, reported).
@@ -377,7 +261,15 @@ def read_record(path: str | Path, *, columns: str | list[str] | None = None,
     Returns
     -------
     Record
-        Channels in m/s^2 (or (m/s^2)^2/Hz) on a uniform time (or frequency) grid.
+        Channels in m/s^2 (or (m/s^2)^2/Hz) on a uniform time (or frequency) grid; gaps
+        bridged and clipped runs found are in ``notes``, ``gaps_s``, ``clipped_s``, ``mask``.
+
+    Raises
+    ------
+    RecordError
+        One line naming the file and what is wrong: empty, header only, a column missing,
+        NaN, an unknown unit, fewer than MIN_SAMPLES samples, time stamps repeated or going
+        back, a gap longer than a quarter of the record.
 
     Examples
     --------
@@ -385,20 +277,21 @@ def read_record(path: str | Path, *, columns: str | list[str] | None = None,
     >>> from pathlib import Path
     >>> import numpy as np
     >>> from fcrm.measure import read_record
-    >>> t = np.arange(0.0, 2.0, 1e-3)
-    >>> rows = "\\n".join(f"{s:.4f},{1e3 * np.sin(2 * np.pi * 20 * s):.3f},0,0" for s in t)
+    >>> t = np.arange(0.0, 1.1, 1e-3)  # 1.1 s of a move ringing at 30 Hz
+    >>> rows = "\\n".join(f"{s:.4f},{1e3 * np.sin(2 * np.pi * 30 * s):.3f},0,0" for s in t)
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     path = Path(d) / "raw_data_x.csv"
-    ...     _ = path.write_text("#time,accel_x,accel_y,accel_z\\n" + rows + "\\n")
+    ...     path = Path(d) / "raw_data_x_20240101.csv"
+    ...     _ = path.write_text("##drops=0,overflows=0\\n#time,accel_x,accel_y,accel_z\\n"
+    ...                         + rows + "\\n")
     ...     rec = read_record(path)
-    >>> print(f"{rec.format}, axis {rec.axis}, peak {np.abs(rec.signal()).max():.2f} m/s^2")
-    klipper-raw, axis x, peak 1.00 m/s^2
+    >>> print(f"{rec.format}, axis {rec.axis}, printer axis {rec.axis_name}, "
+    ...       f"peak {np.abs(rec.signal()).max():.2f} m/s^2")
+    klipper-raw, axis x, printer axis x, peak 1.00 m/s^2
     """
     p = Path(path)
     rec = _read(p, columns, units, axis, jitter_tolerance)
     name = axis_name_from_path(p) if axis_name is None else axis_name.strip().lower()
-    return replace(rec, axis_name=name or None,
-                   units_source="given" if units is not None else rec.units_source)
+    return replace(rec, axis_name=name or None)
 
 
 def axis_name_from_path(path: str | Path) -> str | None:
@@ -432,110 +325,159 @@ def axis_name_from_path(path: str | Path) -> str | None:
     return m.group(1) if m else None
 
 
-def _read(p: Path, columns, units, axis, jitter_tolerance) -> Record:
+def _read(p: Path, columns, units, axis, tol) -> Record:
+    from fcrm.measure import _read_daq as daq
+    from fcrm.measure import _read_text as txt
+
     if not p.is_file():
         raise RecordError(f"{p}: file not found")
-    try:
-        text = p.read_text()
-    except UnicodeDecodeError:
-        raise RecordError(f"{p}: not an accelerometer record (not a text file)") from None
-    lines = text.split("\n", 64)[:64]  # the header is near the top; the body may be large
-    first = next((k for k, ln in enumerate(lines) if ln.strip()), None)
-    if first is None:
-        raise RecordError(f"{p}: empty file" if not text.strip() else
-                          f"{p}: not an accelerometer record (no header in the first lines)")
-    head = [s.lower() for s in _split(lines[first])]
-    if tuple(head[:4]) == KLIPPER_RAW:
-        return _read_klipper_raw(p, text, first, units, axis, jitter_tolerance)
-    if tuple(head[:5]) == KLIPPER_PSD:
-        return _read_klipper_psd(p, text, first, units, axis)
-    return _read_generic(p, text, first, columns, units, axis, jitter_tolerance)
+    wanted = None
+    if columns is not None:
+        wanted = [w.strip() for w in (columns.split(",") if isinstance(columns, str)
+                                      else columns) if str(w).strip()]
+    kind = _SUFFIX.get(p.suffix.lower())
+    if kind is not None and p.stat().st_size == 0:
+        raise RecordError(f"{p}: empty file")
+    if kind == "lvm":
+        raw = daq.read_lvm(p, wanted)
+    elif kind == "tdms":
+        raw = daq.read_tdms(p, wanted)
+    elif kind == "uff58":
+        raw = daq.read_uff58(p, wanted)
+    else:
+        text = txt.read_text(p)
+        head = txt.header_kind(text)
+        if head == "klipper-raw":
+            raw = txt.read_klipper_raw(p, text)
+        elif head == "klipper-psd":
+            return _finish_psd(p, txt.read_klipper_psd(p, text), units, axis)
+        else:
+            raw = txt.read_generic(p, text, columns)
+    return _finish(p, raw, units, axis, tol)
 
 
-def _read_klipper_raw(p, text, first, units, axis, tol) -> Record:
-    data = _load_numbers(p, text, first + 1, 4)
-    scale = _units(p, units, "mm/s2")
-    names = ("time", "x", "y", "z")
-    for k, nm in enumerate(KLIPPER_RAW):
-        _finite(p, nm, data[:, k], first + 1)
-    t = data[:, 0]
-    acc = {names[k]: data[:, k] * scale for k in (1, 2, 3)}
-    acc, rate, res, jit, notes = _uniform(p, "time", t, acc, tol)
-    ax, why = _pick_axis(p, acc, axis, psd=False)
-    return Record(str(p), "klipper-raw", acc, ax, why, rate, float(t[0]), res, jit,
-                  notes=tuple(notes))
+def _scale(p: Path, raw: Raw, units: str | None) -> tuple[float, str, str]:
+    stated = {u for u in raw.units.values() if u is not None and u.strip()}
+    if units is None and len(stated) > 1:
+        raise RecordError(f"{p}: the channels state different units ({', '.join(sorted(stated))})"
+                          f": read them one unit at a time with columns", "columns")
+    what = {"lvm": "Y_Unit_Label states", "tdms": "unit_string states",
+            "uff58": "the ordinate axis label states"}.get(raw.format, "the header states")
+    return units_factor(p, units, next(iter(stated), None), raw.default_unit, what)
 
 
-def _read_klipper_psd(p, text, first, units, axis) -> Record:
-    data = _load_numbers(p, text, first + 1, 5)
-    scale = _units(p, units, "mm/s2") ** 2
-    for k, nm in enumerate(KLIPPER_PSD):
-        _finite(p, nm, data[:, k], first + 1)
-    f = data[:, 0]
+def _finish(p: Path, raw: Raw, units: str | None, axis: str | None, tol: float,
+            name: str | None = None) -> Record:
+    """Units, finite values, time base, clipping and the axis: the same for every format."""
+    label = str(p) if name is None else name
+    if not raw.channels:
+        raise RecordError(f"{label}: no acceleration channel", "channels")
+    finite(label, raw.time_name, raw.time_s, raw.lines)
+    for k, v in raw.channels.items():
+        finite(label, raw.extra.get("column_names", {}).get(k, k), v, raw.lines)
+    factor, unit, source = _scale(p, raw, units)
+    runs = {k: clipped_runs(v) for k, v in raw.channels.items()}
+    acc = {k: v * factor for k, v in raw.channels.items()}
+    tb = uniform_grid(label, raw.time_name, raw.time_s, acc, tol, raw.lines)
+    notes = list(raw.notes) + tb.notes
+    if source != "given":
+        origin = "stated in the file" if source == "file" else "the format's default"
+        notes.append(f"acceleration unit {unit} ({origin})")
+    h = 1.0 / tb.rate_hz
+    mask = tb.mask
+    spans = []
+    for k, rs in runs.items():
+        if not rs:
+            continue
+        mask = np.ones(len(next(iter(tb.channels.values()))), dtype=bool) if mask is None \
+            else mask.copy() if mask is tb.mask else mask
+        for s, e in rs:
+            mask[tb.slots[s]:tb.slots[e] + 1] = False
+            spans.append((float(tb.slots[s] * h), float(tb.slots[e] * h)))
+        n = sum(e - s + 1 for s, e in rs)
+        v = raw.channels[k]
+        notes.append(f"channel {k}: {len(rs)} clipped run{'s' if len(rs) > 1 else ''} "
+                     f"(samples stuck at its extreme {num(v.max() * factor, 6)} or "
+                     f"{num(v.min() * factor, 6)} m/s^2), {n} samples: left out (mask False)")
+    clipped = []
+    for s, e in sorted(spans):
+        if clipped and s <= clipped[-1][1] + h:
+            clipped[-1] = (clipped[-1][0], max(clipped[-1][1], e))
+        else:
+            clipped.append((s, e))
+    ax, why = _pick_axis(p, tb.channels, axis, psd=False)
+    return Record(label, raw.format, tb.channels, ax, why, tb.rate_hz, float(raw.time_s[0]),
+                  tb.resampled, tb.max_jitter, notes=tuple(notes), mask=mask,
+                  gaps_s=tb.gaps_s, clipped_s=tuple(clipped), units_source=source)
+
+
+def _finish_psd(p: Path, raw: Raw, units: str | None, axis: str | None) -> Record:
+    f = raw.time_s
+    finite(p, "freq", f, raw.lines)
+    for k, v in raw.channels.items():
+        finite(p, "psd_" + k, v, raw.lines)
+    factor, _, source = units_factor(p, units, None, "mm/s2")
     if np.any(np.diff(f) <= 0) or f[0] < 0:
-        raise RecordError(f"{p}: column freq: frequencies must be >= 0 and increasing")
+        i = int(np.flatnonzero(np.diff(f) <= 0)[0]) + 1 if np.any(np.diff(f) <= 0) else 0
+        raise RecordError(f"{p}: column freq: frequencies must be >= 0 and increasing (line "
+                          f"{int(raw.lines[i])}: {num(f[i])} Hz)")
     if f.size < 8:
         raise RecordError(f"{p}: {f.size} frequency bins; at least 8 are needed")
-    if np.any(data[:, 1:5] < 0):
+    if any(np.any(v < 0) for v in raw.channels.values()):
         raise RecordError(f"{p}: PSD values must be >= 0")
-    ch = {ax: data[:, k] * scale for k, ax in ((1, "x"), (2, "y"), (3, "z"))}
+    ch = {k: v * factor ** 2 for k, v in raw.channels.items()}
+    xyz = ch.pop("xyz")
     ax, why = _pick_axis(p, ch, axis, psd=True)
     if ax == "xyz":
-        ch = dict(ch, xyz=data[:, 4] * scale)
-    return Record(str(p), "klipper-psd", ch, ax, why, float("nan"), frequency_hz=f)
-
-
-def _read_generic(p, text, first, columns, units, axis, tol) -> Record:
-    head = _split(text.split("\n", first + 1)[first])
-    has_header = not all(_is_number(s) for s in head)
-    if has_header and not any(s.replace("_", "").isalnum() for s in head):
-        raise RecordError(f"{p}: not an accelerometer record (header {head[:4]!r})")
-    data = _load_numbers(p, text, first + int(has_header), len(head) if has_header else 2)
-    names = head if has_header else [str(k) for k in range(data.shape[1])]
-    if data.shape[1] < 2:
-        raise RecordError(f"{p}: need a time column and at least one acceleration column")
-    if columns is None:
-        sel = list(range(data.shape[1]))
-    else:
-        wanted = columns.split(",") if isinstance(columns, str) else list(columns)
-        wanted = [w.strip() for w in wanted if w.strip()]
-        if len(wanted) < 2:
-            raise RecordError(f"{p}: columns {columns!r}: give TIME,ACC[,ACC...]", "columns")
-        sel = []
-        for w in wanted:
-            if w in names:
-                sel.append(names.index(w))
-            elif w.isdigit() and int(w) < data.shape[1]:
-                sel.append(int(w))
-            else:
-                raise RecordError(f"{p}: column {w!r} not found (columns: {', '.join(names)})",
-                                  "columns")
-    scale = _units(p, units, "m/s2")
-    for k in sel:
-        _finite(p, names[k], data[:, k], first + int(has_header))
-    t = data[:, sel[0]]
-    acc = {names[k]: data[:, k] * scale for k in sel[1:]}
-    acc, rate, res, jit, notes = _uniform(p, names[sel[0]], t, acc, tol)
-    ax, why = _pick_axis(p, acc, axis, psd=False)
-    return Record(str(p), "generic", acc, ax, why, rate, float(t[0]), res, jit,
-                  notes=tuple(notes))
+        ch = dict(ch, xyz=xyz)
+    return Record(str(p), "klipper-psd", ch, ax, why, float("nan"), frequency_hz=f,
+                  notes=tuple(raw.notes), units_source=source)
 
 
 def record_from_arrays(time_s: np.ndarray, channels: dict[str, np.ndarray], *,
                        axis: str | None = None, name: str = "<arrays>",
-                       jitter_tolerance: float = JITTER_TOLERANCE) -> Record:
+                       jitter_tolerance: float = JITTER_TOLERANCE,
+                       axis_name: str | None = None) -> Record:
     """A Record from in-memory samples: time [s] and accelerations [m/s^2] per channel, with
-    the checks `read_record` applies (finite, >= 2 s, increasing time, jitter)."""
-    p = Path(name)
+    the checks and the time base `read_record` applies (finite, at least MIN_SAMPLES samples,
+    increasing time, gaps bridged, jitter resampled, clipping found).
+
+    Parameters
+    ----------
+    time_s : ndarray
+        (samples,) time stamps [s].
+    channels : dict of str to ndarray
+        (samples,) acceleration per channel [m/s^2].
+    axis : str, optional
+        Channel to analyse (default: the one with the most dynamic energy).
+    name : str
+        What error messages and ``path`` call the record.
+    jitter_tolerance : float
+        As in `read_record` [sample intervals].
+    axis_name : str, optional
+        The printer axis the record belongs to.
+
+    Returns
+    -------
+    Record
+        Format ``"generic"``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm.measure.record import record_from_arrays
+    >>> t = np.arange(4000) / 4000.0
+    >>> keep = (t < 0.3) | (t >= 0.307)  # the bus stalled for 7 ms
+    >>> rec = record_from_arrays(t[keep], {"x": np.sin(2 * np.pi * 12 * t[keep])})
+    >>> print(f"{rec.rate_hz:.6f} Hz, {len(rec.gaps_s)} gap of {rec.gaps_s[0][1] * 1e3:.2f} ms,"
+    ...       f" {int((~rec.mask).sum())} samples bridged")
+    4000.000000 Hz, 1 gap of 7.25 ms, 28 samples bridged
+    """
     t = np.asarray(time_s, dtype=float)
     acc = {k: np.asarray(v, dtype=float) for k, v in channels.items()}
-    if not acc:
-        raise RecordError(f"{name}: no acceleration channel", "channels")
     for k, v in {"time": t, **acc}.items():
-        if v.shape != t.shape:
+        if v.shape != t.shape or v.ndim != 1:
             raise RecordError(f"{name}: column {k}: {v.shape} samples, time has {t.shape}")
-        _finite(p, k, v, 0)
-    acc, rate, res, jit, notes = _uniform(p, "time", t, acc, jitter_tolerance)
-    ax, why = _pick_axis(p, acc, axis, psd=False)
-    return Record(name, "generic", acc, ax, why, rate, float(t[0]), res, jit,
-                  notes=tuple(notes))
+    raw = Raw("generic", t, acc, dict.fromkeys(acc), [], "time")
+    rec = _finish(Path(name), raw, "m/s2", axis, jitter_tolerance, name=name)
+    return replace(rec, axis_name=axis_name, units_source="given")

@@ -51,4 +51,48 @@ def stress_cmd(
                   + f"{res.required_safety_factor:g} required"))
 
 
-_ = Path  # design command below uses it
+@app.command("design")
+def design_cmd(
+    spec: Annotated[Path, typer.Argument(help="Design spec TOML ([arm], [variables], "
+                                              "[requirements], [objectives]).")],
+    json_: JsonOpt = False,
+    plot: PlotOpt = None,
+    write_config: Annotated[Path | None, typer.Option(
+        "--write-config", help="Write the best design (or --pick N) as an arm config.")] = None,
+    pick: Annotated[int | None, typer.Option(
+        "--pick", help="Index N (from 0, in the order of 'designs') for --write-config.")] = None,
+) -> None:
+    """The lightest arm (or the mass / cycle-time front) that meets the spec's requirements."""
+    from fcrm.design import optimise_design, parse_design_spec
+
+    sp = parse_design_spec(spec)
+    res = optimise_design(sp)
+    n = len(res.designs)
+    require(pick is None or 0 <= pick < n, f"--pick: must be 0..{n - 1} (got {pick})")
+    if write_config is not None:
+        from fcrm.cli.measure_cmds import config_toml
+
+        chosen = res.best if pick is None else res.designs[pick]
+        write_config.write_text(config_toml(sp.config(chosen["variables"]),
+                                            f"fcrm design {spec.name}: design "
+                                            f"{0 if pick is None else pick}"))
+    if plot is not None:
+        import matplotlib.pyplot as plt
+
+        from fcrm.plots.style import save_figure
+
+        fig = plt.figure()
+        res.plot(fig.add_subplot())
+        save_figure(fig, plot)
+    if json_:
+        emit_json(res.to_dict())
+        return
+    typer.echo(f"{n} design(s), {res.evaluations} evaluations, {res.method}")
+    for i, d in enumerate(res.designs):
+        var = ", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}"
+                        for k, v in d["variables"].items())
+        act = [k for k, r in d["requirements"].items() if r["active"]]
+        ct = d["objectives"]["cycle_time_s"]
+        typer.echo(f"[{i}] {var}: mass {d['objectives']['mass_kg']:.5g} kg"
+                   + ("" if ct is None else f", cycle {ct:.4g} s")
+                   + f"; binding: {', '.join(act) or 'none'}; verified: {d['verified']}")

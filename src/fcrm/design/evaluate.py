@@ -1,0 +1,167 @@
+"""The requirements' values of one design (the fast forms the optimiser uses) and their full
+verification (FE sag and buckling, the modal analysis, the move simulated on the cubic model).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from fcrm.config import Config
+from fcrm.design.spec import REQUIREMENTS, DesignSpec
+
+ACTIVE = 1e-3  # a requirement is active (binding) within this relative margin
+
+
+def _heaviest(spec: DesignSpec, cfg: Config) -> Config:
+    return cfg.with_overrides({"payload.mass": max(spec.payloads_kg)})
+
+
+def first_frequency_hz(cfg: Config) -> float:
+    """f1 [Hz] from the frequency equation with the tip mass and inertia (fcrm.modal)."""
+    from fcrm.modal import beta_l_roots
+
+    lam = float(beta_l_roots(1, cfg.mass_ratio, cfg.inertia_ratio)[0])
+    return lam**2 / (2 * math.pi * cfg.beam.time_scale)
+
+
+def lateral_sag_mm(cfg: Config) -> float:
+    """|tip sag| [mm] under the lateral gravity: (q L^4 / 8 + P L^3 / 3) / EI."""
+    b, g = cfg.beam, abs(cfg.gravity.lateral_m_s2)
+    q, p = b.mass_per_length * g, cfg.payload.mass * g
+    return 1e3 * (q * b.length**4 / 8 + p * b.length**3 / 3) / b.bending_stiffness
+
+
+def move_of(spec: DesignSpec) -> Any:
+    """The specified lateral rest-to-rest move (triangular unless max_speed_m_s is given)."""
+    from fcrm.excitation import point_to_point
+
+    d, a = spec.move["distance_m"], spec.move["max_accel_m_s2"]
+    v = spec.move.get("max_speed_m_s", 1.01 * math.sqrt(d * a))
+    return point_to_point(d, v, a, direction="lateral")
+
+
+def move_time_s(spec: DesignSpec) -> float:
+    """Duration [s] of the acceleration-limited move (2 sqrt(d / a), or d / v + v / a)."""
+    d, a = spec.move["distance_m"], spec.move["max_accel_m_s2"]
+    v = spec.move.get("max_speed_m_s", math.inf)
+    return d / v + v / a if v * v < d * a else 2 * math.sqrt(d / a)
+
+
+def _shaper(spec: DesignSpec, cfg: Config):
+    """fcrm's recommended standard shaper over the payload range's two ends."""
+    from fcrm.shaping import STANDARD_TYPES, design_shapers, model_modes
+
+    ends = sorted({min(spec.payloads_kg), max(spec.payloads_kg)})
+    return design_shapers([model_modes(cfg, p) for p in ends], types=STANDARD_TYPES
+                          ).recommended.shaper
+
+
+def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False) -> dict[str, Any]:
+    """Values of the spec's requirements for one design, its mass and cycle time.
+
+    Parameters
+    ----------
+    spec : DesignSpec
+        The problem.
+    cfg : Config
+        The design's arm.
+    full : bool
+        The full analyses (FE sag and buckling with 40 elements, the move simulated on the
+        cubic model) instead of the fast forms.
+
+    Returns
+    -------
+    dict
+        ``values`` (requirement name to value), ``mass_kg`` [kg], ``cycle_time_s`` [s].
+
+    Examples
+    --------
+    >>> from fcrm.design import parse_design_spec
+    >>> from fcrm.design.evaluate import requirement_values
+    >>> spec = parse_design_spec({"variables": {"beam.thickness": [0.001, 0.01]},
+    ...                           "requirements": {"min_frequency_hz": 8.0}})
+    >>> out = requirement_values(spec, spec.config({"beam.thickness": 0.002}))
+    >>> print(f"{out['values']['min_frequency_hz']:.3f} Hz, {out['mass_kg']:.4f} kg")
+    7.086 Hz, 0.1096 kg
+    """
+    from fcrm.statics import buckling
+    from fcrm.statics.stress import arm_stress
+
+    heavy = _heaviest(spec, cfg)
+    req, out = spec.requirements, {}
+    if "min_frequency_hz" in req:
+        if full:
+            from fcrm.modal import modal_analysis
+
+            out["min_frequency_hz"] = float(modal_analysis(heavy, 1).frequencies_hz[0])
+        else:
+            out["min_frequency_hz"] = first_frequency_hz(heavy)
+    if "max_sag_mm" in req:
+        if full:
+            from fcrm.gravity import fem_static_tip
+
+            out["max_sag_mm"] = abs(1e3 * fem_static_tip(heavy))
+        else:
+            out["max_sag_mm"] = lateral_sag_mm(heavy)
+    if "min_buckling_factor" in req:
+        out["min_buckling_factor"] = float(buckling(heavy).load_factor)
+    if "min_stress_safety_factor" in req:
+        out["min_stress_safety_factor"] = arm_stress(
+            heavy, spec.move["max_accel_m_s2"]).safety_factor
+    shaper = None
+    if "max_residual_mm" in req or "cycle_time" in spec.objectives:
+        if "max_residual_mm" in req:
+            shaper = _shaper(spec, cfg)
+    if "max_residual_mm" in req:
+        out["max_residual_mm"] = _residual(spec, cfg, shaper, full)
+    cycle = None
+    if "distance_m" in spec.move:
+        cycle = move_time_s(spec) + (0.0 if shaper is None else shaper.duration_s)
+    return {"values": out, "mass_kg": cfg.beam.mass, "cycle_time_s": cycle,
+            "shaper": None if shaper is None else shaper.type}
+
+
+def _residual(spec: DesignSpec, cfg: Config, shaper: Any, full: bool) -> float:
+    """Largest residual [mm] over the payload range's ends (full: every payload of the
+    grid, the cubic model simulated)."""
+    from fcrm.rom import build_rom
+    from fcrm.shaping.verify import linear_move_residual, simulate_move
+
+    move = move_of(spec)
+    payloads = spec.payloads_kg if full else sorted({min(spec.payloads_kg),
+                                                     max(spec.payloads_kg)})
+    worst = 0.0
+    for p in payloads:
+        rom = build_rom(cfg.with_overrides({"payload.mass": p}))
+        if full:
+            r = simulate_move(rom, move, shaper)["residual_tip_mm"]
+            r = math.inf if r is None else r
+        else:
+            r = linear_move_residual(rom, move, shaper)
+        worst = max(worst, r)
+    return worst
+
+
+def margins(spec: DesignSpec, values: dict[str, float]) -> dict[str, float]:
+    """Relative margin of each requirement: value / limit - 1 (min), 1 - value / limit (max);
+    >= 0 is met."""
+    out = {}
+    for name, lim in spec.requirements.items():
+        v = values[name]
+        sense = REQUIREMENTS[name][0]
+        if not np.isfinite(v):
+            out[name] = math.inf if (sense == "min") == (v > 0) else -math.inf
+        else:
+            out[name] = v / lim - 1.0 if sense == "min" else 1.0 - v / lim
+    return out
+
+
+def report(spec: DesignSpec, values: dict[str, float]) -> dict[str, dict]:
+    """The JSON form of every requirement: value, limit, margin, active."""
+    m = margins(spec, values)
+    return {name: {"value": values[name], "limit": lim, "margin": m[name],
+                   "active": bool(abs(m[name]) <= ACTIVE)}
+            for name, lim in spec.requirements.items()}

@@ -1,0 +1,282 @@
+"""The design loop: a grid first look per discrete combination, scipy SLSQP refinement for
+one objective, pymoo's NSGA-II for two, every returned design verified by the full analyses."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fcrm.design.evaluate import margins, report, requirement_values
+from fcrm.design.spec import REQUIREMENTS, DesignError, DesignSpec
+
+FEASIBLE = -1e-9  # a margin >= this counts as met (the optimiser's constraint tolerance)
+OPT_TOL = 1e-12   # SLSQP's ftol on the scaled objective: optimum to ~1e-7 relative
+
+
+@dataclass
+class DesignResult:
+    """Designs found by `optimise_design` (sorted by the first objective) and the best one.
+
+    Examples
+    --------
+    >>> from fcrm.design import optimise_design, parse_design_spec
+    >>> spec = parse_design_spec({"variables": {"beam.thickness": [0.001, 0.01]},
+    ...                           "requirements": {"min_frequency_hz": 8.0}})
+    >>> res = optimise_design(spec)
+    >>> print(f"{1e3 * res.best['variables']['beam.thickness']:.5f} mm")
+    2.25792 mm
+    """
+
+    designs: list[dict]
+    best: dict
+    evaluations: int
+    method: str
+    elapsed_s: float = 0.0
+    spec: Any = field(default=None, repr=False)
+
+    def to_dict(self) -> dict:
+        """The JSON form: designs, best, evaluations, method."""
+        return {"designs": self.designs, "best": self.best, "evaluations": self.evaluations,
+                "method": self.method, "elapsed_s": self.elapsed_s}
+
+    def to_xarray(self) -> Any:
+        """The designs' objectives as an xarray Dataset over the design index."""
+        import xarray as xr
+
+        n = len(self.designs)
+        return xr.Dataset({
+            "mass": ("design", [d["objectives"]["mass_kg"] for d in self.designs],
+                     {"units": "kg"}),
+            "cycle_time": ("design", [d["objectives"]["cycle_time_s"] for d in self.designs],
+                           {"units": "s"})}, coords={"design": np.arange(n)})
+
+    def plot(self, ax: Any = None) -> Any:
+        """The Pareto front (mass against cycle time), each design labelled with the
+        requirements that bind there."""
+        import matplotlib.pyplot as plt
+
+        ax = ax or plt.figure().add_subplot()
+        m = [d["objectives"]["mass_kg"] for d in self.designs]
+        t = [d["objectives"]["cycle_time_s"] for d in self.designs]
+        ax.plot(m, t, "o-")
+        for d, x, y in zip(self.designs, m, t, strict=True):
+            act = [k for k, r in d["requirements"].items() if r["active"]]
+            if act:
+                ax.annotate(", ".join(act), (x, y), fontsize=7, xytext=(3, 3),
+                            textcoords="offset points")
+        ax.set_xlabel("arm mass [kg]")
+        ax.set_ylabel("cycle time [s]")
+        return ax
+
+
+class _Problem:
+    """Evaluations of one discrete combination over its scaled continuous variables."""
+
+    def __init__(self, spec: DesignSpec, fixed: dict[str, Any]):
+        self.spec, self.fixed = spec, fixed
+        self.cont = spec.continuous
+        self.lo = np.array([v.bounds[0] for v in self.cont])
+        self.hi = np.array([v.bounds[1] for v in self.cont])
+        self.count = 0
+        self._cache: dict[tuple, dict] = {}
+
+    def values(self, u: np.ndarray) -> dict[str, Any]:
+        return {**self.fixed, **{v.key: float(x) for v, x in
+                                 zip(self.cont, self.lo + (self.hi - self.lo) * u, strict=True)}}
+
+    def __call__(self, u) -> dict:
+        key = tuple(np.round(np.asarray(u, float), 15))
+        hit = self._cache.get(key)
+        if hit is None:
+            self.count += 1
+            try:
+                cfg = self.spec.config(self.values(np.asarray(u, float)))
+                ev = requirement_values(self.spec, cfg)
+                ev["margins"] = margins(self.spec, ev["values"])
+            except DesignError:
+                raise
+            except ValueError:  # a geometry the config refuses (wall > half the width)
+                ev = {"margins": {k: -1.0 for k in self.spec.requirements}, "mass_kg": math.inf,
+                      "cycle_time_s": math.inf, "invalid": True}
+            hit = self._cache[key] = ev
+        return hit
+
+    def worst(self, u) -> float:
+        m = self(u)["margins"]
+        return min(m.values()) if m else 0.0
+
+
+def _objective(ev: dict, name: str) -> float:
+    v = ev["mass_kg"] if name == "mass" else ev["cycle_time_s"]
+    return math.inf if v is None else v
+
+
+def _grid(d: int, budget: int = 200) -> np.ndarray:
+    n = max(3, min(41, int(round(budget ** (1.0 / max(d, 1))))))
+    axes = [np.linspace(0.0, 1.0, n)] * d
+    return np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")], axis=-1)
+
+
+def _single(prob: _Problem, name: str) -> np.ndarray | None:
+    """Lightest feasible point of one combination: grid, then SLSQP from the best."""
+    from scipy.optimize import minimize
+
+    d = len(prob.cont)
+    if d == 0:
+        return np.zeros(0)
+    pts = _grid(d)
+    evs = [prob(u) for u in pts]
+    worst = np.array([min(e["margins"].values()) if e["margins"] else 0.0 for e in evs])
+    obj = np.array([_objective(e, name) for e in evs])
+    feas = worst >= FEASIBLE
+    start = pts[np.argmin(np.where(feas, obj, np.inf))] if feas.any() else pts[np.argmax(worst)]
+    scale = max(abs(_objective(prob(start), name)), 1e-300)
+    names = list(prob.spec.requirements)
+    cons = [{"type": "ineq", "fun": (lambda u, k=k: prob(np.clip(u, 0, 1))["margins"][k])}
+            for k in names]
+    res = minimize(lambda u: _objective(prob(np.clip(u, 0, 1)), name) / scale, start,
+                   method="SLSQP", bounds=[(0.0, 1.0)] * d, constraints=cons,
+                   options={"ftol": OPT_TOL, "maxiter": 200})
+    cand = [np.clip(res.x, 0, 1), start] if np.all(np.isfinite(res.x)) else [start]
+    best = None
+    for u in cand:
+        if prob.worst(u) >= FEASIBLE and (best is None or _objective(prob(u), name)
+                                          < _objective(prob(best), name)):
+            best = u
+    return best if best is not None else start
+
+
+def _front(prob: _Problem, names: tuple[str, ...], pop: int, gens: int) -> list[np.ndarray]:
+    """NSGA-II over one combination's continuous variables (pymoo), constraints as g <= 0."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.problem import Problem
+    from pymoo.optimize import minimize
+
+    d = len(prob.cont)
+    nreq = max(len(prob.spec.requirements), 1)
+
+    class P(Problem):
+        def __init__(self):
+            super().__init__(n_var=d, n_obj=len(names), n_ieq_constr=nreq, xl=0.0, xu=1.0)
+
+        def _evaluate(self, x, out, *args, **kwargs):
+            evs = [prob(u) for u in x]
+            out["F"] = np.array([[min(_objective(e, n), 1e30) for n in names] for e in evs])
+            out["G"] = np.array([[-max(e["margins"].get(k, 0.0), -1e30)
+                                  for k in prob.spec.requirements] or [0.0] for e in evs])
+
+    res = minimize(P(), NSGA2(pop_size=pop), ("n_gen", gens), seed=1, verbose=False)
+    if res.X is None:
+        return []
+    return [np.atleast_1d(x) for x in np.atleast_2d(res.X)]
+
+
+def _design_dict(spec: DesignSpec, prob: _Problem, u: np.ndarray) -> dict:
+    ev = prob(u)
+    return {"variables": prob.values(u),
+            "objectives": {"mass_kg": ev["mass_kg"], "cycle_time_s": ev["cycle_time_s"]},
+            "requirements": report(spec, ev["values"]), "shaper": ev.get("shaper")}
+
+
+def _dominates(a: dict, b: dict, names) -> bool:
+    ka = [a["objectives"][n + ("_kg" if n == "mass" else "_s")] for n in names]
+    kb = [b["objectives"][n + ("_kg" if n == "mass" else "_s")] for n in names]
+    return all(x <= y for x, y in zip(ka, kb, strict=True)) and ka != kb
+
+
+def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
+                    gens: int = 25) -> DesignResult:
+    """Find the lightest design (one objective) or the Pareto front (two) of the spec.
+
+    Parameters
+    ----------
+    spec : DesignSpec
+        The problem (`parse_design_spec`).
+    verify : bool, default True
+        Verify every returned design with the full analyses (flag ``verified``).
+    pop, gens : int
+        NSGA-II population and generations per discrete combination (two objectives).
+
+    Returns
+    -------
+    DesignResult
+        designs (sorted by the first objective), best, evaluations, method.
+
+    Raises
+    ------
+    DesignError
+        The problem is infeasible: the requirement that cannot be met and by how much at
+        the best design found.
+
+    Examples
+    --------
+    >>> from fcrm.design import optimise_design, parse_design_spec
+    >>> spec = parse_design_spec({"variables": {"beam.thickness": [0.001, 0.01],
+    ...                                         "beam.material": ["steel", "cfrp_ud"]},
+    ...                           "requirements": {"min_frequency_hz": 8.0}})
+    >>> optimise_design(spec, verify=False).best["variables"]["beam.material"]
+    'cfrp_ud'
+    """
+    t0 = time.perf_counter()
+    names = spec.objectives
+    found: list[dict] = []
+    evaluations = 0
+    least: tuple[float, dict] | None = None
+    for combo in spec.combinations():
+        prob = _Problem(spec, combo)
+        pts = [_single(prob, names[0])] if len(names) == 1 or not prob.cont else \
+            _front(prob, names, pop, gens)
+        for u in pts:
+            if u is None:
+                continue
+            d = _design_dict(spec, prob, u)
+            w = prob.worst(u)
+            if w >= FEASIBLE:
+                found.append(d)
+            elif least is None or w > least[0]:
+                least = (w, d)
+        evaluations += prob.count
+    if not found:
+        _infeasible(least)
+    if len(names) == 2:
+        found = [d for d in found if not any(_dominates(o, d, names) for o in found)]
+    key = "mass_kg" if names[0] == "mass" else "cycle_time_s"
+    found.sort(key=lambda d: d["objectives"][key])
+    if len(names) == 1:
+        found = found[:1]
+    for d in found:
+        d["verified"] = _verify(spec, d) if verify else None
+    method = ("grid first look + scipy SLSQP (ftol 1e-12) per discrete combination"
+              if len(names) == 1 else
+              f"pymoo NSGA-II (population {pop}, {gens} generations) per discrete "
+              "combination, non-dominated merge")
+    return DesignResult(found, found[0], evaluations, method,
+                        time.perf_counter() - t0, spec)
+
+
+def _infeasible(least: tuple[float, dict] | None) -> None:
+    if least is None:
+        raise DesignError("requirements: no design could be evaluated")
+    _, d = least
+    name, r = min(d["requirements"].items(), key=lambda kv: kv[1]["margin"])
+    unit = REQUIREMENTS[name][2]
+    at = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
+                   for k, v in d["variables"].items())
+    raise DesignError(f"requirement {name} cannot be met: the best design found reaches "
+                      f"{r['value']:.4g} {unit} against {r['limit']:g} {unit} (margin "
+                      f"{100 * r['margin']:.3g} %) at {at}")
+
+
+def _verify(spec: DesignSpec, d: dict) -> bool:
+    """Every requirement met again by the full analyses (relative tolerance 1e-6 on the
+    margin, the residual within 5 % of its limit: the cubic model against the linear one)."""
+    cfg = spec.config(d["variables"])
+    full = requirement_values(spec, cfg, full=True)["values"]
+    m = margins(spec, full)
+    tol = {"max_residual_mm": 0.05, "max_sag_mm": 2e-3}
+    d["verification"] = {k: {"value": full[k], "margin": m[k]} for k in m}
+    return all(m[k] >= -tol.get(k, 1e-6) for k in m)

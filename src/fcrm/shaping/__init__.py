@@ -45,11 +45,12 @@ from fcrm.shaping.shapers import (
     standard_shaper,
 )
 from fcrm.shaping.si import si_shaper
+from fcrm.shaping.spectrum import SpectrumDesign, design_for_spectrum
 
 __all__ = ["ALL_TYPES", "Candidate", "KlipperFit", "KlipperPick", "ModeSet", "STANDARD_TYPES",
-           "Shaper", "ShaperDesign", "axial_frequencies", "calibrated_modes", "candidate",
-           "choose", "convolve", "design_shapers", "evaluate", "identify_record",
-           "klipper_config", "klipper_pick", "klipper_psd", "klipper_remaining_vibrations",
-           "klipper_score",
-           "max_acceleration", "model_modes", "record_band_hz", "record_modes",
-           "residual_vibration", "shaper_smoothing", "si_shaper", "standard_shaper"]
+           "Shaper", "ShaperDesign", "SpectrumDesign", "axial_frequencies", "calibrated_modes",
+           "candidate", "choose", "convolve", "design_for_spectrum", "design_shapers",
+           "evaluate", "identify_record", "klipper_config", "klipper_pick", "klipper_psd",
+           "klipper_remaining_vibrations", "klipper_score", "max_acceleration", "model_modes",
+           "record_band_hz", "record_modes", "residual_vibration", "shaper_smoothing",
+           "si_shaper", "standard_shaper"]

@@ -362,15 +362,17 @@ def klipper_score(shaper: Shaper, frequency_hz, psd, scv_mm_s: float = SCV_MM_S,
 
 
 def _scan(kind: str, f: np.ndarray, p: np.ndarray, damping: float, scv_mm_s: float,
-          damping_ratios: Sequence[float]) -> tuple[list[Shaper], np.ndarray, np.ndarray]:
+          damping_ratios: Sequence[float]) -> tuple[list, np.ndarray, np.ndarray]:
     """Designs of `kind` over Klipper's frequency grid, from the highest frequency down (as
-    Klipper scans), with their remaining vibrations and smoothing."""
+    Klipper scans; each a function returning the Shaper), their remaining vibrations and
+    smoothing."""
     end = MAX_SHAPER_FREQUENCY_HZ
     start = min(MIN_FREQUENCY_HZ[kind], end - 1e-7)
     grid = np.arange(start, end, FREQUENCY_STEP_HZ)[::-1]
-    shapers = [standard_shaper(kind, float(g), damping) for g in grid]
-    t = np.array([s.t_s for s in shapers])
-    a = np.array([s.a for s in shapers])
+    unit = standard_shaper(kind, 1.0, damping)  # at a fixed damping the times scale as 1 / f
+    t = unit.t_s[None, :] / grid[:, None]
+    a = np.broadcast_to(unit.a, t.shape)
+    shapers = [lambda g=g: standard_shaper(kind, float(g), damping) for g in grid]
     return shapers, remaining_many(t, a, f, p, damping_ratios), smoothing_many(
         t, a, scv_mm_s=scv_mm_s)
 
@@ -539,8 +541,8 @@ def klipper_pick(frequency_hz, psd, types: Sequence[str] = AUTOTUNE_TYPES,
         sel, shapers, r, s, sc = _fit(kind, f, p, damping, scv_mm_s, damping_ratios)
 
         def make(i: int, shapers=shapers, r=r, s=s, sc=sc) -> KlipperFit:
-            return KlipperFit(shapers[i], float(r[i]), float(s[i]), float(sc[i]),
-                              shapers[i].max_accel(scv_mm_s))
+            sh = shapers[i]()
+            return KlipperFit(sh, float(r[i]), float(s[i]), float(sc[i]), sh.max_accel(scv_mm_s))
 
         fit = make(sel)
         if (best is None or fit.score * 1.2 < best.score

@@ -163,6 +163,19 @@ BAD = {
     "generic.csv": ("t,acc\n" + "".join(f"{k / 800:.6f},{np.sin(k):.4f}\n"
                                         for k in range(2000)), ["--columns", "t,foo"], "'foo'"),
     "units.csv": (_lines(8000), ["--units", "furlong"], "--units"),
+    "header_only.csv": ("##drops=0,overflows=0\n#time,accel_x,accel_y,accel_z\n", None,
+                        "no data rows"),
+    "repeated.csv": (_lines(800, t0=1234.57, bad=lambda r: r.__setitem__(1, r[0])), None,
+                     "(1234.57 then 1234.57)"),
+    "missing.csv": (_lines(800, bad=lambda r: r.__setitem__(9, "100.1,0.5")), None,
+                    "line 11: 2 fields"),
+    "volts.lvm": ("LabVIEW Measurement\t\nWriter_Version\t2\nReader_Version\t2\n"
+                  "Separator\tTab\nDecimal_Separator\t.\nMulti_Headings\tNo\n"
+                  "X_Columns\tNo\n***End_of_Header***\t\n\nChannels\t1\t\n"
+                  "Samples\t1100\t\nY_Unit_Label\tV\t\nX0\t0\t\nDelta_X\t0.001\t\n"
+                  "***End_of_Header***\t\t\nX_Value\tUntitled\tComment\n"
+                  + "".join(f"\t{np.sin(k / 9):.6f}\n" for k in range(1100)), None,
+                  "'V', not an acceleration unit: give the acceleration unit with --units"),
 }
 
 
@@ -179,6 +192,25 @@ def test_bad_records_exit_2_one_line_nothing_written(name, tmp_path, capsys):
     assert len(lines) == 1 and "Traceback" not in err, err
     assert name in lines[0] and needle in lines[0], lines[0]
     assert not png.exists() and not toml.exists()
+
+
+def test_formats_through_the_cli(tmp_path, capsys):
+    """A generic CSV whose last row is empty (',') and a LabVIEW file in g read through
+    `fcrm psd`: the record's summary names the format, the unit's source and the axis."""
+    rows = "".join(f"{k / 1000:.4f},{np.sin(2 * np.pi * 30 * k / 1000):.6f}\n"
+                   for k in range(1100))
+    csv = tmp_path / "move_y_1.csv"
+    csv.write_text("t,a\n" + rows + ",\n")
+    code, out, err = run(["psd", "--record", str(csv), "--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)["record"]
+    assert d["format"] == "generic" and d["samples"] == 1100 and d["axis_name"] == "y"
+    lvm = tmp_path / "rig.lvm"
+    lvm.write_text(BAD["volts.lvm"][0].replace("Y_Unit_Label\tV", "Y_Unit_Label\tg"))
+    code, out, err = run(["psd", "--record", str(lvm), "--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)["record"]
+    assert d["format"] == "lvm" and d["units_source"] == "file" and d["rate_hz"] == 1000.0
 
 
 def test_missing_file_and_binary(tmp_path, capsys):

@@ -86,6 +86,10 @@ def read_lvm(p: Path, wanted: list[str] | None) -> Raw:
         notes.append(f"{len(segs)} segments in the file: the first one read")
     if xcols:
         t = data[:, xcols[0]]
+        dx = _prop(seg, "Delta_X", 0)
+        if dx is not None and np.isfinite(dx) and t.size > 1:
+            notes.append(f"time from the X column ({(t[-1] - t[0]) / (t.size - 1):.9g} s a "
+                         f"sample; the header's Delta_X {dx:g} s)")
     else:
         dx, x0 = _prop(seg, "Delta_X", 0), _prop(seg, "X0", 0)
         if dx is None or not np.isfinite(dx) or dx <= 0:

@@ -7,12 +7,14 @@
   thus do not bias the rate (a polyfit through the sample numbers would), a clock that runs
   slow or fast gives its own rate, and random jitter averages out.
 - Gaps (time stamps missing: dropped samples, a bus that stalls for a few ms) are bridged:
-  the missing slots get PCHIP values (monotone between the samples each side, no overshoot),
-  ``mask`` is False there and ``gaps_s`` lists them. Whether a gap is short enough for the band
-  asked (a fraction of the highest mode's period) is for the analysis to judge from
-  ``gaps_s``; reading refuses only what no band can trust: one gap longer than
-  MAX_GAP_FRACTION of the record (it is two records), or more bridged slots than
-  MAX_BRIDGED_FRACTION of the grid (most of it would be interpolated, not measured).
+  the missing slots get the values of the cubic spline through the measured samples (its
+  error over a gap of length L on a mode of angular frequency w is about (w L)^4 / 384 of the
+  amplitude, 1e-4 for 8 ms at 9 Hz), ``mask`` is False there and ``gaps_s`` lists them.
+  Whether a gap is short enough for the band asked (a fraction of the highest mode's period)
+  is for the analysis to judge from ``gaps_s``; reading refuses only what no band can
+  trust: one gap longer than MAX_GAP_FRACTION of the record (it is two records), or more
+  bridged slots than MAX_BRIDGED_FRACTION of the grid (most of it would be interpolated,
+  not measured).
 - Jitter (stamps off the grid, no slot missing) beyond the tolerance: resampled onto the grid
   by a cubic spline, as before.
 - Clipping: a run of at least MIN_CLIP_RUN samples stuck at a channel's largest (or smallest)
@@ -88,7 +90,8 @@ def uniform_grid(path: Path | str, tname: str, t: np.ndarray, acc: dict[str, np.
     """Check the time stamps and put the channels on a uniform grid (see the module text)."""
     n = t.size
     if n < MIN_SAMPLES:
-        raise RecordError(f"{path}: {n} samples; at least {MIN_SAMPLES} are needed")
+        raise RecordError(f"{path}: {n} samples; at least {MIN_SAMPLES} are needed (the fewest "
+                          f"any analysis of a record takes)")
     dt = np.diff(t)
     bad = np.flatnonzero(dt <= 0)
     if bad.size:
@@ -121,7 +124,7 @@ def uniform_grid(path: Path | str, tname: str, t: np.ndarray, acc: dict[str, np.
     gaps = np.flatnonzero(steps > 1)
     if gaps.size == 0 and jitter <= tolerance:
         return TimeBase(acc, 1.0 / h, False, jitter, k)
-    from scipy.interpolate import CubicSpline, PchipInterpolator
+    from scipy.interpolate import CubicSpline
 
     notes = []
     grid = np.arange(total)
@@ -133,14 +136,11 @@ def uniform_grid(path: Path | str, tname: str, t: np.ndarray, acc: dict[str, np.
         for name, v in acc.items():
             u = np.empty(total)
             u[k] = v
-            u[~mask] = PchipInterpolator(k, v)(grid[~mask])
+            u[~mask] = CubicSpline(k, v)(grid[~mask])
             out[name] = u
     else:
         tu = c + h * grid
         out = {name: CubicSpline(t, v)(tu) for name, v in acc.items()}
-        if gaps.size:
-            for name, v in acc.items():
-                out[name][~mask] = PchipInterpolator(t, v)(tu[~mask])
         notes.append(f"non-uniform sampling (time stamps deviate up to {jitter:.2f} intervals "
                      f"from a uniform grid, tolerance {tolerance:g}): resampled by cubic spline "
                      f"at {num(1 / h, 6)} Hz")
@@ -149,9 +149,9 @@ def uniform_grid(path: Path | str, tname: str, t: np.ndarray, acc: dict[str, np.
         lengths = steps[gaps] * h
         notes.append(f"{gaps.size} gap{'s' if gaps.size > 1 else ''} in the time stamps "
                      f"(dropped samples or bus stalls), longest {num(lengths.max(), 3)} s "
-                     f"({int(steps[gaps].max()) - 1} samples missing), {num(lengths.sum(), 3)} s "
-                     f"in all: {total - n} samples bridged by PCHIP interpolation (mask False) "
-                     f"on the {num(1 / h, 9)} Hz grid")
+                     f"({int(steps[gaps].max()) - 1} samples missing), "
+                     f"{num(lengths.sum(), 3)} s in all: {total - n} samples bridged by "
+                     f"cubic-spline interpolation (mask False) on the {num(1 / h, 9)} Hz grid")
     return TimeBase(out, 1.0 / h, True, jitter, k, notes, mask if gaps.size else None, gaps_s)
 
 

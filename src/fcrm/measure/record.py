@@ -380,8 +380,8 @@ def _finish(p: Path, raw: Raw, units: str | None, axis: str | None, tol: float,
     acc = {k: v * factor for k, v in raw.channels.items()}
     tb = uniform_grid(label, raw.time_name, raw.time_s, acc, tol, raw.lines)
     notes = list(raw.notes) + tb.notes
-    if source != "given":
-        origin = "stated in the file" if source == "file" else "the format's default"
+    if source == "file" or (source == "default" and not raw.format.startswith("klipper")):
+        origin = "stated in the file" if source == "file" else "not stated: the default"
         notes.append(f"acceleration unit {unit} ({origin})")
     h = 1.0 / tb.rate_hz
     mask = tb.mask

@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
-SUB = 8  # fine-grid points per bin (a mode narrower than 1/8 bin is a line)
+SUB = 4  # fine-grid points per bin (a mode narrower than a bin is not reported)
 HALF = 6  # kernel half-width [bins]: its sidelobes beyond are below -90 dB
 N_BACK = 5  # b0, b1, b2 (log B), n0, n1 (log nu)
 
@@ -145,7 +145,7 @@ def fit(model: SmearedModel, lp: np.ndarray, th0: np.ndarray, k: int,
     with np.errstate(all="ignore"):
         try:
             sol = least_squares(res, x0, jac=jac, bounds=(lo, hi), method="trf",
-                                x_scale="jac", xtol=1e-7, ftol=1e-7, max_nfev=120)
+                                x_scale="jac", xtol=1e-6, ftol=1e-5, max_nfev=100)
         except (ValueError, np.linalg.LinAlgError):
             return None
     return sol if np.isfinite(sol.cost) else None

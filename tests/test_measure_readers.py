@@ -228,6 +228,19 @@ def test_generic_csv_variants(tmp_path):
     assert rec.units_source == "file" and rec.rate_hz == pytest.approx(fs, rel=1e-9)
     np.testing.assert_allclose(rec.channels["acc"], G0 * np.round(x, 6), rtol=1e-12)
     assert any("empty row" in n for n in rec.notes)
+    # a spreadsheet's quoted header; a row of units under it; spaces; a prose comment
+    for name, text, unit in (
+            ("quoted.csv", '"Time (s)","Acc (mg)"\n' + "".join(
+                f'"{a:.4f}","{b:.6f}"\n' for a, b in zip(t, x, strict=True)), 1e-3 * G0),
+            ("unitrow.csv", "time,acc\ns,g\n" + "".join(
+                f"{a:.4f},{b:.6f}\n" for a, b in zip(t, x, strict=True)), G0),
+            ("spaces.txt", "# Sensor: ADXL345, range 16 g\ntime  acc\n" + "".join(
+                f"{a:.4f}   {b:.6f}\n" for a, b in zip(t, x, strict=True)), 1.0)):
+        (tmp_path / name).write_text(text)
+        rec = read_record(tmp_path / name)
+        assert list(rec.channels) == ["Acc" if name == "quoted.csv" else "acc"], name
+        np.testing.assert_allclose(rec.channels[list(rec.channels)[0]], unit * np.round(x, 6),
+                                   rtol=1e-12, err_msg=name)
 
 
 # ---------------------------------------------------------------- time base

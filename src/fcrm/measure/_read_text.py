@@ -47,7 +47,7 @@ def _sep(line: str) -> str | None:
 
 def _tokens(line: str, sep: str | None = None) -> list[str]:
     sep = _sep(line) if sep is None else sep
-    toks = [s.strip() for s in line.split(sep)]
+    toks = [s.strip().strip('"').strip() for s in line.split(sep)]
     while len(toks) > 1 and not toks[-1]:  # a trailing delimiter
         toks.pop()
     return toks
@@ -84,7 +84,7 @@ def parse_table(p: Path, text: str) -> Table:
     number)."""
     lines = text.splitlines()
     header: list[str] | None = None
-    units_row = None
+    units_row, from_comment = None, False
     start = None
     for idx, ln in enumerate(lines):
         s = ln.strip()
@@ -92,8 +92,9 @@ def parse_table(p: Path, text: str) -> Table:
             continue
         if s.startswith("#"):
             toks = _tokens(s.lstrip("#").strip())
-            if _is_header(toks) and not _is_data(s.lstrip("#")):
-                header, units_row = toks, None
+            if (_is_header(toks) and not _is_data(s.lstrip("#"))
+                    and not any(":" in t for t in toks)):  # not "# Sensor: ADXL345, ..."
+                header, units_row, from_comment = toks, None, True
             continue
         if _is_data(s):
             start = idx
@@ -102,7 +103,7 @@ def parse_table(p: Path, text: str) -> Table:
         if header is not None and _is_units_row(toks) and len(toks) == len(header):
             units_row = toks
         else:
-            header, units_row = toks, None
+            header, units_row, from_comment = toks, None, False
     if start is None:
         if header is None:
             raise RecordError(f"{p}: empty file" if not text.strip(" \t\r\n,;#") else
@@ -121,6 +122,8 @@ def parse_table(p: Path, text: str) -> Table:
             continue
         if sep is not None:
             s = s.rstrip(sep).rstrip()
+        if '"' in s:  # a spreadsheet's quoted fields
+            s = s.replace('"', "")
         rows.append(s.replace(",", ".") if comma else s)
         where.append(idx + 1)
     lines_no = np.asarray(where)
@@ -130,6 +133,8 @@ def parse_table(p: Path, text: str) -> Table:
         _bad_row(p, rows, lines_no, sep)
         raise  # pragma: no cover (_bad_row raises)
     notes = []
+    if from_comment and len(header) != data.shape[1]:  # a comment, not the column names
+        header, units_row = None, None
     if empty:
         notes.append(f"{empty} empty row{'s' if empty > 1 else ''} (delimiters only) skipped")
     if comma:

@@ -1,8 +1,10 @@
-"""Accelerometer records: Klipper raw CSV, Klipper resonance PSD CSV, generic time/acc CSV.
+"""Accelerometer records as real machines write them: Klipper raw and resonance CSV, generic
+tables, LabVIEW .lvm, TDMS, Universal File Format 58.
 
 Everything is converted to SI on reading: time [s] from the first sample, acceleration
-[m/s^2], PSD [(m/s^2)^2/Hz]. Bad input raises RecordError, one line naming the file and the
-column or the parameter.
+[m/s^2], PSD [(m/s^2)^2/Hz], on a uniform grid (gaps in the time stamps bridged and masked,
+jitter resampled, clipped runs masked: see fcrm.measure._timebase). Bad input raises
+RecordError, one line naming the file and the column or the parameter.
 """
 
 from __future__ import annotations
@@ -36,7 +38,8 @@ class Record:
     path : str
         File it was read from.
     format : str
-        ``"klipper-raw"``, ``"klipper-psd"`` or ``"generic"``.
+        ``"klipper-raw"``, ``"klipper-psd"``, ``"generic"``, ``"lvm"``, ``"tdms"`` or
+        ``"uff58"``.
     channels : dict of str to ndarray
         Time records: acceleration per axis [m/s^2] on the uniform grid ``time_s``.
         PSD records: PSD per axis [(m/s^2)^2/Hz] on ``frequency_hz``.
@@ -61,8 +64,8 @@ class Record:
         analysis, False where it was bridged across a gap or is clipped. None: every sample is
         good.
     gaps_s : tuple of (float, float)
-        (start from the first sample [s], length [s]) of each gap in the time stamps that was
-        bridged, in order.
+        Each gap in the time stamps that was bridged, in order: (time of the last sample
+        before it, from the first sample [s]; time without a sample, to the next one [s]).
     clipped_s : tuple of (float, float)
         (start [s], end [s]) of each run of clipped samples (stuck at a channel's extreme).
     axis_name : str or None

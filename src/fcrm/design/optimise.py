@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -96,7 +97,9 @@ class _Problem:
             try:
                 cfg = self.spec.config(self.values(np.asarray(u, float)))
                 ev = requirement_values(self.spec, cfg)
-                ev["margins"] = margins(self.spec, ev["values"])
+                # finite for the optimiser's differences (an unbounded margin: far from binding)
+                ev["margins"] = {k: float(np.clip(v, -1e6, 1e6)) for k, v in
+                                 margins(self.spec, ev["values"]).items()}
             except DesignError:
                 raise
             except ValueError:  # a geometry the config refuses (wall > half the width)
@@ -138,9 +141,11 @@ def _single(prob: _Problem, name: str) -> np.ndarray | None:
     names = list(prob.spec.requirements)
     cons = [{"type": "ineq", "fun": (lambda u, k=k: prob(np.clip(u, 0, 1))["margins"][k])}
             for k in names]
-    res = minimize(lambda u: _objective(prob(np.clip(u, 0, 1)), name) / scale, start,
-                   method="SLSQP", bounds=[(0.0, 1.0)] * d, constraints=cons,
-                   options={"ftol": OPT_TOL, "maxiter": 200})
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = minimize(lambda u: _objective(prob(np.clip(u, 0, 1)), name) / scale, start,
+                       method="SLSQP", bounds=[(0.0, 1.0)] * d, constraints=cons,
+                       options={"ftol": OPT_TOL, "maxiter": 200})
     cand = [np.clip(res.x, 0, 1), start] if np.all(np.isfinite(res.x)) else [start]
     best = None
     for u in cand:

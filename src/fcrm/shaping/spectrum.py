@@ -10,11 +10,13 @@ damping ratios 0.075, 0.1 and 0.15; Klipper's own per-type fits and its pick; an
 given (the modal design's candidates). Each one is scored by Klipper's estimator (remaining
 vibrations pessimised over the test damping ratios, smoothing at 5000 mm/s^2).
 
-Recommendation: among the candidates with no more remaining vibration and no more smoothing than
-Klipper's pick, the one of least Klipper score (smoothing (R^1.5 + 0.2 R + 0.01)); Klipper's pick
-is one of them, so the recommendation is never worse than it on either figure, and it is better
-wherever a shaper of another family (a convolution that cuts two peaks, a design at another
-damping) dominates it.
+Recommendation: among the candidates with no more smoothing than Klipper's pick and no more
+remaining vibration than it beyond 0.05 percentage points (the difference Klipper's own fit
+treats as none: it accepts 1.1 R_best + 0.0005), the one of least Klipper score (smoothing
+(R^1.5 + 0.2 R + 0.01)). Klipper's pick is one of them, so the recommendation is never worse
+than it beyond that on either figure, and better wherever a shaper of another family (a
+convolution that cuts two peaks, a design at another damping) beats it. Klipper's pick and the
+best two convolutions are also refined continuously (Nelder-Mead in frequency and damping).
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ from fcrm.shaping.shapers import SCV_MM_S, STANDARD_TYPES, Shaper, convolve, sta
 DESIGN_DAMPING = (0.05, 0.1, 0.15)
 CONVOLVED_TYPES = ("zv", "mzv", "ei")
 SI_TOLERANCE = 0.05
+INDIFFERENCE = 0.0005  # remaining vibrations Klipper's own fit treats as equal (0.05 pp)
 _MAX_LISTED = 12
 _RESCORE = 60  # candidates scored again exactly before the choice
 
@@ -189,6 +192,39 @@ def _si(pool: _Pool) -> None:
     pool.add("si", sh)
 
 
+def _refine(pool: _Pool, kref: KlipperFit, starts: list[tuple[str, tuple]]) -> None:
+    """Continuous refinement (Nelder-Mead) of a few starting designs: standard shapers in
+    (log f, design damping), convolutions in (log f1, log f2, damping 1, damping 2), towards
+    the least Klipper score inside the box of Klipper's pick (no more remaining vibration, no
+    more smoothing), scored exactly; every design visited joins the pool."""
+    from scipy.optimize import minimize
+
+    rk, sk = kref.remaining_vibrations + INDIFFERENCE, kref.smoothing_mm
+    ref = float(score_of(kref.remaining_vibrations, sk))
+
+    def build(kinds, x):
+        zs = np.clip(x[len(kinds):], 0.0, 0.45)
+        parts = [standard_shaper(k, float(np.exp(lf)), float(z))
+                 for k, lf, z in zip(kinds, x[:len(kinds)], zs, strict=True)]
+        return parts[0] if len(parts) == 1 else convolve(parts)
+
+    for family, (kinds, x0) in starts:
+        def cost(x, kinds=kinds, family=family):
+            sh = build(kinds, x)
+            r = float(remaining_many(sh.t_s[None], sh.a[None], pool.f, pool.p, pool.zetas)[0])
+            sm = float(smoothing_many(sh.t_s[None], sh.a[None], scv_mm_s=pool.scv)[0])
+            pool.extend(family, [lambda sh=sh: sh], [r], [sm])
+            over = max(0.0, r - rk) / max(rk, 1e-4) + max(0.0, sm - sk) / sk
+            return float(score_of(r, sm)) + 10.0 * ref * over
+
+        x0 = np.asarray(x0, float)
+        step = np.concatenate([np.full(len(kinds), 0.03), np.full(len(kinds), 0.03)])
+        simplex = np.vstack([x0] + [x0 + np.eye(x0.size)[i] * step[i] for i in range(x0.size)])
+        minimize(cost, x0, method="Nelder-Mead",
+                 options={"maxfev": 40 * x0.size, "initial_simplex": simplex, "xatol": 1e-4,
+                          "fatol": 1e-9 * ref})
+
+
 @doc.result
 class SpectrumDesign:
     """Shapers designed against a measured PSD, scored by Klipper's estimator.
@@ -210,6 +246,9 @@ class SpectrumDesign:
         The significant band [Hz].
     frequency_hz, psd : numpy.ndarray
         The scored PSD and its frequencies [Hz].
+    standard : tuple of (str, KlipperFit)
+        The recommendation by the same rule among the standard shapers alone (one type at one
+        frequency and damping: what a firmware config such as Klipper's expresses).
 
     Examples
     --------
@@ -229,6 +268,7 @@ class SpectrumDesign:
     band_hz: tuple[float, float]
     frequency_hz: np.ndarray
     psd: np.ndarray
+    standard: tuple[str, KlipperFit] | None = None
 
     @property
     def wins(self) -> str:
@@ -290,8 +330,8 @@ class SpectrumDesign:
         >>> from fcrm.shaping import design_for_spectrum
         >>> f = np.arange(0.0, 200.0, 1.0)
         >>> p = 1.0 / ((1 - (f / 50.0) ** 2) ** 2 + (0.2 * f / 50.0) ** 2)
-        >>> sorted(design_for_spectrum(f, p, convolutions=False, si=False).to_dict())
-        ['band_hz', 'candidates', 'comparison', 'family', 'klipper', 'recommended']
+        >>> sorted(design_for_spectrum(f, p, convolutions=False, si=False).to_dict())[:4]
+        ['band_hz', 'candidates', 'comparison', 'family']
         """
         def one(fam, c):
             d = c.to_dict()
@@ -299,7 +339,9 @@ class SpectrumDesign:
                      damping=list(c.shaper.damping))
             return d
 
+        std = None if self.standard is None else one(*self.standard)
         return {"recommended": one(self.family, self.recommended), "family": self.family,
+                "standard": std,
                 "comparison": self.comparison(), "band_hz": list(self.band_hz),
                 "candidates": [one(fam, c) for fam, c in self.candidates],
                 "klipper": self.klipper.to_dict()}
@@ -406,9 +448,23 @@ def design_for_spectrum(frequency_hz, psd, *, klipper: KlipperPick | None = None
         _pairs(pool, lo, hi)
     if si:
         _si(pool)
+    kref = kp.recommended
+    # refine Klipper's pick and the best convolution of each type pair continuously
+    starts = [(f"{kref.shaper.type} (refined)", ((kref.shaper.type,),
+                                                 (np.log(kref.shaper.frequencies_hz[0]), 0.1)))]
+    best_pair: dict[str, int] = {}
+    for i, (_, fm, ri, si_) in enumerate(pool.items):
+        if "*" in fm and (fm not in best_pair or score_of(ri, si_) < score_of(
+                *pool.items[best_pair[fm]][2:])):
+            best_pair[fm] = i
+    pairs = sorted(best_pair.items(), key=lambda kv: float(score_of(*pool.items[kv[1]][2:])))
+    for fm, i in pairs[:2]:
+        sh = pool.items[i][0]()
+        starts.append((fm + " (refined)", (tuple(fm.split("*")), (
+            *np.log(sh.frequencies_hz), *sh.damping))))
+    _refine(pool, kref, starts)
     for fam, sh in extra:
         pool.add(fam, sh)
-    kref = kp.recommended
     pool.add("klipper", kref.shaper)
     for c in kp.candidates:
         pool.add(f"klipper {c.shaper.type}", c.shaper)
@@ -417,7 +473,8 @@ def design_for_spectrum(frequency_hz, psd, *, klipper: KlipperPick | None = None
     sc = score_of(r, s)
     # the grid families' remaining vibrations are interpolated: the leading candidates near
     # the bound are scored again exactly before one is chosen
-    near = (r <= kref.remaining_vibrations * 1.01 + 1e-4) & (s <= kref.smoothing_mm * 1.001)
+    bound = kref.remaining_vibrations + INDIFFERENCE
+    near = (r <= bound * 1.01 + 1e-4) & (s <= kref.smoothing_mm * 1.001)
     lead = np.flatnonzero(near)[np.argsort(sc[near])][:_RESCORE]
     for i in lead:
         sh = pool.items[i][0]()
@@ -427,13 +484,19 @@ def design_for_spectrum(frequency_hz, psd, *, klipper: KlipperPick | None = None
     exact = np.zeros(r.size, bool)
     exact[lead] = True
     exact[-1 - len(kp.candidates):] = True  # scored exactly when added
-    ok = exact & (r <= kref.remaining_vibrations * (1 + 1e-9) + 1e-12) & (
+    ok = exact & (r <= bound * (1 + 1e-9) + 1e-12) & (
         s <= kref.smoothing_mm * (1 + 1e-9))
     ok[-1 - len(kp.candidates)] = True  # Klipper's pick itself
+    kidx = len(pool.items) - 1 - len(kp.candidates)
     idx = np.flatnonzero(ok)
     win = int(idx[np.argmin(sc[idx])])
     if sc[win] >= kref.score * (1 - 1e-9):
-        win = len(pool.items) - 1 - len(kp.candidates)  # nothing better: Klipper's own pick
+        win = kidx  # nothing better: Klipper's own pick
+    std = [i for i in idx if "*" not in pool.items[i][1] and pool.items[i][1] != "si"
+           and not pool.items[i][1].startswith("modal")]
+    win_std = int(min(std, key=lambda i: sc[i])) if std else kidx
+    if sc[win_std] >= kref.score * (1 - 1e-9):
+        win_std = kidx
 
     def fit(i: int) -> tuple[str, KlipperFit]:
         mk, fam, ri, si_ = pool.items[i]
@@ -457,4 +520,7 @@ def design_for_spectrum(frequency_hz, psd, *, klipper: KlipperPick | None = None
     for i in list(fams.values()) + front[::step]:
         listed.setdefault(int(i), None)
     cands = tuple(fit(i) for i in listed)
-    return SpectrumDesign(rec, fam, kp, cands, (lo, hi), f, p)
+    std_fit = fit(win_std)
+    if not std_fit[1].shaper.is_standard:  # an extra given as standard-looking but not one
+        std_fit = ("klipper", kref)
+    return SpectrumDesign(rec, fam, kp, cands, (lo, hi), f, p, std_fit)

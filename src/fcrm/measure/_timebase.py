@@ -41,7 +41,7 @@ GAP_INTERVALS = 1.5  # an interval longer than this many nominal intervals may h
 MAX_GAP_FRACTION = 0.25  # one gap longer than this fraction of the record: refused
 MAX_BRIDGED_FRACTION = 0.5  # more bridged slots than this fraction of the grid: refused
 MIN_CLIP_RUN = 3  # samples stuck at an extreme that can be clipping
-_WINDOW = 16  # stamps each side of a gap whose median places the samples on the grid
+_WINDOW = 32  # stamps each side of a gap whose median places the samples on the grid
 
 
 @dataclass
@@ -64,16 +64,24 @@ def _where(i: int, lines: np.ndarray | None) -> str:
 
 
 def _slot_steps(t: np.ndarray, h0: float) -> np.ndarray:
-    """Slots between consecutive samples: 1, or the number a gap spans."""
+    """Slots between consecutive samples: 1, or the number a gap spans.
+
+    Each interval longer than GAP_INTERVALS nominal ones is judged from the medians of the
+    stamps either side (the grid time of the sample before it, from up to _WINDOW samples
+    whose slots are known; of the sample after it, from up to _WINDOW samples up to the next
+    interval that is surely a gap), so that stamp jitter of up to half an interval is not
+    taken for a dropped sample."""
     dt = np.diff(t)
     steps = np.ones(dt.size, dtype=np.int64)
     cand = np.flatnonzero(dt > GAP_INTERVALS * h0)
-    bounds = np.concatenate([[-1], cand, [t.size - 1]])
-    for m, i in enumerate(cand):
-        lo, hi = max(bounds[m] + 1, i - _WINDOW + 1), min(bounds[m + 2], i + _WINDOW)
-        left = t[lo:i + 1] - h0 * (np.arange(lo, i + 1) - i)
-        right = t[i + 1:hi + 1] - h0 * (np.arange(i + 1, hi + 1) - (i + 1))
-        steps[i] = max(1, int(np.rint((np.median(right) - np.median(left)) / h0)))
+    sure = np.append(np.flatnonzero(dt > 2.5 * h0), t.size - 1)
+    for i in cand:
+        lo = max(0, i - _WINDOW + 1)
+        rel = -np.concatenate([np.cumsum(steps[lo:i][::-1])[::-1], [0]])  # slots - slot of i
+        hi = min(i + _WINDOW, int(sure[np.searchsorted(sure, i, side="right")]))
+        left = np.median(t[lo:i + 1] - h0 * rel)
+        right = np.median(t[i + 1:hi + 1] - h0 * np.arange(hi - i))
+        steps[i] = max(1, int(np.rint((right - left) / h0)))
     return steps
 
 

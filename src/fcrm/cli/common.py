@@ -35,7 +35,26 @@ PlotOpt = Annotated[Path | None, typer.Option("--plot", help="Write a figure (PN
 ColumnsOpt = Annotated[str | None, typer.Option(
     "--columns", help="Generic CSV: TIME,ACC[,ACC...] column names or indices.")]
 UnitsOpt = Annotated[str | None, typer.Option(
-    "--units", help="Acceleration unit in the record: m/s2, mm/s2 or g.")]
+    "--units", help="Acceleration unit in the record, e.g. m/s2, mm/s2 or g (default: the "
+    "unit the file states, else its format's).")]
+AxisNameOpt = Annotated[str | None, typer.Option(
+    "--axis-name", help="The printer axis the record belongs to (x, y, ...; default: from the "
+    "file name, e.g. resonances_y_*.csv).")]
+
+
+def record_keywords(axis_name: str | None) -> dict[str, Any]:
+    """Extra keywords of fcrm.measure.read_record from the record options: axis_name only where
+    given (a reader without the keyword then says so in one line)."""
+    if axis_name is None:
+        return {}
+    import inspect
+
+    from fcrm.measure import read_record
+
+    if "axis_name" not in inspect.signature(read_record).parameters:
+        raise FcrmInputError("--axis-name: this fcrm's record reader does not take an axis "
+                             "name; leave --axis-name out")
+    return {"axis_name": axis_name}
 
 
 def record_option(use: str) -> Any:

@@ -14,12 +14,22 @@ from rich.markup import escape
 from rich.table import Table
 
 from fcrm.cli.app import app
-from fcrm.cli.common import ColumnsOpt, JsonOpt, PlotOpt, UnitsOpt, emit_json, require
+from fcrm.cli.common import (
+    AxisNameOpt,
+    ColumnsOpt,
+    JsonOpt,
+    PlotOpt,
+    UnitsOpt,
+    emit_json,
+    record_keywords,
+    require,
+)
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 
 # library parameter -> CLI flag, for error messages
 FLAGS = {"columns": "--columns", "units": "--units", "axis": "--axis", "n_modes": "--modes",
+         "axis_name": "--axis-name",
          "method": "--method", "min_frequency_hz": "--min-frequency",
          "max_frequency_hz": "--max-frequency", "segment_s": "--segment", "overlap": "--overlap",
          "window": "--window"}
@@ -78,8 +88,14 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
                     axis: str | None, method: str, n_modes: int | None,
                     min_frequency: float | None, max_frequency: float | None,
                     rotary_inertia: bool, stiffness: bool, json_: bool, plot: Path | None,
-                    write_config: Path | None) -> None:
-    """Read the record, identify its modes, fit the payload with SDs; print / write."""
+                    write_config: Path | None, axis_name: str | None = None) -> None:
+    """Read the record, identify its modes, fit the payload with SDs where the arm explains
+    the modes (fcrm.identify.payload_verdict); print / write.
+
+    Where the arm does not explain the modes the JSON has ``"payload": null`` and
+    ``"payload_reason"``, the table the modes alone with the reason, and --write-config writes
+    the measured damping ratios on the given arm without a payload (said on stderr and in the
+    file's header)."""
     from fcrm.identify import identify_payload
     from fcrm.measure import identify_modes, read_record
 
@@ -89,7 +105,8 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
     if write_config is not None:
         require(write_config.suffix == ".toml", f"--write-config {write_config}: must end .toml")
     try:
-        rec = read_record(record, columns=columns, units=units, axis=axis)
+        rec = read_record(record, columns=columns, units=units, axis=axis,
+                          **record_keywords(axis_name))
         ident = identify_modes(rec, n_modes=n_modes, method=method,
                                min_frequency_hz=min_frequency, max_frequency_hz=max_frequency)
     except FcrmInputError as exc:
@@ -108,17 +125,26 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
 
         ax = ident.plot()
         save_figure(ax.figure, plot)
+    wrote_note = ""
     if write_config is not None:
-        over = {"payload.mass": fit.mass, "payload.rotary_inertia": fit.rotary_inertia,
-                "damping.ratio": zetas}
-        if stiffness:
-            over["beam.youngs_modulus"] = fit.bending_stiffness / cfg.beam.section_second_moment
-        new = cfg.with_overrides(over)
-        write_config.write_text(config_toml(new, (
-            f"fcrm identify --record {record.name}: payload fitted to {len(f)} modes "
-            f"({ident.method} method), damping.ratio measured per mode")))
+        over: dict = {"damping.ratio": zetas}
+        if fit.explained:
+            over.update({"payload.mass": fit.mass, "payload.rotary_inertia": fit.rotary_inertia})
+            if stiffness:
+                over["beam.youngs_modulus"] = (fit.bending_stiffness
+                                               / cfg.beam.section_second_moment)
+            head = (f"fcrm identify --record {record.name}: payload fitted to {len(f)} modes "
+                    f"({ident.method} method), damping.ratio measured per mode")
+        else:
+            head = (f"fcrm identify --record {record.name}: damping.ratio measured per mode "
+                    f"({ident.method} method); no payload: {fit.verdict.reason}")
+            wrote_note = " (the measured damping ratios only: no payload, the arm does not " \
+                         "explain the modes)"
+        write_config.write_text(config_toml(cfg.with_overrides(over), head))
     if json_:
         emit_json(out)
+        if wrote_note:
+            Console(stderr=True).print(f"wrote {escape(str(write_config))}{wrote_note}")
         return
     con = Console()
     r = ident.record
@@ -127,24 +153,50 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
               f"({escape(r.get('axis_reason', ''))})")
     for note in r.get("notes", []):
         con.print(f"note              {escape(note)}")
-    mass_sd = fit.sd.get("mass", math.nan) if fit.sd else math.nan
-    con.print(f"payload mass      {fit.mass:.6g} ± {mass_sd:.2g} kg")
+    print_payload(con, fit, rotary_inertia=rotary_inertia, stiffness=stiffness)
+    table = Table(title=f"modes ({ident.method} method)" + ("" if fit.explained else
+                                                           ", no payload (above)"))
+    cols = ["mode", "measured [Hz]", "sd [Hz]", "damping ratio", "sd"]
+    if fit.explained:
+        cols += ["model [Hz]", "residual [%]"]
+    for col in cols:
+        table.add_column(escape(col), justify="right")
+    for m, fo, res in zip(ident.modes, fit.model_hz, fit.residuals, strict=True):
+        row = [str(m.index), f"{m.frequency_hz:.4f}", f"{m.frequency_sd_hz:.2g}",
+               f"{m.damping_ratio:.5f}", f"{m.damping_sd:.2g}"]
+        if fit.explained:
+            row += [f"{fo:.4f}", f"{100 * res:+.3f}"]
+        table.add_row(*row)
+    con.print(table)
+    for path in (plot, write_config):
+        if path is not None:
+            note = wrote_note if path is write_config else ""
+            Console(stderr=True).print(f"wrote {escape(str(path))}{note}")
+
+
+def _no_payload(fit) -> str:
+    """The reason a payload is not reported, with what the user can do about it."""
+    hint = (" (a record of another structure: describe its arm with --config / --set to fit "
+            "a payload)" if fit.verdict.builtin_arm else "")
+    return f"{fit.verdict.reason}{hint}"
+
+
+def print_payload(con: Console, fit, *, rotary_inertia: bool = False,
+                  stiffness: bool = False) -> None:
+    """The payload lines of `fcrm identify`: the arm the fit assumed and how well it explains
+    the modes (one line), then the payload with its SD or the reason it is not reported."""
+    if fit.verdict is not None:
+        con.print(f"payload fit       {escape(fit.verdict.summary())}")
+    if not fit.explained:
+        con.print(f"payload           not reported: {escape(_no_payload(fit))}")
+        return
+    mass_sd = fit.sd.get("mass") if fit.sd else None
+    con.print(f"payload mass      {fit.mass:.6g}"
+              + (f" ± {mass_sd:.2g}" if mass_sd is not None else "") + " kg")
     if rotary_inertia:
         con.print(f"rotary inertia    {fit.rotary_inertia:.6g} kg m^2")
     if stiffness:
         con.print(f"EI                {fit.bending_stiffness:.6g} N m^2")
-    table = Table(title=f"modes ({ident.method} method)")
-    for col in ("mode", "measured [Hz]", "sd [Hz]", "damping ratio", "sd", "model [Hz]",
-                "residual [%]"):
-        table.add_column(escape(col), justify="right")
-    for m, fo, res in zip(ident.modes, fit.model_hz, fit.residuals, strict=True):
-        table.add_row(str(m.index), f"{m.frequency_hz:.4f}", f"{m.frequency_sd_hz:.2g}",
-                      f"{m.damping_ratio:.5f}", f"{m.damping_sd:.2g}", f"{fo:.4f}",
-                      f"{100 * res:+.3f}")
-    con.print(table)
-    for path in (plot, write_config):
-        if path is not None:
-            Console(stderr=True).print(f"wrote {escape(str(path))}")
 
 
 @app.command("psd")
@@ -163,6 +215,7 @@ def psd_cmd(
         "--axis", help="x, y, z or xyz (sum of the axes); default: the most dynamic.")] = None,
     columns: ColumnsOpt = None,
     units: UnitsOpt = None,
+    axis_name: AxisNameOpt = None,
     out: Annotated[Path | None, typer.Option(
         "--out", help="Write the PSD as Klipper's CSV (freq,psd_x,psd_y,psd_z,psd_xyz; "
         "(mm/s^2)^2/Hz) for a Klipper or xyz record, else freq,psd.")] = None,
@@ -180,7 +233,8 @@ def psd_cmd(
     require(math.isfinite(max_frequency) and max_frequency > 0,
             f"--max-frequency: must be > 0 (got {max_frequency})")
     try:
-        rec = read_record(record, columns=columns, units=units, axis=axis)
+        rec = read_record(record, columns=columns, units=units, axis=axis,
+                          **record_keywords(axis_name))
         require(not rec.is_psd, f"--record {record}: already a PSD file")
         kw = {"klipper": klipper, "window": window, "segment_s": segment, "overlap": overlap}
         spec = welch_psd(rec, axis=rec.axis, **kw)

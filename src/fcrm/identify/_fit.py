@@ -1,9 +1,9 @@
-"""Payload identification from measured natural frequencies (tap test model update)."""
+"""The payload fit: m_t (J_t, EI) to measured natural frequencies (`identify_payload`)."""
 
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -12,9 +12,9 @@ from scipy.optimize import least_squares
 from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
+from fcrm.identify._verdict import PayloadVerdict, payload_verdict
 from fcrm.modal import modal_analysis
 
-# the Examples of Identification's methods build one fit directly
 _doc = docfill(fit=(
     ">>> from fcrm.identify import Identification\n"
     ">>> fit = Identification(mass=0.0843, rotary_inertia=0.0, bending_stiffness=1.125,\n"
@@ -50,6 +50,13 @@ class Identification:
         SDs given).
     chi2 : float, optional
         Chi-square sum ((model - measured) / sd)^2 [-] (None: no SDs given).
+    frequency_sd_hz : tuple of float, optional
+        The measured frequencies' SDs [Hz] (None: none given).
+    verdict : PayloadVerdict, optional
+        Whether the arm explains the modes (`payload_verdict`; None: not judged, the payload
+        stands). Where it does not, `to_dict` reports ``"payload": None`` with the reason.
+    free : int, optional
+        Fitted parameters not held at a bound (None: all of `fitted`).
 
     Examples
     --------
@@ -70,6 +77,22 @@ class Identification:
     # standard deviations [kg, kg m^2, N m^2] propagated from the frequency SDs (None: no SDs)
     sd: dict[str, float] | None = None
     chi2: float | None = None  # sum ((model - measured) / sd)^2
+    frequency_sd_hz: tuple[float, ...] | None = None
+    verdict: PayloadVerdict | None = None
+    free: int | None = None
+
+    @property
+    def explained(self) -> bool:
+        """True where the payload stands (the arm explains the modes, or no verdict).
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.identify import identify_payload
+        >>> identify_payload(load_config(), [3.479, 33.199, 103.314]).explained
+        True
+        """
+        return self.verdict is None or self.verdict.explained
 
     def to_xarray(self) -> Any:
         """Return the fit as an xarray Dataset.
@@ -94,7 +117,7 @@ class Identification:
             coords={"mode": mode},
             attrs={"mass_kg": self.mass, "rotary_inertia_kg_m2": self.rotary_inertia,
                    "bending_stiffness_n_m2": self.bending_stiffness,
-                   "fitted": list(self.fitted)})
+                   "fitted": list(self.fitted), "payload_explained": int(self.explained)})
 
     def plot(self, ax: Any = None) -> Any:
         """Plot measured vs fitted natural frequency [Hz] per mode.
@@ -109,7 +132,9 @@ class Identification:
         ax = axes(ax)
         mode = np.arange(1, len(self.measured_hz) + 1)
         ax.plot(mode, self.measured_hz, "o", mfc="none", label="measured")
-        ax.plot(mode, self.model_hz, "x", label=f"model, m_t = {self.mass:.4g} kg")
+        label = (f"model, m_t = {self.mass:.4g} kg" if self.explained
+                 else "model (does not explain the modes)")
+        ax.plot(mode, self.model_hz, "x", label=label)
         ax.set_yscale("log")
         ax.set_xlabel("mode")
         ax.set_ylabel("natural frequency [Hz]")
@@ -122,8 +147,11 @@ class Identification:
         Returns
         -------
         dict
-            ``payload`` (mass [kg], rotary_inertia [kg m^2], SDs), ``bending_stiffness_n_m2``,
-            ``fitted``, ``measured_hz``, ``model_hz``, ``residuals``, ``rms_relative_residual``.
+            ``payload`` (mass [kg], rotary_inertia [kg m^2], SDs; None where the arm does not
+            explain the modes), ``payload_reason`` (why not; None where it does),
+            ``payload_fit`` (`PayloadVerdict.to_dict`, None without a verdict),
+            ``bending_stiffness_n_m2``, ``fitted``, ``measured_hz``, ``model_hz``,
+            ``residuals``, ``rms_relative_residual``.
 
         %(ex_fit)s
         >>> fit.to_dict()["payload"]
@@ -136,7 +164,9 @@ class Identification:
             payload["rotary_inertia_sd"] = self.sd.get("rotary_inertia", 0.0)
             out = {"bending_stiffness_sd_n_m2": self.sd.get("bending_stiffness", 0.0),
                    "chi2": self.chi2}
-        return {"payload": payload,
+        return {"payload": payload if self.explained else None,
+                "payload_reason": None if self.explained else self.verdict.reason,
+                "payload_fit": None if self.verdict is None else self.verdict.to_dict(),
                 "bending_stiffness_n_m2": self.bending_stiffness, **out,
                 "fitted": list(self.fitted), "measured_hz": list(self.measured_hz),
                 "model_hz": list(self.model_hz), "residuals": list(self.residuals),
@@ -192,7 +222,9 @@ def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia
     Returns
     -------
     Identification
-        The fitted mass [kg] (rotary inertia, EI), per-mode residuals and SDs.
+        The fitted mass [kg] (rotary inertia, EI), per-mode residuals and SDs, and the
+        `PayloadVerdict` (`payload_verdict` with its defaults): whether the arm explains the
+        modes, so that the payload stands.
 
     Examples
     --------
@@ -255,9 +287,15 @@ def identify_payload(config: Config, frequencies_hz: list[float], rotary_inertia
         dof = f.size - len(names)
         cov = np.linalg.pinv(best.jac.T @ best.jac) * (max(1.0, chi2 / dof) if dof > 0 else 1.0)
         sds = {n: float(np.sqrt(max(cov[i, i], 0.0)) * scales[n]) for i, n in enumerate(names)}
-    return Identification(
+    # a parameter held at its bound (a payload of 0 where the modes ask for less) is not free
+    free = int(np.sum(best.x > lo + 1e-9))
+    fit = Identification(
         mass=float(vals["mass"]),
         rotary_inertia=float(vals.get("rotary_inertia", config.payload.rotary_inertia)),
         bending_stiffness=float(vals.get("bending_stiffness", ei0)),
         measured_hz=tuple(f.tolist()), model_hz=tuple(fm.tolist()),
-        residuals=tuple((fm / f - 1).tolist()), fitted=tuple(names), sd=sds, chi2=chi2)
+        residuals=tuple((fm / f - 1).tolist()), fitted=tuple(names), sd=sds, chi2=chi2,
+        frequency_sd_hz=None if frequency_sd_hz is None else tuple(sd.tolist()), free=free)
+    return replace(fit, verdict=payload_verdict(config, fit))
+
+

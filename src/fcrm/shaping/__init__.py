@@ -1,11 +1,12 @@
-"""Vibration control: input shapers for the arm's commanded motion (issue 20).
+"""Vibration control: input shapers for the arm's commanded motion.
 
 Pulse trains (ZV, MZV, ZVD, EI, 2-hump and 3-hump EI, specified-insensitivity), their residual
 vibration V(f, zeta), Klipper's smoothing and maximum acceleration, multi-mode convolution;
 modes from the model (any payload) or a measured record; the recommendation for the arm
 (every mode that matters at V <= tolerance, least duration), one robust shaper over a payload
-range and a per-payload schedule; the linear prediction of a shaped move's residual vibration.
-See docs/shaping.md.
+range and a per-payload schedule; the linear prediction of a shaped move's residual vibration;
+Klipper's estimator and picking on a measured PSD (fcrm.shaping.klipper) and shapers designed
+against the measured PSD (fcrm.shaping.spectrum). See docs/shaping.md.
 """
 
 from fcrm.shaping.design import (

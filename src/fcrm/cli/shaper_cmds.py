@@ -208,7 +208,7 @@ def shaper_cmd(
         "--speeds", help="Traverse speeds V1 V2 NV [m/s]: list the drive's forbidden bands.")
     ] = None,
     axis_name: Annotated[str | None, typer.Option(
-        "--axis-name", help="Printer axis of the record, e.g. x or y: names the keys of the "
+        "--axis-name", metavar="x|y|z", help="Printer axis of the record: names the keys of the "
         "Klipper config (default: from the file name, resonances_y_... is y).")] = None,
     plot: PlotOpt = None,
     config: ConfigOpt = None,

@@ -10,9 +10,10 @@ import numpy as np
 
 from fcrm.measure._docs import doc
 from fcrm.measure.record import Record, RecordError
-from fcrm.measure.spectra import detect_decay, periodogram
+from fcrm.measure.spectra import detect_decay
 
 METHODS = ("auto", "decay", "spectrum")
+MIN_CYCLES = 4.0  # cycles of the lowest mode searched a record must hold
 
 
 @dataclass(frozen=True)
@@ -203,33 +204,102 @@ def _noise_rms(x: np.ndarray, start: int, rate_hz: float) -> float:
     return float(np.std(np.diff(tail)) / np.sqrt(2))
 
 
+def _channels(record: Record, axis: str | None) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The channels analysed together (all, unless one is named), each with its linear trend
+    (gravity, a slow drift) removed by least squares over the good samples, and the mask of
+    good samples (real, unclipped)."""
+    if axis is None or axis == "xyz":
+        names = list(record.channels)
+    else:
+        record.signal(axis)  # checks the name
+        names = [axis]
+    mask = getattr(record, "mask", None)
+    n = record.samples
+    good = np.ones(n, bool) if mask is None else np.asarray(mask, bool).copy()
+    y = np.array([record.channels[k] for k in names], dtype=float)
+    t = np.linspace(-1.0, 1.0, n)
+    basis = np.column_stack([np.ones(n), t])
+    coef = np.linalg.lstsq(basis[good], y[:, good].T, rcond=None)[0]
+    y = y - (basis @ coef).T
+    return names, y, good
+
+
+MIN_COMPONENT_RMS = 0.03  # principal components weaker than this (relative) are noise
+
+
+def _components(y: np.ndarray, good: np.ndarray) -> np.ndarray:
+    """The channels' principal components (directions of motion) whose rms is at least
+    MIN_COMPONENT_RMS of the largest one, strongest first: a turned sensor's motion spread
+    over two columns becomes one or two components, a channel of sensor noise none (it
+    would only add noise poles)."""
+    if y.shape[0] == 1:
+        return y
+    val, vec = np.linalg.eigh(y[:, good] @ y[:, good].T / max(int(good.sum()), 1))
+    val, vec = val[::-1], vec[:, ::-1]
+    keep = np.sqrt(np.maximum(val, 0.0)) >= MIN_COMPONENT_RMS * np.sqrt(max(val[0], 1e-300))
+    return vec[:, keep].T @ y
+
+
+def default_band(record: Record, min_frequency_hz: float | None,
+                 max_frequency_hz: float | None) -> tuple[float, float]:
+    """Band searched [Hz]: from MIN_CYCLES cycles over the record (the lowest mode a record
+    can tell) to 0.4 x the sampling rate; RecordError naming min_frequency_hz when the record
+    is too short for the band asked."""
+    fs, dur = record.rate_hz, record.duration_s
+    floor = MIN_CYCLES / dur
+    lo = floor if min_frequency_hz is None else float(min_frequency_hz)
+    hi = 0.4 * fs if max_frequency_hz is None else float(max_frequency_hz)
+    if not (0 < lo < hi <= 0.5 * fs):
+        raise RecordError(f"min_frequency_hz, max_frequency_hz: need 0 < {lo:g} < {hi:g} <= "
+                          f"half the sampling rate {0.5 * fs:g}", "max_frequency_hz")
+    if lo < floor * (1 - 1e-9):
+        raise RecordError(f"{record.path}: min_frequency_hz {lo:g}: a {dur:.3g} s record holds "
+                          f"{lo * dur:.2g} cycles of it; at least {MIN_CYCLES:g} are needed "
+                          f"(min_frequency_hz >= {floor:.3g} Hz, or a record of >= "
+                          f"{MIN_CYCLES / lo:.3g} s)", "min_frequency_hz")
+    return lo, hi
+
+
 @doc
 def identify_modes(record: Record, *, n_modes: int | None = None, method: str = "auto",
                    axis: str | None = None, min_frequency_hz: float | None = None,
                    max_frequency_hz: float | None = None) -> ModeIdentification:
     """Identify the first modes of an accelerometer record.
 
+    All channels are used together (a turned sensor puts one axis' motion on another column)
+    unless `axis` names one; each channel's mean and linear trend (gravity) are removed.
+    Poles come from covariance-driven stochastic subspace identification (SSI-cov) band by
+    band (each band decimated to about 5 x its top frequency, so a low mode weak in
+    acceleration stands out in its own band), kept where a stabilisation diagram shows them
+    stable across model orders (frequency within 1 %, damping ratio within 10 %, mode shape
+    MAC > 0.95) and physical (0 < zeta <= 0.3).
+
     Parameters
     ----------
     record : Record
-        From `read_record` (a time record; PSD records: see docs/measure.md).
+        From `read_record` (a time record; PSD records: see docs/measure.md). Samples its
+        ``mask`` marks as bridged or clipped are left out of every estimate.
     n_modes : int, optional
         Number of modes to report (the lowest ones). Default: every mode identified.
     method : {"auto", "decay", "spectrum"}
-        ``"decay"``: free decay after a tap (ESPRIT poles refined by a least-squares fit of
-        damped sinusoids). ``"spectrum"``: output-only, for a chirp or ambient excitation
-        (modal PSD model fitted to the full-record periodogram, resolution 1 / duration).
-        ``"auto"``: decay if a tap followed by a decay is detected, else spectrum.
+        ``"decay"``: free decay after a tap or a release (stabilised SSI poles refined by a
+        least-squares fit of damped sinusoids with shared poles to every channel, on the
+        real samples only). ``"spectrum"``: output-only, for a chirp, ambient or move record
+        (stabilised SSI-cov; SDs from the spread over four blocks of the record and over the
+        stable orders). ``"auto"``: decay if a sudden onset followed by a decay is detected,
+        else spectrum.
     axis : str, optional
-        Channel (default ``record.axis``).
+        One channel to analyse alone. Default: every channel together (``"xyz"`` as well).
     min_frequency_hz, max_frequency_hz : float, optional
-        Band searched [Hz]. Default: 10 / duration (at least 0.5 Hz) to 0.4 x the sampling
-        rate.
+        Band searched [Hz]. Default: 4 cycles over the record (4 / duration) to 0.4 x the
+        sampling rate. A lower `min_frequency_hz` than 4 / duration is refused: the record
+        cannot tell a mode with fewer cycles in it.
 
     Returns
     -------
     ModeIdentification
-        ``.modes``: index, frequency_hz, frequency_sd_hz, damping_ratio, damping_sd.
+        ``.modes``: index, frequency_hz, frequency_sd_hz, damping_ratio, damping_sd;
+        ``.details["stabilisation"]``: the diagram (poles per order, stable or not).
 
     %(ex_tap)s
     >>> from fcrm.measure import identify_modes
@@ -248,33 +318,49 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
                                    min_frequency_hz=min_frequency_hz,
                                    max_frequency_hz=max_frequency_hz)
     fs = record.rate_hz
-    x = record.signal(axis)
-    lo = max(0.5, 10.0 / record.duration_s) if min_frequency_hz is None else min_frequency_hz
-    hi = 0.4 * fs if max_frequency_hz is None else max_frequency_hz
-    if not (0 < lo < hi <= 0.5 * fs):
-        raise RecordError(f"min_frequency_hz, max_frequency_hz: need 0 < {lo!r} < {hi!r} <= "
-                          f"half the sampling rate {0.5 * fs:g}", "max_frequency_hz")
-    det = detect_decay(x, fs)
+    lo, hi = default_band(record, min_frequency_hz, max_frequency_hz)
+    names, y, good = _channels(record, axis)
+    y = _components(y, good)
+    x = y[0]
+    det = detect_decay(np.where(good, x, 0.0), fs)
     use = method if method != "auto" else ("decay" if det.is_decay else "spectrum")
     if use == "decay" and not det.is_decay:
         raise RecordError(f"{record.path}: method 'decay': no tap followed by a free decay "
                           f"found (rms after/before the largest peak {det.onset_ratio:.3g}, "
                           f"end/after {det.decay_ratio:.3g}; need >= 5 and <= 1/3)", "method")
     summary = dict(record.summary(), axis=record.axis if axis is None else axis)
-    if use == "decay":
-        from fcrm.measure.decay import identify_decay
+    summary["channels"] = names
+    with np.errstate(all="ignore"):
+        if use == "decay":
+            from fcrm.measure.decay import identify_decay
 
-        found, fitted, start = identify_decay(x, fs, det.start, (lo, hi),
-                                              _noise_rms(x, det.start, fs))
-        details = {"time_s": record.time_s, "signal": x, "start": start, "model": fitted,
-                   "onset_ratio": det.onset_ratio, "decay_ratio": det.decay_ratio,
-                   "found": found}
-    else:
-        from fcrm.measure.psdfit import identify_spectrum, model_psd
+            start = _after_clipping(record, det.start)
+            found, info = identify_decay(y, good, fs, start, (lo, hi),
+                                         _noise_rms(x, det.start, fs), x)
+            details = {"time_s": record.time_s, "signal": x, "start": start,
+                       "fit_start": info.get("fit_start", start),
+                       "model": info.get("model", np.zeros(0)),
+                       "onset_ratio": det.onset_ratio, "decay_ratio": det.decay_ratio,
+                       "found": found}
+        else:
+            from fcrm.measure.outputonly import identify_output_only
 
-        f, p = periodogram(x, fs)
-        found = identify_spectrum(f, p, (lo, hi))
-        details = {"frequency_hz": f, "psd": p, "found": found, "model_psd": model_psd}
+            found, info = identify_output_only(y, good, fs, (lo, hi), x)
+            details = {"frequency_hz": info["frequency_hz"], "psd": info["psd"],
+                       "found": found, "model_psd": info["model_psd"]}
+    from fcrm.measure.ssi import stabilisation_data
+
+    details["stabilisation"] = stabilisation_data(info["bands"])
     modes = modes_found(record, found, n_modes, (lo, hi))
     details["band_hz"] = (lo, hi)
     return ModeIdentification(modes, use, summary, details)
+
+
+def _after_clipping(record: Record, start: int) -> int:
+    """The decay's first sample after any clipped run that begins before it or within 0.5 s
+    after it (a hand release starts clipped: the clipped part is no free decay)."""
+    fs = record.rate_hz
+    for b, e in getattr(record, "clipped_s", ()) or ():
+        if b * fs <= start + 0.5 * fs:
+            start = max(start, int(np.ceil(e * fs)) + 1)
+    return min(start, record.samples - 1)

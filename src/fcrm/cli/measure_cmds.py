@@ -148,8 +148,11 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
         return
     con = Console()
     r = ident.record
-    con.print(f"record            {escape(str(record))}: {r['format']}, {r['samples']} samples, "
-              f"{r['rate_hz']:.6g} Hz, {r['duration_s']:.4g} s, axis {r['axis']} "
+    rate, span = r.get("rate_hz"), r.get("duration_s")
+    size = (f"{r['samples']} samples, {rate:.6g} Hz, {span:.4g} s"
+            if isinstance(rate, float) and math.isfinite(rate) and math.isfinite(span or math.nan)
+            else f"{r['samples']} frequency bins")  # a PSD record has no sampling rate
+    con.print(f"record            {escape(str(record))}: {r['format']}, {size}, axis {r['axis']} "
               f"({escape(r.get('axis_reason', ''))})")
     for note in r.get("notes", []):
         con.print(f"note              {escape(note)}")

@@ -50,6 +50,26 @@ def test_panels_fast_and_errors_match_cli(server, capsys):
     assert post(server + "/api/panels", d)["ok"]  # still serving
 
 
+def test_initial_values_as_a_person_writes_them(server):
+    """The page opens with a0 = 1.2x mode 1's threshold to 3 significant digits (24.2 m/s^2
+    on the built-in arm, whose threshold is 20.19 m/s^2: not 24.22941754), and every other
+    initial value without float noise; the first screen is still above the threshold."""
+    import re
+
+    from fcrm.perturbation import critical_a0
+    from fcrm.rom import build_rom
+
+    d = defaults(server)
+    a0c = critical_a0(build_rom(load_config()), 1)
+    assert d["axial_amplitude"] == float(f"{1.2 * a0c:.3g}") == 24.2
+    for name, v in d.items():
+        if isinstance(v, float):
+            digits = re.sub(r"e.*$|[-.]", "", repr(v)).strip("0")
+            assert len(digits) <= 6, (name, v)
+    r = post(server + "/api/panels", d)
+    assert r["ok"] and r["frc"]["above_threshold"]
+
+
 def _wait_job(server, sid, kind, timeout=60):
     t0 = time.time()
     while time.time() - t0 < timeout:
@@ -178,7 +198,8 @@ def test_request_sizes_are_bounded(server):
 
 
 def test_first_screen_shows_the_resonance(server):
-    """Defaults: a0 = 1.2 x mode 1's threshold, so the trivial state is unstable at 2 f1."""
+    """Defaults: a0 = 1.2 x mode 1's threshold (to 3 significant digits), so the trivial
+    state is unstable at 2 f1."""
     import numpy as np
 
     from fcrm.explore.compute import chart_grid
@@ -189,7 +210,7 @@ def test_first_screen_shows_the_resonance(server):
     cfg = load_config()
     rom = build_rom(cfg)
     fr = post(server + "/api/panels", d)["frc"]
-    assert d["axial_amplitude"] == pytest.approx(1.2 * fr["critical_a0_m_s2"], rel=1e-12)
+    assert d["axial_amplitude"] == float(f"{1.2 * fr['critical_a0_m_s2']:.3g}")
     assert fr["above_threshold"] and fr["transition_width_hz"] > 0
     # a second method: Floquet at the tongue's centre (2 f1) and at the default a0 is unstable
     f1 = rom.natural_frequencies_hz[0]

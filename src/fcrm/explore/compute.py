@@ -94,6 +94,21 @@ def branch_range(params: dict[str, Any]) -> tuple[float, float]:
     return lo, hi
 
 
+def round_significant(value: float, digits: int = 3) -> float:
+    """`value` rounded to `digits` significant digits, as a person would type it (24.2, not
+    24.22941754); 0 and non-finite values are returned as they are.
+
+    Examples
+    --------
+    >>> round_significant(24.22941754), round_significant(0.0675000000001, 6)
+    (24.2, 0.0675)
+    """
+    v = float(value)
+    if v == 0.0 or not np.isfinite(v):
+        return v
+    return float(f"{v:.{digits}g}")
+
+
 def default_axial_amplitude(cfg: Config) -> float:
     """DEFAULT_THRESHOLD_FACTOR x mode 1's first-order parametric threshold [m/s^2], so the
     first screen shows the resonance (the paper arm's 1.5 m/s^2 lies far below it)."""

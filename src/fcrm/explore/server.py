@@ -66,9 +66,12 @@ class Sessions:
 
 def make_handler(base: Config, sessions: Sessions, axial_amplitude: float | None = None):
     """The request handler class. axial_amplitude [m/s^2]: the page's initial a0 (None:
-    compute.default_axial_amplitude, 1.2x mode 1's threshold)."""
-    a0_default = (compute.default_axial_amplitude(_section_base(base)) if axial_amplitude is None
-                  else float(axial_amplitude))
+    compute.default_axial_amplitude, 1.2x mode 1's threshold, to 3 significant digits)."""
+    # a computed initial value is shown as a person would type it (3 significant digits: 24.2
+    # m/s^2, not 24.22941754); the config's own values keep 6 (float noise such as a width
+    # derived from A and I goes, the user's digits stay)
+    a0_default = (compute.round_significant(compute.default_axial_amplitude(_section_base(base)))
+                  if axial_amplitude is None else float(axial_amplitude))
     page = resources.files("fcrm.explore").joinpath("static/index.html").read_bytes()
 
     class Handler(BaseHTTPRequestHandler):
@@ -105,15 +108,17 @@ def make_handler(base: Config, sessions: Sessions, axial_amplitude: float | None
                                  "result": job.result if job.done else None})
             elif path == "/api/defaults":
                 b = _section_base(base)
+                r6 = compute.round_significant
                 self._json(200, {"controls": {
-                    "payload_mass": base.payload.mass,
-                    "payload_rotary_inertia": base.payload.rotary_inertia,
-                    "damping_ratio": base.damping.ratios([1.0])[0],
-                    "beam_length": b.beam.length, "beam_width": b.beam.width,
-                    "beam_thickness": b.beam.thickness,
+                    "payload_mass": r6(base.payload.mass, 6),
+                    "payload_rotary_inertia": r6(base.payload.rotary_inertia, 6),
+                    "damping_ratio": r6(base.damping.ratios([1.0])[0], 6),
+                    "beam_length": r6(b.beam.length, 6), "beam_width": r6(b.beam.width, 6),
+                    "beam_thickness": r6(b.beam.thickness, 6),
                     "modes": base.model.modes, "formulation": base.model.formulation,
-                    "axial_amplitude": a0_default,
-                    "lateral_amplitude": base.excitation.lateral_amplitude, "mode": 1}})
+                    "axial_amplitude": r6(a0_default, 6),
+                    "lateral_amplitude": r6(base.excitation.lateral_amplitude, 6),
+                    "mode": 1}})
             else:
                 self._json(404, {"error": f"not found: {path}"})
 

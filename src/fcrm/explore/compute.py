@@ -42,6 +42,14 @@ class ControlError(FcrmInputError):
         self.control = control
 
 
+def _shown(raw: Any) -> str:
+    """A control's raw value in a message as a person writes it: a number as 7 or 2.5 (never
+    np.float64(...)), text quoted ('abc')."""
+    if isinstance(raw, bool) or not isinstance(raw, int | float | np.number):
+        return repr(raw) if isinstance(raw, str) else str(raw)
+    return f"{float(raw):.6g}" if isinstance(raw, float | np.floating) else str(int(raw))
+
+
 def parse_params(base: Config, params: dict[str, Any]) -> tuple[Config, int]:
     """Validated config and mode p from the page's raw control values (strings or numbers).
 
@@ -67,7 +75,7 @@ def parse_params(base: Config, params: dict[str, Any]) -> tuple[Config, int]:
     if isinstance(mode, bool) or not isinstance(mode, int | float) or mode != int(mode) \
             or not 1 <= int(mode) <= cfg.model.modes:
         raise ControlError("mode", f"mode: must be an integer between 1 and model.modes = "
-                                   f"{cfg.model.modes} (got {raw_mode!r})")
+                                   f"{cfg.model.modes} (got {_shown(raw_mode)})")
     return cfg, int(mode)
 
 
@@ -78,7 +86,7 @@ def chart_size(params: dict[str, Any], default: int = 100) -> int:
     if isinstance(n, bool) or not isinstance(n, int | float) or not np.isfinite(n) \
             or n != int(n) or not 2 <= int(n) <= MAX_CHART_N:
         raise ControlError("_n", f"_n: chart size must be an integer in 2..{MAX_CHART_N} "
-                                 f"(got {raw!r})")
+                                 f"(got {_shown(raw)})")
     return int(n)
 
 

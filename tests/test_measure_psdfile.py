@@ -144,3 +144,31 @@ def test_real_klipper_files(name, peak_hz):
     assert np.min(np.abs(f - peak_hz)) < 2 * 1.56
     assert np.all(f < 125.0)
     assert all(0 < m.damping_ratio <= 0.3 for m in ident.modes)
+
+
+def test_sub_bin_line_offset():
+    """A line between bins, through the Kaiser-6 kernel computed here from its definition
+    (|sum_n w_n e^{-2 pi i d n / N}|^2): its offset is recovered from the two flanking bins."""
+    from fcrm.measure._psdline import line_offset
+
+    n = 2048
+    w = np.kaiser(n, 6.0)
+    for delta in (-0.43, -0.1, 0.0, 0.27, 0.49):
+        d = np.array([-1.0, 1.0]) - delta
+        k = np.abs(np.exp(-2j * np.pi * np.outer(d, np.arange(n)) / n) @ w) ** 2
+        assert abs(line_offset(3.0 * k[0], 3.0 * k[1]) - delta) < 2e-3
+
+
+def test_result_independent_of_solver_tolerance(tmp_path, monkeypatch):
+    """ftol/xtol 1e-5 and 1e-10 give the same modes (within a tenth of their SDs)."""
+    import fcrm.measure._psdmodel as pm
+
+    modes = [(48.0, 0.12, (1.0, 0.2, 0.0)), (62.0, 0.18, (0.8, -0.5, 0.3))]
+    rec = read_record(klipper_file(tmp_path / "resonances_x_6.csv", modes, seed=5))
+    got = []
+    for tol in (1e-5, 1e-10):
+        monkeypatch.setattr(pm, "FTOL", tol)
+        got.append(identify_modes(rec).modes)
+    assert len(got[0]) == len(got[1]) == 2
+    for a, b in zip(*got, strict=True):
+        assert abs(a.frequency_hz - b.frequency_hz) < 0.1 * a.frequency_sd_hz

@@ -23,26 +23,36 @@ the channel sum is
 with the gauge fixed by the rotation invariance: d = (1, 0, 0), c_1 = (c, c', 0). Welch's
 estimate is S seen through the Kaiser window's kernel |W|^2 (a fine grid of 1/_SUB bin,
 convolved, sampled at the bins); the fit minimises the log residuals (a Welch PSD's relative
-error is the same at every level).
+error is the same at every level). Each mode is parametrised by log f_k and log(zeta_k f_k),
+its half-power half-width [Hz], bounded below by one fine-grid step (a narrower peak would be
+sampled too coarsely; seen through the kernel it looks the same: such a peak's damping is
+reported as unresolved, fcrm.measure._psdorder).
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy.optimize import least_squares
 
-SUB = 4  # fine-grid points per bin (a mode narrower than a bin is not reported)
+SUB = 4  # fine-grid points per bin
 HALF = 6  # kernel half-width [bins]: its sidelobes beyond are below -90 dB
 N_BACK = 5  # b0, b1, b2 (log B), n0, n1 (log nu)
+FTOL = 1e-8  # least_squares' ftol and xtol (the mode list must not depend on them)
+MAX_NFEV = 100  # the fits creep along a flat valley beyond: frequencies move < 0.1 SD
 
 
+@lru_cache(maxsize=4)
 def kaiser_kernel(beta: float = 6.0, segment: int = 2048) -> np.ndarray:
     """|W(d)|^2 of a Kaiser window on d = -HALF .. HALF bins (step 1/SUB), unit sum. In bin
     units it barely depends on the segment length."""
     w = np.kaiser(segment, beta)
     d = np.arange(-HALF * SUB, HALF * SUB + 1) / SUB
     k = np.abs(np.exp(-2j * np.pi * np.outer(d, np.arange(segment)) / segment) @ w) ** 2
-    return k / k.sum()
+    k = k / k.sum()
+    k.flags.writeable = False
+    return k
 
 
 class SmearedModel:
@@ -65,7 +75,7 @@ class SmearedModel:
 
     def unpack(self, th: np.ndarray, k: int):
         fk = np.exp(th[N_BACK:N_BACK + 2 * k:2])
-        zk = np.exp(th[N_BACK + 1:N_BACK + 2 * k:2])
+        zk = np.exp(th[N_BACK + 1:N_BACK + 2 * k:2]) / fk
         c = np.zeros((k, 3))
         for v, (m, j) in zip(th[N_BACK + 2 * k:], self.amp_index(k), strict=True):
             c[m, j] = v
@@ -80,7 +90,7 @@ class SmearedModel:
             rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
             c[:, 1:] = c[:, 1:] @ rot
             c[0, 2] = 0.0
-        modes = np.column_stack([np.log(fk), np.log(zk)]).ravel()
+        modes = np.column_stack([np.log(fk), np.log(zk * fk)]).ravel()
         amps = [c[m, j] for m, j in self.amp_index(c.shape[0])]
         return np.concatenate([th[:N_BACK], modes, amps])
 
@@ -104,8 +114,8 @@ class SmearedModel:
         w = c @ np.conj(v)  # (k, fine): sum_j conj(v_j) c_kj
         dg_dlf = -2 * r**2 * (1 + 1j * zk[:, None] * r) / D**2
         dg_dlz = -2j * zk[:, None] * r**3 / D**2
-        for q in range(k):
-            cols.append(2 * B * np.real(w[q] * dg_dlf[q]))
+        for q in range(k):  # d/dlog f at fixed zeta f = d/dlog f - d/dlog zeta
+            cols.append(2 * B * np.real(w[q] * (dg_dlf[q] - dg_dlz[q])))
             cols.append(2 * B * np.real(w[q] * dg_dlz[q]))
         for q, j in self.amp_index(k):
             cols.append(2 * B * np.real(np.conj(v[j]) * g[q]))
@@ -124,14 +134,15 @@ class SmearedModel:
 
 def fit(model: SmearedModel, lp: np.ndarray, th0: np.ndarray, k: int,
         f_range: tuple[float, float]):
-    """Least squares of log(model) - lp from th0 with k modes in f_range [Hz] (zeta in
-    [0.003, 0.6]); the scipy result, or None when it fails."""
+    """Least squares of log(model) - lp from th0 with k modes in f_range [Hz] (half-power
+    half-width zeta f from one fine-grid step to 0.6 f_range[1]); the scipy result, or None
+    when it fails."""
     lo = np.full(th0.size, -np.inf)
     hi = np.full(th0.size, np.inf)
     lo[N_BACK:N_BACK + 2 * k:2] = np.log(f_range[0])
     hi[N_BACK:N_BACK + 2 * k:2] = np.log(f_range[1])
-    lo[N_BACK + 1:N_BACK + 2 * k:2] = np.log(0.003)
-    hi[N_BACK + 1:N_BACK + 2 * k:2] = np.log(0.6)
+    lo[N_BACK + 1:N_BACK + 2 * k:2] = np.log(model.df / SUB)
+    hi[N_BACK + 1:N_BACK + 2 * k:2] = np.log(0.6 * f_range[1])
     x0 = np.clip(th0, lo + 1e-9, hi - 1e-9)
 
     def res(th):
@@ -145,7 +156,7 @@ def fit(model: SmearedModel, lp: np.ndarray, th0: np.ndarray, k: int,
     with np.errstate(all="ignore"):
         try:
             sol = least_squares(res, x0, jac=jac, bounds=(lo, hi), method="trf",
-                                x_scale="jac", xtol=1e-6, ftol=1e-5, max_nfev=100)
+                                x_scale="jac", xtol=FTOL, ftol=FTOL, max_nfev=MAX_NFEV)
         except (ValueError, np.linalg.LinAlgError):
             return None
     return sol if np.isfinite(sol.cost) else None

@@ -85,4 +85,5 @@ def identify_psd_record(record: Record, *, n_modes: int | None = None,
     return ModeIdentification(modes, "psd", summary,
                               {"frequency_hz": f, "psd": s, "found": found, "band_hz": span,
                                "model_psd": model_psd, "stabilisation": stab,
-                               "excitation_band_hz": (bottom, top), "order": k})
+                               "excitation_band_hz": (bottom, top), "order": k,
+                               "without_mode_psd": chosen.get("without", [])})

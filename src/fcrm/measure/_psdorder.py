@@ -14,14 +14,15 @@ carried across segments, the drive's non-linear response) has a relative SD of
 about a sixth (a judgement, not a measurement: the order chosen does depend on it, 0.1
 drops real modes of the shared printer records).
 
-Visibility. A reported mode must be seen: within its half-power band (at least +-1 bin) the
-data and the model both stand VISIBLE_DB above the model with that mode's term removed (the
-other terms fixed), or PEAK_DB where the data has a local maximum within a bin of it. A peak
-narrower than a bin shows the window's kernel only (3-5 bins wide): it is kept when it stands
-SUB_BIN_DB above the model without it and the data has a local maximum at its bin (during a sweep every resonance in the band is excited, so such a
-peak inside the band is a lightly damped mode); its frequency is known to a fraction of a
-bin, its damping is not (damping_sd >= damping_ratio). The same holds for any peak narrower
-than the kernel's main lobe (2 sqrt(1 + (beta / pi)^2) = 4.3 bins for Kaiser beta 6): its
+Visibility. A reported mode must be seen: within its half-power band (at least +-1 bin) the data
+and the model both stand VISIBLE_DB above the model with that mode's term removed (the other
+terms fixed), or PEAK_DB where the data has a local maximum within a bin of it. A peak narrower
+than a bin shows the window's kernel only (3-5 bins wide): it is kept when it stands SUB_BIN_DB
+above the model without it and the data has a local maximum at its bin (during a sweep every
+resonance in the band is excited, so such a peak inside the band is a lightly damped mode); its
+frequency is known to a fraction of a bin, its damping is not (damping_sd >= damping_ratio). The
+same holds for any peak narrower than the kernel's main lobe (2 sqrt(1 + (beta / pi)^2) = 4.3
+bins for Kaiser beta 6): its
 width is the kernel's more than the mode's."""
 
 from __future__ import annotations

@@ -108,6 +108,8 @@ class PayloadVerdict:
         Chi-square probability of a misfit at least this large [-] (None: dof = 0).
     model_error : float
         The relative model-error floor used [-].
+    sds_given : bool
+        False where the fit had no frequency SDs: the z-scores are against the floor alone.
 
     Examples
     --------
@@ -127,6 +129,13 @@ class PayloadVerdict:
     dof: int
     p_value: float | None
     model_error: float
+    sds_given: bool = True
+
+    @property
+    def against(self) -> str:
+        """What the z-scores are measured against, in words."""
+        floor = f"a {100 * self.model_error:.2g} % model error"
+        return f"the SDs and {floor}" if self.sds_given else f"{floor} (no SDs given)"
 
     @property
     def chi2_per_dof(self) -> float | None:
@@ -164,7 +173,7 @@ class PayloadVerdict:
         per = ("chi2/dof n/a (as many unknowns as modes)" if self.dof == 0 else
                f"chi2/dof {self.chi2_per_dof:.3g} ({_p(self.p_value)})")
         return (f"{self.arm}: {per}, worst z {self.worst_z:+.3g} (mode {self.worst_mode}) "
-                f"against the SDs and a {100 * self.model_error:.2g} % model error: "
+                f"against {self.against}: "
                 + ("explains the modes" if self.explained else "does not explain the modes"
                    if "does not explain" in (self.reason or "") else "implausible payload"))
 
@@ -176,7 +185,7 @@ class PayloadVerdict:
         dict
             ``explained``, ``reason``, ``arm``, ``builtin_arm``, ``z_scores``, ``chi2``,
             ``dof``, ``chi2_per_dof``, ``p_value``, ``worst_z``, ``worst_mode``,
-            ``model_error``.
+            ``model_error``, ``sds_given``.
 
         Examples
         --------
@@ -190,7 +199,8 @@ class PayloadVerdict:
                 "builtin_arm": self.builtin_arm, "z_scores": list(self.z_scores),
                 "chi2": self.chi2, "dof": self.dof, "chi2_per_dof": self.chi2_per_dof,
                 "p_value": self.p_value, "worst_z": self.worst_z,
-                "worst_mode": self.worst_mode, "model_error": self.model_error}
+                "worst_mode": self.worst_mode, "model_error": self.model_error,
+                "sds_given": self.sds_given}
 
 
 
@@ -247,6 +257,9 @@ def payload_verdict(config: Config, fit: Identification, *, model_error: float =
             raise FcrmInputError(f"{name}: must be a finite number >= 0 (got {v})")
     arm, builtin = describe_arm(config)
     name = "the built-in paper arm" if builtin else "the configured arm"
+    sds_given = fit.frequency_sd_hz is not None
+    floor = f"a {100 * model_error:.2g} % model error"
+    against = f"the SDs and {floor}" if sds_given else f"{floor} (no SDs given)"
     f = np.asarray(fit.measured_hz, float)
     sd = np.zeros_like(f) if fit.frequency_sd_hz is None else np.asarray(fit.frequency_sd_hz)
     scale = np.sqrt(sd**2 + (model_error * f) ** 2)
@@ -267,8 +280,7 @@ def payload_verdict(config: Config, fit: Identification, *, model_error: float =
                else "no free parameter left")
         reason = (f"{name} does not explain the measured modes: {per}, worst z "
                   f"{float(z[k - 1]):+.3g} at mode {k} ({f[k - 1]:.4g} Hz measured, "
-                  f"{fit.model_hz[k - 1]:.4g} Hz model) against the SDs and a "
-                  f"{100 * model_error:.2g} % model error")
+                  f"{fit.model_hz[k - 1]:.4g} Hz model) against {against}")
     elif fit.mass > max_mass_ratio * arm_mass:
         reason = (f"payload {fit.mass:.3g} kg is more than {max_mass_ratio:.3g} times the "
                   f"mass of {name} ({arm_mass:.3g} kg): not a plausible payload")
@@ -282,4 +294,4 @@ def payload_verdict(config: Config, fit: Identification, *, model_error: float =
                       f"of this arm")
     return PayloadVerdict(explained=reason is None, reason=reason, arm=arm,
                           builtin_arm=builtin, z_scores=tuple(z.tolist()), chi2=chi2, dof=dof,
-                          p_value=p, model_error=float(model_error))
+                          p_value=p, model_error=float(model_error), sds_given=sds_given)

@@ -138,20 +138,23 @@ def decay_end(x: np.ndarray, rate_hz: float, noise_rms: float) -> int:
 
 
 def identify_decay(y: np.ndarray, good: np.ndarray, rate_hz: float, start: int,
-                   f_range: tuple[float, float], noise_rms: float, principal: np.ndarray
-                   ) -> tuple[list[dict], dict]:
+                   f_range: tuple[float, float], noise_rms: float, principal: np.ndarray,
+                   bad_len_s: np.ndarray | None = None) -> tuple[list[dict], dict]:
     """Modes of a free decay y[:, start:] (channels, samples; mean / trend removed).
 
     Returns one dict per significant mode in f_range [Hz] (frequency_hz, frequency_sd_hz,
     damping_ratio, damping_sd, amplitude [units of y]), ascending in frequency, and the
     details (the fitted decay of the principal direction, the stabilisation bands).
+    `bad_len_s`: per sample the length [s] of the bad run it is in (ssi.bad_run_lengths),
+    for the poles' seeds; the least-squares fit uses the good samples only.
     """
     end = start + decay_end(principal[start:], rate_hz, noise_rms)
     seg, gseg = y[:, start:end], good[start:end]
     bands = band_plan(f_range[0], f_range[1], rate_hz)
     if f_range[1] < 0.45 * rate_hz:  # modes above the band, fitted (not reported): no bias
         bands.append(Band(f_range[1], 0.48 * rate_hz, 1, rate_hz))
-    results = [r for b in bands if (r := ssi_band(seg, gseg, b, decay=True)) is not None]
+    bl = gseg if bad_len_s is None else bad_len_s[start:end]
+    results = [r for b in bands if (r := ssi_band(seg, bl, b, decay=True)) is not None]
     seeds = merge_modes(results)
     details = {"bands": results, "end": end, "seeds": seeds}
     if not seeds:

@@ -196,12 +196,13 @@ def modes_found(record: Record, found: list[dict], n_modes: int | None,
 
 def _noise_rms(x: np.ndarray, start: int, rate_hz: float) -> float:
     """Sensor-noise rms: the quiet part before a tap, else the differenced tail (white noise
-    of rms s gives differences of rms s sqrt 2; the slow decay barely contributes)."""
-    pre = x[: max(0, start - int(0.01 * rate_hz))]
-    if pre.size >= 64:
-        return float(np.std(pre))
+    of rms s gives differences of rms s sqrt 2; the slow decay barely contributes), whichever
+    is smaller."""
     tail = x[-max(64, x.size // 10):]
-    return float(np.std(np.diff(tail)) / np.sqrt(2))
+    est = float(np.std(np.diff(tail)) / np.sqrt(2))
+    pre = x[: max(0, start - int(0.01 * rate_hz))]
+    # the part before the largest peak is quiet before a tap, not before a clipped release
+    return min(float(np.std(pre)), est) if pre.size >= 64 else est
 
 
 def _channels(record: Record, axis: str | None) -> tuple[list[str], np.ndarray, np.ndarray]:
@@ -222,6 +223,14 @@ def _channels(record: Record, axis: str | None) -> tuple[list[str], np.ndarray, 
     coef = np.linalg.lstsq(basis[good], y[:, good].T, rcond=None)[0]
     y = y - (basis @ coef).T
     return names, y, good
+
+
+def _clipped(record: Record) -> np.ndarray:
+    """Samples inside the record's clipped runs."""
+    out = np.zeros(record.samples, bool)
+    for b, e in getattr(record, "clipped_s", ()) or ():
+        out[int(np.floor(b * record.rate_hz)):int(np.ceil(e * record.rate_hz)) + 1] = True
+    return out
 
 
 MIN_COMPONENT_RMS = 0.03  # principal components weaker than this (relative) are noise
@@ -322,6 +331,9 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
     names, y, good = _channels(record, axis)
     y = _components(y, good)
     x = y[0]
+    from fcrm.measure.ssi import bad_run_lengths
+
+    bad_len = bad_run_lengths(good, _clipped(record), fs)
     det = detect_decay(np.where(good, x, 0.0), fs)
     use = method if method != "auto" else ("decay" if det.is_decay else "spectrum")
     if use == "decay" and not det.is_decay:
@@ -336,7 +348,7 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
 
             start = _after_clipping(record, det.start)
             found, info = identify_decay(y, good, fs, start, (lo, hi),
-                                         _noise_rms(x, det.start, fs), x)
+                                         _noise_rms(x, det.start, fs), x, bad_len)
             details = {"time_s": record.time_s, "signal": x, "start": start,
                        "fit_start": info.get("fit_start", start),
                        "model": info.get("model", np.zeros(0)),
@@ -345,7 +357,7 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
         else:
             from fcrm.measure.outputonly import identify_output_only
 
-            found, info = identify_output_only(y, good, fs, (lo, hi), x)
+            found, info = identify_output_only(y, bad_len, fs, (lo, hi), x)
             details = {"frequency_hz": info["frequency_hz"], "psd": info["psd"],
                        "found": found, "model_psd": info["model_psd"]}
     from fcrm.measure.ssi import stabilisation_data

@@ -31,6 +31,7 @@ TOL_F, TOL_ZETA, MIN_MAC = 0.01, 0.10, 0.95
 TOL_ZETA_ABS = 0.001  # lightly damped modes: damping ratios scatter by this much
 CLUSTER_GAP = 0.015  # stable poles further apart than this (relative) are different modes
 MAX_ORDER = 40
+BRIDGE_PERIODS = 0.25
 MAX_COLUMNS = 12_000  # Hankel columns (windows) used for a decay
 MIN_PERSISTENCE = 0.4  # a mode's stable poles span at least this fraction of the orders
 
@@ -76,6 +77,19 @@ def decimate(y: np.ndarray, good: np.ndarray, q: int) -> tuple[np.ndarray, np.nd
     gd[:FIR_HALF] = False
     gd[-FIR_HALF:] = False
     return yd, gd
+
+
+def bad_run_lengths(good: np.ndarray, clipped: np.ndarray, rate_hz: float) -> np.ndarray:
+    """Per sample: 0 where good, inf where clipped, else the length [s] of the bridged run
+    (a gap in the time stamps, interpolated) it belongs to."""
+    out = np.zeros(good.size)
+    bad = ~good
+    if not bad.any():
+        return out
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], bad.astype(np.int8), [0]])))
+    for b, e in zip(edges[::2], edges[1::2], strict=True):
+        out[b:e] = np.inf if clipped[b:e].any() else (e - b + 1) / rate_hz
+    return out
 
 
 def masked_covariances(y: np.ndarray, good: np.ndarray, lags: int) -> tuple[np.ndarray, float]:
@@ -135,6 +149,12 @@ class BandResult:
     modes: list[dict] = field(default_factory=list)
 
 
+def _robust_sd(v: np.ndarray) -> float:
+    """1.4826 x the median absolute deviation: the SD of the stable poles' scatter, not
+    pulled by the odd pole a loose tolerance let in."""
+    return float(1.4826 * np.median(np.abs(v - np.median(v))))
+
+
 def stabilise(per_order, orders, band: Band, l: int) -> BandResult:
     """Stable poles across consecutive orders and their clusters (the modes of the band)."""
     rows_o, rows_f, rows_z, rows_s, shapes = [], [], [], [], []
@@ -146,7 +166,9 @@ def stabilise(per_order, orders, band: Band, l: int) -> BandResult:
             pf, pz, pphi = prev
             df = np.abs(f[:, None] / pf[None, :] - 1)
             dz = np.abs(z[:, None] - pz[None, :])
-            ok = (df < TOL_F) & (dz < np.maximum(TOL_ZETA * z, TOL_ZETA_ABS)[:, None])
+            # heavily damped poles scatter more: tolerances grow with zeta (0.1 zeta in f)
+            tol_f = np.maximum(TOL_F, 0.1 * z)[:, None]
+            ok = (df < tol_f) & (dz < np.maximum(TOL_ZETA * z, TOL_ZETA_ABS)[:, None])
             if l > 1:
                 ok &= _mac(phi, pphi) > MIN_MAC
             stable = ok.any(axis=1)
@@ -173,8 +195,8 @@ def stabilise(per_order, orders, band: Band, l: int) -> BandResult:
         fm, zm = float(np.median(f)), float(np.median(z))
         best = grp[np.argmin(np.abs(f / fm - 1) + np.abs(z / zm - 1))]
         res.modes.append({"frequency_hz": fm, "damping_ratio": zm,
-                          "frequency_spread_hz": float(np.std(f)),
-                          "damping_spread": float(np.std(z)),
+                          "frequency_spread_hz": _robust_sd(f),
+                          "damping_spread": _robust_sd(z),
                           "orders": int(np.unique(res.order[grp]).size),
                           "order": int(res.order[best]), "shape": phis[:, best],
                           "band_hz": (band.lo_hz, band.hi_hz)})
@@ -200,10 +222,15 @@ def _data_hankel_basis(yd: np.ndarray, gd: np.ndarray, rows: int
 def ssi_band(y: np.ndarray, good: np.ndarray, band: Band, blocks: int = 0,
              decay: bool = False) -> BandResult | None:
     """SSI-cov stabilisation on one band of y (channels, samples at the full rate) with the
-    good-sample mask; `blocks` > 1 adds each mode's frequency and damping ratio estimated on
-    that many consecutive blocks of the record ("block_frequency_hz", "block_damping").
+    good-sample mask (bool), or the length [s] of the bad run each sample belongs to (0: a
+    good sample, inf: clipped; a bridged gap shorter than BRIDGE_PERIODS of the band's
+    highest frequency is interpolated accurately enough to count as good there); `blocks`
+    > 1 adds each mode's frequency and damping ratio estimated on that many consecutive
+    blocks of the record ("block_frequency_hz", "block_damping").
     `decay`: the Hankel matrix of the samples themselves (a free decay, whose covariances
     over a finite record are biased by its truncation) instead of their covariances."""
+    if good.dtype != bool:  # bad-run lengths [s]: bridges short for this band count as good
+        good = good < BRIDGE_PERIODS / band.hi_hz
     yd, gd = decimate(y, good, band.q)
     l = yd.shape[0]
     n_good = int(gd.sum())

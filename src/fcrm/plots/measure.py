@@ -11,17 +11,60 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
 
+def plot_stabilisation(ident: Any, ax: Axes) -> Axes:
+    """The stabilisation diagram: every pole per model order over frequency [Hz] (stable ones
+    filled), the identified modes as vertical lines, over the record's spectrum (right
+    axis, log scale)."""
+    st = ident.details.get("stabilisation") or {}
+    f = np.asarray(st.get("frequency_hz", []), dtype=float)
+    order = np.asarray(st.get("order", []), dtype=float)
+    stable = np.asarray(st.get("stable", []), dtype=bool)
+    if f.size:
+        ax.scatter(f[~stable], order[~stable], s=6, marker="x", color="0.7", lw=0.6,
+                   label="pole")
+        ax.scatter(f[stable], order[stable], s=10, marker="o", color="#d62728",
+                   label="stable pole")
+    for m in ident.modes:
+        ax.axvline(m.frequency_hz, color="#1f77b4", lw=0.8, ls="--")
+    ax.set_xscale("log")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("model order")
+    d = ident.details
+    x = d.get("signal")
+    if x is not None and np.size(x) > 16:
+        rate = ident.record.get("rate_hz", 1.0)
+        spec = np.abs(np.fft.rfft(x - np.mean(x))) ** 2 * 2.0 / (rate * np.size(x))
+        fr = np.fft.rfftfreq(np.size(x), 1.0 / rate)
+    else:
+        fr, spec = d.get("frequency_hz"), d.get("psd")
+    if fr is not None and f.size:
+        lo, hi = d.get("band_hz", (fr[1], fr[-1]))
+        sel = (fr >= lo) & (fr <= hi) & (np.asarray(spec) > 0)
+        if sel.any():
+            ax2 = ax.twinx()
+            ax2.semilogy(fr[sel], np.asarray(spec)[sel], lw=0.5, color="0.45")
+            ax2.set_ylabel("PSD [(m/s²)²/Hz]")
+    ax.set_title("stabilisation diagram", fontsize=9)
+    ax.legend(loc="upper left", fontsize=7)
+    return ax
+
+
 def plot_identification(ident: Any, ax: Axes | None = None) -> Axes:
-    """Draw `ident` (a ModeIdentification) on ax (a new figure if None); returns the Axes.
-    Decay: acceleration [m/s^2] against time [s]; spectrum: PSD [(m/s^2)^2/Hz] against
-    frequency [Hz]."""
+    """Draw `ident` (a ModeIdentification) on ax; returns the Axes of the fit.
+    With no ax: a new figure of two axes, the fit (decay: acceleration [m/s^2] against time
+    [s]; spectrum: PSD [(m/s^2)^2/Hz] against frequency [Hz]) beside the stabilisation
+    diagram."""
     if ax is None:
         from fcrm.plots.style import new_figure
 
-        _, ax = new_figure(width=7.0, height=4.2)
+        _, axes = new_figure(ncols=2, width=12.0, height=4.2)
+        ax, ax_st = axes[0, 0], axes[0, 1]
+        plot_stabilisation(ident, ax_st)
     d = ident.details
     if ident.method == "decay":
-        t, x, i0, fit = d["time_s"], d["signal"], d["start"], d["model"]
+        t, x, fit = d["time_s"], d["signal"], d["model"]
+        i0 = d.get("fit_start", d["start"])
+        fit = fit[i0 - d["start"]:]
         ax.plot(t, x, lw=0.6, color="0.55", label="record")
         ax.plot(t[i0:i0 + fit.size], fit, lw=0.9, color="#d62728", label="fitted modal decay")
         ax.axvline(t[i0], color="k", lw=0.8, ls=":", label="decay start")
@@ -41,7 +84,8 @@ def plot_identification(ident: Any, ax: Axes | None = None) -> Axes:
         sel = (f >= band[0]) & (f <= hi)
         ax.semilogy(f[sel], p[sel], lw=0.5, color="0.6", label="periodogram")
         model_curve = d.get("model_psd")
-        for k, res in enumerate(d.get("found", [])):
+        fits = [r for r in d.get("found", []) if "band_hz" in r and "theta" in r]
+        for k, res in enumerate(fits):
             fb = f[(f >= res["band_hz"][0]) & (f <= res["band_hz"][1])]
             y = model_curve(res, fb) if model_curve is not None else None
             if y is not None:

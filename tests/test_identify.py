@@ -195,3 +195,13 @@ def test_cli_real_printer_psd(capsys):
     assert code == 0, err
     d = json.loads(out)
     assert d["modes"] and d["payload"] is None and d["payload_reason"]
+
+
+def test_psd_axis_name_reaches_the_reader(records, capsys):
+    """`fcrm psd --axis-name y`: the record is the printer's Y axis (read_record(axis_name=))."""
+    _, tap, _ = records
+    code, out, err = run(["psd", "--record", str(tap), "--axis-name", "y", "--json"], capsys)
+    assert code == 0, err
+    assert json.loads(out)["record"]["axis_name"] == "y"
+    code, out, _ = run(["psd", "--record", str(tap), "--json"], capsys)
+    assert json.loads(out)["record"]["axis_name"] is None  # tap.csv names no axis

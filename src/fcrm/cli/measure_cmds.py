@@ -179,8 +179,14 @@ def identify_record(cfg: Config, record: Path, *, columns: str | None, units: st
 
 def _no_payload(fit) -> str:
     """The reason a payload is not reported, with what the user can do about it."""
-    hint = (" (a record of another structure: describe its arm with --config / --set to fit "
-            "a payload)" if fit.verdict.builtin_arm else "")
+    misfit = "does not explain" in (fit.verdict.reason or "")
+    if fit.verdict.builtin_arm:
+        hint = (" (a record of another structure: describe its arm with --config / --set to fit "
+                "a payload)")
+    elif misfit and "bending_stiffness" not in fit.fitted:
+        hint = " (fit EI too with --stiffness, or check the arm's dimensions and material)"
+    else:
+        hint = ""
     return f"{fit.verdict.reason}{hint}"
 
 

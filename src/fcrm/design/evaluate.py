@@ -59,7 +59,8 @@ def _shaper(spec: DesignSpec, cfg: Config):
                           ).recommended.shaper
 
 
-def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False) -> dict[str, Any]:
+def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
+                       extra: tuple[tuple[float, float], ...] = ()) -> dict[str, Any]:
     """Values of the spec's requirements for one design, its mass and cycle time.
 
     Parameters
@@ -70,12 +71,17 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False) -> dic
         The design's arm.
     full : bool
         The full analyses (FE sag and buckling with 40 elements, the move simulated on the
-        cubic model) instead of the fast forms.
+        cubic model, the ripple margin's binding point refined in the continuous payload and
+        speed ranges) instead of the fast forms.
+    extra : tuple of (payload [kg], speed [m/s])
+        Further points of the ripple margin (binding points of earlier refinements).
 
     Returns
     -------
     dict
-        ``values`` (requirement name to value), ``mass_kg`` [kg], ``cycle_time_s`` [s].
+        ``values`` (requirement name to value), ``mass_kg`` [kg], ``cycle_time_s`` [s];
+        ``ripple_at`` (payload [kg], speed [m/s] of the least ripple margin) with that
+        requirement.
 
     Examples
     --------
@@ -111,6 +117,14 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False) -> dic
     if "min_stress_safety_factor" in req:
         out["min_stress_safety_factor"] = arm_stress(
             heavy, spec.move["max_accel_m_s2"]).safety_factor
+    ripple_at = None
+    if "min_ripple_margin" in req:
+        from fcrm.design.ripple import ripple_margin_value
+
+        rm = ripple_margin_value(cfg, spec.payloads_kg, spec.speeds_m_s,
+                                 req["min_ripple_margin"], refine=full, extra=extra)
+        out["min_ripple_margin"] = rm["margin"]
+        ripple_at = (rm["payload_kg"], rm["speed_m_s"])
     shaper = None
     if "max_residual_mm" in req or "cycle_time" in spec.objectives:
         if "max_residual_mm" in req:
@@ -121,7 +135,7 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False) -> dic
     if "distance_m" in spec.move:
         cycle = move_time_s(spec) + (0.0 if shaper is None else shaper.duration_s)
     return {"values": out, "mass_kg": cfg.beam.mass, "cycle_time_s": cycle,
-            "shaper": None if shaper is None else shaper.type}
+            "shaper": None if shaper is None else shaper.type, "ripple_at": ripple_at}
 
 
 def _residual(spec: DesignSpec, cfg: Config, shaper: Any, full: bool) -> float:

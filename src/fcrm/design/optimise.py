@@ -16,6 +16,8 @@ from fcrm.design.spec import REQUIREMENTS, DesignError, DesignSpec
 
 FEASIBLE = -1e-9  # a margin >= this counts as met (the optimiser's constraint tolerance)
 OPT_TOL = 1e-12   # SLSQP's ftol on the scaled objective: optimum to ~1e-7 relative
+EXCHANGE_ROUNDS = 4  # ripple margin: solves per combination with refined points added
+NEAR = 0.1        # ripple margins within 10 % of the limit are refined after a solve
 
 
 @dataclass
@@ -84,6 +86,7 @@ class _Problem:
         self.hi = np.array([v.bounds[1] for v in self.cont])
         self.count = 0
         self._cache: dict[tuple, dict] = {}
+        self.extra: tuple[tuple[float, float], ...] = ()  # ripple points added by exchange
 
     def values(self, u: np.ndarray) -> dict[str, Any]:
         return {**self.fixed, **{v.key: float(x) for v, x in
@@ -96,7 +99,7 @@ class _Problem:
             self.count += 1
             try:
                 cfg = self.spec.config(self.values(np.asarray(u, float)))
-                ev = requirement_values(self.spec, cfg)
+                ev = requirement_values(self.spec, cfg, extra=self.extra)
                 # finite for the optimiser's differences (an unbounded margin: far from binding)
                 ev["margins"] = {k: float(np.clip(v, -1e6, 1e6)) for k, v in
                                  margins(self.spec, ev["values"]).items()}
@@ -119,24 +122,28 @@ def _objective(ev: dict, name: str) -> float:
 
 
 def _grid(d: int, budget: int = 200) -> np.ndarray:
-    n = max(3, min(41, int(round(budget ** (1.0 / max(d, 1))))))
+    n = max(3, min(41, int(round(budget ** (1.0 / max(d, 1))))))  # per variable
     axes = [np.linspace(0.0, 1.0, n)] * d
     return np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")], axis=-1)
 
 
-def _single(prob: _Problem, name: str) -> np.ndarray | None:
-    """Lightest feasible point of one combination: grid, then SLSQP from the best."""
+def _single(prob: _Problem, name: str, start: np.ndarray | None = None,
+            first_look: int = 200) -> np.ndarray | None:
+    """Lightest feasible point of one combination: grid, then SLSQP from the best (or from
+    `start`, the previous solution, when the exchange added points)."""
     from scipy.optimize import minimize
 
     d = len(prob.cont)
     if d == 0:
         return np.zeros(0)
-    pts = _grid(d)
-    evs = [prob(u) for u in pts]
-    worst = np.array([min(e["margins"].values()) if e["margins"] else 0.0 for e in evs])
-    obj = np.array([_objective(e, name) for e in evs])
-    feas = worst >= FEASIBLE
-    start = pts[np.argmin(np.where(feas, obj, np.inf))] if feas.any() else pts[np.argmax(worst)]
+    if start is None:
+        pts = _grid(d, first_look)
+        evs = [prob(u) for u in pts]
+        worst = np.array([min(e["margins"].values()) if e["margins"] else 0.0 for e in evs])
+        obj = np.array([_objective(e, name) for e in evs])
+        feas = worst >= FEASIBLE
+        start = pts[np.argmin(np.where(feas, obj, np.inf))] if feas.any() else \
+            pts[np.argmax(worst)]
     scale = max(abs(_objective(prob(start), name)), 1e-300)
     names = list(prob.spec.requirements)
     cons = [{"type": "ineq", "fun": (lambda u, k=k: prob(np.clip(u, 0, 1))["margins"][k])}
@@ -194,7 +201,7 @@ def _dominates(a: dict, b: dict, names) -> bool:
 
 
 def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
-                    gens: int = 25) -> DesignResult:
+                    gens: int = 25, first_look: int = 200) -> DesignResult:
     """Find the lightest design (one objective) or the Pareto front (two) of the spec.
 
     Parameters
@@ -205,6 +212,9 @@ def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
         Verify every returned design with the full analyses (flag ``verified``).
     pop, gens : int
         NSGA-II population and generations per discrete combination (two objectives).
+    first_look : int
+        Points of the grid first look per discrete combination (one objective), at least 3
+        per continuous variable.
 
     Returns
     -------
@@ -233,12 +243,20 @@ def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
     least: tuple[float, dict] | None = None
     for combo in spec.combinations():
         prob = _Problem(spec, combo)
-        pts = [_single(prob, names[0])] if len(names) == 1 or not prob.cont else \
-            _front(prob, names, pop, gens)
+        pts: list = []
+        for _ in range(EXCHANGE_ROUNDS):
+            if len(names) == 1 or not prob.cont:
+                pts = [_single(prob, names[0], pts[0] if pts and pts[0] is not None
+                               else None, first_look)]
+            else:
+                pts = _front(prob, names, pop, gens)
+            if not _exchange(spec, prob, pts):
+                break
         for u in pts:
             if u is None:
                 continue
             d = _design_dict(spec, prob, u)
+            d["_extra"] = prob.extra
             w = prob.worst(u)
             if w >= FEASIBLE:
                 found.append(d)
@@ -254,7 +272,8 @@ def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
     if len(names) == 1:
         found = found[:1]
     for d in found:
-        d["verified"] = _verify(spec, d) if verify else None
+        extra = d.pop("_extra", ())
+        d["verified"] = _verify(spec, d, extra) if verify else None
     method = ("grid first look + scipy SLSQP (ftol 1e-12) per discrete combination"
               if len(names) == 1 else
               f"pymoo NSGA-II (population {pop}, {gens} generations) per discrete "
@@ -276,12 +295,42 @@ def _infeasible(least: tuple[float, dict] | None) -> None:
                       f"{100 * r['margin']:.3g} %) at {at}")
 
 
-def _verify(spec: DesignSpec, d: dict) -> bool:
+def _exchange(spec: DesignSpec, prob: _Problem, pts: list) -> bool:
+    """The ripple margin's semi-infinite constraint by exchange: each returned point whose
+    margin is within NEAR of its limit is re-evaluated with the binding point refined in the
+    continuous payload and speed ranges; a refined point below the limit joins the
+    evaluation points (True: the combination is solved again)."""
+    if "min_ripple_margin" not in spec.requirements:
+        return False
+    from fcrm.design.ripple import ripple_margin_value
+
+    k = spec.requirements["min_ripple_margin"]
+    new = []
+    for u in pts:
+        if u is None or prob(u).get("invalid"):
+            continue
+        if prob(u)["margins"]["min_ripple_margin"] > NEAR:
+            continue
+        rm = ripple_margin_value(spec.config(prob.values(u)), spec.payloads_kg, spec.speeds_m_s,
+                                 k, refine=True, extra=prob.extra)
+        pt = (rm["payload_kg"], rm["speed_m_s"])
+        if rm["margin"] / k - 1.0 < FEASIBLE and pt not in prob.extra and pt not in new:
+            new.append(pt)
+    if not new:
+        return False
+    prob.extra = (*prob.extra, *new)
+    prob._cache.clear()
+    return True
+
+
+def _verify(spec: DesignSpec, d: dict, extra: tuple = ()) -> bool:
     """Every requirement met again by the full analyses (relative tolerance 1e-6 on the
     margin, the residual within 5 % of its limit: the cubic model against the linear one)."""
     cfg = spec.config(d["variables"])
-    full = requirement_values(spec, cfg, full=True)["values"]
+    full = requirement_values(spec, cfg, full=True, extra=extra)["values"]
     m = margins(spec, full)
     tol = {"max_residual_mm": 0.05, "max_sag_mm": 2e-3}
     d["verification"] = {k: {"value": full[k], "margin": m[k]} for k in m}
+    if "min_ripple_margin" in m:  # the refined margin, up to the envelope's cap
+        d["requirements"]["min_ripple_margin"] = report(spec, full)["min_ripple_margin"]
     return all(m[k] >= -tol.get(k, 1e-6) for k in m)

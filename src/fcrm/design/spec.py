@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from fcrm.config import DIMENSIONS, SHAPES, Config, ConfigError, load_config, read_toml
+from fcrm.design.ripple import MARGIN_CAP
 from fcrm.errors import FcrmInputError
 
 # requirement name: (sense, the quantity, unit); "min": value >= limit, "max": value <= limit
@@ -18,8 +19,10 @@ REQUIREMENTS = {
     "max_sag_mm": ("max", "static tip sag under the mounting's gravity", "mm"),
     "min_buckling_factor": ("min", "buckling load factor", "-"),
     "min_stress_safety_factor": ("min", "root stress safety factor", "-"),
+    "min_ripple_margin": ("min", "envelope margin of the drive's ripple over payloads x speeds",
+                          "-"),
 }
-NOT_YET = ("max_settling_time_s", "min_ripple_margin")
+NOT_YET = ("max_settling_time_s",)
 RANGES = ("payloads", "speeds", "move")
 OBJECTIVES = ("mass", "cycle_time")
 
@@ -195,10 +198,16 @@ def parse_design_spec(data: dict[str, Any] | str | Path) -> DesignSpec:
                     math.isfinite(v) and v > 0):
                 raise DesignError(f"requirements.{name}: must be a number > 0 (got {v!r})")
             limits[name] = float(v)
+    if "min_ripple_margin" in limits and not limits["min_ripple_margin"] < MARGIN_CAP:
+        raise DesignError(f"requirements.min_ripple_margin: must be below the envelope's "
+                          f"margin cap {MARGIN_CAP:g} (got {limits['min_ripple_margin']:g})")
     payloads = _grid("payloads", req["payloads"]) if "payloads" in req else (
         base.payload.mass,)
     speeds = _grid("speeds", req["speeds"]) if "speeds" in req else (
         base.drive.traverse_speed,)
+    if "min_ripple_margin" in limits and min(speeds) <= 0:
+        raise DesignError(f"requirements.speeds: traverse speeds must be > 0 m/s for the "
+                          f"ripple margin (got {min(speeds):g})")
     move = req.get("move", {})
     if not isinstance(move, dict) or set(move) - {"distance_m", "max_accel_m_s2",
                                                   "max_speed_m_s"}:

@@ -19,8 +19,8 @@ if TYPE_CHECKING:
     from fcrm.identify._fit import Identification
 
 #: relative model error [-] allowed beside each measured frequency SD: the Euler-Bernoulli arm
-#: with a point payload is not exact (clamp compliance, shear, sensor mass; the paper arm's
-#: bare-arm frequencies agree with its FE values to 0.24 %)
+#: with a point payload is not exact (clamp compliance, shear, sensor mass; it reproduces the
+#: paper's published bare-arm frequencies to 0.24 %)
 MODEL_ERROR = 0.005
 #: the arm explains the modes unless a misfit this unlikely or less (chi-square p-value of the
 #: residuals, and Bonferroni p-value of the worst z-score) would arise from the SDs alone
@@ -203,8 +203,6 @@ class PayloadVerdict:
                 "sds_given": self.sds_given}
 
 
-
-
 def payload_verdict(config: Config, fit: Identification, *, model_error: float = MODEL_ERROR,
                     p_value_min: float = P_VALUE_MIN, max_mass_ratio: float = MAX_MASS_RATIO
                     ) -> PayloadVerdict:
@@ -277,7 +275,7 @@ def payload_verdict(config: Config, fit: Identification, *, model_error: float =
     reason = None
     if (p is not None and p < p_value_min) or p_worst < p_value_min:
         per = (f"chi2/dof {chi2 / dof:.3g} ({_p(p)})" if dof > 0
-               else "no free parameter left")
+               else "as many unknowns as modes")
         reason = (f"{name} does not explain the measured modes: {per}, worst z "
                   f"{float(z[k - 1]):+.3g} at mode {k} ({f[k - 1]:.4g} Hz measured, "
                   f"{fit.model_hz[k - 1]:.4g} Hz model) against {against}")

@@ -172,3 +172,23 @@ def test_result_independent_of_solver_tolerance(tmp_path, monkeypatch):
     assert len(got[0]) == len(got[1]) == 2
     for a, b in zip(*got, strict=True):
         assert abs(a.frequency_hz - b.frequency_hz) < 0.1 * a.frequency_sd_hz
+
+
+def test_sub_bin_line_on_background():
+    """A line through the Kaiser-6 kernel (computed here from its definition), its mirror
+    image at -f folded in near 0 Hz, on a constant background of a tenth of its peak bin:
+    the offset from the three bins around the peak."""
+    from fcrm.measure._psdline import line_offset_background
+
+    n = 2048
+    w = np.kaiser(n, 6.0)
+
+    def kern(d):
+        return np.abs(np.exp(-2j * np.pi * np.outer(d, np.arange(n)) / n) @ w) ** 2
+
+    j = np.array([-1.0, 0.0, 1.0])
+    for i in (2, 3, 20):
+        for delta in (-0.43, -0.1, 0.0, 0.27, 0.49):
+            y = 3.0 * (kern(j - delta) + kern(2 * i + j + delta))
+            y = y + 0.1 * y[1]
+            assert abs(line_offset_background(y, i) - delta) < 2e-3

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import find_peaks
 
-from fcrm.measure._psdline import line_offset
+from fcrm.measure._psdline import line_offset_background
 from fcrm.measure._psdmodel import N_BACK, SmearedModel, fit
 from fcrm.measure._stats import correlation_inflation
 
@@ -247,8 +247,8 @@ def select(orders: list[dict], span: tuple[float, float], df: float, lp: np.ndar
         chosen["without"].append(without)
         if sub_bin:  # the line's frequency from its kernel-shaped peak in the data
             i = int(np.argmin(np.abs(fb - f)))
-            line = np.exp(lp[i - 1:i + 2]) - without[i - 1:i + 2]
-            d = line_offset(line[0], line[2])
+            d = None if not 0 < i < fb.size - 1 else line_offset_background(
+                np.exp(lp[i - 1:i + 2]), int(round(fb[i] / df)))
             if d is not None:
                 fs.append(f)
                 f = float(fb[i] + d * df)

@@ -13,6 +13,7 @@ from rich.table import Table
 
 from fcrm.cli.app import app
 from fcrm.cli.common import (
+    AxisNameOpt,
     ColumnsOpt,
     ConfigOpt,
     JsonOpt,
@@ -25,7 +26,8 @@ from fcrm.cli.common import (
     require,
 )
 
-IdentifyRecordOpt = record_option(": modes, damping and payload with SDs (docs/measure.md).")
+IdentifyRecordOpt = record_option(": modes and damping with SDs, and the payload where the arm "
+                                  "explains the modes (docs/measure.md).")
 
 
 def gravity_rows(cfg, method: str, n: int) -> tuple[list[dict], dict]:
@@ -164,6 +166,7 @@ def identify_cmd(
     units: UnitsOpt = None,
     axis: Annotated[str | None, typer.Option(
         "--axis", help="x, y, z, xyz (default: the most dynamic channel).")] = None,
+    axis_name: AxisNameOpt = None,
     method: Annotated[str, typer.Option(
         "--method", help="auto | decay (tap test) | spectrum (chirp / ambient).")] = "auto",
     n_modes: Annotated[int | None, typer.Option(
@@ -174,7 +177,8 @@ def identify_cmd(
         "--max-frequency", help="Highest frequency searched [Hz].")] = None,
     write_config: Annotated[Path | None, typer.Option(
         "--write-config", help="Write a TOML config with the fitted payload and the "
-        "measured damping ratios.")] = None,
+        "measured damping ratios (the damping alone where the arm does not explain the "
+        "modes).")] = None,
     rotary_inertia: Annotated[bool, typer.Option(
         "--rotary-inertia", help="Also fit the payload rotary inertia.")] = False,
     stiffness: Annotated[bool, typer.Option("--stiffness", help="Also fit EI.")] = False,
@@ -196,21 +200,21 @@ def identify_cmd(
         identify_record(cfg, record, columns=columns, units=units, axis=axis, method=method,
                         n_modes=n_modes, min_frequency=min_frequency,
                         max_frequency=max_frequency, rotary_inertia=rotary_inertia,
-                        stiffness=stiffness, json_=json_, plot=plot, write_config=write_config)
+                        stiffness=stiffness, json_=json_, plot=plot, write_config=write_config,
+                        axis_name=axis_name)
         return
     for flag, v in (("--plot", plot), ("--write-config", write_config), ("--columns", columns),
-                    ("--units", units), ("--axis", axis), ("--modes", n_modes)):
+                    ("--units", units), ("--axis", axis), ("--modes", n_modes),
+                    ("--axis-name", axis_name)):
         require(v is None, f"{flag}: needs --record")
     res = identify_payload(cfg, freqs, rotary_inertia=rotary_inertia, stiffness=stiffness)
     if json_:
         emit_json(res.to_dict())
         return
+    from fcrm.cli.measure_cmds import print_payload
+
     con = Console()
-    con.print(f"payload mass      {res.mass:.6g} kg")
-    if rotary_inertia:
-        con.print(f"rotary inertia    {res.rotary_inertia:.6g} kg m^2")
-    if stiffness:
-        con.print(f"EI                {res.bending_stiffness:.6g} N m^2")
+    print_payload(con, res, rotary_inertia=rotary_inertia, stiffness=stiffness)
     table = Table()
     for col in ("mode", "measured [Hz]", "model [Hz]", "residual [%]"):
         table.add_column(escape(col), justify="right")  # "[mm]" is not rich markup

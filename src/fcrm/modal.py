@@ -67,6 +67,21 @@ def boundary_matrix(lam: float, m_bar: float, j_bar: float) -> np.ndarray:
     ])
 
 
+def _boundary_matrices(lams: np.ndarray, m_bar: float, j_bar: float) -> np.ndarray:
+    """`boundary_matrix` at every lambda of `lams` at once: (n, 4, 4), the same entries."""
+    lam = np.asarray(lams, dtype=float)
+    c, s, e = np.cos(lam), np.sin(lam), np.exp(-lam)
+    jl3, ml = j_bar * lam**3, m_bar * lam
+    one, zero = np.ones_like(lam), np.zeros_like(lam)
+    rows = [np.stack([one, zero, one, e], axis=-1),
+            np.stack([zero, one, -one, e], axis=-1),
+            np.stack([-c + jl3 * s, -s - jl3 * c, e * (1 + jl3), 1 - jl3], axis=-1)
+            / (1 + jl3)[:, None],
+            np.stack([s + ml * c, -c + ml * s, e * (ml - 1), 1 + ml], axis=-1)
+            / (1 + ml)[:, None]]
+    return np.stack(rows, axis=-2)
+
+
 @_doc
 def frequency_determinant(lam: float, m_bar: float, j_bar: float = 0.0) -> float:
     """Evaluate the scaled frequency determinant; its positive roots are beta L.
@@ -144,7 +159,7 @@ def beta_l_roots(n: int, m_bar: float, j_bar: float = 0.0) -> np.ndarray:
     hi = (n - 0.5) * np.pi + 0.5
     grid = np.concatenate([np.geomspace(1e-4, 0.5, 400, endpoint=False),
                            np.arange(0.5, hi + _GRID_STEP, _GRID_STEP)])
-    vals = np.array([frequency_determinant(x, m_bar, j_bar) for x in grid])
+    vals = np.linalg.det(_boundary_matrices(grid, m_bar, j_bar))  # one batched LAPACK call
     roots = []
     for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
         if fa == 0.0:

@@ -17,8 +17,14 @@ for _name in ("continuation", "design", "envelope", "explore", "floquet", "measu
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: exit 0 on success, 2 with one stderr line on any usage error."""
+    from threadpoolctl import threadpool_limits
+
     try:
-        rv = app(args=argv, prog_name="fcrm", standalone_mode=False)
+        # one BLAS thread: the commands' matrices are small (a Hankel or a Jacobian of a few
+        # hundred columns), and on a busy 2-core machine a second BLAS thread spinning against
+        # the other load made `fcrm identify` of a LabVIEW record 3.5x slower (6.5 s vs 1.8 s)
+        with threadpool_limits(limits=1, user_api="blas"):
+            rv = app(args=argv, prog_name="fcrm", standalone_mode=False)
     except FcrmInputError as exc:
         sys.stderr.write(f"error: {one_line(cli_message(str(exc)))}\n")
         sys.exit(2)

@@ -1,11 +1,17 @@
-"""Benchmark of `fcrm design` (a script, not a test): evaluations per second and time to the
-optimum against a dense brute-force grid of the same problem, printed in one run.
+"""Benchmark of `fcrm design` (a script, not a test): the 4-variable, 6-requirement problem on
+the paper's machine (its drive's ripple, 3 modes, hanging arm). Evaluations per second and
+time to the mass / cycle-time front, beside a brute-force grid of the same problem, printed in
+one run, with wall and CPU times (the machine may be shared).
 
-    .venv/bin/python bench/design.py
+    .venv/bin/python bench/design.py [--grid N] [--pop P] [--gens G] [--quick]
+
+--quick: payloads 3 and speeds 6 instead of 11 x 20 (a smoke run).
 """
 
 from __future__ import annotations
 
+import argparse
+import itertools
 import time
 
 import numpy as np
@@ -13,42 +19,73 @@ import numpy as np
 from fcrm.design import optimise_design, parse_design_spec
 from fcrm.design.evaluate import margins, requirement_values
 
+MATERIALS = ["aluminium_6061", "steel", "cfrp_ud"]
 SPEC = {
-    "arm": {"payload.mass": 0.05, "gravity.orientation": "horizontal"},
+    "arm": {"payload.mass": 0.05, "gravity.orientation": "hanging"},
     "variables": {"beam.thickness": [0.001, 0.01], "beam.width": [0.02, 0.08],
-                  "beam.material": ["aluminium_6061", "steel", "cfrp_ud"]},
-    "requirements": {"min_frequency_hz": 8.0, "max_sag_mm": 1.0,
-                     "min_stress_safety_factor": 2.0, "min_buckling_factor": 3.0,
-                     "payloads": [0.0, 0.1, 11],
+                  "beam.length": [0.3, 0.5], "beam.material": MATERIALS},
+    "requirements": {"min_frequency_hz": 8.0, "min_ripple_margin": 2.0,
+                     "max_residual_mm": 0.05, "max_sag_mm": 1.0, "min_buckling_factor": 3.0,
+                     "min_stress_safety_factor": 2.0,
+                     "payloads": [0.0, 0.1, 11], "speeds": [0.05, 1.0, 20],
                      "move": {"distance_m": 0.2, "max_accel_m_s2": 5.0}},
+    "objectives": {"minimise": ["mass", "cycle_time"]},
 }
 
 
-def main(n: int = 30) -> None:
-    spec = parse_design_spec(SPEC)
-    t0 = time.perf_counter()
-    res = optimise_design(spec)
-    t_opt = time.perf_counter() - t0
-    best = res.best
-    print(f"optimiser: {res.evaluations} evaluations in {t_opt:.2f} s "
-          f"({res.evaluations / t_opt:.0f} /s); best {best['variables']} "
-          f"mass {best['objectives']['mass_kg']:.6g} kg, verified {best['verified']}")
-    t0 = time.perf_counter()
-    lightest, count = None, 0
-    for mat in SPEC["variables"]["beam.material"]:
-        for h in np.linspace(0.001, 0.01, n):
-            for b in np.linspace(0.02, 0.08, n):
-                vals = {"beam.material": mat, "beam.thickness": float(h), "beam.width": float(b)}
-                ev = requirement_values(spec, spec.config(vals))
-                count += 1
-                if min(margins(spec, ev["values"]).values()) >= 0 and (
-                        lightest is None or ev["mass_kg"] < lightest[0]):
-                    lightest = (ev["mass_kg"], vals)
-    t_grid = time.perf_counter() - t0
-    print(f"brute-force grid {n} x {n} x 3: {count} evaluations in {t_grid:.2f} s "
-          f"({count / t_grid:.0f} /s); lightest {lightest[1]} mass {lightest[0]:.6g} kg")
-    print(f"optimiser / grid mass: {best['objectives']['mass_kg'] / lightest[0]:.6f} "
-          "(<= 1: the optimiser is at least as light as the grid)")
+def _clock() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--grid", type=int, default=6, help="brute-force points per variable")
+    ap.add_argument("--pop", type=int, default=24)
+    ap.add_argument("--gens", type=int, default=25)
+    ap.add_argument("--quick", action="store_true")
+    a = ap.parse_args()
+    raw = dict(SPEC, requirements=dict(SPEC["requirements"]))
+    if a.quick:
+        raw["requirements"].update(payloads=[0.0, 0.1, 3], speeds=[0.05, 1.0, 6])
+    spec = parse_design_spec(raw)
+    w0, c0 = _clock()
+    res = optimise_design(spec, pop=a.pop, gens=a.gens)
+    w1, c1 = _clock()
+    print(f"optimiser ({res.method}): {res.evaluations} evaluations, front of "
+          f"{len(res.designs)} in {w1 - w0:.1f} s wall / {c1 - c0:.1f} s CPU "
+          f"({res.evaluations / (w1 - w0):.1f} evaluations/s)")
+    for d in res.designs:
+        act = [k for k, r in d["requirements"].items() if r["active"]]
+        print(f"  {d['variables']}: {d['objectives']['mass_kg']:.4g} kg, "
+              f"{d['objectives']['cycle_time_s']:.4g} s, binding {act}, "
+              f"verified {d['verified']}")
+    n = a.grid
+    axes = [np.linspace(*SPEC["variables"][k], n) for k in
+            ("beam.thickness", "beam.width", "beam.length")]
+    w0, c0 = _clock()
+    pts, count = [], 0
+    for mat, h, b, L in itertools.product(MATERIALS, *axes):
+        vals = {"beam.material": mat, "beam.thickness": float(h), "beam.width": float(b),
+                "beam.length": float(L)}
+        try:
+            ev = requirement_values(spec, spec.config(vals))
+        except ValueError:
+            continue
+        count += 1
+        if min(margins(spec, ev["values"]).values()) >= 0:
+            pts.append((ev["mass_kg"], ev["cycle_time_s"]))
+    w1, c1 = _clock()
+    g = np.array(pts) if pts else np.zeros((0, 2))
+    front = [p for p in g if not any((q[0] <= p[0]) & (q[1] <= p[1]) & (q != p).any()
+                                     for q in g)]
+    print(f"brute-force grid {n}^3 x {len(MATERIALS)}: {count} evaluations in "
+          f"{w1 - w0:.1f} s wall / {c1 - c0:.1f} s CPU ({count / (w1 - w0):.1f} /s); "
+          f"{len(g)} feasible, front of {len(front)}")
+    dominated = 0
+    for d in res.designs:
+        m, t = d["objectives"]["mass_kg"], d["objectives"]["cycle_time_s"]
+        dominated += any(q[0] < m and q[1] < t for q in g)
+    print(f"returned designs dominated by a grid design: {dominated} of {len(res.designs)}")
 
 
 if __name__ == "__main__":

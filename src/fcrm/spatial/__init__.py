@@ -1,0 +1,1 @@
+"""The arm in three dimensions: bending in both planes, twist, an offset payload."""

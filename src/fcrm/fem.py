@@ -25,7 +25,7 @@ import numpy as np
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 
 AxialForce = Callable[[np.ndarray], Any]
 
@@ -41,7 +41,7 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 
 def _check_elements(elements: Any) -> int:
     if isinstance(elements, bool) or not isinstance(elements, int | np.integer):
-        raise FcrmInputError(f"elements: must be an integer (got {elements!r})")
+        raise FcrmInputError(f"elements: must be an integer (got {as_written(elements)})")
     if not 1 <= int(elements) <= _MAX_ELEMENTS:
         raise FcrmInputError(f"elements: must be in [1, {_MAX_ELEMENTS}] (got {elements})")
     return int(elements)
@@ -462,7 +462,8 @@ class FemModes:
     def _mode_index(self, k: Any) -> int:
         """1-based mode number -> column index."""
         if isinstance(k, bool) or not isinstance(k, int | np.integer) or not 1 <= k <= self.modes:
-            raise FcrmInputError(f"mode: must be an integer in [1, {self.modes}] (got {k!r})")
+            raise FcrmInputError(f"mode: must be an integer in [1, {self.modes}] "
+                                 f"(got {as_written(k)})")
         return int(k) - 1
 
     def to_xarray(self) -> Any:

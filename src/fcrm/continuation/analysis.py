@@ -20,7 +20,7 @@ from fcrm.continuation.stability import (
     is_stable,
     n_unstable,
 )
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 from fcrm.rom_types import ReducedOrderModel
 
 Method = HarmonicBalance | Shooting
@@ -35,10 +35,10 @@ def _finite(name: str, v: Any, positive: bool = False) -> float:
     try:
         f = float(v)
     except (TypeError, ValueError):
-        raise FcrmInputError(f"{name}: must be a number (got {v!r})") from None
+        raise FcrmInputError(f"{name}: must be a number (got {as_written(v)})") from None
     if not math.isfinite(f) or f < 0 or (positive and f == 0):
         raise FcrmInputError(f"{name}: must be finite and {'> 0' if positive else '>= 0'} "
-                             f"(got {v!r})")
+                             f"(got {as_written(v)})")
     return f
 
 

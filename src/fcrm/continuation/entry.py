@@ -20,7 +20,7 @@ from fcrm.continuation.model import Excitation, linear_frequencies_hz
 from fcrm.continuation.palc import PalcOptions
 from fcrm.continuation.results import Branch, ContinuationResult, SpecialPoint
 from fcrm.continuation.shooting import Shooting
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 from fcrm.excitation import BaseMotion
 from fcrm.rom_types import ReducedOrderModel
 
@@ -181,7 +181,8 @@ def _check_start(d: _Driver, start: Any, settle_periods: Any) -> np.ndarray:
     """The user's start as a float array of the method's layout, validated."""
     if not isinstance(settle_periods, int | np.integer) or isinstance(settle_periods, bool) \
             or settle_periods < 0:
-        raise FcrmInputError(f"settle_periods: must be an integer >= 0 (got {settle_periods!r})")
+        raise FcrmInputError(f"settle_periods: must be an integer >= 0 "
+                             f"(got {as_written(settle_periods)})")
     shooting = isinstance(d.method, Shooting)
     if settle_periods and not shooting:
         raise FcrmInputError("settle_periods: needs method=Shooting(...) (harmonic balance "
@@ -302,7 +303,7 @@ def trace_parametric_resonance(rom: ReducedOrderModel, mode: int, a0_m_s2: float
     >>> kinds = [p.type for p in res.special_points]
     """
     if not isinstance(mode, int | np.integer) or not 1 <= mode <= rom.modes:
-        raise FcrmInputError(f"mode: must be an integer in 1..{rom.modes} (got {mode!r})")
+        raise FcrmInputError(f"mode: must be an integer in 1..{rom.modes} (got {as_written(mode)})")
     if range_hz is None:
         f2 = 2 * linear_frequencies_hz(rom)[mode - 1]  # about the equilibrium under gravity
         range_hz = (0.95 * f2, 1.05 * f2)

@@ -25,7 +25,7 @@ from fcrm.continuation.model import (
     residual_jacobians,
     tip_scale,
 )
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 
 
 @dataclass(frozen=True)
@@ -52,11 +52,11 @@ class HarmonicBalance:
     def __post_init__(self) -> None:
         h = self.harmonics
         if not isinstance(h, int | np.integer) or isinstance(h, bool) or not 1 <= h <= 200:
-            raise FcrmInputError(f"harmonics: must be an integer in 1..200 (got {h!r})")
+            raise FcrmInputError(f"harmonics: must be an integer in 1..200 (got {as_written(h)})")
         if self.time_points is not None and not (isinstance(self.time_points, int | np.integer)
                                                  and self.time_points >= 2 * h + 1):
             raise FcrmInputError(f"time_points: must be an integer >= 2H+1 = {2 * h + 1} "
-                                 f"(got {self.time_points!r})")
+                                 f"(got {as_written(self.time_points)})")
 
     @property
     def samples(self) -> int:

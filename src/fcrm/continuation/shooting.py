@@ -16,7 +16,7 @@ import numba
 import numpy as np
 
 from fcrm.continuation.model import Problem, equilibrium_of, half_peak_to_peak, tip_scale
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 from fcrm.excitation.kernel import harmonic_acceleration
 from fcrm.simulate.rhs import _assemble, model_tuple
 
@@ -45,7 +45,7 @@ class Shooting:
     def __post_init__(self) -> None:
         v = self.rtol
         if not (isinstance(v, float | int) and math.isfinite(v) and 0 < v < 1e-2):
-            raise FcrmInputError(f"rtol: must be in (0, 1e-2) (got {v!r})")
+            raise FcrmInputError(f"rtol: must be in (0, 1e-2) (got {as_written(v)})")
         if self.steps is not None and not (isinstance(self.steps, int) and self.steps >= 16):
             raise FcrmInputError(f"steps: must be an integer >= 16 (got {self.steps!r})")
 

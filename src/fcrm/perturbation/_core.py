@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 from fcrm.perturbation._export import JsonAlias, doc
 from fcrm.rom_types import ReducedOrderModel
 from fcrm.statics import effective_backbone, expand_about_equilibrium, static_state
@@ -307,7 +307,7 @@ class ModeCoefficients(JsonAlias):
 def check_mode(rom: ReducedOrderModel, mode: int) -> int:
     """Zero-based index of the 1-based `mode`, or FcrmInputError."""
     if isinstance(mode, bool) or not isinstance(mode, int | np.integer):
-        raise FcrmInputError(f"mode: must be an integer (got {mode!r})")
+        raise FcrmInputError(f"mode: must be an integer (got {as_written(mode)})")
     if not 1 <= int(mode) <= rom.modes:
         raise FcrmInputError(f"mode: must be between 1 and {rom.modes} (got {mode})")
     return int(mode) - 1

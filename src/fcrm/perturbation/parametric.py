@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 from fcrm.perturbation._core import (
     ModeCoefficients,
     averaged_jacobian,
@@ -51,7 +51,7 @@ def _scalar(name: str, x, positive: bool = False, nonneg: bool = False) -> float
     try:
         v = float(x)
     except (TypeError, ValueError):
-        raise FcrmInputError(f"{name}: must be a number (got {x!r})") from None
+        raise FcrmInputError(f"{name}: must be a number (got {as_written(x)})") from None
     if not math.isfinite(v):
         raise FcrmInputError(f"{name}: must be finite (got {v})")
     if positive and v <= 0:

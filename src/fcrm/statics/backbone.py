@@ -27,7 +27,7 @@ import math
 import numpy as np
 from scipy.linalg import eigh
 
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 from fcrm.statics._docs import doc
 from fcrm.statics.expansion import SagModel
 
@@ -159,7 +159,7 @@ def effective_backbone(model: SagModel, mode: int = 1) -> Backbone:
     """
     n = model.modes
     if isinstance(mode, bool) or not isinstance(mode, int) or not 1 <= mode <= n:
-        raise FcrmInputError(f"mode: must be an integer in [1, {n}] (got {mode!r})")
+        raise FcrmInputError(f"mode: must be an integer in [1, {n}] (got {as_written(mode)})")
     m1 = 0.5 * (model.mass + model.mass.T)
     kt = 0.5 * (model.stiffness + model.stiffness.T)
     w2, vecs = eigh(kt, m1)

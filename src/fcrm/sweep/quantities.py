@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from fcrm.config import Config
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 from fcrm.sweep._docs import doc
 
 OK, UNBOUNDED, INVALID, FAILED, NOT_CONVERGED, CAPPED = 0, 1, 2, 3, 4, 5
@@ -139,13 +139,15 @@ class Quantity:
             default = self.params[k]
             if isinstance(default, int) or default is None:
                 if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-                    raise FcrmInputError(f"quantity.{k}: must be an integer >= 1 (got {v!r})")
+                    raise FcrmInputError(f"quantity.{k}: must be an integer >= 1 "
+                                         f"(got {as_written(v)})")
             elif isinstance(default, str):
                 if not isinstance(v, str):
-                    raise FcrmInputError(f"quantity.{k}: must be a string (got {v!r})")
+                    raise FcrmInputError(f"quantity.{k}: must be a string (got {as_written(v)})")
             elif isinstance(default, float):
                 if not isinstance(v, int | float) or isinstance(v, bool) or not np.isfinite(v):
-                    raise FcrmInputError(f"quantity.{k}: must be a finite number (got {v!r})")
+                    raise FcrmInputError(f"quantity.{k}: must be a finite number "
+                                         f"(got {as_written(v)})")
                 v = float(v)
             out[k] = v
         if self.defaults is not None:

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from fcrm.config import Config, ConfigError, load_config, read_toml
-from fcrm.errors import FcrmInputError
+from fcrm.errors import FcrmInputError, as_written
 from fcrm.sweep._docs import doc
 
 FORMAT = "fcrm-sweep/2"
@@ -399,9 +399,9 @@ def _axis_values(key: str, raw: Any) -> tuple[float | int, ...]:
             raise FcrmInputError(f"{where}: must not be empty")
         for v in raw:
             if not _is_number(v):
-                raise FcrmInputError(f"{where}: values must be numbers (got {v!r})")
+                raise FcrmInputError(f"{where}: values must be numbers (got {as_written(v)})")
             if not math.isfinite(v):
-                raise FcrmInputError(f"{where}: values must be finite (got {v!r})")
+                raise FcrmInputError(f"{where}: values must be finite (got {as_written(v)})")
         if len(set(raw)) != len(raw):
             raise FcrmInputError(f"{where}: values must be distinct")
         if all(isinstance(v, int) for v in raw):
@@ -418,7 +418,7 @@ def _axis_values(key: str, raw: Any) -> tuple[float | int, ...]:
         start, stop, num, log = raw["start"], raw["stop"], raw["num"], raw.get("log", False)
         for k, v in (("start", start), ("stop", stop)):
             if not _is_number(v) or not math.isfinite(v):
-                raise FcrmInputError(f"{where}.{k}: must be a finite number (got {v!r})")
+                raise FcrmInputError(f"{where}.{k}: must be a finite number (got {as_written(v)})")
         if not isinstance(num, int) or isinstance(num, bool):
             raise FcrmInputError(f"{where}.num: must be an integer (got {num!r})")
         if num < 1:
@@ -582,7 +582,7 @@ def _chunks(data: dict, axes: tuple[Axis, ...], quantity, base: Config, params: 
             if k not in keys:
                 raise FcrmInputError(f"chunks.{k}: not an axis (axes: {', '.join(keys)})")
             if not isinstance(e, int) or isinstance(e, bool) or e < 1:
-                raise FcrmInputError(f"chunks.{k}: must be an integer >= 1 (got {e!r})")
+                raise FcrmInputError(f"chunks.{k}: must be an integer >= 1 (got {as_written(e)})")
             fixed[keys.index(k)] = min(int(e), shape[keys.index(k)])
     if cp is not None:
         if not isinstance(cp, int) or isinstance(cp, bool) or cp < 1:

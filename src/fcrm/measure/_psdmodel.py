@@ -44,11 +44,11 @@ MAX_NFEV = 100  # the fits creep along a flat valley beyond: frequencies move < 
 
 
 @lru_cache(maxsize=4)
-def kaiser_kernel(beta: float = 6.0, segment: int = 2048, sub: int = SUB) -> np.ndarray:
-    """|W(d)|^2 of a Kaiser window on d = -HALF .. HALF bins (step 1/sub), unit sum. In bin
+def kaiser_kernel(beta: float = 6.0, segment: int = 2048) -> np.ndarray:
+    """|W(d)|^2 of a Kaiser window on d = -HALF .. HALF bins (step 1/SUB), unit sum. In bin
     units it barely depends on the segment length."""
     w = np.kaiser(segment, beta)
-    d = np.arange(-HALF * sub, HALF * sub + 1) / sub
+    d = np.arange(-HALF * SUB, HALF * SUB + 1) / SUB
     k = np.abs(np.exp(-2j * np.pi * np.outer(d, np.arange(segment)) / segment) @ w) ** 2
     k = k / k.sum()
     k.flags.writeable = False
@@ -58,19 +58,15 @@ def kaiser_kernel(beta: float = 6.0, segment: int = 2048, sub: int = SUB) -> np.
 class SmearedModel:
     """S(f) of the module docstring on bins fb [Hz] (spacing df), smeared by the kernel."""
 
-    def __init__(self, fb: np.ndarray, df: float, kernel: np.ndarray, sub: int = SUB,
-                 parent: SmearedModel | None = None) -> None:
-        self.fb, self.df, self.sub = fb, df, sub
-        nf = (fb.size - 1) * sub + 2 * HALF * sub + 1
-        fine = fb[0] - HALF * df + np.arange(nf) * df / sub
+    def __init__(self, fb: np.ndarray, df: float, kernel: np.ndarray) -> None:
+        self.fb, self.df = fb, df
+        nf = (fb.size - 1) * SUB + 2 * HALF * SUB + 1
+        fine = fb[0] - HALF * df + np.arange(nf) * df / SUB
         self.f = np.abs(fine)  # a one-sided PSD mirrors the bins below 0 Hz
         self.kernel = kernel
-        # a parent's background parametrisation (a finer model of a few of its bins)
-        span = (fb[0], fb[-1]) if parent is None else (parent.fb[0], parent.fb[-1])
-        self.fref = float(np.sqrt(max(span[0], df) * span[1])) if parent is None \
-            else parent.fref
+        self.fref = float(np.sqrt(max(fb[0], df) * fb[-1]))
         self.L = 0.5 * np.log((self.f**2 + df**2) / self.fref**2)
-        self.u = (self.f - 0.5 * (span[0] + span[1])) / max(span[1] - span[0], df)
+        self.u = (self.f - 0.5 * (fb[0] + fb[-1])) / max(fb[-1] - fb[0], df)
 
     @staticmethod
     def amp_index(k: int) -> list[tuple[int, int]]:
@@ -128,7 +124,7 @@ class SmearedModel:
     def smear(self, m: np.ndarray) -> np.ndarray:
         """Fine-grid values m (fine points [x columns]) seen through the kernel at the bins.
         (einsum's own loops: BLAS threads cost more than these small products.)"""
-        win = np.lib.stride_tricks.sliding_window_view(m, self.kernel.size, axis=0)[::self.sub]
+        win = np.lib.stride_tricks.sliding_window_view(m, self.kernel.size, axis=0)[::SUB]
         return np.einsum("i...j,j->i...", win, self.kernel)
 
     def psd(self, th: np.ndarray, k: int) -> np.ndarray:

@@ -247,11 +247,12 @@ def select(orders: list[dict], span: tuple[float, float], df: float, lp: np.ndar
         chosen["without"].append(without)
         if sub_bin:  # the line's frequency from its kernel-shaped peak in the data
             i = int(np.argmin(np.abs(fb - f)))
+            j = int(round(fb[i] / df))  # bin j is at j df, printed rounded to 0.1 Hz
             d = None if not 0 < i < fb.size - 1 else line_offset_background(
-                np.exp(lp[i - 1:i + 2]), int(round(fb[i] / df)))
+                np.exp(lp[i - 1:i + 2]), j)
             if d is not None:
                 fs.append(f)
-                f = float(fb[i] + d * df)
+                f = float((j + d) * df)
         z_sd = float(np.hypot(m["damping_sd"], 0.5 * (max(zs) - min(zs))))
         if 2 * z * f < MAIN_LOBE_BINS * df:  # the kernel's width, not the mode's
             z_sd = max(z_sd, z)

@@ -6,9 +6,10 @@ result validated again, so a file, ``--set`` and `Config.with_overrides` share o
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
-from pydantic import ValidationError
+from pydantic import ValidationError, model_validator
 
 from fcrm.config._beam import DIRECT, MATERIAL_KEYS, _keys
 from fcrm.config._geometry import ALL_DIMENSIONS, DIMENSIONS
@@ -82,6 +83,20 @@ class Config(_Frozen):
     drive: Drive = Drive()
     gravity: Gravity = Gravity()
 
+    @model_validator(mode="after")
+    def _spatial(self) -> Config:
+        p, length = self.payload, self.beam.length
+        if math.hypot(p.offset_y, p.offset_z) > length:
+            key = "offset_y" if abs(p.offset_y) >= abs(p.offset_z) else "offset_z"
+            raise ValueError(f"payload.{key}: the payload's centre of mass lies "
+                             f"{math.hypot(p.offset_y, p.offset_z):g} m from the tip's axis, "
+                             f"more than the arm's length beam.length = {length:g} m")
+        if self.model.planes == 2 and self.beam.shape is None:
+            raise ValueError("model.planes: 2 needs a section shape (beam.section and its "
+                             "dimensions); beam.area and beam.second_moment give neither the "
+                             "out-of-plane bending stiffness nor the torsion constant")
+        return self
+
     @property
     def mass_ratio(self) -> float:
         """Payload ratio m_bar = m_t / (rho A L) of the paper [-].
@@ -132,6 +147,7 @@ class Config(_Frozen):
         """
         data = self.model_dump(exclude_none=True)
         data["beam"] = self.beam.given()  # not the values resolved from material and paper
+        data["payload"] = self.payload.given()  # not the inertias resolved from each other
         _apply(data, overrides)
         return _validate(data)
 
@@ -189,6 +205,13 @@ def _apply(data: dict[str, Any], overrides: dict[str, Any]) -> None:
                 other = "dimensionless" if name == "ratio" else "ratio"
                 if other not in given:
                     data["damping"].pop(other, None)
+        if section == "payload":
+            # the inertia about the tip and the one about the centre of mass: one replaces
+            # the other (the one not given is resolved again from the parallel axes)
+            for name, other in (("rotary_inertia", "inertia_yy"),
+                                ("inertia_yy", "rotary_inertia")):
+                if name in given and other not in given:
+                    data["payload"].pop(other, None)
         if section == "gravity":
             # one form replaces the other, as for the beam section
             for name in given:
@@ -213,7 +236,7 @@ def _validate(data: dict[str, Any]) -> Config:
         loc = loc.replace(".function-after[_number(), float]", "")
         msg = err["msg"].removeprefix("Value error, ")
         key = loc if loc else "config"
-        if msg.startswith(("beam.", "damping.", "drive.", "gravity:")):
+        if msg.startswith(("beam.", "damping.", "drive.", "gravity:", "payload.", "model.")):
             raise ConfigError(msg) from None
         raise ConfigError(f"{key}: {msg}") from None
 

@@ -22,24 +22,91 @@ from fcrm.config._numbers import _number as _number
 
 
 class Payload(_Frozen):
-    """Tip payload: mass [kg] and rotary inertia about the tip [kg m^2].
+    """Tip payload: a rigid body of mass m_t [kg] with its inertias [kg m^2] and the offset
+    of its centre of mass from the tip's axis [m].
+
+    Axes: x along the arm (clamp to tip), z the planar model's bending direction (across
+    `beam.thickness`), y the out-of-plane direction (across `beam.width`). The planar model
+    (``model.planes = 1``) reads `mass` and `rotary_inertia` only; the three-dimensional modes
+    (``model.planes = 2``, `fcrm.spatial`) read all of them (docs/spatial.md).
 
     Parameters
     ----------
     mass : float, default 0.0
         Payload mass m_t [kg], >= 0.
     rotary_inertia : float, default 0.0
-        Rotary inertia J_t about the tip [kg m^2], >= 0.
+        Rotary inertia J_t about the tip's y axis (the axis of planar bending) [kg m^2], >= 0:
+        inertia_yy + mass * offset_z^2 (parallel axes). Resolved from `inertia_yy` when only
+        that is given; with neither, the point mass's mass * offset_z^2.
+    offset_y, offset_z : float, default 0.0
+        Centre of mass of the payload from the tip's axis, along y and z [m]; its distance
+        from the axis is at most the arm's length.
+    inertia_xx, inertia_zz : float, default 0.0
+        Inertias about the payload's centre of mass, axes parallel to x and z [kg m^2], >= 0
+        (principal axes along the arm's axes).
+    inertia_yy : float, optional
+        Inertia about the centre of mass, axis parallel to y [kg m^2], >= 0 (default
+        rotary_inertia - mass * offset_z^2, which must not be negative).
 
     Examples
     --------
     >>> from fcrm.config import Payload
     >>> Payload(mass=0.05).rotary_inertia  # a point mass unless given
     0.0
+    >>> p = Payload(mass=0.1, offset_z=0.02, inertia_yy=1e-5)  # J_t = I_yy + m e_z^2
+    >>> print(f"J_t = {p.rotary_inertia:.2e} kg m^2")
+    J_t = 5.00e-05 kg m^2
     """
 
     mass: NonNegative = 0.0
     rotary_inertia: NonNegative = 0.0
+    offset_y: Num = 0.0
+    offset_z: Num = 0.0
+    inertia_xx: NonNegative = 0.0
+    inertia_yy: NonNegative | None = None
+    inertia_zz: NonNegative = 0.0
+
+    @model_validator(mode="after")
+    def _parallel_axes(self) -> Payload:
+        given = self.model_fields_set
+        shift = self.mass * self.offset_z**2  # parallel-axis part of J_t
+        if self.inertia_yy is not None and "rotary_inertia" in given:
+            tip = self.inertia_yy + shift
+            if abs(self.rotary_inertia - tip) > 1e-9 * max(tip, self.rotary_inertia, 1e-300):
+                raise ValueError(
+                    f"payload.rotary_inertia: {self.rotary_inertia:g} kg m^2 disagrees with "
+                    f"payload.inertia_yy + payload.mass * payload.offset_z^2 = {tip:g} kg m^2 "
+                    "(give one of them)")
+        elif self.inertia_yy is not None:
+            object.__setattr__(self, "rotary_inertia", self.inertia_yy + shift)
+        elif "rotary_inertia" in given:
+            iyy = self.rotary_inertia - shift
+            if iyy < -1e-9 * shift:
+                raise ValueError(
+                    f"payload.rotary_inertia: {self.rotary_inertia:g} kg m^2 about the tip is "
+                    f"less than payload.mass * payload.offset_z^2 = {shift:g} kg m^2, the "
+                    "offset's own part (give payload.inertia_yy about the centre of mass)")
+            object.__setattr__(self, "inertia_yy", max(iyy, 0.0))
+        else:  # a point mass at the offset
+            object.__setattr__(self, "rotary_inertia", shift)
+            object.__setattr__(self, "inertia_yy", 0.0)
+        return self
+
+    def given(self) -> dict[str, Any]:
+        """The keys given by the user (not the inertias resolved from each other).
+
+        Returns
+        -------
+        dict
+            Key to value, for the keys the payload was built with.
+
+        Examples
+        --------
+        >>> from fcrm.config import Payload
+        >>> Payload(mass=0.1, inertia_yy=1e-5).given()
+        {'inertia_yy': 1e-05, 'mass': 0.1}
+        """
+        return {k: getattr(self, k) for k in sorted(self.model_fields_set)}
 
 
 class Damping(_Frozen):
@@ -139,6 +206,11 @@ class Model(_Frozen):
         The paper's bookkeeping parameter [-], in (0, 1].
     kinematics : {"cubic", "exact"}
         Cubic reduced-order model, or the geometrically exact arm for large deflection.
+    planes : {1, 2}, default 1
+        1: bending in the plane of vibration only (the paper's model); 2: bending in both
+        planes (`fcrm.spatial`, the linear modes so far).
+    twist : bool, default False
+        With ``planes = 2``: the twist of the arm as a third field (St Venant torsion).
 
     Examples
     --------
@@ -151,6 +223,15 @@ class Model(_Frozen):
     formulation: Literal["consistent", "ju2017"] = "consistent"
     epsilon: Annotated[float, BeforeValidator(_number), Field(gt=0, le=1)] = 1.0
     kinematics: Literal["cubic", "exact"] = "cubic"
+    planes: Annotated[int, BeforeValidator(_integer), Field(ge=1, le=2)] = 1
+    twist: bool = False
+
+    @model_validator(mode="after")
+    def _twist_needs_planes(self) -> Model:
+        if self.twist and self.planes != 2:
+            raise ValueError("model.twist: needs model.planes = 2 (the planar model has no "
+                             "twist)")
+        return self
 
 
 class Harmonic(_Frozen):

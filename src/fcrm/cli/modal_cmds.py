@@ -121,6 +121,9 @@ def modes_cmd(
     for m in masses:
         require(m >= 0 and m == m, f"--payloads: masses must be >= 0 kg (got {m})")
     n = cfg.model.modes
+    if cfg.model.planes == 2:
+        spatial_modes_output(cfg, method, json_, plot)
+        return
     if gravity:
         rows, ginfo = gravity_rows(cfg, method, n)
     else:
@@ -151,6 +154,41 @@ def modes_cmd(
         Console().print(f"buckling: load factor {bk['load_factor']:.4g} (margin "
                         f"{100 * bk['margin']:.1f} %), critical payload "
                         f"{bk['critical_payload_kg']:.4g} kg")
+    if plot is not None:
+        Console(stderr=True).print(f"wrote {plot}")
+
+
+def spatial_modes_output(cfg, method: str, json_: bool, plot: Path | None) -> None:
+    """`fcrm modes` with model.planes = 2: the coupled modes of both planes and the twist,
+    each with its kind and its strain-energy participation."""
+    from fcrm.spatial import spatial_modes
+
+    require(method == "analytic", f"--method: model.planes = 2 has the analytic modes only "
+                                  f"(got {method!r})")
+    require(not cfg.gravity.active, "gravity: model.planes = 2 does not take gravity yet "
+                                    "(the modes about a sagged equilibrium are planar)")
+    res = spatial_modes(cfg)
+    if plot is not None:
+        from fcrm.plots.style import save_figure
+
+        save_figure(res.plot().figure, plot)
+    d = res.to_dict()
+    if json_:
+        emit_json({"method": method, "payload_kg": cfg.payload.mass, "planes": 2,
+                   "twist": d["twist"], "modes": d["modes"], "static_tip_mm": 0.0})
+        return
+    twist = "with twist" if d["twist"] else "torsionally rigid"
+    table = Table(title=f"{method} modes in both planes ({twist}), m_t = "
+                        f"{cfg.payload.mass:g} kg, offset ({cfg.payload.offset_y:g}, "
+                        f"{cfg.payload.offset_z:g}) m")
+    for col in ("mode", "frequency [Hz]", "kind", "in-plane [%]", "out-of-plane [%]",
+                "twist [%]"):
+        table.add_column(escape(col), justify="right")
+    for r in d["modes"]:
+        p = r["participation"]
+        table.add_row(str(r["index"]), f"{r['frequency_hz']:.4f}", r["kind"],
+                      *(f"{100 * p[k]:.1f}" for k in ("bending_in", "bending_out", "twist")))
+    Console().print(table)
     if plot is not None:
         Console(stderr=True).print(f"wrote {plot}")
 

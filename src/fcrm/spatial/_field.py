@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -258,12 +258,14 @@ def scaled_determinant(arm: SpatialArm, omega: float) -> float:
     return float(np.linalg.det(boundary_matrix(arm, omega)))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _clamped_clamped_root(n: int) -> float:
     """lambda_n of cos(l) cosh(l) = 1, n >= 1 (4.7300, 7.8532, ...)."""
     mid = (n + 0.5) * math.pi
-    return brentq(lambda x: math.cos(x) - 2.0 * math.exp(-x) / (1.0 + math.exp(-2.0 * x)), mid - 0.1, mid + 0.1,
-                  xtol=1e-15, rtol=1e-15)
+    def g(x: float) -> float:  # cos x - 1 / cosh x, bounded
+        return math.cos(x) - 2.0 * math.exp(-x) / (1.0 + math.exp(-2.0 * x))
+
+    return brentq(g, mid - 0.1, mid + 0.1, xtol=1e-15, rtol=1e-15)
 
 
 def _clamped_clamped_count(lam: float) -> int:

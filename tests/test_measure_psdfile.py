@@ -131,8 +131,9 @@ def test_shaper_columns_white_excitation(tmp_path):
 
 @pytest.mark.parametrize("name, peak_hz", [
     pytest.param("resonances_x_20220317_143228.csv", 58.3, marks=pytest.mark.xfail(
-        reason="not met yet: the 58 Hz peak and the 69 Hz shoulder are fitted as one broad "
-               "mode at 61.6 Hz (zeta 0.17), 3.3 Hz off")),
+        reason="not met yet: the 58 Hz peak (x channel) and the 69 Hz peak (z channel) are "
+               "fitted as one broad mode at 61.6 Hz (zeta 0.17), 3.3 Hz off; a joint fit of "
+               "the three channels with shared poles also gives one pole at 62-63 Hz")),
     ("resonances_y_20220317_143943.csv", 42.9)])
 def test_real_klipper_files(name, peak_hz):
     """The dominant mode within two bins of the documented psd_xyz peak; no mode within the
@@ -195,3 +196,23 @@ def test_sub_bin_line_on_background():
             y = 3.0 * (kern(j - delta) + kern(2 * i + j + delta))
             y = y + 0.1 * y[1]
             assert abs(line_offset_background(y, i) - delta) < 2e-3
+
+
+def test_joint_channel_model_jacobian():
+    """The joint channel model's analytic derivatives against central differences (step 1e-6,
+    agreement to 1e-6 of the largest derivative)."""
+    from fcrm.measure._psdjoint import JointModel
+    from fcrm.measure._psdmodel import kaiser_kernel
+
+    df = 1.5625
+    model = JointModel(np.arange(5, 60) * df, df, kaiser_kernel(), 3, 1)
+    rng = np.random.default_rng(0)
+    th = np.concatenate([[0.1, 0.5, -0.2], [-3, 0.3, -4, 0.1, -3.5, -0.2],
+                         np.log([40.0, 4.0, 70.0, 8.0]), [0.3, -0.5], rng.standard_normal(6)])
+    _, jac = model.fine(th, 2, jac=True)
+    num = np.zeros_like(jac)
+    for i in range(th.size):
+        e = np.zeros_like(th)
+        e[i] = 1e-6
+        num[:, :, i] = (model.fine(th + e, 2) - model.fine(th - e, 2)) / 2e-6
+    assert np.abs(num - jac).max() < 1e-6 * np.abs(jac).max()

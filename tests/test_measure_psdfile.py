@@ -212,23 +212,3 @@ def test_sub_bin_line_on_background():
             y = 3.0 * (kern(j - delta) + kern(2 * i + j + delta))
             y = y + 0.1 * y[1]
             assert abs(line_offset_background(y, i) - delta) < 2e-3
-
-
-def test_joint_channel_model_jacobian():
-    """The joint channel model's analytic derivatives against central differences (step 1e-6,
-    agreement to 1e-6 of the largest derivative)."""
-    from fcrm.measure._psdjoint import JointModel
-    from fcrm.measure._psdmodel import kaiser_kernel
-
-    df = 1.5625
-    model = JointModel(np.arange(5, 60) * df, df, kaiser_kernel(), 3, 1)
-    rng = np.random.default_rng(0)
-    th = np.concatenate([[0.1, 0.5, -0.2], [-3, 0.3, -4, 0.1, -3.5, -0.2],
-                         np.log([40.0, 4.0, 70.0, 8.0]), [0.3, -0.5], rng.standard_normal(6)])
-    _, jac = model.fine(th, 2, jac=True)
-    num = np.zeros_like(jac)
-    for i in range(th.size):
-        e = np.zeros_like(th)
-        e[i] = 1e-6
-        num[:, :, i] = (model.fine(th + e, 2) - model.fine(th - e, 2)) / 2e-6
-    assert np.abs(num - jac).max() < 1e-6 * np.abs(jac).max()

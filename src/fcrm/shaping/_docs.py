@@ -2,6 +2,12 @@
 
 from fcrm._docfill import docfill
 
+# Examples: one resonance at 50 Hz (damping ratio 0.1) on 1 Hz bins, as a scored PSD
+_PEAK50 = (
+    '>>> import numpy as np\n'
+    '>>> f = np.arange(0.0, 200.0, 1.0)\n'
+    '>>> p = 1.0 / ((1 - (f / 50.0) ** 2) ** 2 + (0.2 * f / 50.0) ** 2)')
+
 doc = docfill(
     # Examples: the modes of the 50 g arm
     ms=(
@@ -48,4 +54,15 @@ doc = docfill(
         '    Square-corner velocity [mm/s].\n'
         'max_smoothing_mm : float\n'
         '    Smoothing limit [mm], > 0.'),
+    # Examples: one PSD peak at 50 Hz (`_PEAK50`); with Klipper's pick for it
+    peak50=_PEAK50,
+    peak50_pick=(
+        f'{_PEAK50}\n'
+        '>>> from fcrm.shaping import klipper_pick\n'
+        '>>> kp = klipper_pick(f, p)'),
+    # Examples: one PSD peak at 50 Hz (`_PEAK50`) and the spectrum design (standard types only)
+    peak50_design=(
+        f'{_PEAK50}\n'
+        '>>> from fcrm.shaping import design_for_spectrum\n'
+        '>>> d = design_for_spectrum(f, p, convolutions=False, si=False)'),
 )

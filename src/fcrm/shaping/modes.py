@@ -237,7 +237,7 @@ def record_band_hz(ident) -> tuple[float, float]:
     %(ex_tap_ident)s
     >>> from fcrm.shaping import record_band_hz
     >>> print("%.1f to %.0f Hz" % record_band_hz(ident))
-    2.5 to 160 Hz
+    1.0 to 160 Hz
     """
     lo, hi = ident.details.get("band_hz", (0.0, math.inf))
     return float(lo), float(hi)

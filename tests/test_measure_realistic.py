@@ -60,8 +60,11 @@ def test_weak_first_mode_tap(tmp_path):
         assert abs(m.frequency_hz - gen.frequencies_hz[k]) < 4 * m.frequency_sd_hz + 1e-3
 
 
-@pytest.mark.xfail(reason="heavily damped modes of a single move (zeta 0.12-0.18, 1.1 s) are "
-                          "not yet identified within 1 % / 25 %", strict=False)
+@pytest.mark.xfail(reason="single 1.1 s move, 24 / 31 Hz, zeta 0.12 / 0.18: auto finds no mode "
+                          "(onset ratio 1.16: no decay; SSI-cov biased by the non-white move "
+                          "input); the switch-response fit (fcrm.measure.moves, not yet wired) "
+                          "finds 23.56 Hz / 0.137 only: mode 2 is 3-4 SDs, 30.3 Hz (-2.2 %) "
+                          "at detected switch times (6 ms late)", strict=False)
 def test_move_record_two_heavily_damped_modes(tmp_path):
     gen = move_record()
     _, ident = _identify(gen, tmp_path)
@@ -72,7 +75,8 @@ def test_move_record_two_heavily_damped_modes(tmp_path):
 
 
 @pytest.mark.xfail(reason="three broad modes (zeta 0.1-0.25) under coloured base excitation "
-                          "seen by a turned sensor: only the first is found yet", strict=False)
+                          "seen by a turned sensor: SSI-cov finds only the first (38.65 Hz, "
+                          "+1.7 %, zeta 0.085); no coloured-input PSD fit yet", strict=False)
 def test_turned_sensor_broadband_record(tmp_path):
     gen = ambient_record()
     _, ident = _identify(gen, tmp_path)

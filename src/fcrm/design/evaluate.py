@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from fcrm.config import Config
+from fcrm.design.fast import RomCache, modal_move_residual, mode_set
 from fcrm.design.spec import REQUIREMENTS, DesignSpec
 
 ACTIVE = 1e-3  # a requirement is active (binding) within this relative margin
@@ -50,12 +51,12 @@ def move_time_s(spec: DesignSpec) -> float:
     return d / v + v / a if v * v < d * a else 2 * math.sqrt(d / a)
 
 
-def _shaper(spec: DesignSpec, cfg: Config):
+def _shaper(spec: DesignSpec, cache: RomCache):
     """fcrm's recommended standard shaper over the payload range's two ends."""
-    from fcrm.shaping import STANDARD_TYPES, design_shapers, model_modes
+    from fcrm.shaping import STANDARD_TYPES, design_shapers
 
     ends = sorted({min(spec.payloads_kg), max(spec.payloads_kg)})
-    return design_shapers([model_modes(cfg, p) for p in ends], types=STANDARD_TYPES
+    return design_shapers([mode_set(cache.rom(p), p) for p in ends], types=STANDARD_TYPES
                           ).recommended.shaper
 
 
@@ -97,6 +98,7 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
     from fcrm.statics.stress import arm_stress
 
     heavy = _heaviest(spec, cfg)
+    cache = RomCache(cfg)
     req, out = spec.requirements, {}
     if "min_frequency_hz" in req:
         if full:
@@ -122,15 +124,16 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
         from fcrm.design.ripple import ripple_margin_value
 
         rm = ripple_margin_value(cfg, spec.payloads_kg, spec.speeds_m_s,
-                                 req["min_ripple_margin"], refine=full, extra=extra)
+                                 req["min_ripple_margin"], refine=full, extra=extra,
+                                 cache=cache)
         out["min_ripple_margin"] = rm["margin"]
         ripple_at = (rm["payload_kg"], rm["speed_m_s"])
     shaper = None
     if "max_residual_mm" in req or "cycle_time" in spec.objectives:
         if "max_residual_mm" in req:
-            shaper = _shaper(spec, cfg)
+            shaper = _shaper(spec, cache)
     if "max_residual_mm" in req:
-        out["max_residual_mm"] = _residual(spec, cfg, shaper, full)
+        out["max_residual_mm"] = _residual(spec, cache, shaper, full)
     cycle = None
     if "distance_m" in spec.move:
         cycle = move_time_s(spec) + (0.0 if shaper is None else shaper.duration_s)
@@ -138,23 +141,23 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
             "shaper": None if shaper is None else shaper.type, "ripple_at": ripple_at}
 
 
-def _residual(spec: DesignSpec, cfg: Config, shaper: Any, full: bool) -> float:
-    """Largest residual [mm] over the payload range's ends (full: every payload of the
-    grid, the cubic model simulated)."""
-    from fcrm.rom import build_rom
-    from fcrm.shaping.verify import linear_move_residual, simulate_move
+def _residual(spec: DesignSpec, cache: RomCache, shaper: Any, full: bool) -> float:
+    """Largest residual [mm] over the payload range's ends, the linear modal response in
+    closed form (full: every payload of the grid, the cubic model simulated)."""
+    from fcrm.shaping.verify import apply_shaper, simulate_move
 
     move = move_of(spec)
+    segments = apply_shaper(move, shaper).move.segments
     payloads = spec.payloads_kg if full else sorted({min(spec.payloads_kg),
                                                      max(spec.payloads_kg)})
     worst = 0.0
     for p in payloads:
-        rom = build_rom(cfg.with_overrides({"payload.mass": p}))
+        rom = cache.rom(p)
         if full:
             r = simulate_move(rom, move, shaper)["residual_tip_mm"]
             r = math.inf if r is None else r
         else:
-            r = linear_move_residual(rom, move, shaper)
+            r = modal_move_residual(rom, segments)
         worst = max(worst, r)
     return worst
 

@@ -76,11 +76,30 @@ class DesignResult:
         return ax
 
 
-class _Problem:
-    """Evaluations of one discrete combination over its scaled continuous variables."""
+def evaluate_point(task: tuple) -> dict:
+    """One design's requirement values and margins (an executor's task: (spec, values,
+    extra ripple points)); a geometry the config refuses (wall > half the width) is marked
+    invalid."""
+    spec, values, extra = task
+    try:
+        ev = requirement_values(spec, spec.config(values), extra=extra)
+        # finite for the optimiser's differences (an unbounded margin: far from binding)
+        ev["margins"] = {k: float(np.clip(v, -1e6, 1e6)) for k, v in
+                         margins(spec, ev["values"]).items()}
+    except DesignError:
+        raise
+    except ValueError:
+        ev = {"margins": {k: -1.0 for k in spec.requirements}, "mass_kg": math.inf,
+              "cycle_time_s": math.inf, "invalid": True}
+    return ev
 
-    def __init__(self, spec: DesignSpec, fixed: dict[str, Any]):
-        self.spec, self.fixed = spec, fixed
+
+class _Problem:
+    """Evaluations of one discrete combination over its scaled continuous variables; batches
+    go through the executor (serial, processes or dask: fcrm.sweep.executors)."""
+
+    def __init__(self, spec: DesignSpec, fixed: dict[str, Any], executor: Any = None):
+        self.spec, self.fixed, self.executor = spec, fixed, executor
         self.cont = spec.continuous
         self.lo = np.array([v.bounds[0] for v in self.cont])
         self.hi = np.array([v.bounds[1] for v in self.cont])
@@ -92,28 +111,42 @@ class _Problem:
         return {**self.fixed, **{v.key: float(x) for v, x in
                                  zip(self.cont, self.lo + (self.hi - self.lo) * u, strict=True)}}
 
+    @staticmethod
+    def _key(u) -> tuple:
+        return tuple(np.round(np.asarray(u, float), 15))
+
+    def batch(self, us) -> list[dict]:
+        """The evaluations of many points (the new ones at once through the executor)."""
+        us = [np.asarray(u, float) for u in us]
+        todo: dict[tuple, np.ndarray] = {}
+        for u in us:
+            key = self._key(u)
+            if key not in self._cache:
+                todo.setdefault(key, u)
+        if todo:
+            keys = list(todo)
+            tasks = [(i, (self.spec, self.values(todo[key]), self.extra))
+                     for i, key in enumerate(keys)]
+            if self.executor is None or len(tasks) == 1:
+                results = [(i, evaluate_point(t)) for i, t in tasks]
+            else:
+                results = list(self.executor.imap_unordered(_indexed, tasks))
+            for i, ev in results:
+                self._cache[keys[i]] = ev
+            self.count += len(keys)
+        return [self._cache[self._key(u)] for u in us]
+
     def __call__(self, u) -> dict:
-        key = tuple(np.round(np.asarray(u, float), 15))
-        hit = self._cache.get(key)
-        if hit is None:
-            self.count += 1
-            try:
-                cfg = self.spec.config(self.values(np.asarray(u, float)))
-                ev = requirement_values(self.spec, cfg, extra=self.extra)
-                # finite for the optimiser's differences (an unbounded margin: far from binding)
-                ev["margins"] = {k: float(np.clip(v, -1e6, 1e6)) for k, v in
-                                 margins(self.spec, ev["values"]).items()}
-            except DesignError:
-                raise
-            except ValueError:  # a geometry the config refuses (wall > half the width)
-                ev = {"margins": {k: -1.0 for k in self.spec.requirements}, "mass_kg": math.inf,
-                      "cycle_time_s": math.inf, "invalid": True}
-            hit = self._cache[key] = ev
-        return hit
+        return self.batch([u])[0]
 
     def worst(self, u) -> float:
         m = self(u)["margins"]
         return min(m.values()) if m else 0.0
+
+
+def _indexed(task: tuple) -> tuple[int, dict]:
+    i, t = task
+    return i, evaluate_point(t)
 
 
 def _objective(ev: dict, name: str) -> float:
@@ -138,7 +171,7 @@ def _single(prob: _Problem, name: str, start: np.ndarray | None = None,
         return np.zeros(0)
     if start is None:
         pts = _grid(d, first_look)
-        evs = [prob(u) for u in pts]
+        evs = prob.batch(pts)
         worst = np.array([min(e["margins"].values()) if e["margins"] else 0.0 for e in evs])
         obj = np.array([_objective(e, name) for e in evs])
         feas = worst >= FEASIBLE
@@ -163,7 +196,8 @@ def _single(prob: _Problem, name: str, start: np.ndarray | None = None,
 
 
 def _front(prob: _Problem, names: tuple[str, ...], pop: int, gens: int) -> list[np.ndarray]:
-    """NSGA-II over one combination's continuous variables (pymoo), constraints as g <= 0."""
+    """NSGA-II over one combination's continuous variables (pymoo), constraints as g <= 0;
+    the final population (its non-dominated feasible members are the front)."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
@@ -176,15 +210,13 @@ def _front(prob: _Problem, names: tuple[str, ...], pop: int, gens: int) -> list[
             super().__init__(n_var=d, n_obj=len(names), n_ieq_constr=nreq, xl=0.0, xu=1.0)
 
         def _evaluate(self, x, out, *args, **kwargs):
-            evs = [prob(u) for u in x]
+            evs = prob.batch(x)
             out["F"] = np.array([[min(_objective(e, n), 1e30) for n in names] for e in evs])
             out["G"] = np.array([[-max(e["margins"].get(k, 0.0), -1e30)
                                   for k in prob.spec.requirements] or [0.0] for e in evs])
 
     res = minimize(P(), NSGA2(pop_size=pop), ("n_gen", gens), seed=1, verbose=False)
-    if res.X is None:
-        return []
-    return [np.atleast_1d(x) for x in np.atleast_2d(res.X)]
+    return [np.atleast_1d(x) for x in np.atleast_2d(res.pop.get("X"))]
 
 
 def _design_dict(spec: DesignSpec, prob: _Problem, u: np.ndarray) -> dict:
@@ -201,7 +233,8 @@ def _dominates(a: dict, b: dict, names) -> bool:
 
 
 def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
-                    gens: int = 25, first_look: int = 200) -> DesignResult:
+                    gens: int = 25, first_look: int = 200, executor: Any = None
+                    ) -> DesignResult:
     """Find the lightest design (one objective) or the Pareto front (two) of the spec.
 
     Parameters
@@ -215,6 +248,11 @@ def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
     first_look : int
         Points of the grid first look per discrete combination (one objective), at least 3
         per continuous variable.
+    executor : optional
+        Where batches of evaluations run (a generation, the first look's grid, the
+        verifications): an executor of fcrm.sweep.executors (``SerialExecutor``,
+        ``ProcessExecutor``, ``DaskExecutor``: a LocalCluster or an external scheduler),
+        entered here; default: in this process. The result does not depend on it.
 
     Returns
     -------
@@ -237,21 +275,33 @@ def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
     'cfrp_ud'
     """
     t0 = time.perf_counter()
+    if executor is None:
+        return _optimise(spec, verify, pop, gens, first_look, None, t0)
+    with executor as ex:
+        return _optimise(spec, verify, pop, gens, first_look, ex, t0)
+
+
+def _optimise(spec: DesignSpec, verify: bool, pop: int, gens: int, first_look: int,
+              executor: Any, t0: float) -> DesignResult:
     names = spec.objectives
     found: list[dict] = []
     evaluations = 0
     least: tuple[float, dict] | None = None
     for combo in spec.combinations():
-        prob = _Problem(spec, combo)
-        pts: list = []
-        for _ in range(EXCHANGE_ROUNDS):
-            if len(names) == 1 or not prob.cont:
+        prob = _Problem(spec, combo, executor)
+        if len(names) == 1 or not prob.cont:
+            pts: list = []
+            for _ in range(EXCHANGE_ROUNDS):
                 pts = [_single(prob, names[0], pts[0] if pts and pts[0] is not None
                                else None, first_look)]
-            else:
-                pts = _front(prob, names, pop, gens)
-            if not _exchange(spec, prob, pts):
-                break
+                if not _exchange(spec, prob, pts):
+                    break
+        else:  # NSGA-II once; the exchange re-checks its final population only
+            pts = _front(prob, names, pop, gens)
+            for _ in range(EXCHANGE_ROUNDS):
+                if not _exchange(spec, prob, _nondominated(prob, pts, names)):
+                    break
+                prob.batch(pts)
         for u in pts:
             if u is None:
                 continue
@@ -271,9 +321,13 @@ def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
     found.sort(key=lambda d: d["objectives"][key])
     if len(names) == 1:
         found = found[:1]
-    for d in found:
-        extra = d.pop("_extra", ())
-        d["verified"] = _verify(spec, d, extra) if verify else None
+    if verify:
+        tasks = [(i, (spec, d["variables"], d.get("_extra", ()))) for i, d in enumerate(found)]
+        fulls = dict(executor.imap_unordered(_verify_task, tasks) if executor is not None
+                     and len(tasks) > 1 else map(_verify_task, tasks))
+    for i, d in enumerate(found):
+        d.pop("_extra", None)
+        d["verified"] = _verify(spec, d, fulls[i]) if verify else None
     method = ("grid first look + scipy SLSQP (ftol 1e-12) per discrete combination"
               if len(names) == 1 else
               f"pymoo NSGA-II (population {pop}, {gens} generations) per discrete "
@@ -323,11 +377,23 @@ def _exchange(spec: DesignSpec, prob: _Problem, pts: list) -> bool:
     return True
 
 
-def _verify(spec: DesignSpec, d: dict, extra: tuple = ()) -> bool:
+def _verify_task(task: tuple) -> tuple[int, dict]:
+    """(index, the full analyses' requirement values) of one design (an executor's task)."""
+    i, (spec, variables, extra) = task
+    return i, requirement_values(spec, spec.config(variables), full=True, extra=extra)["values"]
+
+
+def _nondominated(prob: _Problem, pts: list, names: tuple[str, ...]) -> list:
+    """The feasible, non-dominated points of a population."""
+    ok = [u for u in pts if prob.worst(u) >= FEASIBLE]
+    obj = [[_objective(prob(u), n) for n in names] for u in ok]
+    return [u for u, a in zip(ok, obj, strict=True)
+            if not any(all(x <= y for x, y in zip(b, a, strict=True)) and b != a for b in obj)]
+
+
+def _verify(spec: DesignSpec, d: dict, full: dict) -> bool:
     """Every requirement met again by the full analyses (relative tolerance 1e-6 on the
     margin, the residual within 5 % of its limit: the cubic model against the linear one)."""
-    cfg = spec.config(d["variables"])
-    full = requirement_values(spec, cfg, full=True, extra=extra)["values"]
     m = margins(spec, full)
     tol = {"max_residual_mm": 0.05, "max_sag_mm": 2e-3}
     d["verification"] = {k: {"value": full[k], "margin": m[k]} for k in m}

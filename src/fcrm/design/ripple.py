@@ -26,7 +26,11 @@ from fcrm.config import Config
 MARGIN_CAP = 1e3   # fcrm.envelope's margin cap: margins above it are inf
 FAST_CAP = 8.0     # the optimiser's loop: margins above FAST_CAP x the limit count as inf
 MAX_ORDER = 4      # tongue orders n of the single-harmonic conditions
-TOP = 1            # per payload, exact margins at this many points nearest instability
+# the screen: every point's largest multiplier at k x the ripple, one batched Floquet call
+# per payload; the exact margin (fcrm.envelope.ripple_margin: ladder and regula falsi) only
+# at the MAX_CANDIDATES points nearest instability over all payloads together (refine: and
+# at every payload's nearest point)
+MAX_CANDIDATES = 3
 
 
 def ripple_rom(cfg: Config) -> Any:
@@ -82,14 +86,7 @@ def _condition_speed(cfg: Config, freqs_hz: np.ndarray, cond: tuple) -> float:
         cfg.drive.screw_lead * den * fr / abs(m)
 
 
-def _margins_at(cfg: Config, rom: Any, speeds: np.ndarray, k: float, cap: float
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """(indices, margins [-]) of the TOP points nearest instability at k x the ripple.
-
-    The margin is fcrm.envelope's (`ripple_margin`: first crossing of multiplier 1 on a
-    ladder of scales, refined by regula falsi) with the ladder based at k: the ripple is
-    given scaled by k and the margin found is multiplied by k."""
-    from fcrm.envelope import max_multipliers, ripple_margin
+def _scaled_specs(cfg: Config, speeds: np.ndarray, k: float) -> tuple[np.ndarray, list]:
     from fcrm.envelope._spectrum import axial_specs
 
     per, specs = axial_specs(cfg, speeds)
@@ -98,19 +95,32 @@ def _margins_at(cfg: Config, rom: Any, speeds: np.ndarray, k: float, cap: float
         sp = np.array(sp, float)
         sp[:, 1] *= k
         scaled.append(sp)
+    return per, scaled
+
+
+def _screen(cfg: Config, rom: Any, speeds: np.ndarray, k: float) -> dict[str, Any]:
+    """Every point's largest multiplier [-] at k x the ripple (one batched call)."""
+    from fcrm.envelope import max_multipliers
+
+    per, scaled = _scaled_specs(cfg, speeds, k)
     mu = max_multipliers(rom, per, scaled)
-    idx = np.argsort(-np.where(np.isfinite(mu), mu, 1e300))[:TOP]
-    return idx, k * ripple_margin(rom, per[idx], [scaled[i] for i in idx], mu[idx],
-                                  cap=cap / k)
+    return {"per": per, "specs": scaled, "mu": np.where(np.isfinite(mu), mu, 1e300)}
 
 
 def _one(cfg: Config, rom: Any, v: float, k: float, cap: float) -> float:
-    return float(min(_margins_at(cfg, rom, np.array([v]), k, cap)[1][0], 2 * cap))
+    """The margin [-] at one speed v [m/s]: fcrm.envelope's (`ripple_margin`: first crossing
+    of multiplier 1 on a ladder of scales, refined by regula falsi) with the ladder based at
+    k (the ripple given scaled by k, the margin found multiplied by k); above cap: 2 cap."""
+    from fcrm.envelope import ripple_margin
+
+    per, scaled = _scaled_specs(cfg, np.array([v]), k)
+    return float(min(k * ripple_margin(rom, per, scaled, cap=cap / k)[0], 2 * cap))
 
 
 def ripple_margin_value(cfg: Config, payloads_kg: tuple[float, ...],
                         speeds_m_s: tuple[float, ...], k: float, refine: bool = False,
-                        extra: tuple[tuple[float, float], ...] = ()) -> dict[str, Any]:
+                        extra: tuple[tuple[float, float], ...] = (),
+                        cache: Any = None) -> dict[str, Any]:
     """Least ripple margin [-] of a design over the payload x speed range.
 
     Parameters
@@ -127,6 +137,8 @@ def ripple_margin_value(cfg: Config, payloads_kg: tuple[float, ...],
         loop, where a larger margin is far from binding).
     extra : tuple of (payload [kg], speed [m/s])
         Further points (binding points found by an earlier refinement).
+    cache : fcrm.design.fast.RomCache, optional
+        The design's models per payload (built here when not given).
 
     Returns
     -------
@@ -150,23 +162,38 @@ def ripple_margin_value(cfg: Config, payloads_kg: tuple[float, ...],
     pays = sorted({*payloads_kg, *(p for p, _ in extra)})
     vextra = [v for _, v in extra]
     best = {"margin": math.inf, "payload_kg": None, "speed_m_s": None, "cond": None}
+    if cache is None:
+        from fcrm.design.fast import RomCache
+
+        cache = RomCache(cfg)
+    screens = []
     for p in pays:
-        cp = cfg.with_overrides({"payload.mass": float(p)})
-        rom = ripple_rom(cp)
+        cp, rom = cache.config(p), cache.ripple_rom(p)
         cent = tongue_speeds(cp, rom.natural_frequencies_hz, vlo, vhi)
         v = np.array([*speeds_m_s, *vextra, *(c[0] for c in cent)], float)
         conds = [None] * (len(speeds_m_s) + len(vextra)) + [c[1] for c in cent]
-        idx, mar = _margins_at(cp, rom, v, k, cap)
+        screens.append((p, cp, rom, v, conds, _screen(cp, rom, v, k)))
+    cand = sorted(((float(mu), a, i) for a, sc in enumerate(screens)
+                   for i, mu in enumerate(sc[-1]["mu"])), key=lambda c: -c[0])[:MAX_CANDIDATES]
+    if refine:  # and the point nearest instability of every payload
+        cand += [(0.0, a, int(np.argmax(sc[-1]["mu"]))) for a, sc in enumerate(screens)]
+    for a in sorted({c[1] for c in cand}):
+        from fcrm.envelope import ripple_margin
+
+        p, cp, rom, v, conds, lad = screens[a]
+        idx = np.array(sorted({c[2] for c in cand if c[1] == a}), int)
+        mar = k * ripple_margin(rom, lad["per"][idx], [lad["specs"][i] for i in idx],
+                                lad["mu"][idx], cap=cap / k)
         j = int(np.argmin(mar))
         if mar[j] < best["margin"]:
             best = {"margin": float(mar[j]), "payload_kg": float(p),
                     "speed_m_s": float(v[idx[j]]), "cond": conds[idx[j]], "_v": v}
     if refine and best["payload_kg"] is not None:
-        best = _refine(cfg, best, pays, (plo, phi), (vlo, vhi), k)
+        best = _refine(cache, best, pays, (plo, phi), (vlo, vhi), k)
     return {k_: best[k_] for k_ in ("margin", "payload_kg", "speed_m_s")}
 
 
-def _refine(cfg: Config, best: dict, pays: list[float], prange: tuple[float, float],
+def _refine(cache: Any, best: dict, pays: list[float], prange: tuple[float, float],
             vrange: tuple[float, float], k: float) -> dict:
     """The binding point refined: payload between its grid neighbours (the binding tongue's
     centre followed, or the binding grid speed kept), then speed between its neighbours."""
@@ -175,13 +202,9 @@ def _refine(cfg: Config, best: dict, pays: list[float], prange: tuple[float, flo
     p0, v0, cond = best["payload_kg"], best["speed_m_s"], best["cond"]
     # the searches look for margins below the coarse one: larger ones need not be resolved
     cap = min(MARGIN_CAP, FAST_CAP * max(k, best["margin"]))
-    cache: dict[float, tuple[Config, Any]] = {}
 
     def arm(p):
-        if p not in cache:
-            cp = cfg.with_overrides({"payload.mass": float(p)})
-            cache[p] = (cp, ripple_rom(cp))
-        return cache[p]
+        return cache.config(p), cache.ripple_rom(p)
 
     def speed_at(p):
         if cond is None:

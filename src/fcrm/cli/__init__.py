@@ -11,7 +11,7 @@ from fcrm.errors import FcrmInputError
 
 # each module registers its commands on `app` when imported
 for _name in ("continuation", "design", "envelope", "explore", "floquet", "measure", "modal",
-              "perturbation", "report", "rom", "shaper", "simulate", "sweep"):
+              "perturbation", "report", "rom", "shaper", "simulate", "spatial", "sweep"):
     import_module(f"fcrm.cli.{_name}_cmds")
 
 

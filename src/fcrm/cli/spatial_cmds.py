@@ -1,0 +1,48 @@
+"""`fcrm whirl`: stability of the planar orbits of an isotropic arm against whirling."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from fcrm.cli import common
+from fcrm.cli.app import app
+from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config
+from fcrm.cli.floquet_cmds import _grid
+
+
+@app.command("whirl")
+def whirl_cmd(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    omega: Annotated[tuple[float, float, float] | None, typer.Option(
+        "--omega", help="Excitation frequencies F1 F2 NF [Hz].")] = None,
+    a0: Annotated[tuple[float, float, float] | None, typer.Option(
+        "--a0", help="Base acceleration amplitudes A1 A2 NA [m/s^2].")] = None,
+    lateral: Annotated[bool, typer.Option(
+        "--lateral", help="Drive the planar orbit by the in-plane lateral base acceleration "
+        "instead of the axial one.")] = False,
+    plot: PlotOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Whirling boundary over (Omega, a0) of an arm with an isotropic section (square or round
+    tube or bar): the Floquet multipliers of each steady planar orbit against out-of-plane
+    perturbations (model.modes modes per plane); max |multiplier| > 1: the arm whirls."""
+    from fcrm.whirl import whirl_boundary
+
+    f = _grid("--omega", omega, 0.0, strict=True)
+    a = _grid("--a0", a0, 0.0, strict=True)
+    cfg = get_config(config, set_)
+    res = whirl_boundary(cfg, f, a, excitation="lateral" if lateral else "axial")
+    if plot is not None:
+        from fcrm.plots import save_figure
+
+        save_figure(res.plot().figure, plot)
+    if json_:
+        emit_json(res.to_dict())
+        return
+    typer.echo(f"{res.excitation} excitation, {res.modes_per_plane} modes per plane")
+    common.echo_lines((f"  {fj:.4g} Hz: whirls from a0 = {o:.4g} m/s^2"
+                       for fj, o in zip(f, res.onset(), strict=True) if o is not None),
+                      "  no whirling in the range")

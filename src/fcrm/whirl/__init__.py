@@ -1,0 +1,17 @@
+"""Nonlinear motion of an isotropic arm in both planes and its whirling (docs/spatial.md).
+
+`build_spatial_rom`: the 2N-mode ReducedOrderModel (w and v on the planar modes);
+`whirl_multipliers` / `whirl_boundary`: the Floquet multipliers of a planar periodic orbit
+in the out-of-plane variational equation, over an (Omega, a0) grid.
+"""
+
+from fcrm.whirl.boundary import WhirlBoundary, whirl_boundary, whirl_multipliers
+from fcrm.whirl.rom3d import (
+    build_spatial_rom,
+    check_isotropic,
+    out_of_plane_forcing,
+    plane_split,
+)
+
+__all__ = ["build_spatial_rom", "check_isotropic", "out_of_plane_forcing", "plane_split",
+           "WhirlBoundary", "whirl_boundary", "whirl_multipliers"]

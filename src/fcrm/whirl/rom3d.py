@@ -1,0 +1,212 @@
+"""The nonlinear arm bending in both planes: a 2N-mode ReducedOrderModel (docs/spatial.md).
+
+Inextensible arm with an isotropic section (EI_y = EI_z = EI), no twist, a tip payload of
+mass m_t and rotary inertia J_t about both transverse tip axes, no offset, no spin inertia.
+Deflections w(x, t) (along z, the planar model's plane) and v(x, t) (along y) on the planar
+modes phi_k: q = [q_w (N); q_v (N)]. To cubic order in the equations:
+
+    u' = -1/2 (v'^2 + w'^2),   kappa^2 = v''^2 + w''^2 + (v' v'' + w' w'')^2,
+    |t_dot(L)|^2 = v_dot'^2 + w_dot'^2 + (v' v_dot' + w' w_dot')^2   (tip rotation rate)
+
+and with p(A) the plane of coordinate A, phi_A the shape of its mode:
+
+    M0, K, C, G = blockdiag(planar, planar),   f = [f; 0] (lateral Rz'' along w)
+    E_MIKL = d_{p(M)p(I)} d_{p(K)p(L)} E^planar_{mikl}
+    K3 = 2 sym(D),  D_ABCD = d_{p(A)p(B)} d_{p(C)p(D)} int EI phi_A' phi_B'' phi_C' phi_D''
+
+so the model has the planar model's algebraic form and every analysis runs on it.
+"""
+
+from __future__ import annotations
+
+from itertools import permutations
+
+import numpy as np
+
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+from fcrm.quadrature import composite_gauss
+from fcrm.rom import build_rom
+from fcrm.rom_types import ReducedOrderModel
+
+__all__ = ["build_spatial_rom", "check_isotropic", "plane_split", "out_of_plane_forcing"]
+
+ISOTROPY_RTOL = 1e-9  # EI_y = EI_z and I_yy = I_zz to this relative tolerance
+
+
+def check_isotropic(config: Config) -> None:
+    """Refuse an arm the isotropic nonlinear 3D model does not describe (one line).
+
+    Parameters
+    ----------
+    config : Config
+        The arm: a section shape with equal second moments, a payload without offset, with
+        inertia_yy = inertia_zz [kg m^2] and no spin inertia inertia_xx, no gravity.
+
+    Raises
+    ------
+    FcrmInputError
+        Naming the key and the reason.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import check_isotropic
+    >>> from fcrm.errors import FcrmInputError
+    >>> try:
+    ...     check_isotropic(load_config())  # the paper's strip
+    ... except FcrmInputError as exc:
+    ...     print(str(exc)[:44])
+    beam.section: the nonlinear model in both pl
+    """
+    props = config.beam.properties()
+    if props is None:
+        raise FcrmInputError("beam.section: the nonlinear model in both planes needs a section "
+                             "shape (beam.section and its dimensions), not beam.area and "
+                             "beam.second_moment")
+    i_in, i_out = props["second_moment"], props["second_moment_out_of_plane"]
+    if abs(i_out - i_in) > ISOTROPY_RTOL * i_in:
+        raise FcrmInputError(
+            "beam.section: the nonlinear model in both planes needs an isotropic section "
+            "(EI_y = EI_z: a square or round tube or bar); this one has I_out/I_in = "
+            f"{i_out / i_in:.6g}, and its bending-twist coupling at cubic order is not modelled")
+    p = config.payload
+    if p.offset_y != 0.0 or p.offset_z != 0.0:
+        key = "offset_y" if p.offset_y != 0.0 else "offset_z"
+        raise FcrmInputError(f"payload.{key}: the nonlinear model in both planes takes a "
+                             "payload centred on the arm's axis (an offset couples bending "
+                             "to twist, not modelled nonlinearly)")
+    if p.inertia_xx != 0.0:
+        raise FcrmInputError("payload.inertia_xx: the nonlinear model in both planes takes no "
+                             "spin inertia (the tip's spin is quadratic in the bending and "
+                             "gyroscopic, not of the model's form); set it to 0")
+    j_out = p.inertia_zz
+    if abs(j_out - p.rotary_inertia) > ISOTROPY_RTOL * max(p.rotary_inertia, 1e-300):
+        raise FcrmInputError(
+            f"payload.inertia_zz: {j_out:g} kg m^2 must equal payload.rotary_inertia "
+            f"(= inertia_yy) {p.rotary_inertia:g} kg m^2 for the nonlinear model in both "
+            "planes (an isotropic payload)")
+    if config.gravity.active:
+        raise FcrmInputError("gravity: the nonlinear model in both planes runs without "
+                             "gravity so far (its sag breaks the symmetry of the two planes)")
+
+
+def _symmetrize(d: np.ndarray) -> np.ndarray:
+    return sum(np.transpose(d, p) for p in permutations(range(4))) / 24.0
+
+
+def spatial_tensors(planar: dict[str, np.ndarray], d1: np.ndarray) -> dict[str, np.ndarray]:
+    """The 2N-coordinate tensors from the planar ones and the curvature integrals.
+
+    planar: the planar model's mass, damping, stiffness, parametric, forcing, inertia (N...);
+    d1: (N, N, N, N) int EI phi_a' phi_b'' phi_c' phi_d'' [SI]."""
+    n = len(planar["forcing"])
+    plane = np.repeat([0, 1], n)
+    k = np.tile(np.arange(n), 2)
+    same = (plane[:, None] == plane[None, :]).astype(float)
+    out = {}
+    for name in ("mass", "damping", "stiffness", "parametric"):
+        out[name] = np.kron(np.eye(2), planar[name])
+    out["forcing"] = np.concatenate([planar["forcing"], np.zeros(n)])
+    ix = np.ix_(k, k, k, k)
+    pair = same[:, :, None, None] * same[None, None, :, :]
+    out["inertia"] = pair * planar["inertia"][ix]
+    out["cubic"] = 2.0 * _symmetrize(pair * d1[ix])
+    return out
+
+
+def _curvature_integrals(config: Config, rom: ReducedOrderModel) -> np.ndarray:
+    from fcrm.modal import modal_analysis
+
+    n = rom.modes
+    modal = modal_analysis(config, n)
+    x, w = composite_gauss(modal.length, max(8, 3 * n), 16)
+    p1, p2 = modal.shapes(x, 1), modal.shapes(x, 2)
+    return modal.bending_stiffness * np.einsum("aq,bq,cq,dq,q->abcd", p1, p2, p1, p2, w)
+
+
+def build_spatial_rom(config: Config, modes: int | None = None) -> ReducedOrderModel:
+    """The nonlinear 2N-mode model of an isotropic arm bending in both planes (SI).
+
+    Coordinates q = [q_w (N modes along z, the planar plane); q_v (N modes along y)] [m kg^0.5];
+    Rx'' [m/s^2] acts on both planes through G, the ROM's lateral Ry'' [m/s^2] is the
+    in-plane one (along z, as in the planar model); `out_of_plane_forcing` gives the vector
+    of the lateral acceleration along y.
+
+    Parameters
+    ----------
+    config : Config
+        An isotropic arm (`check_isotropic`), its damping and ``model.modes``.
+    modes : int, optional
+        Modes per plane N (default ``config.model.modes``).
+
+    Returns
+    -------
+    ReducedOrderModel
+        2N coordinates; ``meta["planes"] = 2``; tip_shape gives w(L) only.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm import build_rom, load_config
+    >>> from fcrm.whirl import build_spatial_rom
+    >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+    ...                              "beam.height": 0.02, "beam.wall": 0.0015})
+    >>> rom3 = build_spatial_rom(cfg, modes=2)
+    >>> rom3.modes
+    4
+    >>> bool(np.allclose(rom3.cubic[:2, :2, :2, :2], build_rom(cfg, 2).cubic, rtol=1e-12))
+    True
+    """
+    check_isotropic(config)
+    if str(config.model.formulation) != "consistent":
+        raise FcrmInputError("model.formulation: the nonlinear model in both planes is "
+                             "derived for 'consistent' only")
+    rom = build_rom(config, modes)
+    n = rom.modes
+    planar = {k: getattr(rom, k) for k in ("mass", "damping", "stiffness", "parametric",
+                                           "forcing", "inertia")}
+    t = spatial_tensors(planar, _curvature_integrals(config, rom))
+    meta = dict(rom.meta, planes=2, modes_per_plane=n,
+                out_of_plane_tip_shape=np.concatenate([np.zeros(n), rom.tip_shape]).tolist(),
+                out_of_plane_forcing=np.concatenate([np.zeros(n), rom.forcing]).tolist())
+    return ReducedOrderModel(
+        mass=t["mass"], damping=t["damping"], stiffness=t["stiffness"],
+        parametric=t["parametric"], forcing=t["forcing"], cubic=t["cubic"],
+        inertia=t["inertia"], tip_shape=np.concatenate([rom.tip_shape, np.zeros(n)]),
+        length=rom.length, tip_slope=np.concatenate([rom.tip_slope, np.zeros(n)]),
+        natural_frequencies=np.concatenate([rom.natural_frequencies] * 2),
+        damping_ratios=np.concatenate([rom.damping_ratios] * 2), time_scale=rom.time_scale,
+        formulation=rom.formulation, label=rom.label + " (both planes)", meta=meta)
+
+
+def plane_split(rom: ReducedOrderModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Tip deflections (w(L), v(L)) [m] of 2N-coordinate states q (..., 2N).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import build_spatial_rom, plane_split
+    >>> cfg = load_config(overrides={"beam.section": "round_bar", "beam.diameter": 0.01})
+    >>> rom3 = build_spatial_rom(cfg, modes=1)
+    >>> w, v = plane_split(rom3, np.array([0.0, 0.01]))
+    >>> float(w), bool(v > 0)
+    (0.0, True)
+    """
+    q = np.asarray(q, dtype=float)
+    return q @ rom.tip_shape, q @ np.asarray(rom.meta["out_of_plane_tip_shape"])
+
+
+def out_of_plane_forcing(rom: ReducedOrderModel) -> np.ndarray:
+    """The (2N,) forcing vector [kg^0.5] of a lateral base acceleration along y [m/s^2].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import build_spatial_rom, out_of_plane_forcing
+    >>> cfg = load_config(overrides={"beam.section": "round_bar", "beam.diameter": 0.01})
+    >>> out_of_plane_forcing(build_spatial_rom(cfg, modes=1)).shape
+    (2,)
+    """
+    return np.asarray(rom.meta["out_of_plane_forcing"], dtype=float)

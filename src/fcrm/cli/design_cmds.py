@@ -9,6 +9,8 @@ import typer
 
 from fcrm.cli.app import app
 from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
+from fcrm.cli.sweep_cmds import _flag_message
+from fcrm.errors import FcrmInputError
 
 
 @app.command("stress")
@@ -61,12 +63,39 @@ def design_cmd(
         "--write-config", help="Write the best design (or --pick N) as an arm config.")] = None,
     pick: Annotated[int | None, typer.Option(
         "--pick", help="Index N (from 0, in the order of 'designs') for --write-config.")] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", help="Evaluate in N local worker processes.")] = None,
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", help="Join a running Dask cluster, e.g. tcp://HOST:8786.")] = None,
+    dask_workers: Annotated[int | None, typer.Option(
+        "--dask-workers", help="Start a local Dask cluster with N worker processes.")] = None,
 ) -> None:
-    """The lightest arm (or the mass / cycle-time front) that meets the spec's requirements."""
-    from fcrm.design import optimise_design, parse_design_spec
+    """The lightest arm (or the mass / cycle-time front) that meets the spec's requirements.
 
+    The evaluations of a generation, of the first look's grid and the verifications run in
+    this process, in --workers N local processes or on a Dask cluster (--dask-workers N,
+    --scheduler ADDRESS); the result is the same.
+    """
+    from fcrm.design import optimise_design, parse_design_spec
+    from fcrm.sweep.executors import DaskExecutor, ProcessExecutor
+
+    flags = [f for f, v in (("--workers", workers), ("--scheduler", scheduler),
+                            ("--dask-workers", dask_workers)) if v is not None]
+    require(len(flags) <= 1, f"{flags[0] if flags else ''}: exclusive with "
+                             f"{', '.join(flags[1:])}")
+    require(workers is None or workers >= 1, f"--workers: must be >= 1 (got {workers})")
+    require(dask_workers is None or dask_workers >= 1,
+            f"--dask-workers: must be >= 1 (got {dask_workers})")
     sp = parse_design_spec(spec)
-    res = optimise_design(sp)
+    try:  # the executors' messages name their parameters: say the flags
+        ex = None
+        if workers is not None:
+            ex = ProcessExecutor(workers)
+        elif scheduler is not None or dask_workers is not None:
+            ex = DaskExecutor(address=scheduler, n_workers=dask_workers)
+        res = optimise_design(sp, executor=ex)
+    except FcrmInputError as exc:
+        raise _flag_message(exc) from None
     n = len(res.designs)
     require(pick is None or 0 <= pick < n, f"--pick: must be 0..{n - 1} (got {pick})")
     if write_config is not None:

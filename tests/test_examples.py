@@ -270,7 +270,8 @@ API_MODULES = ("fcrm.errors", "fcrm.config", "fcrm.modal", "fcrm.fem", "fcrm.rom
                "fcrm.excitation", "fcrm.statics", "fcrm.identify", "fcrm.paper",
                "fcrm.perturbation", "fcrm.simulate", "fcrm.floquet", "fcrm.continuation",
                "fcrm.exact", "fcrm.envelope", "fcrm.sweep", "fcrm.report", "fcrm.measure",
-               "fcrm.shaping", "fcrm.gravity", "fcrm.spatial")
+               "fcrm.shaping", "fcrm.gravity", "fcrm.spatial",
+               "fcrm.whirl")
 
 
 def docstring_examples():

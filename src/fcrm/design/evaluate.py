@@ -142,24 +142,43 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
 
 
 def _residual(spec: DesignSpec, cache: RomCache, shaper: Any, full: bool) -> float:
-    """Largest residual [mm] over the payload range's ends, the linear modal response in
-    closed form (full: every payload of the grid, the cubic model simulated)."""
-    from fcrm.shaping.verify import apply_shaper, simulate_move
+    """Largest residual [mm] over the payload grid: the linear modal response of the arm
+    linearised about its static equilibrium, in closed form (full: the cubic model
+    simulated)."""
+    from fcrm.shaping.verify import apply_shaper
 
     move = move_of(spec)
     segments = apply_shaper(move, shaper).move.segments
-    payloads = spec.payloads_kg if full else sorted({min(spec.payloads_kg),
-                                                     max(spec.payloads_kg)})
     worst = 0.0
-    for p in payloads:
-        rom = cache.rom(p)
+    for p in spec.payloads_kg:
         if full:
-            r = simulate_move(rom, move, shaper)["residual_tip_mm"]
+            r = simulated_residual(cache.rom(p), cache.config(p), move, shaper)
             r = math.inf if r is None else r
         else:
-            r = modal_move_residual(rom, segments)
+            r = modal_move_residual(cache.ripple_rom(p), segments)
         worst = max(worst, r)
     return worst
+
+
+def simulated_residual(rom: Any, cfg: Config, move: Any, shaper: Any) -> float | None:
+    """Residual tip vibration [mm] of the (shaped) move simulated on the cubic model from rest
+    at the static equilibrium under the mounting's gravity (fcrm.gravity's
+    simulate_about_equilibrium; without gravity: from rest, straight), measured about the
+    equilibrium as fcrm.shaping.verify.simulate_move does; None when unbounded."""
+    from fcrm.shaping.verify import apply_shaper, residual_from_history, residual_window
+
+    if not cfg.gravity.active:
+        from fcrm.shaping.verify import simulate_move
+
+        return simulate_move(rom, move, shaper)["residual_tip_mm"]
+    from fcrm.gravity import simulate_about_equilibrium
+
+    mot = apply_shaper(move, shaper)
+    win = residual_window(mot, float(rom.natural_frequencies_hz[0]))
+    dt = 1.0 / (40.0 * float(rom.natural_frequencies_hz[-1]))
+    res, _ = simulate_about_equilibrium(rom, cfg, win[1], motion=mot, method="dopri5",
+                                        rtol=1e-9, dt_s=dt)
+    return residual_from_history(res.t, res.tip_deflection_m, win) if res.bounded else None
 
 
 def margins(spec: DesignSpec, values: dict[str, float]) -> dict[str, float]:

@@ -42,7 +42,8 @@ def whirl_cmd(
     if json_:
         emit_json(res.to_dict())
         return
-    typer.echo(f"{res.excitation} excitation, {res.modes_per_plane} modes per plane")
+    n = res.modes_per_plane
+    typer.echo(f"{res.excitation} excitation, {n} mode{'s' if n != 1 else ''} per plane")
     common.echo_lines((f"  {fj:.4g} Hz: whirls from a0 = {o:.4g} m/s^2"
                        for fj, o in zip(f, res.onset(), strict=True) if o is not None),
                       "  no whirling in the range")

@@ -60,16 +60,14 @@ def test_weak_first_mode_tap(tmp_path):
         assert abs(m.frequency_hz - gen.frequencies_hz[k]) < 4 * m.frequency_sd_hz + 1e-3
 
 
-@pytest.mark.xfail(reason="single 1.1 s move, 24 / 31 Hz, zeta 0.12 / 0.18: auto finds no mode "
-                          "(onset ratio 1.16: no decay; SSI-cov biased by the non-white move "
-                          "input); the switch-response fit (fcrm.measure.moves, not yet wired) "
-                          "finds 23.56 Hz / 0.137 only: mode 2 is 3-4 SDs, 30.3 Hz (-2.2 %) "
-                          "at detected switch times (6 ms late)", strict=False)
 def test_move_record_two_heavily_damped_modes(tmp_path):
+    """Single trapezoidal move (1.1 s, 3.2 kHz, turned sensor, stalls): 24 / 31 Hz, zeta
+    0.12 / 0.18 both found by the move method, nothing spurious (every mode within 1 %)."""
     gen = move_record()
     _, ident = _identify(gen, tmp_path)
+    assert ident.method == "move"
     found = _matches(ident, gen)
-    assert sorted(found) == [0, 1]
+    assert sorted(found) == [0, 1] and len(ident.modes) == 2
     for k, m in found.items():
         assert abs(m.damping_ratio / gen.damping_ratios[k] - 1) < 0.25
 

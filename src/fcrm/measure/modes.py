@@ -12,7 +12,7 @@ from fcrm.measure._docs import doc
 from fcrm.measure.record import Record, RecordError
 from fcrm.measure.spectra import detect_decay
 
-METHODS = ("auto", "decay", "spectrum")
+METHODS = ("auto", "decay", "spectrum", "move")
 MIN_CYCLES = 4.0  # cycles of the lowest mode searched a record must hold
 
 
@@ -290,13 +290,16 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
         ``mask`` marks as bridged or clipped are left out of every estimate.
     n_modes : int, optional
         Number of modes to report (the lowest ones). Default: every mode identified.
-    method : {"auto", "decay", "spectrum"}
+    method : {"auto", "decay", "spectrum", "move"}
         ``"decay"``: free decay after a tap or a release (stabilised SSI poles refined by a
         least-squares fit of damped sinusoids with shared poles to every channel, on the
         real samples only). ``"spectrum"``: output-only, for a chirp, ambient or move record
         (stabilised SSI-cov; SDs from the spread over four blocks of the record and over the
         stable orders). ``"auto"``: decay if a sudden onset followed by a decay is detected,
-        else spectrum.
+        else move if the record holds a single move, else spectrum. ``"move"``: a single move
+        (a few switches of the commanded acceleration, then a quieter end): levels and the
+        modes' responses from each switch, poles, switch times and acceleration jumps fitted
+        together (variable projection; see `fcrm.measure.moves`).
     axis : str, optional
         One channel to analyse alone. Default: every channel together (``"xyz"`` as well).
     min_frequency_hz, max_frequency_hz : float, optional
@@ -335,7 +338,17 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
 
     bad_len = bad_run_lengths(good, _clipped(record), fs)
     det = detect_decay(np.where(good, x, 0.0), fs)
-    use = method if method != "auto" else ("decay" if det.is_decay else "spectrum")
+    switches = np.zeros(0, int)
+    if method == "move" or (method == "auto" and not det.is_decay):
+        from fcrm.measure.moves import detect_switches
+
+        switches = detect_switches(x, good, fs, (lo, hi))[0]
+    if method == "move" and switches.size == 0:
+        raise RecordError(f"{record.path}: method 'move': no single move found (a few jumps "
+                          f"of the acceleration, at most 8, and a quieter end after the last "
+                          f"one)", "method")
+    use = method if method != "auto" else (
+        "decay" if det.is_decay else "move" if switches.size else "spectrum")
     if use == "decay" and not det.is_decay:
         raise RecordError(f"{record.path}: method 'decay': no tap followed by a free decay "
                           f"found (rms after/before the largest peak {det.onset_ratio:.3g}, "
@@ -354,6 +367,14 @@ def identify_modes(record: Record, *, n_modes: int | None = None, method: str = 
                        "model": info.get("model", np.zeros(0)),
                        "onset_ratio": det.onset_ratio, "decay_ratio": det.decay_ratio,
                        "found": found}
+        elif use == "move":
+            from fcrm.measure.moves import identify_move
+            from fcrm.measure.spectra import periodogram
+
+            found, info = identify_move(y, good, fs, (lo, hi), switches)
+            f_p, p_p = periodogram(np.where(good, x, 0.0), fs)
+            details = {"frequency_hz": f_p, "psd": p_p, "found": found,
+                       "switch_s": info["switch_samples"] / fs, "move_bands": info["move_bands"]}
         else:
             from fcrm.measure.outputonly import identify_output_only
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy.optimize import least_squares
+from scipy.signal import firwin
 
 from fcrm.measure._stats import correlation_inflation
 from fcrm.measure.decay import pole_to_modal
@@ -121,53 +122,153 @@ def _rss(t, y, w, starts, poles) -> float:
     return float(np.sum(r**2))
 
 
-def _fit(t, y, w, starts, poles0, f_min):
-    """Variable-projection fit of the poles; returns a dict or None."""
-    k = poles0.size
+def _input_basis(poles: np.ndarray, t: np.ndarray, switch_s: np.ndarray, gain: np.ndarray
+                 ) -> np.ndarray:
+    """Columns (full rate): offset, the commanded acceleration a(t) = sum_j g_j H(t - t_j),
+    per mode its response Re, Im of sum_j g_j H(t - t_j) exp(s tau_j), and per mode its free
+    ringing from the record's start (cos, sin)."""
+    cols = [np.ones(t.size), np.zeros(t.size)]
+    u = np.zeros((t.size, poles.size), complex)
+    for tj, gj in zip(switch_s, gain, strict=True):
+        on = t >= tj
+        cols[1] = cols[1] + gj * on
+        tau = np.where(on, t - tj, 0.0)[:, None]
+        arg = np.maximum(poles.real[None, :] * tau, -50.0)
+        u += np.where(on[:, None], gj * np.exp(arg + 1j * poles.imag[None, :] * tau), 0.0)
+    arg = np.maximum(np.outer(t, poles.real), -50.0)
+    free = np.exp(arg + 1j * np.outer(t, poles.imag))
+    return np.column_stack(cols + [u.real, u.imag, free.real, free.imag])
+
+
+def _decimated_basis(poles, tf, q, n, switch_s, gain):
+    """The basis filtered and decimated as ssi.decimate does the record, exactly: away from
+    the switches (beyond the filter's half-length) a damped exponential exp(s t) comes out
+    as H(s) exp(s t), H the filter's response; near them the filter sum is evaluated."""
+    rate = 1.0 / (tf[1] - tf[0])
+    if q == 1:
+        return _input_basis(poles, tf, switch_s, gain)
+    half = FIR_HALF * q
+    taps = firwin(2 * half + 1, 0.8 / q, window=("kaiser", 5.0))
+    m = np.arange(-half, half + 1)
+    resp = taps @ np.exp(-np.outer(m / rate, poles))  # H(s_k)
+    td = np.arange(n) * q / rate
+    phi = _input_basis(poles, td, switch_s, gain)
+    k = poles.size
+    for a, b in ((2, 2 + k), (2 + 2 * k, 2 + 3 * k)):  # (Re, Im) pairs of exp columns
+        z = (phi[:, a:b] + 1j * phi[:, b:b + k]) * resp
+        phi[:, a:b], phi[:, b:b + k] = z.real, z.imag
+    near = np.zeros(n, bool)
+    for tj in switch_s:
+        i0 = int(np.floor((tj * rate - half) / q)) - 1
+        near[max(i0, 0):max(0, i0 + 2 * FIR_HALF + 4)] = True
+    idx = np.flatnonzero(near)
+    if idx.size:
+        tt = ((idx[:, None] * q - m[None, :]) / rate).ravel()
+        sub = _input_basis(poles, tt, switch_s, gain).reshape(idx.size, m.size, -1)
+        phi[idx] = np.einsum("imc,m->ic", sub, taps)
+    return phi
+
+
+def _project(tf, y, w, q, poles, switch_s, gain):
+    """Residuals (samples, channels), basis and linear coefficients of the move model."""
+    phi = _decimated_basis(poles, tf, q, y.shape[1], switch_s, gain)[w]
+    coef = _solve(phi, y[:, w].T)
+    return y[:, w].T - phi @ coef, phi, coef
+
+
+def _scan_switches(tf, y, w, q, poles, switch_s, gain, span, step, passes=2):
+    """Each switch time moved in turn to the best of a grid (step [s], within +-span [s],
+    keeping the order): the least-squares cost is not smooth enough in the switch times for
+    the local fit to find its minimum from a detection a fraction of a period off."""
+    def cost(sw):
+        return float(np.sum(_project(tf, y, w, q, poles, sw, gain)[0] ** 2))
+
+    shifts = np.arange(-span, span + 0.5 * step, step)
+    costs = [cost(switch_s + d) for d in shifts]  # a common delay of the detection first
+    sw = switch_s + shifts[int(np.argmin(costs))]
+    span = 3 * step
+    for _ in range(passes):
+        for j in range(sw.size):
+            lo = max(sw[j] - span, sw[j - 1] + step if j else tf[0])
+            hi = min(sw[j] + span, sw[j + 1] - step if j + 1 < sw.size else tf[-1])
+            best, arg = np.inf, sw[j]
+            for c in np.arange(lo, hi + 0.5 * step, step):
+                sw[j] = c
+                r = cost(sw)
+                if r < best:
+                    best, arg = r, c
+            sw[j] = arg
+    return sw
+
+
+def _wald(r, phi, coef, k, infl=None):
+    """Each mode's significance: max over channels of sqrt(a^T cov(a)^-1 a), a its
+    coefficients (the response to the switches and the free ringing)."""
+    m, c = r.shape
+    s2 = float(np.sum(r**2)) / max(m * c - phi.shape[1] * c, 1)
+    if infl is None:
+        infl = max(correlation_inflation(r[:, i]) for i in range(c))
+    lin = np.linalg.pinv(phi.T @ phi) * s2 * infl
+    out = []
+    for i in range(k):
+        cols = _mode_columns(k, i)
+        sub = np.linalg.pinv(lin[np.ix_(cols, cols)])
+        out.append(np.sqrt(max(float(coef[cols, ch] @ sub @ coef[cols, ch])
+                               for ch in range(c))))
+    return out
+
+
+def _mode_columns(k: int, i: int) -> list[int]:
+    return [2 + i, 2 + k + i, 2 + 2 * k + i, 2 + 3 * k + i]
+
+
+def _fit(tf, y, w, q, switch0, gain0, poles0, f_min, t_span):
+    """Variable-projection fit of the poles, the switch times and the jumps of the commanded
+    acceleration (the first one's size fixed to 1) to y (channels, decimated samples; the
+    basis built at the full rate tf and decimated alike); returns a dict."""
+    k, nsw = poles0.size, switch0.size
     scale = np.maximum(np.abs(poles0), 1e-9)
-    p0 = np.concatenate([poles0.real / scale, poles0.imag / scale])
-    lo = np.concatenate([-0.6 * np.ones(k), 2 * np.pi * f_min / scale * 0.5])
-    hi = np.concatenate([-1e-6 * np.ones(k), 0.5 * np.pi * (1 / (t[1] - t[0])) / scale])
-    p0 = np.clip(p0, lo + 1e-9, hi - 1e-9)
+    rate = 1.0 / (tf[1] - tf[0]) / q
+    p0 = np.concatenate([poles0.real / scale, poles0.imag / scale, np.zeros(nsw), gain0[1:]])
+    lo = np.concatenate([-0.6 * np.ones(k), 2 * np.pi * f_min / scale * 0.5,
+                         -t_span * np.ones(nsw), -np.inf * np.ones(nsw - 1)])
+    hi = np.concatenate([-1e-6 * np.ones(k), 0.5 * np.pi * rate / scale,
+                         t_span * np.ones(nsw), np.inf * np.ones(nsw - 1)])
+    p0 = np.clip(p0, np.where(np.isfinite(lo), lo + 1e-9, lo), np.where(np.isfinite(hi),
+                                                                        hi - 1e-9, hi))
 
     def project(p):
-        s = p[:k] * scale + 1j * p[k:] * scale
-        phi = _basis(s, t, starts)[w]
-        coef = _solve(phi, y[:, w].T)
-        return (y[:, w].T - phi @ coef), phi, coef, s
+        s = p[:k] * scale + 1j * p[k:2 * k] * scale
+        sw = switch0 + p[2 * k:2 * k + nsw]
+        g = np.concatenate([[1.0], p[2 * k + nsw:]])
+        return _project(tf, y, w, q, s, sw, g) + (s, sw, g)
 
     def resid(p):
         return project(p)[0].ravel()
 
-    sol = least_squares(resid, p0, bounds=(lo, hi), x_scale="jac", method="trf", max_nfev=100)
-    r, phi, coef, s = project(sol.x)
+    sol = least_squares(resid, p0, bounds=(lo, hi), x_scale="jac", method="trf", max_nfev=200)
+    r, phi, coef, s, sw, g = project(sol.x)
     m, c = r.shape
-    npar = 2 * k + phi.shape[1] * c
+    npar = sol.x.size + phi.shape[1] * c
     dof = max(m * c - npar, 1)
     s2 = float(np.sum(r**2)) / dof
     infl = max(correlation_inflation(r[:, i]) for i in range(c))
-    jac = sol.jac
-    cov = s2 * infl * np.linalg.pinv(jac.T @ jac)
+    cov = s2 * infl * np.linalg.pinv(sol.jac.T @ sol.jac)
     lin = np.linalg.pinv(phi.T @ phi) * s2 * infl
     modes = []
-    nsw = len(starts)
     for i in range(k):
         idx = [i, k + i]
         cv = cov[np.ix_(idx, idx)] * np.outer(scale[[i, i]], scale[[i, i]])
         f, fsd, z, zsd = pole_to_modal(s[i], cv)
-        # the mode's columns: after each start, cos and sin
-        cols = [(1 + 2 * i + dd) if j == 0 else (1 + 2 * k + (j - 1) * (2 * k + 1) + 1 + 2 * i
-                                                   + dd) for j in range(nsw) for dd in (0, 1)]
-        sub = lin[np.ix_(cols, cols)]
-        wald = 0.0
-        for ch in range(c):
-            a = coef[cols, ch]
-            wald = max(wald, float(a @ np.linalg.pinv(sub) @ a))
+        cols = _mode_columns(k, i)
+        sub = np.linalg.pinv(lin[np.ix_(cols, cols)])
+        wald = max(float(coef[cols, ch] @ sub @ coef[cols, ch]) for ch in range(c))
         modes.append({"frequency_hz": f, "frequency_sd_hz": fsd, "damping_ratio": z,
                       "damping_sd": zsd, "significance": float(np.sqrt(wald))})
     n_eff = m * c
     bic = n_eff * np.log(max(float(np.sum(r**2)), 1e-300) / n_eff) + npar * np.log(n_eff)
-    return {"modes": modes, "bic": float(bic), "poles": s, "coef": coef}
+    return {"modes": modes, "bic": float(bic), "poles": s, "coef": coef, "switch_s": sw,
+            "jumps": g}
 
 
 def _valid(fit) -> bool:
@@ -189,41 +290,68 @@ def _starts(sw: np.ndarray, rate_hz: float) -> np.ndarray:
     return np.concatenate([[0.0], sw / rate_hz])
 
 
+def _jump_seeds(t, y, w, sw, rate_hz, poles):
+    """Jumps of the commanded acceleration at each switch, relative to the first: the level
+    steps of a fit with free levels per segment (principal component)."""
+    phi = _basis(poles, t, _starts(sw, rate_hz))[w]
+    coef = _solve(phi, y[0, w])
+    k = poles.size
+    e = np.array([coef[1 + 2 * k + j * (2 * k + 1)] for j in range(sw.size)])
+    return e / e[0] if abs(e[0]) > 0 else np.ones(sw.size)
+
+
 def identify_move(y: np.ndarray, good: np.ndarray, rate_hz: float,
                   f_range: tuple[float, float], switches: np.ndarray
                   ) -> tuple[list[dict], dict]:
     """Modes of a move record y (channels, samples at rate_hz; trend removed), good-sample
     mask `good`, switch samples `switches`, in f_range [Hz]: one dict per mode (frequency_hz,
-    frequency_sd_hz, damping_ratio, damping_sd), ascending, and details (bands, model).
-    Not yet used by identify_modes: on a 1.1 s two-mode record (24 / 31 Hz, zeta 0.12 /
-    0.18) the second mode's amplitude is only 3-4 SDs, so it is not reported."""
+    frequency_sd_hz, damping_ratio, damping_sd, significance), ascending, and details
+    (switch times [s] and jumps of the commanded acceleration, relative, per band)."""
     found: list[dict] = []
+    n_full = y.shape[-1]
+    tf = np.arange(n_full) / rate_hz
+    sw_s = switches / rate_hz
+    bands = []
     for band in band_plan(f_range[0], f_range[1], rate_hz):
         yd, gd = decimate(y, good, band.q)
         n = yd.shape[-1]
         t = np.arange(n) / band.rate_hz
-        sw0 = np.round(switches / band.q).astype(int)
+        sw0 = np.round(sw_s * band.rate_hz).astype(int)
         guard = FIR_HALF + 1 if band.q > 1 else 1
         rows = int(np.clip(round(0.5 * band.rate_hz / band.lo_hz), 2 * MAX_MODES + 2,
                            max(2 * MAX_MODES + 2, n // 8)))
         if gd.sum() < 4 * rows:
             continue
+        wseg, seg = _mask(gd, sw0, guard)
         best = None
         for k in range(1, MAX_MODES + 1):
-            sw = sw0.copy()
-            w, seg = _mask(gd, sw, guard)
             p0 = _esprit(yd, seg, band.rate_hz, k, rows)
             if p0.size == 0:
                 continue
             try:
-                fit = _fit(t, yd, w, _starts(sw, band.rate_hz), p0, band.lo_hz)
+                g0 = _jump_seeds(t, yd, wseg, sw0, band.rate_hz, p0)
+                if best is None and max(_wald(*_project(tf, yd, gd, band.q, p0, sw_s, g0),
+                                              p0.size)) < SIGNIFICANCE:
+                    # screening at the seeds: no significant response in this band
+                    if k >= 2:
+                        break
+                    continue
+                step = 1 / (16 * band.hi_hz)
+                fit = _fit(tf, yd, gd, band.q, sw_s, g0, p0, band.lo_hz, 1e-9)
+                sw1 = _scan_switches(tf, yd, gd, band.q, fit["poles"], sw_s, fit["jumps"],
+                                     0.5 / band.lo_hz, step)
+                fit = _fit(tf, yd, gd, band.q, sw1, fit["jumps"], fit["poles"], band.lo_hz,
+                           2 * step)
             except (np.linalg.LinAlgError, ValueError):
                 continue
-            fit["switch_s"] = sw / band.rate_hz
             if _valid(fit) and (best is None or fit["bic"] < best["bic"]):
                 best = fit
+            elif best is not None or k >= 2:
+                break  # no better order beyond, or no significant mode in this band
         if best is None:
             continue
+        bands.append({"band_hz": (band.lo_hz, band.hi_hz), "switch_s": best["switch_s"],
+                      "jumps": best["jumps"]})
         for m in best["modes"]:
             if band.lo_hz <= m["frequency_hz"] < band.hi_hz:
                 found.append(m | {"source": "move", "band_hz": (band.lo_hz, band.hi_hz)})
@@ -235,4 +363,4 @@ def identify_move(y: np.ndarray, good: np.ndarray, rate_hz: float,
                 out[-1] = m
             continue
         out.append(m)
-    return out, {"bands": [], "switch_samples": switches}
+    return out, {"bands": [], "move_bands": bands, "switch_samples": switches}

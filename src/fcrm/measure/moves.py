@@ -1,22 +1,25 @@
 """Identification from the record of a single move (accelerate, cruise, decelerate): the
-measured acceleration is the commanded one, piecewise constant between a few switch times,
-passed through the modes; after each switch every mode rings freely from that instant.
+commanded acceleration a(t) = sum_j g_j H(t - t_j) is piecewise constant, and after each
+switch t_j every mode rings freely from that instant, with an amplitude proportional to the
+jump g_j (the response to a step is the same at every switch).
 
 Model, per channel c (principal components of the record):
 
-    y_c(t) = d_c + sum_j H(t - t_j) [e_cj + sum_k exp(sigma_k tau) (a_cjk cos w_k tau
-             + b_cjk sin w_k tau)],    tau = t - t_j,
+    y_c(t) = d_c + e_c a(t) + sum_k Re[R_ck sum_j g_j H(t - t_j) exp(s_k (t - t_j))]
+             + sum_k Re[F_ck exp(s_k t)],
 
-t_0 = the record's start (ringing already under way) and t_1, t_2, ... the switches: the
-largest jumps of the signal smoothed over one period of its dominant ringing, each refined to
-the sample where the fit is best. The levels and amplitudes are linear (least squares); the
-poles s_k = sigma_k + i w_k, shared by every switch and channel, are refined by variable
-projection (Levenberg-Marquardt), seeded by ESPRIT on the windows that lie between two
-switches. Band by band (ssi.band_plan: each band decimated to about 5 x its top frequency,
-the decimation filter's transient after each switch left out), model orders 1 to MAX_MODES
-are fitted and the one of least BIC among those whose every mode is significant (amplitudes
->= SIGNIFICANCE x their SD, frequency SD < 5 %, damping SD < 50 %, 0 < zeta <= 0.3) is kept.
-SDs come from the fit's covariance (inflated for correlated residuals)."""
+the last term the ringing already under way at the record's start. d, e, R, F are linear
+(least squares); the poles s_k, the switch times t_j and the jumps g_j (g_1 = 1) are fitted
+by variable projection (Levenberg-Marquardt), seeded by ESPRIT on the windows between
+switches, by the switches detected as the largest jumps of the signal smoothed over one
+period of its dominant ringing (late by a fraction of a period: first a common delay, then
+each switch, is scanned on a grid) and by free level steps per segment. Band by band
+(ssi.band_plan) the model is filtered and decimated exactly as the record is, so no sample
+near a switch is left out; a band whose seeds show no significant response is skipped.
+Orders 1 to MAX_MODES are fitted and the one of least BIC among those whose every mode is
+significant (amplitudes >= SIGNIFICANCE x their SD, frequency SD < 5 %, damping SD < 50 %,
+0 < zeta <= 0.3) is kept. SDs come from the fit's covariance (inflated for correlated
+residuals)."""
 
 from __future__ import annotations
 

@@ -206,7 +206,8 @@ def identify_cmd(
         "--axis", help="x, y, z, xyz (default: the most dynamic channel).")] = None,
     axis_name: AxisNameOpt = None,
     method: Annotated[str, typer.Option(
-        "--method", help="auto | decay (tap test) | spectrum (chirp / ambient).")] = "auto",
+        "--method", help="auto | decay (tap test) | spectrum (chirp / ambient) | move (one "
+        "move of a printer's axis).")] = "auto",
     n_modes: Annotated[int | None, typer.Option(
         "--modes", help="Number of modes to identify (default: all found).")] = None,
     min_frequency: Annotated[float | None, typer.Option(

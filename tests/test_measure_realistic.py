@@ -14,11 +14,14 @@ from fcrm.measure import identify_modes, read_record
 
 def _identify(gen, tmp_path, **kw):
     rec = read_record(gen.write_klipper_2020(tmp_path / f"raw_data_{gen.kind}.csv"))
-    t0 = time.perf_counter()
+    # the 60 s budget of one identification is checked as CPU time of this process: real time
+    # would fail on a loaded, shared machine without the code being any slower
+    t0 = time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no RuntimeWarning reaches the user
         ident = identify_modes(rec, **kw)
-    assert time.perf_counter() - t0 < 60.0
+    cpu_used = time.process_time() - t0
+    assert cpu_used < 60.0, cpu_used
     return rec, ident
 
 

@@ -129,11 +129,14 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
         out["min_ripple_margin"] = rm["margin"]
         ripple_at = (rm["payload_kg"], rm["speed_m_s"])
     shaper = None
-    if "max_residual_mm" in req or "cycle_time" in spec.objectives:
-        if "max_residual_mm" in req:
-            shaper = _shaper(spec, cache)
+    if "max_residual_mm" in req or "max_settling_time_s" in req:
+        shaper = _shaper(spec, cache)
     if "max_residual_mm" in req:
         out["max_residual_mm"] = _residual(spec, cache, shaper, full)
+    if "max_settling_time_s" in req:
+        from fcrm.design.settling import settling_time_s
+
+        out["max_settling_time_s"] = settling_time_s(spec, cache, shaper, full)
     cycle = None
     if "distance_m" in spec.move:
         cycle = move_time_s(spec) + (0.0 if shaper is None else shaper.duration_s)

@@ -129,6 +129,19 @@ def modal_move_residual(rom: Any, segments: np.ndarray, periods: int = RESIDUAL_
     >>> print(f"{modal_move_residual(rom, move.segments):.2f} mm")
     15.15 mm
     """
+    lam, w, f = _free_response(rom, segments)
+    span = periods / f[0]
+    tau = np.linspace(0.0, span, int(math.ceil(span * f[-1] * samples_per_period)) + 1)
+    tip = np.real(np.exp(np.outer(tau, lam)) @ w)
+    if not np.all(np.isfinite(tip)):
+        raise FcrmInputError("motion: linear prediction is not finite")
+    return 0.5e3 * float(np.ptp(tip))
+
+
+def _free_response(rom: Any, segments: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                            np.ndarray]:
+    """(eigenvalues [1/s], tip weights [m], natural frequencies [Hz]): after the move the
+    tip deflection is Re sum_j w_j exp(lambda_j tau), tau [s] from the move's end."""
     seg = np.asarray(segments, float)
     n = rom.modes
     minv = np.linalg.inv(np.asarray(rom.mass, float))
@@ -147,10 +160,72 @@ def modal_move_residual(rom: Any, segments: np.ndarray, periods: int = RESIDUAL_
     lag = (t[-1] - t[1:][keep])[:, None] * lam[None, :]
     z_end = beta * np.sum(np.exp(lag) * drive, axis=0)
     w = (np.asarray(rom.tip_shape, float) @ vec[:n]) * z_end
-    f = np.asarray(rom.natural_frequencies_hz, float)
-    span = periods / f[0]
-    tau = np.linspace(0.0, span, int(math.ceil(span * f[-1] * samples_per_period)) + 1)
-    tip = np.real(np.exp(np.outer(tau, lam)) @ w)
-    if not np.all(np.isfinite(tip)):
-        raise FcrmInputError("motion: linear prediction is not finite")
-    return 0.5e3 * float(np.ptp(tip))
+    return lam, w, np.asarray(rom.natural_frequencies_hz, float)
+
+
+def last_exit(t: np.ndarray, tip: np.ndarray, band: float) -> float:
+    """The last time [s] |tip| is above band (linear between samples; t[0] if never)."""
+    out = np.flatnonzero(np.abs(tip) > band)
+    if out.size == 0:
+        return float(t[0])
+    i = int(out[-1])
+    if i + 1 >= t.size:
+        return float(t[-1])
+    a, b = abs(tip[i]), abs(tip[i + 1])
+    return float(t[i] + (t[i + 1] - t[i]) * (a - band) / (a - b)) if a > b else float(t[i])
+
+
+def modal_settling_time(rom: Any, segments: np.ndarray, band_m: float) -> float:
+    """Settling time [s] after a lateral move: from the move's end until the envelope of the
+    linear tip response, sum_k A_k exp(-zeta_k omega_k tau), falls to band_m [m].
+
+    The envelope bounds the tip deflection (each mode's free vibration is at most its
+    amplitude A_k times its decay), so from then on the tip stays within +-band_m; unlike the
+    last exit of the oscillating tip itself it is continuous in the design (the peaks leave
+    the band one by one). 0 when the envelope starts inside the band.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The arm.
+    segments : numpy.ndarray
+        The move's rows (as `modal_move_residual`).
+    band_m : float
+        Half width of the band [m], > 0.
+
+    Returns
+    -------
+    float
+        Settling time [s].
+
+    Examples
+    --------
+    A 1 mm band after a move that leaves 15 mm (ζ = 0.01, f1 = 4.19 Hz: the envelope decays
+    as exp(-0.263 t)):
+
+    >>> import fcrm
+    >>> from fcrm.design.fast import modal_settling_time
+    >>> from fcrm.excitation import point_to_point
+    >>> from fcrm.rom import build_rom
+    >>> rom = build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
+    >>> move = point_to_point(0.1, 0.5, 5.0, direction="lateral").move
+    >>> print(f"{modal_settling_time(rom, move.segments, 1e-3):.2f} s")
+    10.47 s
+    """
+    from scipy.optimize import brentq
+
+    lam, w, _ = _free_response(rom, segments)
+    amp, rate = np.abs(w), -np.real(lam)
+    if not (np.all(np.isfinite(amp)) and np.all(rate > 0)):
+        raise FcrmInputError("motion: the arm's free response does not decay (no damping)")
+    keep = amp > 0
+    amp, rate = amp[keep], rate[keep]
+    if amp.sum() <= band_m:
+        return 0.0
+
+    def excess(tau: float) -> float:
+        return math.log(float(np.sum(amp * np.exp(-rate * tau)))) - math.log(band_m)
+
+    # every term below band / n there (a little beyond: the sum is not exactly at the band)
+    hi = 1.01 * float(np.max(np.log(amp.size * amp / band_m) / rate)) + 1e-9
+    return float(brentq(excess, 0.0, hi, xtol=1e-12, rtol=1e-12))

@@ -21,9 +21,12 @@ REQUIREMENTS = {
     "min_stress_safety_factor": ("min", "root stress safety factor", "-"),
     "min_ripple_margin": ("min", "envelope margin of the drive's ripple over payloads x speeds",
                           "-"),
+    "max_settling_time_s": ("max", "settling time after the move, with the recommended shaper",
+                            "s"),
 }
-NOT_YET = ("max_settling_time_s",)
-RANGES = ("payloads", "speeds", "move")
+NOT_YET: tuple[str, ...] = ()
+RANGES = ("payloads", "speeds", "move", "settling_band_mm")
+SETTLING_FRACTION = 0.05  # default band: 5 % of the unshaped move's residual
 OBJECTIVES = ("mass", "cycle_time")
 
 
@@ -80,6 +83,7 @@ class DesignSpec:
     move: dict[str, float]
     objectives: tuple[str, ...] = ("mass",)
     base: Config = field(default_factory=load_config)
+    settling_band_mm: float | None = None
 
     @property
     def continuous(self) -> tuple[Variable, ...]:
@@ -223,13 +227,19 @@ def parse_design_spec(data: dict[str, Any] | str | Path) -> DesignSpec:
             len(objectives)):
         raise DesignError(f"objectives.minimise: one or two of {', '.join(OBJECTIVES)} "
                           f"(got {objectives!r})")
+    band = req.get("settling_band_mm")
+    if band is not None and (isinstance(band, bool) or not isinstance(band, int | float)
+                             or not (math.isfinite(band) and band > 0)):
+        raise DesignError(f"requirements.settling_band_mm: must be a number > 0 (got {band!r})")
     needs_move = ("max_residual_mm" in limits or "cycle_time" in objectives
-                  or "min_stress_safety_factor" in limits)
+                  or "min_stress_safety_factor" in limits or "max_settling_time_s" in limits)
     if needs_move and not {"distance_m", "max_accel_m_s2"} <= set(move):
         raise DesignError("requirements.move: give distance_m and max_accel_m_s2 (the "
-                          "residual, the stress and the cycle time are those of the move)")
+                          "residual, the settling time, the stress and the cycle time are "
+                          "those of the move)")
     return DesignSpec(arm, variables, limits, payloads, speeds,
-                      {k: float(v) for k, v in move.items()}, tuple(objectives), base)
+                      {k: float(v) for k, v in move.items()}, tuple(objectives), base,
+                      None if band is None else float(band))
 
 
 def _check_variable(base: Config, var: Variable) -> None:

@@ -130,7 +130,13 @@ class _Problem:
             if self.executor is None or len(tasks) == 1:
                 results = [(i, evaluate_point(t)) for i, t in tasks]
             else:
-                results = list(self.executor.imap_unordered(_indexed, tasks))
+                try:
+                    results = list(self.executor.imap_unordered(_indexed, tasks))
+                except AttributeError as exc:  # the executor's record of a dead worker
+                    if "shape" not in str(exc):
+                        raise
+                    raise DesignError("executor: a worker process died repeatedly on a "
+                                      "design's evaluation (out of memory?)") from None
             for i, ev in results:
                 self._cache[keys[i]] = ev
             self.count += len(keys)

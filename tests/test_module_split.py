@@ -22,6 +22,9 @@ OLD_CONFIG_NAMES = (
     "parse_assignments", "_ALIASES", "_apply", "_validate", "read_toml", "load_config",
     "DEFAULT",
 )
+# public names added since (sections and materials of the arm): documented additions
+NEW_CONFIG_NAMES = ("DIMENSIONS", "MATERIALS", "MATERIAL_KEYS", "Material", "PAPER_THICKNESS",
+                    "PAPER_WIDTH", "SHAPES", "section_properties")
 PARAMETRIC_CLASSES = ("Branch", "TransitionCurve", "FrequencyResponse", "ExcitationResponse")
 
 
@@ -30,7 +33,7 @@ def test_config_keeps_every_name():
     assert missing == []
     # the documented names are the public ones, each once
     assert len(set(fcrm.config.__all__)) == len(fcrm.config.__all__)
-    assert set(fcrm.config.__all__) <= set(OLD_CONFIG_NAMES)
+    assert set(fcrm.config.__all__) <= set(OLD_CONFIG_NAMES) | set(NEW_CONFIG_NAMES)
 
 
 def test_config_classes_defined_once():

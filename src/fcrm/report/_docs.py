@@ -52,6 +52,15 @@ ERRATA_MD = (
     '  parametric threshold (erratum 12), then drives about 6 mm at f1 = 4.195 Hz, where the\n'
     '  gravity-free model predicts rest. `fcrm.gravity.charts` and the envelope list these\n'
     '  primary-resonance bands beside the parametric ones.\n'
+    '\n'
+    "## Measured records and Klipper's calibration: where fcrm differs from its sources\n"
+    '\n'
+    '| Source | What it says | What fcrm does | Why |\n'
+    '|---|---|---|---|\n'
+    "| The steel cantilever's description (shared `SOURCES.md`): `Delta_X 0.000605`, 1652.9 Hz | 1652.9 Hz | 1651.613 Hz, from the file's own X column (49.599395 s at sample 81 919) | `Delta_X` is the interval printed to six decimals; the X column gives 51 200 / 31 Hz, the NI-9234's rate, to 7e-12. 1652.9 Hz would put every frequency 0.08 % high. |\n"
+    '| The issue\'s description of Klipper\'s estimator | PSD divided by f + 0.1 and attenuated below 10 Hz by exp(1 − (10/(f + 0.1))²) | that rule by default; `low_frequency="step"` gives Klipper\'s older zero below 5 Hz | On the two shared printer files both rules give Klipper\'s published numbers (every bin below 10 Hz is under PSD_max/20 there); Klipper master\'s current tanh roll-off does not (zv @ 58.3 Hz: 0.1754 against the published 0.1761). |\n'
+    '| Klipper\'s per-type choice as usually described | keep designs with remaining vibrations < 1.1 × the best | < 1.1 × the best + 0.0005 | Needed to reproduce Klipper\'s printed table for the shared files; the absolute 0.0005 is Klipper\'s own tolerance for "no difference". |\n'
+    "| Klipper's pick as usually described | the least-score design of the chosen type | then replaced by a same-type design with both less remaining vibration and less smoothing, where one exists | Klipper's printed ei @ 72.0 Hz on the X file is reproduced only with that step; it is reconstructed from the published numbers, not read from Klipper's code. |\n"
 )
 
 ASSUMPTIONS_MD = (

@@ -45,6 +45,10 @@ GROUPS: tuple[tuple[str, str, str, str], ...] = (
      "<p>The paper leaves gravity out. Gravity is a constant base acceleration "
      "(<code>[gravity]</code>, <code>fcrm.gravity</code>): prestress, sag, buckling, and the "
      "analyses about the static equilibrium.</p>", "figures_gravity"),
+    ("design", "Sizing the arm (fcrm design)",
+     "<p>The lightest arm, and the mass / cycle-time trade-off, that meets requirements on the "
+     "first frequency, sag, the drive's ripple margin and the shaped move's residual "
+     "(<code>fcrm.design</code>).</p>", "figures_design"),
 )
 
 

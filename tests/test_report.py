@@ -113,10 +113,15 @@ def test_errata_and_assumptions_rendered(report):
     _, _, page = report
     from fcrm.report._docs import ERRATA_MD
 
-    n_rows = len([ln for ln in ERRATA_MD.splitlines() if re.match(r"\| \d+ \|", ln)])
+    lines = ERRATA_MD.splitlines()
+    n_rows = len([ln for ln in lines if re.match(r"\| \d+ \|", ln)])
     assert n_rows >= 10
+    # every table row of the page (the paper's numbered errata, the measurement sources'
+    # table), less the |---| rules: a header per table and one row per erratum
+    n_table = len([ln for ln in lines if ln.startswith("|") and not re.match(r"\|\s*-", ln)])
     sec = page.split('id="errata"')[1].split('id="assumptions"')[0]
-    assert sec.count("<tr>") == n_rows + 1  # header + one row per erratum
+    assert n_table > n_rows
+    assert sec.count("<tr>") == n_table
     assert "Inextensible" in page and "0.2 L" in page
 
 

@@ -52,7 +52,8 @@ def test_lightest_round_tube_for_a_sag_limit():
         "variables": {"beam.wall": [2e-4, 0.004]},
         "requirements": {"max_sag_mm": limit, "payloads": [m_t, m_t, 1]}})
     res = optimise_design(spec)
-    assert res.best["variables"]["beam.wall"] == pytest.approx(want, rel=1e-6)
+    t_tube_m = res.best["variables"]["beam.wall"]  # the tube's wall thickness [m]
+    assert t_tube_m == pytest.approx(want, rel=1e-6)
     assert res.best["verified"]  # the FE sag (with the axial load: none here) agrees
 
 

@@ -316,8 +316,9 @@ def test_docstring_examples_cover_the_api():
 
 
 # one test per API module, so that xdist spreads the ~1 750 examples over its workers; the
-# simulation's examples (about a minute of integration on 2 cores) run in the heavy tier
-HEAVY_EXAMPLE_MODULES = ("fcrm.simulate",)
+# simulation's examples (about a minute of integration on 2 cores) and the shaping ones (the
+# spectrum designs, 13 s) run in the heavy tier
+HEAVY_EXAMPLE_MODULES = ("fcrm.simulate", "fcrm.shaping")
 
 
 @pytest.mark.parametrize("modname", [

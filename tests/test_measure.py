@@ -65,6 +65,7 @@ def test_chirp_paper_arm(paper_chirp):
     check_payload(cfg, ident, 3)
 
 
+@pytest.mark.heavy
 def test_chirp_stiffer_arm():
     cfg = fcrm.load_config(overrides=ARMS["stiff"])
     syn = chirp_record(cfg, damping=ZETA, seed=2)

@@ -41,6 +41,7 @@ def report(tmp_path_factory):
     return out, res, (out / "report.html").read_text(encoding="utf-8")
 
 
+@pytest.mark.heavy
 def test_cli_prints_report_path_and_succeeds(report):
     out, res, page = report
     assert res.exit_code == 0, res.output
@@ -49,6 +50,7 @@ def test_cli_prints_report_path_and_succeeds(report):
     assert "failed." not in page, "an analysis raised while building the report"
 
 
+@pytest.mark.heavy
 def test_every_file_exists_nonempty_and_is_linked(report):
     out, _, page = report
     parser = _Links()
@@ -72,6 +74,7 @@ def test_every_file_exists_nonempty_and_is_linked(report):
             assert b"<svg" in f.read_bytes()[:2000]
 
 
+@pytest.mark.heavy
 def test_all_planned_items_present(report):
     """Every planned figure and table of every group is in the page (as itself, not as a
     'missing' box): the modules it needs have all landed."""
@@ -87,6 +90,7 @@ def test_all_planned_items_present(report):
             assert f'<div class="missing" id="{key}"' not in page, f"{title} is missing"
 
 
+@pytest.mark.heavy
 def test_no_broken_links(report):
     out, _, page = report
     parser = _Links()
@@ -109,6 +113,7 @@ def test_shipped_docs_equal_repository_docs():
     assert ASSUMPTIONS_MD == assumptions_section(model), hint
 
 
+@pytest.mark.heavy
 def test_errata_and_assumptions_rendered(report):
     _, _, page = report
     from fcrm.report._docs import ERRATA_MD
@@ -125,6 +130,7 @@ def test_errata_and_assumptions_rendered(report):
     assert "Inextensible" in page and "0.2 L" in page
 
 
+@pytest.mark.heavy
 def test_table1_numbers_are_computed(report):
     """Table 1 in the report shows the analytic frequency of the bare arm, checked here
     against the closed form f = (beta L)^2 / (2 pi L^2) sqrt(EI / rho A), beta L = 1.87510."""
@@ -262,6 +268,7 @@ def _cantilever(n):
     return roots, shape
 
 
+@pytest.mark.heavy
 def test_fig02_mode_shapes_are_the_closed_form(report):
     """Bare arm: phi sqrt(rho A L) of Eq. (28), mass-normalised by scipy quad, at 5 points."""
     import numpy as np
@@ -280,6 +287,7 @@ def test_fig02_mode_shapes_are_the_closed_form(report):
             assert abs(abs(got) - abs(ref)) < 1e-8, (mode, x)  # sign: a convention
 
 
+@pytest.mark.heavy
 def test_fig03_fem_beside_analytic_shapes(report):
     import numpy as np
 
@@ -290,6 +298,7 @@ def test_fig03_fem_beside_analytic_shapes(report):
     assert np.abs(np.abs(fem) - np.abs(ana)).max() < 2e-3 * np.abs(ana).max()
 
 
+@pytest.mark.heavy
 def test_fig04_and_fig07_against_the_first_order_closed_form(report):
     """Bare arm, mode 1: tongue edges f = 2 f1 -+ (f1/2) sqrt(eps^2 - 16 zeta^2) with
     eps = a0 g / (L w^2), g = L int (L - x) phi'^2 / int phi^2 (scipy quad on Eq. 28), and
@@ -341,6 +350,7 @@ def test_fig04_and_fig07_against_the_first_order_closed_form(report):
         np.testing.assert_allclose(f, pred, rtol=1e-7)
 
 
+@pytest.mark.heavy
 def test_fig09_floquet_chart_against_scipy_monodromy(report):
     """Three chart points (m_t = 0.05 kg, 3 modes) against DOP853 on the variational
     equations of the same ROM."""
@@ -369,6 +379,7 @@ def test_fig09_floquet_chart_against_scipy_monodromy(report):
         assert float(r["max_multiplier"]) == pytest.approx(ref, rel=1e-6), (f, a0)
 
 
+@pytest.mark.heavy
 def test_table1_and_gravity_data_agree_with_second_methods(report):
     """Table 1's FE column within 0.05 % of the analytic one; the gravity sag resonance's
     harmonic balance and time simulation within 0.5 %."""
@@ -408,6 +419,7 @@ def _check_frc_rows(rows, md, a0, rtol=1e-6, backbone=True):
     return worst
 
 
+@pytest.mark.heavy
 def test_fig05_mode2_frequency_and_excitation_responses_closed_form(report):
     """Fig. 5 (mode 2, all payloads): panel a (corrected, a0 = 1.5 a0*) and panel c (the
     paper's coefficients at 1.5 their own a0*) on the first-order closed form with f_p, g_p
@@ -449,6 +461,7 @@ def test_fig05_mode2_frequency_and_excitation_responses_closed_form(report):
         np.testing.assert_allclose(a0, ref, rtol=1e-6)
 
 
+@pytest.mark.heavy
 def test_fig06_three_levels_closed_form(report):
     """Fig. 6 (m_t = 0.05 kg, modes 1 and 2 at a0 = 1.2, 1.5, 2.0 a0*): the levels against
     a0* = 4 zeta omega^2 L / g_p and every branch against the first-order closed form, with
@@ -469,6 +482,7 @@ def test_fig06_three_levels_closed_form(report):
                     float(r["frequency_hz"]) - 2 * md["f"], abs=1e-9)
 
 
+@pytest.mark.heavy
 def test_fig07_fig08_boundaries_all_payloads_both_formulations(report):
     """Figs. 7-8: every tongue edge of modes 1 and 2, for the three payloads and both
     formulations, on f = 2 f_p -+ (f_p/2) sqrt(eps^2 - 16 zeta^2), eps = a0 g_p/(L omega^2),
@@ -510,6 +524,7 @@ def test_fig07_fig08_boundaries_all_payloads_both_formulations(report):
                 assert n_edges > 10
 
 
+@pytest.mark.heavy
 def test_fig10_sweeps_and_continuation_against_floquet_and_shooting(report):
     """Fig. 10 (m_t = 0.05 kg, 3 modes, a0 = 1.5 a0*): (1) the multiple-scales rows on the
     first-order closed form (tolerance 1e-6 of the largest amplitude); (2) each continuation
@@ -578,6 +593,7 @@ def test_fig10_sweeps_and_continuation_against_floquet_and_shooting(report):
                     assert float(r["tip_amplitude_mm"]) < 1e-3, (mode, r)
 
 
+@pytest.mark.heavy
 def test_fig12_envelope_against_floquet_and_modal_superposition(report):
     """Fig. 12: (1) the largest multiplier at three (speed, payload) points against our own
     monodromy (scipy) under the axial ripple built here from the drive's definition
@@ -625,6 +641,7 @@ def test_fig12_envelope_against_floquet_and_modal_superposition(report):
             (v, m)
 
 
+@pytest.mark.heavy
 def test_shaping_payload_zv_curve_against_klipper_formulas(report):
     """The standard ZV shaper's curve (tuned at mode 1 of 0.05 kg, zeta = 0.01): at every
     payload the worst residual vibration over the modes that matter, by the ZV formula and
@@ -657,6 +674,7 @@ def test_shaping_payload_zv_curve_against_klipper_formulas(report):
             assert float(r["vibration"]) <= 0.05 * (1 + 1e-9), r
 
 
+@pytest.mark.heavy
 def test_grav1_frequencies_thresholds_and_buckling_against_own_fe(report):
     """grav1 (no gravity, hanging, standing; payload 0 .. 0.98 of the standing arm's critical
     payload): f1 against our own 60-element FE with the geometric stiffness of
@@ -697,6 +715,7 @@ def test_grav1_frequencies_thresholds_and_buckling_against_own_fe(report):
     assert np.isfinite([float(r["f1_hz"]) for r in rows]).all()
 
 
+@pytest.mark.heavy
 def test_grav2_tongue_edges_against_own_monodromy(report):
     """grav2 (m_t = 0.05 kg, Floquet critical a0 of the principal tongue against frequency):
     for no gravity, hanging and standing, at the tongue's bottom and on one flank, the
@@ -725,6 +744,7 @@ def test_grav2_tongue_edges_against_own_monodromy(report):
                     < linear_multiplier(rom, f, (1 + 1e-4) * a0)), (o, f, a0)
 
 
+@pytest.mark.heavy
 def test_shaping_moves_against_own_simulation_and_closed_form(report):
     """Shaped and unshaped lateral moves (trapezoid 0.1 m, 0.5 m/s, 5 m/s^2: +5, 0, -5 m/s^2
     for 0.1 s each; the ZV shaper of mode 1 at 0.05 kg from the Klipper formulas, cubic
@@ -777,6 +797,7 @@ def test_shaping_moves_against_own_simulation_and_closed_form(report):
         assert 0.5 * np.ptp(w[after]) == pytest.approx(0.5 * np.ptp(lin[after]), rel=5e-3), run
 
 
+@pytest.mark.heavy
 def test_fig11_move_with_ripple_against_own_motion_and_simulation(report):
     """Fig. 11 (m_t = 0.05 kg, S-curve move of 0.4 m at v = f1 x lead, where the run-out
     hits mode 1, and at 2.5 times that): the speeds against f1 (tip-mass closed form) x
@@ -813,6 +834,7 @@ def test_fig11_move_with_ripple_against_own_motion_and_simulation(report):
         assert np.abs(w[win] - sim).max() < 1e-6 * np.abs(w[win]).max(), v
 
 
+@pytest.mark.heavy
 def test_fig13_cubic_and_exact_against_own_shooting(report):
     """Fig. 13 (mode 1 at Omega = 2 omega_1, 2 modes, m_t = 0.05 kg): the a0 column against
     ratio x a0* (closed form); the cubic model's steady tip amplitude against our Newton

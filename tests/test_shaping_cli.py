@@ -96,6 +96,7 @@ def tap_file(tmp_path_factory):
     return rec.write_klipper(tmp_path_factory.mktemp("rec") / "tap.csv")
 
 
+@pytest.mark.heavy
 def test_shaper_from_record_calibrates_the_model(capsys, tap_file):
     code, out, _ = _run(capsys, ["shaper", "--record", str(tap_file), "--set",
                                  "payload.mass=0.05", "--types", "zv", "--json"])

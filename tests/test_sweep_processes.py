@@ -140,6 +140,7 @@ def _cmdline(pid: int) -> str:
         return ""
 
 
+@pytest.mark.heavy
 def test_sigkill_process_pool_leaves_no_worker_then_resume_is_bitwise(tmp_path, reference):
     spec, ref = reference
     out = tmp_path / "pool.zarr"
@@ -201,6 +202,7 @@ def cluster(tmp_path_factory):
                 p.wait(timeout=10)
 
 
+@pytest.mark.heavy
 def test_external_cluster_equals_the_local_run(tmp_path, reference, cluster):
     spec, ref = reference
     out = tmp_path / "ext.zarr"

@@ -33,16 +33,7 @@ def stress_cmd(
     cfg = get_config(config, set_)
     require(safety is None or safety > 0, f"--safety-factor: must be > 0 (got {safety})")
     res = arm_stress(cfg, accel, safety, dynamic)
-    if plot is not None:
-        import matplotlib.pyplot as plt
-
-        from fcrm.plots.style import save_figure
-
-        fig = plt.figure()
-        res.plot(fig.add_subplot())
-        save_figure(fig, plot)
-    if json_:
-        emit_json(res.to_dict())
+    if _plot_or_json(res, plot, json_):
         return
     sf = res.safety_factor
     typer.echo(f"root stress {res.max_stress_pa / 1e6:.4g} MPa (bending "
@@ -105,16 +96,7 @@ def design_cmd(
         write_config.write_text(config_toml(sp.config(chosen["variables"]),
                                             f"fcrm design {spec.name}: design "
                                             f"{0 if pick is None else pick}"))
-    if plot is not None:
-        import matplotlib.pyplot as plt
-
-        from fcrm.plots.style import save_figure
-
-        fig = plt.figure()
-        res.plot(fig.add_subplot())
-        save_figure(fig, plot)
-    if json_:
-        emit_json(res.to_dict())
+    if _plot_or_json(res, plot, json_):
         return
     typer.echo(f"{n} design(s), {res.evaluations} evaluations, {res.method}")
     for i, d in enumerate(res.designs):
@@ -125,3 +107,19 @@ def design_cmd(
         typer.echo(f"[{i}] {var}: mass {d['objectives']['mass_kg']:.5g} kg"
                    + ("" if ct is None else f", cycle {ct:.4g} s")
                    + f"; binding: {', '.join(act) or 'none'}; verified: {d['verified']}")
+
+
+def _plot_or_json(res, plot: Path | None, json_: bool) -> bool:
+    """Draw `res` to --plot if given; print its JSON and say so (True) if --json."""
+    if plot is not None:
+        import matplotlib.pyplot as plt
+
+        from fcrm.plots.style import save_figure
+
+        fig = plt.figure()
+        res.plot(fig.add_subplot())
+        save_figure(fig, plot)
+    if json_:
+        emit_json(res.to_dict())
+        return True
+    return False

@@ -18,10 +18,7 @@ PUBLISHED_HZ = (6.62, 41.4, 117.5)
 def ident():
     if not LVM.is_file():
         pytest.skip(f"../shared/real absent: {LVM} not found (real records are read in place)")
-    try:
-        rec = read_record(LVM)
-    except Exception as exc:  # the LVM reader lives beside; its absence is no mode failure
-        pytest.skip(f"LVM reader unavailable: {exc}")
+    rec = read_record(LVM)  # the LabVIEW reader must read it: a failure here is a failure
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         return identify_modes(rec)

@@ -1,4 +1,4 @@
-"""One factory for the arm model chosen by `model.kinematics` (issue 12).
+"""One factory for the arm model chosen by `model.kinematics`.
 
     build_model(config)          # config.model.kinematics == "cubic" (default):
                                  #   fcrm.rom.build_rom -> ReducedOrderModel

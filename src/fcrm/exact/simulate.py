@@ -175,7 +175,7 @@ def _initial(model: ExactModel, q0, qd0) -> np.ndarray:
 
 
 def _deprecated(old: str, new: str) -> None:
-    warnings.warn(f"fcrm.exact.{old} is deprecated (issue 17: one public simulation path "
+    warnings.warn(f"fcrm.exact.{old} is deprecated (one public simulation path "
                   f"per model): use {new}", DeprecationWarning, stacklevel=3)
 
 

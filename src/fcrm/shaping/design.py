@@ -1,7 +1,7 @@
 """Choosing a shaper for the arm: candidates of every type, their residual vibration per mode,
 the recommendation, one robust shaper over a payload range and a per-payload schedule.
 
-Rule (issue 20): the recommendation keeps the residual vibration V of every mode that matters
+Rule: the recommendation keeps the residual vibration V of every mode that matters
 at the tip (participation above 1 %) at or below the tolerance with the least duration. A
 standard type is designed at mode 1 and, while a further mode that matters is left above the
 tolerance, convolved with the same type at that mode. For a payload range the modes that matter

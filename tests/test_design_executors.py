@@ -2,16 +2,10 @@
 the verifications in worker processes or on a Dask cluster give the serial run's result."""
 
 import pytest
+from test_design_pareto import SPEC  # the same 2-variable, 2-objective problem
 
 import fcrm.cli
 from fcrm.design import optimise_design, parse_design_spec
-
-SPEC = {"arm": {"model.modes": 1},
-        "variables": {"beam.thickness": [0.002, 0.006], "beam.width": [0.02, 0.06]},
-        "requirements": {"max_residual_mm": 0.05, "min_frequency_hz": 6.0,
-                         "payloads": [0.05, 0.05, 1],
-                         "move": {"distance_m": 0.1, "max_accel_m_s2": 5.0}},
-        "objectives": {"minimise": ["mass", "cycle_time"]}}
 
 
 def _plain(res):

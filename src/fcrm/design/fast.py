@@ -16,8 +16,19 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
+
+# the Examples' setup: the paper arm with 50 g and a lateral 0.1 m move at 0.5 m/s, 5 m/s^2
+_MOVE = (">>> import fcrm\n"
+         ">>> from fcrm.design.fast import {name}\n"
+         ">>> from fcrm.excitation import point_to_point\n"
+         ">>> from fcrm.rom import build_rom\n"
+         '>>> rom = build_rom(fcrm.load_config(overrides={{"payload.mass": 0.05}}))\n'
+         '>>> move = point_to_point(0.1, 0.5, 5.0, direction="lateral").move')
+_doc = docfill(**{f"move_{n}": _MOVE.format(name=n)
+                  for n in ("modal_move_residual", "modal_settling_time")})
 
 RESIDUAL_PERIODS = 5      # residual window: mode-1 periods after the move (as fcrm.shaping)
 SAMPLES_PER_PERIOD = 80   # samples of the highest mode's period in the window
@@ -97,6 +108,7 @@ def _phi(lam: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return phi1, phi2
 
 
+@_doc
 def modal_move_residual(rom: Any, segments: np.ndarray, periods: int = RESIDUAL_PERIODS,
                         samples_per_period: int = SAMPLES_PER_PERIOD) -> float:
     """Linear residual tip vibration [mm] after a lateral move, in closed form.
@@ -120,12 +132,7 @@ def modal_move_residual(rom: Any, segments: np.ndarray, periods: int = RESIDUAL_
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.design.fast import modal_move_residual
-    >>> from fcrm.excitation import point_to_point
-    >>> from fcrm.rom import build_rom
-    >>> rom = build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
-    >>> move = point_to_point(0.1, 0.5, 5.0, direction="lateral").move
+    %(move_modal_move_residual)s
     >>> print(f"{modal_move_residual(rom, move.segments):.2f} mm")
     15.15 mm
     """
@@ -175,6 +182,7 @@ def last_exit(t: np.ndarray, tip: np.ndarray, band: float) -> float:
     return float(t[i] + (t[i + 1] - t[i]) * (a - band) / (a - b)) if a > b else float(t[i])
 
 
+@_doc
 def modal_settling_time(rom: Any, segments: np.ndarray, band_m: float) -> float:
     """Settling time [s] after a lateral move: from the move's end until the envelope of the
     linear tip response, sum_k A_k exp(-zeta_k omega_k tau), falls to band_m [m].
@@ -203,12 +211,7 @@ def modal_settling_time(rom: Any, segments: np.ndarray, band_m: float) -> float:
     A 1 mm band after a move that leaves 15 mm (ζ = 0.01, f1 = 4.19 Hz: the envelope decays
     as exp(-0.263 t)):
 
-    >>> import fcrm
-    >>> from fcrm.design.fast import modal_settling_time
-    >>> from fcrm.excitation import point_to_point
-    >>> from fcrm.rom import build_rom
-    >>> rom = build_rom(fcrm.load_config(overrides={"payload.mass": 0.05}))
-    >>> move = point_to_point(0.1, 0.5, 5.0, direction="lateral").move
+    %(move_modal_settling_time)s
     >>> print(f"{modal_settling_time(rom, move.segments, 1e-3):.2f} s")
     10.47 s
     """

@@ -78,33 +78,85 @@ def main() -> None:
     axes = [np.linspace(*SPEC["variables"][k], n) for k in
             ("beam.thickness", "beam.width", "beam.length")]
     w0, c0 = _clock()
-    pts, count = [], 0
-    tasks = [(spec, {"beam.material": mat, "beam.thickness": float(h), "beam.width": float(b),
-                     "beam.length": float(L)}, ()) for mat, h, b, L in
-             itertools.product(MATERIALS, *axes)]
+    count, costly = 0, 0
+    obj = np.full((len(MATERIALS), n, n, n, 2), np.inf)  # feasible designs' objectives
+    idx = list(itertools.product(range(len(MATERIALS)), range(n), range(n), range(n)))
+    # lazy as the optimiser: a design that misses a requirement skips the costlier ones
+    tasks = [(t, (spec, {"beam.material": MATERIALS[m], "beam.thickness": float(axes[0][i]),
+                         "beam.width": float(axes[1][j]), "beam.length": float(axes[2][k])},
+                  (), True)) for t, (m, i, j, k) in enumerate(idx)]
     with _executor(a.workers) as ex:
-        for ev in ex.imap_unordered(evaluate_point, tasks):
+        for t, ev in ex.imap_unordered(_indexed, tasks):
             if ev.get("invalid"):
                 continue
             count += 1
-            if min(margins(spec, ev["values"]).values()) >= 0:
-                pts.append((ev["mass_kg"], ev["cycle_time_s"]))
+            costly += not ev.get("skipped")
+            m = margins(spec, ev["values"])
+            if all(v is not None and v >= 0 for v in m.values()):
+                obj[idx[t]] = ev["mass_kg"], ev["cycle_time_s"]
     w1, c1 = _clock()
-    g = np.array(pts) if pts else np.zeros((0, 2))
-    front = [p for p in g if not any((q[0] <= p[0]) & (q[1] <= p[1]) & (q != p).any()
-                                     for q in g)]
-    print(f"brute-force grid {n}^3 x {len(MATERIALS)}: {count} evaluations in "
-          f"{w1 - w0:.1f} s wall / {c1 - c0:.1f} s CPU ({count / (w1 - w0):.1f} /s); "
-          f"{len(g)} feasible, front of {len(front)}")
-    dominated = 0
+    feas = np.isfinite(obj[..., 0])
+    g, r = obj[feas], _resolution(obj)[feas]
+    gfront = _front2(g)
+    print(f"brute-force grid {n}^3 x {len(MATERIALS)}: {count} evaluations ({costly} to the "
+          f"ripple margin, the rest stopped at a missed requirement) in {w1 - w0:.1f} s wall "
+          f"/ {c1 - c0:.1f} s CPU ({count / (w1 - w0):.2f} evaluations/s wall); "
+          f"{len(g)} feasible, front of {len(gfront)}")
+    strict = beyond = 0
     for d in res.designs:
         m, t = d["objectives"]["mass_kg"], d["objectives"]["cycle_time_s"]
-        dominated += any(q[0] < m and q[1] < t for q in g)
-    print(f"returned designs dominated by a grid design: {dominated} of {len(res.designs)}")
+        strict += bool(np.any((g[:, 0] < m) & (g[:, 1] < t)))
+        beyond += bool(np.any((g[:, 0] + r[:, 0] < m) & (g[:, 1] + r[:, 1] < t)))
+    print(f"returned designs dominated by a grid design beyond the grid's resolution: "
+          f"{beyond} of {len(res.designs)} (dominated at all: {strict})")
+    of = np.array([[d["objectives"]["mass_kg"], d["objectives"]["cycle_time_s"]]
+                   for d in res.designs])
+    ref = np.max(np.vstack([of, gfront]), axis=0) * 1.05
     print(f"grid / optimiser: {count / res.evaluations:.2f} x the evaluations, "
-          f"{(w1 - w0) / t_opt:.2f} x the wall time, {(c1 - c0) / c_opt:.2f} x the CPU time "
-          f"(the optimiser's time includes the verification of the front)")
+          f"{(w1 - w0) / t_opt:.2f} x the time to the front (wall), {(c1 - c0) / c_opt:.2f} x "
+          f"the CPU time (the optimiser's time includes the verification of the front); "
+          f"evaluations/s {count / (w1 - w0):.2f} against {res.evaluations / t_opt:.2f}; "
+          f"front quality: hypervolume (reference {ref[0]:.3g} kg, {ref[1]:.3g} s) "
+          f"{_hypervolume(of, ref):.4g} against the grid's {_hypervolume(gfront, ref):.4g}")
 
+
+def _indexed(task: tuple) -> tuple[int, dict]:
+    i, t = task
+    return i, evaluate_point(t)
+
+
+def _front2(p: np.ndarray) -> np.ndarray:
+    """Non-dominated rows (both objectives minimised), sorted by the first."""
+    keep = [q for q in p if not np.any(np.all(p <= q, axis=1) & np.any(p < q, axis=1))]
+    return np.array(sorted(map(tuple, keep))) if keep else np.zeros((0, 2))
+
+
+def _hypervolume(p: np.ndarray, ref: np.ndarray) -> float:
+    """Area dominated by the points p (2 objectives) up to the reference point."""
+    f = _front2(p[np.all(p < ref, axis=1)])
+    area, top = 0.0, ref[1]
+    for m, t in f:
+        area += (ref[0] - m) * (top - t)
+        top = t
+    return float(area)
+
+
+def _resolution(obj: np.ndarray) -> np.ndarray:
+    """Per grid point and objective: the largest change to a feasible neighbour along each
+    continuous axis (the grid's resolution there; obj (materials, n, n, n, 2))."""
+    out = np.zeros_like(obj)
+    fin = np.isfinite(obj)
+    for ax in (1, 2, 3):
+        for sh in (1, -1):
+            nb = np.roll(obj, sh, axis=ax)
+            ok = np.roll(fin, sh, axis=ax) & fin
+            edge = [slice(None)] * obj.ndim
+            edge[ax] = 0 if sh == 1 else -1
+            ok[tuple(edge)] = False
+            with np.errstate(invalid="ignore"):
+                d = np.where(ok, np.abs(nb - obj), 0.0)
+            out = np.maximum(out, d)
+    return out
 
 if __name__ == "__main__":
     main()

@@ -14,6 +14,12 @@ from fcrm.design.fast import RomCache, modal_move_residual, mode_set
 from fcrm.design.spec import REQUIREMENTS, DesignSpec
 
 ACTIVE = 1e-3  # a requirement is active (binding) within this relative margin
+FEASIBLE = -1e-9  # a margin >= this counts as met (the optimiser's constraint tolerance)
+SHAPER_TOLERANCE = 0.05  # residual vibration V of the recommended shaper (fcrm.shaping's)
+# closed-form requirements: a design that misses one of them is infeasible whatever the
+# others (lazy evaluation skips the costly ones then)
+CLOSED_FORM = ("min_frequency_hz", "max_sag_mm", "min_buckling_factor",
+               "min_stress_safety_factor")
 
 
 def _heaviest(spec: DesignSpec, cfg: Config) -> Config:
@@ -53,15 +59,21 @@ def move_time_s(spec: DesignSpec) -> float:
 
 def _shaper(spec: DesignSpec, cache: RomCache):
     """fcrm's recommended standard shaper over the payload range's two ends."""
-    from fcrm.shaping import STANDARD_TYPES, design_shapers
+    from fcrm.shaping import STANDARD_TYPES, candidate, choose
 
     ends = sorted({min(spec.payloads_kg), max(spec.payloads_kg)})
-    return design_shapers([mode_set(cache.rom(p), p) for p in ends], types=STANDARD_TYPES
-                          ).recommended.shaper
+    sets = [mode_set(cache.rom(p), p) for p in ends]
+    # design_shapers(sets, types=STANDARD_TYPES).recommended without its payload schedule
+    matters = np.zeros(sets[0].modes, bool)
+    for s in sets:
+        matters |= s.mattering()
+    return choose([candidate(t, sets, matters, SHAPER_TOLERANCE) for t in STANDARD_TYPES]
+                  ).shaper
 
 
 def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
-                       extra: tuple[tuple[float, float], ...] = ()) -> dict[str, Any]:
+                       extra: tuple[tuple[float, float], ...] = (),
+                       lazy: bool = False) -> dict[str, Any]:
     """Values of the spec's requirements for one design, its mass and cycle time.
 
     Parameters
@@ -76,13 +88,19 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
         speed ranges) instead of the fast forms.
     extra : tuple of (payload [kg], speed [m/s])
         Further points of the ripple margin (binding points of earlier refinements).
+    lazy : bool
+        Stop at the first stage that misses a requirement (the closed-form requirements,
+        then the move's residual and settling time, then the ripple margin): the later,
+        costlier requirements of an infeasible design are not computed (value None, and
+        the cycle time None when the shaper was not designed). The computed values are the
+        same as without.
 
     Returns
     -------
     dict
         ``values`` (requirement name to value), ``mass_kg`` [kg], ``cycle_time_s`` [s];
         ``ripple_at`` (payload [kg], speed [m/s] of the least ripple margin) with that
-        requirement.
+        requirement; ``skipped`` (the requirements not computed, lazy only).
 
     Examples
     --------
@@ -119,8 +137,20 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
     if "min_stress_safety_factor" in req:
         out["min_stress_safety_factor"] = arm_stress(
             heavy, spec.move["max_accel_m_s2"]).safety_factor
+    skipped = [k for k in req if k not in CLOSED_FORM] if lazy and _misses(spec, out) else []
+    shaper, shaped = None, "max_residual_mm" in req or "max_settling_time_s" in req
+    if shaped and not skipped:
+        shaper = _shaper(spec, cache)
+        if "max_residual_mm" in req:
+            out["max_residual_mm"] = _residual(spec, cache, shaper, full)
+        if "max_settling_time_s" in req:
+            from fcrm.design.settling import settling_time_s
+
+            out["max_settling_time_s"] = settling_time_s(spec, cache, shaper, full)
+        if lazy and "min_ripple_margin" in req and _misses(spec, out):
+            skipped = ["min_ripple_margin"]
     ripple_at = None
-    if "min_ripple_margin" in req:
+    if "min_ripple_margin" in req and not skipped:
         from fcrm.design.ripple import ripple_margin_value
 
         rm = ripple_margin_value(cfg, spec.payloads_kg, spec.speeds_m_s,
@@ -128,20 +158,20 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
                                  cache=cache)
         out["min_ripple_margin"] = rm["margin"]
         ripple_at = (rm["payload_kg"], rm["speed_m_s"])
-    shaper = None
-    if "max_residual_mm" in req or "max_settling_time_s" in req:
-        shaper = _shaper(spec, cache)
-    if "max_residual_mm" in req:
-        out["max_residual_mm"] = _residual(spec, cache, shaper, full)
-    if "max_settling_time_s" in req:
-        from fcrm.design.settling import settling_time_s
-
-        out["max_settling_time_s"] = settling_time_s(spec, cache, shaper, full)
+    for k in skipped:
+        out[k] = None
     cycle = None
-    if "distance_m" in spec.move:
+    if "distance_m" in spec.move and not (shaped and shaper is None):
         cycle = move_time_s(spec) + (0.0 if shaper is None else shaper.duration_s)
     return {"values": out, "mass_kg": cfg.beam.mass, "cycle_time_s": cycle,
-            "shaper": None if shaper is None else shaper.type, "ripple_at": ripple_at}
+            "shaper": None if shaper is None else shaper.type, "ripple_at": ripple_at,
+            **({"skipped": skipped} if lazy else {})}
+
+
+def _misses(spec: DesignSpec, values: dict[str, Any]) -> bool:
+    """Whether a computed requirement is missed (a margin below FEASIBLE)."""
+    return any(m < FEASIBLE for m in margins(spec, {k: v for k, v in values.items()
+                                              if v is not None}).values())
 
 
 def _residual(spec: DesignSpec, cache: RomCache, shaper: Any, full: bool) -> float:
@@ -186,10 +216,15 @@ def simulated_residual(rom: Any, cfg: Config, move: Any, shaper: Any) -> float |
 
 def margins(spec: DesignSpec, values: dict[str, float]) -> dict[str, float]:
     """Relative margin of each requirement: value / limit - 1 (min), 1 - value / limit (max);
-    >= 0 is met."""
+    >= 0 is met (None for a value not computed; requirements without a value left out)."""
     out = {}
     for name, lim in spec.requirements.items():
+        if name not in values:
+            continue
         v = values[name]
+        if v is None:  # not computed (lazy evaluation)
+            out[name] = None
+            continue
         sense = REQUIREMENTS[name][0]
         if not np.isfinite(v):
             out[name] = math.inf if (sense == "min") == (v > 0) else -math.inf
@@ -202,5 +237,5 @@ def report(spec: DesignSpec, values: dict[str, float]) -> dict[str, dict]:
     """The JSON form of every requirement: value, limit, margin, active."""
     m = margins(spec, values)
     return {name: {"value": values[name], "limit": lim, "margin": m[name],
-                   "active": bool(abs(m[name]) <= ACTIVE)}
+                   "active": m[name] is not None and bool(abs(m[name]) <= ACTIVE)}
             for name, lim in spec.requirements.items()}

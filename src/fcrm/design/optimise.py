@@ -11,10 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from fcrm.design.evaluate import margins, report, requirement_values
+from fcrm.design.evaluate import FEASIBLE, margins, report, requirement_values
 from fcrm.design.spec import REQUIREMENTS, DesignError, DesignSpec
 
-FEASIBLE = -1e-9  # a margin >= this counts as met (the optimiser's constraint tolerance)
 OPT_TOL = 1e-12   # SLSQP's ftol on the scaled objective: optimum to ~1e-7 relative
 EXCHANGE_ROUNDS = 4  # ripple margin: solves per combination with refined points added
 NEAR = 0.1        # ripple margins within 10 % of the limit are refined after a solve
@@ -78,13 +77,16 @@ class DesignResult:
 
 def evaluate_point(task: tuple) -> dict:
     """One design's requirement values and margins (an executor's task: (spec, values,
-    extra ripple points)); a geometry the config refuses (wall > half the width) is marked
-    invalid."""
-    spec, values, extra = task
+    extra ripple points[, lazy])); a geometry the config refuses (wall > half the width) is
+    marked invalid. lazy: the costly requirements of a design that already misses one are
+    not computed (`requirement_values`); their margins count 0 (the design is infeasible by
+    the others)."""
+    spec, values, extra = task[:3]
+    lazy = bool(task[3]) if len(task) > 3 else False
     try:
-        ev = requirement_values(spec, spec.config(values), extra=extra)
+        ev = requirement_values(spec, spec.config(values), extra=extra, lazy=lazy)
         # finite for the optimiser's differences (an unbounded margin: far from binding)
-        ev["margins"] = {k: float(np.clip(v, -1e6, 1e6)) for k, v in
+        ev["margins"] = {k: 0.0 if v is None else float(np.clip(v, -1e6, 1e6)) for k, v in
                          margins(spec, ev["values"]).items()}
     except DesignError:
         raise
@@ -98,8 +100,10 @@ class _Problem:
     """Evaluations of one discrete combination over its scaled continuous variables; batches
     go through the executor (serial, processes or dask: fcrm.sweep.executors)."""
 
-    def __init__(self, spec: DesignSpec, fixed: dict[str, Any], executor: Any = None):
-        self.spec, self.fixed, self.executor = spec, fixed, executor
+    def __init__(self, spec: DesignSpec, fixed: dict[str, Any], executor: Any = None,
+                 lazy: bool = False):
+        self.spec, self.fixed, self.executor, self.lazy = spec, fixed, executor, lazy
+        self.archive: dict[tuple, np.ndarray] = {}  # every point evaluated (all rounds)
         self.cont = spec.continuous
         self.lo = np.array([v.bounds[0] for v in self.cont])
         self.hi = np.array([v.bounds[1] for v in self.cont])
@@ -125,8 +129,9 @@ class _Problem:
                 todo.setdefault(key, u)
         if todo:
             keys = list(todo)
-            tasks = [(i, (self.spec, self.values(todo[key]), self.extra))
+            tasks = [(i, (self.spec, self.values(todo[key]), self.extra, self.lazy))
                      for i, key in enumerate(keys)]
+            self.archive.update(todo)
             if self.executor is None or len(tasks) == 1:
                 results = [(i, evaluate_point(t)) for i, t in tasks]
             else:
@@ -206,6 +211,7 @@ def _front(prob: _Problem, names: tuple[str, ...], pop: int, gens: int) -> list[
     the final population (its non-dominated feasible members are the front)."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
+    from pymoo.operators.sampling.lhs import LHS
     from pymoo.optimize import minimize
 
     d = len(prob.cont)
@@ -221,7 +227,8 @@ def _front(prob: _Problem, names: tuple[str, ...], pop: int, gens: int) -> list[
             out["G"] = np.array([[-max(e["margins"].get(k, 0.0), -1e30)
                                   for k in prob.spec.requirements] or [0.0] for e in evs])
 
-    res = minimize(P(), NSGA2(pop_size=pop), ("n_gen", gens), seed=1, verbose=False)
+    res = minimize(P(), NSGA2(pop_size=pop, sampling=LHS()), ("n_gen", gens), seed=1,
+                   verbose=False)
     return [np.atleast_1d(x) for x in np.atleast_2d(res.pop.get("X"))]
 
 
@@ -302,8 +309,11 @@ def _optimise(spec: DesignSpec, verify: bool, pop: int, gens: int, first_look: i
                                else None, first_look)]
                 if not _exchange(spec, prob, pts):
                     break
-        else:  # NSGA-II once; the exchange re-checks its final population only
-            pts = _front(prob, names, pop, gens)
+        else:  # NSGA-II once, lazily; the front of every point it evaluated (its archive),
+            # re-checked by the exchange
+            prob.lazy = True
+            last = _front(prob, names, pop, gens)
+            pts = _nondominated(prob, list(prob.archive.values()), names) or last
             for _ in range(EXCHANGE_ROUNDS):
                 if not _exchange(spec, prob, _nondominated(prob, pts, names)):
                     break
@@ -336,8 +346,9 @@ def _optimise(spec: DesignSpec, verify: bool, pop: int, gens: int, first_look: i
         d["verified"] = _verify(spec, d, fulls[i]) if verify else None
     method = ("grid first look + scipy SLSQP (ftol 1e-12) per discrete combination"
               if len(names) == 1 else
-              f"pymoo NSGA-II (population {pop}, {gens} generations) per discrete "
-              "combination, non-dominated merge")
+              f"pymoo NSGA-II (population {pop}, {gens} generations, Latin hypercube start, "
+              "lazy constraints) per discrete combination, non-dominated merge of every "
+              "evaluated design")
     return DesignResult(found, found[0], evaluations, method,
                         time.perf_counter() - t0, spec)
 
@@ -346,7 +357,8 @@ def _infeasible(least: tuple[float, dict] | None) -> None:
     if least is None:
         raise DesignError("requirements: no design could be evaluated")
     _, d = least
-    name, r = min(d["requirements"].items(), key=lambda kv: kv[1]["margin"])
+    name, r = min(((k, r) for k, r in d["requirements"].items() if r["margin"] is not None),
+                  key=lambda kv: kv[1]["margin"])
     unit = REQUIREMENTS[name][2]
     at = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
                    for k, v in d["variables"].items())

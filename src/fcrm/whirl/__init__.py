@@ -6,6 +6,7 @@ in the out-of-plane variational equation, over an (Omega, a0) grid.
 """
 
 from fcrm.whirl.boundary import WhirlBoundary, whirl_boundary, whirl_multipliers
+from fcrm.whirl.modulation import ModulationEquations, one_to_one
 from fcrm.whirl.rom3d import (
     build_spatial_rom,
     check_isotropic,
@@ -14,4 +15,5 @@ from fcrm.whirl.rom3d import (
 )
 
 __all__ = ["build_spatial_rom", "check_isotropic", "out_of_plane_forcing", "plane_split",
-           "WhirlBoundary", "whirl_boundary", "whirl_multipliers"]
+           "WhirlBoundary", "whirl_boundary", "whirl_multipliers", "ModulationEquations",
+           "one_to_one"]

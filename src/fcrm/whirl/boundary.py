@@ -114,7 +114,8 @@ def _point(rom3, rom, frequency_hz: float, a0: float, excitation: str,
     p_out = p[np.ix_(i_out, i_out)]
     mu = np.linalg.eigvals(p_out)
     rest, neutral = mu, None
-    if excitation == "axial" and not trivial:
+    isotropic = abs(rom3.meta.get("out_of_plane_stiffness_ratio", 1.0) - 1.0) <= 1e-9
+    if excitation == "axial" and not trivial and isotropic:
         rest, neutral = deflate(p_out, y0[i_in])
     out.update(planar_tip_amplitude_mm=float(st.tip_amplitude_mm) if not trivial else 0.0,
                period_multiple=mult, multipliers=mu, max_multiplier=float(np.abs(rest).max()),

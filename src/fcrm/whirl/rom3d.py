@@ -1,47 +1,52 @@
 """The nonlinear arm bending in both planes: a 2N-mode ReducedOrderModel (docs/spatial.md).
 
-Inextensible arm with an isotropic section (EI_y = EI_z = EI), no twist, a tip payload of
-mass m_t and rotary inertia J_t about both transverse tip axes, no offset, no spin inertia.
-Deflections w(x, t) (along z, the planar model's plane) and v(x, t) (along y) on the planar
-modes phi_k: q = [q_w (N); q_v (N)]. To cubic order in the equations:
+Inextensible arm with a section of second moments I_in (bending w along z) and I_out (v
+along y), the twist condensed (quasi-static, `_curvature`), a tip payload of mass m_t and
+rotary inertia J_t about both transverse tip axes, no offset, no spin inertia. The two planes
+have the same mass and inertia ratios, so the same mode shapes phi_k; q = [q_w (N); q_v (N)].
+To cubic order in the equations:
 
-    u' = -1/2 (v'^2 + w'^2),   kappa^2 = v''^2 + w''^2 + (v' v'' + w' w'')^2,
-    |t_dot(L)|^2 = v_dot'^2 + w_dot'^2 + (v' v_dot' + w' w_dot')^2   (tip rotation rate)
+    u' = -1/2 (v'^2 + w'^2),   |t_dot(L)|^2 = v_dot'^2 + w_dot'^2 + (v' v_dot' + w' w_dot')^2,
 
-and with p(A) the plane of coordinate A, phi_A the shape of its mode:
+and with p(A) the plane of coordinate A:
 
-    M0, K, C, G = blockdiag(planar, planar),   f = [f; 0] (lateral Rz'' along w)
-    E_MIKL = d_{p(M)p(I)} d_{p(K)p(L)} E^planar_{mikl}
-    K3 = 2 sym(D),  D_ABCD = d_{p(A)p(B)} d_{p(C)p(D)} int EI phi_A' phi_B'' phi_C' phi_D''
+    M0, G = blockdiag(planar, planar),  K = blockdiag(K, (I_out / I_in) K),  C modal per plane,
+    f = [f; 0] (lateral Rz'' along w),  E_MIKL = d_{p(M)p(I)} d_{p(K)p(L)} E^planar_{mikl},
+    K3 = 2 sym(D)  with 1/2 D qqqq the quartic bending energy (`_curvature.quartic_tensor`;
+    for I_out = I_in: D_ABCD = d_{p(A)p(B)} d_{p(C)p(D)} int EI phi_A' phi_B'' phi_C' phi_D''),
 
 so the model has the planar model's algebraic form and every analysis runs on it.
 """
 
 from __future__ import annotations
 
-from itertools import permutations
-
 import numpy as np
 
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
-from fcrm.quadrature import composite_gauss
 from fcrm.rom import build_rom
 from fcrm.rom_types import ReducedOrderModel
+from fcrm.whirl._curvature import quartic_tensor, symmetrize
 
 __all__ = ["build_spatial_rom", "check_isotropic", "plane_split", "out_of_plane_forcing"]
 
 ISOTROPY_RTOL = 1e-9  # EI_y = EI_z and I_yy = I_zz to this relative tolerance
+TWIST_SEPARATION = 3.0  # condensed twist: omega_twist / omega_bending at least (error ~ 1/9)
 
 
 def check_isotropic(config: Config) -> None:
-    """Refuse an arm the isotropic nonlinear 3D model does not describe (one line).
+    """Refuse an arm the nonlinear model in both planes does not describe (one line).
+
+    Anisotropic sections (EI_out != EI_in) are taken, with the twist condensed; the name is
+    kept from when only isotropic ones were (`check_spatial_nonlinear` is the same check).
 
     Parameters
     ----------
     config : Config
-        The arm: a section shape with equal second moments, a payload without offset, with
-        inertia_yy = inertia_zz [kg m^2] and no spin inertia inertia_xx, no gravity.
+        The arm: a section shape (its two second moments), a payload without offset, with
+        inertia_yy = inertia_zz [kg m^2] and no spin inertia inertia_xx, no gravity; for an
+        anisotropic section a shear modulus and a first twist frequency at least
+        `TWIST_SEPARATION` times the highest bending frequency of the model.
 
     Raises
     ------
@@ -54,22 +59,16 @@ def check_isotropic(config: Config) -> None:
     >>> from fcrm.whirl import check_isotropic
     >>> from fcrm.errors import FcrmInputError
     >>> try:
-    ...     check_isotropic(load_config())  # the paper's strip
+    ...     check_isotropic(load_config(overrides={"payload.offset_y": 0.01}))
     ... except FcrmInputError as exc:
     ...     print(str(exc)[:44])
-    beam.section: the nonlinear model in both pl
+    payload.offset_y: the nonlinear model in bot
     """
     props = config.beam.properties()
     if props is None:
         raise FcrmInputError("beam.section: the nonlinear model in both planes needs a section "
                              "shape (beam.section and its dimensions), not beam.area and "
                              "beam.second_moment")
-    i_in, i_out = props["second_moment"], props["second_moment_out_of_plane"]
-    if abs(i_out - i_in) > ISOTROPY_RTOL * i_in:
-        raise FcrmInputError(
-            "beam.section: the nonlinear model in both planes needs an isotropic section "
-            "(EI_y = EI_z: a square or round tube or bar); this one has I_out/I_in = "
-            f"{i_out / i_in:.6g}, and its bending-twist coupling at cubic order is not modelled")
     p = config.payload
     if p.offset_y != 0.0 or p.offset_z != 0.0:
         key = "offset_y" if p.offset_y != 0.0 else "offset_z"
@@ -91,8 +90,29 @@ def check_isotropic(config: Config) -> None:
                              "gravity so far (its sag breaks the symmetry of the two planes)")
 
 
-def _symmetrize(d: np.ndarray) -> np.ndarray:
-    return sum(np.transpose(d, p) for p in permutations(range(4))) / 24.0
+check_spatial_nonlinear = check_isotropic
+
+
+def _twist_stiffness(config: Config, highest_bending_rad_s: float) -> float:
+    """GJ [N m^2] for the condensed twist of an anisotropic section (inf when isotropic)."""
+    b, props = config.beam, config.beam.properties()
+    i_in, i_out = props["second_moment"], props["second_moment_out_of_plane"]
+    if abs(i_out - i_in) <= ISOTROPY_RTOL * i_in:
+        return np.inf
+    if b.shear_modulus is None:
+        raise FcrmInputError("beam.shear_modulus: an anisotropic section in the nonlinear "
+                             "model in both planes needs the twist stiffness (give "
+                             "beam.shear_modulus [Pa] or a material)")
+    gj = b.shear_modulus * props["torsion_constant"]
+    omega_t = np.pi / (2 * b.length) * np.sqrt(gj / (b.density * (i_in + i_out)))
+    if omega_t < TWIST_SEPARATION * highest_bending_rad_s:
+        raise FcrmInputError(
+            f"beam.section: the first twist frequency {omega_t / (2 * np.pi):.4g} Hz is "
+            f"below {TWIST_SEPARATION:g} x the highest bending frequency of the model "
+            f"{highest_bending_rad_s / (2 * np.pi):.4g} Hz; the nonlinear model in both "
+            "planes condenses the twist and needs it far above (fewer model.modes or a "
+            "stiffer section in torsion)")
+    return float(gj)
 
 
 def spatial_tensors(planar: dict[str, np.ndarray], d1: np.ndarray) -> dict[str, np.ndarray]:
@@ -111,18 +131,8 @@ def spatial_tensors(planar: dict[str, np.ndarray], d1: np.ndarray) -> dict[str, 
     ix = np.ix_(k, k, k, k)
     pair = same[:, :, None, None] * same[None, None, :, :]
     out["inertia"] = pair * planar["inertia"][ix]
-    out["cubic"] = 2.0 * _symmetrize(pair * d1[ix])
+    out["cubic"] = 2.0 * symmetrize(pair * d1[ix])
     return out
-
-
-def _curvature_integrals(config: Config, rom: ReducedOrderModel) -> np.ndarray:
-    from fcrm.modal import modal_analysis
-
-    n = rom.modes
-    modal = modal_analysis(config, n)
-    x, w = composite_gauss(modal.length, max(8, 3 * n), 16)
-    p1, p2 = modal.shapes(x, 1), modal.shapes(x, 2)
-    return modal.bending_stiffness * np.einsum("aq,bq,cq,dq,q->abcd", p1, p2, p1, p2, w)
 
 
 def build_spatial_rom(config: Config, modes: int | None = None) -> ReducedOrderModel:
@@ -162,21 +172,40 @@ def build_spatial_rom(config: Config, modes: int | None = None) -> ReducedOrderM
     if str(config.model.formulation) != "consistent":
         raise FcrmInputError("model.formulation: the nonlinear model in both planes is "
                              "derived for 'consistent' only")
+    from fcrm.modal import modal_analysis
+
     rom = build_rom(config, modes)
     n = rom.modes
-    planar = {k: getattr(rom, k) for k in ("mass", "damping", "stiffness", "parametric",
-                                           "forcing", "inertia")}
-    t = spatial_tensors(planar, _curvature_integrals(config, rom))
-    meta = dict(rom.meta, planes=2, modes_per_plane=n,
+    props = config.beam.properties()
+    ratio = props["second_moment_out_of_plane"] / props["second_moment"]
+    # same mass and inertia ratios: the out-of-plane modes have the in-plane shapes
+    omega_v = rom.natural_frequencies * np.sqrt(ratio)
+    zeta_v = np.array(config.damping.ratios(list(omega_v * rom.time_scale)))
+    gj = _twist_stiffness(config, float(max(omega_v.max(), rom.natural_frequencies.max())))
+    modal = modal_analysis(config, n)
+    ei = modal.bending_stiffness
+    quartic = quartic_tensor(modal.length, modal.shapes, n, ei, ei * ratio, gj)
+    z = np.zeros((n, n))
+
+    def blockdiag(a, b):
+        return np.block([[a, z], [z, b]])
+
+    planar = {k: getattr(rom, k) for k in ("mass", "parametric", "forcing", "inertia")}
+    t = spatial_tensors(dict(planar, damping=rom.damping, stiffness=rom.stiffness),
+                        np.zeros((n,) * 4))
+    damping = blockdiag(rom.damping, np.diag(2 * zeta_v * omega_v * np.diag(rom.mass)))
+    meta = dict(rom.meta, planes=2, modes_per_plane=n, out_of_plane_stiffness_ratio=ratio,
+                twist_stiffness_n_m2=None if not np.isfinite(gj) else gj,
                 out_of_plane_tip_shape=np.concatenate([np.zeros(n), rom.tip_shape]).tolist(),
                 out_of_plane_forcing=np.concatenate([np.zeros(n), rom.forcing]).tolist())
     return ReducedOrderModel(
-        mass=t["mass"], damping=t["damping"], stiffness=t["stiffness"],
-        parametric=t["parametric"], forcing=t["forcing"], cubic=t["cubic"],
+        mass=t["mass"], damping=damping, stiffness=blockdiag(rom.stiffness,
+                                                             ratio * rom.stiffness),
+        parametric=t["parametric"], forcing=t["forcing"], cubic=2.0 * symmetrize(quartic),
         inertia=t["inertia"], tip_shape=np.concatenate([rom.tip_shape, np.zeros(n)]),
         length=rom.length, tip_slope=np.concatenate([rom.tip_slope, np.zeros(n)]),
-        natural_frequencies=np.concatenate([rom.natural_frequencies] * 2),
-        damping_ratios=np.concatenate([rom.damping_ratios] * 2), time_scale=rom.time_scale,
+        natural_frequencies=np.concatenate([rom.natural_frequencies, omega_v]),
+        damping_ratios=np.concatenate([rom.damping_ratios, zeta_v]), time_scale=rom.time_scale,
         formulation=rom.formulation, label=rom.label + " (both planes)", meta=meta)
 
 

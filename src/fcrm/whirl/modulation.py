@@ -1,0 +1,355 @@
+"""Multiple scales for principal parametric resonance of one mode in both planes (docs/spatial.md,
+"The one-to-one resonance").
+
+Near Omega = 2 omega_k the in-plane and out-of-plane k-th modes are both parametrically
+resonant (a one-to-one internal resonance when the section is square or nearly so). With
+q_m = Re(A_m(t) e^{i nu t}), nu = Omega / 2, on the two resonant coordinates m = k (w) and
+N + k (v), first-order multiple scales (equivalently, averaging over one period) give
+
+    dA_m/dt = -i / (2 nu) H_m(A),
+    H_m = (nu^2 - omega_m^2) A_m - 2 i zeta_m omega_m nu A_m + (a0 g_m / 2) conj(A_m) - N_m(A),
+
+with N_m the e^{i nu t} harmonic of the cubic forces K3[q, q, q] + E[q, q, q''] + E[q, q', q']
+(q'' -> -nu^2 q at this order), exact for trilinear forms:
+Re(X e) Re(Y e) Re(Z e) -> Re(1/4 (X Y conj Z + X conj Y Z + conj X Y Z) e).
+The error is of the next order: relative O(a0 g / omega^2, zeta, (tip amplitude / L)^2).
+Fixed points A' = 0 are the periodic responses at Omega / 2; an eigenvalue lambda of the
+slow flow's Jacobian is a Floquet exponent: multiplier ~ exp(lambda 2 pi / nu).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+from fcrm.whirl._laurent import Laurent
+from fcrm.whirl.rom3d import build_spatial_rom
+
+KINDS = ("trivial", "planar_in", "planar_out", "nonplanar")
+ZERO_AMPLITUDE = 1e-9  # |A| / (scale of the responses) below which a plane is at rest
+NEWTON_TOL = 1e-12  # relative residual of a fixed point
+
+
+def _harmonic(t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """e^{i nu t} amplitude of T_mjkl x_j y_k z_l for x = Re(X e^{i nu t}) etc."""
+    return 0.25 * (np.einsum("mjkl,j,k,l->m", t, x, y, np.conj(z))
+                   + np.einsum("mjkl,j,k,l->m", t, x, np.conj(y), z)
+                   + np.einsum("mjkl,j,k,l->m", t, np.conj(x), y, z))
+
+
+@dataclass(frozen=True, eq=False)
+class ModulationEquations:
+    """Slow flow of the k-th mode's principal parametric resonance in both planes (SI).
+
+    Parameters
+    ----------
+    omega_rad_s : numpy.ndarray
+        (2,) natural frequencies [rad/s] of the in-plane and out-of-plane k-th modes.
+    zeta : numpy.ndarray
+        (2,) their damping ratios [-].
+    parametric : numpy.ndarray
+        (2,) g_m [kg^0 m^-1]: the axial base acceleration's coefficient per unit modal mass.
+    cubic, inertia : numpy.ndarray
+        (2, 2, 2, 2) restrictions of the model's K3 and E to the two coordinates, per unit
+        modal mass.
+    tip_shape : numpy.ndarray
+        (2,) tip deflection [m] per unit modal coordinate of each plane.
+    mode : int
+        k (1-based).
+    """
+
+    omega_rad_s: np.ndarray
+    zeta: np.ndarray
+    parametric: np.ndarray
+    cubic: np.ndarray
+    inertia: np.ndarray
+    tip_shape: np.ndarray
+    mode: int
+    meta: dict = field(default_factory=dict)
+
+    def residual(self, amplitudes: np.ndarray, frequency_hz: float, a0_m_s2: float
+                 ) -> np.ndarray:
+        """H(A) (2,) complex [m/s^2 kg^0.5]: zero at a periodic response at Omega / 2."""
+        a = np.asarray(amplitudes, dtype=complex)
+        nu = np.pi * frequency_hz
+        lin = self._linear(a, frequency_hz, a0_m_s2)
+        iv = 1j * nu * a
+        non = (_harmonic(self.cubic, a, a, a) - nu**2 * _harmonic(self.inertia, a, a, a)
+               + _harmonic(self.inertia, a, iv, iv))
+        return lin - non
+
+    def coefficients(self, frequency_hz: float) -> np.ndarray:
+        """(2, 3) complex c_m of N_w = c_w0 |A_w|^2 A_w + c_w1 |A_v|^2 A_w + c_w2 A_v^2 conj(A_w)
+        and N_v likewise with the planes swapped [kg^-1 s^-2] (the only cubic terms that are
+        invariant under time shifts and under A_v -> -A_v, A_w -> -A_w)."""
+        def n(a):
+            return (self.residual(np.zeros(2), frequency_hz, 0.0)
+                    - self.residual(np.asarray(a, dtype=complex), frequency_hz, 0.0)
+                    + self._linear(np.asarray(a, dtype=complex), frequency_hz, 0.0))
+        out = np.empty((2, 3), dtype=complex)
+        for m in (0, 1):
+            o = 1 - m
+            e_m, both, quad = np.zeros(2, complex), np.ones(2, complex), np.ones(2, complex)
+            e_m[m] = 1.0
+            quad[o] = 1j
+            c0, n1, n2 = n(e_m)[m], n(both)[m], n(quad)[m]
+            out[m] = [c0, 0.5 * (n1 + n2) - c0, 0.5 * (n1 - n2)]
+        return out
+
+    def _linear(self, a: np.ndarray, frequency_hz: float, a0_m_s2: float) -> np.ndarray:
+        nu = np.pi * frequency_hz
+        w, z = self.omega_rad_s, self.zeta
+        return ((nu**2 - w**2) * a - 2j * z * w * nu * a
+                + 0.5 * a0_m_s2 * self.parametric * np.conj(a))
+
+    def slow_flow(self, state: np.ndarray, frequency_hz: float, a0_m_s2: float) -> np.ndarray:
+        """d/dt of the real state (Re A_w, Im A_w, Re A_v, Im A_v) [m kg^0.5 / s]."""
+        a = np.asarray(state[0::2]) + 1j * np.asarray(state[1::2])
+        da = -0.5j / (np.pi * frequency_hz) * self.residual(a, frequency_hz, a0_m_s2)
+        out = np.empty(4)
+        out[0::2], out[1::2] = da.real, da.imag
+        return out
+
+    def jacobian(self, state: np.ndarray, frequency_hz: float, a0_m_s2: float,
+                 scale: float) -> np.ndarray:
+        """4 x 4 Jacobian of `slow_flow` [1/s] (central differences: exact for the cubic flow
+        up to a relative (step / scale)^2 = 1e-12)."""
+        h = 1e-6 * scale
+        jac = np.empty((4, 4))
+        for j in range(4):
+            e = np.zeros(4)
+            e[j] = h
+            jac[:, j] = (self.slow_flow(state + e, frequency_hz, a0_m_s2)
+                         - self.slow_flow(state - e, frequency_hz, a0_m_s2)) / (2 * h)
+        return jac
+
+    def planar_amplitudes(self, frequency_hz: float, a0_m_s2: float, plane: int = 0
+                          ) -> list[complex]:
+        """The nontrivial fixed points with the other plane at rest (closed form), A [m kg^0.5].
+
+        (nu^2 - omega^2 - c |A|^2)^2 + (2 zeta omega nu)^2 = (a0 g / 2)^2, c = N(1)."""
+        nu = np.pi * frequency_hz
+        w, z, g = self.omega_rad_s[plane], self.zeta[plane], self.parametric[plane]
+        unit = np.zeros(2, dtype=complex)
+        unit[plane] = 1.0
+        c = float((self.residual(np.zeros(2), frequency_hz, 0.0)[plane]
+                   - self.residual(unit, frequency_hz, 0.0)[plane]
+                   + (nu**2 - w**2) - 2j * z * w * nu).real)
+        p, d, gam = 0.5 * a0_m_s2 * abs(g), nu**2 - w**2, 2 * z * w * nu
+        if p <= gam or c == 0.0:
+            return []
+        out = []
+        for sign in (1.0, -1.0):
+            x2 = (d + sign * np.sqrt(p * p - gam * gam)) / c
+            if x2 > 0:
+                r = np.sqrt(x2)
+                e = -((d - c * x2) - 1j * gam) / (0.5 * a0_m_s2 * g)  # = e^{-2 i phase}
+                out.append(r * np.exp(-0.5j * np.angle(e)))
+        return out
+
+    def fixed_points(self, frequency_hz: float, a0_m_s2: float) -> list[dict[str, Any]]:
+        """Every fixed point found: the trivial one, the planar ones of both planes (closed
+        form) and the nonplanar ones (the roots of one polynomial, `_nonplanar`; one of each
+        +-A_w, +-A_v pair kept).
+
+        Returns
+        -------
+        list of dict
+            ``kind`` (one of KINDS), ``amplitudes`` (2,) complex A [m kg^0.5],
+            ``tip_amplitude_mm`` (2,) [mm] in-plane and out-of-plane, ``eigenvalues`` (4,)
+            complex [1/s], ``stable`` (bool).
+        """
+        pts = [np.zeros(2, dtype=complex)]
+        for plane in (0, 1):
+            for amp in self.planar_amplitudes(frequency_hz, a0_m_s2, plane):
+                a = np.zeros(2, dtype=complex)
+                a[plane] = amp
+                pts.append(a)
+        scale = max([np.abs(p).max() for p in pts] + [self._backbone_scale(frequency_hz)])
+        for a in self._nonplanar(frequency_hz, a0_m_s2, scale):
+            if not any(np.allclose(_canonical(a), _canonical(b), rtol=1e-6,
+                                   atol=1e-6 * scale) for b in pts):
+                pts.append(a)
+        return [self._describe(a, frequency_hz, a0_m_s2, scale) for a in pts]
+
+    def _backbone_scale(self, frequency_hz: float) -> float:
+        nu = np.pi * frequency_hz
+        unit = np.array([1.0, 0.0], dtype=complex)
+        c = abs(self.residual(unit, frequency_hz, 0.0)[0]
+                - (nu**2 - self.omega_rad_s[0] ** 2 - 2j * self.zeta[0] * self.omega_rad_s[0] * nu))
+        return float(np.sqrt(max(abs(nu**2 - self.omega_rad_s[0] ** 2),
+                                 2 * self.zeta[0] * self.omega_rad_s[0] * nu) / max(c, 1e-300)))
+
+    def _nonplanar(self, f: float, a0: float, scale: float) -> list[np.ndarray]:
+        """Nonplanar fixed points: for A_w = a e^{i al}, A_v = b e^{i be} both nonzero and
+        r = e^{2i(be - al)}, the two equations are linear in X = a^2, Y = b^2 for a given r;
+        the condition |e^{-2i al}| = 1 is then one Laurent polynomial in r whose roots on the
+        unit circle are all the candidates (np.roots: none missed), polished by Newton."""
+        if a0 <= 0.0:
+            return []
+        nu = np.pi * f
+        w, z = self.omega_rad_s, self.zeta
+        lw, lv = nu**2 - w**2 - 2j * z * w * nu
+        (c0, c1, c2), (d0, d1, d2) = self.coefficients(f)
+        pw, pv = 0.5 * a0 * self.parametric
+        kap = pv / pw
+        r = Laurent([0.0, 1.0])
+        rb = Laurent([1.0], -1)
+        al = -(d1 + d2 * rb) + kap * c0 * rb
+        be = -d0 + kap * rb * (c1 + c2 * r)
+        ga = -lv + kap * lw * rb
+        den = al * be.conj() - al.conj() * be
+        nx = ga * be.conj() - ga.conj() * be
+        ny = al * ga.conj() - al.conj() * ga
+        zz = lw * den - c0 * nx - (c1 + c2 * r) * ny
+        g = zz * zz.conj() - (pw * pw) * (den * den.conj())
+        out = []
+        for root in g.unit_roots():
+            d = den(root)
+            if abs(d) < 1e-12 * max(np.abs(den.c).max(), 1e-300):
+                continue
+            x, y = (nx(root) / d).real, (ny(root) / d).real
+            if x <= 0.0 or y <= 0.0:
+                continue
+            z1 = -(lw - c0 * x - (c1 + c2 * root) * y) / pw
+            alpha = -0.5 * np.angle(z1)
+            beta = alpha + 0.5 * np.angle(root)
+            s0 = np.sqrt([x, x, y, y]) * np.array([np.cos(alpha), np.sin(alpha),
+                                                   np.cos(beta), np.sin(beta)])
+            a = self._newton(s0, f, a0, scale)
+            if a is not None and np.all(np.abs(a) > ZERO_AMPLITUDE * scale):
+                out.append(a)
+        return out
+
+    def _newton(self, s: np.ndarray, f: float, a0: float, scale: float) -> np.ndarray | None:
+        ref = None
+        for _ in range(60):
+            r = self.slow_flow(s, f, a0)
+            if ref is None:
+                ref = max(float(np.linalg.norm(r)), 1e-300)
+            jac = self.jacobian(s, f, a0, scale)
+            try:
+                step = np.linalg.solve(jac, r)
+            except np.linalg.LinAlgError:
+                return None
+            if not np.all(np.isfinite(step)):
+                return None
+            s = s - step
+            if np.linalg.norm(s) > 1e3 * scale:
+                return None
+            if np.linalg.norm(step) < NEWTON_TOL * max(np.linalg.norm(s), 1e-30 * scale):
+                return s[0::2] + 1j * s[1::2]
+        return None
+
+    def _describe(self, a: np.ndarray, f: float, a0: float, scale: float) -> dict[str, Any]:
+        state = np.empty(4)
+        state[0::2], state[1::2] = a.real, a.imag
+        lam = np.linalg.eigvals(self.jacobian(state, f, a0, scale))
+        at_rest = np.abs(a) <= ZERO_AMPLITUDE * scale
+        kind = KINDS[0] if at_rest.all() else KINDS[1] if at_rest[1] else KINDS[2] \
+            if at_rest[0] else KINDS[3]
+        return {"kind": kind, "amplitudes": a, "tip_amplitude_mm": 1e3 * np.abs(a * self.tip_shape),
+                "eigenvalues": lam, "stable": bool(np.max(lam.real) < 0.0)}
+
+    def whirl_exponent(self, frequency_hz: float, a0_m_s2: float) -> float | None:
+        """Largest real part [1/s] of the out-of-plane eigenvalues at the in-plane fixed point of
+        the larger amplitude (None: no in-plane fixed point); > 0 means it whirls."""
+        amps = self.planar_amplitudes(frequency_hz, a0_m_s2, 0)
+        if not amps:
+            return None
+        a = max(amps, key=abs)
+        state = np.array([a.real, a.imag, 0.0, 0.0])
+        jac = self.jacobian(state, frequency_hz, a0_m_s2, abs(a))
+        lam = np.linalg.eigvals(jac[2:, 2:])
+        if self.meta.get("isotropic"):
+            # the rotated orbit: eigenvalue 0 by the symmetry about the arm's axis
+            lam = np.delete(lam, np.argmin(np.abs(lam)))
+        return float(np.max(lam.real))
+
+    def onset_a0(self, frequency_hz: float, a0_max_m_s2: float, samples: int = 200
+                 ) -> float | None:
+        """Smallest a0 [m/s^2] up to a0_max at which the in-plane response whirls (None: none):
+        sampled on `samples` points above the damping's threshold, refined by Brent's
+        method to 1e-9 relative."""
+        from scipy.optimize import brentq
+
+        nu = np.pi * frequency_hz
+        w, z, g = self.omega_rad_s[0], self.zeta[0], abs(self.parametric[0])
+        edge = 4.0 * z * w * nu / g  # a0 g / 2 = 2 zeta w nu: no response below
+        if not edge < a0_max_m_s2:
+            return None
+        grid = np.linspace(edge, a0_max_m_s2, samples + 1)[1:]
+
+        def ex(a):
+            e = self.whirl_exponent(frequency_hz, a)
+            return -np.inf if e is None else e
+
+        vals = [ex(a) for a in grid]
+        for i, v in enumerate(vals):
+            if v > 0:
+                if i == 0:
+                    return float(grid[0])
+                return float(brentq(ex, grid[i - 1], grid[i], xtol=1e-9 * grid[i]))
+        return None
+
+
+def _canonical(a: np.ndarray) -> np.ndarray:
+    """A with each component's sign fixed (the flow is symmetric under A_w -> -A_w and
+    A_v -> -A_v)."""
+    out = a.copy()
+    for i, z in enumerate(a):
+        flip = z.real < 0 if abs(z.real) > 1e-9 * abs(z) else z.imag < 0
+        if flip:
+            out[i] = -z
+    return out
+
+
+def one_to_one(config: Config, mode: int = 1, modes: int | None = 1) -> ModulationEquations:
+    """The modulation equations of mode k's principal parametric resonance in both planes.
+
+    Parameters
+    ----------
+    config : Config
+        An arm the nonlinear model in both planes takes (`fcrm.whirl.check_isotropic`).
+    mode : int
+        k, 1-based: the mode resonant in both planes (Omega near 2 omega_k).
+    modes : int, optional
+        Modes per plane N of the model the coefficients come from (default 1: the same model
+        `whirl_multipliers(..., modes=1)` integrates; the other modes enter only at the next
+        order).
+
+    Returns
+    -------
+    ModulationEquations
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import one_to_one
+    >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+    ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
+    >>> eq = one_to_one(cfg)
+    >>> f = eq.omega_rad_s[0] / 3.14159265
+    >>> [p["kind"] for p in eq.fixed_points(f, 0.0)]
+    ['trivial']
+    """
+    rom3 = build_spatial_rom(config, modes)
+    n = rom3.modes // 2
+    if not 1 <= mode <= n:
+        raise FcrmInputError(f"mode: must be 1 to {n}, the modes per plane (got {mode})")
+    idx = np.array([mode - 1, n + mode - 1])
+    m0 = np.diag(rom3.mass)[idx]
+    ix = np.ix_(idx, idx, idx, idx)
+    return ModulationEquations(
+        omega_rad_s=rom3.natural_frequencies[idx], zeta=rom3.damping_ratios[idx],
+        parametric=np.diag(rom3.parametric)[idx] / m0,
+        cubic=rom3.cubic[ix] / m0[:, None, None, None],
+        inertia=rom3.inertia[ix] / m0[:, None, None, None],
+        tip_shape=np.array([rom3.tip_shape[idx[0]],
+                            rom3.meta["out_of_plane_tip_shape"][idx[1]]]),
+        mode=mode, meta={"modes_per_plane": n, "isotropic": abs(
+            rom3.meta["out_of_plane_stiffness_ratio"] - 1.0) <= 1e-9})

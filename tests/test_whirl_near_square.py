@@ -203,8 +203,8 @@ def test_nonplanar_fixed_points_none_missed():
 
 def test_bad_input():
     with pytest.raises(FcrmInputError, match="^beam.section: the first twist frequency"):
-        build_spatial_rom(load_config(overrides={
+        one_to_one(load_config(overrides={
             "beam.section": "rect", "beam.width": 0.06, "beam.thickness": 0.001,
-            "beam.material": "aluminium_6061", "beam.length": 0.5}), 1)
+            "beam.material": "aluminium_6061", "beam.length": 0.5}))
     with pytest.raises(FcrmInputError, match="^mode: must be 1 to 1"):
         one_to_one(load_config(overrides=NEAR_SQUARE), mode=2)

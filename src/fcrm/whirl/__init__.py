@@ -10,10 +10,12 @@ from fcrm.whirl.modulation import ModulationEquations, one_to_one
 from fcrm.whirl.rom3d import (
     build_spatial_rom,
     check_isotropic,
+    check_out_of_plane,
     out_of_plane_forcing,
     plane_split,
 )
 
-__all__ = ["build_spatial_rom", "check_isotropic", "out_of_plane_forcing", "plane_split",
+__all__ = ["build_spatial_rom", "check_isotropic", "check_out_of_plane", "out_of_plane_forcing",
+           "plane_split",
            "WhirlBoundary", "whirl_boundary", "whirl_multipliers", "ModulationEquations",
            "one_to_one"]

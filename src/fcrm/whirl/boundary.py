@@ -16,7 +16,7 @@ from fcrm.errors import FcrmInputError
 from fcrm.rom import build_rom
 from fcrm.simulate import steady_state
 from fcrm.whirl._floquet import blocks, deflate, monodromy
-from fcrm.whirl.rom3d import build_spatial_rom
+from fcrm.whirl.rom3d import build_spatial_rom, check_out_of_plane
 
 EXCITATIONS = ("axial", "lateral")
 STEP_PHASE = 0.08  # RK4 step: omega_max h <= 0.08 rad (relative error ~1e-7 per period)
@@ -76,6 +76,7 @@ def whirl_multipliers(config: Config, frequency_hz: float, a0_m_s2: float,
         raise FcrmInputError(f"excitation: must be one of {', '.join(EXCITATIONS)} "
                              f"(got {excitation!r})")
     rom3 = build_spatial_rom(config, modes)
+    check_out_of_plane(rom3)
     return _point(rom3, build_rom(config, rom3.modes // 2), frequency_hz, a0_m_s2, excitation,
                   initial_tip_m)
 
@@ -269,6 +270,7 @@ def whirl_boundary(config: Config, frequencies_hz, a0_m_s2, excitation: str = "a
     if not (np.all(np.isfinite(a)) and np.all(a > 0)):
         raise FcrmInputError("a0: amplitudes must be finite and > 0 m/s^2")
     rom3 = build_spatial_rom(config, modes)
+    check_out_of_plane(rom3)
     rom = build_rom(config, rom3.modes // 2)
     mu = np.full((a.size, f.size), np.nan)
     amp = np.full((a.size, f.size), np.nan)

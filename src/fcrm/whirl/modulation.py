@@ -27,7 +27,7 @@ import numpy as np
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.whirl._laurent import Laurent
-from fcrm.whirl.rom3d import build_spatial_rom
+from fcrm.whirl.rom3d import build_spatial_rom, check_out_of_plane
 
 KINDS = ("trivial", "planar_in", "planar_out", "nonplanar")
 ZERO_AMPLITUDE = 1e-9  # |A| / (scale of the responses) below which a plane is at rest
@@ -338,6 +338,7 @@ def one_to_one(config: Config, mode: int = 1, modes: int | None = 1) -> Modulati
     ['trivial']
     """
     rom3 = build_spatial_rom(config, modes)
+    check_out_of_plane(rom3)
     n = rom3.modes // 2
     if not 1 <= mode <= n:
         raise FcrmInputError(f"mode: must be 1 to {n}, the modes per plane (got {mode})")

@@ -28,7 +28,8 @@ from fcrm.rom import build_rom
 from fcrm.rom_types import ReducedOrderModel
 from fcrm.whirl._curvature import quartic_tensor, symmetrize
 
-__all__ = ["build_spatial_rom", "check_isotropic", "plane_split", "out_of_plane_forcing"]
+__all__ = ["build_spatial_rom", "check_isotropic", "check_out_of_plane", "plane_split",
+           "out_of_plane_forcing"]
 
 ISOTROPY_RTOL = 1e-9  # EI_y = EI_z and I_yy = I_zz to this relative tolerance
 TWIST_SEPARATION = 3.0  # condensed twist: omega_twist / omega_bending at least (error ~ 1/9)
@@ -45,8 +46,8 @@ def check_isotropic(config: Config) -> None:
     config : Config
         The arm: a section shape (its two second moments), a payload without offset, with
         inertia_yy = inertia_zz [kg m^2] and no spin inertia inertia_xx, no gravity; for an
-        anisotropic section a shear modulus and a first twist frequency at least
-        `TWIST_SEPARATION` times the highest bending frequency of the model.
+        anisotropic section a shear modulus (out-of-plane motion also needs its first twist
+        frequency `TWIST_SEPARATION` times the highest bending one: `check_out_of_plane`).
 
     Raises
     ------
@@ -93,26 +94,48 @@ def check_isotropic(config: Config) -> None:
 check_spatial_nonlinear = check_isotropic
 
 
-def _twist_stiffness(config: Config, highest_bending_rad_s: float) -> float:
-    """GJ [N m^2] for the condensed twist of an anisotropic section (inf when isotropic)."""
+def _twist_stiffness(config: Config, highest_bending_rad_s: float) -> tuple[float, float]:
+    """GJ [N m^2] for the condensed twist of an anisotropic section (inf when isotropic) and
+    the ratio of the first twist frequency to the highest bending one of the model."""
     b, props = config.beam, config.beam.properties()
     i_in, i_out = props["second_moment"], props["second_moment_out_of_plane"]
     if abs(i_out - i_in) <= ISOTROPY_RTOL * i_in:
-        return np.inf
+        return np.inf, np.inf
     if b.shear_modulus is None:
         raise FcrmInputError("beam.shear_modulus: an anisotropic section in the nonlinear "
                              "model in both planes needs the twist stiffness (give "
                              "beam.shear_modulus [Pa] or a material)")
     gj = b.shear_modulus * props["torsion_constant"]
     omega_t = np.pi / (2 * b.length) * np.sqrt(gj / (b.density * (i_in + i_out)))
-    if omega_t < TWIST_SEPARATION * highest_bending_rad_s:
+    return float(gj), float(omega_t / highest_bending_rad_s)
+
+
+def check_out_of_plane(rom: ReducedOrderModel) -> None:
+    """Refuse out-of-plane motion of a model whose condensed twist is not far above its bending
+    frequencies (a strip: its lateral-torsional coupling needs the twist as a coordinate).
+
+    Its in-plane motion (v = 0) does not involve the twist and is exact in any case.
+
+    Raises
+    ------
+    FcrmInputError
+        ``beam.section: ...`` with the two frequencies.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import build_spatial_rom, check_out_of_plane
+    >>> check_out_of_plane(build_spatial_rom(load_config(overrides={
+    ...     "beam.section": "round_bar", "beam.diameter": 0.01}), 1))  # isotropic: no twist
+    """
+    sep = rom.meta.get("twist_separation", np.inf)
+    if sep < TWIST_SEPARATION:
+        hi = float(np.max(rom.natural_frequencies)) / (2 * np.pi)
         raise FcrmInputError(
-            f"beam.section: the first twist frequency {omega_t / (2 * np.pi):.4g} Hz is "
-            f"below {TWIST_SEPARATION:g} x the highest bending frequency of the model "
-            f"{highest_bending_rad_s / (2 * np.pi):.4g} Hz; the nonlinear model in both "
-            "planes condenses the twist and needs it far above (fewer model.modes or a "
-            "stiffer section in torsion)")
-    return float(gj)
+            f"beam.section: the first twist frequency {sep * hi:.4g} Hz is below "
+            f"{TWIST_SEPARATION:g} x the highest bending frequency of the model {hi:.4g} Hz; "
+            "out of the plane the nonlinear model in both planes condenses the twist and "
+            "needs it far above (fewer model.modes or a stiffer section in torsion)")
 
 
 def spatial_tensors(planar: dict[str, np.ndarray], d1: np.ndarray) -> dict[str, np.ndarray]:
@@ -181,7 +204,8 @@ def build_spatial_rom(config: Config, modes: int | None = None) -> ReducedOrderM
     # same mass and inertia ratios: the out-of-plane modes have the in-plane shapes
     omega_v = rom.natural_frequencies * np.sqrt(ratio)
     zeta_v = np.array(config.damping.ratios(list(omega_v * rom.time_scale)))
-    gj = _twist_stiffness(config, float(max(omega_v.max(), rom.natural_frequencies.max())))
+    gj, separation = _twist_stiffness(config, float(max(omega_v.max(),
+                                                        rom.natural_frequencies.max())))
     modal = modal_analysis(config, n)
     ei = modal.bending_stiffness
     quartic = quartic_tensor(modal.length, modal.shapes, n, ei, ei * ratio, gj)
@@ -196,6 +220,7 @@ def build_spatial_rom(config: Config, modes: int | None = None) -> ReducedOrderM
     damping = blockdiag(rom.damping, np.diag(2 * zeta_v * omega_v * np.diag(rom.mass)))
     meta = dict(rom.meta, planes=2, modes_per_plane=n, out_of_plane_stiffness_ratio=ratio,
                 twist_stiffness_n_m2=None if not np.isfinite(gj) else gj,
+                twist_separation=separation,
                 out_of_plane_tip_shape=np.concatenate([np.zeros(n), rom.tip_shape]).tolist(),
                 out_of_plane_forcing=np.concatenate([np.zeros(n), rom.forcing]).tolist())
     return ReducedOrderModel(

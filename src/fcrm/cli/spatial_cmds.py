@@ -1,4 +1,4 @@
-"""`fcrm whirl`: stability of the planar orbits of an isotropic arm against whirling."""
+"""`fcrm whirl`: stability of the planar orbits of a square or round arm against whirling."""
 
 from __future__ import annotations
 
@@ -23,18 +23,32 @@ def whirl_cmd(
     lateral: Annotated[bool, typer.Option(
         "--lateral", help="Drive the planar orbit by the in-plane lateral base acceleration "
         "instead of the axial one.")] = False,
+    method: Annotated[str, typer.Option(
+        "--method", help="floquet (the integrated planar orbit, model.modes modes per plane) "
+        "or multiple-scales (the modulation equations of one mode's principal parametric "
+        "resonance in both planes: axial excitation near 2 f_k; fast).")] = "floquet",
+    mode: Annotated[int, typer.Option(
+        "--mode", help="With --method multiple-scales: the mode k resonant in both planes.",
+        min=1)] = 1,
     plot: PlotOpt = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Whirling boundary over (Omega, a0) of an arm with an isotropic section (square or round
-    tube or bar): the Floquet multipliers of each steady planar orbit against out-of-plane
-    perturbations (model.modes modes per plane); max |multiplier| > 1: the arm whirls."""
-    from fcrm.whirl import whirl_boundary
+    """Whirling boundary over (Omega, a0) of an arm with a square or round section, or nearly
+    so: the stability of each steady planar orbit against out-of-plane perturbations;
+    max |multiplier| > 1: the planar motion is unstable and the arm whirls."""
+    from fcrm.whirl import whirl_boundary, whirl_boundary_multiple_scales
 
+    common.require(method in ("floquet", "multiple-scales"),
+                   f"--method: must be floquet or multiple-scales (got {method!r})")
+    common.require(not (lateral and method == "multiple-scales"),
+                   "--lateral: --method multiple-scales is for axial (parametric) excitation")
     f = _grid("--omega", omega, 0.0, strict=True)
     a = _grid("--a0", a0, 0.0, strict=True)
     cfg = get_config(config, set_)
-    res = whirl_boundary(cfg, f, a, excitation="lateral" if lateral else "axial")
+    if method == "floquet":
+        res = whirl_boundary(cfg, f, a, excitation="lateral" if lateral else "axial")
+    else:
+        res = whirl_boundary_multiple_scales(cfg, f, a, mode=mode, modes=mode)
     if plot is not None:
         from fcrm.plots import save_figure
 
@@ -43,7 +57,8 @@ def whirl_cmd(
         emit_json(res.to_dict())
         return
     n = res.modes_per_plane
-    typer.echo(f"{res.excitation} excitation, {n} mode{'s' if n != 1 else ''} per plane")
+    typer.echo(f"{res.excitation} excitation, {n} mode{'s' if n != 1 else ''} per plane, "
+               f"{res.method}")
     common.echo_lines((f"  {fj:.4g} Hz: whirls from a0 = {o:.4g} m/s^2"
                        for fj, o in zip(f, res.onset(), strict=True) if o is not None),
                       "  no whirling in the range")

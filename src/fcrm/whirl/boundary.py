@@ -151,6 +151,9 @@ class WhirlBoundary:
         "axial" or "lateral".
     modes_per_plane : int
         N.
+    method : str
+        "floquet" (the integrated orbit) or "multiple-scales" (`one_to_one`: multipliers
+        exp(lambda 2 pi / nu) of the slow flow's exponents lambda).
 
     Examples
     --------
@@ -169,6 +172,7 @@ class WhirlBoundary:
     planar_tip_amplitude_mm: np.ndarray
     excitation: str
     modes_per_plane: int
+    method: str = "floquet"
 
     @property
     def whirls(self) -> np.ndarray:
@@ -188,6 +192,7 @@ class WhirlBoundary:
         def grid(a):
             return [[_none(v) for v in row] for row in a]
         return {"excitation": self.excitation, "modes_per_plane": self.modes_per_plane,
+                "method": self.method,
                 "frequencies_hz": self.frequencies_hz.tolist(),
                 "a0_m_s2": self.a0_m_s2.tolist(), "max_multiplier": grid(self.max_multiplier),
                 "planar_tip_amplitude_mm": grid(self.planar_tip_amplitude_mm),
@@ -206,7 +211,8 @@ class WhirlBoundary:
                                                     self.planar_tip_amplitude_mm,
                                                     {"units": "mm"})},
                           coords=coords, attrs={"excitation": self.excitation,
-                                                "modes_per_plane": self.modes_per_plane})
+                                                "modes_per_plane": self.modes_per_plane,
+                                                "method": self.method})
 
     def plot(self, ax: Any = None) -> Any:
         """Draw max |mu| over (f, a0) and the whirling boundary |mu| = 1; returns the Axes."""

@@ -27,6 +27,7 @@ import numpy as np
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.whirl._laurent import Laurent
+from fcrm.whirl.boundary import WhirlBoundary
 from fcrm.whirl.rom3d import build_spatial_rom, check_out_of_plane
 
 KINDS = ("trivial", "planar_in", "planar_out", "nonplanar")
@@ -354,3 +355,42 @@ def one_to_one(config: Config, mode: int = 1, modes: int | None = 1) -> Modulati
                             rom3.meta["out_of_plane_tip_shape"][idx[1]]]),
         mode=mode, meta={"modes_per_plane": n, "isotropic": abs(
             rom3.meta["out_of_plane_stiffness_ratio"] - 1.0) <= 1e-9})
+
+
+def whirl_boundary_multiple_scales(config: Config, frequencies_hz, a0_m_s2, mode: int = 1,
+                                   modes: int | None = 1) -> WhirlBoundary:
+    """The whirling chart over an (f, a0) grid from the modulation equations (axial excitation
+    near 2 f_k): the planar orbit of the larger amplitude and exp(lambda 2 pi / nu) of the
+    largest out-of-plane exponent lambda as its multiplier (NaN: no in-plane response).
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import whirl_boundary_multiple_scales
+    >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+    ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8, "beam.material":
+    ...     "aluminium_6061",
+    ...     "payload.mass": 0.1, "damping.ratio": 0.003})
+    >>> res = whirl_boundary_multiple_scales(cfg, [40.2], [250.0, 300.0])
+    >>> res.whirls[:, 0].tolist()
+    [False, True]
+    """
+    eq = one_to_one(config, mode, modes)
+    f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
+    a = np.atleast_1d(np.asarray(a0_m_s2, dtype=float))
+    if not (np.all(np.isfinite(f)) and np.all(f > 0)):
+        raise FcrmInputError("omega: frequencies must be finite and > 0 Hz")
+    if not (np.all(np.isfinite(a)) and np.all(a > 0)):
+        raise FcrmInputError("a0: amplitudes must be finite and > 0 m/s^2")
+    mu = np.full((a.size, f.size), np.nan)
+    amp = np.full((a.size, f.size), np.nan)
+    for i, ai in enumerate(a):
+        for j, fj in enumerate(f):
+            lam = eq.whirl_exponent(fj, ai)
+            if lam is None:
+                continue
+            big = max(eq.planar_amplitudes(fj, ai, 0), key=abs)
+            mu[i, j] = np.exp(lam * 2.0 / fj)  # response period 2 / f
+            amp[i, j] = 1e3 * abs(big * eq.tip_shape[0])
+    return WhirlBoundary(f, a, mu, amp, "axial", int(eq.meta["modes_per_plane"]),
+                         method="multiple-scales")

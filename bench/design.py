@@ -51,8 +51,8 @@ def _executor(workers: int | None):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--grid", type=int, default=6, help="brute-force points per variable")
-    ap.add_argument("--pop", type=int, default=24)
-    ap.add_argument("--gens", type=int, default=25)
+    ap.add_argument("--pop", type=int, default=8)
+    ap.add_argument("--gens", type=int, default=2)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--workers", type=int, default=None)
     a = ap.parse_args()

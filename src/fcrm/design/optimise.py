@@ -17,6 +17,8 @@ from fcrm.design.spec import REQUIREMENTS, DesignError, DesignSpec
 OPT_TOL = 1e-12   # SLSQP's ftol on the scaled objective: optimum to ~1e-7 relative
 EXCHANGE_ROUNDS = 4  # ripple margin: solves per combination with refined points added
 NEAR = 0.1        # ripple margins within 10 % of the limit are refined after a solve
+SEED_LEVELS = 3   # NSGA-II's first generation: a grid of 3 points a continuous variable
+SEED_MAX = 81     # (up to 4 variables) besides its Latin hypercube
 
 
 @dataclass
@@ -207,8 +209,9 @@ def _single(prob: _Problem, name: str, start: np.ndarray | None = None,
 
 
 def _front(prob: _Problem, names: tuple[str, ...], pop: int, gens: int) -> list[np.ndarray]:
-    """NSGA-II over one combination's continuous variables (pymoo), constraints as g <= 0;
-    the final population (its non-dominated feasible members are the front)."""
+    """NSGA-II over one combination's continuous variables (pymoo), constraints as g <= 0,
+    from a grid and a Latin hypercube; the final population (the caller takes the front of
+    every point evaluated, prob.archive)."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.operators.sampling.lhs import LHS
@@ -227,7 +230,11 @@ def _front(prob: _Problem, names: tuple[str, ...], pop: int, gens: int) -> list[
             out["G"] = np.array([[-max(e["margins"].get(k, 0.0), -1e30)
                                   for k in prob.spec.requirements] or [0.0] for e in evs])
 
-    res = minimize(P(), NSGA2(pop_size=pop, sampling=LHS()), ("n_gen", gens), seed=1,
+    # the first generation: the corners, faces and centre of the box (3 points a variable,
+    # where the lightest and fastest designs of a monotone problem lie) and a Latin hypercube
+    start = np.vstack([_grid(d, SEED_LEVELS ** d), LHS().do(P(), pop, seed=1).get("X")]) \
+        if SEED_LEVELS ** d <= SEED_MAX else LHS()
+    res = minimize(P(), NSGA2(pop_size=pop, sampling=start), ("n_gen", gens), seed=1,
                    verbose=False)
     return [np.atleast_1d(x) for x in np.atleast_2d(res.pop.get("X"))]
 
@@ -346,9 +353,9 @@ def _optimise(spec: DesignSpec, verify: bool, pop: int, gens: int, first_look: i
         d["verified"] = _verify(spec, d, fulls[i]) if verify else None
     method = ("grid first look + scipy SLSQP (ftol 1e-12) per discrete combination"
               if len(names) == 1 else
-              f"pymoo NSGA-II (population {pop}, {gens} generations, Latin hypercube start, "
-              "lazy constraints) per discrete combination, non-dominated merge of every "
-              "evaluated design")
+              f"pymoo NSGA-II (population {pop}, {gens} generations, grid and Latin "
+              "hypercube start, lazy constraints) per discrete combination, non-dominated "
+              "merge of every evaluated design")
     return DesignResult(found, found[0], evaluations, method,
                         time.perf_counter() - t0, spec)
 

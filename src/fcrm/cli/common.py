@@ -64,9 +64,50 @@ def record_option(use: str) -> Any:
                                                f"raw or PSD CSV, or a generic CSV){use}")]
 
 
-def get_config(config: Path | None, set_: list[str] | None) -> Config:
-    """Validated config from --config and --set (raises FcrmInputError)."""
-    return load_config(config, parse_assignments(set_))
+# the commands that take model.planes = 2 (the others refuse it in one line), and of those the
+# ones that also take model.twist = true (the nonlinear model in both planes condenses the twist)
+PLANES_2_COMMANDS = ("modes", "whirl", "floquet", "simulate")
+TWIST_COMMANDS = ("modes",)
+
+
+def current_command() -> str | None:
+    """The name of the fcrm command being run (None outside a command), by whichever click
+    typer runs on."""
+    for mod in ("typer._click.globals", "click.globals"):
+        try:
+            ctx = importlib.import_module(mod).get_current_context(silent=True)
+        except (ImportError, AttributeError):
+            continue
+        if ctx is not None:
+            return ctx.info_name
+    return None
+
+
+def check_planes(cfg: Config, command: str | None = None) -> None:
+    """Refuse model.planes = 2 (or model.twist = true) in one line where `command` (default:
+    the one being run) does not support it, naming the commands that do."""
+    command = current_command() if command is None else command
+    if command is None:
+        return
+    if cfg.model.planes == 2 and command not in PLANES_2_COMMANDS:
+        raise FcrmInputError(f"model.planes: 2 is not supported by fcrm {command} yet (it is "
+                             f"by: {', '.join(PLANES_2_COMMANDS)})")
+    if cfg.model.twist and command not in TWIST_COMMANDS:
+        raise FcrmInputError(f"model.twist: true is not supported by fcrm {command} (the "
+                             "nonlinear model in both planes condenses the twist; it is by: "
+                             f"{', '.join(TWIST_COMMANDS)}); leave model.twist false")
+
+
+def get_config(config: Path | None, set_: list[str] | None, *,
+               planes_ok: bool | None = None) -> Config:
+    """Validated config from --config and --set (raises FcrmInputError).
+
+    model.planes = 2 and model.twist = true are refused unless the running command takes
+    them (`PLANES_2_COMMANDS`, `TWIST_COMMANDS`); planes_ok=True skips that check."""
+    cfg = load_config(config, parse_assignments(set_))
+    if not planes_ok:
+        check_planes(cfg)
+    return cfg
 
 
 def echo_lines(lines: Iterable[str], none: str) -> None:

@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from fcrm.cli import common
 from fcrm.cli.app import app
 from fcrm.cli.common import emit_json, require
 from fcrm.errors import FcrmInputError
@@ -64,6 +65,10 @@ def sweep_cmd(
                     "--workers: only for --executor processes")
             ex = make_executor(executor or "processes", workers=workers)
         sweep = load_spec(spec)
+        common.check_planes(sweep.base, "sweep")
+        for ax in sweep.axes:
+            require(ax.key not in ("model.planes", "model.twist"),
+                    f"{ax.key}: not a sweep axis yet (fcrm sweep evaluates the planar model)")
         res = run_sweep(sweep, out, executor=ex, resume=resume, progress=not quiet)
     except FcrmInputError as exc:
         raise _flag_message(exc) from None

@@ -208,3 +208,22 @@ def test_bad_input():
             "beam.material": "aluminium_6061", "beam.length": 0.5}))
     with pytest.raises(FcrmInputError, match="^mode: must be 1 to 1"):
         one_to_one(load_config(overrides=NEAR_SQUARE), mode=2)
+
+
+def test_whirl_command_multiple_scales(capsys):
+    import json
+
+    from fcrm.cli import main
+
+    sets = [x for k, v in NEAR_SQUARE.items() for x in ("--set", f"{k}={v}")]
+    with pytest.raises(SystemExit) as ok:
+        main(["whirl", *sets, "--omega", "40.0", "40.2", "2", "--a0", "250", "300", "2",
+              "--method", "multiple-scales", "--json"])
+    assert ok.value.code in (0, None)
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "multiple-scales" and [r[1] for r in out["whirls"]] == [False, True]
+    for bad in (["--method", "nonsense"], ["--method", "multiple-scales", "--lateral"]):
+        with pytest.raises(SystemExit) as exc:
+            main(["whirl", *sets, "--omega", "40", "41", "2", "--a0", "250", "300", "2", *bad])
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and len(err.strip().splitlines()) == 1, err

@@ -1,0 +1,530 @@
+"""The circular whirl of an isotropic arm under a rotating lateral base acceleration
+(docs/spatial.md, "The circular whirl").
+
+The base moves on a circle in the y-z plane: Rz'' = a cos(Omega t), Ry'' = a sin(Omega t).
+The nonlinear model in both planes (`build_spatial_rom`) is invariant under rotations about
+the arm's axis and the load rotates rigidly, so its steady response is a circular whirl: with
+q = [q_w; q_v] and the complex per-mode amplitudes A (N,)
+
+    q_w(t) = Re(A e^{i Omega t}),   q_v(t) = Im(A e^{i Omega t})
+
+(q_v a quarter period behind q_w). Every product the cubic forces need is constant on it:
+q_a . q_b = Re(A_a conj A_b), q_a' . q_b' = Omega^2 Re(A_a conj A_b) = -q_a . q_b'', so the
+inertia terms E[q, q, q''] + E[q, q', q'] cancel (the foreshortening does not change: no
+axial motion), and K3[q, q, q] is a constant matrix times q. One harmonic is exact; the
+amplitude solves N complex algebraic equations
+
+    (K - Omega^2 M0 + i Omega C) A + T(A) = -a f,
+    T_m(A) = sum_bcd T_mbcd Re(A_c conj A_d) A_b,
+    T_mbcd = 1/2 (S_mbcd + S_bmcd + S_cdmb + S_cdbm),
+
+S_abcd = int EI phi_a' phi_b'' phi_c' phi_d'' (the quartic bending energy
+1/2 sum S_abcd (q_a.q_b)(q_c.q_d) of an isotropic arm). They are solved here from the
+model's own tensors (the residual of the equations of motion at t = 0, which vanishes at
+every t when it vanishes at t = 0), along the branch parametrised by the tip's whirl radius
+rho: the forcing's complex amplitude F enters linearly, |F|(rho) = a gives every root.
+Stability: in the frame rotating with Omega the whirl is an equilibrium of an autonomous
+system; its Jacobian's eigenvalues lambda are the Floquet exponents (multipliers exp(lambda T)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fcrm.config import Config
+from fcrm.errors import FcrmInputError
+from fcrm.rom_types import ReducedOrderModel
+from fcrm.whirl.rom3d import ISOTROPY_RTOL, build_spatial_rom, out_of_plane_forcing
+
+__all__ = ["CircularWhirl", "circular_whirl", "whirl_residual"]
+
+SCAN_POINTS = 200  # tip radii on the branch between SMALL x the search limit and the limit
+SMALL = 0.02  # below SMALL x the limit the radii are spaced geometrically (from 1e-6 x)
+NEWTON_TOL = 1e-13  # relative step of Newton's method on the branch
+NEWTON_ITER = 40
+STEP_COMPLEX = 1e-30  # complex step of the Jacobians (exact to round-off)
+GROWTH_RTOL = 1e-7  # an exponent's real part below this x max |lambda| counts as not growing
+
+
+def _rotate(n: int) -> np.ndarray:
+    """(2N, 2N) generator J of the rotation about x: (w, v) -> (-v, w) mode by mode."""
+    z, e = np.zeros((n, n)), np.eye(n)
+    return np.block([[z, -e], [e, z]])
+
+
+def _eom(rom: ReducedOrderModel, fy: np.ndarray, q, qd, qdd, rz, ry):
+    """Residual of the equations of motion (complex-step safe: no conj, no abs)."""
+    return (rom.mass @ qdd + np.einsum("mikl,i,k,l->m", rom.inertia, q, q, qdd)
+            + rom.damping @ qd + rom.stiffness @ q
+            + np.einsum("mjkl,j,k,l->m", rom.cubic, q, q, q)
+            + np.einsum("mikl,i,k,l->m", rom.inertia, q, qd, qd)
+            + rz * rom.forcing + ry * fy)
+
+
+def whirl_residual(rom: ReducedOrderModel, amplitudes: np.ndarray, omega_rad_s: float,
+                   forcing: complex) -> np.ndarray:
+    """Complex residual of the circular whirl's harmonic equations (N,).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        A model in both planes of an isotropic arm (`build_spatial_rom`), 2N coordinates.
+    amplitudes : numpy.ndarray
+        (N,) complex modal amplitudes A [m kg^0.5]: q_w = Re(A e^{i Omega t}),
+        q_v = Im(A e^{i Omega t}).
+    omega_rad_s : float
+        Whirl (and base) angular frequency Omega [rad/s].
+    forcing : complex
+        Complex base acceleration F [m/s^2]: Rz'' = Re(F e^{i Omega t}),
+        Ry'' = Im(F e^{i Omega t}).
+
+    Returns
+    -------
+    numpy.ndarray
+        (N,) complex residual r_w + i r_v of the equations of motion at t = 0 [m kg^0.5/s^2];
+        zero exactly on a whirl (then at every t).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import build_spatial_rom
+    >>> from fcrm.whirl.circular import whirl_residual
+    >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
+    ...                                                 "beam.diameter": 0.01}), 1)
+    >>> w = float(rom3.natural_frequencies[0])
+    >>> a = -rom3.forcing[0] * 1.0 / (w**2 - (0.5 * w)**2 + 1j * 0.5 * w * rom3.damping[0, 0])
+    >>> bool(abs(whirl_residual(rom3, np.array([a * 1e-6]), 0.5 * w, 1e-6)[0]) < 1e-14)
+    True
+    """
+    a = np.asarray(amplitudes)
+    q = np.concatenate([a.real, a.imag])
+    r = _residual_real(rom, out_of_plane_forcing(rom), q, omega_rad_s, float(np.real(forcing)),
+                       float(np.imag(forcing)))
+    return _complex(r)
+
+
+def _complex(r):
+    n = len(r) // 2
+    return r[:n] + 1j * r[n:]
+
+
+def _residual_real(rom, fy, q, omega, fr, fi):
+    jq = _rotate(len(q) // 2) @ q
+    return _eom(rom, fy, q, omega * jq, -omega**2 * q, fr, fi)
+
+
+def _jacobian(fun, x):
+    """Jacobian of a real-analytic map by the complex step."""
+    cols = []
+    for j in range(len(x)):
+        xj = x.astype(complex)
+        xj[j] += 1j * STEP_COMPLEX
+        cols.append(fun(xj).imag / STEP_COMPLEX)
+    return np.array(cols).T
+
+
+class _Branch:
+    """The whirl branch at one Omega, parametrised by the tip radius rho.
+
+    Unknowns x = [q (2N) = (Re A, Im A), Re F, Im F]; equations: the 2N real residuals and
+    tip(A) = rho (the tip's complex amplitude real: the phase reference)."""
+
+    def __init__(self, rom, omega):
+        self.rom, self.omega = rom, omega
+        self.fy = out_of_plane_forcing(rom)
+        n = rom.modes // 2
+        self.n = n
+        self.tip = np.asarray(rom.tip_shape[:n])
+        jr = _rotate(n)
+        # on q(t) = R(Omega t) q: q' = Omega J q, q'' = -Omega^2 q, so the residual at t = 0 is
+        # lin q + P[q, q, q] + Re F f_z + Im F f_y
+        self.lin = rom.stiffness - omega**2 * rom.mass + omega * rom.damping @ jr
+        e = rom.inertia
+        self.cubic = (rom.cubic - omega**2 * e
+                      + omega**2 * np.einsum("mikl,ka,lb->miab", e, jr, jr))
+        self.cols = np.stack([rom.forcing, self.fy], axis=1)
+
+    def equations(self, x, rho):
+        n = self.n
+        q = x[:2 * n]
+        r = self.lin @ q + np.einsum("mjkl,j,k,l->m", self.cubic, q, q, q) + self.cols @ x[2 * n:]
+        return np.concatenate([r, [self.tip @ x[:n] - rho, self.tip @ x[n:2 * n]]])
+
+    def jacobian(self, x):
+        n = self.n
+        q = x[:2 * n]
+        c = self.cubic
+        d = (np.einsum("mjkl,k,l->mj", c, q, q) + np.einsum("mjkl,j,l->mk", c, q, q)
+             + np.einsum("mjkl,j,k->ml", c, q, q))
+        top = np.hstack([self.lin + d, self.cols])
+        z = np.zeros(n)
+        rows = np.array([np.concatenate([self.tip, z, [0.0, 0.0]]),
+                         np.concatenate([z, self.tip, [0.0, 0.0]])])
+        return np.vstack([top, rows])
+
+    def seed(self, rho):
+        """Linear solution at tip radius rho (the mode nearest resonance when singular)."""
+        rom, n, w = self.rom, self.n, self.omega
+        z = (rom.stiffness[:n, :n] - w**2 * rom.mass[:n, :n] + 1j * w * rom.damping[:n, :n])
+        k = int(np.argmin(abs(rom.natural_frequencies[:n] - w)))
+        a = np.zeros(n, complex)
+        a[k] = rho / self.tip[k]
+        f = 0.0
+        if np.linalg.cond(z) < 1e12:
+            g = np.linalg.solve(z, rom.forcing[:n])
+            if abs(self.tip @ g) > 1e-9 * abs(self.tip) @ abs(g):
+                f = -rho / (self.tip @ g)
+                a = -f * g
+        return np.concatenate([a.real, a.imag, [np.real(f), np.imag(f)]])
+
+    def solve(self, rho, x0):
+        x = np.array(x0, dtype=float)
+        for _ in range(NEWTON_ITER):
+            jac = self.jacobian(x)
+            try:
+                dx = np.linalg.solve(jac, -self.equations(x, rho))
+            except np.linalg.LinAlgError:
+                return None
+            x = x + dx
+            if not np.all(np.isfinite(x)):
+                return None
+            if np.linalg.norm(dx) <= NEWTON_TOL * max(np.linalg.norm(x), 1e-300):
+                return x
+        return None
+
+
+def _exponents(rom, fy, q, omega, force):
+    """Eigenvalues of the whirl's linearisation in the frame rotating with Omega [1/s]."""
+    n2 = len(q)
+    jr = _rotate(n2 // 2)
+
+    def rate(y):
+        p, pd = y[:n2], y[n2:]
+        qd = pd + omega * (jr @ p)
+        rhs = -_eom(rom, fy, p, qd, np.zeros(n2), force.real, force.imag)
+        mass = rom.mass + np.einsum("mikl,i,k->ml", rom.inertia, p, p)
+        qdd = np.linalg.solve(mass, rhs)
+        return np.concatenate([pd, qdd - 2 * omega * (jr @ pd) + omega**2 * p])
+
+    return np.linalg.eigvals(_jacobian(rate, np.concatenate([q, np.zeros(n2)])))
+
+
+def _backbone(rom, radii, omega_guess):
+    """Undamped free whirl: Omega [rad/s] at each tip radius (NaN past a failure)."""
+    n = rom.modes // 2
+    fy, tip = out_of_plane_forcing(rom), np.asarray(rom.tip_shape[:n])
+    rom0 = _undamped(rom)
+    k = int(np.argmin(abs(rom.natural_frequencies[:n] - omega_guess)))
+    x = np.zeros(n + 1)
+    out = np.full(len(radii), np.nan)
+
+    def eqs(y, rho):
+        q = np.concatenate([y[:n], np.zeros(n, dtype=y.dtype)])
+        r = _residual_real(rom0, fy, q, np.sqrt(y[n]), 0.0, 0.0)[:n]
+        return np.concatenate([r, [tip @ y[:n] - rho]])
+
+    x[k], x[n] = 0.0, rom.natural_frequencies[k] ** 2
+    for j, rho in enumerate(radii):
+        if j == 0:
+            x[:n] = 0.0
+            x[k] = rho / tip[k]
+        for _ in range(NEWTON_ITER):
+            dx = np.linalg.solve(_jacobian(lambda y, r=rho: eqs(y, r), x), -eqs(x, rho))
+            x = x + dx
+            if not np.all(np.isfinite(x)) or x[n] <= 0:
+                return out
+            if np.linalg.norm(dx / np.maximum(abs(x), 1e-300)[[0] * n + [n]]) <= NEWTON_TOL:
+                break
+        else:
+            return out
+        out[j] = np.sqrt(x[n])
+    return out
+
+
+def _undamped(rom):
+    from dataclasses import replace
+
+    return replace(rom, damping=np.zeros_like(rom.damping))
+
+
+def _nan(v: float) -> float | None:
+    return None if v is None or not np.isfinite(v) else float(v)
+
+
+@dataclass(frozen=True, eq=False)
+class CircularWhirl:
+    """Circular whirls of an isotropic arm under a rotating lateral base acceleration.
+
+    Every root of the harmonic equations at each frequency, the tip whirl radius ascending;
+    arrays (nf, nr) are padded with NaN where a frequency has fewer roots.
+
+    Parameters
+    ----------
+    frequencies_hz : numpy.ndarray
+        (nf,) base (and whirl) frequencies Omega / 2 pi [Hz].
+    accel_m_s2 : float
+        Magnitude a of the rotating base acceleration [m/s^2].
+    tip_radius_m : numpy.ndarray
+        (nf, nr) the tip's whirl radius [m].
+    lag_deg : numpy.ndarray
+        (nf, nr) how far the tip's direction lags the inertial load's direction -R''(t)
+        [deg] (0 below resonance, 90 at resonance, 180 far above).
+    growth_rate : numpy.ndarray
+        (nf, nr) largest real part of the Floquet exponents [1/s] (> 0: unstable).
+    amplitudes : numpy.ndarray
+        (nf, nr, N) complex modal amplitudes A [m kg^0.5] (phase of the base acceleration 0).
+    backbone_tip_radius_m : numpy.ndarray
+        (nb,) tip radii [m] of the free undamped whirl.
+    backbone_frequency_hz : numpy.ndarray
+        (nb,) its frequency [Hz] (NaN where not found).
+    searched_to_m : numpy.ndarray
+        (nf,) the tip radius [m] up to which roots were searched.
+    modes_per_plane : int
+        N.
+    length_m : float
+        Arm length L [m].
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl.circular import circular_whirl
+    >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+    ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
+    >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)
+    >>> res.to_dict()["stable"]
+    [[True]]
+    """
+
+    frequencies_hz: np.ndarray
+    accel_m_s2: float
+    tip_radius_m: np.ndarray
+    lag_deg: np.ndarray
+    growth_rate: np.ndarray
+    amplitudes: np.ndarray
+    backbone_tip_radius_m: np.ndarray
+    backbone_frequency_hz: np.ndarray
+    searched_to_m: np.ndarray
+    modes_per_plane: int
+    length_m: float
+
+    @property
+    def stable(self) -> np.ndarray:
+        """(nf, nr) 1.0 stable, 0.0 unstable, NaN no root (an undamped centre counts as
+        stable: no exponent grows)."""
+        scale = np.nanmax(np.abs(self.growth_rate)) if np.isfinite(self.growth_rate).any() \
+            else 1.0
+        out = np.where(self.growth_rate <= GROWTH_RTOL * max(scale, 1.0), 1.0, 0.0)
+        return np.where(np.isfinite(self.growth_rate), out, np.nan)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (radii in mm); None where a frequency has fewer roots."""
+        def grid(a, f=1.0):
+            return [[_nan(f * v) for v in row] for row in a]
+        return {"modes_per_plane": self.modes_per_plane, "length_m": self.length_m,
+                "accel_m_s2": self.accel_m_s2, "frequencies_hz": self.frequencies_hz.tolist(),
+                "tip_radius_mm": grid(self.tip_radius_m, 1e3), "lag_deg": grid(self.lag_deg),
+                "growth_rate_1_s": grid(self.growth_rate),
+                "stable": [[None if not np.isfinite(v) else bool(v) for v in row]
+                           for row in self.stable],
+                "searched_to_mm": [float(1e3 * v) for v in self.searched_to_m],
+                "backbone": {"tip_radius_mm": [float(1e3 * v)
+                                               for v in self.backbone_tip_radius_m],
+                             "frequency_hz": [_nan(v) for v in self.backbone_frequency_hz]}}
+
+    def to_xarray(self) -> Any:
+        """An xarray.Dataset (dims frequency, root; the backbone on dim backbone_radius)."""
+        import xarray as xr
+
+        return xr.Dataset(
+            {"tip_radius": (("frequency", "root"), 1e3 * self.tip_radius_m, {"units": "mm"}),
+             "lag": (("frequency", "root"), self.lag_deg, {"units": "deg"}),
+             "growth_rate": (("frequency", "root"), self.growth_rate, {"units": "1/s"}),
+             "backbone_frequency": ("backbone_radius", self.backbone_frequency_hz,
+                                    {"units": "Hz"})},
+            coords={"frequency": ("frequency", self.frequencies_hz, {"units": "Hz"}),
+                    "root": np.arange(self.tip_radius_m.shape[1]),
+                    "backbone_radius": ("backbone_radius", 1e3 * self.backbone_tip_radius_m,
+                                        {"units": "mm"})},
+            attrs={"accel_m_s2": self.accel_m_s2, "modes_per_plane": self.modes_per_plane})
+
+    def plot(self, ax: Any = None) -> Any:
+        """Draw the tip whirl radius over frequency (filled: stable, open: unstable) and the
+        backbone (dashed); returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        f = np.broadcast_to(self.frequencies_hz[:, None], self.tip_radius_m.shape)
+        st = self.stable == 1.0
+        ax.plot(f[st], 1e3 * self.tip_radius_m[st], "o", ms=3, color="C0", label="stable")
+        un = self.stable == 0.0
+        ax.plot(f[un], 1e3 * self.tip_radius_m[un], "o", ms=3, mfc="none", color="C3",
+                label="unstable")
+        ax.plot(self.backbone_frequency_hz, 1e3 * self.backbone_tip_radius_m, "k--", lw=0.8,
+                label="backbone")
+        ax.set_xlabel("base rotation frequency [Hz]")
+        ax.set_ylabel("tip whirl radius [mm]")
+        ax.set_title(f"circular whirl, a = {self.accel_m_s2:g} m/s^2")
+        ax.legend()
+        return ax
+
+
+def _check_rotational(rom: ReducedOrderModel) -> None:
+    n = rom.modes // 2
+    ratio = rom.meta.get("out_of_plane_stiffness_ratio", 1.0)
+    if abs(ratio - 1.0) > ISOTROPY_RTOL:
+        raise FcrmInputError(
+            f"beam.section: a circular whirl needs an isotropic section (equal second moments "
+            f"in both planes; their ratio is {ratio:.6g})")
+    z = np.asarray(rom.damping_ratios)
+    if not np.allclose(z[:n], z[n:], rtol=1e-12, atol=0.0):
+        raise FcrmInputError("damping.ratio: a circular whirl needs the same damping in both "
+                             "planes")
+
+
+def _check_number(name: str, value, lower_open: bool) -> float:
+    v = float(value)
+    if not np.isfinite(v) or (v <= 0.0 if lower_open else v < 0.0):
+        rel = "> 0" if lower_open else ">= 0"
+        raise FcrmInputError(f"{name}: must be finite and {rel} (got {value!r})")
+    return v
+
+
+def circular_whirl(config: Config, frequency_hz, accel_m_s2: float, modes: int | None = None,
+                   max_tip_radius_m: float | None = None) -> CircularWhirl:
+    """Every circular whirl of an isotropic arm whose base moves on a circle.
+
+    The base acceleration Rz'' = a cos(2 pi f t), Ry'' = a sin(2 pi f t) (a rotating lateral
+    acceleration of constant magnitude a) drives the arm into a whirl that keeps one shape
+    and turns rigidly about the x axis at 2 pi f; the nonlinear model in both planes
+    (`build_spatial_rom`) gives it exactly with one harmonic. Roots are searched along the
+    branch parametrised by the tip radius up to ``max_tip_radius_m``.
+
+    Parameters
+    ----------
+    config : Config
+        An isotropic arm (square or round section, payload on the axis with
+        inertia_zz = rotary_inertia, no inertia_xx), its damping and ``model.modes``.
+    frequency_hz : float or sequence of float
+        Base rotation frequency f [Hz], > 0.
+    accel_m_s2 : float
+        Magnitude a of the base acceleration [m/s^2], >= 0.
+    modes : int, optional
+        Modes per plane N (default ``config.model.modes``).
+    max_tip_radius_m : float, optional
+        Largest tip radius [m] searched (default: the arm's length; the cubic model's
+        accuracy at large radii is in docs/spatial.md).
+
+    Returns
+    -------
+    CircularWhirl
+        Tip radii, lags, Floquet growth rates and modal amplitudes of every root, and the
+        backbone (free undamped whirl frequency over tip radius).
+
+    Raises
+    ------
+    FcrmInputError
+        An anisotropic section, unequal damping in the two planes, a frequency <= 0 or a
+        negative acceleration.
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl.circular import circular_whirl
+    >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+    ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
+    >>> res = circular_whirl(cfg, [12.0, 22.0], 5.0, modes=1)
+    >>> [round(1e3 * r, 2) for r in res.tip_radius_m[:, 0]]
+    [15.8, 23.01]
+    """
+    freqs = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    if freqs.ndim != 1 or freqs.size == 0:
+        raise FcrmInputError("frequency_hz: give one frequency [Hz] or a sequence of them")
+    for f in freqs:
+        _check_number("frequency_hz", f, True)
+    accel = _check_number("accel_m_s2", accel_m_s2, False)
+    rom = build_spatial_rom(config, modes)
+    _check_rotational(rom)
+    length = float(rom.length)
+    rmax = length if max_tip_radius_m is None else _check_number("max_tip_radius_m",
+                                                                 max_tip_radius_m, True)
+    n = rom.modes // 2
+    fy = out_of_plane_forcing(rom)
+    rows, searched = [], []
+    for f in freqs:
+        roots, top = _roots(rom, 2 * np.pi * f, accel, rmax)
+        rows.append([(rho, x, _exponents(rom, fy, x[:2 * n], 2 * np.pi * f,
+                                        x[2 * n] + 1j * x[2 * n + 1]))
+                     for rho, x in roots])
+        searched.append(top)
+    nr = max([len(r) for r in rows] + [1])
+    shape = (len(freqs), nr)
+    radius, lag, growth = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
+    amps = np.full(shape + (n,), np.nan, dtype=complex)
+    for i, row in enumerate(rows):
+        for j, (rho, x, lam) in enumerate(row):
+            force = x[2 * n] + 1j * x[2 * n + 1]
+            # physical phase: the base acceleration real (F = a); tip = rho e^{-i arg F}
+            ph = np.exp(-1j * np.angle(force)) if abs(force) > 0 else 1.0
+            amps[i, j] = (x[:n] + 1j * x[n:2 * n]) * ph
+            radius[i, j] = rho
+            # the inertial load -R'' has the phase of -F; the tip's phase is 0 (reference)
+            lag[i, j] = np.degrees(np.angle(-force)) % 360.0 if abs(force) > 0 else 90.0
+            if lag[i, j] > 180.0 + 1e-9:
+                lag[i, j] -= 360.0
+            growth[i, j] = float(np.max(lam.real))
+    top = float(np.nanmax(np.concatenate([radius.ravel(), [0.05 * rmax]])))
+    radii = np.linspace(top / 60, top, 60)
+    bb = _backbone(rom, radii, 2 * np.pi * float(np.mean(freqs)))
+    return CircularWhirl(frequencies_hz=freqs, accel_m_s2=accel, tip_radius_m=radius,
+                         lag_deg=lag, growth_rate=growth, amplitudes=amps,
+                         backbone_tip_radius_m=radii, backbone_frequency_hz=bb / (2 * np.pi),
+                         searched_to_m=np.asarray(searched), modes_per_plane=n,
+                         length_m=length)
+
+
+def _roots(rom, omega, accel, rmax):
+    """Every tip radius in (0, rmax] where |F|(rho) = a, with the branch's unknowns."""
+    br = _Branch(rom, omega)
+    radii = np.concatenate([rmax * np.geomspace(1e-6, SMALL, SCAN_POINTS // 4, endpoint=False),
+                            np.linspace(SMALL * rmax, rmax, SCAN_POINTS)])
+    xs, g = [], []
+    x = br.seed(radii[0])
+    for rho in radii:
+        x = br.solve(rho, x if not xs else 2 * xs[-1] - xs[-2] if len(xs) > 1 else xs[-1])
+        if x is None:
+            break
+        xs.append(x)
+        g.append(np.hypot(x[-2], x[-1]) - accel)
+    top = float(radii[len(xs) - 1]) if xs else 0.0
+    out = []
+    if accel == 0.0:
+        return out, top
+    if g and g[0] > 0.0:  # below the first radius: the linear response
+        out.append((float(radii[0] * (accel / (g[0] + accel))), br.solve(
+            radii[0] * accel / (g[0] + accel), xs[0] * accel / (g[0] + accel))))
+    for j in range(len(g) - 1):
+        if g[j] == 0.0:
+            out.append((float(radii[j]), xs[j]))
+        elif g[j] * g[j + 1] < 0.0:
+            out.append(_refine(br, accel, radii[j], radii[j + 1], xs[j], xs[j + 1]))
+    return out, top
+
+
+def _refine(br, accel, r0, r1, x0, x1):
+    from scipy.optimize import brentq
+
+    def g(rho):
+        t = (rho - r0) / (r1 - r0)
+        x = br.solve(rho, (1 - t) * x0 + t * x1)
+        if x is None:
+            raise FcrmInputError("circular whirl: Newton's method failed on the branch")
+        return np.hypot(x[-2], x[-1]) - accel
+
+    rho = brentq(g, r0, r1, xtol=1e-15 * r1, rtol=1e-15)
+    t = (rho - r0) / (r1 - r0)
+    return float(rho), br.solve(rho, (1 - t) * x0 + t * x1)

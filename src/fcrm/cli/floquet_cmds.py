@@ -86,13 +86,17 @@ def floquet_cmd(
     """Floquet chart over (Omega, a0) of the model.modes-mode arm: max |multiplier|, refined
     critical a0 per frequency, labelled instability tongues (2f_p/k, f_i +- f_j). Under
     gravity about the static equilibrium; with a sag also the primary-resonance bands
-    (Omega = omega_p, the ripple forcing the sagged arm directly)."""
+    (Omega = omega_p, the ripple forcing the sagged arm directly). With model.planes = 2 the
+    chart of each bending plane (in-plane and out-of-plane tongues)."""
     from fcrm.floquet import stability_chart
     from fcrm.rom import build_rom
 
     f = _grid("--omega", omega, 0.0, strict=True)
     a = _grid("--a0", a0, 0.0, strict=False)
     cfg = get_config(config, set_)
+    if cfg.model.planes == 2:
+        _floquet_planes(cfg, f, a, out, plot, json_)
+        return
     rom = build_rom(cfg, modes=cfg.model.modes)
     chart = stability_chart(rom, f, a)
     bands = primary_bands_of(cfg)
@@ -127,3 +131,34 @@ def floquet_cmd(
                            f"{r.a0_min_m_s2:.4g} m/s^2" for r in chart.regions),
                           "  no instability in the range")
 
+
+
+def _floquet_planes(cfg, f: np.ndarray, a: np.ndarray, out: Path | None, plot: Path | None,
+                    json_: bool) -> None:
+    """`fcrm floquet` with model.planes = 2: the chart of each plane's linearisation about the
+    rest state (fcrm.whirl.planes.plane_charts), with a plane dimension."""
+    from fcrm.whirl import build_spatial_rom
+    from fcrm.whirl.planes import CROSS_PLANE_NOTE, PLANES, plane_charts, plane_rom
+
+    rom3 = build_spatial_rom(cfg, cfg.model.modes)
+    roms = [plane_rom(rom3, p) for p in PLANES]
+    charts = plane_charts(rom3, f, a)
+    if out is not None:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        charts.to_xarray().to_netcdf(out, engine="scipy")
+    if plot is not None:
+        from fcrm.plots import save_figure
+
+        save_figure(charts.plot(roms=roms)[0].figure, plot)
+    if json_:
+        emit_json(charts.to_dict())
+        return
+    typer.echo(f"modes: {rom3.meta['modes_per_plane']} per plane")
+    for pl, r in zip(PLANES, roms, strict=True):
+        typer.echo(f"  {pl.replace('_', '-')} natural frequencies [Hz]: "
+                   + ", ".join(f"{v:.3f}" for v in r.natural_frequencies_hz))
+    common.echo_lines((f"  {r['plane'].replace('_', '-'):>12s} {r['label']:>8s} ({r['kind']}): "
+                       f"near {r['frequency_hz']:.3f} Hz (resonance {r['resonance_hz']:.3f} Hz), "
+                       f"from a0 = {r['a0_min_m_s2']:.4g} m/s^2"
+                       for r in charts.to_dict()["regions"]), "  no instability in the range")
+    typer.echo(f"  note: {CROSS_PLANE_NOTE}")

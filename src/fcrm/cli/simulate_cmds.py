@@ -23,6 +23,13 @@ from fcrm.cli.common import (
     get_config,
     require,
 )
+from fcrm.cli.simulate_planes import (
+    draw_out_of_plane,
+    planes_summary,
+    planes_text,
+    spatial_model,
+    with_plane_history,
+)
 
 MethodOpt = Annotated[str, typer.Option(
     "--method", help="dopri5 or dop853 (adaptive; exact kinematics: dopri5) or rk4 (fixed).")]
@@ -64,9 +71,14 @@ def simulate_cmd(
     config: ConfigOpt = None,
     set_: SetOpt = None,
     json_: JsonOpt = False,
+    direction_deg: Annotated[float, typer.Option(
+        "--direction-deg", help="With model.planes = 2: angle [deg] of the lateral base "
+        "acceleration (lateral move or excitation.lateral_*) from the in-plane z axis towards "
+        "y (0: the planar model's lateral direction, 90: out of the plane).")] = 0.0,
 ) -> None:
     """Integrate the nonlinear model (model.kinematics: cubic or exact) under the
-    excitation.* base accelerations (or a move)."""
+    excitation.* base accelerations (or a move). With model.planes = 2 the model in both
+    planes: both tip deflections, w (in-plane) and v (out-of-plane)."""
     from fcrm.simulate import point_to_point, simulate, steady_state
     from fcrm.simulate.base_motion import drive_ripple, with_ripple
 
@@ -76,8 +88,14 @@ def simulate_cmd(
     require(method in ("dop853", "dopri5", "rk4"),
             f"--method: must be dop853, dopri5 or rk4 (got {method!r})")
     cfg = get_config(config, set_)
-    rom = _rom(cfg)
     ex = cfg.excitation
+    lateral_given = (move is not None and move_direction == "lateral") or (
+        move is None and ex.lateral_amplitude > 0)
+    rom = _rom(cfg) if cfg.model.planes == 1 else spatial_model(
+        cfg, direction_deg, lateral_given, shaper)
+    require(direction_deg == 0.0 or cfg.model.planes == 2,
+            "--direction-deg: needs model.planes = 2 (the planar model has one lateral "
+            "direction)")
     kw = {}
     if move is not None:
         mot = point_to_point(*move, profile=profile, direction=move_direction,
@@ -95,6 +113,7 @@ def simulate_cmd(
         kw["axial"] = (ex.axial_amplitude, ex.axial_frequency)
         kw["lateral"] = (ex.lateral_amplitude, ex.lateral_frequency)
     res = simulate(rom, duration, initial_tip_m=1e-3 * initial_tip, method=method, **kw)
+    st = None
     if move is None and (ex.axial_amplitude > 0 or ex.lateral_amplitude > 0):
         st = steady_state(rom, ex.axial_frequency if ex.axial_amplitude > 0 else
                           ex.lateral_frequency, ex.axial_amplitude,
@@ -119,13 +138,20 @@ def simulate_cmd(
         if r is None and res.bounded:
             extra["residual_note"] = (f"--duration: {win[1]:.4g} s needed to cover 5 mode-1 "
                                       "periods after the move")
+    both = None if cfg.model.planes == 1 else planes_summary(
+        rom, res, kw, st, direction_deg)
     if out is not None:
-        res.to_xarray().to_netcdf(out, engine="scipy")
+        ds = res.to_xarray()
+        if both is not None:
+            ds = with_plane_history(ds, rom, res)
+        ds.to_netcdf(out, engine="scipy")
     if plot is not None:
         from fcrm.plots import new_figure, save_figure
 
         fig, axs = new_figure(2, 1, width=8.0, height=5.0, sharex=True)
         res.plot(axs[0, 0], "tip")
+        if both is not None:
+            draw_out_of_plane(axs[0, 0], rom, res)
         axs[0, 0].set_xlabel("")
         res.plot(axs[1, 0], "base")
         save_figure(fig, plot)
@@ -137,6 +163,8 @@ def simulate_cmd(
         "warning": res.warning, "steady": steady, "kinematics": cfg.model.kinematics,
         "out": None if out is None else str(out), "plot": None if plot is None else str(plot)}
     summary.update(extra)
+    if both is not None:
+        summary.update(both)
     if json_:
         emit_json(summary)
     else:
@@ -147,6 +175,8 @@ def simulate_cmd(
                    f"{'-' if a is None else f'{a:.4g}'} mm"
                    + ("" if move is None else "; residual after the move = "
                       + ("-" if r is None else f"{r:.4g}") + " mm"))
+        if both is not None:
+            typer.echo(planes_text(both, move is not None))
 
 
 @app.command("sweep-frequency")

@@ -227,3 +227,48 @@ def test_whirl_command_multiple_scales(capsys):
             main(["whirl", *sets, "--omega", "40", "41", "2", "--a0", "250", "300", "2", *bad])
         err = capsys.readouterr().err
         assert exc.value.code == 2 and len(err.strip().splitlines()) == 1, err
+
+
+def test_nonplanar_branch_meets_the_planar_one_at_the_whirl_onset():
+    """Shooting continuation of the nonplanar orbits (started from multiple scales) against
+    two independent results: the branch ends on the planar one (out-of-plane amplitude 0) at
+    the frequency where the planar orbit's out-of-plane Floquet multiplier crosses 1, to
+    0.01 % (the branch's points are interpolated); its orbit at 40.3 Hz is multiple scales'
+    nonplanar fixed point to 2 % in both planes; both are unstable (away from the pitchfork,
+    where the critical multiplier tends to 1)."""
+    from scipy.optimize import brentq
+
+    from fcrm.whirl import nonplanar_branch
+
+    cfg = load_config(overrides=NEAR_SQUARE)
+    a0 = 300.0
+    onset = brentq(lambda f: whirl_multipliers(cfg, f, a0, modes=1, initial_tip_m=0.05)
+                   ["max_multiplier"] - 1.0, 40.145, 40.2, xtol=1e-5)
+    br = nonplanar_branch(cfg, a0, (40.14, 40.32), start_frequency_hz=40.3)
+    assert abs(br.pitchfork_frequency_hz() / onset - 1) < 1e-4
+    fp = [p for p in _eq().fixed_points(40.3, a0) if p["kind"] == "nonplanar"]
+    i = int(np.argmin(np.abs(br.branch.parameter - 40.3)))
+    assert abs(br.branch.parameter[i] - 40.3) < 1e-9
+    got = np.array([br.branch.tip_amplitude_mm[i], br.out_of_plane_tip_amplitude_mm[i]])
+    assert np.all(np.abs(got / fp[0]["tip_amplitude_mm"] - 1) < 0.02), got
+    away = br.out_of_plane_tip_amplitude_mm > 10.0  # at the pitchfork |mu| -> 1 either side
+    assert away.sum() > 10 and not br.branch.stable[away].any() and not fp[0]["stable"]
+    d = br.to_dict()
+    assert d["pitchfork_frequency_hz"] == br.pitchfork_frequency_hz()
+    assert br.to_xarray()["tip_amplitude"].dims == ("point", "plane")
+
+
+def test_nonplanar_command(capsys):
+    import json
+
+    from fcrm.cli import main
+
+    sets = [x for k, v in NEAR_SQUARE.items() for x in ("--set", f"{k}={v}")]
+    with pytest.raises(SystemExit) as ok:
+        main(["nonplanar", *sets, "--a0", "300", "--omega", "40.14", "40.2", "--json"])
+    assert ok.value.code in (0, None)
+    out = json.loads(capsys.readouterr().out)
+    assert 40.14 < out["pitchfork_frequency_hz"] < 40.16
+    with pytest.raises(SystemExit) as bad:
+        main(["nonplanar", *sets, "--omega", "40.2", "40.3", "--start", "41"])
+    assert bad.value.code == 2 and "--start" in capsys.readouterr().err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated
 
+import numpy as np
 import typer
 
 from fcrm.cli import common
@@ -62,3 +63,51 @@ def whirl_cmd(
     common.echo_lines((f"  {fj:.4g} Hz: whirls from a0 = {o:.4g} m/s^2"
                        for fj, o in zip(f, res.onset(), strict=True) if o is not None),
                       "  no whirling in the range")
+
+
+@app.command("nonplanar")
+def nonplanar_cmd(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    a0: Annotated[float, typer.Option(
+        "--a0", help="Axial base acceleration amplitude [m/s^2].")] = 300.0,
+    omega: Annotated[tuple[float, float] | None, typer.Option(
+        "--omega", help="Frequency range F1 F2 of the continuation [Hz] (default: 0.98 to "
+        "1.01 x twice the mode's in-plane frequency).")] = None,
+    start: Annotated[float | None, typer.Option(
+        "--start", help="Frequency [Hz] where the start is taken from the multiple-scales "
+        "nonplanar orbit (default: the upper end of --omega).")] = None,
+    mode: Annotated[int, typer.Option("--mode", help="The mode k resonant in both planes.",
+                                      min=1)] = 1,
+    plot: PlotOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Nonplanar (whirling) periodic orbits of a square or nearly square arm under axial
+    excitation near 2 f_k, continued by shooting on the model in both planes from the
+    multiple-scales start, with their stability and the pitchfork where they meet the planar
+    orbits (the whirl onset)."""
+    from fcrm.whirl import nonplanar_branch, one_to_one
+
+    cfg = get_config(config, set_, planes_ok=True)  # a model in both planes by definition
+    if omega is None:
+        f2 = float(one_to_one(cfg, mode, mode).omega_rad_s[0]) / np.pi
+        omega = (0.98 * f2, 1.01 * f2)
+    lo, hi = sorted(float(x) for x in omega)
+    common.require(0 < lo < hi, f"--omega: needs 0 < F1 < F2 Hz (got {omega[0]} {omega[1]})")
+    s = hi if start is None else float(start)
+    common.require(lo <= s <= hi, f"--start: must lie in --omega ({lo:g} to {hi:g} Hz)")
+    res = nonplanar_branch(cfg, a0, (lo, hi), s, mode=mode, modes=mode)
+    if plot is not None:
+        from fcrm.plots import save_figure
+
+        save_figure(res.plot().figure, plot)
+    if json_:
+        emit_json(res.to_dict())
+        return
+    b = res.branch
+    pf = res.pitchfork_frequency_hz()
+    typer.echo(f"nonplanar branch at a0 = {a0:g} m/s^2: {len(b.parameter)} points, "
+               f"{b.parameter.min():.4g} to {b.parameter.max():.4g} Hz, "
+               f"stable at {int(b.stable.sum())} of them")
+    typer.echo(f"  meets the planar orbit (whirl onset) at {pf:.5g} Hz" if pf is not None
+               else "  does not meet the planar orbit in the range")

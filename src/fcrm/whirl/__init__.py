@@ -6,6 +6,7 @@ in the out-of-plane variational equation, over an (Omega, a0) grid.
 """
 
 from fcrm.whirl.boundary import WhirlBoundary, whirl_boundary, whirl_multipliers
+from fcrm.whirl.branches import NonplanarBranch, nonplanar_branch
 from fcrm.whirl.modulation import (
     ModulationEquations,
     one_to_one,
@@ -22,4 +23,5 @@ from fcrm.whirl.rom3d import (
 __all__ = ["build_spatial_rom", "check_isotropic", "check_out_of_plane", "out_of_plane_forcing",
            "plane_split",
            "WhirlBoundary", "whirl_boundary", "whirl_multipliers", "ModulationEquations",
-           "one_to_one", "whirl_boundary_multiple_scales"]
+           "one_to_one", "whirl_boundary_multiple_scales", "NonplanarBranch",
+           "nonplanar_branch"]

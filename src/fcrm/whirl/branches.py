@@ -1,0 +1,178 @@
+"""Continuation of the nonplanar periodic orbits of an arm in both planes (docs/spatial.md,
+"Nonplanar branches").
+
+The branch starts from a nonplanar fixed point of the one-to-one modulation equations
+(`one_to_one`), is converged on the full 2N-coordinate model by shooting and continued in the
+axial excitation frequency by `fcrm.continuation` (pseudo-arclength, Floquet stability from
+the monodromy matrix). A nonplanar branch leaves the planar one at a pitchfork, where its
+out-of-plane amplitude vanishes: that point is the whirl onset on the full model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fcrm.config import Config
+from fcrm.continuation import Branch, Shooting, continue_branch
+from fcrm.errors import FcrmInputError
+from fcrm.simulate import simulate
+from fcrm.whirl.modulation import one_to_one
+from fcrm.whirl.rom3d import build_spatial_rom, plane_split
+
+SAMPLES_PER_PERIOD = 200  # per response period, for the tip amplitudes of each orbit
+
+
+@dataclass(frozen=True, eq=False)
+class NonplanarBranch:
+    """A continued nonplanar branch and both planes' tip amplitudes along it.
+
+    Parameters
+    ----------
+    branch : fcrm.continuation.Branch
+        The continuation result (parameter: axial frequency [Hz]; its tip amplitude is the
+        in-plane one [mm]; stability from the 2N-coordinate monodromy matrix).
+    out_of_plane_tip_amplitude_mm : numpy.ndarray
+        Half the peak-to-peak out-of-plane tip deflection v(L) over the response period [mm].
+    a0_m_s2 : float
+        The axial base acceleration amplitude [m/s^2].
+    """
+
+    branch: Branch
+    out_of_plane_tip_amplitude_mm: np.ndarray
+    a0_m_s2: float
+
+    def pitchfork_frequency_hz(self) -> float | None:
+        """Frequency [Hz] where the out-of-plane amplitude vanishes (the branch meets the
+        planar one), by linear interpolation of the signed out-of-plane coordinate between
+        the two points where it changes sign; None if the branch does not reach it."""
+        b = self.branch
+        signed = self._signed()
+        idx = np.flatnonzero(np.diff(np.sign(signed)) != 0)
+        if not idx.size:
+            return None
+        i = int(idx[0])
+        f0, f1, s0, s1 = b.parameter[i], b.parameter[i + 1], signed[i], signed[i + 1]
+        return float(f0 - s0 * (f1 - f0) / (s1 - s0))
+
+    def _signed(self) -> np.ndarray:
+        """The out-of-plane amplitude with the sign of the phase-locked out-of-plane state
+        (its projection on the first point's), so the mirrored half counts negative."""
+        c = self.branch.coefficients
+        n = c.shape[1] // 2
+        half = n // 2
+        out = np.concatenate([c[:, half:n], c[:, n + half:]], axis=1)
+        ref = out[0] / max(np.linalg.norm(out[0]), 1e-300)
+        return np.sign(out @ ref) * self.out_of_plane_tip_amplitude_mm
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict: the branch's dict plus the out-of-plane amplitudes and the
+        pitchfork frequency (None if not reached)."""
+        d = self.branch.to_dict()
+        d.update(a0_m_s2=self.a0_m_s2,
+                 out_of_plane_tip_amplitude_mm=self.out_of_plane_tip_amplitude_mm.tolist(),
+                 pitchfork_frequency_hz=self.pitchfork_frequency_hz())
+        return d
+
+    def to_xarray(self) -> Any:
+        """The branch as an xarray.Dataset (dims point, plane)."""
+        import xarray as xr
+
+        b = self.branch
+        amp = np.column_stack([b.tip_amplitude_mm, self.out_of_plane_tip_amplitude_mm])
+        return xr.Dataset(
+            {"tip_amplitude": (("point", "plane"), amp, {"units": "mm"}),
+             "frequency": ("point", b.parameter, {"units": "Hz"}),
+             "stable": ("point", b.stable)},
+            coords={"plane": ["in_plane", "out_of_plane"]},
+            attrs={"a0_m_s2": self.a0_m_s2, "method": b.method})
+
+    def plot(self, ax: Any = None) -> Any:
+        """Both planes' tip amplitudes against the frequency (solid: stable); returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        b = self.branch
+        for amp, label in ((b.tip_amplitude_mm, "in-plane"),
+                           (self.out_of_plane_tip_amplitude_mm, "out-of-plane")):
+            ax.plot(b.parameter, np.where(b.stable, amp, np.nan), "-", label=label + " (stable)")
+            ax.plot(b.parameter, np.where(b.stable, np.nan, amp), "--",
+                    label=label + " (unstable)")
+        ax.set_xlabel("axial excitation frequency [Hz]")
+        ax.set_ylabel("tip amplitude [mm]")
+        ax.legend()
+        return ax
+
+
+def nonplanar_branch(config: Config, a0_m_s2: float, frequency_range_hz: tuple[float, float],
+                     start_frequency_hz: float, mode: int = 1, modes: int = 1,
+                     direction: int = -1, max_tip_mm: float | None = None
+                     ) -> NonplanarBranch:
+    """Continue the nonplanar orbits under Rx'' = a0 cos(2 pi f t) in f.
+
+    Parameters
+    ----------
+    config : Config
+        An arm the nonlinear model in both planes takes, with out-of-plane motion
+        (`fcrm.whirl.check_out_of_plane`).
+    a0_m_s2 : float
+        Axial base acceleration amplitude [m/s^2].
+    frequency_range_hz : (float, float)
+        The continuation's range [Hz].
+    start_frequency_hz : float
+        Where the start is taken from the modulation equations' nonplanar fixed point of the
+        mode's resonance (the one of the least out-of-plane amplitude) [Hz].
+    mode : int
+        k (1-based), near Omega = 2 f_k.
+    modes : int
+        Modes per plane N of the model continued.
+    direction : int
+        -1: continue downwards in f first, +1 upwards.
+    max_tip_mm : float, optional
+        Stop at this in-plane tip amplitude [mm] (default L / 2).
+
+    Returns
+    -------
+    NonplanarBranch
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import nonplanar_branch
+    >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+    ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.material": "aluminium_6061",
+    ...     "beam.length": 0.8, "payload.mass": 0.1, "damping.ratio": 0.003})
+    >>> br = nonplanar_branch(cfg, 300.0, (40.14, 40.2), start_frequency_hz=40.2)
+    >>> print(f"pitchfork at {br.pitchfork_frequency_hz():.2f} Hz")
+    pitchfork at 40.15 Hz
+    """
+    eq = one_to_one(config, mode, modes)
+    pts = [p for p in eq.fixed_points(start_frequency_hz, a0_m_s2) if p["kind"] == "nonplanar"]
+    if not pts:
+        raise FcrmInputError(f"start_frequency_hz: no nonplanar orbit of mode {mode} at "
+                             f"{start_frequency_hz:g} Hz and a0 = {a0_m_s2:g} m/s^2 by "
+                             "multiple scales (fcrm whirl --method multiple-scales charts "
+                             "where the planar one whirls)")
+    a = min(pts, key=lambda p: p["tip_amplitude_mm"][1])["amplitudes"]
+    rom3 = build_spatial_rom(config, modes)
+    n = rom3.modes // 2
+    nu = np.pi * start_frequency_hz
+    y0 = np.zeros(2 * rom3.modes)
+    idx = [mode - 1, n + mode - 1]
+    y0[idx] = a.real
+    y0[rom3.modes + np.array(idx)] = -nu * a.imag
+    br = continue_branch(rom3, Shooting(), "excitation.axial_frequency",
+                         tuple(frequency_range_hz), amplitude_m_s2=float(a0_m_s2), start=y0,
+                         start_parameter=float(start_frequency_hz), direction=direction,
+                         max_tip_mm=max_tip_mm)
+    out = np.empty(len(br.parameter))
+    for i, (f, s) in enumerate(zip(br.parameter, br.coefficients, strict=True)):
+        period = float(br.period_s[i])
+        sim = simulate(rom3, period, axial=(a0_m_s2, f), q0=s[: rom3.modes],
+                       qd0=s[rom3.modes:], rtol=1e-10, dt_s=period / SAMPLES_PER_PERIOD)
+        _, v = plane_split(rom3, sim.q)
+        out[i] = 0.5e3 * float(v.max() - v.min())
+    return NonplanarBranch(br, out, float(a0_m_s2))

@@ -64,10 +64,22 @@ def record_option(use: str) -> Any:
                                                f"raw or PSD CSV, or a generic CSV){use}")]
 
 
-# the commands that take model.planes = 2 (the others refuse it in one line), and of those the
-# ones that also take model.twist = true (the nonlinear model in both planes condenses the twist)
+# the commands that take model.planes = 2 (the others refuse it in one line; every command of
+# fcrm.cli.spatial_cmds takes it too), and of those the ones that also take model.twist = true
+# (the nonlinear model in both planes condenses the twist)
 PLANES_2_COMMANDS = ("modes", "whirl", "floquet", "simulate")
 TWIST_COMMANDS = ("modes",)
+SPATIAL_MODULE = "fcrm.cli.spatial_cmds"
+
+
+def planes_2_commands() -> tuple[str, ...]:
+    """The commands that take model.planes = 2: `PLANES_2_COMMANDS` and the two-plane
+    analyses of fcrm.cli.spatial_cmds (fcrm whirl, ...), in that order."""
+    from fcrm.cli.app import app
+
+    spatial = [c.name or c.callback.__name__ for c in app.registered_commands
+               if c.callback is not None and c.callback.__module__ == SPATIAL_MODULE]
+    return tuple(dict.fromkeys([*PLANES_2_COMMANDS, *spatial]))
 
 
 def current_command() -> str | None:
@@ -83,15 +95,16 @@ def current_command() -> str | None:
     return None
 
 
-def check_planes(cfg: Config, command: str | None = None) -> None:
-    """Refuse model.planes = 2 (or model.twist = true) in one line where `command` (default:
-    the one being run) does not support it, naming the commands that do."""
+def check_planes(cfg: Config, command: str | None = None, planes_ok: bool = False) -> None:
+    """Refuse model.planes = 2 (unless planes_ok) or model.twist = true in one line where
+    `command` (default: the one being run) does not support it, naming the commands that do."""
     command = current_command() if command is None else command
     if command is None:
         return
-    if cfg.model.planes == 2 and command not in PLANES_2_COMMANDS:
+    supported = planes_2_commands()
+    if cfg.model.planes == 2 and not planes_ok and command not in supported:
         raise FcrmInputError(f"model.planes: 2 is not supported by fcrm {command} yet (it is "
-                             f"by: {', '.join(PLANES_2_COMMANDS)})")
+                             f"by: {', '.join(supported)})")
     if cfg.model.twist and command not in TWIST_COMMANDS:
         raise FcrmInputError(f"model.twist: true is not supported by fcrm {command} (the "
                              "nonlinear model in both planes condenses the twist; it is by: "
@@ -103,10 +116,10 @@ def get_config(config: Path | None, set_: list[str] | None, *,
     """Validated config from --config and --set (raises FcrmInputError).
 
     model.planes = 2 and model.twist = true are refused unless the running command takes
-    them (`PLANES_2_COMMANDS`, `TWIST_COMMANDS`); planes_ok=True skips that check."""
+    them (`planes_2_commands`, `TWIST_COMMANDS`); planes_ok=True: the command takes
+    model.planes = 2 (model.twist = true is still refused but by `TWIST_COMMANDS`)."""
     cfg = load_config(config, parse_assignments(set_))
-    if not planes_ok:
-        check_planes(cfg)
+    check_planes(cfg, planes_ok=bool(planes_ok))
     return cfg
 
 

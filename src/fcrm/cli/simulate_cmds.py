@@ -25,6 +25,7 @@ from fcrm.cli.common import (
 )
 from fcrm.cli.simulate_planes import (
     draw_out_of_plane,
+    output_step,
     planes_summary,
     planes_text,
     spatial_model,
@@ -112,6 +113,8 @@ def simulate_cmd(
         require(shaper is None, "--shaper: needs a --move to shape")
         kw["axial"] = (ex.axial_amplitude, ex.axial_frequency)
         kw["lateral"] = (ex.lateral_amplitude, ex.lateral_frequency)
+    if cfg.model.planes == 2:
+        kw["dt_s"] = output_step(rom, kw, direction_deg)
     res = simulate(rom, duration, initial_tip_m=1e-3 * initial_tip, method=method, **kw)
     st = None
     if move is None and (ex.axial_amplitude > 0 or ex.lateral_amplitude > 0):

@@ -35,6 +35,20 @@ def spatial_model(cfg, direction_deg: float, lateral_given: bool, shaper: str | 
     return rom3
 
 
+def output_step(rom3, excitation: dict, direction_deg: float) -> float:
+    """Output / RK4 step [s] of the run in both planes: `fcrm.simulate`'s default for each
+    plane's model, the smaller of the two; with the out-of-plane plane at rest (no sideways
+    component) the in-plane one, i.e. the planar run's step and output times."""
+    from fcrm.simulate.core import combined_motion, default_step
+    from fcrm.whirl.planes import PLANES, plane_rom
+
+    mot = combined_motion(excitation.get("axial"), excitation.get("lateral"),
+                          excitation.get("motion"))
+    moving_out = math.sin(math.radians(direction_deg)) != 0.0
+    return min(default_step(plane_rom(rom3, pl), mot, 50)
+               for pl in (PLANES if moving_out else PLANES[:1]))
+
+
 def _tips(rom3, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     from fcrm.whirl import plane_split
 

@@ -42,6 +42,7 @@ from fcrm.whirl.rom3d import ISOTROPY_RTOL, build_spatial_rom, out_of_plane_forc
 __all__ = ["CircularWhirl", "circular_whirl", "whirl_residual"]
 
 SCAN_POINTS = 200  # tip radii on the branch between SMALL x the search limit and the limit
+BACKBONE_POINTS = 60  # tip radii of the backbone, up to the search limit
 SMALL = 0.02  # below SMALL x the limit the radii are spaced geometrically (from 1e-6 x)
 NEWTON_TOL = 1e-13  # relative step of Newton's method on the branch
 NEWTON_ITER = 40
@@ -477,8 +478,7 @@ def circular_whirl(config: Config, frequency_hz, accel_m_s2: float, modes: int |
             if lag[i, j] > 180.0 + 1e-9:
                 lag[i, j] -= 360.0
             growth[i, j] = float(np.max(lam.real))
-    top = float(np.nanmax(np.concatenate([radius.ravel(), [0.05 * rmax]])))
-    radii = np.linspace(top / 60, top, 60)
+    radii = np.linspace(rmax / BACKBONE_POINTS, rmax, BACKBONE_POINTS)
     bb = _backbone(rom, radii, 2 * np.pi * float(np.mean(freqs)))
     return CircularWhirl(frequencies_hz=freqs, accel_m_s2=accel, tip_radius_m=radius,
                          lag_deg=lag, growth_rate=growth, amplitudes=amps,
@@ -512,7 +512,25 @@ def _roots(rom, omega, accel, rmax):
             out.append((float(radii[j]), xs[j]))
         elif g[j] * g[j + 1] < 0.0:
             out.append(_refine(br, accel, radii[j], radii[j + 1], xs[j], xs[j + 1]))
+        elif 0 < j and g[j] > 0.0 and g[j] < g[j - 1] and g[j] <= g[j + 1]:
+            # a dip between grid points (near the backbone, little damping): its minimum
+            rm, xm = _dip(br, accel, radii[j - 1], radii[j + 1], xs[j])
+            if xm is not None and np.hypot(xm[-2], xm[-1]) < accel:
+                out.append(_refine(br, accel, radii[j - 1], rm, xs[j - 1], xm))
+                out.append(_refine(br, accel, rm, radii[j + 1], xm, xs[j + 1]))
     return out, top
+
+
+def _dip(br, accel, r0, r1, x_mid):
+    from scipy.optimize import minimize_scalar
+
+    def g(rho):
+        x = br.solve(rho, x_mid)
+        return np.inf if x is None else np.hypot(x[-2], x[-1])
+
+    rm = minimize_scalar(g, bounds=(r0, r1), method="bounded",
+                         options={"xatol": 1e-12 * r1}).x
+    return float(rm), br.solve(rm, x_mid)
 
 
 def _refine(br, accel, r0, r1, x0, x1):

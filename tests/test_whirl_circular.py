@@ -104,3 +104,12 @@ def test_cubic_model_against_the_exact_elastica(extra):
     # the cubic model is exact to third order: its error grows like (w/L)^4
     assert 12.0 < rows[0.2] / rows[0.1] < 18.0
     assert 0.0 < rows[0.1] < 3e-4 and rows[0.3] < 0.015
+
+
+def test_bad_input_is_one_line():
+    with pytest.raises(FcrmInputError, match="beam.section: a circular whirl needs an isotropic"):
+        circular_whirl(_cfg(**{"beam.width": 0.03}), 10.0, 1.0, modes=1)
+    with pytest.raises(FcrmInputError, match="accel_m_s2"):
+        circular_whirl(_cfg(), 10.0, -1.0, modes=1)
+    with pytest.raises(FcrmInputError, match="frequency_hz"):
+        circular_whirl(_cfg(), [10.0, 0.0], 1.0, modes=1)

@@ -437,10 +437,10 @@ def circular_whirl(config: Config, frequency_hz, accel_m_s2: float, modes: int |
     >>> from fcrm import load_config
     >>> from fcrm.whirl.circular import circular_whirl
     >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
-    ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
-    >>> res = circular_whirl(cfg, [12.0, 22.0], 5.0, modes=1)
-    >>> [round(1e3 * r, 2) for r in res.tip_radius_m[:, 0]]
-    [15.8, 23.01]
+    ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8, "payload.mass": 0.1})
+    >>> res = circular_whirl(cfg, [12.0, 25.0], 5.0, modes=1)  # first bending mode 20.4 Hz
+    >>> [round(float(1e3 * r), 2) for r in res.tip_radius_m[:, 0]]  # tip whirl radius [mm]
+    [6.85, 0.32]
     """
     freqs = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     if freqs.ndim != 1 or freqs.size == 0:

@@ -243,7 +243,8 @@ def test_simulate_near_square_tube_residual_per_plane_against_the_modal_closed_f
         win = (2 * vmax / acc, 2 * vmax / acc + 5.0 / float(rom.natural_frequencies_hz[0]))
         ref = residual_closed_form(rom, share, t, win, acc, vmax / acc)
         assert ref > 1e-3  # mm: well above round-off, far below the nonlinear range
-        assert p["residual_tip_by_plane_mm"][i] == pytest.approx(ref, rel=0.01), i
+        # measured 2e-6 (nonlinear terms at 3 um, the integrator); asked: 1 %
+        assert p["residual_tip_by_plane_mm"][i] == pytest.approx(ref, rel=1e-4), i
     # the two planes differ: 20 / 19.5 in frequency
     r = p["residual_tip_by_plane_mm"]
     assert abs(r[0] - r[1]) > 1e-3 * r[0]

@@ -25,6 +25,7 @@ from fcrm.cli.common import (
 )
 from fcrm.cli.simulate_planes import (
     draw_out_of_plane,
+    label_directed_base,
     output_step,
     planes_summary,
     planes_text,
@@ -157,6 +158,8 @@ def simulate_cmd(
             draw_out_of_plane(axs[0, 0], rom, res)
         axs[0, 0].set_xlabel("")
         res.plot(axs[1, 0], "base")
+        if both is not None:
+            label_directed_base(axs[1, 0], direction_deg)
         save_figure(fig, plot)
     summary = {
         "duration_s": float(res.t[-1]) if len(res.t) else 0.0, "samples": len(res.t),

@@ -132,3 +132,11 @@ def draw_out_of_plane(ax, rom3, res) -> None:
     ax.plot(res.t, 1e3 * v, "--", lw=1.0, label="v (out-of-plane)")
     ax.set_ylabel("tip deflection [mm]")
     ax.legend(loc="upper right", fontsize=8)
+
+
+def label_directed_base(ax, direction_deg: float) -> None:
+    """Name the base panel's lateral acceleration by its direction in the y-z plane."""
+    for line in ax.get_lines():
+        if str(line.get_label()).startswith("lateral"):
+            line.set_label(f"lateral, {direction_deg:g} deg from z towards y")
+    ax.legend(loc="upper right", fontsize=8)

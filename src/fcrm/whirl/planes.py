@@ -246,10 +246,12 @@ class PlaneCharts(JsonAlias):
 
     @property
     def max_multiplier(self) -> np.ndarray:
+        """(NF, NA) largest ``|mu|`` [-] over both planes."""
         return np.maximum(self.in_plane.max_multiplier, self.out_of_plane.max_multiplier)
 
     @property
     def critical_a0(self) -> np.ndarray:
+        """(NF,) lowest unstable a0 [m/s^2] of either plane (NaN: none in the range)."""
         c = np.vstack([ch.critical_a0 for ch in self.charts])
         out = np.full(c.shape[1], np.nan)
         have = np.isfinite(c).any(axis=0)
@@ -269,6 +271,19 @@ class PlaneCharts(JsonAlias):
             ``natural_frequencies_by_plane_hz`` (2, N); ``regions`` of both planes, each with
             its ``plane``; ``natural_frequencies_hz`` (2N: in-plane then out-of-plane);
             ``note`` on the cross-plane tongues. Non-finite values are None.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import build_spatial_rom
+        >>> from fcrm.whirl.planes import plane_charts
+        >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
+        ...                                                 "beam.diameter": 0.01}), 1)
+        >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])
+        >>> d = ch.to_dict()
+        >>> d["plane"], np.shape(d["max_multiplier_by_plane"])
+        (['in_plane', 'out_of_plane'], (2, 2, 2))
         """
         ds = [ch.to_dict() for ch in self.charts]
 
@@ -298,6 +313,18 @@ class PlaneCharts(JsonAlias):
         xarray.Dataset
             ``max_multiplier`` [-] over (plane, frequency_hz [Hz], a0_m_s2 [m/s^2]),
             ``critical_a0`` [m/s^2] over (plane, frequency_hz); ``plane`` = `PLANES`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import build_spatial_rom
+        >>> from fcrm.whirl.planes import plane_charts
+        >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
+        ...                                                 "beam.diameter": 0.01}), 1)
+        >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])
+        >>> ch.to_xarray()["max_multiplier"].dims
+        ('plane', 'frequency_hz', 'a0_m_s2')
         """
         import xarray as xr
 
@@ -325,6 +352,18 @@ class PlaneCharts(JsonAlias):
         -------
         numpy.ndarray
             The two Axes.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import build_spatial_rom
+        >>> from fcrm.whirl.planes import plane_charts
+        >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
+        ...                                                 "beam.diameter": 0.01}), 1)
+        >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])
+        >>> ch.plot()[1].get_title()
+        'out-of-plane bending (tongues at 2 f_v,k / n)'
         """
         if ax is None:
             from fcrm.plots import new_figure
@@ -361,6 +400,20 @@ def plane_charts(rom3: ReducedOrderModel, frequencies_hz: Sequence[float],
     -------
     PlaneCharts
         The in-plane and out-of-plane charts.
+
+    Examples
+    --------
+    A round bar: both planes alike, so the two charts are the same.
+
+    >>> import numpy as np
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import build_spatial_rom
+    >>> from fcrm.whirl.planes import plane_charts
+    >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
+    ...                                                 "beam.diameter": 0.01}), 1)
+    >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])
+    >>> bool(np.array_equal(ch.in_plane.max_multiplier, ch.out_of_plane.max_multiplier))
+    True
     """
     return PlaneCharts(*(stability_chart(plane_rom(rom3, pl), frequencies_hz, a0_m_s2,
                                          **options) for pl in PLANES))

@@ -111,3 +111,46 @@ def nonplanar_cmd(
                f"stable at {int(b.stable.sum())} of them")
     typer.echo(f"  meets the planar orbit (whirl onset) at {pf:.5g} Hz" if pf is not None
                else "  does not meet the planar orbit in the range")
+
+
+@app.command("diagonal")
+def diagonal_cmd(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    distance: Annotated[float, typer.Option(
+        "--distance", help="Move length along the diagonal [m].")] = 0.2,
+    accel: Annotated[float, typer.Option(
+        "--accel", help="Acceleration limit along the diagonal [m/s^2].")] = 5.0,
+    angle: Annotated[float, typer.Option(
+        "--angle-deg", help="Direction of the move from the in-plane z axis towards y "
+        "[deg], 0 to 90.")] = 45.0,
+    speed: Annotated[float | None, typer.Option(
+        "--speed", help="Speed limit [m/s] (default: a triangular move).")] = None,
+    plot: PlotOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Input shapers for a diagonal move in the y-z plane: one shaper for both bending planes
+    (the tool path stays straight) against one per axis (shorter, but the path leaves the
+    straight line), with each plane's residual vibration and the cycle time."""
+    from fcrm.whirl.diagonal import PLANES, STRATEGIES, diagonal_shapers
+
+    cfg = get_config(config, set_, planes_ok=True)  # a model in both planes by definition
+    res = diagonal_shapers(cfg, distance, accel, angle, max_speed_m_s=speed)
+    if plot is not None:
+        from fcrm.plots import save_figure
+
+        save_figure(res.plot().figure, plot)
+    if json_:
+        emit_json(res.to_dict())
+        return
+    typer.echo(f"diagonal move of {distance:g} m at {angle:g} deg, {accel:g} m/s^2; first "
+               f"modes {res.frequencies_hz['in_plane'][0]:.4g} Hz (in-plane), "
+               f"{res.frequencies_hz['out_of_plane'][0]:.4g} Hz (out-of-plane)")
+    for s in STRATEGIES:
+        r = res.residual_tip_mm[s]
+        shaper = "" if s == "unshaped" else " (" + ", ".join(
+            f"{res.shapers[k].type} {res.shapers[k].t_s[-1] * 1e3:.1f} ms"
+            for k in (("common",) if s == "common" else PLANES)) + ")"
+        typer.echo(f"  {s:9s}{shaper}: residual {r[0] * 1e3:.3g} / {r[1] * 1e3:.3g} um, "
+                   f"cycle {res.cycle_time_s[s]:.4f} s, path off the line by "
+                   f"{res.path_deviation_mm[s]:.3g} mm")

@@ -7,6 +7,7 @@ in the out-of-plane variational equation, over an (Omega, a0) grid.
 
 from fcrm.whirl.boundary import WhirlBoundary, whirl_boundary, whirl_multipliers
 from fcrm.whirl.branches import NonplanarBranch, nonplanar_branch
+from fcrm.whirl.circular import CircularWhirl, circular_whirl
 from fcrm.whirl.modulation import (
     ModulationEquations,
     one_to_one,
@@ -24,4 +25,4 @@ __all__ = ["build_spatial_rom", "check_isotropic", "check_out_of_plane", "out_of
            "plane_split",
            "WhirlBoundary", "whirl_boundary", "whirl_multipliers", "ModulationEquations",
            "one_to_one", "whirl_boundary_multiple_scales", "NonplanarBranch",
-           "nonplanar_branch"]
+           "nonplanar_branch", "CircularWhirl", "circular_whirl"]

@@ -8,7 +8,16 @@ from typing import Annotated
 import typer
 
 from fcrm.cli.app import app
-from fcrm.cli.common import ConfigOpt, JsonOpt, PlotOpt, SetOpt, emit_json, get_config, require
+from fcrm.cli.common import (
+    ConfigOpt,
+    JsonOpt,
+    PlotOpt,
+    SetOpt,
+    check_planes,
+    emit_json,
+    get_config,
+    require,
+)
 from fcrm.cli.sweep_cmds import _flag_message
 from fcrm.errors import FcrmInputError
 
@@ -78,6 +87,7 @@ def design_cmd(
     require(dask_workers is None or dask_workers >= 1,
             f"--dask-workers: must be >= 1 (got {dask_workers})")
     sp = parse_design_spec(spec)
+    check_planes(sp.base, "design")  # the spec's [arm] may set model.planes
     try:  # the executors' messages name their parameters: say the flags
         ex = None
         if workers is not None:

@@ -208,7 +208,7 @@ def simulated_residual(rom: Any, cfg: Config, move: Any, shaper: Any) -> float |
 
     mot = apply_shaper(move, shaper)
     win = residual_window(mot, float(rom.natural_frequencies_hz[0]))
-    dt = 1.0 / (40.0 * float(rom.natural_frequencies_hz[-1]))
+    dt = 1.0 / (40.0 * float(np.max(rom.natural_frequencies_hz)))
     res, _ = simulate_about_equilibrium(rom, cfg, win[1], motion=mot, method="dopri5",
                                         rtol=1e-9, dt_s=dt)
     return residual_from_history(res.t, res.tip_deflection_m, win) if res.bounded else None

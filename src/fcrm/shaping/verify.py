@@ -63,7 +63,7 @@ def simulate_move(model, motion: BaseMotion, shaper: Shaper | None = None,
     mot = apply_shaper(motion, shaper)
     f1 = float(model.natural_frequencies_hz[0])
     win = residual_window(mot, f1, periods)
-    dt = 1.0 / (40.0 * float(model.natural_frequencies_hz[-1]))
+    dt = 1.0 / (40.0 * float(np.max(model.natural_frequencies_hz)))
     res = simulate(model, win[1], motion=mot, initial_tip_m=0.0, method=method, rtol=rtol,
                    dt_s=dt)
     r = residual_from_history(res.t, res.tip_deflection_m, win) if res.bounded else None
@@ -86,7 +86,7 @@ def linear_move_residual(rom, motion: BaseMotion, shaper: Shaper | None = None,
         return 0.0
     f1 = float(rom.natural_frequencies_hz[0])
     win = residual_window(mot, f1, periods)
-    dt = 1.0 / (samples_per_period * float(rom.natural_frequencies_hz[-1]))
+    dt = 1.0 / (samples_per_period * float(np.max(rom.natural_frequencies_hz)))
     brk = mot.move.segments[:, 0]
     grid = np.unique(np.concatenate([np.arange(0.0, win[1], dt), brk[brk < win[1]],
                                      [win[1]]]))

@@ -233,8 +233,10 @@ def default_step(rom, motion: BaseMotion, samples_per_period: int) -> float:
     """Output / RK4 step [s]: samples_per_period per shortest excitation period, and at
     least 8 per period of the highest retained mode."""
     fr = [h[2] for h in motion.harmonics if h[2] > 0 and h[1] != 0]
-    f_hi = max(fr) if fr else rom.natural_frequencies_hz[0]
-    return min(1.0 / (samples_per_period * f_hi), 1.0 / (8 * rom.natural_frequencies_hz[-1]))
+    f_hi = max(fr) if fr else float(np.min(rom.natural_frequencies_hz))
+    # np.max, not [-1]: the model in both planes lists each plane's modes in turn
+    return min(1.0 / (samples_per_period * f_hi),
+               1.0 / (8 * float(np.max(rom.natural_frequencies_hz))))
 
 
 def check_run_arguments(method: str, duration_s: float, rtol: float,

@@ -13,6 +13,14 @@ from fcrm.whirl.modulation import (
     one_to_one,
     whirl_boundary_multiple_scales,
 )
+from fcrm.whirl.planes import (
+    PLANES,
+    PlaneCharts,
+    directed_lateral,
+    plane_charts,
+    plane_rom,
+    turned_section,
+)
 from fcrm.whirl.rom3d import (
     build_spatial_rom,
     check_isotropic,
@@ -25,4 +33,5 @@ __all__ = ["build_spatial_rom", "check_isotropic", "check_out_of_plane", "out_of
            "plane_split",
            "WhirlBoundary", "whirl_boundary", "whirl_multipliers", "ModulationEquations",
            "one_to_one", "whirl_boundary_multiple_scales", "NonplanarBranch",
-           "nonplanar_branch", "CircularWhirl", "circular_whirl"]
+           "nonplanar_branch", "CircularWhirl", "circular_whirl", "PLANES", "PlaneCharts",
+           "directed_lateral", "plane_charts", "plane_rom", "turned_section"]

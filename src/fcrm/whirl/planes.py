@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.floquet import StabilityChart, stability_chart
@@ -36,6 +37,14 @@ from fcrm.whirl.rom3d import out_of_plane_forcing
 
 __all__ = ["PLANES", "PlaneCharts", "directed_lateral", "plane_charts", "plane_rom",
            "turned_section"]
+
+# the setup the Examples share: a 10 mm round bar's model in both planes, one mode per plane
+_doc = docfill(round_bar="""\
+>>> from fcrm import load_config
+>>> from fcrm.whirl import build_spatial_rom
+>>> from fcrm.whirl.planes import plane_charts
+>>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
+...                                                 "beam.diameter": 0.01}), 1)""")
 
 PLANES = ("in_plane", "out_of_plane")  # the `plane` coordinate of every two-plane output
 
@@ -201,6 +210,7 @@ def turned_section(config: Config) -> Config:
     return config.with_overrides(over)
 
 
+@_doc
 @dataclass(frozen=True)
 class PlaneCharts(JsonAlias):
     """Floquet charts of both planes' linearisations over one (Omega, a0) grid.
@@ -275,11 +285,7 @@ class PlaneCharts(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import build_spatial_rom
-        >>> from fcrm.whirl.planes import plane_charts
-        >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
-        ...                                                 "beam.diameter": 0.01}), 1)
+        %(round_bar)s
         >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])
         >>> d = ch.to_dict()
         >>> d["plane"], np.shape(d["max_multiplier_by_plane"])
@@ -317,11 +323,7 @@ class PlaneCharts(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import build_spatial_rom
-        >>> from fcrm.whirl.planes import plane_charts
-        >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
-        ...                                                 "beam.diameter": 0.01}), 1)
+        %(round_bar)s
         >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])
         >>> ch.to_xarray()["max_multiplier"].dims
         ('plane', 'frequency_hz', 'a0_m_s2')
@@ -356,11 +358,7 @@ class PlaneCharts(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import build_spatial_rom
-        >>> from fcrm.whirl.planes import plane_charts
-        >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
-        ...                                                 "beam.diameter": 0.01}), 1)
+        %(round_bar)s
         >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])
         >>> ch.plot()[1].get_title()
         'out-of-plane bending (tongues at 2 f_v,k / n)'
@@ -377,6 +375,7 @@ class PlaneCharts(JsonAlias):
         return np.asarray(ax)
 
 
+@_doc
 def plane_charts(rom3: ReducedOrderModel, frequencies_hz: Sequence[float],
                  a0_m_s2: Sequence[float], **options: Any) -> PlaneCharts:
     """Floquet charts of both planes' linearisations about the rest state.
@@ -406,11 +405,7 @@ def plane_charts(rom3: ReducedOrderModel, frequencies_hz: Sequence[float],
     A round bar: both planes alike, so the two charts are the same.
 
     >>> import numpy as np
-    >>> from fcrm import load_config
-    >>> from fcrm.whirl import build_spatial_rom
-    >>> from fcrm.whirl.planes import plane_charts
-    >>> rom3 = build_spatial_rom(load_config(overrides={"beam.section": "round_bar",
-    ...                                                 "beam.diameter": 0.01}), 1)
+    %(round_bar)s
     >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])
     >>> bool(np.array_equal(ch.in_plane.max_multiplier, ch.out_of_plane.max_multiplier))
     True

@@ -49,14 +49,14 @@ def config_commands() -> list[str]:
 
 # the quick arguments under which a supported command runs
 RUNS = {"modes": [], "floquet": ["--omega", "13.9", "14.5", "4", "--a0", "0", "30", "3"],
-        "simulate": ["--duration", "0.05"],
+        "simulate": ["--duration", "0.05"], "rom": [],
         "whirl": ["--omega", "40", "41", "2", "--a0", "100", "200", "2"]}
 
 
 def test_every_command_takes_planes_2_or_refuses_it_in_one_line(capsys):
     names = config_commands()
     supported = planes_2_commands()
-    assert supported[:4] == PLANES_2_COMMANDS and set(supported) <= set(names)
+    assert supported[:len(PLANES_2_COMMANDS)] == PLANES_2_COMMANDS and set(supported) <= set(names)
     assert "frc" in names and "rom" in names
     square = tube(0.02, 0.02) + ["--set", "model.modes=1"]
     for name in names:

@@ -20,10 +20,20 @@ def rom_cmd(
     dimensionless: Annotated[bool, typer.Option(
         "--dimensionless", help="Tensors in tau = t/T, eta = x/L.")] = False,
 ) -> None:
-    """Reduced-order model: frequencies, parametric gains, backbone coefficients, tensors."""
+    """Reduced-order model: frequencies, parametric gains, backbone coefficients, tensors.
+    With model.planes = 2 those of each bending plane (in-plane, out-of-plane)."""
     from fcrm.rom import build_rom, dimensionless_form, mode_summary, quadrature_convergence
 
     cfg = get_config(config, set_)
+    if cfg.model.planes == 2:
+        from fcrm.cli.rom_planes import print_planes, rom_planes
+
+        d = rom_planes(cfg, dimensionless)
+        if json_:
+            emit_json(d)
+        else:
+            print_planes(d)
+        return
     rom = build_rom(cfg)
     summary = mode_summary(rom)
     shown = dimensionless_form(rom, cfg) if dimensionless else rom

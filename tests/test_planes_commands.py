@@ -1,0 +1,99 @@
+"""fcrm rom, sweep-frequency and continue with model.planes = 2: each plane's values against
+the planar model (a strip's in-plane plane) and the planar model of the arm turned by 90
+degrees (written by hand: width and height swapped), and the planar branch's whirl
+instability in the model in both planes against fcrm.whirl.whirl_multipliers."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from fcrm.cli import main
+from fcrm.config import PAPER_THICKNESS, PAPER_WIDTH
+
+STRIP = ["--set", "beam.section=rect", "--set", f"beam.width={PAPER_WIDTH}",
+         "--set", f"beam.thickness={PAPER_THICKNESS}"]
+BOTH = ["--set", "model.planes=2"]
+
+
+def tube(width: float, height: float) -> list[str]:
+    return ["--set", "beam.section=rect_tube", "--set", f"beam.width={width}",
+            "--set", f"beam.height={height}", "--set", "beam.wall=0.0015",
+            "--set", "beam.length=0.8", "--set", "beam.material=aluminium_6061",
+            "--set", "payload.mass=0.1"]
+
+
+def run_json(capsys, *args: str) -> dict:
+    with pytest.raises(SystemExit) as exc:
+        main([*args, "--json"])
+    cap = capsys.readouterr()
+    assert exc.value.code == 0, cap.err
+    return json.loads(cap.out)
+
+
+def close(a, b, rtol: float = 1e-10) -> bool:
+    """a == b to rtol of the largest |b| (None -> nan, equal where both are)."""
+    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+    if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
+        return False
+    scale = float(np.nanmax(np.abs(b), initial=0.0)) or 1.0
+    return bool(np.all(np.abs(np.nan_to_num(a - b)) <= rtol * scale))
+
+
+def same_rom(d: dict, planar: dict) -> None:
+    """A plane's `fcrm rom` values (modes summary, quadrature, tensors) are the planar ones."""
+    for key in ("frequency_hz", "damping_ratio", "parametric_gain", "backbone_coefficient"):
+        assert close([m[key] for m in d["modes"]], [m[key] for m in planar["modes"]]), key
+    assert [m["character"] for m in d["modes"]] == [m["character"] for m in planar["modes"]]
+    for key, t in planar["tensors"].items():
+        assert close(d["tensors"][key], t), key
+    assert d["time_scale"] == pytest.approx(planar["time_scale_s"], rel=1e-10)
+    # the quadrature check: both below round-off level changes of the coefficients
+    assert d["quadrature"] == pytest.approx(planar["quadrature_relative_change"], abs=1e-10)
+
+
+def plane_of(d: dict, i: int) -> dict:
+    return {"modes": d["modes_by_plane"][i], "tensors": d["tensors_by_plane"][i],
+            "time_scale": d["time_scale_by_plane_s"][i],
+            "quadrature": d["quadrature_relative_change_by_plane"][i]}
+
+
+@pytest.mark.parametrize("extra", [[], ["--dimensionless"]])
+def test_rom_strip_in_plane_is_the_planar_rom(capsys, extra):
+    args = ["rom", *extra, "--set", "model.modes=2", *STRIP]
+    planar = run_json(capsys, *args)
+    both = run_json(capsys, *args, *BOTH)
+    assert both["plane"] == ["in_plane", "out_of_plane"]
+    same_rom(plane_of(both, 0), planar)
+    for key in planar:  # every planar key, with the planar (in-plane) value
+        if key == "tensors":
+            continue
+        assert close(both[key], planar[key]) if isinstance(planar[key], float) else (
+            key == "modes" or both[key] == planar[key]), key
+    # out of the plane: sqrt(I_out / I_in) = width / thickness times higher, same g and kappa
+    # (the shapes are the same; g and kappa do not depend on EI)
+    f_in, f_out = (np.array(f) for f in both["natural_frequencies_by_plane_hz"])
+    assert np.allclose(f_out / f_in, PAPER_WIDTH / PAPER_THICKNESS, rtol=1e-10)
+    assert "whirl --method multiple-scales" in both["nonlinear_coupling"]
+
+
+@pytest.mark.parametrize("extra", [[], ["--dimensionless"]])
+def test_rom_tube_out_of_plane_is_the_turned_tubes_planar_rom(capsys, extra):
+    args = ["rom", *extra, "--set", "model.modes=2"]
+    both = run_json(capsys, *args, *tube(0.03, 0.02), *BOTH)
+    turned = run_json(capsys, *args, *tube(0.02, 0.03))  # width <-> height, by hand
+    planar = run_json(capsys, *args, *tube(0.03, 0.02))
+    same_rom(plane_of(both, 1), turned)
+    same_rom(plane_of(both, 0), planar)
+    assert close(both["natural_frequencies_by_plane_hz"][1],
+                 [m["frequency_hz"] for m in turned["modes"]])
+
+
+def test_rom_text_shows_both_planes(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["rom", "--set", "model.modes=1", *tube(0.03, 0.02), *BOTH])
+    out = capsys.readouterr().out
+    assert exc.value.code == 0
+    assert "in-plane" in out and "out-of-plane" in out and "one-to-one" in out

@@ -97,3 +97,36 @@ def test_rom_text_shows_both_planes(capsys):
     out = capsys.readouterr().out
     assert exc.value.code == 0
     assert "in-plane" in out and "out-of-plane" in out and "one-to-one" in out
+
+
+def test_sweep_frequency_strip_in_plane_is_the_planar_sweep(capsys):
+    args = ["sweep-frequency", "--points", "7", "--range", "13.9", "14.4", "--a0", "30",
+            "--max-periods", "300", "--set", "model.modes=1", *STRIP]
+    planar = run_json(capsys, *args)
+    both = run_json(capsys, *args, *BOTH)
+    assert both["plane"] == ["in_plane", "out_of_plane"]
+    for d in ("up", "down"):
+        w = planar[d]["tip_amplitude_mm"]
+        assert np.nanmax(np.array(w, dtype=float)) > 1.0  # inside the tongue somewhere
+        assert close(both[d]["tip_amplitude_mm"], w)
+        assert close(both[d]["tip_amplitude_by_plane_mm"][0], w)
+        assert both[d]["out_of_plane_tip_amplitude_mm"] == [0.0] * 7
+        for key in ("bounded", "converged", "period_multiple"):
+            assert both[d][key] == planar[d][key], key
+    assert both["resonance_by_plane_hz"][0] == pytest.approx(
+        2 * both["natural_frequencies_by_plane_hz"][0][0], rel=1e-12)
+
+
+def test_sweep_frequency_out_of_plane_seed_needs_both_planes_and_a_torsionally_stiff_arm(
+        capsys):
+    def err(*args: str) -> str:
+        with pytest.raises(SystemExit) as exc:
+            main(["sweep-frequency", "--points", "3", *args])
+        e = capsys.readouterr().err
+        assert exc.value.code == 2 and e.count("\n") == 1, e
+        return e
+
+    assert err("--out-of-plane-tip", "1").startswith(
+        "error: --out-of-plane-tip: needs model.planes = 2")
+    assert err("--out-of-plane-tip", "1", *STRIP, *BOTH).startswith(
+        "error: beam.section: the first twist frequency")

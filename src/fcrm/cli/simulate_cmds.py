@@ -200,9 +200,14 @@ def sweep_frequency_cmd(
     config: ConfigOpt = None,
     set_: SetOpt = None,
     json_: JsonOpt = False,
+    out_of_plane_tip: Annotated[float, typer.Option(
+        "--out-of-plane-tip", help="With model.planes = 2: tip deflection [mm] out of the "
+        "plane (along y) seeding mode p there too, so that out-of-plane motion can grow (0: "
+        "the sweep stays in the plane).")] = 0.0,
 ) -> None:
     """Brute-force up/down sweep of the axial excitation frequency, continuing the state
-    (model.kinematics: cubic or exact; the multiple-scales overlay is the cubic model's)."""
+    (model.kinematics: cubic or exact; the multiple-scales overlay is the cubic model's).
+    With model.planes = 2 the model in both planes: both tip amplitudes, w and v."""
     from fcrm.simulate import frequency_sweep
 
     cfg = get_config(config, set_)
@@ -212,22 +217,39 @@ def sweep_frequency_cmd(
     require(max_periods >= 20, f"--max-periods: must be >= 20 (got {max_periods})")
     amp = cfg.excitation.axial_amplitude if a0 is None else a0
     require(math.isfinite(amp) and amp >= 0, f"--a0: must be >= 0 m/s^2 (got {amp})")
-    rom = _rom(cfg, max(mode, cfg.model.modes))
+    require(out_of_plane_tip == 0.0 or cfg.model.planes == 2,
+            "--out-of-plane-tip: needs model.planes = 2 (the planar model has one plane)")
+    both = None
+    if cfg.model.planes == 2:
+        from fcrm.cli import sweep_frequency_planes as sfp
+        from fcrm.whirl.planes import plane_rom
+
+        rom3 = sfp.build_spatial(cfg, mode)
+        rom = plane_rom(rom3, "in_plane")
+    else:
+        rom = _rom(cfg, max(mode, cfg.model.modes))
     fp = rom.natural_frequencies_hz[mode - 1]
     lo, hi = (1.94 * fp, 2.06 * fp) if range_ is None else range_
     check_range("--range", lo, hi, points, strict_lo=True)
     freqs = np.linspace(lo, hi, points)
-    sw = frequency_sweep(rom, freqs, amp, direction=direction, mode=mode,
-                         max_periods=max_periods)
-    ms = None
+    if cfg.model.planes == 2:
+        sw, v_amp = sfp.sweep_planes(rom3, cfg, mode, amp, freqs, direction, max_periods,
+                                     out_of_plane_tip)
+        both = sfp.planes_result(rom3, sw, v_amp, mode, out_of_plane_tip)
+    else:
+        sw = frequency_sweep(rom, freqs, amp, direction=direction, mode=mode,
+                             max_periods=max_periods)
+    ms = ms_out = None
     try:
         from fcrm.perturbation import frequency_response
 
         # a cubic-model result: with exact kinematics it is drawn beside the exact sweep
         ms_rom = rom if cfg.model.kinematics == "cubic" else _cubic(cfg, rom.modes)
         ms = frequency_response(ms_rom, mode, amp, freqs)
+        if both is not None:
+            ms_out = frequency_response(plane_rom(rom3, "out_of_plane"), mode, amp, freqs)
     except (ImportError, ValueError):  # no multiple-scales curve for this case
-        ms = None
+        pass
     if plot is not None:
         ms_tag = "" if cfg.model.kinematics == "cubic" else ", cubic model"
         from fcrm.plots import new_figure, save_figure, style_legend
@@ -236,6 +258,8 @@ def sweep_frequency_cmd(
         if ms is not None:
             ms.plot(ax, color="k", label=f"multiple scales{ms_tag}")
         sw.plot(ax)
+        if both is not None:
+            sfp.draw_planes(ax, sw, v_amp, ms_out)
         ax.set_xlabel("axial excitation frequency [Hz]")
         ax.set_ylim(bottom=0)
         ax.set_title(f"mode {mode}, a0 = {amp:g} m/s$^2$, {cfg.model.kinematics} kinematics")
@@ -249,8 +273,15 @@ def sweep_frequency_cmd(
                                           for v in sw.tip_amplitude_mm[i, 0]],
                      "bounded": sw.bounded[i, 0], "converged": sw.converged[i, 0],
                      "period_multiple": sw.period_multiple[i, 0]}
+    if both is not None:
+        for d in sw.directions:
+            result[d].update(both.pop(d))
+        result.update(both)
     if json_:
         emit_json(result)
+    elif both is not None:
+        for line in sfp.planes_text(sw, v_amp):
+            typer.echo(line)
     else:
         for i, d in enumerate(sw.directions):
             typer.echo(f"sweep {d}: max amplitude "

@@ -47,7 +47,9 @@ def envelope_cmd(
     json_: JsonOpt = False,
 ) -> None:
     """Which traverse speeds and payloads make the arm unstable under the drive's ripple
-    (drive.* in the config), the forced tip amplitude, and the ripple margin."""
+    (drive.* in the config), the forced tip amplitude, and the ripple margin. With
+    --set model.planes=2: both bending planes, the arm's margin (the smaller) and whether
+    a planar parametric response whirls anywhere in the range."""
     from fcrm.envelope import operating_envelope
 
     v = _triple("--speeds", speeds, 0.0, True, 2)
@@ -56,6 +58,9 @@ def envelope_cmd(
          else _triple("--payloads", payloads, 0.0, False, 1))
     require(math.isfinite(margin_cap) and margin_cap > 1,
             f"--margin-cap: must be finite and > 1 (got {margin_cap:g})")
+    if cfg.model.planes == 2:
+        _planes(cfg, v, m, margin_cap, linear, out, plot, json_)
+        return
     env = operating_envelope(cfg, v, m, modes=cfg.model.modes, margin_cap=margin_cap,
                              nonlinear=not linear)
     if out is not None:
@@ -68,9 +73,21 @@ def envelope_cmd(
     if json_:
         emit_json(env.to_dict())
         return
+    _header(cfg, v, m)
+    _rows(env, v, m, "")
+    if plot is not None:
+        typer.echo(f"wrote {plot}", err=True)
+
+
+def _header(cfg, v: np.ndarray, m: np.ndarray) -> None:
     typer.echo(f"speeds {v[0]:g}..{v[-1]:g} m/s ({v.size}), payloads {m[0]:g}..{m[-1]:g} kg "
                f"({m.size}); lead {cfg.drive.screw_lead:g} m/rev, {cfg.drive.pole_pairs} pole "
                "pairs")
+
+
+def _rows(env, v: np.ndarray, m: np.ndarray, plane: str) -> None:
+    """Per payload: the largest multiplier, the smallest margin, the largest stable tip
+    amplitude; then the forbidden bands (of one plane, named by `plane`, or of the arm)."""
     for j, mass in enumerate(m):
         marg = env.margin[:, j]
         k = int(np.argmin(marg))
@@ -78,10 +95,42 @@ def envelope_cmd(
         tip = env.tip_amplitude_mm[:, j]
         tipf = tip[np.isfinite(tip)]
         tmax = f"{tipf.max():.3g} mm" if tipf.size else "-"
-        typer.echo(f"  m_t = {mass:g} kg: max multiplier {env.max_multiplier[:, j].max():.4g}, "
-                   f"smallest margin {mm}, largest stable tip amplitude {tmax}")
-    common.echo_lines((f"  FORBIDDEN m_t = {b['payload_kg']:g} kg: v = "
+        typer.echo(f"  {plane}m_t = {mass:g} kg: max multiplier "
+                   f"{env.max_multiplier[:, j].max():.4g}, smallest margin {mm}, largest "
+                   f"stable tip amplitude {tmax}")
+    common.echo_lines((f"  FORBIDDEN {plane}m_t = {b['payload_kg']:g} kg: v = "
                        f"{b['speed_min_m_s']:.4g} .. {b['speed_max_m_s']:.4g} m/s, {b['label']}"
-                       for b in env.forbidden_bands), "  no forbidden band in the range")
+                       for b in env.forbidden_bands), f"  {plane}no forbidden band in the range")
+
+
+def _planes(cfg, v: np.ndarray, m: np.ndarray, margin_cap: float, linear: bool,
+            out: Path | None, plot: Path | None, json_: bool) -> None:
+    """model.planes = 2: both bending planes, the arm's margin and the whirl verdict."""
+    from fcrm.envelope import operating_envelope_planes
+
+    env = operating_envelope_planes(cfg, v, m, modes=cfg.model.modes, margin_cap=margin_cap,
+                                    nonlinear=not linear)
+    if out is not None:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        env.to_xarray().to_netcdf(out, engine="scipy")
+    if plot is not None:
+        from fcrm.plots import save_figure
+
+        save_figure(env.plot()[0, 0].figure, plot)
+    if json_:
+        emit_json(env.to_dict())
+        return
+    _header(cfg, v, m)
+    for name, pl in zip(("in-plane", "out-of-plane"), env.planes, strict=True):
+        f1 = pl.natural_frequencies_hz[:, 0]
+        typer.echo(f"{name} bending (f1 {f1.min():.4g}..{f1.max():.4g} Hz):")
+        _rows(pl, v, m, f"{name} ")
+    typer.echo("the arm (both planes):")
+    for j, mass in enumerate(m):
+        marg = env.margin[:, j]
+        k = int(np.argmin(marg))
+        mm = "> cap" if not np.isfinite(marg[k]) else f"{marg[k]:.3g} at v = {v[k]:.4g} m/s"
+        typer.echo(f"  m_t = {mass:g} kg: smallest margin {mm}")
+    typer.echo(env.whirl.summary())
     if plot is not None:
         typer.echo(f"wrote {plot}", err=True)

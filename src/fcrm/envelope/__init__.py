@@ -25,11 +25,16 @@ The per-point functions `max_multipliers`, `ripple_margin` and `lateral_tip_resp
 the ripple as `fcrm.excitation.BaseMotion` objects (``excitation=[drive_motion(config, v) for v
 in speeds]``, or any periodic harmonic motion); `operating_envelope` sweeps speed and payload
 and so takes the drive (config) itself.
+
+`operating_envelope_planes` (``model.planes = 2``): the envelope of each bending plane (the
+planes do not couple linearly), the arm's margin (the smaller), and whether a planar
+parametric response excited by an axial harmonic whirls (multiple scales, `WhirlVerdict`).
 """
 
 from fcrm.envelope._forced import lateral_tip_response
 from fcrm.envelope._margin import max_multipliers, ripple_margin
 from fcrm.envelope._operating import operating_envelope
+from fcrm.envelope._planes import PlanesEnvelope, operating_envelope_planes
 from fcrm.envelope._result import Envelope
 from fcrm.envelope._spectrum import (
     DriveHarmonic,
@@ -39,7 +44,9 @@ from fcrm.envelope._spectrum import (
     harmonic_multiples,
     rotation_frequency_hz,
 )
+from fcrm.envelope._whirl import WhirlVerdict
 
 __all__ = ["DriveHarmonic", "Envelope", "operating_envelope", "drive_spectrum", "drive_motion",
            "common_period_s", "rotation_frequency_hz", "harmonic_multiples", "max_multipliers",
-           "ripple_margin", "lateral_tip_response"]
+           "ripple_margin", "lateral_tip_response", "PlanesEnvelope", "WhirlVerdict",
+           "operating_envelope_planes"]

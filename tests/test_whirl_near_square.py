@@ -229,12 +229,14 @@ def test_whirl_command_multiple_scales(capsys):
         assert exc.value.code == 2 and len(err.strip().splitlines()) == 1, err
 
 
+@pytest.mark.heavy
 def test_nonplanar_branch_meets_the_planar_one_at_the_whirl_onset():
     """Shooting continuation of the nonplanar orbits (started from multiple scales) against
     two independent results: the branch ends on the planar one (out-of-plane amplitude 0) at
     the frequency where the planar orbit's out-of-plane Floquet multiplier crosses 1, to
     0.01 % (the branch's points are interpolated); its orbit at 40.3 Hz is multiple scales'
-    nonplanar fixed point to 2 % in both planes; both are unstable (away from the pitchfork,
+    nonplanar fixed point to 2 % in both planes, and harmonic balance's (5 harmonics) is
+    shooting's to 1e-5; all are unstable (away from the pitchfork,
     where the critical multiplier tends to 1)."""
     from scipy.optimize import brentq
 
@@ -253,6 +255,17 @@ def test_nonplanar_branch_meets_the_planar_one_at_the_whirl_onset():
     assert np.all(np.abs(got / fp[0]["tip_amplitude_mm"] - 1) < 0.02), got
     away = br.out_of_plane_tip_amplitude_mm > 10.0  # at the pitchfork |mu| -> 1 either side
     assert away.sum() > 10 and not br.branch.stable[away].any() and not fp[0]["stable"]
+    # harmonic balance (5 harmonics, Hill's stability) on the same branch: the same orbits
+    from fcrm.continuation import HarmonicBalance
+
+    hb = nonplanar_branch(cfg, a0, (40.14, 40.32), start_frequency_hz=40.3,
+                          method=HarmonicBalance(5))
+    assert abs(hb.pitchfork_frequency_hz() / br.pitchfork_frequency_hz() - 1) < 1e-5
+    j = int(np.argmin(np.abs(hb.branch.parameter - 40.3)))
+    assert np.allclose([hb.branch.tip_amplitude_mm[j], hb.out_of_plane_tip_amplitude_mm[j]],
+                       got, rtol=1e-5)
+    far = hb.out_of_plane_tip_amplitude_mm > 10.0
+    assert not hb.branch.stable[far].any()
     d = br.to_dict()
     assert d["pitchfork_frequency_hz"] == br.pitchfork_frequency_hz()
     assert br.to_xarray()["tip_amplitude"].dims == ("point", "plane")

@@ -79,6 +79,9 @@ def nonplanar_cmd(
         "nonplanar orbit (default: the upper end of --omega).")] = None,
     mode: Annotated[int, typer.Option("--mode", help="The mode k resonant in both planes.",
                                       min=1)] = 1,
+    method: Annotated[str, typer.Option(
+        "--method", help="shooting (monodromy stability) or harmonic-balance (5 harmonics, "
+        "Hill's stability).")] = "shooting",
     plot: PlotOpt = None,
     json_: JsonOpt = False,
 ) -> None:
@@ -86,8 +89,11 @@ def nonplanar_cmd(
     excitation near 2 f_k, continued by shooting on the model in both planes from the
     multiple-scales start, with their stability and the pitchfork where they meet the planar
     orbits (the whirl onset)."""
+    from fcrm.continuation import HarmonicBalance, Shooting
     from fcrm.whirl import nonplanar_branch, one_to_one
 
+    common.require(method in ("shooting", "harmonic-balance"),
+                   f"--method: must be shooting or harmonic-balance (got {method!r})")
     cfg = get_config(config, set_, planes_ok=True)  # a model in both planes by definition
     if omega is None:
         f2 = float(one_to_one(cfg, mode, mode).omega_rad_s[0]) / np.pi
@@ -96,7 +102,8 @@ def nonplanar_cmd(
     common.require(0 < lo < hi, f"--omega: needs 0 < F1 < F2 Hz (got {omega[0]} {omega[1]})")
     s = hi if start is None else float(start)
     common.require(lo <= s <= hi, f"--start: must lie in --omega ({lo:g} to {hi:g} Hz)")
-    res = nonplanar_branch(cfg, a0, (lo, hi), s, mode=mode, modes=mode)
+    res = nonplanar_branch(cfg, a0, (lo, hi), s, mode=mode, modes=mode,
+                           method=Shooting() if method == "shooting" else HarmonicBalance(5))
     if plot is not None:
         from fcrm.plots import save_figure
 

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from fcrm.config import Config
-from fcrm.continuation import Branch, Shooting, continue_branch
+from fcrm.continuation import Branch, HarmonicBalance, Shooting, continue_branch
 from fcrm.errors import FcrmInputError
 from fcrm.simulate import simulate
 from fcrm.whirl.modulation import one_to_one
@@ -33,16 +33,21 @@ class NonplanarBranch:
     ----------
     branch : fcrm.continuation.Branch
         The continuation result (parameter: axial frequency [Hz]; its tip amplitude is the
-        in-plane one [mm]; stability from the 2N-coordinate monodromy matrix).
+        in-plane one [mm]; stability from the 2N-coordinate monodromy matrix (shooting) or
+        Hill's method (harmonic balance)).
     out_of_plane_tip_amplitude_mm : numpy.ndarray
         Half the peak-to-peak out-of-plane tip deflection v(L) over the response period [mm].
     a0_m_s2 : float
         The axial base acceleration amplitude [m/s^2].
+    states : numpy.ndarray, optional
+        (points, 2 (2N)) the orbits' states (q, q') at t = 0 [m kg^0.5, m kg^0.5 / s] where
+        the branch's coefficients are not states (harmonic balance).
     """
 
     branch: Branch
     out_of_plane_tip_amplitude_mm: np.ndarray
     a0_m_s2: float
+    states: np.ndarray | None = None
 
     def pitchfork_frequency_hz(self) -> float | None:
         """Frequency [Hz] where the out-of-plane amplitude vanishes (the branch meets the
@@ -60,7 +65,7 @@ class NonplanarBranch:
     def _signed(self) -> np.ndarray:
         """The out-of-plane amplitude with the sign of the phase-locked out-of-plane state
         (its projection on the first point's), so the mirrored half counts negative."""
-        c = self.branch.coefficients
+        c = self.branch.coefficients if self.states is None else self.states
         n = c.shape[1] // 2
         half = n // 2
         out = np.concatenate([c[:, half:n], c[:, n + half:]], axis=1)
@@ -109,8 +114,8 @@ class NonplanarBranch:
 
 def nonplanar_branch(config: Config, a0_m_s2: float, frequency_range_hz: tuple[float, float],
                      start_frequency_hz: float, mode: int = 1, modes: int = 1,
-                     direction: int = -1, max_tip_mm: float | None = None
-                     ) -> NonplanarBranch:
+                     direction: int = -1, max_tip_mm: float | None = None,
+                     method: Shooting | HarmonicBalance | None = None) -> NonplanarBranch:
     """Continue the nonplanar orbits under Rx'' = a0 cos(2 pi f t) in f.
 
     Parameters
@@ -133,6 +138,9 @@ def nonplanar_branch(config: Config, a0_m_s2: float, frequency_range_hz: tuple[f
         -1: continue downwards in f first, +1 upwards.
     max_tip_mm : float, optional
         Stop at this in-plane tip amplitude [mm] (default L / 2).
+    method : Shooting or HarmonicBalance, optional
+        The continuation's method (default ``Shooting()``); harmonic balance starts from the
+        first harmonic of the multiple-scales orbit.
 
     Returns
     -------
@@ -160,19 +168,33 @@ def nonplanar_branch(config: Config, a0_m_s2: float, frequency_range_hz: tuple[f
     rom3 = build_spatial_rom(config, modes)
     n = rom3.modes // 2
     nu = np.pi * start_frequency_hz
-    y0 = np.zeros(2 * rom3.modes)
+    method = Shooting() if method is None else method
     idx = [mode - 1, n + mode - 1]
-    y0[idx] = a.real
-    y0[rom3.modes + np.array(idx)] = -nu * a.imag
-    br = continue_branch(rom3, Shooting(), "excitation.axial_frequency",
-                         tuple(frequency_range_hz), amplitude_m_s2=float(a0_m_s2), start=y0,
-                         start_parameter=float(start_frequency_hz), direction=direction,
-                         max_tip_mm=max_tip_mm)
+    if isinstance(method, HarmonicBalance):  # q = Re(A) cos(nu t) - Im(A) sin(nu t)
+        start = np.zeros((2 * method.harmonics + 1, rom3.modes))
+        start[1, idx], start[2, idx] = a.real, -a.imag
+    else:
+        start = np.zeros(2 * rom3.modes)
+        start[idx] = a.real
+        start[rom3.modes + np.array(idx)] = -nu * a.imag
+    br = continue_branch(rom3, method, "excitation.axial_frequency",
+                         tuple(frequency_range_hz), amplitude_m_s2=float(a0_m_s2),
+                         start=start, start_parameter=float(start_frequency_hz),
+                         direction=direction, max_tip_mm=max_tip_mm)
+    states = None
+    if isinstance(method, HarmonicBalance):  # the state at t = 0 of each orbit
+        k = np.arange(1, method.harmonics + 1)
+        c = np.asarray(br.coefficients)
+        q0 = c[:, 0] + c[:, 1::2].sum(axis=1)
+        nu_b = np.pi * np.asarray(br.parameter)
+        qd0 = nu_b[:, None] * np.einsum("k,pkn->pn", k, c[:, 2::2])
+        states = np.concatenate([q0, qd0], axis=1)
     out = np.empty(len(br.parameter))
-    for i, (f, s) in enumerate(zip(br.parameter, br.coefficients, strict=True)):
+    for i, (f, s) in enumerate(zip(br.parameter, br.coefficients if states is None else states,
+                                   strict=True)):
         period = float(br.period_s[i])
         sim = simulate(rom3, period, axial=(a0_m_s2, f), q0=s[: rom3.modes],
                        qd0=s[rom3.modes:], rtol=1e-10, dt_s=period / SAMPLES_PER_PERIOD)
         _, v = plane_split(rom3, sim.q)
         out[i] = 0.5e3 * float(v.max() - v.min())
-    return NonplanarBranch(br, out, float(a0_m_s2))
+    return NonplanarBranch(br, out, float(a0_m_s2), states)

@@ -49,6 +49,11 @@ GROUPS: tuple[tuple[str, str, str, str], ...] = (
      "<p>The lightest arm, and the mass / cycle-time trade-off, that meets requirements on the "
      "first frequency, sag, the drive's ripple margin and the shaped move's residual "
      "(<code>fcrm.design</code>).</p>", "figures_design"),
+    ("spatial", "The square arm against the strip",
+     "<p>The arm bending in both planes (<code>fcrm.whirl</code>): a square or nearly square "
+     "arm, whose two bending frequencies are equal or close, can leave the plane of its "
+     "parametric vibration and whirl; the paper's strip, whose two bending frequencies differ "
+     "about 34-fold, stays planar.</p>", "figures_spatial"),
 )
 
 

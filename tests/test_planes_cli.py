@@ -50,6 +50,8 @@ def config_commands() -> list[str]:
 # the quick arguments under which a supported command runs
 RUNS = {"modes": [], "floquet": ["--omega", "13.9", "14.5", "4", "--a0", "0", "30", "3"],
         "simulate": ["--duration", "0.05"], "rom": [],
+        "sweep-frequency": ["--points", "2", "--max-periods", "20"],
+        "continue": ["--points", "11", "--harmonics", "1"],
         "whirl": ["--omega", "40", "41", "2", "--a0", "100", "200", "2"]}
 
 

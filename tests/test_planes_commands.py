@@ -130,3 +130,79 @@ def test_sweep_frequency_out_of_plane_seed_needs_both_planes_and_a_torsionally_s
         "error: --out-of-plane-tip: needs model.planes = 2")
     assert err("--out-of-plane-tip", "1", *STRIP, *BOTH).startswith(
         "error: beam.section: the first twist frequency")
+
+
+NEAR_SQUARE = [*tube(0.0195, 0.02), "--set", "model.modes=1", "--set", "damping.ratio=0.003",
+               "--set", "excitation.axial_amplitude=300"]
+
+
+def test_continue_strip_in_plane_branch_is_the_planar_branch(capsys):
+    args = ["continue", "--harmonics", "3", "--points", "41", "--set", "model.modes=1",
+            "--set", "excitation.axial_amplitude=30", *STRIP]
+    planar = run_json(capsys, *args)
+    both = run_json(capsys, *args, *BOTH)
+    assert both["meta"]["plane"] == ["in_plane", "out_of_plane"]
+    p1 = [b for b in planar["branches"] if b["kind"] == "periodic"]
+    p2 = [b for b in both["branches"] if b["kind"] == "periodic"]
+    assert p1 and [b["plane"] for b in p2] == ["in_plane"] * len(p1)
+    for b1, b2 in zip(p1, p2, strict=True):
+        assert close(b2["parameter"], b1["parameter"], rtol=1e-8)
+        assert close(b2["tip_amplitude_mm"], b1["tip_amplitude_mm"], rtol=1e-8)
+        assert close(b2["tip_amplitude_by_plane_mm"][0], b1["tip_amplitude_mm"], rtol=1e-8)
+        assert b2["out_of_plane_tip_amplitude_mm"] == [0.0] * len(b1["parameter"])
+        assert b2["stable"] == b1["stable"]
+    # a strip's condensed twist is not far above its bending: no out-of-plane stability
+    assert both["meta"]["stability"].startswith("in-plane branches only")
+
+
+def whirl_onset_hz(lo: float, hi: float) -> float:
+    """The frequency [Hz] where the planar orbit's out-of-plane multiplier crosses 1
+    (fcrm.whirl.whirl_multipliers: the steady planar orbit's monodromy), by bisection."""
+    from fcrm import load_config
+    from fcrm.config import parse_assignments
+    from fcrm.whirl import whirl_multipliers
+
+    cfg = load_config(overrides=parse_assignments(NEAR_SQUARE[1::2]))
+
+    def g(f: float) -> float:
+        return whirl_multipliers(cfg, f, 300.0, modes=1)["max_multiplier"] - 1.0
+
+    assert g(lo) < 0.0 < g(hi)
+    for _ in range(7):  # to 1/128 of the bracket
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if g(mid) < 0.0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_continue_near_square_planar_branch_whirls_at_the_floquet_onset(capsys, tmp_path):
+    """19.5 x 20 x 1.5 mm aluminium tube: the upper in-plane branch of the principal tongue
+    turns unstable in the model in both planes where whirl_multipliers' out-of-plane
+    multiplier crosses 1; the planar model calls the same branch stable."""
+    args = ["continue", "--range", "40.0", "40.6", "--points", "61", *NEAR_SQUARE]
+    planar = run_json(capsys, *args)
+    nc = tmp_path / "branches.nc"
+    both = run_json(capsys, *args, *BOTH, "--out", str(nc))
+    (b1,) = [b for b in planar["branches"] if b["kind"] == "periodic"]
+    (b2,) = [b for b in both["branches"] if b["plane"] == "in_plane"]
+    f, mu = np.array(b2["parameter"]), np.array(b2["max_multiplier"])
+    assert close(f, b1["parameter"], rtol=1e-8)
+    assert close(b2["tip_amplitude_mm"], b1["tip_amplitude_mm"], rtol=1e-8)
+    i0 = int(np.argmax(mu < 1.0))  # past the branch point on the trivial branch (mu = 1)
+    k = i0 + int(np.argmax(mu[i0:] > 1.0))  # the first unstable point
+    assert k > i0 and np.all(mu[k:] > 1.0) and not any(b2["stable"][k:])
+    assert all(b2["stable"][i0:k])
+    crossing = f[k - 1] + (1.0 - mu[k - 1]) / (mu[k] - mu[k - 1]) * (f[k] - f[k - 1])
+    step = f[k] - f[k - 1]
+    onset = whirl_onset_hz(f[k - 1] - 0.5 * step, f[k] + 0.5 * step)
+    assert onset == pytest.approx(40.149, abs=2e-3)
+    assert abs(crossing - onset) <= f[k] - f[k - 1]  # the continuation's step there
+    # the planar model: stable over the same stretch
+    assert all(b1["stable"][k - 1:k + 3])
+    # its branch point (the whirl) on the branch, at the onset
+    bp = [s["parameter"] for s in b2["special_points"] if s["type"] == "branch_point"]
+    assert len(bp) == 1 and bp[0] == pytest.approx(onset, abs=f[k] - f[k - 1])
+    import xarray as xr
+
+    ds = xr.open_dataset(nc)
+    assert ds["tip_amplitude_by_plane_mm"].dims == ("point", "plane")
+    ds.close()

@@ -67,7 +67,8 @@ def record_option(use: str) -> Any:
 # the commands that take model.planes = 2 (the others refuse it in one line; every command of
 # fcrm.cli.spatial_cmds takes it too), and of those the ones that also take model.twist = true
 # (the nonlinear model in both planes condenses the twist)
-PLANES_2_COMMANDS = ("modes", "whirl", "floquet", "simulate", "rom", "sweep-frequency")
+PLANES_2_COMMANDS = ("modes", "whirl", "floquet", "simulate", "rom", "sweep-frequency",
+                     "continue")
 TWIST_COMMANDS = ("modes",)
 SPATIAL_MODULE = "fcrm.cli.spatial_cmds"
 

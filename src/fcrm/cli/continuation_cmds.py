@@ -65,7 +65,9 @@ def continue_cmd(
                                              "(.nc).")] = None,
 ) -> None:
     """Periodic branches (stable and unstable), the trivial branch and the special points
-    (fold, branch_point, period_doubling, neimark_sacker) over a parameter range."""
+    (fold, branch_point, period_doubling, neimark_sacker) over a parameter range. With
+    model.planes = 2 the branches of the model in both planes: both tip amplitudes, w and
+    v, and the stability against out-of-plane perturbations too (whirling)."""
     from fcrm.continuation import HarmonicBalance, Shooting, continuation_diagram
     from fcrm.continuation.analysis import EXACT_NEEDS_SHOOTING
     from fcrm.continuation.model import PARAMETERS
@@ -82,18 +84,39 @@ def continue_cmd(
     if out is not None:
         require(out.suffix == ".nc", f"--out: must end in .nc (got {out})")
     require(method == "shooting" or cfg.model.kinematics == "cubic", EXACT_NEEDS_SHOOTING)
-    rom = build_model(cfg)
+    planes = None
+    if cfg.model.planes == 2:
+        from fcrm.cli import continuation_planes as planes
+
+        rom, rom3, note = planes.spatial_model(cfg, parameter)
+    else:
+        rom = build_model(cfg)
     rng = tuple(range_) if range_ is not None else _default_range(rom, parameter, mode)
     meth = HarmonicBalance(harmonics=harmonics) if method == "hb" else Shooting()
     res = continuation_diagram(rom, meth, parameter, rng, config=cfg, max_tip_mm=max_tip_mm,
                                n_scan=points)
+    v_amp = None if planes is None else planes.out_of_plane_amplitudes(rom, res, meth, cfg)
+    if planes is not None:
+        rom = rom3
     if plot is not None:
-        _plot(res, plot)
+        if planes is None:
+            _plot(res, plot)
+        else:
+            from fcrm.plots import save_figure
+
+            ax = res.plot()
+            planes.draw_out_of_plane(ax, res, v_amp)
+            save_figure(ax.figure, plot)
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)
-        res.to_xarray().to_netcdf(out)
+        ds = res.to_xarray()
+        if planes is not None:
+            ds = planes.with_planes_xarray(ds, res, v_amp)
+        ds.to_netcdf(out)
     if json_:
         d = res.to_dict()
+        if planes is not None:
+            d = planes.planes_json(d, rom, res, v_amp, note)
         d["meta"].update({"mode": mode, "payload_kg": cfg.payload.mass,
                           "kinematics": cfg.model.kinematics})
         if cfg.gravity.active:  # branches are about the static equilibrium
@@ -106,16 +129,26 @@ def continue_cmd(
     about = (f", about the static equilibrium (static tip "
              f"{1e3 * float(rom.meta.get('static_tip_m', 0.0)):.3f} mm)"
              if cfg.gravity.active else "")
-    table = Table(title=f"continuation in {parameter}, {n} modes "
+    where = "" if planes is None else " per plane, in both planes"
+    table = Table(title=f"continuation in {parameter}, {n} modes{where} "
                   f"({cfg.model.kinematics}), m_t = {cfg.payload.mass:g} kg{about}")
-    for col in ("branch", "kind", "points", f"range [{unit}]", "max tip [mm]", "stable",
-                "stop"):
+    cols = ["branch", "kind", "points", f"range [{unit}]", "max tip [mm]", "stable", "stop"]
+    if planes is not None:
+        cols[4:5] = ["plane", "max w tip [mm]", "max v tip [mm]"]
+    for col in cols:
         table.add_column(escape(col), justify="right")  # "[mm]" is not rich markup
     for i, b in enumerate(res.branches):
+        amps = [f"{np.max(b.tip_amplitude_mm):.3g}"]
+        if planes is not None:
+            pl = planes.branch_plane(b.tip_amplitude_mm, v_amp[i])
+            amps = ["-" if pl is None else pl.replace("_", "-"), *amps,
+                    f"{np.max(v_amp[i], initial=0.0):.3g}"]
         table.add_row(str(i), b.kind, str(len(b)), f"{b.parameter.min():.5g} .. "
-                      f"{b.parameter.max():.5g}", f"{np.max(b.tip_amplitude_mm):.3g}",
-                      f"{int(b.stable.sum())}/{len(b)}", b.stop)
+                      f"{b.parameter.max():.5g}", *amps, f"{int(b.stable.sum())}/{len(b)}",
+                      b.stop)
     Console().print(table)
+    if planes is not None:
+        typer.echo(f"note: {planes.STABILITY_NOTE if note is None else note}")
     for sp in res.special_points:
         Console().print(f"{sp.type:16s} branch {sp.branch}: {parameter} = {sp.parameter:.6g} "
                         f"{unit}, tip {sp.tip_amplitude_mm:.4g} mm")

@@ -39,7 +39,8 @@ def hill_multipliers(A0: np.ndarray, A1: np.ndarray, A2: np.ndarray, w: float, N
     k = np.arange(1, K // 2 + 1)[:, None]
     centroid = np.abs((k * (cp - cm)).sum(0)) / (c0 + (cp + cm).sum(0) + 1e-300)
     pick = _distinct_families(s, np.argsort(centroid), w, 2 * N)
-    mu = np.exp(s[pick] * 2 * np.pi / w)
+    with np.errstate(over="ignore"):  # an exponent past exp's range: |mu| = inf, unbounded
+        mu = np.exp(s[pick] * 2 * np.pi / w)
     return mu[np.argsort(-np.abs(mu))]
 
 

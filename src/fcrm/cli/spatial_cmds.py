@@ -161,3 +161,54 @@ def diagonal_cmd(
         typer.echo(f"  {s:9s}{shaper}: residual {r[0] * 1e3:.3g} / {r[1] * 1e3:.3g} um, "
                    f"cycle {res.cycle_time_s[s]:.4f} s, path off the line by "
                    f"{res.path_deviation_mm[s]:.3g} mm")
+
+
+@app.command("coupled-move")
+def coupled_move_cmd(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    distance: Annotated[float, typer.Option("--distance", help="Move length [m].")] = 0.1,
+    speed: Annotated[float | None, typer.Option(
+        "--speed", help="Speed limit [m/s] (default: a triangular move).")] = None,
+    accel: Annotated[float, typer.Option(
+        "--accel", help="Acceleration limit [m/s^2].")] = 5.0,
+    angle: Annotated[float, typer.Option(
+        "--angle-deg", help="Direction of a lateral move from the in-plane z axis towards y "
+        "[deg].")] = 0.0,
+    axial_move: Annotated[bool, typer.Option(
+        "--axial", help="Move along the arm (x) instead of across it.")] = False,
+    modes: Annotated[int | None, typer.Option(
+        "--modes", help="Coupled modes (default 2 model.modes, 3 with model.twist).",
+        min=1)] = None,
+    plot: PlotOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Linear response of the arm in three dimensions to a move of its base: bending in both
+    planes and twist with an offset payload (its centre of mass off the arm's axis), the
+    payload's residual motion after the move."""
+    import math
+
+    from fcrm.excitation import point_to_point
+    from fcrm.whirl.coupled_move import coupled_move_response
+
+    cfg = get_config(config, set_, planes_ok=True)
+    common.require(distance > 0 and accel > 0,
+                   "--distance, --accel: must be > 0 m and > 0 m/s^2")
+    v = speed if speed is not None else 1.01 * math.sqrt(distance * accel)
+    move = point_to_point(distance, v, accel, direction="axial" if axial_move else "lateral")
+    res = coupled_move_response(cfg, move, angle, modes=modes)
+    if plot is not None:
+        from fcrm.plots import save_figure
+
+        save_figure(res.plot().figure, plot)
+    if json_:
+        emit_json(res.to_dict())
+        return
+    r = res.residual
+    typer.echo(f"{'axial' if axial_move else f'lateral ({angle:g} deg)'} move of "
+               f"{distance:g} m at {accel:g} m/s^2; modes " + ", ".join(
+                   f"{f:.4g} Hz ({k})" for f, k in zip(res.frequencies_hz, res.kinds,
+                                                      strict=True)))
+    typer.echo(f"  after the move: tip v {r['v_mm'] * 1e3:.3g} um, w {r['w_mm'] * 1e3:.3g} um, "
+               f"twist {r['theta_mrad'] * 1e3:.3g} urad; payload y {r['payload_y_mm'] * 1e3:.3g}"
+               f" um, z {r['payload_z_mm'] * 1e3:.3g} um (half peak-to-peak)")

@@ -427,3 +427,16 @@ def test_hanging_vs_standing(tmp_path, monkeypatch):
                                rtol=0.02)
     assert 1 - f2["standing"][0] / f2["none"][0] == pytest.approx(1 / ns["load_factor"], rel=0.05)
     assert np.all(np.diff(ns["f1_standing"]) < 0)
+
+
+@covers("plot_16_nearly_square_arm_whirl.py")
+def test_nearly_square_arm_whirl(tmp_path, monkeypatch):
+    ns = run_example("plot_16_nearly_square_arm_whirl.py", tmp_path, monkeypatch)
+    # the out-of-plane frequency from the section's other second moment (closed form ratio)
+    cfg = ns["cfg"]
+    p = cfg.beam.properties()
+    ratio = np.sqrt(p["second_moment_out_of_plane"] / p["second_moment"])
+    assert ns["f_out"] / ns["f_in"] == pytest.approx(ratio, rel=1e-12)
+    # both sides of the multiple-scales onset by the integrated orbit's Floquet multipliers
+    assert ns["below"]["max_multiplier"] < 1.0 < ns["above"]["max_multiplier"]
+    assert ns["chart"].whirls.any() and not ns["chart"].whirls.all()

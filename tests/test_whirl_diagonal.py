@@ -103,3 +103,43 @@ def test_square_arm_needs_one_shaper_and_bad_input():
         diagonal_shapers(sq, D, A, 120.0)
     with pytest.raises(FcrmInputError, match="^distance_m"):
         diagonal_shapers(sq, -1.0, A, 45.0)
+
+
+def _shaper_json(capsys, overrides, *extra):
+    import json
+
+    from fcrm.cli import main
+
+    sets = [x for k, v in overrides.items() for x in ("--set", f"{k}={v}")]
+    with pytest.raises(SystemExit) as ok:
+        main(["shaper", *sets, "--json", *extra])
+    assert ok.value.code in (0, None)
+    return json.loads(capsys.readouterr().out)
+
+
+def test_shaper_command_in_both_planes(capsys):
+    """Each plane's design is the planar design of the arm (turned by 90 degrees for the
+    out-of-plane one, an independent config); the shaper for both suppresses both planes'
+    first modes (V by the impulse sequence, computed here)."""
+    arm = {k: v for k, v in TUBE.items() if k != "model.modes"}
+    two = _shaper_json(capsys, arm | {"model.planes": 2})
+    flat = _shaper_json(capsys, arm)
+    turned = _shaper_json(capsys, arm | {"beam.width": 0.02, "beam.height": 0.03})
+    assert two["by_plane"]["in_plane"]["recommended"] == flat["recommended"]
+    assert two["by_plane"]["out_of_plane"]["recommended"] == turned["recommended"]
+    assert two["klipper_config_by_plane"][1].splitlines()[1].startswith("shaper_type_y")
+    rec = two["both_planes"]["recommended"]
+    from fcrm.shaping import Shaper
+
+    s = Shaper(rec["type"], np.asarray(rec["pulses"]["t_s"]), np.asarray(rec["pulses"]["a"]),
+               tuple(rec["frequencies_hz"]), tuple(rec["damping"]))
+    for f in (two["natural_frequencies_by_plane_hz"][0][0],
+              two["natural_frequencies_by_plane_hz"][1][0]):
+        assert _v(s, f, 0.01) < 0.05
+    from fcrm.cli import main
+
+    with pytest.raises(SystemExit) as bad:
+        main(["shaper", "--set", "model.planes=2", "--set", "beam.section=rect_tube",
+              "--set", "beam.width=0.03", "--set", "beam.height=0.02", "--set",
+              "beam.wall=0.0015", "--speeds", "0.1", "1", "5"])
+    assert bad.value.code == 2 and "--speeds" in capsys.readouterr().err

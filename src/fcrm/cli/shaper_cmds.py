@@ -265,6 +265,16 @@ def shaper_cmd(
         require(axis_name.strip().lower() in ("x", "y", "z"),
                 f"--axis-name: x, y or z (got {axis_name!r})")
         axis_name = axis_name.strip().lower()
+    if cfg.model.planes == 2:
+        from fcrm.cli import shaper_planes
+
+        if type_ is not None:
+            fixed = standard_shaper(type_, frequency, 0.0 if damping is None else damping)
+        shaper_planes.run(cfg, payloads, kinds, tol, scv, ms, fixed, axis_name,
+                          {"--record": record, "--speeds": speeds,
+                           "--move-acceleration": move_accel, "--band": band}, json_,
+                          emit_json, lambda d, o: _print(d, o))
+        return
     sets, ident, rec, scored = _mode_sets(cfg, record, payloads, use_model, axis_name)
     z = float(sets[0].damping[0]) if damping is None else damping
     if type_ is not None:

@@ -47,7 +47,7 @@ class Beam(_Frozen):
     allowable_stress : float, optional
         Yield or allowable stress [Pa], > 0 (default: the material's).
     poisson_ratio : float, optional
-        nu [-], in (-1, 0.5) (default: the material's).
+        Poisson ratio nu [-], in (-1, 0.5) (default: the material's).
     shear_modulus : float, optional
         G [Pa], > 0 (default: the material's).
     section : {"rect", "rect_tube", "round_tube", "round_bar"}, optional
@@ -183,7 +183,7 @@ class Beam(_Frozen):
         Returns
         -------
         dict or None
-            area [m^2], second_moment, second_moment_out_of_plane [m^4], outer_fibre [m],
+            The area [m^2], second_moment, second_moment_out_of_plane [m^4], outer_fibre [m],
             section_modulus [m^3], torsion_constant [m^4]; None for the direct form.
 
         Examples

@@ -14,12 +14,12 @@ class Material(NamedTuple):
     youngs_modulus : float
         E along the arm [Pa].
     density : float
-        rho [kg/m^3].
+        Density rho [kg/m^3].
     allowable_stress : float
         Yield stress (metals) or the lower of the tensile and compressive strengths along the
         arm (composites) [Pa]; the safety factor is applied on top of it.
     poisson_ratio : float
-        nu [-] (major Poisson ratio for composites).
+        Poisson ratio nu [-] (the major Poisson ratio for composites).
     shear_modulus : float
         G [Pa] (in-plane shear modulus G12 for composites), used by the torsion stiffness.
 

@@ -22,8 +22,9 @@ from fcrm.config._numbers import _number as _number
 
 
 class Payload(_Frozen):
-    """Tip payload: a rigid body of mass m_t [kg] with its inertias [kg m^2] and the offset
-    of its centre of mass from the tip's axis [m].
+    """Tip payload: a rigid body of mass m_t [kg], its inertias [kg m^2] and offset [m].
+
+    The offset is that of its centre of mass from the tip's axis.
 
     Axes: x along the arm (clamp to tip), z the planar model's bending direction (across
     `beam.thickness`), y the out-of-plane direction (across `beam.width`). The planar model
@@ -41,12 +42,14 @@ class Payload(_Frozen):
     offset_y, offset_z : float, default 0.0
         Centre of mass of the payload from the tip's axis, along y and z [m]; its distance
         from the axis is at most the arm's length.
-    inertia_xx, inertia_zz : float, default 0.0
-        Inertias about the payload's centre of mass, axes parallel to x and z [kg m^2], >= 0
+    inertia_xx : float, default 0.0
+        Inertia about the payload's centre of mass, axis parallel to x [kg m^2], >= 0
         (principal axes along the arm's axes).
     inertia_yy : float, optional
         Inertia about the centre of mass, axis parallel to y [kg m^2], >= 0 (default
         rotary_inertia - mass * offset_z^2, which must not be negative).
+    inertia_zz : float, default 0.0
+        Inertia about the centre of mass, axis parallel to z [kg m^2], >= 0.
 
     Examples
     --------

@@ -133,23 +133,63 @@ class PayloadVerdict:
 
     @property
     def against(self) -> str:
-        """What the z-scores are measured against, in words."""
+        """What the z-scores are measured against, in words.
+
+        Examples
+        --------
+        >>> from fcrm.identify import PayloadVerdict
+        >>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
+        ...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
+        ...                    model_error=0.005)
+        >>> v.against
+        'the SDs and a 0.5 % model error'
+        """
         floor = f"a {100 * self.model_error:.2g} % model error"
         return f"the SDs and {floor}" if self.sds_given else f"{floor} (no SDs given)"
 
     @property
     def chi2_per_dof(self) -> float | None:
-        """chi2 / dof [-] (None where dof = 0)."""
+        """The chi2 / dof [-] (None where dof = 0).
+
+        Examples
+        --------
+        >>> from fcrm.identify import PayloadVerdict
+        >>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
+        ...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
+        ...                    model_error=0.005)
+        >>> v.chi2_per_dof  # 0.5^2 + 2^2 over one degree of freedom
+        4.25
+        """
         return self.chi2 / self.dof if self.dof > 0 else None
 
     @property
     def worst_mode(self) -> int:
-        """The mode (1-based) of the largest |z-score|."""
+        """The mode (1-based) of the largest absolute z-score.
+
+        Examples
+        --------
+        >>> from fcrm.identify import PayloadVerdict
+        >>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
+        ...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
+        ...                    model_error=0.005)
+        >>> v.worst_mode
+        2
+        """
         return int(np.argmax(np.abs(self.z_scores))) + 1
 
     @property
     def worst_z(self) -> float:
-        """The z-score of `worst_mode` [-]."""
+        """The z-score of `worst_mode` [-].
+
+        Examples
+        --------
+        >>> from fcrm.identify import PayloadVerdict
+        >>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
+        ...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
+        ...                    model_error=0.005)
+        >>> v.worst_z
+        -2.0
+        """
         return float(self.z_scores[self.worst_mode - 1])
 
     def summary(self) -> str:
@@ -213,7 +253,7 @@ def payload_verdict(config: Config, fit: Identification, *, model_error: float =
     relative model-error floor, since the Euler-Bernoulli arm is not exact. The arm does not
     explain the modes where a misfit this large would arise from those SDs with probability
     below `p_value_min`: the chi-square p-value of sum z^2 on dof = modes - free parameters,
-    or the Bonferroni p-value of the worst |z| (n x two-sided normal tail). The payload is
+    or the Bonferroni p-value of the worst abs(z) (n x two-sided normal tail). The payload is
     implausible where it exceeds `max_mass_ratio` times the arm's mass rho A L [kg], where its
     SD exceeds both its value and `UNDETERMINED_MASS_FRACTION` of the arm's mass, or where a
     fitted EI lies more than `MAX_STIFFNESS_RATIO` times off the config's.

@@ -298,8 +298,10 @@ def read_record(path: str | Path, *, columns: str | list[str] | None = None,
 
 
 def axis_name_from_path(path: str | Path) -> str | None:
-    """The printer axis a file name names: ``resonances_y_...``, ``raw_data_x_...``,
-    ``calibration_data_x_...`` or a ``_x_`` / ``_y_`` / ``_z_`` token; None if none.
+    """The printer axis a file name names (x, y or z); None if it names none.
+
+    The names read: ``resonances_y_...``, ``raw_data_x_...``, ``calibration_data_x_...`` or a
+    ``_x_`` / ``_y_`` / ``_z_`` token.
 
     Parameters
     ----------
@@ -441,9 +443,10 @@ def record_from_arrays(time_s: np.ndarray, channels: dict[str, np.ndarray], *,
                        axis: str | None = None, name: str = "<arrays>",
                        jitter_tolerance: float = JITTER_TOLERANCE,
                        axis_name: str | None = None) -> Record:
-    """A Record from in-memory samples: time [s] and accelerations [m/s^2] per channel, with
-    the checks and the time base `read_record` applies (finite, at least MIN_SAMPLES samples,
-    increasing time, gaps bridged, jitter resampled, clipping found).
+    """A Record from in-memory samples: time [s] and accelerations [m/s^2] per channel.
+
+    With the checks and the time base `read_record` applies (finite, at least MIN_SAMPLES
+    samples, increasing time, gaps bridged, jitter resampled, clipping found).
 
     Parameters
     ----------

@@ -264,7 +264,9 @@ class KlipperFit:
     max_accel_mm_s2: float
 
     def to_dict(self) -> dict:
-        """Return type, frequency_hz [Hz], remaining_vibrations, smoothing_mm, score and
+        """Return the fit as a plain dict (JSON-ready).
+
+        Keys: type, frequency_hz [Hz], remaining_vibrations, smoothing_mm, score and
         max_accel_mm_s2 [mm/s^2] (Klipper rounds max_accel to 100 mm/s^2 in its output).
 
         Returns

@@ -118,7 +118,7 @@ class SpectrumDesign:
         Returns
         -------
         dict
-            wins, remaining_vibrations_change (percentage points, < 0: less), smoothing_ratio
+            The wins, remaining_vibrations_change (percentage points, < 0: less), smoothing_ratio
             (recommended / Klipper's), score_ratio.
 
         %(ex_peak50_design)s
@@ -163,7 +163,7 @@ class SpectrumDesign:
         Returns
         -------
         xarray.Dataset
-            psd (frequency_hz) and vibration (shaper, frequency_hz) [-], the largest over the
+            The psd (frequency_hz) and vibration (shaper, frequency_hz) [-], the largest over the
             test damping ratios.
 
         %(ex_peak50_design)s

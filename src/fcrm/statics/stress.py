@@ -34,9 +34,9 @@ def root_stress(mass_per_length, length, payload_mass, lateral_m_s2, axial_m_s2,
     Parameters
     ----------
     mass_per_length : float or numpy.ndarray
-        mu = rho A [kg/m].
+        Mass per length mu = rho A [kg/m].
     length : float or numpy.ndarray
-        L [m].
+        Length L [m].
     payload_mass : float or numpy.ndarray
         Tip mass m_t [kg].
     lateral_m_s2, axial_m_s2 : float or numpy.ndarray
@@ -49,7 +49,7 @@ def root_stress(mass_per_length, length, payload_mass, lateral_m_s2, axial_m_s2,
     Returns
     -------
     tuple of numpy.ndarray
-        (root bending moment M [N m], bending stress M / S [Pa], axial stress [Pa]).
+        The root bending moment M [N m], bending stress M / S [Pa], axial stress [Pa].
 
     Examples
     --------
@@ -80,9 +80,9 @@ class Stress:
     root_moment_nm : float
         M [N m].
     lateral_m_s2 : float
-        The lateral acceleration taken: dynamic_factor |a_move| + |g_l| [m/s^2].
+        The lateral acceleration taken: dynamic_factor abs(a_move) + abs(g_l) [m/s^2].
     axial_m_s2 : float
-        |axial gravity| [m/s^2].
+        The axial gravity's magnitude [m/s^2].
     section_modulus_m3 : float
         S [m^3].
     required_safety_factor : float or None
@@ -148,7 +148,7 @@ class Stress:
         Returns
         -------
         dict
-            max_stress_pa, allowable_pa, safety_factor and the parts of the stress.
+            The max_stress_pa, allowable_pa, safety_factor and the parts of the stress.
 
         Examples
         --------
@@ -239,7 +239,7 @@ def arm_stress(config: Config, acceleration_m_s2: float = 0.0,
     Returns
     -------
     Stress
-        max_stress_pa, allowable_pa, safety_factor, ...
+        The stress: max_stress_pa, allowable_pa, safety_factor, ...
 
     Raises
     ------

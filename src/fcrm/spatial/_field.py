@@ -48,7 +48,7 @@ class SpatialArm:
     length : float
         L [m].
     mass_per_length : float
-        rho A [kg/m].
+        Mass per length rho A [kg/m].
     ei_in : float
         Bending stiffness for w (bending along z, the planar model's plane) [N m^2].
     ei_out : float
@@ -56,7 +56,7 @@ class SpatialArm:
     gj : float
         St Venant torsion stiffness G J [N m^2].
     polar_inertia_per_length : float
-        rho I_p = rho (I_y + I_z) [kg m].
+        Polar mass moment per length rho I_p = rho (I_y + I_z) [kg m].
     tip_mass_matrix : numpy.ndarray
         (5, 5) payload mass matrix in the tip coordinates (v, w, theta, v', w') [SI].
     twist : bool
@@ -123,7 +123,7 @@ class SpatialArm:
         Returns
         -------
         tuple of float
-            beta L of v and of w, and k L of the twist [-].
+            The beta L of v and of w, and k L of the twist [-].
 
         Examples
         --------
@@ -142,7 +142,15 @@ class SpatialArm:
 
     @property
     def dofs(self) -> list[int]:
-        """Indices of the tip coordinates kept: all five, or four without the twist."""
+        """Indices of the tip coordinates kept: all five, or four without the twist.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.spatial import SpatialArm
+        >>> SpatialArm.from_config(load_config()).dofs  # (v, w, v', w'): no twist field
+        [0, 1, 3, 4]
+        """
         return [0, 1, 2, 3, 4] if self.twist else [0, 1, 3, 4]
 
 
@@ -254,7 +262,34 @@ def boundary_matrix(arm: SpatialArm, omega: float) -> np.ndarray:
 
 
 def scaled_determinant(arm: SpatialArm, omega: float) -> float:
-    """det `boundary_matrix` [-]: O(1), continuous in omega, zero at the natural frequencies."""
+    """det `boundary_matrix` [-]: O(1), continuous in omega, zero at the natural frequencies.
+
+    Parameters
+    ----------
+    arm : SpatialArm
+        The arm.
+    omega : float
+        Circular frequency [rad/s], > 0.
+
+    Returns
+    -------
+    float
+        The determinant of the scaled boundary matrix [-]; it changes sign at a simple
+        natural frequency.
+
+    Examples
+    --------
+    The bare arm's first mode is the cantilever's, omega_1 = 1.8751^2 sqrt(EI / rho A) / L^2:
+
+    >>> import numpy as np
+    >>> from fcrm import load_config
+    >>> from fcrm.spatial import SpatialArm, scaled_determinant
+    >>> arm = SpatialArm.from_config(load_config(overrides={"model.planes": 2}))
+    >>> w1 = 1.8751041**2 * np.sqrt(arm.ei_in / arm.mass_per_length) / arm.length**2
+    >>> below, above = scaled_determinant(arm, 0.99 * w1), scaled_determinant(arm, 1.01 * w1)
+    >>> bool(below * above < 0)
+    True
+    """
     return float(np.linalg.det(boundary_matrix(arm, omega)))
 
 

@@ -122,7 +122,15 @@ class SpatialModes:
 
     @property
     def modes(self) -> int:
-        """Number of modes n."""
+        """Number of modes n.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.spatial import spatial_modes
+        >>> spatial_modes(load_config(), 2).modes
+        2
+        """
         return len(self.omega_rad_s)
 
     @property
@@ -140,7 +148,17 @@ class SpatialModes:
 
     @property
     def kinds(self) -> list[str]:
-        """Each mode's kind: the field with >= 90 % of the strain energy, else "coupled"."""
+        """Each mode's kind: the field with >= 90 % of the strain energy, else "coupled".
+
+        Examples
+        --------
+        The thin strip (67.5 x 2 mm) bends across its thickness first:
+
+        >>> from fcrm import load_config
+        >>> from fcrm.spatial import spatial_modes
+        >>> spatial_modes(load_config(), 2).kinds
+        ['bending_in', 'bending_in']
+        """
         return [KINDS[int(np.argmax(p))] if p.max() >= PURE else "coupled"
                 for p in self.participation]
 
@@ -173,7 +191,12 @@ class SpatialModes:
         return out
 
     def tip(self) -> np.ndarray:
-        """Tip coordinates (v, w, theta, v', w') of each mode: (n, 5) [kg^-1/2 (m, rad, -)].
+        """Tip coordinates (v, w, theta, v', w') of each mode.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n, 5) [kg^-1/2 (m, rad, -)].
 
         Examples
         --------
@@ -187,6 +210,11 @@ class SpatialModes:
 
     def mass_matrix(self) -> np.ndarray:
         """The modal mass matrix with the payload [-]: the identity for exact modes.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n, n) [-].
 
         Examples
         --------

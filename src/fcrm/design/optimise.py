@@ -25,6 +25,23 @@ SEED_MAX = 81     # (up to 4 variables) besides its Latin hypercube
 class DesignResult:
     """Designs found by `optimise_design` (sorted by the first objective) and the best one.
 
+    Parameters
+    ----------
+    designs : list of dict
+        Each design: its ``variables`` (config key: value, SI units), ``requirements`` (each
+        one's value, limit and whether it binds: ``active``) and ``objectives``
+        (``mass_kg`` [kg], ``cycle_time_s`` [s]).
+    best : dict
+        The best design (the first of `designs`).
+    evaluations : int
+        Number of designs evaluated.
+    method : str
+        The search used.
+    elapsed_s : float, default 0.0
+        Wall time of the search [s].
+    spec : DesignSpec, optional
+        The spec searched.
+
     Examples
     --------
     >>> from fcrm.design import optimise_design, parse_design_spec
@@ -43,12 +60,44 @@ class DesignResult:
     spec: Any = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
-        """The JSON form: designs, best, evaluations, method."""
+        """The JSON form: designs, best, evaluations, method.
+
+        Returns
+        -------
+        dict
+            The keys designs, best, evaluations, method and elapsed_s [s].
+
+        Examples
+        --------
+        >>> from fcrm.design import DesignResult
+        >>> d = {"variables": {"beam.thickness": 0.003}, "requirements": {
+        ...      "min_frequency_hz": {"active": True}}, "objectives": {
+        ...      "mass_kg": 0.0164, "cycle_time_s": 0.42}}
+        >>> res = DesignResult(designs=[d], best=d, evaluations=12, method="grid")
+        >>> sorted(res.to_dict())
+        ['best', 'designs', 'elapsed_s', 'evaluations', 'method']
+        """
         return {"designs": self.designs, "best": self.best, "evaluations": self.evaluations,
                 "method": self.method, "elapsed_s": self.elapsed_s}
 
     def to_xarray(self) -> Any:
-        """The designs' objectives as an xarray Dataset over the design index."""
+        """The designs' objectives as an xarray Dataset over the design index.
+
+        Returns
+        -------
+        xarray.Dataset
+            Variables mass [kg] and cycle_time [s] over ``design``.
+
+        Examples
+        --------
+        >>> from fcrm.design import DesignResult
+        >>> d = {"variables": {"beam.thickness": 0.003}, "requirements": {
+        ...      "min_frequency_hz": {"active": True}}, "objectives": {
+        ...      "mass_kg": 0.0164, "cycle_time_s": 0.42}}
+        >>> res = DesignResult(designs=[d], best=d, evaluations=12, method="grid")
+        >>> float(res.to_xarray().mass[0])
+        0.0164
+        """
         import xarray as xr
 
         n = len(self.designs)
@@ -59,8 +108,30 @@ class DesignResult:
                            {"units": "s"})}, coords={"design": np.arange(n)})
 
     def plot(self, ax: Any = None) -> Any:
-        """The Pareto front (mass against cycle time), each design labelled with the
-        requirements that bind there."""
+        """The Pareto front: mass [kg] against cycle time [s].
+
+        Each design is labelled with the requirements that bind there.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            The axes to draw on (default: a new figure's).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+
+        Examples
+        --------
+        >>> from fcrm.design import DesignResult
+        >>> d = {"variables": {"beam.thickness": 0.003}, "requirements": {
+        ...      "min_frequency_hz": {"active": True}}, "objectives": {
+        ...      "mass_kg": 0.0164, "cycle_time_s": 0.42}}
+        >>> res = DesignResult(designs=[d], best=d, evaluations=12, method="grid")
+        >>> res.plot().get_xlabel()
+        'arm mass [kg]'
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.figure().add_subplot()
@@ -277,7 +348,7 @@ def optimise_design(spec: DesignSpec, verify: bool = True, pop: int = 24,
     Returns
     -------
     DesignResult
-        designs (sorted by the first objective), best, evaluations, method.
+        The designs (sorted by the first objective), best, evaluations, method.
 
     Raises
     ------

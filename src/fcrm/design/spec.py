@@ -45,6 +45,15 @@ class DesignError(FcrmInputError):
 class Variable:
     """One design variable: a config key with bounds [lo, hi] or a list of choices.
 
+    Parameters
+    ----------
+    key : str
+        The config key, as ``--set`` takes it (``beam.thickness``, ``beam.section``, ...).
+    bounds : tuple of float, optional
+        The range [lo, hi] of a continuous variable, in the key's SI unit (lo < hi).
+    choices : tuple, default ()
+        The values of a discrete variable (numbers in the key's SI unit, or names).
+
     Examples
     --------
     >>> from fcrm.design.spec import Variable
@@ -58,13 +67,43 @@ class Variable:
 
     @property
     def continuous(self) -> bool:
-        """True for a [lo, hi] range."""
+        """True for a [lo, hi] range.
+
+        Examples
+        --------
+        >>> from fcrm.design.spec import Variable
+        >>> Variable("beam.section", choices=("rect", "round_tube")).continuous
+        False
+        """
         return self.bounds is not None
 
 
 @dataclass(frozen=True)
 class DesignSpec:
     """A parsed, validated design spec (see `parse_design_spec`).
+
+    Parameters
+    ----------
+    arm : dict
+        The fixed config keys of the ``[arm]`` table (as ``--set``).
+    variables : tuple of Variable
+        The design variables.
+    requirements : dict
+        Requirement name: limit, in the requirement's unit (``min_frequency_hz`` [Hz],
+        ``max_residual_mm`` [mm], ...; docs/design.md).
+    payloads_kg : tuple of float
+        The payload masses every design must meet the requirements at [kg].
+    speeds_m_s : tuple of float
+        The traverse speeds of the ripple margin [m/s].
+    move : dict
+        The point-to-point move: ``distance_m`` [m], ``max_accel_m_s2`` [m/s^2] and optionally
+        ``max_speed_m_s`` [m/s] (empty where no requirement needs a move).
+    objectives : tuple of str, default ("mass",)
+        What is minimised: ``mass`` and optionally ``cycle_time``.
+    base : Config, optional
+        The arm the variables change (default: the default config with the ``[arm]`` keys).
+    settling_band_mm : float, optional
+        Tip band of the settling time [mm] (None: 5 % of the unshaped move's residual).
 
     Examples
     --------
@@ -87,18 +126,60 @@ class DesignSpec:
 
     @property
     def continuous(self) -> tuple[Variable, ...]:
-        """The [lo, hi] variables."""
+        """The [lo, hi] variables.
+
+        Examples
+        --------
+        >>> from fcrm.design import parse_design_spec
+        >>> spec = parse_design_spec({"variables": {"beam.thickness": [0.001, 0.01],
+        ...                                         "beam.section": ["rect", "round_bar"]}})
+        >>> [v.key for v in spec.continuous]
+        ['beam.thickness']
+        """
         return tuple(v for v in self.variables if v.continuous)
 
     def combinations(self) -> list[dict[str, Any]]:
-        """Every combination of the discrete choices (one empty dict if there are none)."""
+        """Every combination of the discrete choices (one empty dict if there are none).
+
+        Returns
+        -------
+        list of dict
+            Config key: value, one dict per combination.
+
+        Examples
+        --------
+        >>> from fcrm.design import parse_design_spec
+        >>> spec = parse_design_spec({"variables": {"beam.thickness": [0.001, 0.01],
+        ...                                         "beam.section": ["rect", "round_bar"]}})
+        >>> spec.combinations()
+        [{'beam.section': 'rect'}, {'beam.section': 'round_bar'}]
+        """
         disc = [v for v in self.variables if not v.continuous]
         return [dict(zip([v.key for v in disc], c, strict=True))
                 for c in itertools.product(*[v.choices for v in disc])]
 
     def config(self, values: dict[str, Any]) -> Config:
-        """The arm of one design: the base, the fixed [arm] keys and the variables' values;
-        section dimensions that do not apply to the chosen section are left out."""
+        """The arm of one design: the base, the fixed [arm] keys and the variables' values.
+
+        Section dimensions that do not apply to the chosen section are left out.
+
+        Parameters
+        ----------
+        values : dict
+            Config key: value of each design variable (SI units).
+
+        Returns
+        -------
+        Config
+            The design's arm.
+
+        Examples
+        --------
+        >>> from fcrm.design import parse_design_spec
+        >>> spec = parse_design_spec({"variables": {"beam.thickness": [0.001, 0.01]}})
+        >>> print(f"{spec.config({'beam.thickness': 0.004}).beam.thickness * 1e3:g} mm")
+        4 mm
+        """
         over = {**self.arm, **values}
         shape = over.get("beam.section", self.base.beam.shape or "rect")
         dims = set(DIMENSIONS.get(shape, ()))

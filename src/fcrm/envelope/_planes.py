@@ -60,49 +60,140 @@ class PlanesEnvelope(JsonAlias):
 
     @property
     def planes(self) -> tuple[Envelope, Envelope]:
-        """(in_plane, out_of_plane), in the order of `fcrm.whirl.PLANES`."""
+        """(in_plane, out_of_plane), in the order of `fcrm.whirl.PLANES`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope_planes
+        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        >>> env.planes[1] is env.out_of_plane
+        True
+        """
         return self.in_plane, self.out_of_plane
 
     @property
     def speed_m_s(self) -> np.ndarray:
-        """Traverse speeds (NV,) [m/s]."""
+        """Traverse speeds (NV,) [m/s].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope_planes
+        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        >>> env.speed_m_s.tolist()
+        [0.1, 0.15]
+        """
         return self.in_plane.speed_m_s
 
     @property
     def payload_kg(self) -> np.ndarray:
-        """Payload masses (NM,) [kg]."""
+        """Payload masses (NM,) [kg].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope_planes
+        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        >>> env.payload_kg.tolist()
+        [0.05]
+        """
         return self.in_plane.payload_kg
 
     @property
     def max_multiplier(self) -> np.ndarray:
-        """(NV, NM) largest Floquet multiplier [-] of the arm: the larger of the planes'."""
+        """(NV, NM) largest Floquet multiplier [-] of the arm: the larger of the planes'.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope_planes
+        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        >>> hi = np.maximum(env.in_plane.max_multiplier, env.out_of_plane.max_multiplier)
+        >>> bool(np.array_equal(env.max_multiplier, hi))
+        True
+        """
         return np.maximum(self.in_plane.max_multiplier, self.out_of_plane.max_multiplier)
 
     @property
     def margin(self) -> np.ndarray:
-        """(NV, NM) ripple margin [-] of the arm: the smaller of the planes'."""
+        """(NV, NM) ripple margin [-] of the arm: the smaller of the planes'.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope_planes
+        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        >>> lo = np.minimum(env.in_plane.margin, env.out_of_plane.margin)
+        >>> bool(np.array_equal(env.margin, lo)), env.margin.shape
+        (True, (2, 1))
+        """
         return np.minimum(self.in_plane.margin, self.out_of_plane.margin)
 
     @property
     def bounded(self) -> np.ndarray:
-        """(NV, NM) bool: both planes stable (bounded forced response)."""
+        """(NV, NM) bool: both planes stable (bounded forced response).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope_planes
+        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        >>> env.bounded.tolist()  # the damped arm, away from the tongues
+        [[True], [True]]
+        """
         return ~(self.max_multiplier > UNSTABLE)
 
     @property
     def tip_amplitude_mm(self) -> np.ndarray:
-        """(NV, NM) in-plane tip amplitude [mm], NaN wherever either plane is unstable."""
+        """(NV, NM) in-plane tip amplitude [mm], NaN wherever either plane is unstable.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope_planes
+        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        >>> bool(np.array_equal(env.tip_amplitude_mm, env.in_plane.tip_amplitude_mm))
+        True
+        """
         return np.where(self.bounded, self.in_plane.tip_amplitude_mm, np.nan)
 
     @property
     def forbidden_bands(self) -> tuple[dict, ...]:
-        """The forbidden bands of both planes, each with its ``plane``, by payload and speed."""
+        """The forbidden bands of both planes, each with its ``plane``, by payload and speed.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import fcrm
+        >>> from fcrm.envelope import operating_envelope_planes
+        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        >>> env.forbidden_bands  # none between 0.1 and 0.15 m/s
+        ()
+        """
         out = [dict(b, plane=pl) for pl, env in zip(PLANE_NAMES, self.planes, strict=True)
                for b in env.forbidden_bands]
         return tuple(sorted(out, key=lambda b: (b["payload_kg"], b["speed_min_m_s"])))
 
     def plot(self, ax: Any = None, title: str | None = None) -> Any:
-        """Both planes' envelopes: one row of panels (stability, margin, tip) per plane, the
-        whirling planar responses marked (x) on their plane's stability panel.
+        """Both planes' envelopes: one row of panels (stability, margin, tip) per plane.
+
+        The whirling planar responses are marked (x) on their plane's stability panel.
 
         Parameters
         ----------

@@ -76,12 +76,38 @@ class WhirlVerdict:
 
     @property
     def whirls(self) -> bool | None:
-        """True where some planar response whirls, None where not assessed."""
+        """True where some planar response whirls, None where not assessed.
+
+        Examples
+        --------
+        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
+
+        >>> import numpy as np
+        >>> from fcrm.envelope import WhirlVerdict
+        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
+        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
+        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        >>> v.whirls
+        True
+        """
         return None if not self.assessed else any(p["whirls"] for p in self.points)
 
     @property
     def exponent(self) -> np.ndarray:
-        """(NV, NM) largest whirl exponent [1/s] over both planes (NaN: no planar response)."""
+        """(NV, NM) largest whirl exponent [1/s] over both planes (NaN: no planar response).
+
+        Examples
+        --------
+        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
+
+        >>> import numpy as np
+        >>> from fcrm.envelope import WhirlVerdict
+        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
+        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
+        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        >>> v.exponent.ravel().tolist()
+        [-0.5, 0.3, 0.2]
+        """
         e = self.exponent_by_plane
         out = np.full(e.shape[1:], np.nan)
         have = np.isfinite(e).any(axis=0)
@@ -89,8 +115,26 @@ class WhirlVerdict:
         return out
 
     def bands(self) -> list[dict]:
-        """Contiguous runs of grid speeds per payload and plane where the planar response
-        whirls (payload_kg, plane, speed_min_m_s, speed_max_m_s: grid points, not refined)."""
+        """Contiguous runs of grid speeds per payload and plane where the response whirls.
+
+        Returns
+        -------
+        list of dict
+            Each run's payload_kg [kg], plane, speed_min_m_s and speed_max_m_s [m/s] (grid
+            points, not refined).
+
+        Examples
+        --------
+        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
+
+        >>> import numpy as np
+        >>> from fcrm.envelope import WhirlVerdict
+        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
+        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
+        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        >>> v.bands()
+        [{'payload_kg': 0.05, 'plane': 'in_plane', 'speed_min_m_s': 0.2, 'speed_max_m_s': 0.3}]
+        """
         from fcrm.whirl import PLANES
 
         out = []
@@ -113,10 +157,29 @@ class WhirlVerdict:
         return out
 
     def to_dict(self) -> dict:
-        """JSON-ready dict: ``whirls`` (the verdict: true, false, or null if not assessed),
-        ``assessed``, ``reason``, ``method``, ``exponent_1_s`` (NV, NM), ``exponent_by_plane_1_s``
-        (2, NV, NM) [1/s] (null: no planar response), ``bands``, ``points``,
-        ``beyond_range``, ``tip_range_per_length``."""
+        """JSON-ready dict of the verdict.
+
+        Returns
+        -------
+        dict
+            The keys ``whirls`` (the verdict: true, false, or null if not assessed),
+            ``assessed``, ``reason``, ``method``, ``exponent_1_s`` (NV, NM),
+            ``exponent_by_plane_1_s`` (2, NV, NM) [1/s] (null: no planar response),
+            ``bands``, ``points``, ``beyond_range``, ``tip_range_per_length``.
+
+        Examples
+        --------
+        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
+
+        >>> import numpy as np
+        >>> from fcrm.envelope import WhirlVerdict
+        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
+        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
+        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        >>> d = v.to_dict()
+        >>> d["whirls"], d["exponent_by_plane_1_s"][1][0]
+        (True, [None])
+        """
         def grid(a):
             return [[None if not np.isfinite(x) else float(x) for x in row] for row in a]
 
@@ -127,7 +190,25 @@ class WhirlVerdict:
                 "beyond_range": self.beyond_range, "tip_range_per_length": TIP_RANGE}
 
     def summary(self) -> str:
-        """One line for the text output."""
+        """One line for the text output.
+
+        Returns
+        -------
+        str
+            The verdict and where the arm whirls.
+
+        Examples
+        --------
+        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
+
+        >>> import numpy as np
+        >>> from fcrm.envelope import WhirlVerdict
+        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
+        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
+        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        >>> v.summary()
+        'WHIRLS: m_t = 0.05 kg, in-plane response, v = 0.2 .. 0.3 m/s'
+        """
         if self.assessed and self.beyond_range:
             return (self._summary() + f" ({self.beyond_range} planar responses above "
                     f"{TIP_RANGE:g} L, beyond the cubic model, not assessed)")

@@ -60,7 +60,20 @@ class ModulationEquations:
     tip_shape : numpy.ndarray
         (2,) tip deflection [m] per unit modal coordinate of each plane.
     mode : int
-        k (1-based).
+        The mode k (1-based).
+    meta : dict, optional
+        ``modes_per_plane`` (N of the model the coefficients come from) and ``isotropic``
+        (True where both planes' stiffnesses are equal: a rotated orbit is a response too).
+
+    Examples
+    --------
+    >>> from fcrm import load_config
+    >>> from fcrm.whirl import one_to_one
+    >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+    ...     "beam.height": 0.02, "beam.wall": 0.0015})
+    >>> eq = one_to_one(cfg)
+    >>> eq.mode, eq.meta["isotropic"], eq.cubic.shape
+    (1, True, (2, 2, 2, 2))
     """
 
     omega_rad_s: np.ndarray
@@ -74,7 +87,38 @@ class ModulationEquations:
 
     def residual(self, amplitudes: np.ndarray, frequency_hz: float, a0_m_s2: float
                  ) -> np.ndarray:
-        """H(A) (2,) complex [m/s^2 kg^0.5]: zero at a periodic response at Omega / 2."""
+        """H(A) (2,) complex [m/s^2 kg^0.5]: zero at a periodic response at Omega / 2.
+
+        Parameters
+        ----------
+        amplitudes : numpy.ndarray
+            (2,) complex amplitudes (A_w, A_v) [m kg^0.5] of the two coordinates.
+        frequency_hz : float
+            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
+        a0_m_s2 : float
+            Amplitude of the axial base acceleration [m/s^2].
+
+        Returns
+        -------
+        numpy.ndarray
+            (2,) complex H_w, H_v [m/s^2 kg^0.5].
+
+        Examples
+        --------
+        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import one_to_one
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+        >>> eq = one_to_one(cfg)
+        >>> a = eq.planar_amplitudes(40.2, 300.0)[0]
+        >>> bool(np.abs(eq.residual(np.array([a, 0.0]), 40.2, 300.0)).max() < 1e-9)
+        True
+        """
         a = np.asarray(amplitudes, dtype=complex)
         nu = np.pi * frequency_hz
         lin = self._linear(a, frequency_hz, a0_m_s2)
@@ -84,9 +128,37 @@ class ModulationEquations:
         return lin - non
 
     def coefficients(self, frequency_hz: float) -> np.ndarray:
-        """(2, 3) complex c_m of N_w = c_w0 |A_w|^2 A_w + c_w1 |A_v|^2 A_w + c_w2 A_v^2 conj(A_w)
-        and N_v likewise with the planes swapped [kg^-1 s^-2] (the only cubic terms that are
-        invariant under time shifts and under A_v -> -A_v, A_w -> -A_w)."""
+        """The cubic coefficients c_m of the slow flow's nonlinear terms N_w and N_v.
+
+        N_w = c_w0 abs(A_w)^2 A_w + c_w1 abs(A_v)^2 A_w + c_w2 A_v^2 conj(A_w), and N_v likewise
+        with the planes swapped (the only cubic terms that are invariant under time shifts
+        and under A_v -> -A_v, A_w -> -A_w).
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Axial excitation frequency [Hz] (the inertia terms depend on it).
+
+        Returns
+        -------
+        numpy.ndarray
+            (2, 3) complex [kg^-1 s^-2]: row 0 c_w0, c_w1, c_w2; row 1 those of N_v.
+
+        Examples
+        --------
+        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import one_to_one
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+        >>> eq = one_to_one(cfg)
+        >>> eq.coefficients(40.2).shape
+        (2, 3)
+        """
         def n(a):
             return (self.residual(np.zeros(2), frequency_hz, 0.0)
                     - self.residual(np.asarray(a, dtype=complex), frequency_hz, 0.0)
@@ -108,7 +180,37 @@ class ModulationEquations:
                 + 0.5 * a0_m_s2 * self.parametric * np.conj(a))
 
     def slow_flow(self, state: np.ndarray, frequency_hz: float, a0_m_s2: float) -> np.ndarray:
-        """d/dt of the real state (Re A_w, Im A_w, Re A_v, Im A_v) [m kg^0.5 / s]."""
+        """d/dt of the real state (Re A_w, Im A_w, Re A_v, Im A_v) [m kg^0.5 / s].
+
+        Parameters
+        ----------
+        state : numpy.ndarray
+            (4,) real state (Re A_w, Im A_w, Re A_v, Im A_v) [m kg^0.5].
+        frequency_hz : float
+            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
+        a0_m_s2 : float
+            Amplitude of the axial base acceleration [m/s^2].
+
+        Returns
+        -------
+        numpy.ndarray
+            (4,) its time derivative [m kg^0.5 / s].
+
+        Examples
+        --------
+        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import one_to_one
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+        >>> eq = one_to_one(cfg)
+        >>> float(np.abs(eq.slow_flow(np.zeros(4), 40.2, 300.0)).max())  # at rest it stays
+        0.0
+        """
         a = np.asarray(state[0::2]) + 1j * np.asarray(state[1::2])
         da = -0.5j / (np.pi * frequency_hz) * self.residual(a, frequency_hz, a0_m_s2)
         out = np.empty(4)
@@ -117,8 +219,50 @@ class ModulationEquations:
 
     def jacobian(self, state: np.ndarray, frequency_hz: float, a0_m_s2: float,
                  scale: float) -> np.ndarray:
-        """4 x 4 Jacobian of `slow_flow` [1/s] (central differences: exact for the cubic flow
-        up to a relative (step / scale)^2 = 1e-12)."""
+        """4 x 4 Jacobian of `slow_flow` [1/s].
+
+        Central differences: exact for the cubic flow up to a relative (step / scale)^2 =
+        1e-12.
+
+        Parameters
+        ----------
+        state : numpy.ndarray
+            (4,) real state (Re A_w, Im A_w, Re A_v, Im A_v) [m kg^0.5].
+        frequency_hz : float
+            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
+        a0_m_s2 : float
+            Amplitude of the axial base acceleration [m/s^2].
+        scale : float
+            Amplitude scale of the responses [m kg^0.5], > 0 (the step is 1e-6 of it).
+
+        Returns
+        -------
+        numpy.ndarray
+            (4, 4) [1/s].
+
+        Examples
+        --------
+        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import one_to_one
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+        >>> eq = one_to_one(cfg)
+
+        At rest the in-plane exponents are -zeta omega +- sqrt((a0 g / (4 nu))^2 - ((nu^2 -
+        omega^2) / (2 nu))^2), nu = pi f (Mathieu's first tongue):
+
+        >>> f, a0, nu = 40.2, 300.0, np.pi * 40.2
+        >>> w, z, g = eq.omega_rad_s[0], eq.zeta[0], eq.parametric[0]
+        >>> lam = -z * w + np.sqrt((a0 * g / (4 * nu))**2 - ((nu**2 - w**2) / (2 * nu))**2)
+        >>> eig = np.linalg.eigvals(eq.jacobian(np.zeros(4), f, a0, 0.08)[:2, :2])
+        >>> bool(np.isclose(eig.real.max(), lam, rtol=1e-6))
+        True
+        """
         h = 1e-6 * scale
         jac = np.empty((4, 4))
         for j in range(4):
@@ -132,7 +276,41 @@ class ModulationEquations:
                           ) -> list[complex]:
         """The nontrivial fixed points with the other plane at rest (closed form), A [m kg^0.5].
 
-        (nu^2 - omega^2 - c |A|^2)^2 + (2 zeta omega nu)^2 = (a0 g / 2)^2, c = N(1)."""
+        (nu^2 - omega^2 - c abs(A)^2)^2 + (2 zeta omega nu)^2 = (a0 g / 2)^2, c = N(1).
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
+        a0_m_s2 : float
+            Amplitude of the axial base acceleration [m/s^2].
+        plane : int, default 0
+            0: the in-plane coordinate (w) responds, 1: the out-of-plane one (v).
+
+        Returns
+        -------
+        list of complex
+            The amplitudes A [m kg^0.5] (none below the damping's threshold a0 g / 2 = 2 zeta
+            omega nu; one of each +-A pair).
+
+        Examples
+        --------
+        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import one_to_one
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+        >>> eq = one_to_one(cfg)
+        >>> a = eq.planar_amplitudes(40.2, 300.0)
+        >>> len(a), f"{1e3 * abs(a[0] * eq.tip_shape[0]):.0f} mm"  # the tip's amplitude
+        (1, '202 mm')
+        >>> eq.planar_amplitudes(40.2, 100.0)  # below the threshold, 115.8 m/s^2
+        []
+        """
         nu = np.pi * frequency_hz
         w, z, g = self.omega_rad_s[plane], self.zeta[plane], self.parametric[plane]
         unit = np.zeros(2, dtype=complex)
@@ -153,9 +331,17 @@ class ModulationEquations:
         return out
 
     def fixed_points(self, frequency_hz: float, a0_m_s2: float) -> list[dict[str, Any]]:
-        """Every fixed point found: the trivial one, the planar ones of both planes (closed
-        form) and the nonplanar ones (the roots of one polynomial, `_nonplanar`; one of each
-        +-A_w, +-A_v pair kept).
+        """Every fixed point found: the trivial one, the planar ones and the nonplanar ones.
+
+        The planar ones of both planes come in closed form, the nonplanar ones from the roots
+        of one polynomial (one of each +-A_w, +-A_v pair kept).
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
+        a0_m_s2 : float
+            Amplitude of the axial base acceleration [m/s^2].
 
         Returns
         -------
@@ -163,6 +349,21 @@ class ModulationEquations:
             ``kind`` (one of KINDS), ``amplitudes`` (2,) complex A [m kg^0.5],
             ``tip_amplitude_mm`` (2,) [mm] in-plane and out-of-plane, ``eigenvalues`` (4,)
             complex [1/s], ``stable`` (bool).
+
+        Examples
+        --------
+        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import one_to_one
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+        >>> eq = one_to_one(cfg)
+        >>> [p["kind"] for p in eq.fixed_points(40.2, 300.0)]
+        ['trivial', 'planar_in', 'planar_out', 'planar_out', 'nonplanar']
         """
         pts = [np.zeros(2, dtype=complex)]
         for plane in (0, 1):
@@ -257,8 +458,37 @@ class ModulationEquations:
                 "eigenvalues": lam, "stable": bool(np.max(lam.real) < 0.0)}
 
     def whirl_exponent(self, frequency_hz: float, a0_m_s2: float) -> float | None:
-        """Largest real part [1/s] of the out-of-plane eigenvalues at the in-plane fixed point of
-        the larger amplitude (None: no in-plane fixed point); > 0 means it whirls."""
+        """Largest real part [1/s] of the out-of-plane eigenvalues at the in-plane response.
+
+        The in-plane fixed point of the larger amplitude is taken; > 0 means it whirls.
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
+        a0_m_s2 : float
+            Amplitude of the axial base acceleration [m/s^2].
+
+        Returns
+        -------
+        float or None
+            The exponent [1/s] (None: no in-plane fixed point).
+
+        Examples
+        --------
+        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import one_to_one
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+        >>> eq = one_to_one(cfg)
+        >>> eq.whirl_exponent(40.2, 250.0) < 0 < eq.whirl_exponent(40.2, 300.0)
+        True
+        """
         amps = self.planar_amplitudes(frequency_hz, a0_m_s2, 0)
         if not amps:
             return None
@@ -273,9 +503,40 @@ class ModulationEquations:
 
     def onset_a0(self, frequency_hz: float, a0_max_m_s2: float, samples: int = 200
                  ) -> float | None:
-        """Smallest a0 [m/s^2] up to a0_max at which the in-plane response whirls (None: none):
-        sampled on `samples` points above the damping's threshold, refined by Brent's
-        method to 1e-9 relative."""
+        """Smallest a0 [m/s^2] up to a0_max at which the in-plane response whirls.
+
+        Sampled on `samples` points above the damping's threshold, refined by Brent's method
+        to 1e-9 relative.
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Axial excitation frequency [Hz].
+        a0_max_m_s2 : float
+            Largest axial acceleration amplitude searched [m/s^2].
+        samples : int, default 200
+            Number of sampled amplitudes.
+
+        Returns
+        -------
+        float or None
+            The onset amplitude [m/s^2] (None: no whirl up to a0_max).
+
+        Examples
+        --------
+        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
+        >>> import numpy as np
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl import one_to_one
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+        >>> eq = one_to_one(cfg)
+        >>> print(f"{eq.onset_a0(40.2, 400.0, samples=20):.1f} m/s^2")
+        259.1 m/s^2
+        """
         from scipy.optimize import brentq
 
         nu = np.pi * frequency_hz
@@ -317,7 +578,7 @@ def one_to_one(config: Config, mode: int = 1, modes: int | None = 1) -> Modulati
     config : Config
         An arm the nonlinear model in both planes takes (`fcrm.whirl.check_isotropic`).
     mode : int
-        k, 1-based: the mode resonant in both planes (Omega near 2 omega_k).
+        The mode k, 1-based: the one resonant in both planes (Omega near 2 omega_k).
     modes : int, optional
         Modes per plane N of the model the coefficients come from (default 1: the same model
         `whirl_multipliers(..., modes=1)` integrates; the other modes enter only at the next
@@ -326,6 +587,7 @@ def one_to_one(config: Config, mode: int = 1, modes: int | None = 1) -> Modulati
     Returns
     -------
     ModulationEquations
+        The slow flow of the two resonant coordinates.
 
     Examples
     --------
@@ -359,9 +621,30 @@ def one_to_one(config: Config, mode: int = 1, modes: int | None = 1) -> Modulati
 
 def whirl_boundary_multiple_scales(config: Config, frequencies_hz, a0_m_s2, mode: int = 1,
                                    modes: int | None = 1) -> WhirlBoundary:
-    """The whirling chart over an (f, a0) grid from the modulation equations (axial excitation
-    near 2 f_k): the planar orbit of the larger amplitude and exp(lambda 2 pi / nu) of the
-    largest out-of-plane exponent lambda as its multiplier (NaN: no in-plane response).
+    """The whirling chart over an (f, a0) grid from the modulation equations.
+
+    Axial excitation near 2 f_k: the planar orbit of the larger amplitude and exp(lambda 2 pi /
+    nu) of the largest out-of-plane exponent lambda as its multiplier (NaN: no in-plane
+    response).
+
+    Parameters
+    ----------
+    config : Config
+        An arm the nonlinear model in both planes takes (`fcrm.whirl.check_isotropic`).
+    frequencies_hz : float or array_like
+        Axial excitation frequencies [Hz], > 0.
+    a0_m_s2 : float or array_like
+        Amplitudes of the axial base acceleration [m/s^2], > 0.
+    mode : int, default 1
+        The mode k, 1-based, resonant in both planes.
+    modes : int, optional
+        Modes per plane N of the model the coefficients come from (default 1).
+
+    Returns
+    -------
+    WhirlBoundary
+        The multipliers (a0, f) and the planar tip amplitudes [mm], method
+        ``multiple-scales``.
 
     Examples
     --------

@@ -113,15 +113,46 @@ class CircularWhirl:
 
     @property
     def stable(self) -> np.ndarray:
-        """(nf, nr) 1.0 stable, 0.0 unstable, NaN no root (an undamped centre counts as
-        stable: no exponent grows)."""
+        """(nf, nr) 1.0 stable, 0.0 unstable, NaN no root.
+
+        An undamped centre counts as stable: no exponent grows.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl.circular import circular_whirl
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
+        >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode
+        >>> res.stable.tolist()
+        [[1.0]]
+        """
         scale = np.nanmax(np.abs(self.growth_rate)) if np.isfinite(self.growth_rate).any() \
             else 1.0
         out = np.where(self.growth_rate <= GROWTH_RTOL * max(scale, 1.0), 1.0, 0.0)
         return np.where(np.isfinite(self.growth_rate), out, np.nan)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (radii in mm); None where a frequency has fewer roots."""
+        """JSON-ready dict (radii in mm); None where a frequency has fewer roots.
+
+        Returns
+        -------
+        dict
+            The grids tip_radius_mm [mm], lag_deg [deg], growth_rate_1_s [1/s] and stable
+            (nf, nr), frequencies_hz [Hz], searched_to_mm [mm], the backbone's
+            tip_radius_mm [mm] and frequency_hz [Hz], accel_m_s2 [m/s^2], modes_per_plane,
+            length_m [m].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl.circular import circular_whirl
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
+        >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode
+        >>> print(f"{res.to_dict()['tip_radius_mm'][0][0]:.3f} mm")
+        0.105 mm
+        """
         def grid(a, f=1.0):
             return [[_nan(f * v) for v in row] for row in a]
         return {"modes_per_plane": self.modes_per_plane, "length_m": self.length_m,
@@ -136,7 +167,24 @@ class CircularWhirl:
                              "frequency_hz": [_nan(v) for v in self.backbone_frequency_hz]}}
 
     def to_xarray(self) -> Any:
-        """An xarray.Dataset (dims frequency, root; the backbone on dim backbone_radius)."""
+        """An xarray.Dataset (dims frequency, root; the backbone on dim backbone_radius).
+
+        Returns
+        -------
+        xarray.Dataset
+            Variables tip_radius [mm], lag [deg], growth_rate [1/s] over (frequency, root),
+            backbone_frequency [Hz] over backbone_radius [mm].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl.circular import circular_whirl
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
+        >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode
+        >>> res.to_xarray().tip_radius.dims
+        ('frequency', 'root')
+        """
         import xarray as xr
 
         return xr.Dataset(
@@ -152,8 +200,30 @@ class CircularWhirl:
             attrs={"accel_m_s2": self.accel_m_s2, "modes_per_plane": self.modes_per_plane})
 
     def plot(self, ax: Any = None) -> Any:
-        """Draw the tip whirl radius over frequency (filled: stable, open: unstable) and the
-        backbone (dashed); returns the Axes."""
+        """Draw the tip whirl radius [mm] over frequency [Hz] and the backbone.
+
+        Filled markers: stable, open: unstable; the backbone dashed.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            The axes to draw on (default: a new figure's).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.whirl.circular import circular_whirl
+        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+        ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
+        >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode
+        >>> res.plot().get_ylabel()
+        'tip whirl radius [mm]'
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:

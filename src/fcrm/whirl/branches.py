@@ -42,6 +42,21 @@ class NonplanarBranch:
     states : numpy.ndarray, optional
         (points, 2 (2N)) the orbits' states (q, q') at t = 0 [m kg^0.5, m kg^0.5 / s] where
         the branch's coefficients are not states (harmonic balance).
+
+    Examples
+    --------
+    A branch built by hand (`nonplanar_branch` continues one):
+
+    >>> import numpy as np
+    >>> from fcrm.continuation import Branch
+    >>> from fcrm.whirl import NonplanarBranch
+    >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
+    >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
+    ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
+    >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
+    >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+    >>> br.to_xarray().tip_amplitude.sel(plane="out_of_plane").values.tolist()
+    [40.0, 10.0, 20.0]
     """
 
     branch: Branch
@@ -50,9 +65,36 @@ class NonplanarBranch:
     states: np.ndarray | None = None
 
     def pitchfork_frequency_hz(self) -> float | None:
-        """Frequency [Hz] where the out-of-plane amplitude vanishes (the branch meets the
-        planar one), by linear interpolation of the signed out-of-plane coordinate between
-        the two points where it changes sign; None if the branch does not reach it."""
+        """Frequency [Hz] where the out-of-plane amplitude vanishes (the branch meets the planar).
+
+        By linear interpolation of the signed out-of-plane coordinate between the two points
+        where it changes sign.
+
+        Returns
+        -------
+        float or None
+            The pitchfork's frequency [Hz] (None if the branch does not reach it).
+
+        Examples
+        --------
+        Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
+        between the last two:
+
+        >>> import numpy as np
+        >>> from fcrm.continuation import Branch
+        >>> from fcrm.whirl import NonplanarBranch
+        >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
+        >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
+        ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
+        >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
+        >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+
+        The signed amplitudes 10 and -20 mm put the pitchfork a third of the way from 40.16 to
+        40.14 Hz:
+
+        >>> print(f"{br.pitchfork_frequency_hz():.4f} Hz")
+        40.1533 Hz
+        """
         b = self.branch
         signed = self._signed()
         idx = np.flatnonzero(np.diff(np.sign(signed)) != 0)
@@ -73,8 +115,31 @@ class NonplanarBranch:
         return np.sign(out @ ref) * self.out_of_plane_tip_amplitude_mm
 
     def to_dict(self) -> dict:
-        """JSON-ready dict: the branch's dict plus the out-of-plane amplitudes and the
-        pitchfork frequency (None if not reached)."""
+        """JSON-ready dict: the branch's dict, the out-of-plane amplitudes, the pitchfork.
+
+        Returns
+        -------
+        dict
+            `fcrm.continuation.Branch.to_dict`'s keys, a0_m_s2 [m/s^2],
+            out_of_plane_tip_amplitude_mm [mm] and pitchfork_frequency_hz [Hz] (None if
+            not reached).
+
+        Examples
+        --------
+        Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
+        between the last two:
+
+        >>> import numpy as np
+        >>> from fcrm.continuation import Branch
+        >>> from fcrm.whirl import NonplanarBranch
+        >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
+        >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
+        ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
+        >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
+        >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+        >>> br.to_dict()["out_of_plane_tip_amplitude_mm"]
+        [40.0, 10.0, 20.0]
+        """
         d = self.branch.to_dict()
         d.update(a0_m_s2=self.a0_m_s2,
                  out_of_plane_tip_amplitude_mm=self.out_of_plane_tip_amplitude_mm.tolist(),
@@ -82,7 +147,29 @@ class NonplanarBranch:
         return d
 
     def to_xarray(self) -> Any:
-        """The branch as an xarray.Dataset (dims point, plane)."""
+        """The branch as an xarray.Dataset (dims point, plane).
+
+        Returns
+        -------
+        xarray.Dataset
+            Variables tip_amplitude [mm] (point, plane), frequency [Hz] and stable (point).
+
+        Examples
+        --------
+        Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
+        between the last two:
+
+        >>> import numpy as np
+        >>> from fcrm.continuation import Branch
+        >>> from fcrm.whirl import NonplanarBranch
+        >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
+        >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
+        ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
+        >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
+        >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+        >>> br.to_xarray().tip_amplitude.dims
+        ('point', 'plane')
+        """
         import xarray as xr
 
         b = self.branch
@@ -95,7 +182,34 @@ class NonplanarBranch:
             attrs={"a0_m_s2": self.a0_m_s2, "method": b.method})
 
     def plot(self, ax: Any = None) -> Any:
-        """Both planes' tip amplitudes against the frequency (solid: stable); returns the Axes."""
+        """Both planes' tip amplitudes [mm] against the frequency [Hz] (solid: stable).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            The axes to draw on (default: a new figure's).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+
+        Examples
+        --------
+        Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
+        between the last two:
+
+        >>> import numpy as np
+        >>> from fcrm.continuation import Branch
+        >>> from fcrm.whirl import NonplanarBranch
+        >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
+        >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
+        ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
+        >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
+        >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+        >>> br.plot().get_ylabel()
+        'tip amplitude [mm]'
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -131,7 +245,7 @@ def nonplanar_branch(config: Config, a0_m_s2: float, frequency_range_hz: tuple[f
         Where the start is taken from the modulation equations' nonplanar fixed point of the
         mode's resonance (the one of the least out-of-plane amplitude) [Hz].
     mode : int
-        k (1-based), near Omega = 2 f_k.
+        The mode k (1-based), near Omega = 2 f_k.
     modes : int
         Modes per plane N of the model continued.
     direction : int
@@ -145,6 +259,7 @@ def nonplanar_branch(config: Config, a0_m_s2: float, frequency_range_hz: tuple[f
     Returns
     -------
     NonplanarBranch
+        The continued branch and both planes' tip amplitudes.
 
     Examples
     --------

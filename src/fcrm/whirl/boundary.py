@@ -56,7 +56,7 @@ def whirl_multipliers(config: Config, frequency_hz: float, a0_m_s2: float,
     -------
     dict
         ``planar_tip_amplitude_mm`` [mm], ``period_multiple`` [-], ``multipliers`` (complex
-        (2N,), out-of-plane), ``max_multiplier`` |mu| [-] (for axial excitation without the
+        (2N,), out-of-plane), ``max_multiplier`` abs(mu) [-] (for axial excitation without the
         multiplier 1 of the rotated orbit), ``neutral_multiplier`` (that one, None for lateral
         excitation or the rest state), ``in_plane_max_multiplier`` [-], ``whirls`` (bool),
         ``closure`` [-] (relative periodicity error of the orbit), ``status``; None where
@@ -144,7 +144,7 @@ class WhirlBoundary:
     a0_m_s2 : numpy.ndarray
         (na,) excitation amplitudes [m/s^2].
     max_multiplier : numpy.ndarray
-        (na, nf) largest out-of-plane |mu| [-] (NaN: no bounded periodic planar orbit).
+        (na, nf) largest out-of-plane abs(mu) [-] (NaN: no bounded periodic planar orbit).
     planar_tip_amplitude_mm : numpy.ndarray
         (na, nf) the planar orbit's tip amplitude [mm] (NaN likewise).
     excitation : str
@@ -176,11 +176,44 @@ class WhirlBoundary:
 
     @property
     def whirls(self) -> np.ndarray:
-        """(na, nf) True where the planar orbit is unstable to whirling (max |mu| > 1)."""
+        """(na, nf) True where the planar orbit is unstable to whirling (max abs(mu) > 1).
+
+        Examples
+        --------
+        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
+        computes one); NaN: no planar orbit there.
+
+        >>> import numpy as np
+        >>> from fcrm.whirl import WhirlBoundary
+        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
+        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
+        ...                     np.full((3, 2), 50.0), "axial", 1)
+        >>> res.whirls[:, 1].tolist()
+        [False, False, True]
+        """
         return np.nan_to_num(self.max_multiplier, nan=0.0) > 1.0
 
     def onset(self) -> list[float | None]:
-        """Per frequency the smallest a0 [m/s^2] of the grid that whirls (None: none)."""
+        """Per frequency the smallest a0 [m/s^2] of the grid that whirls (None: none).
+
+        Returns
+        -------
+        list of float or None
+            One onset amplitude [m/s^2] per frequency.
+
+        Examples
+        --------
+        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
+        computes one); NaN: no planar orbit there.
+
+        >>> import numpy as np
+        >>> from fcrm.whirl import WhirlBoundary
+        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
+        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
+        ...                     np.full((3, 2), 50.0), "axial", 1)
+        >>> res.onset()
+        [250.0, 300.0]
+        """
         out = []
         for j in range(len(self.frequencies_hz)):
             k = np.flatnonzero(self.whirls[:, j])
@@ -188,7 +221,28 @@ class WhirlBoundary:
         return out
 
     def to_dict(self) -> dict:
-        """JSON-ready dict; None where no bounded periodic planar orbit was found."""
+        """JSON-ready dict; None where no bounded periodic planar orbit was found.
+
+        Returns
+        -------
+        dict
+            The keys excitation, modes_per_plane, method, frequencies_hz [Hz], a0_m_s2
+            [m/s^2], max_multiplier [-] and planar_tip_amplitude_mm [mm] (na, nf), whirls
+            (na, nf) and onset_a0_m_s2 [m/s^2] per frequency.
+
+        Examples
+        --------
+        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
+        computes one); NaN: no planar orbit there.
+
+        >>> import numpy as np
+        >>> from fcrm.whirl import WhirlBoundary
+        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
+        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
+        ...                     np.full((3, 2), 50.0), "axial", 1)
+        >>> res.to_dict()["whirls"][0]
+        [False, None]
+        """
         def grid(a):
             return [[_none(v) for v in row] for row in a]
         return {"excitation": self.excitation, "modes_per_plane": self.modes_per_plane,
@@ -201,7 +255,27 @@ class WhirlBoundary:
                 "onset_a0_m_s2": self.onset()}
 
     def to_xarray(self) -> Any:
-        """The grid as an xarray.Dataset (dims a0, frequency)."""
+        """The grid as an xarray.Dataset (dims a0, frequency).
+
+        Returns
+        -------
+        xarray.Dataset
+            Variables max_multiplier [-] and planar_tip_amplitude [mm] over a0 [m/s^2] and
+            frequency [Hz].
+
+        Examples
+        --------
+        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
+        computes one); NaN: no planar orbit there.
+
+        >>> import numpy as np
+        >>> from fcrm.whirl import WhirlBoundary
+        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
+        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
+        ...                     np.full((3, 2), 50.0), "axial", 1)
+        >>> res.to_xarray().max_multiplier.dims
+        ('a0', 'frequency')
+        """
         import xarray as xr
 
         coords = {"a0": ("a0", self.a0_m_s2, {"units": "m/s^2"}),
@@ -215,7 +289,31 @@ class WhirlBoundary:
                                                 "method": self.method})
 
     def plot(self, ax: Any = None) -> Any:
-        """Draw max |mu| over (f, a0) and the whirling boundary |mu| = 1; returns the Axes."""
+        """Draw the largest abs(mu) over (f, a0) and the whirling boundary abs(mu) = 1.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            The axes to draw on (default: a new figure's).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+
+        Examples
+        --------
+        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
+        computes one); NaN: no planar orbit there.
+
+        >>> import numpy as np
+        >>> from fcrm.whirl import WhirlBoundary
+        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
+        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
+        ...                     np.full((3, 2), 50.0), "axial", 1)
+        >>> res.plot().get_xlabel()
+        'excitation frequency [Hz]'
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -255,7 +353,7 @@ def whirl_boundary(config: Config, frequencies_hz, a0_m_s2, excitation: str = "a
     Returns
     -------
     WhirlBoundary
-        max |mu| and the planar amplitude per grid point.
+        The largest abs(mu) and the planar amplitude per grid point.
 
     Examples
     --------

@@ -251,17 +251,50 @@ class PlaneCharts(JsonAlias):
 
     @property
     def charts(self) -> tuple[StabilityChart, StabilityChart]:
-        """(in_plane, out_of_plane), in the order of `PLANES`."""
+        """(in_plane, out_of_plane), in the order of `PLANES`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        %(round_bar)s
+        >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])  # Omega [Hz], a0 [m/s^2]
+        >>> ch.charts[1] is ch.out_of_plane
+        True
+        """
         return self.in_plane, self.out_of_plane
 
     @property
     def max_multiplier(self) -> np.ndarray:
-        """(NF, NA) largest ``|mu|`` [-] over both planes."""
+        """(NF, NA) largest ``|mu|`` [-] over both planes.
+
+        Examples
+        --------
+        >>> import numpy as np
+        %(round_bar)s
+        >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])  # Omega [Hz], a0 [m/s^2]
+
+        Without excitation each plane's multiplier over one period is exp(-zeta 2 pi f_1 /
+        Omega) (zeta = 0.01, f_1 = 30.68 Hz):
+
+        >>> f1 = rom3.natural_frequencies_hz[0]
+        >>> decay = np.exp(-0.01 * 2 * np.pi * f1 / np.array([10.0, 20.0]))
+        >>> bool(np.allclose(ch.max_multiplier[:, 0], decay, rtol=1e-6))
+        True
+        """
         return np.maximum(self.in_plane.max_multiplier, self.out_of_plane.max_multiplier)
 
     @property
     def critical_a0(self) -> np.ndarray:
-        """(NF,) lowest unstable a0 [m/s^2] of either plane (NaN: none in the range)."""
+        """(NF,) lowest unstable a0 [m/s^2] of either plane (NaN: none in the range).
+
+        Examples
+        --------
+        >>> import numpy as np
+        %(round_bar)s
+        >>> ch = plane_charts(rom3, [10.0, 20.0], [0.0, 1.0])  # Omega [Hz], a0 [m/s^2]
+        >>> ch.critical_a0.tolist()  # 1 m/s^2 does not reach a tongue at 10 or 20 Hz
+        [nan, nan]
+        """
         c = np.vstack([ch.critical_a0 for ch in self.charts])
         out = np.full(c.shape[1], np.nan)
         have = np.isfinite(c).any(axis=0)
@@ -269,8 +302,9 @@ class PlaneCharts(JsonAlias):
         return out
 
     def to_dict(self) -> dict:
-        """JSON-ready dict: the planar chart's keys for the model in both planes, and the
-        per-plane values along a leading `plane` axis.
+        """JSON-ready dict: the planar chart's keys and the per-plane values.
+
+        The per-plane values lie along a leading `plane` axis.
 
         Returns
         -------

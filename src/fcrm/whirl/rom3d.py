@@ -111,10 +111,17 @@ def _twist_stiffness(config: Config, highest_bending_rad_s: float) -> tuple[floa
 
 
 def check_out_of_plane(rom: ReducedOrderModel) -> None:
-    """Refuse out-of-plane motion of a model whose condensed twist is not far above its bending
-    frequencies (a strip: its lateral-torsional coupling needs the twist as a coordinate).
+    """Refuse out-of-plane motion where the condensed twist is not far above the bending.
 
-    Its in-plane motion (v = 0) does not involve the twist and is exact in any case.
+    The model's first twist frequency must be far above its bending frequencies (a strip is
+    not: its lateral-torsional coupling needs the twist as a coordinate). Its in-plane motion
+    (v = 0) does not involve the twist and is exact in any case.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        A model in both planes (`build_spatial_rom`): 2N coordinates, the in-plane then the
+        out-of-plane modes.
 
     Raises
     ------
@@ -237,6 +244,19 @@ def build_spatial_rom(config: Config, modes: int | None = None) -> ReducedOrderM
 def plane_split(rom: ReducedOrderModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Tip deflections (w(L), v(L)) [m] of 2N-coordinate states q (..., 2N).
 
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        A model in both planes (`build_spatial_rom`): 2N coordinates, the in-plane then the
+        out-of-plane modes.
+    q : numpy.ndarray
+        (..., 2N) modal coordinates [m kg^0.5].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        The in-plane w(L) and out-of-plane v(L) tip deflections [m], shape (...).
+
     Examples
     --------
     >>> import numpy as np
@@ -254,6 +274,18 @@ def plane_split(rom: ReducedOrderModel, q: np.ndarray) -> tuple[np.ndarray, np.n
 
 def out_of_plane_forcing(rom: ReducedOrderModel) -> np.ndarray:
     """The (2N,) forcing vector [kg^0.5] of a lateral base acceleration along y [m/s^2].
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        A model in both planes (`build_spatial_rom`): 2N coordinates, the in-plane then the
+        out-of-plane modes.
+
+    Returns
+    -------
+    numpy.ndarray
+        (2N,) [kg^0.5]: the modal force per unit base acceleration along y (zero on the
+        in-plane coordinates).
 
     Examples
     --------

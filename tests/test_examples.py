@@ -271,7 +271,7 @@ API_MODULES = ("fcrm.errors", "fcrm.config", "fcrm.modal", "fcrm.fem", "fcrm.rom
                "fcrm.perturbation", "fcrm.simulate", "fcrm.floquet", "fcrm.continuation",
                "fcrm.exact", "fcrm.envelope", "fcrm.sweep", "fcrm.report", "fcrm.measure",
                "fcrm.shaping", "fcrm.gravity", "fcrm.spatial",
-               "fcrm.whirl")
+               "fcrm.whirl", "fcrm.design")
 
 
 def docstring_examples():

@@ -8,11 +8,8 @@ in the out-of-plane variational equation, over an (Omega, a0) grid.
 from fcrm.whirl.boundary import WhirlBoundary, whirl_boundary, whirl_multipliers
 from fcrm.whirl.branches import NonplanarBranch, nonplanar_branch
 from fcrm.whirl.circular import CircularWhirl, circular_whirl
-from fcrm.whirl.modulation import (
-    ModulationEquations,
-    one_to_one,
-    whirl_boundary_multiple_scales,
-)
+from fcrm.whirl.modulation import ModulationEquations, one_to_one
+from fcrm.whirl.ms_chart import whirl_boundary_multiple_scales
 from fcrm.whirl.planes import (
     PLANES,
     PlaneCharts,

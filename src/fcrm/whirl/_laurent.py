@@ -60,3 +60,42 @@ class Laurent:
         roots = np.roots(c[::-1])
         keep = roots[np.abs(np.abs(roots) - 1.0) < tol]
         return keep / np.abs(keep)
+
+
+def nonplanar_starts(lin: np.ndarray, coeffs: np.ndarray, pump: np.ndarray) -> list[np.ndarray]:
+    """Start states (Re A_w, Im A_w, Re A_v, Im A_v) of every nonplanar fixed point of the
+    one-to-one modulation equations (`fcrm.whirl.modulation`).
+
+    lin: (2,) nu^2 - omega^2 - 2i zeta omega nu per plane; coeffs: (2, 3) the cubic terms'
+    coefficients; pump: (2,) a0 g / 2. With A_w = a e^{i al}, A_v = b e^{i be} and
+    r = e^{2i(be - al)} both equations are linear in X = a^2, Y = b^2 for a given r; the
+    condition |e^{-2i al}| = 1 is then one Laurent polynomial in r, whose roots on the unit
+    circle are all the candidates."""
+    lw, lv = lin
+    (c0, c1, c2), (d0, d1, d2) = coeffs
+    pw, pv = pump
+    kap = pv / pw
+    r = Laurent([0.0, 1.0])
+    rb = Laurent([1.0], -1)
+    al = -(d1 + d2 * rb) + kap * c0 * rb
+    be = -d0 + kap * rb * (c1 + c2 * r)
+    ga = -lv + kap * lw * rb
+    den = al * be.conj() - al.conj() * be
+    nx = ga * be.conj() - ga.conj() * be
+    ny = al * ga.conj() - al.conj() * ga
+    zz = lw * den - c0 * nx - (c1 + c2 * r) * ny
+    g = zz * zz.conj() - (pw * pw) * (den * den.conj())
+    out = []
+    for root in g.unit_roots():
+        d = den(root)
+        if abs(d) < 1e-12 * max(np.abs(den.c).max(), 1e-300):
+            continue
+        x, y = (nx(root) / d).real, (ny(root) / d).real
+        if x <= 0.0 or y <= 0.0:
+            continue
+        z1 = -(lw - c0 * x - (c1 + c2 * root) * y) / pw
+        alpha = -0.5 * np.angle(z1)
+        beta = alpha + 0.5 * np.angle(root)
+        out.append(np.sqrt([x, x, y, y]) * np.array([np.cos(alpha), np.sin(alpha),
+                                                     np.cos(beta), np.sin(beta)]))
+    return out

@@ -15,6 +15,7 @@ Re(X e) Re(Y e) Re(Z e) -> Re(1/4 (X Y conj Z + X conj Y Z + conj X Y Z) e).
 The error is of the next order: relative O(a0 g / omega^2, zeta, (tip amplitude / L)^2).
 Fixed points A' = 0 are the periodic responses at Omega / 2; an eigenvalue lambda of the
 slow flow's Jacobian is a Floquet exponent: multiplier ~ exp(lambda 2 pi / nu).
+(Past 500 lines for its docstrings: every public method carries a checked Example.)
 """
 
 from __future__ import annotations
@@ -24,16 +25,26 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
-from fcrm.whirl._laurent import Laurent
-from fcrm.whirl.boundary import WhirlBoundary
+from fcrm.whirl._laurent import nonplanar_starts
 from fcrm.whirl.rom3d import build_spatial_rom, check_out_of_plane
 
 KINDS = ("trivial", "planar_in", "planar_out", "nonplanar")
 ZERO_AMPLITUDE = 1e-9  # |A| / (scale of the responses) below which a plane is at rest
 NEWTON_TOL = 1e-12  # relative residual of a fixed point
 
+
+# the setup the Examples share: the nearly square tube of docs/spatial.md and its equations
+_doc = docfill(near_square="""\
+>>> import numpy as np
+>>> from fcrm import load_config
+>>> from fcrm.whirl import one_to_one
+>>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
+...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
+...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
+>>> eq = one_to_one(cfg)""")
 
 def _harmonic(t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
     """e^{i nu t} amplitude of T_mjkl x_j y_k z_l for x = Re(X e^{i nu t}) etc."""
@@ -42,6 +53,7 @@ def _harmonic(t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.
                    + np.einsum("mjkl,j,k,l->m", t, np.conj(x), y, z))
 
 
+@_doc
 @dataclass(frozen=True, eq=False)
 class ModulationEquations:
     """Slow flow of the k-th mode's principal parametric resonance in both planes (SI).
@@ -108,13 +120,7 @@ class ModulationEquations:
         A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
         about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
 
-        >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import one_to_one
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
-        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
-        >>> eq = one_to_one(cfg)
+        %(near_square)s
         >>> a = eq.planar_amplitudes(40.2, 300.0)[0]
         >>> bool(np.abs(eq.residual(np.array([a, 0.0]), 40.2, 300.0)).max() < 1e-9)
         True
@@ -149,13 +155,7 @@ class ModulationEquations:
         A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
         about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
 
-        >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import one_to_one
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
-        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
-        >>> eq = one_to_one(cfg)
+        %(near_square)s
         >>> eq.coefficients(40.2).shape
         (2, 3)
         """
@@ -201,13 +201,7 @@ class ModulationEquations:
         A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
         about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
 
-        >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import one_to_one
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
-        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
-        >>> eq = one_to_one(cfg)
+        %(near_square)s
         >>> float(np.abs(eq.slow_flow(np.zeros(4), 40.2, 300.0)).max())  # at rest it stays
         0.0
         """
@@ -245,13 +239,7 @@ class ModulationEquations:
         A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
         about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
 
-        >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import one_to_one
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
-        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
-        >>> eq = one_to_one(cfg)
+        %(near_square)s
 
         At rest the in-plane exponents are -zeta omega +- sqrt((a0 g / (4 nu))^2 - ((nu^2 -
         omega^2) / (2 nu))^2), nu = pi f (Mathieu's first tongue):
@@ -298,13 +286,7 @@ class ModulationEquations:
         A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
         about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
 
-        >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import one_to_one
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
-        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
-        >>> eq = one_to_one(cfg)
+        %(near_square)s
         >>> a = eq.planar_amplitudes(40.2, 300.0)
         >>> len(a), f"{1e3 * abs(a[0] * eq.tip_shape[0]):.0f} mm"  # the tip's amplitude
         (1, '202 mm')
@@ -355,13 +337,7 @@ class ModulationEquations:
         A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
         about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
 
-        >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import one_to_one
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
-        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
-        >>> eq = one_to_one(cfg)
+        %(near_square)s
         >>> [p["kind"] for p in eq.fixed_points(40.2, 300.0)]
         ['trivial', 'planar_in', 'planar_out', 'planar_out', 'nonplanar']
         """
@@ -387,41 +363,15 @@ class ModulationEquations:
                                  2 * self.zeta[0] * self.omega_rad_s[0] * nu) / max(c, 1e-300)))
 
     def _nonplanar(self, f: float, a0: float, scale: float) -> list[np.ndarray]:
-        """Nonplanar fixed points: for A_w = a e^{i al}, A_v = b e^{i be} both nonzero and
-        r = e^{2i(be - al)}, the two equations are linear in X = a^2, Y = b^2 for a given r;
-        the condition |e^{-2i al}| = 1 is then one Laurent polynomial in r whose roots on the
-        unit circle are all the candidates (np.roots: none missed), polished by Newton."""
+        """Nonplanar fixed points: the unit-circle roots of one Laurent polynomial
+        (`_laurent.nonplanar_starts`: np.roots, none missed), polished by Newton."""
         if a0 <= 0.0:
             return []
         nu = np.pi * f
         w, z = self.omega_rad_s, self.zeta
-        lw, lv = nu**2 - w**2 - 2j * z * w * nu
-        (c0, c1, c2), (d0, d1, d2) = self.coefficients(f)
-        pw, pv = 0.5 * a0 * self.parametric
-        kap = pv / pw
-        r = Laurent([0.0, 1.0])
-        rb = Laurent([1.0], -1)
-        al = -(d1 + d2 * rb) + kap * c0 * rb
-        be = -d0 + kap * rb * (c1 + c2 * r)
-        ga = -lv + kap * lw * rb
-        den = al * be.conj() - al.conj() * be
-        nx = ga * be.conj() - ga.conj() * be
-        ny = al * ga.conj() - al.conj() * ga
-        zz = lw * den - c0 * nx - (c1 + c2 * r) * ny
-        g = zz * zz.conj() - (pw * pw) * (den * den.conj())
         out = []
-        for root in g.unit_roots():
-            d = den(root)
-            if abs(d) < 1e-12 * max(np.abs(den.c).max(), 1e-300):
-                continue
-            x, y = (nx(root) / d).real, (ny(root) / d).real
-            if x <= 0.0 or y <= 0.0:
-                continue
-            z1 = -(lw - c0 * x - (c1 + c2 * root) * y) / pw
-            alpha = -0.5 * np.angle(z1)
-            beta = alpha + 0.5 * np.angle(root)
-            s0 = np.sqrt([x, x, y, y]) * np.array([np.cos(alpha), np.sin(alpha),
-                                                   np.cos(beta), np.sin(beta)])
+        for s0 in nonplanar_starts(nu**2 - w**2 - 2j * z * w * nu, self.coefficients(f),
+                                   0.5 * a0 * self.parametric):
             a = self._newton(s0, f, a0, scale)
             if a is not None and np.all(np.abs(a) > ZERO_AMPLITUDE * scale):
                 out.append(a)
@@ -479,13 +429,7 @@ class ModulationEquations:
         A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
         about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
 
-        >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import one_to_one
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
-        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
-        >>> eq = one_to_one(cfg)
+        %(near_square)s
         >>> eq.whirl_exponent(40.2, 250.0) < 0 < eq.whirl_exponent(40.2, 300.0)
         True
         """
@@ -527,13 +471,7 @@ class ModulationEquations:
         A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
         about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
 
-        >>> import numpy as np
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl import one_to_one
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
-        ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
-        >>> eq = one_to_one(cfg)
+        %(near_square)s
         >>> print(f"{eq.onset_a0(40.2, 400.0, samples=20):.1f} m/s^2")
         259.1 m/s^2
         """
@@ -618,62 +556,3 @@ def one_to_one(config: Config, mode: int = 1, modes: int | None = 1) -> Modulati
         mode=mode, meta={"modes_per_plane": n, "isotropic": abs(
             rom3.meta["out_of_plane_stiffness_ratio"] - 1.0) <= 1e-9})
 
-
-def whirl_boundary_multiple_scales(config: Config, frequencies_hz, a0_m_s2, mode: int = 1,
-                                   modes: int | None = 1) -> WhirlBoundary:
-    """The whirling chart over an (f, a0) grid from the modulation equations.
-
-    Axial excitation near 2 f_k: the planar orbit of the larger amplitude and exp(lambda 2 pi /
-    nu) of the largest out-of-plane exponent lambda as its multiplier (NaN: no in-plane
-    response).
-
-    Parameters
-    ----------
-    config : Config
-        An arm the nonlinear model in both planes takes (`fcrm.whirl.check_isotropic`).
-    frequencies_hz : float or array_like
-        Axial excitation frequencies [Hz], > 0.
-    a0_m_s2 : float or array_like
-        Amplitudes of the axial base acceleration [m/s^2], > 0.
-    mode : int, default 1
-        The mode k, 1-based, resonant in both planes.
-    modes : int, optional
-        Modes per plane N of the model the coefficients come from (default 1).
-
-    Returns
-    -------
-    WhirlBoundary
-        The multipliers (a0, f) and the planar tip amplitudes [mm], method
-        ``multiple-scales``.
-
-    Examples
-    --------
-    >>> from fcrm import load_config
-    >>> from fcrm.whirl import whirl_boundary_multiple_scales
-    >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
-    ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8, "beam.material":
-    ...     "aluminium_6061",
-    ...     "payload.mass": 0.1, "damping.ratio": 0.003})
-    >>> res = whirl_boundary_multiple_scales(cfg, [40.2], [250.0, 300.0])
-    >>> res.whirls[:, 0].tolist()
-    [False, True]
-    """
-    eq = one_to_one(config, mode, modes)
-    f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
-    a = np.atleast_1d(np.asarray(a0_m_s2, dtype=float))
-    if not (np.all(np.isfinite(f)) and np.all(f > 0)):
-        raise FcrmInputError("omega: frequencies must be finite and > 0 Hz")
-    if not (np.all(np.isfinite(a)) and np.all(a > 0)):
-        raise FcrmInputError("a0: amplitudes must be finite and > 0 m/s^2")
-    mu = np.full((a.size, f.size), np.nan)
-    amp = np.full((a.size, f.size), np.nan)
-    for i, ai in enumerate(a):
-        for j, fj in enumerate(f):
-            lam = eq.whirl_exponent(fj, ai)
-            if lam is None:
-                continue
-            big = max(eq.planar_amplitudes(fj, ai, 0), key=abs)
-            mu[i, j] = np.exp(lam * 2.0 / fj)  # response period 2 / f
-            amp[i, j] = 1e3 * abs(big * eq.tip_shape[0])
-    return WhirlBoundary(f, a, mu, amp, "axial", int(eq.meta["modes_per_plane"]),
-                         method="multiple-scales")

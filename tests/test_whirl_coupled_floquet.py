@@ -115,3 +115,20 @@ def test_centred_payload_is_the_planar_model():
     f = rom.natural_frequencies / (2 * np.pi)
     mu = max_multiplier_grid(rom, [f[in_plane[0]] + f[out[0]]], [0.0, 5000.0])
     assert mu[0, 1] < 1.0
+
+
+def test_floquet_command_charts_the_coupled_modes(capsys):
+    import json
+
+    import pytest
+
+    from fcrm.cli import main
+
+    sets = [x for k, v in ARM.items() for x in ("--set", f"{k}={v}")]
+    with pytest.raises(SystemExit) as ok:
+        main(["floquet", *sets, "--omega", "700", "740", "41", "--a0", "0", "5000", "11",
+              "--json"])
+    assert ok.value.code in (0, None)
+    out = json.loads(capsys.readouterr().out)
+    assert out["coupled"] and "coupled" in out["mode_kinds"]
+    assert any(r["kind"].startswith("combination") for r in out["regions"])

@@ -69,7 +69,7 @@ def record_option(use: str) -> Any:
 # (the nonlinear model in both planes condenses the twist)
 PLANES_2_COMMANDS = ("modes", "whirl", "floquet", "simulate", "rom", "sweep-frequency",
                      "continue", "envelope", "shaper")
-TWIST_COMMANDS = ("modes", "coupled-move")
+TWIST_COMMANDS = ("modes", "coupled-move", "floquet")
 SPATIAL_MODULE = "fcrm.cli.spatial_cmds"
 
 

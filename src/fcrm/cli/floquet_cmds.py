@@ -137,9 +137,18 @@ def _floquet_planes(cfg, f: np.ndarray, a: np.ndarray, out: Path | None, plot: P
                     json_: bool) -> None:
     """`fcrm floquet` with model.planes = 2: the chart of each plane's linearisation about the
     rest state (fcrm.whirl.planes.plane_charts), with a plane dimension."""
-    from fcrm.whirl import build_spatial_rom
+    from fcrm.errors import FcrmInputError
+    from fcrm.whirl import build_spatial_rom, check_isotropic
     from fcrm.whirl.planes import CROSS_PLANE_NOTE, PLANES, plane_charts, plane_rom
 
+    try:
+        check_isotropic(cfg)
+        coupled = bool(cfg.model.twist)
+    except FcrmInputError:  # an offset or spin inertia: the planes couple through the payload
+        coupled = True
+    if coupled:
+        _floquet_coupled(cfg, f, a, out, plot, json_)
+        return
     rom3 = build_spatial_rom(cfg, cfg.model.modes)
     roms = [plane_rom(rom3, p) for p in PLANES]
     charts = plane_charts(rom3, f, a)
@@ -162,3 +171,38 @@ def _floquet_planes(cfg, f: np.ndarray, a: np.ndarray, out: Path | None, plot: P
                        f"from a0 = {r['a0_min_m_s2']:.4g} m/s^2"
                        for r in charts.to_dict()["regions"]), "  no instability in the range")
     typer.echo(f"  note: {CROSS_PLANE_NOTE}")
+
+
+def _floquet_coupled(cfg, f: np.ndarray, a: np.ndarray, out: Path | None, plot: Path | None,
+                     json_: bool) -> None:
+    """`fcrm floquet` with model.planes = 2 and an offset payload or the twist: the chart of
+    the linearised arm on its coupled modes (fcrm.whirl.coupled_floquet), whose tongues
+    include the combinations the offset opens between bending and twist."""
+    from fcrm.floquet import stability_chart
+    from fcrm.whirl.coupled_floquet import coupled_linear_rom
+
+    rom = coupled_linear_rom(cfg)
+    chart = stability_chart(rom, f, a)
+    kinds = rom.meta["kinds"]
+    if out is not None:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        ds = chart.to_xarray()
+        ds.attrs["mode_kinds"] = ", ".join(kinds)
+        ds.to_netcdf(out, engine="scipy")
+    if plot is not None:
+        from fcrm.plots import save_figure
+
+        save_figure(floquet_figure(chart, rom, []), plot)
+    if json_:
+        d = chart.to_dict()
+        d.update(planes=2, coupled=True, mode_kinds=kinds,
+                 natural_frequencies_hz=(rom.natural_frequencies / (2 * np.pi)).tolist())
+        emit_json(d)
+        return
+    typer.echo(f"coupled modes (both planes{', twist' if cfg.model.twist else ''}, the "
+               "payload's offset): " + ", ".join(
+                   f"{w / (2 * np.pi):.4g} Hz ({k})"
+                   for w, k in zip(rom.natural_frequencies, kinds, strict=True)))
+    common.echo_lines((f"  {r.label:>8s} ({r.kind}): near {r.frequency_hz:.3f} Hz "
+                       f"(resonance {r.resonance_hz:.3f} Hz), from a0 = {r.a0_min_m_s2:.4g} "
+                       "m/s^2" for r in chart.regions), "  no instability in the range")

@@ -68,7 +68,7 @@ def record_option(use: str) -> Any:
 # fcrm.cli.spatial_cmds takes it too), and of those the ones that also take model.twist = true
 # (the nonlinear model in both planes condenses the twist)
 PLANES_2_COMMANDS = ("modes", "whirl", "floquet", "simulate", "rom", "sweep-frequency",
-                     "continue", "envelope", "shaper")
+                     "continue", "envelope", "shaper", "stress")
 TWIST_COMMANDS = ("modes", "coupled-move", "floquet")
 SPATIAL_MODULE = "fcrm.cli.spatial_cmds"
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated
 
@@ -33,6 +34,9 @@ def stress_cmd(
     dynamic: Annotated[float, typer.Option(
         "--dynamic-factor",
         help="Factor on the move's acceleration [-], >= 1 (2: a step's overshoot).")] = 1.0,
+    direction: Annotated[float, typer.Option(
+        "--direction-deg", help="Direction of the move from the in-plane z axis towards y "
+        "[deg]: both planes bend (needs a section shape).")] = 0.0,
     json_: JsonOpt = False,
     plot: PlotOpt = None,
 ) -> None:
@@ -41,7 +45,8 @@ def stress_cmd(
 
     cfg = get_config(config, set_)
     require(safety is None or safety > 0, f"--safety-factor: must be > 0 (got {safety})")
-    res = arm_stress(cfg, accel, safety, dynamic)
+    require(math.isfinite(direction), f"--direction-deg: must be finite (got {direction})")
+    res = arm_stress(cfg, accel, safety, dynamic, direction_deg=direction)
     if _plot_or_json(res, plot, json_):
         return
     sf = res.safety_factor

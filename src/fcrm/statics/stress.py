@@ -87,6 +87,13 @@ class Stress:
         S [m^3].
     required_safety_factor : float or None
         The factor asked for [-] (None: none).
+    direction_deg : float
+        Direction [deg] of the move's acceleration from the in-plane z axis towards y.
+    out_of_plane_moment_nm : float
+        The root moment of the out-of-plane bending (along y) [N m]; 0 for a move in the
+        plane.
+    out_of_plane_section_modulus_m3 : float or None
+        S of the out-of-plane bending [m^3] (None when no such moment acts).
 
     Attributes
     ----------
@@ -113,6 +120,9 @@ class Stress:
     axial_m_s2: float
     section_modulus_m3: float
     required_safety_factor: float | None = None
+    direction_deg: float = 0.0
+    out_of_plane_moment_nm: float = 0.0
+    out_of_plane_section_modulus_m3: float | None = None
 
     @property
     def safety_factor(self) -> float:
@@ -163,7 +173,10 @@ class Stress:
                 "axial_stress_pa": self.axial_stress_pa, "root_moment_nm": self.root_moment_nm,
                 "lateral_m_s2": self.lateral_m_s2, "axial_m_s2": self.axial_m_s2,
                 "section_modulus_m3": self.section_modulus_m3,
-                "required_safety_factor": self.required_safety_factor, "meets": self.meets}
+                "required_safety_factor": self.required_safety_factor, "meets": self.meets,
+                "direction_deg": self.direction_deg,
+                "out_of_plane_moment_nm": self.out_of_plane_moment_nm,
+                "out_of_plane_section_modulus_m3": self.out_of_plane_section_modulus_m3}
 
     def to_xarray(self) -> Any:
         """Return the summary as a 0-d xarray Dataset (units in attrs).
@@ -220,8 +233,14 @@ class Stress:
 
 
 def arm_stress(config: Config, acceleration_m_s2: float = 0.0,
-           required_safety_factor: float | None = None, dynamic_factor: float = 1.0) -> Stress:
+               required_safety_factor: float | None = None, dynamic_factor: float = 1.0,
+               direction_deg: float = 0.0) -> Stress:
     """Root stress of the arm under a lateral move's acceleration and the configured gravity.
+
+    A move at direction_deg bends the arm in both planes: M_in from its in-plane share and the
+    lateral gravity, M_out from its out-of-plane share. The largest bending stress is
+    M_in / S_in + M_out / S_out at a corner of a rectangle or rectangular tube, and
+    sqrt(M_in^2 + M_out^2) / S on a round section.
 
     Parameters
     ----------
@@ -235,6 +254,8 @@ def arm_stress(config: Config, acceleration_m_s2: float = 0.0,
     dynamic_factor : float, default 1.0
         Factor [-], >= 1, on the move's acceleration (2: the first mode's overshoot after a
         step in acceleration).
+    direction_deg : float, default 0.0
+        Direction [deg] of the move's acceleration from the in-plane z axis towards y.
 
     Returns
     -------
@@ -255,7 +276,8 @@ def arm_stress(config: Config, acceleration_m_s2: float = 0.0,
     4.778 MPa
     """
     for name, v, lo in (("acceleration_m_s2", acceleration_m_s2, -math.inf),
-                        ("dynamic_factor", dynamic_factor, 1.0)):
+                        ("dynamic_factor", dynamic_factor, 1.0),
+                        ("direction_deg", direction_deg, -math.inf)):
         if not (math.isfinite(float(v)) and float(v) >= lo):
             raise FcrmInputError(f"{name}: must be finite and >= {lo:g} (got {v})")
     if required_safety_factor is not None and not (
@@ -267,9 +289,30 @@ def arm_stress(config: Config, acceleration_m_s2: float = 0.0,
         raise ConfigError("beam.area/second_moment: the stress needs the section's shape "
                           "(beam.section with its dimensions) for its section modulus")
     g = config.gravity
-    lat = dynamic_factor * abs(float(acceleration_m_s2)) + abs(g.lateral_m_s2)
+    move = dynamic_factor * abs(float(acceleration_m_s2))
+    th = math.radians(float(direction_deg))
+    lat = move * abs(math.cos(th)) + abs(g.lateral_m_s2)
     ax = abs(g.axial_m_s2)
     m, sb, sa = root_stress(b.mass_per_length, b.length, config.payload.mass, lat, ax, s,
                             b.section_area)
+    m_out, s_out = 0.0, None
+    if abs(math.sin(th)) > 1e-12 and move > 0:
+        s_out = _out_of_plane_section_modulus(b)
+        m_out = float(move * abs(math.sin(th)) * (b.mass_per_length * b.length**2 / 2
+                                                   + config.payload.mass * b.length))
+        if b.shape in ("round_tube", "round_bar"):
+            sb = math.hypot(float(m), m_out) / s
+        else:
+            sb = float(sb) + m_out / s_out
     return Stress(float(sb + sa), float(b.allowable_stress), float(sb), float(sa), float(m),
-                  lat, ax, float(s), required_safety_factor)
+                  lat, ax, float(s), required_safety_factor, float(direction_deg), m_out, s_out)
+
+
+def _out_of_plane_section_modulus(beam) -> float:
+    """I_out / c_out [m^3]: c_out half the width of a rectangle or rectangular tube, half the
+    diameter of a round section."""
+    if beam.shape is None:
+        raise ConfigError("beam.area/second_moment: the stress of a move out of the plane "
+                          "needs the section's shape (beam.section with its dimensions)")
+    c = 0.5 * (beam.diameter if beam.shape in ("round_tube", "round_bar") else beam.width)
+    return beam.properties()["second_moment_out_of_plane"] / c

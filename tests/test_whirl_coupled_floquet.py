@@ -16,13 +16,11 @@ from fcrm.whirl.coupled_floquet import coupled_linear_rom
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
 from load import load  # noqa: E402
+from test_whirl_coupled_move import ARM as _MOVE_ARM  # noqa: E402
 
 _fe = load("spatial_fe")
-ARM = {"beam.section": "rect_tube", "beam.width": 0.03, "beam.height": 0.02,
-       "beam.wall": 0.002, "beam.material": "aluminium_6061", "beam.length": 0.5,
-       "payload.mass": 0.3, "payload.offset_y": 0.025, "payload.offset_z": 0.015,
-       "payload.inertia_xx": 2e-4, "payload.inertia_yy": 1.5e-4, "payload.inertia_zz": 1e-4,
-       "model.planes": 2, "model.twist": True, "model.modes": 2, "damping.ratio": 0.002}
+# the arm of the move test (30 x 20 tube, 0.3 kg payload offset 25 / 15 mm), lighter damped
+ARM = _MOVE_ARM | {"damping.ratio": 0.002}
 
 
 def _hermite_slopes(h, s):

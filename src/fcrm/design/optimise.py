@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.design.evaluate import FEASIBLE, margins, report, requirement_values
 from fcrm.design.spec import REQUIREMENTS, DesignError, DesignSpec
 
@@ -21,6 +22,16 @@ SEED_LEVELS = 3   # NSGA-II's first generation: a grid of 3 points a continuous 
 SEED_MAX = 81     # (up to 4 variables) besides its Latin hypercube
 
 
+# the setup the Examples of DesignResult's methods share: a result of one design built by hand
+_doc = docfill(design_result="""\
+--------
+>>> from fcrm.design import DesignResult
+>>> d = {"variables": {"beam.thickness": 0.003}, "requirements": {
+...      "min_frequency_hz": {"active": True}}, "objectives": {
+...      "mass_kg": 0.0164, "cycle_time_s": 0.42}}""")
+
+
+@_doc
 @dataclass
 class DesignResult:
     """Designs found by `optimise_design` (sorted by the first objective) and the best one.
@@ -68,11 +79,7 @@ class DesignResult:
             The keys designs, best, evaluations, method and elapsed_s [s].
 
         Examples
-        --------
-        >>> from fcrm.design import DesignResult
-        >>> d = {"variables": {"beam.thickness": 0.003}, "requirements": {
-        ...      "min_frequency_hz": {"active": True}}, "objectives": {
-        ...      "mass_kg": 0.0164, "cycle_time_s": 0.42}}
+        %(design_result)s
         >>> res = DesignResult(designs=[d], best=d, evaluations=12, method="grid")
         >>> sorted(res.to_dict())
         ['best', 'designs', 'elapsed_s', 'evaluations', 'method']
@@ -89,11 +96,7 @@ class DesignResult:
             Variables mass [kg] and cycle_time [s] over ``design``.
 
         Examples
-        --------
-        >>> from fcrm.design import DesignResult
-        >>> d = {"variables": {"beam.thickness": 0.003}, "requirements": {
-        ...      "min_frequency_hz": {"active": True}}, "objectives": {
-        ...      "mass_kg": 0.0164, "cycle_time_s": 0.42}}
+        %(design_result)s
         >>> res = DesignResult(designs=[d], best=d, evaluations=12, method="grid")
         >>> float(res.to_xarray().mass[0])
         0.0164
@@ -123,11 +126,7 @@ class DesignResult:
             The axes drawn on.
 
         Examples
-        --------
-        >>> from fcrm.design import DesignResult
-        >>> d = {"variables": {"beam.thickness": 0.003}, "requirements": {
-        ...      "min_frequency_hz": {"active": True}}, "objectives": {
-        ...      "mass_kg": 0.0164, "cycle_time_s": 0.42}}
+        %(design_result)s
         >>> res = DesignResult(designs=[d], best=d, evaluations=12, method="grid")
         >>> res.plot().get_xlabel()
         'arm mass [kg]'

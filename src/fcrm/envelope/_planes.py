@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.envelope._operating import _grid, operating_envelope
 from fcrm.envelope._result import UNSTABLE, Envelope
@@ -30,7 +31,16 @@ __all__ = ["PlanesEnvelope", "operating_envelope_planes"]
 
 PLANE_NAMES = ("in_plane", "out_of_plane")
 
+# the setup the Examples share: the default arm in both planes, its envelope on a 2 x 1 strip
+_CFG = """\
+>>> import fcrm
+>>> from fcrm.envelope import operating_envelope_planes
+>>> cfg = fcrm.load_config(overrides={"model.planes": 2})"""
+_doc = docfill(planes_cfg=_CFG, planes_env=_CFG + """
+>>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)""")
 
+
+@_doc
 @dataclass(frozen=True, eq=False)
 class PlanesEnvelope(JsonAlias):
     """Operating envelope of both bending planes and the whirl verdict (SI).
@@ -46,10 +56,7 @@ class PlanesEnvelope(JsonAlias):
 
     Examples
     --------
-    >>> import fcrm
-    >>> from fcrm.envelope import operating_envelope_planes
-    >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-    >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+    %(planes_env)s
     >>> env.margin.shape, env.to_dict()["whirl"]["whirls"] is None  # a strip: not assessed
     ((2, 1), True)
     """
@@ -65,10 +72,7 @@ class PlanesEnvelope(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        %(planes_env)s
         >>> env.planes[1] is env.out_of_plane
         True
         """
@@ -81,10 +85,7 @@ class PlanesEnvelope(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        %(planes_env)s
         >>> env.speed_m_s.tolist()
         [0.1, 0.15]
         """
@@ -97,10 +98,7 @@ class PlanesEnvelope(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        %(planes_env)s
         >>> env.payload_kg.tolist()
         [0.05]
         """
@@ -113,10 +111,7 @@ class PlanesEnvelope(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        %(planes_env)s
         >>> hi = np.maximum(env.in_plane.max_multiplier, env.out_of_plane.max_multiplier)
         >>> bool(np.array_equal(env.max_multiplier, hi))
         True
@@ -130,10 +125,7 @@ class PlanesEnvelope(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        %(planes_env)s
         >>> lo = np.minimum(env.in_plane.margin, env.out_of_plane.margin)
         >>> bool(np.array_equal(env.margin, lo)), env.margin.shape
         (True, (2, 1))
@@ -147,10 +139,7 @@ class PlanesEnvelope(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        %(planes_env)s
         >>> env.bounded.tolist()  # the damped arm, away from the tongues
         [[True], [True]]
         """
@@ -163,10 +152,7 @@ class PlanesEnvelope(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        %(planes_env)s
         >>> bool(np.array_equal(env.tip_amplitude_mm, env.in_plane.tip_amplitude_mm))
         True
         """
@@ -179,10 +165,7 @@ class PlanesEnvelope(JsonAlias):
         Examples
         --------
         >>> import numpy as np
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
-        >>> env = operating_envelope_planes(cfg, [0.1, 0.15], [0.05], modes=1)
+        %(planes_env)s
         >>> env.forbidden_bands  # none between 0.1 and 0.15 m/s
         ()
         """
@@ -209,9 +192,7 @@ class PlanesEnvelope(JsonAlias):
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        %(planes_cfg)s
         >>> env = operating_envelope_planes(cfg, [0.1, 0.2], [0.0, 0.05], modes=1)
         >>> env.plot()[1, 0].get_title()[:12]
         'out-of-plane'
@@ -254,9 +235,7 @@ class PlanesEnvelope(JsonAlias):
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        %(planes_cfg)s
         >>> d = operating_envelope_planes(cfg, [0.3], [0.1], modes=1).to_dict()
         >>> d["plane"], len(d["natural_frequencies_hz"][0])
         (['in_plane', 'out_of_plane'], 2)
@@ -291,9 +270,7 @@ class PlanesEnvelope(JsonAlias):
 
         Examples
         --------
-        >>> import fcrm
-        >>> from fcrm.envelope import operating_envelope_planes
-        >>> cfg = fcrm.load_config(overrides={"model.planes": 2})
+        %(planes_cfg)s
         >>> ds = operating_envelope_planes(cfg, [0.1, 0.3], [0.05], modes=1).to_xarray()
         >>> ds.margin.dims
         ('plane', 'speed_m_s', 'payload_kg')

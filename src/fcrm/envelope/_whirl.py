@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.envelope._spectrum import drive_spectrum
 from fcrm.errors import FcrmInputError
@@ -27,7 +28,18 @@ TIP_RANGE = 0.4  # tip amplitude / L up to which the cubic model holds (docs/spa
 METHOD = ("multiple scales of the principal parametric resonance of each mode in both planes, "
           "one axial harmonic at a time (fcrm.whirl.one_to_one)")
 
+# the setup the Examples of WhirlVerdict's members share: a verdict built by hand
+_doc = docfill(verdict="""\
+Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
 
+>>> import numpy as np
+>>> from fcrm.envelope import WhirlVerdict
+>>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
+>>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
+...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))""")
+
+
+@_doc
 @dataclass(frozen=True, eq=False)
 class WhirlVerdict:
     """Whether the arm whirls anywhere in the envelope's range (SI).
@@ -80,13 +92,7 @@ class WhirlVerdict:
 
         Examples
         --------
-        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
-
-        >>> import numpy as np
-        >>> from fcrm.envelope import WhirlVerdict
-        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
-        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
-        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        %(verdict)s
         >>> v.whirls
         True
         """
@@ -98,13 +104,7 @@ class WhirlVerdict:
 
         Examples
         --------
-        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
-
-        >>> import numpy as np
-        >>> from fcrm.envelope import WhirlVerdict
-        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
-        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
-        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        %(verdict)s
         >>> v.exponent.ravel().tolist()
         [-0.5, 0.3, 0.2]
         """
@@ -125,13 +125,7 @@ class WhirlVerdict:
 
         Examples
         --------
-        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
-
-        >>> import numpy as np
-        >>> from fcrm.envelope import WhirlVerdict
-        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
-        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
-        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        %(verdict)s
         >>> v.bands()
         [{'payload_kg': 0.05, 'plane': 'in_plane', 'speed_min_m_s': 0.2, 'speed_max_m_s': 0.3}]
         """
@@ -169,13 +163,7 @@ class WhirlVerdict:
 
         Examples
         --------
-        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
-
-        >>> import numpy as np
-        >>> from fcrm.envelope import WhirlVerdict
-        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
-        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
-        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        %(verdict)s
         >>> d = v.to_dict()
         >>> d["whirls"], d["exponent_by_plane_1_s"][1][0]
         (True, [None])
@@ -199,13 +187,7 @@ class WhirlVerdict:
 
         Examples
         --------
-        Three speeds [m/s], one payload [kg]: the in-plane response whirls at 0.2 and 0.3 m/s.
-
-        >>> import numpy as np
-        >>> from fcrm.envelope import WhirlVerdict
-        >>> e = np.array([[[-0.5], [0.3], [0.2]], [[np.nan], [np.nan], [-1.0]]])  # [1/s]
-        >>> v = WhirlVerdict(True, None, e, points=({"whirls": True},),
-        ...                  speeds=np.array([0.1, 0.2, 0.3]), payloads=np.array([0.05]))
+        %(verdict)s
         >>> v.summary()
         'WHIRLS: m_t = 0.05 kg, in-plane response, v = 0.2 .. 0.3 m/s'
         """

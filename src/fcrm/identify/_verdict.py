@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.special import chdtrc, ndtr
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 
@@ -81,6 +82,15 @@ def _p(v: float) -> str:
     return "p < 1e-300" if v < 1e-300 else f"p = {v:.2g}"
 
 
+# the setup the Examples of PayloadVerdict's properties share: a verdict built by hand
+_doc = docfill(verdict="""\
+>>> from fcrm.identify import PayloadVerdict
+>>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
+...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
+...                    model_error=0.005)""")
+
+
+@_doc
 @dataclass(frozen=True)
 class PayloadVerdict:
     """Whether the arm explains the measured modes, and so whether the fitted payload stands.
@@ -137,10 +147,7 @@ class PayloadVerdict:
 
         Examples
         --------
-        >>> from fcrm.identify import PayloadVerdict
-        >>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
-        ...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
-        ...                    model_error=0.005)
+        %(verdict)s
         >>> v.against
         'the SDs and a 0.5 % model error'
         """
@@ -153,10 +160,7 @@ class PayloadVerdict:
 
         Examples
         --------
-        >>> from fcrm.identify import PayloadVerdict
-        >>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
-        ...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
-        ...                    model_error=0.005)
+        %(verdict)s
         >>> v.chi2_per_dof  # 0.5^2 + 2^2 over one degree of freedom
         4.25
         """
@@ -168,10 +172,7 @@ class PayloadVerdict:
 
         Examples
         --------
-        >>> from fcrm.identify import PayloadVerdict
-        >>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
-        ...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
-        ...                    model_error=0.005)
+        %(verdict)s
         >>> v.worst_mode
         2
         """
@@ -183,10 +184,7 @@ class PayloadVerdict:
 
         Examples
         --------
-        >>> from fcrm.identify import PayloadVerdict
-        >>> v = PayloadVerdict(explained=True, reason=None, arm="an arm", builtin_arm=False,
-        ...                    z_scores=(0.5, -2.0), chi2=4.25, dof=1, p_value=0.04,
-        ...                    model_error=0.005)
+        %(verdict)s
         >>> v.worst_z
         -2.0
         """

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.rom import build_rom
@@ -133,6 +134,19 @@ def _none(v: float) -> float | None:
     return None if v is None or not np.isfinite(v) else float(v)
 
 
+# the setup the Examples of WhirlBoundary's members share: a grid built by hand
+_doc = docfill(grid="""\
+Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
+computes one); NaN: no planar orbit there.
+
+>>> import numpy as np
+>>> from fcrm.whirl import WhirlBoundary
+>>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
+>>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
+...                     np.full((3, 2), 50.0), "axial", 1)""")
+
+
+@_doc
 @dataclass(frozen=True, eq=False)
 class WhirlBoundary:
     """Out-of-plane stability of the planar orbits over an (f, a0) grid (`whirl_boundary`).
@@ -180,14 +194,7 @@ class WhirlBoundary:
 
         Examples
         --------
-        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
-        computes one); NaN: no planar orbit there.
-
-        >>> import numpy as np
-        >>> from fcrm.whirl import WhirlBoundary
-        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
-        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
-        ...                     np.full((3, 2), 50.0), "axial", 1)
+        %(grid)s
         >>> res.whirls[:, 1].tolist()
         [False, False, True]
         """
@@ -203,14 +210,7 @@ class WhirlBoundary:
 
         Examples
         --------
-        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
-        computes one); NaN: no planar orbit there.
-
-        >>> import numpy as np
-        >>> from fcrm.whirl import WhirlBoundary
-        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
-        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
-        ...                     np.full((3, 2), 50.0), "axial", 1)
+        %(grid)s
         >>> res.onset()
         [250.0, 300.0]
         """
@@ -232,14 +232,7 @@ class WhirlBoundary:
 
         Examples
         --------
-        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
-        computes one); NaN: no planar orbit there.
-
-        >>> import numpy as np
-        >>> from fcrm.whirl import WhirlBoundary
-        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
-        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
-        ...                     np.full((3, 2), 50.0), "axial", 1)
+        %(grid)s
         >>> res.to_dict()["whirls"][0]
         [False, None]
         """
@@ -265,14 +258,7 @@ class WhirlBoundary:
 
         Examples
         --------
-        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
-        computes one); NaN: no planar orbit there.
-
-        >>> import numpy as np
-        >>> from fcrm.whirl import WhirlBoundary
-        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
-        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
-        ...                     np.full((3, 2), 50.0), "axial", 1)
+        %(grid)s
         >>> res.to_xarray().max_multiplier.dims
         ('a0', 'frequency')
         """
@@ -303,14 +289,7 @@ class WhirlBoundary:
 
         Examples
         --------
-        Two frequencies [Hz] by three amplitudes [m/s^2], built by hand (`whirl_boundary`
-        computes one); NaN: no planar orbit there.
-
-        >>> import numpy as np
-        >>> from fcrm.whirl import WhirlBoundary
-        >>> mu = np.array([[0.9, np.nan], [1.2, 0.95], [1.5, 1.1]])
-        >>> res = WhirlBoundary(np.array([40.0, 40.4]), np.array([200.0, 250.0, 300.0]), mu,
-        ...                     np.full((3, 2), 50.0), "axial", 1)
+        %(grid)s
         >>> res.plot().get_xlabel()
         'excitation frequency [Hz]'
         """

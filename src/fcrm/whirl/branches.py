@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.continuation import Branch, HarmonicBalance, Shooting, continue_branch
 from fcrm.errors import FcrmInputError
@@ -24,7 +25,24 @@ from fcrm.whirl.rom3d import build_spatial_rom, plane_split
 
 SAMPLES_PER_PERIOD = 200  # per response period, for the tip amplitudes of each orbit
 
+# the setup the Examples share: a branch of three orbits built by hand
+_BRANCH = """\
+>>> import numpy as np
+>>> from fcrm.continuation import Branch
+>>> from fcrm.whirl import NonplanarBranch
+>>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
+>>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
+...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
+>>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
+>>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)"""
+_doc = docfill(branch=_BRANCH, orbits="""\
+Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
+between the last two:
 
+""" + _BRANCH)
+
+
+@_doc
 @dataclass(frozen=True, eq=False)
 class NonplanarBranch:
     """A continued nonplanar branch and both planes' tip amplitudes along it.
@@ -47,14 +65,7 @@ class NonplanarBranch:
     --------
     A branch built by hand (`nonplanar_branch` continues one):
 
-    >>> import numpy as np
-    >>> from fcrm.continuation import Branch
-    >>> from fcrm.whirl import NonplanarBranch
-    >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
-    >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
-    ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
-    >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
-    >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+    %(branch)s
     >>> br.to_xarray().tip_amplitude.sel(plane="out_of_plane").values.tolist()
     [40.0, 10.0, 20.0]
     """
@@ -77,17 +88,7 @@ class NonplanarBranch:
 
         Examples
         --------
-        Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
-        between the last two:
-
-        >>> import numpy as np
-        >>> from fcrm.continuation import Branch
-        >>> from fcrm.whirl import NonplanarBranch
-        >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
-        >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
-        ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
-        >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
-        >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+        %(orbits)s
 
         The signed amplitudes 10 and -20 mm put the pitchfork a third of the way from 40.16 to
         40.14 Hz:
@@ -126,17 +127,7 @@ class NonplanarBranch:
 
         Examples
         --------
-        Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
-        between the last two:
-
-        >>> import numpy as np
-        >>> from fcrm.continuation import Branch
-        >>> from fcrm.whirl import NonplanarBranch
-        >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
-        >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
-        ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
-        >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
-        >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+        %(orbits)s
         >>> br.to_dict()["out_of_plane_tip_amplitude_mm"]
         [40.0, 10.0, 20.0]
         """
@@ -156,17 +147,7 @@ class NonplanarBranch:
 
         Examples
         --------
-        Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
-        between the last two:
-
-        >>> import numpy as np
-        >>> from fcrm.continuation import Branch
-        >>> from fcrm.whirl import NonplanarBranch
-        >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
-        >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
-        ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
-        >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
-        >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+        %(orbits)s
         >>> br.to_xarray().tip_amplitude.dims
         ('point', 'plane')
         """
@@ -196,17 +177,7 @@ class NonplanarBranch:
 
         Examples
         --------
-        Three orbits of a one-mode-per-plane arm; the out-of-plane state (v, v') turns over
-        between the last two:
-
-        >>> import numpy as np
-        >>> from fcrm.continuation import Branch
-        >>> from fcrm.whirl import NonplanarBranch
-        >>> f = np.array([40.20, 40.16, 40.14])  # [Hz]
-        >>> b = Branch("frequency_hz", f, np.array([104.0, 97.0, 95.0]), np.zeros(3, bool),
-        ...            np.full((3, 4), 1.2 + 0j), 2.0 / f, np.zeros((3, 4)), method="shooting")
-        >>> s = np.array([[0.1, 0.04, 0.0, 1.0], [0.1, 0.01, 0.0, 0.2], [0.1, -0.02, 0.0, -0.5]])
-        >>> br = NonplanarBranch(b, np.array([40.0, 10.0, 20.0]), 300.0, s)
+        %(orbits)s
         >>> br.plot().get_ylabel()
         'tip amplitude [mm]'
         """

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import docfill
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.rom_types import ReducedOrderModel
@@ -55,6 +56,16 @@ def _nan(v: float) -> float | None:
     return None if v is None or not np.isfinite(v) else float(v)
 
 
+# the setup the Examples of CircularWhirl's members share: a 20 x 20 tube at 15 Hz, 5 m/s^2
+_doc = docfill(tube_whirl="""\
+>>> from fcrm import load_config
+>>> from fcrm.whirl.circular import circular_whirl
+>>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
+...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
+>>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode""")
+
+
+@_doc
 @dataclass(frozen=True, eq=False)
 class CircularWhirl:
     """Circular whirls of an isotropic arm under a rotating lateral base acceleration.
@@ -119,11 +130,7 @@ class CircularWhirl:
 
         Examples
         --------
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl.circular import circular_whirl
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
-        >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode
+        %(tube_whirl)s
         >>> res.stable.tolist()
         [[1.0]]
         """
@@ -145,11 +152,7 @@ class CircularWhirl:
 
         Examples
         --------
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl.circular import circular_whirl
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
-        >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode
+        %(tube_whirl)s
         >>> print(f"{res.to_dict()['tip_radius_mm'][0][0]:.3f} mm")
         0.105 mm
         """
@@ -177,11 +180,7 @@ class CircularWhirl:
 
         Examples
         --------
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl.circular import circular_whirl
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
-        >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode
+        %(tube_whirl)s
         >>> res.to_xarray().tip_radius.dims
         ('frequency', 'root')
         """
@@ -216,11 +215,7 @@ class CircularWhirl:
 
         Examples
         --------
-        >>> from fcrm import load_config
-        >>> from fcrm.whirl.circular import circular_whirl
-        >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.02,
-        ...     "beam.height": 0.02, "beam.wall": 0.0015, "payload.mass": 0.1})
-        >>> res = circular_whirl(cfg, 15.0, 5.0, modes=1)  # well below the 39.5 Hz mode
+        %(tube_whirl)s
         >>> res.plot().get_ylabel()
         'tip whirl radius [mm]'
         """

@@ -36,15 +36,26 @@ ZERO_AMPLITUDE = 1e-9  # |A| / (scale of the responses) below which a plane is a
 NEWTON_TOL = 1e-12  # relative residual of a fixed point
 
 
-# the setup the Examples share: the nearly square tube of docs/spatial.md and its equations
+# the setup the Examples share: the nearly square tube of docs/spatial.md and its equations;
+# the parameters many methods share
 _doc = docfill(near_square="""\
+A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
+about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
+
 >>> import numpy as np
 >>> from fcrm import load_config
 >>> from fcrm.whirl import one_to_one
 >>> cfg = load_config(overrides={"beam.section": "rect_tube", "beam.width": 0.0195,
 ...     "beam.height": 0.02, "beam.wall": 0.0015, "beam.length": 0.8,
 ...     "beam.material": "aluminium_6061", "payload.mass": 0.1, "damping.ratio": 0.003})
->>> eq = one_to_one(cfg)""")
+>>> eq = one_to_one(cfg)""", state="""\
+state : numpy.ndarray
+    (4,) real state (Re A_w, Im A_w, Re A_v, Im A_v) [m kg^0.5].""", f_a0="""\
+frequency_hz : float
+    Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
+a0_m_s2 : float
+    Amplitude of the axial base acceleration [m/s^2].""")
+
 
 def _harmonic(t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
     """e^{i nu t} amplitude of T_mjkl x_j y_k z_l for x = Re(X e^{i nu t}) etc."""
@@ -105,10 +116,7 @@ class ModulationEquations:
         ----------
         amplitudes : numpy.ndarray
             (2,) complex amplitudes (A_w, A_v) [m kg^0.5] of the two coordinates.
-        frequency_hz : float
-            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
-        a0_m_s2 : float
-            Amplitude of the axial base acceleration [m/s^2].
+        %(f_a0)s
 
         Returns
         -------
@@ -117,9 +125,6 @@ class ModulationEquations:
 
         Examples
         --------
-        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
-        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
-
         %(near_square)s
         >>> a = eq.planar_amplitudes(40.2, 300.0)[0]
         >>> bool(np.abs(eq.residual(np.array([a, 0.0]), 40.2, 300.0)).max() < 1e-9)
@@ -152,9 +157,6 @@ class ModulationEquations:
 
         Examples
         --------
-        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
-        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
-
         %(near_square)s
         >>> eq.coefficients(40.2).shape
         (2, 3)
@@ -184,12 +186,7 @@ class ModulationEquations:
 
         Parameters
         ----------
-        state : numpy.ndarray
-            (4,) real state (Re A_w, Im A_w, Re A_v, Im A_v) [m kg^0.5].
-        frequency_hz : float
-            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
-        a0_m_s2 : float
-            Amplitude of the axial base acceleration [m/s^2].
+        %(state, f_a0)s
 
         Returns
         -------
@@ -198,9 +195,6 @@ class ModulationEquations:
 
         Examples
         --------
-        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
-        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
-
         %(near_square)s
         >>> float(np.abs(eq.slow_flow(np.zeros(4), 40.2, 300.0)).max())  # at rest it stays
         0.0
@@ -220,12 +214,7 @@ class ModulationEquations:
 
         Parameters
         ----------
-        state : numpy.ndarray
-            (4,) real state (Re A_w, Im A_w, Re A_v, Im A_v) [m kg^0.5].
-        frequency_hz : float
-            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
-        a0_m_s2 : float
-            Amplitude of the axial base acceleration [m/s^2].
+        %(state, f_a0)s
         scale : float
             Amplitude scale of the responses [m kg^0.5], > 0 (the step is 1e-6 of it).
 
@@ -236,9 +225,6 @@ class ModulationEquations:
 
         Examples
         --------
-        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
-        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
-
         %(near_square)s
 
         At rest the in-plane exponents are -zeta omega +- sqrt((a0 g / (4 nu))^2 - ((nu^2 -
@@ -268,10 +254,7 @@ class ModulationEquations:
 
         Parameters
         ----------
-        frequency_hz : float
-            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
-        a0_m_s2 : float
-            Amplitude of the axial base acceleration [m/s^2].
+        %(f_a0)s
         plane : int, default 0
             0: the in-plane coordinate (w) responds, 1: the out-of-plane one (v).
 
@@ -283,9 +266,6 @@ class ModulationEquations:
 
         Examples
         --------
-        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
-        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
-
         %(near_square)s
         >>> a = eq.planar_amplitudes(40.2, 300.0)
         >>> len(a), f"{1e3 * abs(a[0] * eq.tip_shape[0]):.0f} mm"  # the tip's amplitude
@@ -320,10 +300,7 @@ class ModulationEquations:
 
         Parameters
         ----------
-        frequency_hz : float
-            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
-        a0_m_s2 : float
-            Amplitude of the axial base acceleration [m/s^2].
+        %(f_a0)s
 
         Returns
         -------
@@ -334,9 +311,6 @@ class ModulationEquations:
 
         Examples
         --------
-        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
-        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
-
         %(near_square)s
         >>> [p["kind"] for p in eq.fixed_points(40.2, 300.0)]
         ['trivial', 'planar_in', 'planar_out', 'planar_out', 'nonplanar']
@@ -414,10 +388,7 @@ class ModulationEquations:
 
         Parameters
         ----------
-        frequency_hz : float
-            Axial excitation frequency Omega / (2 pi) [Hz] (the response is at half of it).
-        a0_m_s2 : float
-            Amplitude of the axial base acceleration [m/s^2].
+        %(f_a0)s
 
         Returns
         -------
@@ -426,9 +397,6 @@ class ModulationEquations:
 
         Examples
         --------
-        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
-        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
-
         %(near_square)s
         >>> eq.whirl_exponent(40.2, 250.0) < 0 < eq.whirl_exponent(40.2, 300.0)
         True
@@ -468,9 +436,6 @@ class ModulationEquations:
 
         Examples
         --------
-        A nearly square aluminium tube (19.5 x 20 mm, L 0.8 m) driven axially at 40.2 Hz,
-        about twice its first frequencies (20.21 Hz in-plane, 19.80 Hz out-of-plane):
-
         %(near_square)s
         >>> print(f"{eq.onset_a0(40.2, 400.0, samples=20):.1f} m/s^2")
         259.1 m/s^2

@@ -115,15 +115,7 @@ class DesignResult:
 
         Each design is labelled with the requirements that bind there.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            The axes to draw on (default: a new figure's).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The axes drawn on.
+        %(plot_ax)s
 
         Examples
         %(design_result)s

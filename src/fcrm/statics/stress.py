@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from fcrm._docfill import fill_doc
 from fcrm.config import Config, ConfigError
 from fcrm.errors import FcrmInputError
 
@@ -63,6 +64,7 @@ def root_stress(mass_per_length, length, payload_mass, lateral_m_s2, axial_m_s2,
     return moment, moment / section_modulus, np.abs(axial_m_s2) * (mu * L + mt) / area
 
 
+@fill_doc
 @dataclass(frozen=True)
 class Stress:
     """Root stress of the arm, as returned by `arm_stress`.
@@ -202,15 +204,7 @@ class Stress:
     def plot(self, ax: Any = None) -> Any:
         """Bars of the root stress parts against the allowable (and allowable / required).
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: a new figure).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The axes drawn on.
+        %(plot_ax)s
 
         Examples
         --------

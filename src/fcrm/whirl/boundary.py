@@ -277,15 +277,7 @@ class WhirlBoundary:
     def plot(self, ax: Any = None) -> Any:
         """Draw the largest abs(mu) over (f, a0) and the whirling boundary abs(mu) = 1.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            The axes to draw on (default: a new figure's).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The axes drawn on.
+        %(plot_ax)s
 
         Examples
         --------

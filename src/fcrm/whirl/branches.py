@@ -165,15 +165,7 @@ class NonplanarBranch:
     def plot(self, ax: Any = None) -> Any:
         """Both planes' tip amplitudes [mm] against the frequency [Hz] (solid: stable).
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            The axes to draw on (default: a new figure's).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The axes drawn on.
+        %(plot_ax)s
 
         Examples
         --------

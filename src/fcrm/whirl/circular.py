@@ -203,15 +203,7 @@ class CircularWhirl:
 
         Filled markers: stable, open: unstable; the backbone dashed.
 
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            The axes to draw on (default: a new figure's).
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The axes drawn on.
+        %(plot_ax)s
 
         Examples
         --------

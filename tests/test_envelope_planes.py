@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import fcrm
-from fcrm.cli import common
 from fcrm.envelope import operating_envelope, operating_envelope_planes
 from fcrm.errors import FcrmInputError
 from fcrm.whirl import turned_section, whirl_multipliers
@@ -116,8 +115,6 @@ def test_offset_payload_refused():
         operating_envelope_planes(cfg, [0.1], [0.1])
 
 
-@pytest.mark.skipif("envelope" not in common.PLANES_2_COMMANDS,
-                    reason="fcrm envelope is not yet listed in PLANES_2_COMMANDS")
 def test_cli_planes_2(capsys):
     from fcrm.cli import main
 

@@ -14,7 +14,6 @@ from fcrm.cli.common import (
     JsonOpt,
     PlotOpt,
     SetOpt,
-    check_planes,
     emit_json,
     get_config,
     require,
@@ -92,7 +91,6 @@ def design_cmd(
     require(dask_workers is None or dask_workers >= 1,
             f"--dask-workers: must be >= 1 (got {dask_workers})")
     sp = parse_design_spec(spec)
-    check_planes(sp.base, "design")  # the spec's [arm] may set model.planes
     try:  # the executors' messages name their parameters: say the flags
         ex = None
         if workers is not None:

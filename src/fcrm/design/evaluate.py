@@ -14,6 +14,7 @@ from fcrm.design.fast import RomCache, modal_move_residual, mode_set
 from fcrm.design.spec import REQUIREMENTS, DesignSpec
 
 ACTIVE = 1e-3  # a requirement is active (binding) within this relative margin
+SHARE_TOL = 1e-12  # a plane's share of a move below this: the move does not bend it
 FEASIBLE = -1e-9  # a margin >= this counts as met (the optimiser's constraint tolerance)
 SHAPER_TOLERANCE = 0.05  # residual vibration V of the recommended shaper (fcrm.shaping's)
 # closed-form requirements: a design that misses one of them is infeasible whatever the
@@ -57,18 +58,50 @@ def move_time_s(spec: DesignSpec) -> float:
     return d / v + v / a if v * v < d * a else 2 * math.sqrt(d / a)
 
 
-def _shaper(spec: DesignSpec, cache: RomCache):
-    """fcrm's recommended standard shaper over the payload range's two ends."""
-    from fcrm.shaping import STANDARD_TYPES, candidate, choose
+def _shaper(spec: DesignSpec, cache: RomCache, planes: tuple = ()):
+    """fcrm's recommended standard shaper over the payload range's two ends. For an arm in
+    both planes, `planes` holds each plane's (cache, share of the move): the one shaper
+    suppresses the modes of both (a diagonal move keeps one acceleration profile)."""
+    from fcrm.shaping import STANDARD_TYPES, ModeSet, candidate, choose
 
     ends = sorted({min(spec.payloads_kg), max(spec.payloads_kg)})
     sets = [mode_set(cache.rom(p), p) for p in ends]
+    if planes:
+        sets = []
+        for p in ends:
+            parts = [(mode_set(c.rom(p), p), share) for c, share in planes
+                     if share > SHARE_TOL]
+            w = np.concatenate([ms.participation * share for ms, share in parts])
+            sets.append(ModeSet(np.concatenate([ms.frequencies_hz for ms, _ in parts]),
+                                np.concatenate([ms.damping for ms, _ in parts]), w / w.sum(),
+                                np.concatenate([ms.frequency_sd_hz for ms, _ in parts]),
+                                p, "model"))
     # design_shapers(sets, types=STANDARD_TYPES).recommended without its payload schedule
     matters = np.zeros(sets[0].modes, bool)
     for s in sets:
         matters |= s.mattering()
     return choose([candidate(t, sets, matters, SHAPER_TOLERANCE) for t in STANDARD_TYPES]
                   ).shaper
+
+
+def _planes(spec: DesignSpec, cfg: Config) -> list[tuple[Config, float, DesignSpec]]:
+    """Each bending plane of the design as (planar arm, share of the move, spec with the
+    move scaled by that share): one entry for a planar arm; for model.planes = 2 also the
+    out-of-plane bending as the arm turned by 90 degrees (the two planes do not couple in
+    the linear model the requirements use)."""
+    if cfg.model.planes != 2:
+        return [(cfg, 1.0, spec)]
+    import dataclasses
+
+    from fcrm.whirl import turned_section
+
+    th = math.radians(float(spec.move.get("direction_deg", 0.0)))
+    out = []
+    for arm, share in ((cfg, abs(math.cos(th))), (turned_section(cfg), abs(math.sin(th)))):
+        scaled = {k: (v * share if k != "direction_deg" else v)
+                  for k, v in spec.move.items()}
+        out.append((arm, share, dataclasses.replace(spec, move=scaled)))
+    return out
 
 
 def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
@@ -115,16 +148,20 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
     from fcrm.statics import buckling
     from fcrm.statics.stress import arm_stress
 
+    planes = _planes(spec, cfg)
     heavy = _heaviest(spec, cfg)
     cache = RomCache(cfg)
+    caches = [cache] + [RomCache(arm) for arm, _, _ in planes[1:]]
     req, out = spec.requirements, {}
-    if "min_frequency_hz" in req:
+    if "min_frequency_hz" in req:  # the weaker plane's
         if full:
             from fcrm.modal import modal_analysis
 
-            out["min_frequency_hz"] = float(modal_analysis(heavy, 1).frequencies_hz[0])
+            out["min_frequency_hz"] = min(float(modal_analysis(
+                _heaviest(spec, arm), 1).frequencies_hz[0]) for arm, _, _ in planes)
         else:
-            out["min_frequency_hz"] = first_frequency_hz(heavy)
+            out["min_frequency_hz"] = min(first_frequency_hz(_heaviest(spec, arm))
+                                          for arm, _, _ in planes)
     if "max_sag_mm" in req:
         if full:
             from fcrm.gravity import fem_static_tip
@@ -132,30 +169,39 @@ def requirement_values(spec: DesignSpec, cfg: Config, full: bool = False,
             out["max_sag_mm"] = abs(1e3 * fem_static_tip(heavy))
         else:
             out["max_sag_mm"] = lateral_sag_mm(heavy)
-    if "min_buckling_factor" in req:
-        out["min_buckling_factor"] = float(buckling(heavy).load_factor)
+    if "min_buckling_factor" in req:  # about the weaker axis
+        out["min_buckling_factor"] = min(float(buckling(_heaviest(spec, arm)).load_factor)
+                                         for arm, _, _ in planes)
     if "min_stress_safety_factor" in req:
         out["min_stress_safety_factor"] = arm_stress(
-            heavy, spec.move["max_accel_m_s2"]).safety_factor
+            heavy, spec.move["max_accel_m_s2"],
+            direction_deg=spec.move.get("direction_deg", 0.0)).safety_factor
     skipped = [k for k in req if k not in CLOSED_FORM] if lazy and _misses(spec, out) else []
     shaper, shaped = None, "max_residual_mm" in req or "max_settling_time_s" in req
     if shaped and not skipped:
-        shaper = _shaper(spec, cache)
+        two = len(planes) > 1
+        shaper = _shaper(spec, cache, tuple((c, share) for c, (_, share, _) in
+                                            zip(caches, planes, strict=True)) if two else ())
+        moved = [(c, sp) for c, (_, share, sp) in zip(caches, planes, strict=True)
+                 if share > SHARE_TOL]
         if "max_residual_mm" in req:
-            out["max_residual_mm"] = _residual(spec, cache, shaper, full)
+            out["max_residual_mm"] = max(_residual(sp, c, shaper, full) for c, sp in moved)
         if "max_settling_time_s" in req:
             from fcrm.design.settling import settling_time_s
 
-            out["max_settling_time_s"] = settling_time_s(spec, cache, shaper, full)
+            out["max_settling_time_s"] = max(settling_time_s(sp, c, shaper, full)
+                                             for c, sp in moved)
         if lazy and "min_ripple_margin" in req and _misses(spec, out):
             skipped = ["min_ripple_margin"]
     ripple_at = None
     if "min_ripple_margin" in req and not skipped:
         from fcrm.design.ripple import ripple_margin_value
 
-        rm = ripple_margin_value(cfg, spec.payloads_kg, spec.speeds_m_s,
-                                 req["min_ripple_margin"], refine=full, extra=extra,
-                                 cache=cache)
+        rms = [ripple_margin_value(arm, spec.payloads_kg, spec.speeds_m_s,
+                                   req["min_ripple_margin"], refine=full, extra=extra,
+                                   cache=c)
+               for (arm, _, _), c in zip(planes, caches, strict=True)]
+        rm = min(rms, key=lambda r: math.inf if r["margin"] is None else r["margin"])
         out["min_ripple_margin"] = rm["margin"]
         ripple_at = (rm["payload_kg"], rm["speed_m_s"])
     for k in skipped:

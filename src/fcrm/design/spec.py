@@ -295,13 +295,24 @@ def parse_design_spec(data: dict[str, Any] | str | Path) -> DesignSpec:
                           f"ripple margin (got {min(speeds):g})")
     move = req.get("move", {})
     if not isinstance(move, dict) or set(move) - {"distance_m", "max_accel_m_s2",
-                                                  "max_speed_m_s"}:
+                                                  "max_speed_m_s", "direction_deg"}:
         raise DesignError(f"requirements.move: must be {{distance_m, max_accel_m_s2}} "
-                          f"(optional max_speed_m_s) (got {move!r})")
+                          f"(optional max_speed_m_s, direction_deg) (got {move!r})")
     for k, v in move.items():
+        lo_ok = (lambda x: 0 <= x <= 90) if k == "direction_deg" else (lambda x: x > 0)
         if isinstance(v, bool) or not isinstance(v, int | float) or not (
-                math.isfinite(v) and v > 0):
-            raise DesignError(f"requirements.move.{k}: must be a number > 0 (got {v!r})")
+                math.isfinite(v) and lo_ok(v)):
+            want = "in [0, 90] deg" if k == "direction_deg" else "a number > 0"
+            raise DesignError(f"requirements.move.{k}: must be {want} (got {v!r})")
+    if move.get("direction_deg", 0.0) != 0.0 and base.model.planes != 2:
+        raise DesignError("requirements.move.direction_deg: a move out of the plane needs "
+                          "the arm in both planes ([arm] \"model.planes\" = 2)")
+    if base.model.twist:
+        raise DesignError("arm.model.twist: the design takes both bending planes "
+                          "(\"model.planes\" = 2) but not the twist; leave it false")
+    if base.model.planes == 2 and base.gravity.active:
+        raise DesignError("arm.gravity: the design in both planes runs without gravity so far "
+                          "(the turned arm's sag would act in the wrong plane)")
     objectives = data.get("objectives", {}).get("minimise", ["mass"])
     if not (isinstance(objectives, list) and 1 <= len(objectives) <= 2
             and all(o in OBJECTIVES for o in objectives) and len(set(objectives)) ==

@@ -10,7 +10,8 @@ from fcrm.design.evaluate import first_frequency_hz, requirement_values
 from fcrm.design.spec import DesignError
 
 ARM = {"beam.section": "rect_tube", "beam.width": 0.02, "beam.height": 0.02,
-       "beam.wall": 0.0015, "beam.material": "aluminium_6061", "beam.length": 0.5, "payload.mass": 0.1}
+       "beam.wall": 0.0015, "beam.material": "aluminium_6061", "beam.length": 0.5,
+       "payload.mass": 0.1}
 F_MIN = 35.0  # Hz
 
 

@@ -21,6 +21,7 @@ import argparse
 import time
 
 import numpy as np
+from floquet import ivp_max_multiplier  # bench/floquet.py: the same solve_ivp loop
 from scipy.integrate import solve_ivp
 
 from fcrm import build_rom, load_config
@@ -43,24 +44,6 @@ def best(fn, reps: int) -> tuple[float, object]:
     return t, out
 
 
-def ivp_multiplier(rom, f: float, a0: float, rtol: float = 1e-8) -> float:
-    """max |mu| of M q'' + C q' + (K - a0 cos(2 pi f t) G) q = 0 over 1/f by solve_ivp."""
-    n = rom.modes
-    minv = np.linalg.inv(rom.mass)
-    top = np.hstack([np.zeros((n, n)), np.eye(n)])
-    a_free = np.vstack([top, np.hstack([-minv @ rom.stiffness, -minv @ rom.damping])])
-    b_par = np.vstack([np.zeros((n, 2 * n)), np.hstack([minv @ rom.parametric,
-                                                       np.zeros((n, n))])])
-    w = 2 * np.pi * f
-
-    def rhs(t, y):
-        return ((a_free + (a0 * np.cos(w * t)) * b_par) @ y.reshape(2 * n, 2 * n)).ravel()
-
-    s = solve_ivp(rhs, (0, 1 / f), np.eye(2 * n).ravel(), method="DOP853", rtol=rtol,
-                  atol=rtol * 1e-3)
-    return float(np.abs(np.linalg.eigvals(s.y[:, -1].reshape(2 * n, 2 * n))).max())
-
-
 def chart(rom, label: str, grid: int, sample: int, reps: int) -> float:
     f1 = rom.natural_frequencies_hz.min()
     f = np.linspace(0.5 * f1, 2.2 * rom.natural_frequencies_hz.max(), grid)
@@ -70,7 +53,7 @@ def chart(rom, label: str, grid: int, sample: int, reps: int) -> float:
     rng = np.random.default_rng(0)
     idx = rng.choice(grid * grid, sample, replace=False)
     t0 = time.perf_counter()
-    ref = [ivp_multiplier(rom, f[i // grid], a[i % grid]) for i in idx]
+    ref = [ivp_max_multiplier(rom, f[i // grid], a[i % grid]) for i in idx]
     t_ivp = (time.perf_counter() - t0) / sample * grid * grid
     err = max(abs(mu.ravel()[i] - r) for i, r in zip(idx, ref, strict=True))
     print(f"  {label:34s} {grid * grid / t_fast:10.0f} pts/s   solve_ivp {grid * grid / t_ivp:8.1f}"

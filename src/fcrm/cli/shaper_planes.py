@@ -18,7 +18,7 @@ from fcrm.cli.common import require
 
 def both_plane_sets(cfg, payloads) -> tuple[list, list, list]:
     """ModeSets (in-plane, out-of-plane, both) per payload of the range (or the config's)."""
-    from fcrm.shaping import ModeSet, model_modes
+    from fcrm.shaping import merge_mode_sets, model_modes
     from fcrm.whirl import turned_section
 
     masses = [None] if payloads is None else list(np.linspace(payloads[0], payloads[1],
@@ -26,11 +26,7 @@ def both_plane_sets(cfg, payloads) -> tuple[list, list, list]:
     turned = turned_section(cfg)
     ins = [model_modes(cfg, m) for m in masses]
     outs = [model_modes(turned, m) for m in masses]
-    both = [ModeSet(np.concatenate([a.frequencies_hz, b.frequencies_hz]),
-                    np.concatenate([a.damping, b.damping]),
-                    0.5 * np.concatenate([a.participation, b.participation]),
-                    np.concatenate([a.frequency_sd_hz, b.frequency_sd_hz]), a.payload_kg,
-                    a.source) for a, b in zip(ins, outs, strict=True)]
+    both = [merge_mode_sets([a, b], [1.0, 1.0]) for a, b in zip(ins, outs, strict=True)]
     return ins, outs, both
 
 

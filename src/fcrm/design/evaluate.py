@@ -62,20 +62,14 @@ def _shaper(spec: DesignSpec, cache: RomCache, planes: tuple = ()):
     """fcrm's recommended standard shaper over the payload range's two ends. For an arm in
     both planes, `planes` holds each plane's (cache, share of the move): the one shaper
     suppresses the modes of both (a diagonal move keeps one acceleration profile)."""
-    from fcrm.shaping import STANDARD_TYPES, ModeSet, candidate, choose
+    from fcrm.shaping import STANDARD_TYPES, candidate, choose, merge_mode_sets
 
     ends = sorted({min(spec.payloads_kg), max(spec.payloads_kg)})
     sets = [mode_set(cache.rom(p), p) for p in ends]
     if planes:
-        sets = []
-        for p in ends:
-            parts = [(mode_set(c.rom(p), p), share) for c, share in planes
-                     if share > SHARE_TOL]
-            w = np.concatenate([ms.participation * share for ms, share in parts])
-            sets.append(ModeSet(np.concatenate([ms.frequencies_hz for ms, _ in parts]),
-                                np.concatenate([ms.damping for ms, _ in parts]), w / w.sum(),
-                                np.concatenate([ms.frequency_sd_hz for ms, _ in parts]),
-                                p, "model"))
+        live = [(c, share) for c, share in planes if share > SHARE_TOL]
+        sets = [merge_mode_sets([mode_set(c.rom(p), p) for c, _ in live],
+                                [share for _, share in live]) for p in ends]
     # design_shapers(sets, types=STANDARD_TYPES).recommended without its payload schedule
     matters = np.zeros(sets[0].modes, bool)
     for s in sets:

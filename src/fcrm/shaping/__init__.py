@@ -30,6 +30,7 @@ from fcrm.shaping.modes import (
     axial_frequencies,
     calibrated_modes,
     identify_record,
+    merge_mode_sets,
     model_modes,
     record_band_hz,
     record_modes,
@@ -49,6 +50,7 @@ from fcrm.shaping.si import si_shaper
 from fcrm.shaping.spectrum import SpectrumDesign, design_for_spectrum
 
 __all__ = ["ALL_TYPES", "Candidate", "KlipperFit", "KlipperPick", "ModeSet", "STANDARD_TYPES",
+           "merge_mode_sets",
            "Shaper", "ShaperDesign", "SpectrumDesign", "axial_frequencies", "calibrated_modes",
            "candidate", "choose", "convolve", "design_for_spectrum", "design_shapers",
            "evaluate", "identify_record", "klipper_config", "klipper_pick", "klipper_psd",

@@ -4,6 +4,7 @@ participation of each mode, from the model (any payload) or from a measured reco
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -94,11 +95,48 @@ class ModeSet:
         return self.participation > threshold
 
 
+def static_tip_shares(rom) -> np.ndarray:
+    """|phi_k(L) f_k| / omega_k^2 [m per m/s^2]: each mode's quasi-static tip deflection under
+    a unit lateral base acceleration (mass-normalised modes; `ModeSet.participation` is this
+    normalised to sum 1)."""
+    return np.abs(np.asarray(rom.tip_shape) * np.asarray(rom.forcing)) / rom.natural_frequencies**2
+
+
 def _participation(rom) -> np.ndarray:
-    # lateral base acceleration a excites mode k with the static modal deflection
-    # f_k a / omega_k^2 (mass-normalised modes); at the tip it is scaled by phi_k(L)
-    p = np.abs(np.asarray(rom.tip_shape) * np.asarray(rom.forcing)) / rom.natural_frequencies**2
+    p = static_tip_shares(rom)
     return p / p.sum()
+
+
+def merge_mode_sets(sets: Sequence[ModeSet], weights: Sequence[float]) -> ModeSet:
+    """One ModeSet holding the modes of several (e.g. the two bending planes of an arm).
+
+    Parameters
+    ----------
+    sets : sequence of ModeSet
+        The sets, each with participations summing to 1.
+    weights : sequence of float
+        Each set's weight [-], >= 0: its participations are scaled by it, then all are
+        normalised to sum 1.
+
+    Returns
+    -------
+    ModeSet
+        The modes in the order given; payload and source of the first set.
+
+    Examples
+    --------
+    >>> import fcrm
+    >>> from fcrm.shaping import merge_mode_sets, model_modes
+    >>> ms = model_modes(fcrm.load_config())
+    >>> both = merge_mode_sets([ms, ms], [3.0, 1.0])
+    >>> both.modes, float(both.participation[:3].sum())
+    (6, 0.75)
+    """
+    w = np.concatenate([s.participation * float(k) for s, k in zip(sets, weights, strict=True)])
+    return ModeSet(np.concatenate([s.frequencies_hz for s in sets]),
+                   np.concatenate([s.damping for s in sets]), w / w.sum(),
+                   np.concatenate([s.frequency_sd_hz for s in sets]), sets[0].payload_kg,
+                   sets[0].source)
 
 
 def model_modes(config: Config, payload_kg: float | None = None,

@@ -24,7 +24,8 @@ from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.excitation import point_to_point
 from fcrm.rom import build_rom
-from fcrm.shaping import STANDARD_TYPES, ModeSet, Shaper, design_shapers
+from fcrm.shaping import STANDARD_TYPES, ModeSet, Shaper, design_shapers, merge_mode_sets
+from fcrm.shaping.modes import static_tip_shares
 from fcrm.shaping.verify import apply_shaper, linear_move_residual, move_end_s
 from fcrm.whirl.planes import plane_rom
 from fcrm.whirl.rom3d import build_spatial_rom
@@ -32,11 +33,6 @@ from fcrm.whirl.rom3d import build_spatial_rom
 PLANES = ("in_plane", "out_of_plane")
 STRATEGIES = ("unshaped", "common", "per_axis")
 PATH_SAMPLES = 4000  # samples of the shaped move for the path deviation
-
-
-def _raw_share(rom) -> np.ndarray:
-    """|phi_k(L) f_k| / omega_k^2: each mode's quasi-static tip deflection per unit Ry''."""
-    return np.abs(rom.tip_shape * rom.forcing) / rom.natural_frequencies**2
 
 
 def _mode_set(rom, weight: np.ndarray, payload_kg: float) -> ModeSet:
@@ -177,14 +173,12 @@ def diagonal_shapers(config: Config, distance_m: float, max_accel_m_s2: float,
     share = {"in_plane": abs(math.cos(math.radians(a))),
              "out_of_plane": abs(math.sin(math.radians(a)))}
     m = float(config.payload.mass)
-    raw = {p: _raw_share(r) * share[p] for p, r in roms.items()}
+    raw = {p: static_tip_shares(r) * share[p] for p, r in roms.items()}
     total = sum(float(v.sum()) for v in raw.values())
     sets = {p: _mode_set(r, np.maximum(raw[p], 1e-300 * total) if share[p] else
                          np.full(r.modes, 1e-300), m) for p, r in roms.items()}
-    merged = ModeSet(np.concatenate([sets[p].frequencies_hz for p in PLANES]),
-                     np.concatenate([sets[p].damping for p in PLANES]),
-                     np.concatenate([raw[p] for p in PLANES]) / total,
-                     np.zeros(2 * n), m, "model")
+    # each plane weighted by its quasi-static tip deflection under its share of the move
+    merged = merge_mode_sets([sets[p] for p in PLANES], [float(raw[p].sum()) for p in PLANES])
     common = design_shapers([merged], types=types, tolerance=tolerance).recommended.shaper
     own = {p: design_shapers([sets[p]], types=types, tolerance=tolerance).recommended.shaper
            for p in PLANES}

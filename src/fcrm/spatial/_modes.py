@@ -208,6 +208,30 @@ class SpatialModes:
         return np.array([tip_rows(self.arm, w)[0] @ c
                          for w, c in zip(self.omega_rad_s, self.coefficients, strict=True)])
 
+    def quadrature(self) -> tuple[np.ndarray, np.ndarray]:
+        """Gauss nodes x [m] and weights on [0, L] resolving every mode's shape.
+
+        A panel per unit of the largest wavenumber, 16 points each: for integrals over the
+        arm.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            The nodes x [m] and the weights [m].
+
+        Examples
+        --------
+        >>> from fcrm import load_config
+        >>> from fcrm.spatial import spatial_modes
+        >>> x, w = spatial_modes(load_config(), 2).quadrature()
+        >>> print(f"{w.sum():.6f} m")  # the arm's length
+        0.400000 m
+        """
+        from fcrm.quadrature import composite_gauss
+
+        lam = max(max(self.arm.wavenumbers(w)) for w in self.omega_rad_s)
+        return composite_gauss(self.arm.length, panels=max(8, int(lam) + 1), order=16)
+
     def mass_matrix(self) -> np.ndarray:
         """The modal mass matrix with the payload [-]: the identity for exact modes.
 
@@ -225,11 +249,8 @@ class SpatialModes:
         >>> bool(np.allclose(m, np.eye(3), atol=1e-9))
         True
         """
-        from fcrm.quadrature import composite_gauss
-
         arm = self.arm
-        lam = max(max(arm.wavenumbers(w)) for w in self.omega_rad_s)
-        x, wq = composite_gauss(arm.length, panels=max(8, int(lam) + 1), order=16)
+        x, wq = self.quadrature()
         s = self.shapes(x)
         out = arm.mass_per_length * ((s[0] * wq) @ s[0].T + (s[1] * wq) @ s[1].T)
         out += arm.polar_inertia_per_length * (s[2] * wq) @ s[2].T

@@ -25,17 +25,15 @@ from __future__ import annotations
 import numpy as np
 
 from fcrm.config import Config
-from fcrm.quadrature import composite_gauss
 from fcrm.rom_types import ReducedOrderModel
 from fcrm.spatial import spatial_modes
-from fcrm.whirl.coupled_move import participation
+from fcrm.whirl.coupled_move import default_coupled_modes, participation
 
 
 def coupled_parametric(config: Config, modes) -> np.ndarray:
     """G (n, n) [kg^0 m^-1 ... per unit modal mass] of the coupled modes, see the module."""
     arm = modes.arm
-    lam = max(max(arm.wavenumbers(w)) for w in modes.omega_rad_s)
-    x, wq = composite_gauss(arm.length, panels=max(8, int(lam) + 1), order=16)
+    x, wq = modes.quadrature()
     d = modes.shapes(x, 1)
     m = config.payload.mass
     n_x = arm.mass_per_length * (arm.length - x) + m
@@ -81,7 +79,7 @@ def coupled_linear_rom(config: Config, modes: int | None = None,
     >>> rom.modes, rom.meta["kinds"][:2]
     (6, ['bending_in', 'bending_out'])
     """
-    n = modes or (3 if config.model.twist else 2) * config.model.modes
+    n = modes or default_coupled_modes(config)
     sm = spatial_modes(config, n)
     w = sm.omega_rad_s
     zeta = np.array(config.damping.ratios(list(w * config.beam.time_scale)))

@@ -26,7 +26,6 @@ import numpy as np
 from fcrm.config import Config
 from fcrm.errors import FcrmInputError
 from fcrm.excitation import BaseMotion
-from fcrm.quadrature import composite_gauss
 from fcrm.shaping.verify import RESIDUAL_PERIODS, residual_window
 from fcrm.spatial import spatial_modes
 
@@ -95,12 +94,16 @@ class CoupledMoveResponse:
         return ax
 
 
+def default_coupled_modes(config: Config) -> int:
+    """Coupled modes taken by default: 2 per ``model.modes`` (both planes), 3 with twist."""
+    return (3 if config.model.twist else 2) * config.model.modes
+
+
 def participation(config: Config, modes, angle_rad: float) -> tuple[np.ndarray, np.ndarray]:
     """(G, H) of every coupled mode: the lateral (along angle_rad from z towards y) and the
     axial base acceleration's modal forces per unit acceleration [kg^0.5]."""
     arm = modes.arm
-    lam = max(max(arm.wavenumbers(w)) for w in modes.omega_rad_s)
-    x, wq = composite_gauss(arm.length, panels=max(8, int(lam) + 1), order=16)
+    x, wq = modes.quadrature()
     s = modes.shapes(x)
     sa, ca = math.sin(angle_rad), math.cos(angle_rad)
     q = modes.tip()
@@ -154,7 +157,7 @@ def coupled_move_response(config: Config, motion: BaseMotion, angle_deg: float =
     if motion.move is None:
         raise FcrmInputError("motion: needs a point-to-point move (fcrm.excitation."
                              "point_to_point)")
-    n = modes or (3 if config.model.twist else 2) * config.model.modes
+    n = modes or default_coupled_modes(config)
     sm = spatial_modes(config, n)
     g, h = participation(config, sm, math.radians(a))
     w = sm.omega_rad_s

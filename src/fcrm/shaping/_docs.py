@@ -35,7 +35,10 @@ doc = docfill(
         '>>> from fcrm.measure.synthetic import tap_record\n'
         '>>> from fcrm.shaping import identify_record\n'
         '>>> tap = tap_record(cfg, duration_s=4.0, rate_hz=400.0, modes=3)  # a short tap test\n'
-        '>>> ident = identify_record(tap.write_klipper("raw_data_x.csv"), n_modes=1)'),
+        '>>> import tempfile, pathlib\n'
+        '>>> with tempfile.TemporaryDirectory() as d:  # the record as Klipper writes it\n'
+        '...     ident = identify_record(tap.write_klipper(pathlib.Path(d) / "raw_data_x.csv"),\n'
+        '...                             n_modes=1)'),
     # the design rule's inputs (evaluate, candidate)
     design_params=(
         'sets : sequence of ModeSet\n'
